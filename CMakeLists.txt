@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(efish VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Multi-physics simulator of an electric fish-like robot")
+
+option(EFISH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(EFISH_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(EFISH_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(EfishSuiteSparse REQUIRED)
+find_package(Threads REQUIRED)
+
+include(EfishTargets)
+
+add_subdirectory(lib/core)
+add_subdirectory(lib/bem)
+add_subdirectory(lib/dynamics)
+add_subdirectory(lib/hydro)
+add_subdirectory(lib/control)
+add_subdirectory(lib/sim)
+add_subdirectory(validation)
+add_subdirectory(apps/efish)
+
+if(EFISH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.12 REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(EFISH_BUILD_BENCH)
+  find_package(benchmark 1.7 REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,26 @@
+// Subcommands of the `efish` tool. Each Add* function registers one subcommand on the app; its
+// callback throws efish::InputError for bad input (main prints it and exits 1) and returns the
+// process exit status otherwise.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace efish::cli {
+
+/// The exit status the selected subcommand asks for (set by its callback).
+inline int& ExitStatus() {
+  static int status = 0;
+  return status;
+}
+
+/// Exit status of a subcommand whose capability is not built yet.
+inline constexpr int kNotAvailable = 2;
+
+/// Prints "efish <name>: not available yet (...)" and sets status 2.
+void NotAvailable(const std::string& name, const std::string& why);
+
+void AddRun(CLI::App& app);
+void AddPlaceholders(CLI::App& app);
+
+}  // namespace efish::cli

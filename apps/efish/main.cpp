@@ -1,0 +1,31 @@
+// efish: command-line front end of the efish library. See `efish --help` and README.md.
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "efish/core/error.h"
+#include "efish/core/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"efish: multi-physics simulator of an electric fish-like robot (Porez et al. 2011)"};
+  app.set_version_flag("--version", std::string("efish ") + efish::Version());
+  app.require_subcommand(0, 1);
+  efish::cli::AddRun(app);
+  efish::cli::AddPlaceholders(app);
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const efish::InputError& e) {
+    std::fprintf(stderr, "efish: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "efish: internal error: %s\n", e.what());
+    return 3;
+  }
+  return efish::cli::ExitStatus();
+}

@@ -1,0 +1,41 @@
+# Helpers shared by every efish target: language level, warnings, sanitizers.
+set(EFISH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+function(efish_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
+  target_compile_options(${target} PRIVATE ${EFISH_WARNINGS})
+  if(EFISH_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# efish_module(NAME SOURCES... DEPS ...): library efish_<name>, alias efish::<name>,
+# public headers in include/, private sources in src/.
+function(efish_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  if(ARG_SOURCES)
+    add_library(efish_${name} ${ARG_SOURCES})
+    target_include_directories(efish_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(efish_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    efish_target_defaults(efish_${name})
+  else()
+    add_library(efish_${name} INTERFACE)
+    target_include_directories(efish_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(efish_${name} INTERFACE ${ARG_DEPS})
+    target_compile_features(efish_${name} INTERFACE cxx_std_20)
+  endif()
+  add_library(efish::${name} ALIAS efish_${name})
+endfunction()
+
+# efish_test(MODULE SOURCES... LABELS ...): one GoogleTest executable per module.
+function(efish_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(test_${name} ${ARG_SOURCES})
+  target_link_libraries(test_${name} PRIVATE ${ARG_DEPS} efish_testing GTest::gtest GTest::gtest_main)
+  efish_target_defaults(test_${name})
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()

@@ -1,0 +1,1 @@
+efish_module(bem DEPS efish::core)

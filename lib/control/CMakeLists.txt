@@ -1,0 +1,1 @@
+efish_module(control DEPS efish::core)

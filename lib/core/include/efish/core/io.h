@@ -1,0 +1,59 @@
+// File output that never leaves a half-written file: everything is written to a temporary file
+// beside the target and renamed over it when complete. CSV files carry units in their header.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace efish {
+
+/// Writes `contents` to `path` atomically (temporary file + rename). Creates parent folders.
+/// Throws InputError naming the path when it cannot be written.
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents);
+
+/// Reads a whole text file; throws InputError naming the path when it cannot be read.
+std::string ReadTextFile(const std::filesystem::path& path);
+
+/// Writes a JSON document (pretty printed) atomically.
+void WriteJson(const std::filesystem::path& path, const nlohmann::json& json);
+
+/// A CSV table built in memory and written atomically by Save(). Column names carry their
+/// unit as a suffix (`t_s`, `I1_A`, `x_m`); the constructor rejects duplicates.
+class CsvTable {
+ public:
+  explicit CsvTable(std::vector<std::string> columns);
+
+  /// Appends one row; its size must match the number of columns.
+  void AddRow(const std::vector<double>& row);
+  void Reserve(std::size_t rows) { data_.reserve(rows * columns_.size()); }
+
+  std::size_t rows() const { return columns_.empty() ? 0 : data_.size() / columns_.size(); }
+  const std::vector<std::string>& columns() const { return columns_; }
+  double at(std::size_t row, std::size_t col) const { return data_[row * columns_.size() + col]; }
+
+  /// Full-precision (17 significant digits) text of the table.
+  std::string ToString() const;
+  void Save(const std::filesystem::path& path) const { WriteFileAtomic(path, ToString()); }
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<double> data_;
+};
+
+/// A parsed numeric CSV file with a header row. Strict: a missing column, a non-numeric or NaN
+/// cell, or a row of the wrong width is an InputError naming the file and line.
+struct CsvData {
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> cells;  ///< raw cells, row-major
+  std::vector<int> line_numbers;                ///< 1-based source line of each row
+
+  /// Index of `column`; throws InputError naming `source` when absent.
+  std::size_t Column(const std::string& column, const std::string& source) const;
+};
+
+/// Parses CSV text (comma separated, '#' comment lines and blank lines skipped, no quoting).
+CsvData ParseCsv(const std::string& text, const std::string& source);
+
+}  // namespace efish

@@ -1,0 +1,147 @@
+#include "efish/core/io.h"
+
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include "efish/core/error.h"
+
+namespace efish {
+
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.has_parent_path()) {
+    fs::create_directories(path.parent_path(), ec);
+    if (ec)
+      throw InputError(path.parent_path().string() + ": cannot create folder: " + ec.message());
+  }
+  fs::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path.string() + ": cannot open for writing");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(tmp, ec);
+      throw InputError(path.string() + ": write failed");
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": cannot move the finished file into place");
+  }
+}
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open file (does it exist?)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteJson(const std::filesystem::path& path, const nlohmann::json& json) {
+  WriteFileAtomic(path, json.dump(2) + "\n");
+}
+
+CsvTable::CsvTable(std::vector<std::string> columns) : columns_(std::move(columns)) {
+  std::set<std::string> seen;
+  for (const auto& c : columns_) {
+    if (c.empty() || c.find(',') != std::string::npos) {
+      throw InternalError("CsvTable: empty column name or name with a comma: '" + c + "'");
+    }
+    if (!seen.insert(c).second) throw InternalError("CsvTable: duplicate column '" + c + "'");
+  }
+}
+
+void CsvTable::AddRow(const std::vector<double>& row) {
+  if (row.size() != columns_.size()) {
+    throw InternalError("CsvTable::AddRow: " + std::to_string(row.size()) + " values for " +
+                        std::to_string(columns_.size()) + " columns");
+  }
+  data_.insert(data_.end(), row.begin(), row.end());
+}
+
+std::string CsvTable::ToString() const {
+  std::string s;
+  for (std::size_t c = 0; c < columns_.size(); ++c) s += (c ? "," : "") + columns_[c];
+  s += '\n';
+  char buf[32];
+  for (std::size_t r = 0; r < rows(); ++r) {
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", at(r, c));
+      if (c) s += ',';
+      s += buf;
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+std::size_t CsvData::Column(const std::string& column, const std::string& source) const {
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] == column) return i;
+  }
+  throw InputError(source + ": missing column '" + column + "'");
+}
+
+namespace {
+std::vector<std::string> SplitCells(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+}  // namespace
+
+CsvData ParseCsv(const std::string& text, const std::string& source) {
+  CsvData data;
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    auto cells = SplitCells(line);
+    if (!header) {
+      std::set<std::string> seen;
+      for (const auto& c : cells) {
+        if (c.empty())
+          throw InputError(source + ":" + std::to_string(number) + ": empty column name");
+        if (!seen.insert(c).second) {
+          throw InputError(source + ":" + std::to_string(number) + ": duplicate column '" + c +
+                           "'");
+        }
+      }
+      data.columns = std::move(cells);
+      header = true;
+      continue;
+    }
+    if (cells.size() != data.columns.size()) {
+      throw InputError(source + ":" + std::to_string(number) + ": expected " +
+                       std::to_string(data.columns.size()) + " cells, got " +
+                       std::to_string(cells.size()));
+    }
+    data.cells.push_back(std::move(cells));
+    data.line_numbers.push_back(number);
+  }
+  if (!header) throw InputError(source + ": no header row (the file is empty)");
+  return data;
+}
+
+}  // namespace efish

@@ -1,0 +1,1 @@
+efish_module(dynamics DEPS efish::core)

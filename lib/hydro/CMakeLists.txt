@@ -1,0 +1,1 @@
+efish_module(hydro DEPS efish::dynamics)

@@ -1,0 +1,69 @@
+#include "efish/sim/scenario.h"
+
+#include "efish/core/io.h"
+
+namespace efish {
+
+namespace {
+
+void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
+  const YAML::Node none;
+  if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
+    r.Fail(
+        "tank.vertices_m",
+        "a polygon tank needs at least 3 vertices, got " + std::to_string(s.tank.vertices_m.size()),
+        none);
+  }
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const auto& o = s.objects[i];
+    const std::string path = "objects[" + std::to_string(i) + "]";
+    if (o.shape == ObjectShape::kPolygon && o.vertices_m.size() < 3) {
+      r.Fail(
+          path + ".vertices_m",
+          "a polygon object needs at least 3 vertices, got " + std::to_string(o.vertices_m.size()),
+          none);
+    }
+    if (o.material == Material::kConductive && !(o.conductivity_S_m > 0.0)) {
+      r.Fail(path + ".conductivity_S_m", "a 'conductive' object needs a positive conductivity_S_m",
+             none);
+    }
+  }
+  if (s.robot.joints_deg.size() != 2) {
+    r.Fail("robot.joints_deg",
+           "expected 2 joint angles (q1, q2), got " + std::to_string(s.robot.joints_deg.size()),
+           none);
+  }
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& source,
+                       const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root || root.IsNull()) throw InputError(source + ": the file is empty");
+  if (!root.IsMap()) throw InputError(source + ": expected a map of keys at the top level");
+  for (const auto& o : overrides) schema::ApplyOverride(root, o);
+
+  Scenario s;
+  schema::Reader reader(root, "", source);
+  s.Visit(reader);
+  reader.Finish();
+  CheckCrossFields(s, reader);
+  return s;
+}
+
+Scenario LoadScenario(const std::filesystem::path& path,
+                      const std::vector<std::string>& overrides) {
+  return ParseScenario(ReadTextFile(path), path.string(), overrides);
+}
+
+std::string ScenarioToYaml(const Scenario& scenario) {
+  return schema::EmitYaml(schema::Writer::ToNode(scenario));
+}
+
+}  // namespace efish

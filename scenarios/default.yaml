@@ -1,0 +1,22 @@
+# Default scenario: the Electro-AmphiBot in a 2 m x 1.5 m insulating tank with one insulating
+# cylinder on its way (obstacle avoidance). Every key and its default: docs/scenario.md.
+schema_version: 1
+name: default
+water:
+  conductivity_S_m: 0.04
+tank:
+  shape: rectangle
+  center_m: [0.0, 0.0]
+  size_m: [2.0, 1.5]
+objects:
+  - name: A
+    shape: circle
+    center_m: [0.1, -0.12]
+    radius_m: 0.05
+    material: insulating
+robot:
+  start: {position_m: [-0.6, 0.0], heading_deg: 0.0}
+  gait: {amplitude_deg: 25.0, frequency_hz: 0.8, wave_number: 0.5, curvature_deg: 0.0}
+simulation:
+  duration_s: 60.0
+  dt_s: 0.001

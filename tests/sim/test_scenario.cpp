@@ -1,0 +1,128 @@
+#include "efish/sim/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include "efish/core/error.h"
+
+namespace efish {
+namespace {
+
+std::string ErrorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    ParseScenario(text, "scenario.yaml", overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Scenario, MinimalFileGetsDefaults) {
+  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml");
+  EXPECT_DOUBLE_EQ(s.water.conductivity_S_m, 0.04);
+  EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 0.8);
+  EXPECT_DOUBLE_EQ(s.electric.eta_m, 0.0165);
+  EXPECT_EQ(s.tank.shape, TankShape::kRectangle);
+}
+
+TEST(Scenario, ReadsNestedValuesListsAndEnums) {
+  const Scenario s = ParseScenario(R"(
+schema_version: 1
+tank: {shape: polygon, vertices_m: [[0, 0], [2, 0], [2, 1], [0, 1]]}
+objects:
+  - {name: A, shape: circle, center_m: [0.3, -0.2], radius_m: 0.04, material: conducting}
+  - {name: B, shape: rectangle, size_m: [0.1, 0.05], material: conductive, conductivity_S_m: 0.4}
+robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
+)",
+                                   "s.yaml");
+  ASSERT_EQ(s.tank.vertices_m.size(), 4u);
+  EXPECT_EQ(s.tank.shape, TankShape::kPolygon);
+  ASSERT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.objects[0].name, "A");
+  EXPECT_EQ(s.objects[0].material, Material::kConducting);
+  EXPECT_DOUBLE_EQ(s.objects[0].center_m.y(), -0.2);
+  EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
+  EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);
+  EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.2);
+  EXPECT_DOUBLE_EQ(s.robot.joints_deg[1], -5.0);
+}
+
+TEST(Scenario, ErrorsNameFileKeyPathAndRule) {
+  EXPECT_EQ(ErrorOf("schema_version: 1\nrobot:\n  gait:\n    frequency_hz: -1\n"),
+            "scenario.yaml:4: robot.gait.frequency_hz: expected a positive number, got -1");
+  EXPECT_EQ(ErrorOf("schema_version: 1\nwater: {conductivity_S_m: abc}\n"),
+            "scenario.yaml:2: water.conductivity_S_m: expected a positive number, got 'abc'");
+  EXPECT_EQ(ErrorOf("schema_version: 1\nwater: {conductivity_S_m: .nan}\n"),
+            "scenario.yaml:2: water.conductivity_S_m: expected a positive number, got '.nan'");
+  EXPECT_EQ(
+      ErrorOf("schema_version: 1\ntank: {shape: hexagon}\n"),
+      "scenario.yaml:2: tank.shape: expected one of {rectangle, polygon, none}, got 'hexagon'");
+  EXPECT_EQ(ErrorOf("name: x\n"), "scenario.yaml: schema_version: is required but missing");
+  EXPECT_EQ(ErrorOf("schema_version: 2\n"),
+            "scenario.yaml:1: schema_version: expected a number in [1, 1], got 2");
+  EXPECT_EQ(ErrorOf("schema_version: 1.5\n"),
+            "scenario.yaml:1: schema_version: expected a number in [1, 1], got 1.5");
+}
+
+TEST(Scenario, RejectsUnknownKeysAtAnyDepth) {
+  const std::string top = ErrorOf("schema_version: 1\nwatter: {}\n");
+  EXPECT_NE(top.find("scenario.yaml:2: watter: unknown key"), std::string::npos) << top;
+  const std::string deep = ErrorOf("schema_version: 1\nrobot: {gait: {frequncy_hz: 1}}\n");
+  EXPECT_NE(deep.find("robot.gait.frequncy_hz: unknown key"), std::string::npos) << deep;
+  EXPECT_NE(deep.find("frequency_hz"), std::string::npos) << "lists the known keys: " << deep;
+  const std::string in_list = ErrorOf("schema_version: 1\nobjects: [{radius: 1}]\n");
+  EXPECT_NE(in_list.find("objects[0].radius: unknown key"), std::string::npos) << in_list;
+}
+
+TEST(Scenario, RejectsWrongTypes) {
+  EXPECT_NE(ErrorOf("schema_version: 1\nwater: 3\n").find("water: expected a map"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nobjects: {a: 1}\n").find("objects: expected a list"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {start: {position_m: [1]}}\n")
+                .find("robot.start.position_m: expected a pair [x, y]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("[1, 2]\n").find("expected a map of keys at the top level"), std::string::npos);
+  EXPECT_NE(ErrorOf("a: [1, 2\n").find("scenario.yaml:2: not valid YAML"), std::string::npos)
+      << ErrorOf("a: [1, 2\n");
+  EXPECT_EQ(ErrorOf(""), "scenario.yaml: the file is empty");
+}
+
+TEST(Scenario, CrossFieldRules) {
+  EXPECT_NE(ErrorOf("schema_version: 1\ntank: {shape: polygon}\n")
+                .find("tank.vertices_m: a polygon tank needs at least 3 vertices"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nobjects: [{material: conductive}]\n")
+                .find("objects[0].conductivity_S_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {joints_deg: [1, 2, 3]}\n").find("expected 2 joint"),
+            std::string::npos);
+}
+
+TEST(Scenario, OverridesApplyBeforeValidation) {
+  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml",
+                                   {"robot.gait.frequency_hz=1.5", "tank.size_m=[3, 2]"});
+  EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.5);
+  EXPECT_DOUBLE_EQ(s.tank.size_m.x(), 3.0);
+  EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.gait.frequency_hz=-2"}).find("positive"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\n", {"novalue"}).find("expected key.path=value"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.gaitt.x=1"}).find("unknown key"),
+            std::string::npos);
+}
+
+TEST(Scenario, ResolvedYamlRoundTrips) {
+  Scenario s = ParseScenario(
+      "schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}]\nwater: {conductivity_S_m: "
+      "0.0412345678901234}\n",
+      "s.yaml");
+  const std::string yaml = ScenarioToYaml(s);
+  EXPECT_NE(yaml.find("kinematic_viscosity_m2_s"), std::string::npos) << "defaults visible";
+  const Scenario t = ParseScenario(yaml, "resolved.yaml");
+  EXPECT_EQ(ScenarioToYaml(t), yaml);
+  EXPECT_EQ(t.water.conductivity_S_m, s.water.conductivity_S_m);
+  EXPECT_EQ(t.objects[0].center_m, s.objects[0].center_m);
+}
+
+}  // namespace
+}  // namespace efish
