@@ -1,1 +1,3 @@
-efish_module(bem DEPS efish::core)
+efish_module(bem
+  SOURCES src/kernels.cpp src/mesh.cpp src/solver.cpp
+  DEPS efish::core)

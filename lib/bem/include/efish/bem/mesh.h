@@ -1,0 +1,103 @@
+// Boundary meshes of straight (constant) elements. Every closed boundary is traversed with the
+// water on its left (tank counter-clockwise, bodies clockwise) so that the element normal
+// n = (t_y, -t_x) points out of the water (docs/conventions.md).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "efish/core/polyline.h"
+#include "efish/core/types.h"
+
+namespace efish::bem {
+
+enum class Bc { kDirichlet, kNeumann };
+
+/// Boundary condition of one element: phi = value (Dirichlet) or dphi/dn = value (Neumann).
+struct ElementBc {
+  Bc type = Bc::kNeumann;
+  double value = 0.0;  ///< [V] or [V/m]
+  int electrode = -1;  ///< electrode id (>= 0) whose current this element carries
+};
+
+struct Element {
+  Vec2 a, b;         ///< end points [m], water on the left of a -> b
+  int boundary = 0;  ///< index into Mesh::boundaries
+  ElementBc bc;
+
+  Vec2 Midpoint() const { return 0.5 * (a + b); }
+  double Length() const { return (b - a).norm(); }
+  /// Unit normal pointing out of the water.
+  Vec2 Normal() const {
+    const Vec2 t = (b - a) / Length();
+    return {t.y(), -t.x()};
+  }
+};
+
+/// How a closed boundary behaves as a whole.
+enum class BoundaryKind {
+  kMixed,         ///< per-element Dirichlet / Neumann conditions (walls, skin, electrodes)
+  kFloating,      ///< perfect conductor: unknown constant potential, zero net current
+  kTransmission,  ///< finite conductivity: a second domain inside, coupled by continuity
+};
+
+struct Boundary {
+  std::string name;
+  BoundaryKind kind = BoundaryKind::kMixed;
+  double conductivity_ratio = 1.0;  ///< gamma_inside / gamma_water (kTransmission)
+  bool outer = false;               ///< the tank (water inside it)
+  int first = 0, count = 0;         ///< element range
+};
+
+struct Mesh {
+  std::vector<Element> elements;
+  std::vector<Boundary> boundaries;
+
+  int size() const { return static_cast<int>(elements.size()); }
+  /// True when the mesh has an outer (tank) boundary; otherwise the water is unbounded.
+  bool Bounded() const;
+  /// Largest distance between element end points (bounding-box diagonal) [m].
+  double Diameter() const;
+  /// Number of distinct electrode ids (max id + 1).
+  int ElectrodeCount() const;
+  /// Vertices of boundary i (the start point of each of its elements).
+  std::vector<Vec2> BoundaryVertices(int i) const;
+};
+
+/// Maps a segment tag to the boundary condition of the elements cut from that segment.
+using TagBc = std::function<ElementBc(int tag)>;
+
+/// Element sizes for cutting polygon segments.
+struct Meshing {
+  double element_size = 0.01;  ///< target length [m]
+  /// Geometric grading toward "singular" vertices (where the boundary condition changes, e.g. an
+  /// electrode edge): the first element there has length element_size / grading_levels^...;
+  /// min_size is the smallest element, ratio the growth factor (1 = uniform).
+  double min_size = 0.0;  ///< 0 = no grading
+  double ratio = 1.5;
+};
+
+/// Appends a closed polygon as a boundary. `water_inside` = this is the tank. The polygon may be
+/// given in either orientation: it is reoriented so the water is on the left. Segments are cut
+/// into elements of about `meshing.element_size`, graded toward vertices where the tag changes.
+int AddPolygon(Mesh& mesh, const TaggedPolygon& polygon, bool water_inside, const TagBc& bc,
+               const Meshing& meshing, const std::string& name,
+               BoundaryKind kind = BoundaryKind::kMixed, double conductivity_ratio = 1.0);
+
+/// Appends a circle discretised by n chords (vertices on the circle), all with one condition.
+/// `bc_of_point` gives the condition at each element midpoint projected on the circle.
+int AddCircle(Mesh& mesh, const Vec2& center, double radius, int n, bool water_inside,
+              const std::function<ElementBc(const Vec2& on_circle)>& bc_of_point,
+              const std::string& name, BoundaryKind kind = BoundaryKind::kMixed,
+              double conductivity_ratio = 1.0);
+
+/// Appends all of `other` (boundaries renumbered) to `mesh`.
+void Append(Mesh& mesh, const Mesh& other);
+
+/// Checks the geometry: each boundary closed and simple, oriented with the water on its left,
+/// boundaries not crossing, every body inside the tank and outside every other body.
+/// Throws InputError naming the boundary and the problem.
+void ValidateMesh(const Mesh& mesh);
+
+}  // namespace efish::bem

@@ -1,0 +1,107 @@
+// The 2-D Laplace BEM with constant elements and midpoint collocation (PHYSICS.md section 2):
+//   1/2 phi_l + sum_m H_lm phi_m - sum_m G_lm q_m [- C] = phi_inc(x_l)
+// with Dirichlet / Neumann elements, floating perfect conductors, finite-conductivity bodies
+// (a second BIE inside), and bounded (tank) or unbounded water.
+//
+// Degenerate scale: the log kernel is taken as ln(ell / r) with ell = the mesh diameter, which
+// keeps the boundary's logarithmic capacity below ell/2 (never 1) and makes the discrete
+// problem exactly independent of the length unit. Unbounded water adds the unknown potential at
+// infinity C with the zero-total-current condition; a problem with no Dirichlet data (defined
+// only up to a constant) adds C with a zero-mean gauge on its first boundary.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "efish/bem/mesh.h"
+
+namespace efish::bem {
+
+/// An incident (applied) potential, harmonic everywhere: phi = phi_inc + scattered part.
+/// Used for the unbounded uniform-field references; null = none.
+using IncidentField = std::function<double(const Vec2&)>;
+
+/// The unknown layout of a mesh's linear system (rows and columns share the numbering).
+/// Per element: one primary unknown (q for Dirichlet and floating elements, phi otherwise);
+/// per transmission element: its flux q as a second unknown (and the inside BIE as a row);
+/// per floating boundary: its potential (and the zero-current row); optionally the constant C.
+struct Layout {
+  std::vector<int> primary;       ///< per element
+  std::vector<int> transmission;  ///< per element, -1 unless on a transmission boundary
+  std::vector<int> floating;      ///< per boundary, -1 unless floating
+  int constant = -1;              ///< C (potential at infinity or gauge), -1 if absent
+  bool gauge = false;             ///< C's row is the zero-mean gauge, else the zero-current row
+  int size = 0;
+
+  /// The layout of `mesh`. Unknowns are numbered element by element in mesh order (each
+  /// element's primary, then its transmission flux), then the floating potentials, then C, so a
+  /// mesh whose static boundaries come first has its static unknowns first.
+  static Layout Of(const Mesh& mesh);
+};
+
+/// The solved boundary data.
+struct Solution {
+  Eigen::VectorXd phi;  ///< potential on each element [V]
+  Eigen::VectorXd q;    ///< dphi/dn on each element (water side, n out of the water) [V/m]
+  std::vector<double> floating_potential;  ///< per boundary (NaN unless floating) [V]
+  double constant = 0.0;   ///< C: the potential at infinity (unbounded) or the gauge shift
+  double log_scale = 0.0;  ///< ln(ell) of the kernel used
+};
+
+struct SolveOptions {
+  IncidentField incident;  ///< only for unbounded water
+};
+
+/// Assembles the full system and solves it by dense LU (the reference path).
+Solution SolveDense(const Mesh& mesh, const SolveOptions& options = {});
+
+/// Electrode currents I_i = - gamma eta sum_{m in e_i} q_m L_m [A] (current INTO electrode i).
+std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution& s, double conductivity,
+                                      double eta);
+
+/// sum over ALL elements of q_m L_m times -gamma eta [A]: zero for exact conservation.
+double ConservationResidual(const Mesh& mesh, const Solution& s, double conductivity, double eta);
+
+/// Potential and electric field at a point: in the water, or inside a transmission body.
+/// Returns NaN inside an insulating / conducting body or outside the tank.
+struct FieldSample {
+  double phi;  ///< [V]
+  Vec2 e;      ///< E = -grad phi [V/m]
+};
+FieldSample EvaluateField(const Mesh& mesh, const Solution& s, const Vec2& x,
+                          const SolveOptions& options = {});
+
+// ---- building blocks shared by the dense and the step solvers -------------------------------
+
+/// ln(ell) used for a mesh (ell = its diameter).
+double LogScaleOf(const Mesh& mesh);
+
+/// A view of the system matrix: the rows [row0, row0 + A.rows()) and columns
+/// [col0, col0 + A.cols()) of the global system; b is the right-hand side of those rows.
+struct Block {
+  Eigen::Ref<Eigen::MatrixXd> A;
+  Eigen::Ref<Eigen::VectorXd> b;
+  int row0, col0;
+};
+
+/// Adds the contributions of the element pairs (l, m), l in [l0, l1) (rows: the BIE at x_l and
+/// the inside BIE if l is on a transmission body), m in [m0, m1) (columns of m's unknowns, or the
+/// right-hand side for its known data) to the block. Entries outside the block are skipped.
+void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
+                     int m0, int m1, Block& block);
+
+/// Adds the entries that do not come from element pairs: C's column in the rows of elements
+/// [l0, l1), and the entries of the C row and the floating rows in the columns of elements
+/// [m0, m1) (with their right-hand side).
+void AddGlobalEntries(const Mesh& mesh, const Layout& layout, int l0, int l1, int m0, int m1,
+                      Block& block);
+
+/// Adds the incident potential to the right-hand side of the rows of elements [l0, l1).
+void AddIncident(const Mesh& mesh, const Layout& layout, int l0, int l1,
+                 const IncidentField& incident, Block& block);
+
+/// Reads the solution vector back into boundary data.
+Solution Unpack(const Mesh& mesh, const Layout& layout, const Eigen::VectorXd& x, double log_scale);
+
+}  // namespace efish::bem

@@ -1,0 +1,286 @@
+#include "efish/bem/solver.h"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+
+#include "efish/bem/kernels.h"
+#include "efish/core/error.h"
+
+namespace efish::bem {
+
+namespace {
+
+bool HasDirichlet(const Mesh& mesh) {
+  for (const auto& e : mesh.elements) {
+    if (mesh.boundaries[e.boundary].kind == BoundaryKind::kMixed && e.bc.type == Bc::kDirichlet) {
+      return true;
+    }
+  }
+  return false;
+}
+
+int OuterBoundary(const Mesh& mesh) {
+  for (std::size_t i = 0; i < mesh.boundaries.size(); ++i) {
+    if (mesh.boundaries[i].outer) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// Puts a value into a block if (row, col) falls inside it.
+struct Writer {
+  Block& blk;
+  void Add(int row, int col, double v) {
+    const int r = row - blk.row0, c = col - blk.col0;
+    if (r >= 0 && r < blk.A.rows() && c >= 0 && c < blk.A.cols()) blk.A(r, c) += v;
+  }
+  void Rhs(int row, double v) {
+    const int r = row - blk.row0;
+    if (r >= 0 && r < blk.b.size()) blk.b(r) += v;
+  }
+};
+
+}  // namespace
+
+Layout Layout::Of(const Mesh& mesh) {
+  Layout L;
+  L.primary.assign(mesh.size(), -1);
+  L.transmission.assign(mesh.size(), -1);
+  L.floating.assign(mesh.boundaries.size(), -1);
+  int idx = 0;
+  for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi) {
+    const Boundary& b = mesh.boundaries[bi];
+    for (int m = b.first; m < b.first + b.count; ++m) {
+      L.primary[m] = idx++;
+      if (b.kind == BoundaryKind::kTransmission) L.transmission[m] = idx++;
+    }
+    if (b.kind == BoundaryKind::kFloating) L.floating[bi] = idx++;
+  }
+  const bool dirichlet = HasDirichlet(mesh);
+  if (mesh.Bounded()) {
+    if (!dirichlet) {  // defined up to a constant: gauge it
+      L.constant = idx++;
+      L.gauge = true;
+    }
+  } else if (dirichlet) {  // potential at infinity, zero total current
+    L.constant = idx++;
+  }
+  L.size = idx;
+  return L;
+}
+
+double LogScaleOf(const Mesh& mesh) {
+  return std::log(mesh.Diameter());
+}
+
+void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
+                     int m0, int m1, Block& block) {
+  Writer w{block};
+  for (int l = l0; l < l1; ++l) {
+    const Element& el = mesh.elements[l];
+    const Vec2 x = el.Midpoint();
+    const int row = layout.primary[l];
+    const int row_in = layout.transmission[l];  // inside BIE, if any
+    for (int m = m0; m < m1; ++m) {
+      const Element& em = mesh.elements[m];
+      const Boundary& bm = mesh.boundaries[em.boundary];
+      const Layers k = StraightLayers(x, em.a, em.b, log_scale, l == m);
+      const double G = k.single;
+      const double jump = l == m ? 0.5 : 0.0;
+      const double H = k.dbl + jump;
+      switch (bm.kind) {
+        case BoundaryKind::kMixed:
+          if (em.bc.type == Bc::kDirichlet) {
+            w.Add(row, layout.primary[m], -G);
+            w.Rhs(row, -H * em.bc.value);
+          } else {
+            w.Add(row, layout.primary[m], H);
+            w.Rhs(row, G * em.bc.value);
+          }
+          break;
+        case BoundaryKind::kFloating:
+          w.Add(row, layout.primary[m], -G);
+          w.Add(row, layout.floating[em.boundary], H);
+          break;
+        case BoundaryKind::kTransmission:
+          w.Add(row, layout.primary[m], H);
+          w.Add(row, layout.transmission[m], -G);
+          if (row_in >= 0 && el.boundary == em.boundary) {
+            // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
+            w.Add(row_in, layout.primary[m], jump - k.dbl);
+            w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
+          }
+          break;
+      }
+    }
+  }
+}
+
+void AddGlobalEntries(const Mesh& mesh, const Layout& layout, int l0, int l1, int m0, int m1,
+                      Block& block) {
+  Writer w{block};
+  const int c = layout.constant;
+  if (c >= 0) {
+    for (int l = l0; l < l1; ++l) w.Add(layout.primary[l], c, -1.0);
+  }
+  const int outer = OuterBoundary(mesh);
+  for (int m = m0; m < m1; ++m) {
+    const Element& em = mesh.elements[m];
+    const Boundary& bm = mesh.boundaries[em.boundary];
+    const double L = em.Length();
+    if (bm.kind == BoundaryKind::kFloating)
+      w.Add(layout.floating[em.boundary], layout.primary[m], L);
+    if (c < 0) continue;
+    if (layout.gauge) {
+      if (em.boundary == outer) w.Add(c, layout.primary[m], L);  // mean phi on the tank = 0
+      continue;
+    }
+    switch (bm.kind) {
+      case BoundaryKind::kMixed:
+        if (em.bc.type == Bc::kDirichlet) {
+          w.Add(c, layout.primary[m], L);
+        } else {
+          w.Rhs(c, -L * em.bc.value);
+        }
+        break;
+      case BoundaryKind::kFloating:
+        w.Add(c, layout.primary[m], L);
+        break;
+      case BoundaryKind::kTransmission:
+        w.Add(c, layout.transmission[m], L);
+        break;
+    }
+  }
+}
+
+void AddIncident(const Mesh& mesh, const Layout& layout, int l0, int l1,
+                 const IncidentField& incident, Block& block) {
+  if (!incident) return;
+  Writer w{block};
+  for (int l = l0; l < l1; ++l) w.Rhs(layout.primary[l], incident(mesh.elements[l].Midpoint()));
+}
+
+Solution Unpack(const Mesh& mesh, const Layout& layout, const Eigen::VectorXd& x,
+                double log_scale) {
+  Solution s;
+  const int n = mesh.size();
+  s.phi.resize(n);
+  s.q.resize(n);
+  s.log_scale = log_scale;
+  s.floating_potential.assign(mesh.boundaries.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t b = 0; b < mesh.boundaries.size(); ++b) {
+    if (layout.floating[b] >= 0) s.floating_potential[b] = x(layout.floating[b]);
+  }
+  for (int m = 0; m < n; ++m) {
+    const Element& e = mesh.elements[m];
+    const Boundary& b = mesh.boundaries[e.boundary];
+    const double u = x(layout.primary[m]);
+    switch (b.kind) {
+      case BoundaryKind::kMixed:
+        if (e.bc.type == Bc::kDirichlet) {
+          s.phi(m) = e.bc.value;
+          s.q(m) = u;
+        } else {
+          s.phi(m) = u;
+          s.q(m) = e.bc.value;
+        }
+        break;
+      case BoundaryKind::kFloating:
+        s.phi(m) = s.floating_potential[e.boundary];
+        s.q(m) = u;
+        break;
+      case BoundaryKind::kTransmission:
+        s.phi(m) = u;
+        s.q(m) = x(layout.transmission[m]);
+        break;
+    }
+  }
+  s.constant = layout.constant >= 0 ? x(layout.constant) : 0.0;
+  return s;
+}
+
+Solution SolveDense(const Mesh& mesh, const SolveOptions& options) {
+  if (mesh.elements.empty()) throw InputError("the BEM mesh is empty");
+  if (options.incident && mesh.Bounded()) {
+    throw InputError("an incident field is only meaningful in unbounded water");
+  }
+  const Layout layout = Layout::Of(mesh);
+  const double log_scale = LogScaleOf(mesh);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(layout.size, layout.size);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(layout.size);
+  Block block{A, b, 0, 0};
+  const int n = mesh.size();
+  AddElementPairs(mesh, layout, log_scale, 0, n, 0, n, block);
+  AddGlobalEntries(mesh, layout, 0, n, 0, n, block);
+  AddIncident(mesh, layout, 0, n, options.incident, block);
+  const Eigen::VectorXd x = A.partialPivLu().solve(b);
+  if (!x.allFinite()) throw InternalError("BEM solve produced non-finite values");
+  return Unpack(mesh, layout, x, log_scale);
+}
+
+std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution& s, double conductivity,
+                                      double eta) {
+  std::vector<double> I(mesh.ElectrodeCount(), 0.0);
+  for (int m = 0; m < mesh.size(); ++m) {
+    const int id = mesh.elements[m].bc.electrode;
+    if (id >= 0) I[id] -= conductivity * eta * s.q(m) * mesh.elements[m].Length();
+  }
+  return I;
+}
+
+double ConservationResidual(const Mesh& mesh, const Solution& s, double conductivity, double eta) {
+  double sum = 0.0;
+  for (int m = 0; m < mesh.size(); ++m) sum += s.q(m) * mesh.elements[m].Length();
+  return -conductivity * eta * sum;
+}
+
+FieldSample EvaluateField(const Mesh& mesh, const Solution& s, const Vec2& x,
+                          const SolveOptions& options) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  // Where is x? In the water, inside a body, or outside the tank.
+  int inside = -1;
+  for (std::size_t b = 0; b < mesh.boundaries.size(); ++b) {
+    const bool in = PointInPolygon(x, mesh.BoundaryVertices(static_cast<int>(b)));
+    if (mesh.boundaries[b].outer) {
+      if (!in) return {kNaN, {kNaN, kNaN}};
+    } else if (in) {
+      inside = static_cast<int>(b);
+    }
+  }
+  if (inside >= 0) {
+    const Boundary& b = mesh.boundaries[inside];
+    if (b.kind == BoundaryKind::kFloating) return {s.floating_potential[inside], Vec2::Zero()};
+    if (b.kind == BoundaryKind::kMixed) return {kNaN, {kNaN, kNaN}};
+    // Inside a conductive body: phi = sum (H phi - (gamma/gamma_in) G q) over its own elements.
+    double phi = 0.0;
+    Vec2 grad = Vec2::Zero();
+    for (int m = b.first; m < b.first + b.count; ++m) {
+      const Element& e = mesh.elements[m];
+      const Layers k = StraightLayers(x, e.a, e.b, s.log_scale, false);
+      const LayerGradients g = StraightLayerGradients(x, e.a, e.b);
+      const double qin = s.q(m) / b.conductivity_ratio;
+      phi += k.dbl * s.phi(m) - k.single * qin;
+      grad += g.dbl * s.phi(m) - g.single * qin;
+    }
+    return {phi, -grad};
+  }
+  double phi = s.constant;
+  Vec2 grad = Vec2::Zero();
+  if (options.incident) {
+    phi += options.incident(x);
+    const double h = 1e-6 * (1.0 + x.norm());
+    grad += Vec2(options.incident(x + Vec2(h, 0)) - options.incident(x - Vec2(h, 0)),
+                 options.incident(x + Vec2(0, h)) - options.incident(x - Vec2(0, h))) /
+            (2 * h);
+  }
+  for (int m = 0; m < mesh.size(); ++m) {
+    const Element& e = mesh.elements[m];
+    const Layers k = StraightLayers(x, e.a, e.b, s.log_scale, false);
+    const LayerGradients g = StraightLayerGradients(x, e.a, e.b);
+    phi += k.single * s.q(m) - k.dbl * s.phi(m);
+    grad += g.single * s.q(m) - g.dbl * s.phi(m);
+  }
+  return {phi, -grad};
+}
+
+}  // namespace efish::bem

@@ -1,0 +1,136 @@
+#include "efish/bem/solver.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/core/error.h"
+
+namespace efish::bem {
+namespace {
+
+ElementBc Dirichlet(double v, int electrode = -1) {
+  return {Bc::kDirichlet, v, electrode};
+}
+ElementBc Neumann(double g) {
+  return {Bc::kNeumann, g, -1};
+}
+
+Mesh Annulus(double a, double b, int n, double scale = 1.0) {
+  Mesh m;
+  AddCircle(
+      m, Vec2::Zero(), b * scale, 2 * n, true, [](const Vec2&) { return Dirichlet(1.0, 1); },
+      "outer");
+  AddCircle(
+      m, Vec2::Zero(), a * scale, n, false, [](const Vec2&) { return Dirichlet(0.0, 0); }, "inner");
+  return m;
+}
+
+TEST(Solver, AnnulusCurrentMatchesTheClosedForm) {
+  const double a = 0.1, b = 0.4;
+  const Mesh m = Annulus(a, b, 128);
+  ValidateMesh(m);
+  const Solution s = SolveDense(m);
+  const auto I = ElectrodeCurrents(m, s, 0.04, 1.0);
+  const double exact = 2 * kPi * 0.04 * (1.0 - 0.0) / std::log(b / a);
+  EXPECT_NEAR(I[0] / exact, 1.0, 2e-3);   // into the inner electrode (lower potential)
+  EXPECT_NEAR(I[1] / exact, -1.0, 2e-3);  // out of the outer one
+  EXPECT_LT(std::abs(ConservationResidual(m, s, 0.04, 1.0)), 1e-3 * exact);
+}
+
+TEST(Solver, CurrentsAreIndependentOfTheLengthUnit) {
+  // Metres and millimetres; the sizes straddle the degenerate scale of the textbook kernel.
+  for (double b : {0.4, 1.7 / 2, 2.5}) {
+    const Mesh m = Annulus(0.1, b, 64, 1.0), mm = Annulus(0.1, b, 64, 1000.0);
+    const auto I = ElectrodeCurrents(m, SolveDense(m), 0.04, 1.0);
+    const auto Imm = ElectrodeCurrents(mm, SolveDense(mm), 0.04, 1.0);
+    EXPECT_NEAR(Imm[0] / I[0], 1.0, 1e-9) << b;
+  }
+}
+
+TEST(Solver, InsulatingCylinderInUniformField) {
+  const double a = 0.05, E0 = 2.0;
+  Mesh m;
+  AddCircle(
+      m, Vec2::Zero(), a, 256, false, [](const Vec2&) { return Neumann(0.0); }, "cyl");
+  SolveOptions opt;
+  opt.incident = [E0](const Vec2& x) { return -E0 * x.x(); };
+  const Solution s = SolveDense(m, opt);
+  double err = 0.0;
+  for (int i = 0; i < m.size(); ++i) {
+    const Vec2 c = m.elements[i].Midpoint();
+    const double t = std::atan2(c.y(), c.x());
+    err = std::max(err, std::abs(s.phi(i) - (-2 * E0 * a * std::cos(t))));
+  }
+  EXPECT_LT(err, 1e-3 * E0 * a);
+  // Far field: phi -> -E0 x; field at a point off the cylinder against the exact solution.
+  const Vec2 x(0.12, 0.07);
+  const double r = x.norm(), t = std::atan2(x.y(), x.x());
+  const FieldSample f = EvaluateField(m, s, x, opt);
+  EXPECT_NEAR(f.phi, -E0 * r * std::cos(t) - E0 * a * a * std::cos(t) / r, 1e-5);
+  const double er = E0 * std::cos(t) * (1 - a * a / (r * r));
+  const double et = -E0 * std::sin(t) * (1 + a * a / (r * r));
+  EXPECT_NEAR(f.e.x(), er * std::cos(t) - et * std::sin(t), 1e-4);
+  EXPECT_NEAR(f.e.y(), er * std::sin(t) + et * std::cos(t), 1e-4);
+}
+
+TEST(Solver, ConductingAndConductiveCylinders) {
+  const double a = 0.05, E0 = 1.0;
+  SolveOptions opt;
+  opt.incident = [E0](const Vec2& x) { return -E0 * x.x(); };
+  for (double k : {0.2, 5.0, -1.0}) {  // -1: perfect conductor
+    Mesh m;
+    if (k < 0) {
+      AddCircle(
+          m, Vec2::Zero(), a, 256, false, [](const Vec2&) { return Neumann(0.0); }, "c",
+          BoundaryKind::kFloating);
+    } else {
+      AddCircle(
+          m, Vec2::Zero(), a, 256, false, [](const Vec2&) { return Neumann(0.0); }, "c",
+          BoundaryKind::kTransmission, k);
+    }
+    const Solution s = SolveDense(m, opt);
+    const double b2 = k < 0 ? 1.0 : (k - 1) / (k + 1);
+    double err_q = 0.0;
+    for (int i = 0; i < m.size(); ++i) {
+      const Vec2 c = m.elements[i].Midpoint();
+      const double t = std::atan2(c.y(), c.x());
+      err_q = std::max(err_q, std::abs(s.q(i) - E0 * std::cos(t) * (1 + b2)));
+    }
+    EXPECT_LT(err_q, 2e-3 * E0) << k;
+    if (k < 0) {
+      EXPECT_NEAR(s.floating_potential[0], 0.0, 1e-12);
+    } else {
+      // Inside: uniform field 2/(1+k) E0 along x.
+      const FieldSample f = EvaluateField(m, s, Vec2(0.01, 0.02), opt);
+      EXPECT_NEAR(f.e.x(), 2 / (1 + k) * E0, 1e-3) << k;
+      EXPECT_NEAR(f.e.y(), 0.0, 1e-3) << k;
+    }
+  }
+}
+
+TEST(Solver, RejectsBadGeometry) {
+  Mesh m = Annulus(0.1, 0.4, 32);
+  Mesh crossing;
+  AddCircle(
+      crossing, Vec2(0.35, 0.0), 0.1, 32, false, [](const Vec2&) { return Neumann(0.0); }, "rock");
+  Append(m, crossing);
+  EXPECT_THROW(ValidateMesh(m), InputError);
+  Mesh outside = Annulus(0.1, 0.4, 32);
+  Mesh far;
+  AddCircle(
+      far, Vec2(2.0, 0.0), 0.1, 32, false, [](const Vec2&) { return Neumann(0.0); }, "far");
+  Append(outside, far);
+  try {
+    ValidateMesh(outside);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "far lies outside the tank");
+  }
+  Mesh open = Annulus(0.1, 0.4, 32);
+  open.elements[3].b += Vec2(1e-3, 0);
+  EXPECT_THROW(ValidateMesh(open), InputError);
+}
+
+}  // namespace
+}  // namespace efish::bem
