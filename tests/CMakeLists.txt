@@ -9,3 +9,4 @@ set(EFISH_TEST_DEFS EFISH_BIN="$<TARGET_FILE:efish>" EFISH_SOURCE_DIR="${PROJECT
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(bem)
+add_subdirectory(validation)

@@ -1,1 +1,4 @@
-# Verification studies (reports) are added here by the BEM, dynamics and hydro issues.
+# Verification studies as a library: the efish tool writes their reports, ctest asserts them.
+efish_module(validation
+  SOURCES src/bem_convergence.cpp src/robot_mms.cpp
+  DEPS efish::bem efish::sim)

@@ -21,6 +21,7 @@ inline constexpr int kNotAvailable = 2;
 void NotAvailable(const std::string& name, const std::string& why);
 
 void AddRun(CLI::App& app);
+void AddConvergence(CLI::App& app);
 void AddPlaceholders(CLI::App& app);
 
 }  // namespace efish::cli

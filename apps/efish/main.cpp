@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("efish ") + efish::Version());
   app.require_subcommand(0, 1);
   efish::cli::AddRun(app);
+  efish::cli::AddConvergence(app);
   efish::cli::AddPlaceholders(app);
   try {
     app.parse(argc, argv);

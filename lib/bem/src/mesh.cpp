@@ -39,13 +39,29 @@ std::vector<Vec2> Mesh::BoundaryVertices(int i) const {
 
 namespace {
 
-// Cuts [0, len] into pieces of about h, graded geometrically from min_size toward each end
-// flagged singular. Returns the interior break points as fractions of len, ascending.
+// Cuts [0, len] into pieces of about h, graded toward each end flagged singular. Returns the
+// interior break points as fractions of len, ascending.
 std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, const Meshing& m) {
   const double h = m.element_size;
+  std::vector<double> breaks;
+  const bool graded = grade_start || grade_end;
+  if (m.grading == Grading::kAlgebraic && graded) {
+    // u uniform on [0, 1]; x = g(u), g = u^beta from a graded end (mirrored for the other end;
+    // both ends: each half maps from its end). The largest element is ~ beta * len / n.
+    const double beta = std::max(1.0, m.beta);
+    const int n = std::max(2, static_cast<int>(std::ceil(beta * len / h - 1e-9)));
+    auto g = [&](double u) {
+      if (grade_start && grade_end) {
+        return u < 0.5 ? 0.5 * std::pow(2 * u, beta) : 1.0 - 0.5 * std::pow(2 * (1 - u), beta);
+      }
+      return grade_start ? std::pow(u, beta) : 1.0 - std::pow(1.0 - u, beta);
+    };
+    for (int k = 1; k < n; ++k) breaks.push_back(g(static_cast<double>(k) / n));
+    return breaks;
+  }
   std::vector<double> sizes_start, sizes_end;
-  auto graded = [&](std::vector<double>& s, double budget) {
-    if (m.min_size <= 0.0 || m.ratio <= 1.0) return;
+  auto geometric = [&](std::vector<double>& s, double budget) {
+    if (m.grading != Grading::kGeometric || m.min_size <= 0.0 || m.ratio <= 1.0) return;
     double size = m.min_size, used = 0.0;
     while (size < h && used + size < budget) {
       s.push_back(size);
@@ -53,8 +69,8 @@ std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, con
       size *= m.ratio;
     }
   };
-  if (grade_start) graded(sizes_start, grade_end ? 0.5 * len : len);
-  if (grade_end) graded(sizes_end, grade_start ? 0.5 * len : len);
+  if (grade_start) geometric(sizes_start, grade_end ? 0.5 * len : len);
+  if (grade_end) geometric(sizes_end, grade_start ? 0.5 * len : len);
   double used = 0.0;
   for (double s : sizes_start) used += s;
   for (double s : sizes_end) used += s;
@@ -64,10 +80,8 @@ std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, con
   std::vector<double> sizes = sizes_start;
   for (int i = 0; i < n_mid; ++i) sizes.push_back(rest / n_mid);
   sizes.insert(sizes.end(), sizes_end.rbegin(), sizes_end.rend());
-  // Rescale to absorb round-off so that the pieces sum exactly to len.
   double total = 0.0;
   for (double s : sizes) total += s;
-  std::vector<double> breaks;
   double acc = 0.0;
   for (std::size_t i = 0; i + 1 < sizes.size(); ++i) {
     acc += sizes[i];
@@ -99,7 +113,17 @@ int AddPolygon(Mesh& mesh, const TaggedPolygon& polygon_in, bool water_inside, c
     const int tag = polygon.tags[i];
     const Vec2 a = polygon.Start(i), b = polygon.End(i);
     const double len = (b - a).norm();
-    const auto breaks = CutSegment(len, prev_tag != tag, next_tag != tag, meshing);
+    // Turning angles at the two ends of this segment.
+    const double cos_corner = std::cos(DegToRad(meshing.corner_angle_deg));
+    const Vec2 t = (b - a) / len;
+    const Vec2 t_prev = (a - polygon.Start((i + n - 1) % n)).normalized();
+    const Vec2 t_next = (polygon.End((i + 1) % n) - b).normalized();
+    const bool flagged = !polygon.corners.empty();
+    const bool corner_start = flagged ? polygon.corners[i] : t_prev.dot(t) < cos_corner;
+    const bool corner_end = flagged ? polygon.corners[(i + 1) % n] : t.dot(t_next) < cos_corner;
+    const bool grade_start = prev_tag != tag || corner_start;
+    const bool grade_end = next_tag != tag || corner_end;
+    const auto breaks = CutSegment(len, grade_start, grade_end, meshing);
     const ElementBc ebc = bc(tag);
     Vec2 start = a;
     for (std::size_t k = 0; k <= breaks.size(); ++k) {

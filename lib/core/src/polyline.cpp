@@ -28,6 +28,10 @@ TaggedPolygon Reversed(const TaggedPolygon& p) {
     r.vertices[k] = p.vertices[(n - k) % n];
     r.tags[k] = p.tags[(2 * n - k - 1) % n];
   }
+  if (!p.corners.empty()) {
+    r.corners.resize(n);
+    for (std::size_t k = 0; k < n; ++k) r.corners[k] = p.corners[(n - k) % n];
+  }
   return r;
 }
 

@@ -68,19 +68,29 @@ struct Mesh {
 /// Maps a segment tag to the boundary condition of the elements cut from that segment.
 using TagBc = std::function<ElementBc(int tag)>;
 
-/// Element sizes for cutting polygon segments.
+/// How polygon segments are cut into elements.
+enum class Grading {
+  kNone,       ///< uniform elements of about element_size
+  kGeometric,  ///< from min_size at a singular vertex, growing by `ratio` up to element_size
+  kAlgebraic,  ///< x = L (u)^beta toward a singular vertex (u uniform): sizes ~ h^beta there,
+               ///< ratios -> 1 as h -> 0, which keeps constant elements O(h^2) at corners
+};
+
+/// Element sizes for cutting polygon segments. Singular vertices: where the tag changes (an
+/// electrode edge: the flux has an r^-1/2 singularity there) and corners: the polygon's own
+/// corner flags when it has them, else vertices turning by more than corner_angle_deg.
 struct Meshing {
-  double element_size = 0.01;  ///< target length [m]
-  /// Geometric grading toward "singular" vertices (where the boundary condition changes, e.g. an
-  /// electrode edge): the first element there has length element_size / grading_levels^...;
-  /// min_size is the smallest element, ratio the growth factor (1 = uniform).
-  double min_size = 0.0;  ///< 0 = no grading
-  double ratio = 1.5;
+  double element_size = 0.01;  ///< target (largest) length [m]
+  Grading grading = Grading::kNone;
+  double min_size = 0.0;  ///< kGeometric: element at the singular vertex [m]
+  double ratio = 1.5;     ///< kGeometric: growth factor
+  double beta = 2.0;      ///< kAlgebraic: grading exponent (>= 1)
+  double corner_angle_deg = 1.0;
 };
 
 /// Appends a closed polygon as a boundary. `water_inside` = this is the tank. The polygon may be
 /// given in either orientation: it is reoriented so the water is on the left. Segments are cut
-/// into elements of about `meshing.element_size`, graded toward vertices where the tag changes.
+/// into elements of about `meshing.element_size`, graded toward singular vertices (Meshing).
 int AddPolygon(Mesh& mesh, const TaggedPolygon& polygon, bool water_inside, const TagBc& bc,
                const Meshing& meshing, const std::string& name,
                BoundaryKind kind = BoundaryKind::kMixed, double conductivity_ratio = 1.0);

@@ -14,6 +14,9 @@ namespace efish {
 struct TaggedPolygon {
   std::vector<Vec2> vertices;  ///< [m]
   std::vector<int> tags;       ///< one per segment (same size as vertices)
+  /// Optional: which vertices are genuine corners (for mesh grading). Empty = unknown (a mesher
+  /// then decides from the turning angle).
+  std::vector<bool> corners;
 
   std::size_t size() const { return vertices.size(); }
   const Vec2& Start(std::size_t i) const { return vertices[i]; }
