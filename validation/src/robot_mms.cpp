@@ -28,7 +28,7 @@ const std::array<double, 2> kJoints = {DegToRad(20.0), DegToRad(-15.0)};
 
 bem::Mesh RobotInTankMesh(double robot_h, bool manufactured) {
   bem::Mesh mesh;
-  TaggedPolygon tank{{{-1.0, -0.75}, {1.0, -0.75}, {1.0, 0.75}, {-1.0, 0.75}}, {0, 0, 0, 0}};
+  TaggedPolygon tank{{{-1.0, -0.75}, {1.0, -0.75}, {1.0, 0.75}, {-1.0, 0.75}}, {0, 0, 0, 0}, {}};
   bem::Meshing tank_meshing;
   tank_meshing.element_size = 4 * robot_h;
   tank_meshing.grading = bem::Grading::kAlgebraic;
