@@ -1,5 +1,6 @@
 # Helpers shared by every efish target: language level, warnings, sanitizers.
-set(EFISH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+set(EFISH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-restrict)
 
 function(efish_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)

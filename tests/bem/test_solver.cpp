@@ -134,3 +134,38 @@ TEST(Solver, RejectsBadGeometry) {
 
 }  // namespace
 }  // namespace efish::bem
+
+namespace efish::bem {
+namespace {
+
+TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
+  Mesh m;
+  TaggedPolygon tank{{{-1, -0.7}, {1, -0.7}, {1, 0.7}, {-1, 0.7}}, {0, 0, 0, 0}, {}};
+  AddPolygon(
+      m, tank, true, [](int) { return ElementBc{}; }, Meshing{0.05, Grading::kAlgebraic}, "t");
+  AddCircle(
+      m, Vec2(0.3, 0.2), 0.05, 40, false, [](const Vec2&) { return ElementBc{}; }, "c");
+  TaggedPolygon body{{{-0.2, 0.0}, {0.1, -0.02}, {0.1, 0.02}}, {1, 0, 0}, {}};
+  AddPolygon(
+      m, body, false, [](int) { return ElementBc{}; }, Meshing{0.004, Grading::kAlgebraic}, "b");
+  std::vector<double> Gf(m.size()), Hf(m.size()), Gr(m.size()), Hr(m.size());
+  const double ls = LogScaleOf(m);
+  double worst = 0.0;
+  for (int l = 0; l < m.size(); l += 7) {
+    KernelRow(m, l, 0, m.size(), ls, Gf.data(), Hf.data(), KernelPath::kFast);
+    KernelRow(m, l, 0, m.size(), ls, Gr.data(), Hr.data(), KernelPath::kReference);
+    for (int k = 0; k < m.size(); ++k) {
+      worst = std::max(
+          {worst, std::abs(Gf[k] - Gr[k]) / m.elements[k].Length(), std::abs(Hf[k] - Hr[k])});
+    }
+    // A sub-range (the block path) must give the same values.
+    const int b = m.boundaries[1].first, e = b + m.boundaries[1].count;
+    KernelRow(m, l, b, e, ls, Gf.data(), Hf.data(), KernelPath::kFast);
+    for (int k = b; k < e; ++k) EXPECT_NEAR(Gf[k - b], Gr[k], 1e-14);
+  }
+  // Both closed forms cancel ~ eps * distance / length for far elements (d/L ~ 1000 here).
+  EXPECT_LT(worst, 1e-11);
+}
+
+}  // namespace
+}  // namespace efish::bem

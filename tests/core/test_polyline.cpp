@@ -18,7 +18,7 @@ TEST(Polyline, SignedAreaAndOrientation) {
 }
 
 TEST(Polyline, ReversedKeepsTagsOnTheirSegments) {
-  TaggedPolygon p{Square(), {10, 11, 12, 13}};
+  TaggedPolygon p{Square(), {10, 11, 12, 13}, {}};
   const TaggedPolygon r = Reversed(p);
   ASSERT_EQ(r.size(), 4u);
   EXPECT_LT(SignedArea(r.vertices), 0.0);

@@ -45,6 +45,31 @@ std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, con
   const double h = m.element_size;
   std::vector<double> breaks;
   const bool graded = grade_start || grade_end;
+  if (m.grading == Grading::kAlgebraic && graded && m.graded_zone > 0.0) {
+    // Graded zones of length `zone` at the singular ends, uniform in between.
+    const int ends = (grade_start ? 1 : 0) + (grade_end ? 1 : 0);
+    if (len > (ends + 1) * m.graded_zone) {
+      Meshing whole = m;
+      whole.graded_zone = 0.0;
+      const double z = m.graded_zone;
+      std::vector<double> cuts;  // absolute positions
+      double pos = 0.0;
+      if (grade_start) {
+        for (double f : CutSegment(z, true, false, whole)) cuts.push_back(f * z);
+        cuts.push_back(z);
+        pos = z;
+      }
+      const double mid_end = grade_end ? len - z : len;
+      const int n_mid = std::max(1, static_cast<int>(std::ceil((mid_end - pos) / h - 1e-9)));
+      for (int k = 1; k < n_mid; ++k) cuts.push_back(pos + (mid_end - pos) * k / n_mid);
+      if (grade_end) {
+        cuts.push_back(mid_end);
+        for (double f : CutSegment(z, false, true, whole)) cuts.push_back(mid_end + f * z);
+      }
+      for (double& c : cuts) c /= len;
+      return cuts;
+    }
+  }
   if (m.grading == Grading::kAlgebraic && graded) {
     // u uniform on [0, 1]; x = g(u), g = u^beta from a graded end (mirrored for the other end;
     // both ends: each half maps from its end). The largest element is ~ beta * len / n.

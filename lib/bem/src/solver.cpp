@@ -1,8 +1,10 @@
 #include "efish/bem/solver.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
@@ -73,44 +75,106 @@ double LogScaleOf(const Mesh& mesh) {
   return std::log(mesh.Diameter());
 }
 
-void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
-                     int m0, int m1, Block& block) {
-  Writer w{block};
-  for (int l = l0; l < l1; ++l) {
-    const Element& el = mesh.elements[l];
-    const Vec2 x = el.Midpoint();
-    const int row = layout.primary[l];
-    const int row_in = layout.transmission[l];  // inside BIE, if any
+void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double* G, double* H,
+               KernelPath path) {
+  const Vec2 x = mesh.elements[l].Midpoint();
+  if (path == KernelPath::kReference) {
     for (int m = m0; m < m1; ++m) {
-      const Element& em = mesh.elements[m];
-      const Boundary& bm = mesh.boundaries[em.boundary];
-      const Layers k = StraightLayers(x, em.a, em.b, log_scale, l == m);
-      const double G = k.single;
-      const double jump = l == m ? 0.5 : 0.0;
-      const double H = k.dbl + jump;
-      switch (bm.kind) {
-        case BoundaryKind::kMixed:
-          if (em.bc.type == Bc::kDirichlet) {
+      const Element& e = mesh.elements[m];
+      const Layers k = StraightLayers(x, e.a, e.b, log_scale, l == m);
+      G[m - m0] = k.single;
+      H[m - m0] = k.dbl;
+    }
+    return;
+  }
+  // Fast path: the distance logarithm and the polar angle of each end point seen from x are
+  // shared by the two elements that meet there (boundaries are closed chains), so a row costs
+  // one log and one atan2 per vertex instead of two logs and three atan2 per element.
+  thread_local std::vector<double> lr2, ang;
+  const int n = m1 - m0;
+  lr2.resize(n + 1);
+  ang.resize(n + 1);
+  for (int m = m0; m < m1; ++m) {
+    const Vec2 d = mesh.elements[m].a - x;
+    lr2[m - m0] = std::log(d.squaredNorm());
+    ang[m - m0] = std::atan2(d.y(), d.x());
+  }
+  constexpr double kInv2Pi = 0.5 / kPi;
+  for (int m = m0; m < m1; ++m) {
+    const Element& e = mesh.elements[m];
+    const Boundary& b = mesh.boundaries[e.boundary];
+    // The element starting where this one ends: the next one on its closed boundary.
+    const int next = m + 1 < b.first + b.count ? m + 1 : b.first;
+    double lr2_b, ang_b;
+    if (next >= m0 && next < m1 && mesh.elements[next].a == e.b) {
+      lr2_b = lr2[next - m0];
+      ang_b = ang[next - m0];
+    } else {
+      const Vec2 d = e.b - x;
+      lr2_b = std::log(d.squaredNorm());
+      ang_b = std::atan2(d.y(), d.x());
+    }
+    double theta = ang_b - ang[m - m0];  // signed angle subtended, wrapped to (-pi, pi]
+    if (theta > kPi) theta -= 2 * kPi;
+    if (theta <= -kPi) theta += 2 * kPi;
+    const Vec2 ab = e.b - e.a;
+    const double len = ab.norm();
+    const Vec2 t = ab / len;
+    const Vec2 rel = x - e.a;
+    const double u = rel.dot(t);
+    const double eta = std::abs(Cross2(t, rel));
+    const bool self = l == m;
+    // int ln(ell/r) = -[xi ln rho - xi + eta atan(xi/eta)] + L ln ell between xi = -u, L - u;
+    // the atan terms sum to eta |theta|.
+    const double prim = 0.5 * ((len - u) * lr2_b + u * lr2[m - m0]) - len * (log_scale + 1.0) +
+                        (self ? 0.0 : eta * std::abs(theta));
+    G[m - m0] = -kInv2Pi * prim;
+    H[m - m0] = self ? 0.0 : -kInv2Pi * theta;
+  }
+}
+
+void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
+                     int m0, int m1, Block& block, KernelPath path) {
+#pragma omp parallel
+  {
+    std::vector<double> Grow(std::max(0, m1 - m0)), Hrow(std::max(0, m1 - m0));
+#pragma omp for schedule(static)
+    for (int l = l0; l < l1; ++l) {
+      Writer w{block};
+      const Element& el = mesh.elements[l];
+      const int row = layout.primary[l];
+      const int row_in = layout.transmission[l];  // inside BIE, if any
+      KernelRow(mesh, l, m0, m1, log_scale, Grow.data(), Hrow.data(), path);
+      for (int m = m0; m < m1; ++m) {
+        const Element& em = mesh.elements[m];
+        const Boundary& bm = mesh.boundaries[em.boundary];
+        const double G = Grow[m - m0];
+        const double jump = l == m ? 0.5 : 0.0;
+        const double H = Hrow[m - m0] + jump;
+        switch (bm.kind) {
+          case BoundaryKind::kMixed:
+            if (em.bc.type == Bc::kDirichlet) {
+              w.Add(row, layout.primary[m], -G);
+              w.Rhs(row, -H * em.bc.value);
+            } else {
+              w.Add(row, layout.primary[m], H);
+              w.Rhs(row, G * em.bc.value);
+            }
+            break;
+          case BoundaryKind::kFloating:
             w.Add(row, layout.primary[m], -G);
-            w.Rhs(row, -H * em.bc.value);
-          } else {
+            w.Add(row, layout.floating[em.boundary], H);
+            break;
+          case BoundaryKind::kTransmission:
             w.Add(row, layout.primary[m], H);
-            w.Rhs(row, G * em.bc.value);
-          }
-          break;
-        case BoundaryKind::kFloating:
-          w.Add(row, layout.primary[m], -G);
-          w.Add(row, layout.floating[em.boundary], H);
-          break;
-        case BoundaryKind::kTransmission:
-          w.Add(row, layout.primary[m], H);
-          w.Add(row, layout.transmission[m], -G);
-          if (row_in >= 0 && el.boundary == em.boundary) {
-            // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
-            w.Add(row_in, layout.primary[m], jump - k.dbl);
-            w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
-          }
-          break;
+            w.Add(row, layout.transmission[m], -G);
+            if (row_in >= 0 && el.boundary == em.boundary) {
+              // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
+              w.Add(row_in, layout.primary[m], jump - Hrow[m - m0]);
+              w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
+            }
+            break;
+        }
       }
     }
   }
@@ -205,7 +269,7 @@ Solution SolveDense(const Mesh& mesh, const SolveOptions& options) {
     throw InputError("an incident field is only meaningful in unbounded water");
   }
   const Layout layout = Layout::Of(mesh);
-  const double log_scale = LogScaleOf(mesh);
+  const double log_scale = options.log_scale.value_or(LogScaleOf(mesh));
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(layout.size, layout.size);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(layout.size);
   Block block{A, b, 0, 0};

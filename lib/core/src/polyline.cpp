@@ -36,10 +36,13 @@ TaggedPolygon Reversed(const TaggedPolygon& p) {
 }
 
 namespace {
+// Sign of the turn a -> b -> c; 0 when the three points are collinear to within round-off
+// (relative 1e-9 of the lengths involved, so nearly collinear chains are not mistaken for
+// crossings).
 int Orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
   const double v = Cross2(b - a, c - a);
   const double scale = (b - a).norm() * (c - a).norm();
-  if (std::abs(v) <= 1e-14 * scale) return 0;
+  if (std::abs(v) <= 1e-9 * scale) return 0;
   return v > 0 ? 1 : -1;
 }
 bool OnSegment(const Vec2& a, const Vec2& b, const Vec2& p) {

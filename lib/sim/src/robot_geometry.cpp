@@ -104,8 +104,8 @@ TaggedPolygon RobotOutline(const RobotGeometry& g, const Pose2& nose,
         const double rel = q[link - 1];
         const Vec2 J = origin[link];
         const Vec2 la = Perp(heading(link - 1)), lb = Perp(heading(link));
-        if (rel == 0.0) {
-          out.pop_back();  // A == B
+        if (std::abs(rel) * r < 1e-3 * g.arc_segment_m) {
+          out.pop_back();  // straight joint (to within a micrometre): A == B
         } else if ((side > 0) == (rel > 0)) {
           // Outer side: arc about the joint axis from A (kept) to B.
           const double a0 = std::atan2(side * la.y(), side * la.x());

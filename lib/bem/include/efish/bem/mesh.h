@@ -85,6 +85,10 @@ struct Meshing {
   double min_size = 0.0;  ///< kGeometric: element at the singular vertex [m]
   double ratio = 1.5;     ///< kGeometric: growth factor
   double beta = 2.0;      ///< kAlgebraic: grading exponent (>= 1)
+  /// kAlgebraic: length of the graded zone at each singular end [m]; the rest of a longer
+  /// segment is uniform. 0 = grade the whole segment (what convergence studies need: a graded
+  /// zone that shrinks with h would only give O(h) at corners).
+  double graded_zone = 0.0;
   double corner_angle_deg = 1.0;
 };
 

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "efish/bem/mesh.h"
@@ -51,6 +52,9 @@ struct Solution {
 
 struct SolveOptions {
   IncidentField incident;  ///< only for unbounded water
+  /// ln(ell) of the kernel; unset = ln(mesh diameter). The step solver fixes it for a scene so
+  /// that every step (and the dense reference it is checked against) uses the same kernel.
+  std::optional<double> log_scale;
 };
 
 /// Assembles the full system and solves it by dense LU (the reference path).
@@ -85,11 +89,20 @@ struct Block {
   int row0, col0;
 };
 
+/// Which kernel code fills the matrix: the fast row-wise path (default) or the per-pair
+/// closed forms of kernels.h (the slow, obviously correct reference it is tested against).
+enum class KernelPath { kFast, kReference };
+
+/// G and H (without the 1/2 jump) of the elements [m0, m1) seen from the midpoint of element l.
+void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double* G, double* H,
+               KernelPath path = KernelPath::kFast);
+
 /// Adds the contributions of the element pairs (l, m), l in [l0, l1) (rows: the BIE at x_l and
 /// the inside BIE if l is on a transmission body), m in [m0, m1) (columns of m's unknowns, or the
 /// right-hand side for its known data) to the block. Entries outside the block are skipped.
+/// Rows are filled in parallel (OpenMP) when built with it.
 void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
-                     int m0, int m1, Block& block);
+                     int m0, int m1, Block& block, KernelPath path = KernelPath::kFast);
 
 /// Adds the entries that do not come from element pairs: C's column in the rows of elements
 /// [l0, l1), and the entries of the C row and the floating rows in the columns of elements

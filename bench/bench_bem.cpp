@@ -1,0 +1,100 @@
+// Per-step cost of the electric solve at M ~ 1000 (robot ~200 elements in a tank ~800):
+// the full reassembly + dense LU baseline against the static-block reuse (Schur) path, run side
+// by side in one process; the ratio is printed at the end.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "efish/bem/solver.h"
+#include "efish/bem/step_solver.h"
+#include "efish/sim/electric_scene.h"
+
+namespace {
+
+using namespace efish;
+
+struct Setup {
+  bem::Mesh scene;
+  std::vector<bem::Mesh> robots;  // a few poses, cycled through
+};
+
+const Setup& GetSetup() {
+  static const Setup setup = [] {
+    Setup s;
+    Scenario scenario = ParseScenario(
+        "schema_version: 1\nobjects: [{name: A, center_m: [0.2, -0.15], radius_m: 0.05}]\n",
+        "bench");
+    ElectricMeshing m;
+    m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
+    m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges
+    s.scene = BuildSceneMesh(scenario, m);
+    RobotGeometry g;
+    for (int k = 0; k < 8; ++k) {
+      const double t = 0.1 * k;
+      s.robots.push_back(BuildRobotMesh(g, Pose2{Vec2(-0.3 + 0.02 * k, 0.01 * k), 0.05 * k},
+                                        {0.4 * std::sin(5 * t), 0.4 * std::sin(5 * t - 1.5)}, m));
+    }
+    std::fprintf(stderr, "scene %d elements, robot %d elements, M = %d\n", s.scene.size(),
+                 s.robots[0].size(), s.scene.size() + s.robots[0].size());
+    return s;
+  }();
+  return setup;
+}
+
+void BM_DenseStep(benchmark::State& state) {
+  const Setup& s = GetSetup();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    bem::Mesh all = s.scene;
+    bem::Append(all, s.robots[k++ % s.robots.size()]);
+    benchmark::DoNotOptimize(bem::SolveDense(all).q.data());
+  }
+}
+BENCHMARK(BM_DenseStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_ReuseStep(benchmark::State& state) {
+  const Setup& s = GetSetup();
+  static bem::StepSolver solver(s.scene);
+  std::size_t k = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(solver.Solve(s.robots[k++ % s.robots.size()]).q.data());
+}
+BENCHMARK(BM_ReuseStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_ReuseSetup(benchmark::State& state) {
+  const Setup& s = GetSetup();
+  for (auto _ : state) {
+    bem::StepSolver solver(s.scene);
+    benchmark::DoNotOptimize(&solver);
+  }
+}
+BENCHMARK(BM_ReuseSetup)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs) {
+      const std::string name = r.benchmark_name();
+      times[name.substr(0, name.find('/'))] = r.GetAdjustedRealTime();
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  std::map<std::string, double> times;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto d = reporter.times.find("BM_DenseStep"), r = reporter.times.find("BM_ReuseStep");
+  if (d != reporter.times.end() && r != reporter.times.end()) {
+    std::printf("\nper-step: dense %.2f ms, reuse %.2f ms, speed-up %.2fx; reuse rate %.1f Hz\n",
+                d->second, r->second, d->second / r->second, 1000.0 / r->second);
+  }
+  benchmark::Shutdown();
+  return 0;
+}

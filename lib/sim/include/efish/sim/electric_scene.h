@@ -1,0 +1,35 @@
+// Builds the BEM meshes of a scenario: the fixed scene (tank + objects) and the robot at a
+// given pose and joint angles, with its electrodes as Dirichlet elements.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "efish/bem/mesh.h"
+#include "efish/sim/robot_geometry.h"
+#include "efish/sim/scenario.h"
+
+namespace efish {
+
+/// Element sizes of the electric model.
+struct ElectricMeshing {
+  double scene_element_m = 0.01;   ///< tank walls and objects
+  double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
+};
+
+/// Tank + objects (the part that never moves). Throws InputError for impossible geometry.
+bem::Mesh BuildSceneMesh(const Scenario& scenario, const ElectricMeshing& meshing);
+
+/// The robot's contour: skin Neumann (insulating), electrode i Dirichlet at its potential.
+bem::Mesh BuildRobotMesh(const RobotGeometry& geometry, const Pose2& nose,
+                         const std::array<double, 2>& joints, const ElectricMeshing& meshing);
+
+/// Checks scene + robot together (closed, simple, inside the tank, not overlapping): throws
+/// InputError naming the offending bodies.
+void ValidateElectricScene(const bem::Mesh& scene, const bem::Mesh& robot);
+
+/// Electrode names e1..e5 in the order of RobotGeometry::electrodes.
+std::string ElectrodeName(int index);
+
+}  // namespace efish
