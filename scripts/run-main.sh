@@ -7,4 +7,6 @@ out=out/main
 mkdir -p "$out"
 build/bin/efish --version
 build/bin/efish run --check scenarios/default.yaml > "$out/scenario.resolved.yaml"
-echo "main job: resolved scenario in $out/scenario.resolved.yaml"
+build/bin/efish currents scenarios/default.yaml --field -1:1:161,-0.75:0.75:121 --out "$out"
+build/bin/efish convergence bem --out "$out/convergence"
+echo "main job: outputs in $out/"

@@ -47,8 +47,6 @@ void AddPlaceholders(CLI::App& app) {
     const char* issue;
   };
   static const Entry entries[] = {
-      {"currents", "Solve the electric problem of a scenario and print the electrode currents",
-       "issue 3"},
       {"validate", "Write a verification report (dynamics, hydro)", "issues 4 and 5"},
       {"table", "Build a free-space correction table", "issue 6"},
       {"paper", "Reproduce the paper's figures", "issue 7"},

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   efish::cli::AddRun(app);
   efish::cli::AddConvergence(app);
+  efish::cli::AddCurrents(app);
   efish::cli::AddPlaceholders(app);
   try {
     app.parse(argc, argv);

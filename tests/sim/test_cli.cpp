@@ -58,3 +58,42 @@ TEST(Cli, BadFlagIsAnError) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, CurrentsPrintsJsonAndWritesTheField) {
+  const auto scenario = efish::testing::WriteTempFile(
+      "efish_cli_currents.yaml",
+      "schema_version: 1\nobjects: [{name: A, center_m: [0.1, -0.12], radius_m: 0.05}]\n");
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_currents_out";
+  std::filesystem::remove_all(out);
+  const auto r = efish::testing::RunEfish("currents " + scenario.string() +
+                                          " --field -0.5:0.5:11,-0.3:0.3:7 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* key : {"\"e1\"", "\"e5\"", "conservation_residual_A", "\"elements\""}) {
+    EXPECT_NE(r.output.find(key), std::string::npos) << key << "\n" << r.output;
+  }
+  std::ifstream csv(out / "field.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "x_m,y_m,phi_V,Ex_V_m,Ey_V_m");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 77);
+}
+
+TEST(Cli, CurrentsRejectsImpossibleGeometry) {
+  const auto scenario = efish::testing::WriteTempFile(
+      "efish_cli_currents_bad.yaml",
+      "schema_version: 1\nobjects: [{name: A, center_m: [-0.7, 0.0], radius_m: 0.05}]\n");
+  auto r = efish::testing::RunEfish("currents " + scenario.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("object 'A' and robot overlap"), std::string::npos) << r.output;
+  r = efish::testing::RunEfish("currents " + scenario.string() +
+                               " --set robot.start.position_m=[5,0]");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("robot lies outside the tank"), std::string::npos) << r.output;
+}
+
+}  // namespace

@@ -77,6 +77,15 @@ bem::Mesh BuildSceneMesh(const Scenario& s, const ElectricMeshing& meshing) {
       }
     }
   }
+  const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
+  for (std::size_t i = 0; i < s.electric.electrodes.size(); ++i) {
+    const auto& e = s.electric.electrodes[i];
+    const int n = std::max(12, static_cast<int>(std::ceil(2 * kPi * e.radius_m / m.element_size)));
+    const bem::ElementBc bc{bem::Bc::kDirichlet, e.potential_V, first_id + static_cast<int>(i)};
+    bem::AddCircle(
+        mesh, e.center_m, e.radius_m, n, false, [bc](const Vec2&) { return bc; },
+        "electrode '" + e.name + "'");
+  }
   return mesh;
 }
 

@@ -18,7 +18,8 @@ struct ElectricMeshing {
   double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
 };
 
-/// Tank + objects (the part that never moves). Throws InputError for impossible geometry.
+/// Tank + objects + free-standing electrodes (the part that never moves). The free-standing
+/// electrodes get ids after the robot's five (5, 6, ...). Throws InputError for bad geometry.
 bem::Mesh BuildSceneMesh(const Scenario& scenario, const ElectricMeshing& meshing);
 
 /// The robot's contour: skin Neumann (insulating), electrode i Dirichlet at its potential.

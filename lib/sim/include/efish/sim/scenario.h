@@ -113,23 +113,43 @@ struct StartOptions {
 };
 
 struct RobotOptions {
+  bool present = true;  ///< false: no robot (e.g. free-standing electrodes only)
   StartOptions start;
   std::vector<double> joints_deg = {0.0, 0.0};  ///< initial joint angles q1, q2
   GaitOptions gait;
 
   template <class V>
   void Visit(V& v) {
+    v("present", present);
     v("start", start);
     v("joints_deg", joints_deg, schema::Range(-90.0, 90.0));
     v("gait", gait);
   }
 };
 
+/// A free-standing circular electrode (a body at an imposed potential), e.g. for calibration
+/// set-ups or analytic checks without the robot.
+struct ElectrodeBodyOptions {
+  std::string name = "electrode";
+  Vec2 center_m = Vec2::Zero();
+  double radius_m = 0.0075;
+  double potential_V = 0.0;
+
+  template <class V>
+  void Visit(V& v) {
+    v("name", name);
+    v("center_m", center_m);
+    v("radius_m", radius_m, schema::Positive());
+    v("potential_V", potential_V);
+  }
+};
+
 struct ElectricOptions {
-  double eta_m = 0.0165;                ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
-  double rate_hz = 20.0;                ///< electric solves per second of simulated time
-  double element_size_m = 0.01;         ///< target element length on walls and objects [m]
-  double robot_element_size_m = 0.004;  ///< target element length on the robot skin [m]
+  double eta_m = 0.0165;                         ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
+  double rate_hz = 20.0;                         ///< electric solves per second of simulated time
+  double element_size_m = 0.01;                  ///< target element length on walls and objects [m]
+  double robot_element_size_m = 0.004;           ///< target element length on the robot skin [m]
+  std::vector<ElectrodeBodyOptions> electrodes;  ///< free-standing electrodes (besides the robot's)
 
   template <class V>
   void Visit(V& v) {
@@ -137,6 +157,7 @@ struct ElectricOptions {
     v("rate_hz", rate_hz, schema::Positive());
     v("element_size_m", element_size_m, schema::Positive());
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
+    v("electrodes", electrodes);
   }
 };
 

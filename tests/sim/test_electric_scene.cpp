@@ -1,0 +1,155 @@
+#include "efish/sim/electric_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/bem/solver.h"
+#include "efish/bem/step_solver.h"
+#include "efish/core/error.h"
+
+namespace efish {
+namespace {
+
+Scenario Default() {
+  return ParseScenario(
+      "schema_version: 1\nobjects: [{name: A, center_m: [0.1, -0.12], radius_m: 0.05}]\n",
+      "t.yaml");
+}
+
+ElectricMeshing DefaultMeshing() {
+  return {0.01, 0.004};
+}
+
+TEST(RobotOutline, StaysASimpleContourOverTheJointRange) {
+  RobotGeometry g;
+  g.Validate();
+  for (double q1 = -60; q1 <= 60; q1 += 7.5) {
+    for (double q2 = -60; q2 <= 60; q2 += 7.5) {
+      const Pose2 nose{Vec2(0.1, -0.2), 0.7};
+      const TaggedPolygon p = RobotOutline(g, nose, {DegToRad(q1), DegToRad(q2)});
+      EXPECT_FALSE(FindSelfIntersection(p.vertices).has_value()) << q1 << " " << q2;
+      EXPECT_GT(SignedArea(p.vertices), 0.0);
+      const bem::Mesh m = BuildRobotMesh(g, nose, {DegToRad(q1), DegToRad(q2)}, DefaultMeshing());
+      EXPECT_NO_THROW(bem::ValidateMesh(m)) << q1 << " " << q2;
+    }
+  }
+}
+
+TEST(RobotOutline, ElectrodesHaveTheirSizeAndPlace) {
+  RobotGeometry g;
+  const TaggedPolygon p = RobotOutline(g, Pose2{}, {0.0, 0.0});
+  double length[6] = {0, 0, 0, 0, 0, 0};
+  Vec2 centre[6];
+  for (auto& c : centre) c.setZero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double l = (p.End(i) - p.Start(i)).norm();
+    length[p.tags[i]] += l;
+    centre[p.tags[i]] += l * 0.5 * (p.Start(i) + p.End(i));
+  }
+  for (int e = 1; e <= 5; ++e) {
+    centre[e] /= length[e];
+    EXPECT_NEAR(length[e], 0.015, e == 2 ? 1e-4 : 1e-12) << "e" << e;  // e2: chords of the arc
+  }
+  EXPECT_NEAR(centre[1].x(), -0.065, 1e-12);  // left side of the head
+  EXPECT_NEAR(centre[1].y(), 0.020, 1e-12);
+  EXPECT_NEAR(centre[3].y(), -0.020, 1e-12);  // right side
+  EXPECT_NEAR(centre[2].y(), 0.0, 1e-12);     // nose
+  EXPECT_NEAR(centre[4].x(), -0.350, 1e-12);  // fin, 40 mm before the tail tip
+  EXPECT_NEAR(centre[4].y(), 0.002, 1e-12);
+  EXPECT_NEAR(centre[5].y(), -0.002, 1e-12);
+  // The outline encloses the body: 40 mm modules to the fin, then the 4 mm fin (the nose arc's
+  // chords lose ~ pi r^2 (pi/n)^2 / 12 of its half disc: fine chords here).
+  g.arc_segment_m = 0.0005;
+  const TaggedPolygon fine = RobotOutline(g, Pose2{}, {0.0, 0.0});
+  const double area = 0.04 * (0.310 - 0.020) + 0.5 * kPi * 0.02 * 0.02 + 0.004 * 0.080;
+  EXPECT_NEAR(SignedArea(fine.vertices), area, 1e-7);
+}
+
+double Largest(const std::vector<double>& I) {
+  double m = 0.0;
+  for (double x : I) m = std::max(m, std::abs(x));
+  return m;
+}
+
+TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
+  Scenario s = Default();
+  s.objects.clear();
+  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh robot =
+      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
+  bem::Mesh all = scene;
+  bem::Append(all, robot);
+  const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
+  EXPECT_NEAR(I[0] / I[2], 1.0, 1e-9);
+  EXPECT_NEAR(I[3] / I[4], 1.0, 1e-9);
+  EXPECT_GT(I[0], 0.0);  // into the -5 V head electrodes
+  EXPECT_LT(I[3], 0.0);  // out of the +5 V fin electrodes
+}
+
+TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
+  Scenario s = Default();
+  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  // Object A at (0.1, -0.12); the robot passes above it, so A is on its right.
+  const bem::Mesh robot =
+      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0}, {0, 0}, DefaultMeshing());
+  bem::Mesh all = scene;
+  bem::Append(all, robot);
+  const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
+  EXPECT_LT(I[2], I[0]);  // e3 (right) below e1 (left): an insulator lowers the current
+}
+
+TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
+  const Scenario s = Default();
+  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh robot =
+      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4}, {0.3, -0.2}, DefaultMeshing());
+  bem::Mesh m = scene;
+  bem::Append(m, robot);
+  bem::Mesh mm = m;
+  for (auto& e : mm.elements) {
+    e.a *= 1000.0;
+    e.b *= 1000.0;
+  }
+  const auto I = bem::ElectrodeCurrents(m, bem::SolveDense(m), 0.04, 0.0165);
+  const auto Imm = bem::ElectrodeCurrents(mm, bem::SolveDense(mm), 0.04, 0.0165);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(Imm[i] / I[i], 1.0, 1e-9) << i;
+}
+
+TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
+  const Scenario s = Default();
+  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  bem::StepSolver solver(scene);
+  for (int k = 0; k < 6; ++k) {
+    const Pose2 nose{Vec2(-0.6 + 0.12 * k, 0.03 * k), 0.1 * k};
+    const bem::Mesh robot = BuildRobotMesh(
+        RobotGeometry{}, nose, {0.4 * std::sin(k), 0.4 * std::cos(k)}, DefaultMeshing());
+    ValidateElectricScene(scene, robot);
+    const bem::Solution sol = solver.Solve(robot);
+    const auto I = bem::ElectrodeCurrents(solver.combined(), sol, 0.04, 0.0165);
+    const double residual = bem::ConservationResidual(solver.combined(), sol, 0.04, 0.0165);
+    EXPECT_LT(std::abs(residual), 1e-6 * Largest(I)) << "pose " << k;
+    // The step path against the dense reference on the real robot geometry.
+    bem::SolveOptions opt;
+    opt.log_scale = solver.log_scale();
+    const auto Iref = bem::ElectrodeCurrents(solver.combined(),
+                                             bem::SolveDense(solver.combined(), opt), 0.04, 0.0165);
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(I[i] / Iref[i], 1.0, 1e-10);
+  }
+}
+
+TEST(ElectricScene, BadGeometryIsAnInputError) {
+  Scenario s = Default();
+  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh on_object =
+      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
+  EXPECT_THROW(ValidateElectricScene(scene, on_object), InputError);
+  const bem::Mesh outside =
+      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
+  EXPECT_THROW(ValidateElectricScene(scene, outside), InputError);
+  s.objects.push_back(s.objects[0]);  // two identical objects overlap
+  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(s, DefaultMeshing()), bem::Mesh{}), InputError);
+}
+
+}  // namespace
+}  // namespace efish
