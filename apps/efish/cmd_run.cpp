@@ -47,7 +47,6 @@ void AddPlaceholders(CLI::App& app) {
     const char* issue;
   };
   static const Entry entries[] = {
-      {"validate", "Write a verification report (dynamics, hydro)", "issues 4 and 5"},
       {"table", "Build a free-space correction table", "issue 6"},
       {"paper", "Reproduce the paper's figures", "issue 7"},
       {"calibrate", "Fit eta (and sensor parameters) to measured currents", "issue 9"},

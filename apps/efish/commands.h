@@ -23,6 +23,7 @@ void NotAvailable(const std::string& name, const std::string& why);
 void AddRun(CLI::App& app);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
+void AddValidate(CLI::App& app);
 void AddPlaceholders(CLI::App& app);
 
 }  // namespace efish::cli

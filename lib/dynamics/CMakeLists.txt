@@ -1,1 +1,3 @@
-efish_module(dynamics DEPS efish::core)
+efish_module(dynamics
+  SOURCES src/chain.cpp src/algorithms.cpp src/integrator.cpp
+  DEPS efish::core)

@@ -1,0 +1,44 @@
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "commands.h"
+#include "efish/core/io.h"
+#include "efish/sim/amphibot.h"
+#include "efish/validation/dynamics_checks.h"
+
+namespace efish::cli {
+
+void AddValidate(CLI::App& app) {
+  struct Args {
+    std::string what, out = "out/validate";
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("validate",
+                                 "Verification report of a model (dynamics; hydro "
+                                 "lands with issue 5)");
+  cmd->add_option("what", args->what, "Which model: dynamics, hydro")
+      ->required()
+      ->check(CLI::IsMember({"dynamics", "hydro"}));
+  cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
+  cmd->callback([args] {
+    if (args->what == "hydro") {
+      NotAvailable("validate hydro", "lands with issue 5");
+      return;
+    }
+    std::mt19937 rng(3);
+    const std::vector<validation::DynamicsReport> reports = {
+        validation::CheckDynamics("amphibot", AmphiBotChain(RobotGeometry{}, 1000.0), true),
+        validation::CheckDynamics("random10", validation::RandomChain(10, rng), false)};
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& r : reports) j.push_back(validation::ToJson(r));
+    const std::filesystem::path out(args->out);
+    WriteJson(out / "dynamics_validation.json", {{"reports", j}});
+    WriteFileAtomic(out / "dynamics_validation.md", validation::ToMarkdown(reports));
+    std::printf("dynamics validation: report in %s\n", (out / "dynamics_validation.md").c_str());
+  });
+}
+
+}  // namespace efish::cli

@@ -1,0 +1,54 @@
+// Time integration of a chain's state on SE(3) x R^n: RK4 (Runge-Kutta-Munthe-Kaas for the head
+// pose, classic RK4 for velocities and joints; the pose is only ever moved by the exponential map
+// and the quaternion renormalised, so it never drifts off SO(3)) and the semi-implicit
+// (symplectic) Euler scheme (velocities first, then the pose by the exponential of the new twist).
+// Forces (torques and external wrenches) come from a callback, so hydrodynamics, controllers
+// and the coupled simulator plug in without the integrator knowing them.
+#pragma once
+
+#include <functional>
+
+#include "efish/dynamics/algorithms.h"
+
+namespace efish::dyn {
+
+/// Fills the joint torques and the external wrenches (body coordinates) at time t for state s.
+/// `data` holds the kinematics of s (Kinematics() was called) for the callback to use.
+using ForceModel = std::function<void(double t, const State& s, const Data& data,
+                                      Eigen::VectorXd& tau, Wrenches& external)>;
+
+/// Time derivative of a state: head velocity (body twist), head acceleration, qd, qdd.
+struct StateRate {
+  Vec6 v0 = Vec6::Zero();
+  Vec6 a0 = Vec6::Zero();
+  Eigen::VectorXd qd, qdd;
+};
+
+enum class Scheme { kRK4, kSymplecticEuler };
+
+class Integrator {
+ public:
+  Integrator(const Model& model, ForceModel forces, Scheme scheme = Scheme::kRK4);
+
+  /// Advances s from t to t + dt.
+  void Step(double t, double dt, State& s);
+  /// Evaluates the dynamics at (t, s).
+  StateRate Rate(double t, const State& s);
+
+  const Data& data() const { return data_; }
+  const Model& model() const { return model_; }
+
+ private:
+  const Model& model_;
+  ForceModel forces_;
+  Scheme scheme_;
+  Data data_;
+  Eigen::VectorXd tau_;
+  Wrenches external_;
+};
+
+/// s + h * rate: the pose moves along the body twist rate.v0 (exponential map), the rest
+/// linearly. Used by both schemes.
+State Advance(const State& s, const StateRate& rate, double h);
+
+}  // namespace efish::dyn

@@ -1,0 +1,101 @@
+#include "efish/dynamics/integrator.h"
+
+#include <cmath>
+
+namespace efish::dyn {
+
+namespace {
+
+// SE(3) exponential of a body twist xi = [omega; v] * h: rotation increment and the
+// translation in the start frame.
+void ExpTwist(const Vec6& xi, Mat3& dR, Vec3& dp) {
+  const Vec3 w = xi.head<3>(), v = xi.tail<3>();
+  const double th = w.norm();
+  const Mat3 W = Skew(w);
+  if (th < 1e-8) {
+    dR = Mat3::Identity() + W + 0.5 * W * W;
+    dp = (Mat3::Identity() + 0.5 * W + W * W / 6.0) * v;
+    return;
+  }
+  const double a = std::sin(th) / th, b = (1 - std::cos(th)) / (th * th),
+               c = (th - std::sin(th)) / (th * th * th);
+  dR = Mat3::Identity() + a * W + b * W * W;
+  dp = (Mat3::Identity() + b * W + c * W * W) * v;
+}
+
+}  // namespace
+
+State Advance(const State& s, const StateRate& r, double h) {
+  State out = s;
+  Mat3 dR;
+  Vec3 dp;
+  ExpTwist(h * r.v0, dR, dp);
+  const Mat3 R = s.R();
+  out.position = s.position + R * dp;
+  out.orientation = Eigen::Quaterniond(R * dR).normalized();
+  out.v0 = s.v0 + h * r.a0;
+  out.q = s.q + h * r.qd;
+  out.qd = s.qd + h * r.qdd;
+  return out;
+}
+
+Integrator::Integrator(const Model& model, ForceModel forces, Scheme scheme)
+    : model_(model), forces_(std::move(forces)), scheme_(scheme), data_(model) {
+  tau_ = Eigen::VectorXd::Zero(model.joints());
+  external_.assign(model.bodies.size(), Vec6::Zero());
+}
+
+StateRate Integrator::Rate(double t, const State& s) {
+  tau_.setZero();
+  for (auto& f : external_) f.setZero();
+  if (forces_) {
+    Kinematics(model_, s, data_);
+    forces_(t, s, data_, tau_, external_);
+  }
+  ForwardDynamics(model_, s, tau_, external_, data_);
+  return {s.v0, data_.a0, s.qd, data_.qdd};
+}
+
+void Integrator::Step(double t, double dt, State& s) {
+  if (scheme_ == Scheme::kSymplecticEuler) {
+    const StateRate r = Rate(t, s);
+    State next = s;
+    next.v0 = s.v0 + dt * r.a0;
+    next.qd = s.qd + dt * r.qdd;
+    const StateRate with_new_velocity{next.v0, Vec6::Zero(), next.qd,
+                                      Eigen::VectorXd::Zero(s.q.size())};
+    next = Advance(next, with_new_velocity, dt);
+    s = next;
+    return;
+  }
+  // Runge-Kutta-Munthe-Kaas of order 4 for the pose (g' = g xi, body twist xi), classic RK4
+  // for the Euclidean part (v0, q, qd). The stage twists are pulled back to the Lie algebra at s
+  // by dexp^-1_{-u}(xi) = xi + [u, xi]/2 + [u, [u, xi]]/12 (enough for order 4).
+  auto dexpinv = [](const Vec6& u, const Vec6& xi) {
+    const Vec6 b1 = CrossMotion(u, xi);
+    return Vec6(xi + 0.5 * b1 + CrossMotion(u, b1) / 12.0);
+  };
+  auto stage = [&](const Vec6& u, double c, const StateRate& prev) {
+    StateRate r = prev;
+    r.v0 = u / (c * dt);  // so that Advance applies exactly the twist u
+    return Advance(s, r, c * dt);
+  };
+  const StateRate k1 = Rate(t, s);
+  const Vec6 K1 = dt * k1.v0;
+  const Vec6 u2 = 0.5 * K1;
+  const StateRate k2 = Rate(t + 0.5 * dt, stage(u2, 0.5, k1));
+  const Vec6 K2 = dt * dexpinv(u2, k2.v0);
+  const Vec6 u3 = 0.5 * K2;
+  const StateRate k3 = Rate(t + 0.5 * dt, stage(u3, 0.5, k2));
+  const Vec6 K3 = dt * dexpinv(u3, k3.v0);
+  const StateRate k4 = Rate(t + dt, stage(K3, 1.0, k3));
+  const Vec6 K4 = dt * dexpinv(K3, k4.v0);
+  StateRate sum;
+  sum.v0 = (K1 + 2 * K2 + 2 * K3 + K4) / (6.0 * dt);
+  sum.a0 = (k1.a0 + 2 * k2.a0 + 2 * k3.a0 + k4.a0) / 6.0;
+  sum.qd = (k1.qd + 2 * k2.qd + 2 * k3.qd + k4.qd) / 6.0;
+  sum.qdd = (k1.qdd + 2 * k2.qdd + 2 * k3.qdd + k4.qdd) / 6.0;
+  s = Advance(s, sum, dt);
+}
+
+}  // namespace efish::dyn

@@ -1,0 +1,23 @@
+// The Electro-AmphiBot as a floating-base chain (PHYSICS.md sections 1 and 3): head (body 0,
+// frame at the nose, x forward, z up), m2 (body 1, frame at joint 1) and m3 + caudal fin
+// (body 2, frame at joint 2), joints about z. Neutrally buoyant: each segment's mass is the
+// water density times its volume (boxes of width x height; the fin a thin plate), centre of
+// mass at the segment's geometric centre, inertia of a uniform box. The mass segments follow the
+// modules (head 0-130 mm, m2 130-220, m3 220-310, fin 310-390): each module's front 20 mm sits
+// ahead of its joint axis, as on the robot.
+#pragma once
+
+#include "efish/dynamics/chain.h"
+#include "efish/sim/robot_geometry.h"
+
+namespace efish {
+
+struct MassSegments {
+  double head_end_m = 0.130;  ///< end of the head module behind the nose
+  double m2_end_m = 0.220;    ///< end of m2 (m3 ends at fin_start_m)
+};
+
+dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3,
+                         const MassSegments& segments = {});
+
+}  // namespace efish

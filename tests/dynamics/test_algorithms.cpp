@@ -1,0 +1,88 @@
+// The dynamics checks of PHYSICS.md section 3 on the AmphiBot chain and a random 10-link chain.
+#include <gtest/gtest.h>
+
+#include "efish/dynamics/algorithms.h"
+#include "efish/dynamics/integrator.h"
+#include "efish/sim/amphibot.h"
+#include "efish/validation/dynamics_checks.h"
+#include "efish_testing.h"
+
+namespace efish::validation {
+namespace {
+
+const DynamicsReport& AmphiBot() {
+  static const DynamicsReport r =
+      CheckDynamics("amphibot", AmphiBotChain(RobotGeometry{}, 1000.0), true);
+  return r;
+}
+const DynamicsReport& Random10() {
+  static const DynamicsReport r = [] {
+    std::mt19937 rng(3);
+    return CheckDynamics("random10", RandomChain(10, rng), false);
+  }();
+  return r;
+}
+
+TEST(Dynamics, InverseThenForwardRoundTrips) {
+  EXPECT_LT(AmphiBot().roundtrip_error, 1e-10);
+  EXPECT_LT(Random10().roundtrip_error, 1e-10);
+}
+
+TEST(Dynamics, AbaEqualsTheMassMatrixSolution) {
+  for (const auto* r : {&AmphiBot(), &Random10()}) {
+    EXPECT_LT(r->aba_vs_crba_error, 1e-10) << r->model;
+    EXPECT_LT(r->mass_symmetry_error, 1e-12) << r->model;
+    EXPECT_GT(r->mass_min_eigenvalue, 0.0) << r->model;
+  }
+}
+
+TEST(Dynamics, VacuumConservesEnergyAndMomentum) {
+  for (const auto* r : {&AmphiBot(), &Random10()}) {
+    EXPECT_LT(r->energy_drift, 1e-8) << r->model;
+    EXPECT_LT(r->momentum_drift, 1e-8) << r->model;
+  }
+}
+
+TEST(Dynamics, IntegratorsReachTheirOrders) {
+  for (const auto* r : {&AmphiBot(), &Random10()}) {
+    EXPECT_GT(r->rk4_order, 3.9) << r->model;
+    EXPECT_GT(r->symplectic_order, 0.9) << r->model;
+  }
+}
+
+TEST(Dynamics, WorkEqualsTheChangeOfKineticEnergy) {
+  for (const auto* r : {&AmphiBot(), &Random10()})
+    EXPECT_LT(r->work_energy_error, 1e-6) << r->model;
+}
+
+TEST(Dynamics, InternalTorquesDoNotMoveTheCentreOfMass) {
+  for (const auto* r : {&AmphiBot(), &Random10()}) EXPECT_LT(r->com_drift_m, 1e-10) << r->model;
+}
+
+TEST(Dynamics, PlanarChainStaysPlanar) {
+  EXPECT_LT(AmphiBot().planarity_error, 1e-12);
+}
+
+TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
+  const dyn::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
+  ASSERT_EQ(m.joints(), 2);
+  double mass = 0.0;
+  for (const auto& b : m.bodies) mass += b.inertia(5, 5);
+  // 310 mm of 40 x 57 mm modules + an 80 x 4 x 57 mm fin, at 1000 kg/m^3.
+  EXPECT_NEAR(mass, 1000.0 * (0.310 * 0.04 * 0.057 + 0.080 * 0.004 * 0.057), 1e-12);
+}
+
+TEST(Dynamics, RotatingFreeBodyKeepsAUnitQuaternion) {
+  // A lone, asymmetric free body tumbling for 20 s: the orientation stays a rotation.
+  std::mt19937 rng(5);
+  dyn::Model m = RandomChain(0, rng);
+  dyn::State s = RandomState(m, rng, 3.0);
+  dyn::Integrator integ(m, {}, dyn::Scheme::kRK4);
+  for (int k = 0; k < 20000; ++k) integ.Step(k * 1e-3, 1e-3, s);
+  EXPECT_NEAR(s.orientation.norm(), 1.0, 1e-15);
+  const Mat3 R = s.R();
+  EXPECT_ALL_NEAR(R.transpose() * R, Mat3::Identity(), 1e-14);
+}
+
+}  // namespace
+}  // namespace efish::validation
