@@ -8,6 +8,8 @@
 #include "efish/core/io.h"
 #include "efish/sim/amphibot.h"
 #include "efish/validation/dynamics_checks.h"
+#include "efish/validation/hydro_checks.h"
+#include "plots.h"
 
 namespace efish::cli {
 
@@ -24,8 +26,16 @@ void AddValidate(CLI::App& app) {
       ->check(CLI::IsMember({"dynamics", "hydro"}));
   cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
   cmd->callback([args] {
+    const std::filesystem::path out(args->out);
     if (args->what == "hydro") {
-      NotAvailable("validate hydro", "lands with issue 5");
+      const validation::HydroReport r = validation::CheckHydro();
+      WriteJson(out / "hydro_validation.json", validation::ToJson(r));
+      WriteFileAtomic(out / "hydro_validation.md", validation::ToMarkdown(r));
+      RunPlotScript("plot_hydro.py",
+                    {(out / "hydro_validation.json").string(), (out / "hydro_speed.png").string()});
+      std::printf("hydro validation: paper gait %.4f m/s (%.3f BL/s); report in %s\n",
+                  r.paper_gait.speed_m_s, r.paper_gait.speed_bl_s,
+                  (out / "hydro_validation.md").c_str());
       return;
     }
     std::mt19937 rng(3);
@@ -34,7 +44,6 @@ void AddValidate(CLI::App& app) {
         validation::CheckDynamics("random10", validation::RandomChain(10, rng), false)};
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : reports) j.push_back(validation::ToJson(r));
-    const std::filesystem::path out(args->out);
     WriteJson(out / "dynamics_validation.json", {{"reports", j}});
     WriteFileAtomic(out / "dynamics_validation.md", validation::ToMarkdown(reports));
     std::printf("dynamics validation: report in %s\n", (out / "dynamics_validation.md").c_str());

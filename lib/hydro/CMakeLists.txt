@@ -1,1 +1,3 @@
-efish_module(hydro DEPS efish::dynamics)
+efish_module(hydro
+  SOURCES src/fluid.cpp
+  DEPS efish::dynamics)

@@ -99,3 +99,81 @@ void Integrator::Step(double t, double dt, State& s) {
 }
 
 }  // namespace efish::dyn
+
+namespace efish::dyn {
+
+PrescribedIntegrator::PrescribedIntegrator(const Model& model, ForceModel forces,
+                                           JointTrajectory joints)
+    : model_(model), forces_(std::move(forces)), joints_(std::move(joints)), data_(model) {
+  const int n = model.joints();
+  tau_ = tau_out_ = q_ = qd_ = qdd_ = Eigen::VectorXd::Zero(n);
+  external_.assign(model.bodies.size(), Vec6::Zero());
+}
+
+void PrescribedIntegrator::SyncJoints(double t, State& s) {
+  joints_.at(t, q_, qd_, qdd_);
+  s.q = q_;
+  s.qd = qd_;
+}
+
+Vec6 PrescribedIntegrator::HeadAcceleration(double t, const State& s_in) {
+  State s = s_in;
+  joints_.at(t, q_, qd_, qdd_);
+  s.q = q_;
+  s.qd = qd_;
+  tau_.setZero();
+  for (auto& f : external_) f.setZero();
+  if (forces_) {
+    Kinematics(model_, s, data_);
+    forces_(t, s, data_, tau_, external_);
+  }
+  Vec6 a0;
+  InverseDynamics(model_, s, qdd_, external_, data_, a0, tau_out_);
+  return a0;
+}
+
+void PrescribedIntegrator::Step(double t, double dt, State& s) {
+  auto dexpinv = [](const Vec6& u, const Vec6& xi) {
+    const Vec6 b1 = CrossMotion(u, xi);
+    return Vec6(xi + 0.5 * b1 + CrossMotion(u, b1) / 12.0);
+  };
+  auto head = [&](const Vec6& u, const Vec6& dv) {  // s advanced by twist u, velocity dv
+    StateRate r;
+    r.v0 = u;
+    r.a0 = dv;
+    r.qd = Eigen::VectorXd::Zero(s.q.size());
+    r.qdd = r.qd;
+    return Advance(s, r, 1.0);
+  };
+  const Vec6 a1 = HeadAcceleration(t, s);
+  const Vec6 K1 = dt * s.v0;
+  const State s2 = head(0.5 * K1, 0.5 * dt * a1);
+  const Vec6 a2 = HeadAcceleration(t + 0.5 * dt, s2);
+  const Vec6 K2 = dt * dexpinv(0.5 * K1, s2.v0);
+  const State s3 = head(0.5 * K2, 0.5 * dt * a2);
+  const Vec6 a3 = HeadAcceleration(t + 0.5 * dt, s3);
+  const Vec6 K3 = dt * dexpinv(0.5 * K2, s3.v0);
+  const State s4 = head(K3, dt * a3);
+  const Vec6 a4 = HeadAcceleration(t + dt, s4);
+  const Vec6 K4 = dt * dexpinv(K3, s4.v0);
+  s = head((K1 + 2 * K2 + 2 * K3 + K4) / 6.0, dt * (a1 + 2 * a2 + 2 * a3 + a4) / 6.0);
+  SyncJoints(t + dt, s);
+}
+
+Vec6 TetherWrench(const Model& model, const ForceModel& forces, const JointTrajectory& joints,
+                  double t, State& s, Data& data) {
+  const int n = model.joints();
+  Eigen::VectorXd q(n), qd(n), qdd(n), tau = Eigen::VectorXd::Zero(n);
+  joints.at(t, q, qd, qdd);
+  s.q = q;
+  s.qd = qd;
+  s.v0.setZero();
+  Wrenches external(model.bodies.size(), Vec6::Zero());
+  if (forces) {
+    Kinematics(model, s, data);
+    forces(t, s, data, tau, external);
+  }
+  return GeneralizedForces(model, s, Vec6::Zero(), qdd, external, data).head<6>();
+}
+
+}  // namespace efish::dyn

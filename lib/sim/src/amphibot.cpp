@@ -39,4 +39,35 @@ dyn::Model AmphiBotChain(const RobotGeometry& g, double rho, const MassSegments&
   return model;
 }
 
+hydro::Geometry AmphiBotHydro(const RobotGeometry& g, const MassSegments& seg, int n) {
+  hydro::Geometry h;
+  auto add = [&](int body, double s0, double s1, double s_joint, double width) {
+    hydro::LinkSlices* link = nullptr;
+    for (auto& l : h.links) {
+      if (l.body == body) link = &l;
+    }
+    if (!link) {
+      h.links.push_back({body, {}});
+      link = &h.links.back();
+    }
+    const double ds = (s1 - s0) / n;
+    for (int k = 0; k < n; ++k) {
+      const double s = s0 + (k + 0.5) * ds;
+      link->slices.push_back(
+          {s_joint - s, ds, 0.5 * width, 0.5 * g.height_m, 2 * (width + g.height_m)});
+    }
+  };
+  add(0, 0.0, seg.head_end_m, 0.0, g.width_m);
+  add(1, seg.head_end_m, seg.m2_end_m, g.joint1_m, g.width_m);
+  add(2, seg.m2_end_m, g.fin_start_m, g.joint2_m, g.width_m);
+  add(2, g.fin_start_m, g.length_m, g.joint2_m, g.fin_thickness_m);
+  h.tail_body = 2;
+  h.tail_x = g.joint2_m - g.length_m;
+  h.tail_half_height = 0.5 * g.height_m;
+  h.nose_body = 0;
+  h.nose_x = 0.0;
+  h.frontal_area = g.width_m * g.height_m;
+  return h;
+}
+
 }  // namespace efish

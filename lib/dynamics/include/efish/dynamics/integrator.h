@@ -52,3 +52,42 @@ class Integrator {
 State Advance(const State& s, const StateRate& rate, double h);
 
 }  // namespace efish::dyn
+
+namespace efish::dyn {
+
+/// Prescribed joint motion q(t), qd(t), qdd(t) (kinematically driven joints, e.g. imposed gaits).
+struct JointTrajectory {
+  std::function<void(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd)> at;
+};
+
+/// Integrates the free head of a chain whose joints follow a prescribed trajectory: the head
+/// acceleration comes from the floating-base inverse dynamics (hybrid dynamics), the head pose
+/// by RKMK4. Also reports the joint torques the motion requires.
+class PrescribedIntegrator {
+ public:
+  PrescribedIntegrator(const Model& model, ForceModel forces, JointTrajectory joints);
+
+  /// Advances the head of s from t to t + dt; s.q, s.qd are set to the trajectory at t + dt.
+  void Step(double t, double dt, State& s);
+  /// Sets s.q, s.qd to the trajectory at t.
+  void SyncJoints(double t, State& s);
+  /// Joint torques of the last evaluation.
+  const Eigen::VectorXd& torques() const { return tau_out_; }
+
+ private:
+  Vec6 HeadAcceleration(double t, const State& s);
+
+  const Model& model_;
+  ForceModel forces_;
+  JointTrajectory joints_;
+  Data data_;
+  Eigen::VectorXd tau_, tau_out_, q_, qd_, qdd_;
+  Wrenches external_;
+};
+
+/// The wrench (head coordinates) that holds the head still while the joints follow `joints` at
+/// time t: the negative of the net force the fluid and the body's motion exert on the tether.
+Vec6 TetherWrench(const Model& model, const ForceModel& forces, const JointTrajectory& joints,
+                  double t, State& s, Data& data);
+
+}  // namespace efish::dyn

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "efish/dynamics/chain.h"
+#include "efish/hydro/fluid.h"
 #include "efish/sim/robot_geometry.h"
 
 namespace efish {
@@ -19,5 +20,11 @@ struct MassSegments {
 
 dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3,
                          const MassSegments& segments = {});
+
+/// The slices of the same segments on the same bodies (box sections width x height, the fin a
+/// thin plate of the full height), `slices_per_module` per module, the trailing edge at the tail
+/// tip, the nose at the head's origin.
+hydro::Geometry AmphiBotHydro(const RobotGeometry& geometry, const MassSegments& segments = {},
+                              int slices_per_module = 8);
 
 }  // namespace efish

@@ -1,0 +1,87 @@
+// Fluid forces on a chain of rigid links (PHYSICS.md section 4; Boyer et al. 2008, Porez et al.
+// 2014): Lighthill's large-amplitude elongated-body theory (reactive) + Taylor-like drag
+// (resistive). Each link carries slices (planar cross-sections) along its body x axis (the
+// backbone, t = +x toward the nose, n = +y lateral, b = +z vertical).
+//
+// Reactive part. Each slice has the added masses of an ellipse of half-width b_y and half-height
+// b_z: m_n = rho pi b_z^2 (lateral), m_b = rho pi b_y^2 (vertical), none along t. They are
+// integrated into a 6x6 added inertia per link and folded into the link's inertia (implicit
+// added mass; FoldAddedMass). The chain dynamics then produce -(I_a a + v x* I_a v) on each link:
+// the -d/dt integral of the slices' momentum (Kirchhoff). What remains explicit is Lighthill's
+// terminal term at the trailing edge, F = -m_n u w n + 1/2 m_n w^2 t (u = V.t, w = V.n).
+//
+// Resistive part, per unit length, opposite to the slice's velocity:
+//   f = -1/2 rho [C_f P |u| u t + C_n (2 b_z) |w| w n],  nose: -1/2 rho C_x S_front |u| u t.
+#pragma once
+
+#include <vector>
+
+#include "efish/dynamics/chain.h"
+
+namespace efish::hydro {
+
+struct Slice {
+  double x;            ///< position along the link's body x axis [m]
+  double length;       ///< backbone length it stands for [m]
+  double half_width;   ///< b_y [m]
+  double half_height;  ///< b_z [m]
+  double perimeter;    ///< wetted perimeter [m]
+};
+
+struct LinkSlices {
+  int body = 0;
+  std::vector<Slice> slices;
+};
+
+struct Geometry {
+  std::vector<LinkSlices> links;
+  int tail_body = 0;            ///< body carrying the trailing edge
+  double tail_x = 0.0;          ///< trailing edge on that body's x axis [m]
+  double tail_half_height = 0;  ///< fin half-span for m_n at the tail [m]
+  int nose_body = 0;
+  double nose_x = 0.0;        ///< nose tip on the head's x axis [m]
+  double frontal_area = 0.0;  ///< S_front [m^2]
+};
+
+/// Which terms act, and the coefficients (documented defaults; a scenario can override them).
+struct Options {
+  double density = 1000.0;  ///< rho [kg/m^3]
+  bool added_mass = true;   ///< reactive: implicit added inertia
+  bool tail_term = true;    ///< reactive: Lighthill's terminal term
+  bool resistive = true;    ///< resistive drag
+  /// Skin friction: laminar flat plate 1.328 / sqrt(Re) at Re = U L / nu with U = 0.1 m/s,
+  /// L = 0.39 m, nu = 1e-6 m^2/s (Re = 39000): 0.0067.
+  double skin_friction = 0.0067;
+  double cross_flow = 1.8;  ///< C_n: flat-faced box in cross flow (1.5-2)
+  double nose_drag = 0.5;   ///< C_x: blunt nose
+};
+
+class Fluid {
+ public:
+  Fluid(Geometry geometry, Options options);
+
+  /// The 6x6 added inertia of `link` (body coordinates) from its slices.
+  dyn::Mat6 AddedInertia(const LinkSlices& link) const;
+
+  /// Sets each body's `added` inertia (zero when options.added_mass is off).
+  void FoldAddedMass(dyn::Model& model) const;
+
+  /// Adds the explicit fluid wrenches (tail term, resistive) for the body velocities in
+  /// data.v (call dyn::Kinematics first) to `out` (body coordinates).
+  void AddWrenches(const dyn::Data& data, dyn::Wrenches& out) const;
+
+  /// Power the explicit fluid wrenches deliver to the bodies [W] (negative: dissipated).
+  double Power(const dyn::Data& data) const;
+
+  const Geometry& geometry() const { return geometry_; }
+  const Options& options() const { return options_; }
+
+  /// Lateral added mass per unit length of a section of half-height b_z [kg/m].
+  double LateralAddedMass(double half_height) const;
+
+ private:
+  Geometry geometry_;
+  Options options_;
+};
+
+}  // namespace efish::hydro

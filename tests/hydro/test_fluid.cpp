@@ -1,0 +1,112 @@
+#include "efish/hydro/fluid.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "efish/dynamics/algorithms.h"
+#include "efish/sim/amphibot.h"
+#include "efish/validation/hydro_checks.h"
+#include "efish_testing.h"
+
+namespace efish {
+namespace {
+
+const validation::HydroReport& Report() {
+  static const validation::HydroReport r = [] {
+    validation::HydroOptions o;
+    o.sweeps = false;
+    return validation::CheckHydro(o);
+  }();
+  return r;
+}
+
+TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
+  const hydro::Fluid fluid(AmphiBotHydro(RobotGeometry{}), {});
+  for (const auto& link : fluid.geometry().links) {
+    const dyn::Mat6 I = fluid.AddedInertia(link);
+    EXPECT_ALL_NEAR(I, I.transpose(), 1e-15);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<dyn::Mat6>(I).eigenvalues().minCoeff(), -1e-12);
+    EXPECT_EQ(I(3, 3), 0.0);  // nothing along the tangent
+  }
+  // Lateral added mass per length for the 57 mm height: rho pi (0.0285)^2 = 2.55 kg/m.
+  EXPECT_NEAR(fluid.LateralAddedMass(0.0285), 2.5518, 1e-4);
+  double lateral = 0.0;
+  for (const auto& link : fluid.geometry().links) lateral += fluid.AddedInertia(link)(4, 4);
+  EXPECT_NEAR(lateral, 2.5518 * 0.390, 1e-3);
+}
+
+TEST(Fluid, ResistiveForcesOnlyDissipate) {
+  hydro::Options opt;
+  opt.tail_term = false;
+  const RobotGeometry g;
+  dyn::Model model = AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+  dyn::Data data(model);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 50; ++k) {
+    dyn::State s = dyn::State::Zero(model);
+    s.v0 << 0, 0, u(rng), u(rng), u(rng), 0;
+    s.q << u(rng), u(rng);
+    s.qd << u(rng), u(rng);
+    dyn::Kinematics(model, s, data);
+    EXPECT_LE(fluid.Power(data), 0.0);
+  }
+}
+
+TEST(Fluid, TailTermIsLighthillsAtTheTrailingEdge) {
+  hydro::Options opt;
+  opt.resistive = false;
+  const RobotGeometry g;
+  dyn::Model model = AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+  dyn::Data data(model);
+  dyn::State s = dyn::State::Zero(model);
+  s.v0 << 0, 0, 0, 0.1, 0.3, 0;  // straight body: u = 0.1, w = 0.3 everywhere
+  dyn::Kinematics(model, s, data);
+  dyn::Wrenches w(3, dyn::Vec6::Zero());
+  fluid.AddWrenches(data, w);
+  const double m = fluid.LateralAddedMass(0.5 * g.height_m);
+  EXPECT_NEAR(w[2](3), 0.5 * m * 0.09, 1e-15);                       // + 1/2 m w^2 t (thrust)
+  EXPECT_NEAR(w[2](4), -m * 0.1 * 0.3, 1e-15);                       // - m u w n
+  EXPECT_NEAR(w[2](2), (g.joint2_m - g.length_m) * w[2](4), 1e-15);  // applied at the tail tip
+  EXPECT_EQ(w[0].norm() + w[1].norm(), 0.0);
+}
+
+TEST(Hydro, ReactiveOnlyConservesBodyPlusAddedKineticEnergy) {
+  EXPECT_LT(Report().energy_drift, 1e-8);
+}
+
+TEST(Hydro, SteadyTranslationDalembertAndMunk) {
+  EXPECT_LT(Report().dalembert_force, 1e-12);
+  EXPECT_LT(Report().munk_error, 1e-8);
+}
+
+TEST(Hydro, TetheredThrustTendsToLighthill) {
+  const auto& l = Report().lighthill;
+  ASSERT_GE(l.size(), 3u);
+  for (std::size_t i = 1; i < l.size(); ++i) {
+    EXPECT_LT(l[i].amplitude_m, l[i - 1].amplitude_m);
+    EXPECT_LT(l[i].relative_error, l[i - 1].relative_error) << "error must decrease with H";
+    EXPECT_GT(l[i].thrust_N, 0.0);
+  }
+  EXPECT_LT(l.back().relative_error, 0.05);
+}
+
+TEST(Hydro, MirroredGaitMirrorsTheTrajectory) {
+  EXPECT_LT(Report().mirror_error, 1e-9);
+}
+
+TEST(Hydro, PaperGaitSwimsForwardStraightAndSlowerThanTheWave) {
+  const auto& p = Report().paper_gait;
+  EXPECT_GT(p.speed_m_s, 0.05);
+  EXPECT_LT(p.speed_m_s, 0.25);
+  EXPECT_LT(p.speed_m_s, p.wave_speed_m_s);
+  EXPECT_LT(p.periodic_change, 1e-3);    // periodic steady regime
+  EXPECT_LT(p.heading_drift_deg, 0.01);  // straight line
+}
+
+}  // namespace
+}  // namespace efish

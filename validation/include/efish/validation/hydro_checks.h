@@ -1,0 +1,52 @@
+// Verification of the hydrodynamic model (PHYSICS.md section 4) and the free-swimming study of
+// the AmphiBot with prescribed joint angles q_i(t) = alpha + A sin(2 pi nu t - 2 pi k i / N).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace efish::validation {
+
+struct LighthillPoint {
+  double amplitude_m;  ///< tail amplitude H of the tethered test body
+  double thrust_N;     ///< model: cycle-averaged tether force
+  double lighthill_N;  ///< 1/4 m w^2 H^2
+  double relative_error;
+};
+
+struct SwimPoint {
+  double frequency_hz, amplitude_deg, wave_number;
+  double speed_m_s;          ///< cycle-averaged forward speed in the periodic regime
+  double speed_bl_s;         ///< body lengths per second
+  double wave_speed_m_s;     ///< c = nu L / k
+  double slip;               ///< U / c
+  double strouhal;           ///< f (2 H_tail) / U
+  double periodic_change;    ///< |U(last period) - U(previous)| / U
+  double heading_drift_deg;  ///< change of the cycle-averaged heading per period (last 5)
+};
+
+struct HydroReport {
+  double energy_drift = 0;     ///< reactive only, no tail term, no torques: body + added KE, 10 s
+  double dalembert_force = 0;  ///< |net force| / (m_n L U^2), steady translation at incidence
+  double munk_error = 0;       ///< |moment - Munk| / |Munk|
+  std::vector<LighthillPoint> lighthill;
+  double mirror_error =
+      0;                 ///< (alpha, A) vs (-alpha, -A): max |y + y'|, |theta + theta'| over 10 s
+  SwimPoint paper_gait;  ///< nu = 0.8 Hz, A = 25 deg, k = 0.5
+  std::vector<SwimPoint> speed_vs_frequency, speed_vs_amplitude;
+};
+
+struct HydroOptions {
+  bool sweeps = true;  ///< the speed curves (slower)
+};
+
+HydroReport CheckHydro(const HydroOptions& options = {});
+
+/// Free swimming from rest with prescribed joints for `duration` seconds (RK4, dt = 1 ms).
+SwimPoint Swim(double frequency_hz, double amplitude_deg, double wave_number, double duration_s);
+
+nlohmann::json ToJson(const HydroReport& r);
+std::string ToMarkdown(const HydroReport& r);
+
+}  // namespace efish::validation

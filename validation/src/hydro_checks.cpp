@@ -1,0 +1,332 @@
+#include "efish/validation/hydro_checks.h"
+
+#include <cmath>
+#include <iomanip>
+#include <random>
+#include <sstream>
+
+#include "efish/dynamics/algorithms.h"
+#include "efish/dynamics/integrator.h"
+#include "efish/hydro/fluid.h"
+#include "efish/sim/amphibot.h"
+
+namespace efish::validation {
+
+using dyn::Vec6;
+
+namespace {
+
+dyn::ForceModel FluidForces(const hydro::Fluid& fluid) {
+  return [&fluid](double, const dyn::State&, const dyn::Data& data, Eigen::VectorXd&,
+                  dyn::Wrenches& external) { fluid.AddWrenches(data, external); };
+}
+
+// q_i(t) = alpha + A sin(2 pi nu t - 2 pi k i / N), i = 0..N-1.
+dyn::JointTrajectory Gait(int n, double nu, double A, double k, double alpha) {
+  return {[=](double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+    const double w = 2 * kPi * nu;
+    for (int i = 0; i < n; ++i) {
+      const double ph = w * t - 2 * kPi * k * i / n;
+      q(i) = alpha + A * std::sin(ph);
+      qd(i) = A * w * std::cos(ph);
+      qdd(i) = -A * w * w * std::sin(ph);
+    }
+  }};
+}
+
+struct Trace {
+  std::vector<double> t, x, y, theta, tail_x, tail_y;
+};
+
+Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double duration, double dt,
+                const hydro::Options& opt = {}) {
+  const RobotGeometry g;
+  dyn::Model model = AmphiBotChain(g, opt.density);
+  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+  fluid.FoldAddedMass(model);
+  const auto gait = Gait(model.joints(), nu, DegToRad(A_deg), k, DegToRad(alpha_deg));
+  dyn::PrescribedIntegrator integ(model, FluidForces(fluid), gait);
+  dyn::State s = dyn::State::Zero(model);
+  integ.SyncJoints(0.0, s);
+  dyn::Data data(model);
+  Trace tr;
+  const int steps = static_cast<int>(std::lround(duration / dt));
+  for (int n = 0; n <= steps; ++n) {
+    if (n > 0) integ.Step((n - 1) * dt, dt, s);
+    const Mat3 R = s.R();
+    tr.t.push_back(n * dt);
+    tr.x.push_back(s.position.x());
+    tr.y.push_back(s.position.y());
+    tr.theta.push_back(std::atan2(R(1, 0), R(0, 0)));
+    dyn::Kinematics(model, s, data);
+    Mat3 Rt;
+    Vec3 pt;
+    dyn::BodyPose(s, data, 2, Rt, pt);
+    const Vec3 tail = pt + Rt * Vec3(g.joint2_m - g.length_m, 0, 0);
+    tr.tail_x.push_back(tail.x());
+    tr.tail_y.push_back(tail.y());
+  }
+  return tr;
+}
+
+}  // namespace
+
+SwimPoint Swim(double nu, double A_deg, double k, double duration) {
+  const double dt = 1e-3;
+  const Trace tr = SwimTrace(nu, A_deg, k, 0.0, duration, dt);
+  const RobotGeometry g;
+  const int per = static_cast<int>(std::lround(1.0 / (nu * dt)));
+  const int n = static_cast<int>(tr.t.size()) - 1;
+  auto disp = [&](int a, int b) { return std::hypot(tr.x[b] - tr.x[a], tr.y[b] - tr.y[a]); };
+  SwimPoint p;
+  p.frequency_hz = nu;
+  p.amplitude_deg = A_deg;
+  p.wave_number = k;
+  p.speed_m_s = disp(n - per, n) * nu;
+  const double previous = disp(n - 2 * per, n - per) * nu;
+  p.periodic_change = std::abs(p.speed_m_s - previous) / p.speed_m_s;
+  p.speed_bl_s = p.speed_m_s / g.length_m;
+  p.wave_speed_m_s = nu * g.length_m / k;
+  p.slip = p.speed_m_s / p.wave_speed_m_s;
+  // Tail excursion across the mean path over the last period (peak to peak).
+  const double dx = tr.x[n] - tr.x[n - per], dy = tr.y[n] - tr.y[n - per];
+  const double len = std::hypot(dx, dy);
+  const Vec2 normal(-dy / len, dx / len);
+  double lo = 1e9, hi = -1e9;
+  for (int i = n - per; i <= n; ++i) {
+    // Tail position across the head's mean path.
+    const double across =
+        normal.dot(Vec2(tr.tail_x[i] - tr.x[n - per], tr.tail_y[i] - tr.y[n - per]));
+    lo = std::min(lo, across);
+    hi = std::max(hi, across);
+  }
+  p.strouhal = nu * (hi - lo) / p.speed_m_s;
+  // Straightness: change of the cycle-averaged heading over the last 5 periods, per period.
+  auto mean_heading = [&](int a) {
+    return std::atan2(tr.y[a + per] - tr.y[a], tr.x[a + per] - tr.x[a]);
+  };
+  p.heading_drift_deg = RadToDeg(std::abs(std::remainder(
+                            mean_heading(n - per) - mean_heading(n - 6 * per), 2 * kPi))) /
+                        5.0;
+  return p;
+}
+
+HydroReport CheckHydro(const HydroOptions& options) {
+  HydroReport r;
+  const RobotGeometry g;
+  // 1. Reactive only, no tail term, no torques: body + added-mass kinetic energy is conserved.
+  {
+    hydro::Options opt;
+    opt.tail_term = false;
+    opt.resistive = false;
+    dyn::Model model = AmphiBotChain(g, 1000.0);
+    const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+    fluid.FoldAddedMass(model);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    dyn::State s = dyn::State::Zero(model);
+    s.v0 << 0, 0, u(rng), 0.2 * u(rng), 0.2 * u(rng), 0;
+    s.q << 0.3 * u(rng), 0.3 * u(rng);
+    s.qd << u(rng), u(rng);
+    dyn::Data data(model);
+    const double e0 = dyn::KineticEnergy(model, s, data);
+    dyn::Integrator integ(model, FluidForces(fluid), dyn::Scheme::kRK4);
+    for (int n = 0; n < 10000; ++n) integ.Step(n * 1e-3, 1e-3, s);
+    r.energy_drift = std::abs(dyn::KineticEnergy(model, s, data) - e0) / e0;
+  }
+  // 2. Steady translation at incidence (rigid, straight), reactive only: d'Alembert and Munk.
+  {
+    hydro::Options opt;
+    opt.tail_term = false;
+    opt.resistive = false;
+    dyn::Model model = AmphiBotChain(g, 1000.0);
+    const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+    fluid.FoldAddedMass(model);
+    dyn::Data data(model);
+    const double U = 0.2, alpha = DegToRad(20.0);
+    dyn::State s = dyn::State::Zero(model);
+    s.v0 << 0, 0, 0, U * std::cos(alpha), U * std::sin(alpha), 0;
+    // All links move together (q = qd = 0): the wrench needed to keep the motion steady is the
+    // negative of the fluid's reactive wrench.
+    const Eigen::VectorXd need =
+        dyn::GeneralizedForces(model, s, Vec6::Zero(), Eigen::VectorXd::Zero(2), {}, data);
+    const double mn = fluid.LateralAddedMass(0.5 * g.height_m);
+    const double munk = -mn * g.length_m * U * U * std::sin(alpha) * std::cos(alpha);
+    r.dalembert_force = need.segment<3>(3).norm() / (mn * g.length_m * U * U);
+    r.munk_error = std::abs(-need(2) - munk) / std::abs(munk);
+  }
+  // 3. Tethered small-amplitude travelling wave on a 20-link body: Lighthill's thrust.
+  {
+    const int N = 20;
+    const double L = 0.4, ell = L / N, width = 0.02, height = 0.04, rho = 1000.0;
+    dyn::Model model;
+    hydro::Geometry geo;
+    for (int i = 0; i < N; ++i) {
+      dyn::Body b;
+      b.name = "link" + std::to_string(i);
+      b.parent = i - 1;
+      if (i > 0) b.tree = dyn::Transform{Mat3::Identity(), Vec3(-ell, 0, 0)};
+      const double m = rho * ell * width * height;
+      b.inertia = dyn::SpatialInertia(m, Vec3(-ell / 2, 0, 0),
+                                      dyn::BoxInertia(m, Vec3(ell, width, height)));
+      model.bodies.push_back(b);
+      hydro::LinkSlices ls{i, {}};
+      for (int k = 0; k < 4; ++k) {
+        ls.slices.push_back(
+            {-(k + 0.5) * ell / 4, ell / 4, width / 2, height / 2, 2 * (width + height)});
+      }
+      geo.links.push_back(ls);
+    }
+    geo.tail_body = N - 1;
+    geo.tail_x = -ell;
+    geo.tail_half_height = height / 2;
+    geo.frontal_area = width * height;
+    hydro::Options opt;
+    opt.resistive = false;
+    const hydro::Fluid fluid(geo, opt);
+    fluid.FoldAddedMass(model);
+    const double nu = 1.0, w = 2 * kPi * nu, kw = 2 * kPi / L;
+    for (double Hrel : {0.1, 0.05, 0.025, 0.0125}) {
+      const double H = Hrel * L;
+      // h(x, t) = H e(x) sin(k x - w t), e = ((x - ell) / (L - ell))^2 behind the head link;
+      // link angles theta = -dh/dx at the link's middle, q_i = theta_i - theta_{i-1}.
+      auto theta = [&](int i, double t, double& th, double& thd, double& thdd) {
+        const double x = (i + 0.5) * ell;
+        const double e = i == 0 ? 0.0 : std::pow((x - ell) / (L - ell), 2);
+        const double de = i == 0 ? 0.0 : 2 * (x - ell) / std::pow(L - ell, 2);
+        const double ph = kw * x - w * t;
+        th = -H * (de * std::sin(ph) + e * kw * std::cos(ph));
+        thd = H * w * (de * std::cos(ph) - e * kw * std::sin(ph));
+        thdd = -w * w * th;
+      };
+      dyn::JointTrajectory traj{
+          [&](double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+            double p = 0, pd = 0, pdd = 0;
+            for (int i = 1; i < N; ++i) {
+              double th, thd, thdd;
+              theta(i, t, th, thd, thdd);
+              q(i - 1) = th - p;
+              qd(i - 1) = thd - pd;
+              qdd(i - 1) = thdd - pdd;
+              p = th;
+              pd = thd;
+              pdd = thdd;
+            }
+          }};
+      dyn::Data data(model);
+      dyn::State s = dyn::State::Zero(model);
+      const int samples = 400;
+      double thrust = 0.0, ymin = 1e9, ymax = -1e9;
+      for (int j = 0; j < samples; ++j) {
+        const double t = j / (nu * samples);
+        thrust += -dyn::TetherWrench(model, FluidForces(fluid), traj, t, s, data)(3) / samples;
+        Mat3 R;
+        Vec3 p;
+        dyn::BodyPose(s, data, N - 1, R, p);
+        const double y = (p + R * Vec3(-ell, 0, 0)).y();
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+      }
+      const double Htail = 0.5 * (ymax - ymin);
+      const double lighthill = 0.25 * fluid.LateralAddedMass(height / 2) * w * w * Htail * Htail;
+      r.lighthill.push_back({Htail, thrust, lighthill, std::abs(thrust - lighthill) / lighthill});
+    }
+  }
+  // 4. Mirror symmetry: (alpha, A) and (-alpha, -A) give mirror-image trajectories.
+  {
+    const Trace a = SwimTrace(0.8, 25.0, 0.5, 10.0, 10.0, 1e-3);
+    const Trace b = SwimTrace(0.8, -25.0, 0.5, -10.0, 10.0, 1e-3);
+    for (std::size_t i = 0; i < a.t.size(); ++i) {
+      r.mirror_error = std::max({r.mirror_error, std::abs(a.x[i] - b.x[i]),
+                                 std::abs(a.y[i] + b.y[i]), std::abs(a.theta[i] + b.theta[i])});
+    }
+  }
+  // 5. Free swimming with the paper's gait, and the speed curves.
+  r.paper_gait = Swim(0.8, 25.0, 0.5, 30.0);
+  if (options.sweeps) {
+    for (double nu : {0.4, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0})
+      r.speed_vs_frequency.push_back(Swim(nu, 25.0, 0.5, 30.0));
+    for (double A : {10.0, 15.0, 20.0, 25.0, 30.0, 40.0})
+      r.speed_vs_amplitude.push_back(Swim(0.8, A, 0.5, 30.0));
+  }
+  return r;
+}
+
+namespace {
+nlohmann::json SwimJson(const SwimPoint& p) {
+  return {{"frequency_hz", p.frequency_hz},
+          {"amplitude_deg", p.amplitude_deg},
+          {"wave_number", p.wave_number},
+          {"speed_m_s", p.speed_m_s},
+          {"speed_bl_s", p.speed_bl_s},
+          {"wave_speed_m_s", p.wave_speed_m_s},
+          {"slip", p.slip},
+          {"strouhal", p.strouhal},
+          {"periodic_change", p.periodic_change},
+          {"heading_drift_deg_per_period", p.heading_drift_deg}};
+}
+}  // namespace
+
+nlohmann::json ToJson(const HydroReport& r) {
+  nlohmann::json j;
+  j["energy_drift_10s"] = r.energy_drift;
+  j["dalembert_force_relative"] = r.dalembert_force;
+  j["munk_moment_error"] = r.munk_error;
+  j["lighthill"] = nlohmann::json::array();
+  for (const auto& p : r.lighthill) {
+    j["lighthill"].push_back({{"amplitude_m", p.amplitude_m},
+                              {"thrust_N", p.thrust_N},
+                              {"lighthill_N", p.lighthill_N},
+                              {"relative_error", p.relative_error}});
+  }
+  j["mirror_error"] = r.mirror_error;
+  j["paper_gait"] = SwimJson(r.paper_gait);
+  j["speed_vs_frequency"] = nlohmann::json::array();
+  for (const auto& p : r.speed_vs_frequency) j["speed_vs_frequency"].push_back(SwimJson(p));
+  j["speed_vs_amplitude"] = nlohmann::json::array();
+  for (const auto& p : r.speed_vs_amplitude) j["speed_vs_amplitude"].push_back(SwimJson(p));
+  return j;
+}
+
+std::string ToMarkdown(const HydroReport& r) {
+  std::ostringstream os;
+  os << std::setprecision(4);
+  os << "# Hydrodynamics verification report\n\n"
+     << "| check | target | measured |\n|---|---|---|\n"
+     << "| reactive only, no tail term, no torques: body + added KE drift, 10 s | < 1e-8 | "
+     << r.energy_drift << " |\n"
+     << "| steady translation at 20 deg: net force / (m_n L U^2) | ~ 0 | " << r.dalembert_force
+     << " |\n"
+     << "| same: moment vs Munk moment, relative | < 1e-8 | " << r.munk_error << " |\n"
+     << "| (alpha, A) vs (-alpha, -A), 10 s: max mirror mismatch | < 1e-9 | " << r.mirror_error
+     << " |\n\n"
+     << "## Tethered travelling wave vs Lighthill (20-link body, L = 0.4 m, 1 Hz, one wave)\n\n"
+     << "| tail amplitude H [m] | H/L | thrust [N] | 1/4 m w^2 H^2 [N] | relative error "
+        "|\n|---|---|---|---|---|\n";
+  for (const auto& p : r.lighthill) {
+    os << "| " << p.amplitude_m << " | " << p.amplitude_m / 0.4 << " | " << p.thrust_N << " | "
+       << p.lighthill_N << " | " << p.relative_error << " |\n";
+  }
+  auto swim_table = [&](const std::vector<SwimPoint>& v) {
+    os << "| nu [Hz] | A [deg] | U [m/s] | U [BL/s] | c [m/s] | U/c | St | periodic change | "
+          "heading drift [deg/period] |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : v) {
+      os << "| " << p.frequency_hz << " | " << p.amplitude_deg << " | " << p.speed_m_s << " | "
+         << p.speed_bl_s << " | " << p.wave_speed_m_s << " | " << p.slip << " | " << p.strouhal
+         << " | " << p.periodic_change << " | " << p.heading_drift_deg << " |\n";
+    }
+  };
+  os << "\n## Free swimming, prescribed joints q_i = A sin(2 pi nu t - 2 pi k i / 2), from rest, "
+        "30 s\n\n"
+     << "Paper's gait (nu = 0.8 Hz, A = 25 deg, k = 0.5):\n\n";
+  swim_table({r.paper_gait});
+  if (!r.speed_vs_frequency.empty()) {
+    os << "\nSpeed vs frequency (A = 25 deg, k = 0.5):\n\n";
+    swim_table(r.speed_vs_frequency);
+    os << "\nSpeed vs amplitude (nu = 0.8 Hz, k = 0.5):\n\n";
+    swim_table(r.speed_vs_amplitude);
+  }
+  return os.str();
+}
+
+}  // namespace efish::validation
