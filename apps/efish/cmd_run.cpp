@@ -47,7 +47,6 @@ void AddPlaceholders(CLI::App& app) {
     const char* issue;
   };
   static const Entry entries[] = {
-      {"table", "Build a free-space correction table", "issue 6"},
       {"paper", "Reproduce the paper's figures", "issue 7"},
       {"calibrate", "Fit eta (and sensor parameters) to measured currents", "issue 9"},
       {"serve", "Run a networked service (swim, electric, control, all)", "issue 8"},

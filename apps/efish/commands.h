@@ -24,6 +24,7 @@ void AddRun(CLI::App& app);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);
+void AddTable(CLI::App& app);
 void AddPlaceholders(CLI::App& app);
 
 }  // namespace efish::cli

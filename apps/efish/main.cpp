@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   efish::cli::AddConvergence(app);
   efish::cli::AddCurrents(app);
   efish::cli::AddValidate(app);
+  efish::cli::AddTable(app);
   efish::cli::AddPlaceholders(app);
   try {
     app.parse(argc, argv);

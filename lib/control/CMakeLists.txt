@@ -1,1 +1,3 @@
-efish_module(control DEPS efish::core)
+efish_module(control
+  SOURCES src/cpg.cpp src/pd.cpp src/sensing.cpp
+  DEPS efish::core)

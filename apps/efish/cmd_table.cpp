@@ -1,0 +1,72 @@
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "commands.h"
+#include "efish/core/error.h"
+#include "efish/core/progress.h"
+#include "efish/core/version.h"
+#include "efish/sim/free_space.h"
+
+namespace efish::cli {
+
+void AddTable(CLI::App& app) {
+  struct Args {
+    std::string what, out = "out/free_space.csv", scenario, alphas = "-30:30:13";
+    int samples = 40;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "table",
+      "Build the free-space correction table Ibar_inf(alpha) (paper fig. 12): the robot "
+      "undulating with curvature alpha in unbounded water, currents averaged over a period");
+  cmd->add_option("what", args->what, "Which table: free-space")
+      ->required()
+      ->check(CLI::IsMember({"free-space"}));
+  cmd->add_option("--out", args->out, "Output CSV file")->capture_default_str();
+  cmd->add_option(
+      "--scenario", args->scenario,
+      "Take the gait (A, nu, k), water conductivity, eta and robot mesh size from a scenario");
+  cmd->add_option("--alphas", args->alphas, "alpha grid in degrees: first:last:count")
+      ->capture_default_str();
+  cmd->add_option("--samples", args->samples, "Samples per undulation period (even)")
+      ->capture_default_str();
+  cmd->callback([args] {
+    FreeSpaceOptions o;
+    Scenario s = args->scenario.empty() ? ParseScenario("schema_version: 1\n", "(defaults)")
+                                        : LoadScenario(args->scenario);
+    o.gait.amplitude_rad = DegToRad(s.robot.gait.amplitude_deg);
+    o.gait.frequency_hz = s.robot.gait.frequency_hz;
+    o.gait.wave_number = s.robot.gait.wave_number;
+    o.conductivity_S_m = s.water.conductivity_S_m;
+    o.eta_m = s.electric.eta_m;
+    o.meshing = {s.electric.element_size_m, s.electric.robot_element_size_m};
+    o.samples_per_period = args->samples;
+    double lo, hi;
+    int n;
+    char c1, c2;
+    std::istringstream in(args->alphas);
+    if (!(in >> lo >> c1 >> hi >> c2 >> n) || c1 != ':' || c2 != ':' || n < 1 ||
+        (n > 1 && !(hi > lo)) || n > 1000) {
+      throw InputError("--alphas " + args->alphas +
+                       ": expected first:last:count with last > first");
+    }
+    for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
+    Progress progress("free-space table", 1.0);
+    const auto table =
+        BuildFreeSpaceTable(RobotGeometry{}, o, [&](double f) { progress.Update(f); });
+    progress.Finish();
+    std::ostringstream comment;
+    comment << "efish " << Version()
+            << " free-space table: mean currents over one period, unbounded water\n"
+            << "gait A = " << s.robot.gait.amplitude_deg << " deg, nu = " << o.gait.frequency_hz
+            << " Hz, k = " << o.gait.wave_number << "; gamma = " << o.conductivity_S_m
+            << " S/m, eta = " << o.eta_m << " m; robot elements " << o.meshing.robot_element_m
+            << " m; " << o.samples_per_period << " samples per period";
+    table.Save(args->out, comment.str());
+    std::printf("free-space table: %d alphas written to %s\n", n, args->out.c_str());
+  });
+}
+
+}  // namespace efish::cli

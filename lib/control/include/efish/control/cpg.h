@@ -1,0 +1,68 @@
+// Central Pattern Generator: amplitude-controlled phase oscillators, one per joint
+// (Ijspeert/Crespi; PHYSICS.md section 5):
+//   dtheta_i/dt = 2 pi nu_f + sum_j w r_j sin(theta_j - theta_i - phi_ij)
+//   r_i'' = a (a/4 (R - r_i) - r_i'),  x_i'' = b (b/4 (X - x_i) - x_i'),  q_d,i = x_i + r_i
+//   cos(theta_i)
+// Nearest neighbours, phi_{i,i+1} = -2 pi k / N, phi_{i+1,i} = +2 pi k / N (the tail lags: the wave
+// travels head to tail). R = A, X = -alpha: alpha > 0 bends the body to the left and turns the
+// robot left (counter-clockwise); a positive joint angle bends the tail to the robot's right.
+// The frequency and the phase lags follow their commanded values through a first-order filter
+// (rate c), so that an abrupt change of nu or k leaves q_d and dq_d/dt continuous.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace efish::control {
+
+/// What the CPG is asked to produce (changeable at any instant).
+struct GaitCommand {
+  double amplitude_rad = 0.436;  ///< A (25 deg)
+  double frequency_hz = 0.8;     ///< nu
+  double wave_number = 0.5;      ///< k: waves along the body
+  double curvature_rad = 0.0;    ///< alpha: average curvature per joint, > 0 turns left
+};
+
+struct CpgOptions {
+  int joints = 2;
+  double a = 20.0;        ///< amplitude convergence rate [1/s] (time constant 2/a)
+  double b = 20.0;        ///< offset convergence rate [1/s]
+  double c = 20.0;        ///< frequency / phase-lag filter rate [1/s]
+  double coupling = 6.0;  ///< w [1/s]
+  void Validate() const;
+};
+
+class Cpg {
+ public:
+  explicit Cpg(CpgOptions options = {}, GaitCommand initial = {});
+
+  /// Starts at rest: r = 0, x = 0, phases spaced at the steady lag (filters at the command).
+  void Reset(const GaitCommand& command);
+  void SetCommand(const GaitCommand& command) { command_ = command; }
+  const GaitCommand& command() const { return command_; }
+
+  /// Advances the oscillators by dt (RK4).
+  void Step(double dt);
+
+  /// Joint set points q_d and their time derivatives.
+  void SetPoints(Eigen::VectorXd& qd, Eigen::VectorXd& qd_dot) const;
+
+  int joints() const { return options_.joints; }
+  const Eigen::VectorXd& phases() const { return theta_; }
+  const Eigen::VectorXd& amplitudes() const { return r_; }
+  const Eigen::VectorXd& offsets() const { return x_; }
+  double time() const { return t_; }
+
+ private:
+  // State vector: theta (N), r (N), dr (N), x (N), dx (N), nu_f, lag_f.
+  Eigen::VectorXd Derivative(const Eigen::VectorXd& y) const;
+  Eigen::VectorXd Pack() const;
+  void Unpack(const Eigen::VectorXd& y);
+
+  CpgOptions options_;
+  GaitCommand command_;
+  Eigen::VectorXd theta_, r_, dr_, x_, dx_;
+  double nu_f_ = 0.0, lag_f_ = 0.0;  // filtered frequency and neighbour lag 2 pi k / N
+  double t_ = 0.0;
+};
+
+}  // namespace efish::control

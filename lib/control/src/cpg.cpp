@@ -1,0 +1,95 @@
+#include "efish/control/cpg.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "efish/core/error.h"
+
+namespace efish::control {
+
+void CpgOptions::Validate() const {
+  if (joints < 1) throw InputError("cpg: joints must be >= 1");
+  if (!(a > 0 && b > 0 && c > 0)) throw InputError("cpg: rates a, b, c must be positive");
+  if (!(coupling >= 0)) throw InputError("cpg: coupling must be >= 0");
+}
+
+Cpg::Cpg(CpgOptions options, GaitCommand initial) : options_(options) {
+  options_.Validate();
+  Reset(initial);
+}
+
+void Cpg::Reset(const GaitCommand& command) {
+  const int n = options_.joints;
+  command_ = command;
+  nu_f_ = command.frequency_hz;
+  lag_f_ = 2 * std::numbers::pi * command.wave_number / n;
+  theta_.resize(n);
+  for (int i = 0; i < n; ++i) theta_(i) = -lag_f_ * i;
+  r_ = dr_ = x_ = dx_ = Eigen::VectorXd::Zero(n);
+  t_ = 0.0;
+}
+
+Eigen::VectorXd Cpg::Pack() const {
+  const int n = options_.joints;
+  Eigen::VectorXd y(5 * n + 2);
+  y << theta_, r_, dr_, x_, dx_, nu_f_, lag_f_;
+  return y;
+}
+
+void Cpg::Unpack(const Eigen::VectorXd& y) {
+  const int n = options_.joints;
+  theta_ = y.segment(0, n);
+  r_ = y.segment(n, n);
+  dr_ = y.segment(2 * n, n);
+  x_ = y.segment(3 * n, n);
+  dx_ = y.segment(4 * n, n);
+  nu_f_ = y(5 * n);
+  lag_f_ = y(5 * n + 1);
+}
+
+Eigen::VectorXd Cpg::Derivative(const Eigen::VectorXd& y) const {
+  const int n = options_.joints;
+  const auto theta = y.segment(0, n), r = y.segment(n, n), dr = y.segment(2 * n, n);
+  const auto x = y.segment(3 * n, n), dx = y.segment(4 * n, n);
+  const double nu = y(5 * n), lag = y(5 * n + 1);
+  const double a = options_.a, b = options_.b, w = options_.coupling;
+  const double R = command_.amplitude_rad, X = -command_.curvature_rad;
+  Eigen::VectorXd d(5 * n + 2);
+  for (int i = 0; i < n; ++i) {
+    double dtheta = 2 * std::numbers::pi * nu;
+    // phi_{i,i+1} = -lag, phi_{i,i-1} = +lag; the coupling term is sin(theta_j - theta_i - phi_ij).
+    if (i + 1 < n) dtheta += w * r(i + 1) * std::sin(theta(i + 1) - theta(i) + lag);
+    if (i > 0) dtheta += w * r(i - 1) * std::sin(theta(i - 1) - theta(i) - lag);
+    d(i) = dtheta;
+    d(n + i) = dr(i);
+    d(2 * n + i) = a * (a / 4 * (R - r(i)) - dr(i));
+    d(3 * n + i) = dx(i);
+    d(4 * n + i) = b * (b / 4 * (X - x(i)) - dx(i));
+  }
+  d(5 * n) = options_.c * (command_.frequency_hz - nu);
+  d(5 * n + 1) = options_.c * (2 * std::numbers::pi * command_.wave_number / n - lag);
+  return d;
+}
+
+void Cpg::Step(double h) {
+  const Eigen::VectorXd y = Pack();
+  const Eigen::VectorXd k1 = Derivative(y);
+  const Eigen::VectorXd k2 = Derivative(y + 0.5 * h * k1);
+  const Eigen::VectorXd k3 = Derivative(y + 0.5 * h * k2);
+  const Eigen::VectorXd k4 = Derivative(y + h * k3);
+  Unpack(y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4));
+  t_ += h;
+}
+
+void Cpg::SetPoints(Eigen::VectorXd& qd, Eigen::VectorXd& qd_dot) const {
+  const Eigen::VectorXd d = Derivative(Pack());
+  const int n = options_.joints;
+  qd.resize(n);
+  qd_dot.resize(n);
+  for (int i = 0; i < n; ++i) {
+    qd(i) = x_(i) + r_(i) * std::cos(theta_(i));
+    qd_dot(i) = dx_(i) + dr_(i) * std::cos(theta_(i)) - r_(i) * std::sin(theta_(i)) * d(i);
+  }
+}
+
+}  // namespace efish::control

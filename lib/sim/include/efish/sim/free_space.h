@@ -1,0 +1,33 @@
+// The free-space correction table Ibar_inf(alpha) (paper fig. 12; PHYSICS.md section 6): the
+// robot undulating with the steady CPG gait of average curvature alpha in unbounded water (no
+// tank, no objects), its electrode currents averaged over one period. In unbounded water the
+// currents depend only on the body's shape, so the period is sampled uniformly in phase with the
+// robot's pose fixed.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "efish/control/cpg.h"
+#include "efish/control/sensing.h"
+#include "efish/sim/electric_scene.h"
+
+namespace efish {
+
+struct FreeSpaceOptions {
+  control::GaitCommand gait;       ///< A, nu, k (alpha is swept)
+  std::vector<double> alphas_deg;  ///< the grid (sorted)
+  int samples_per_period = 40;     ///< even, so that alpha and -alpha sample mirror shapes
+  ElectricMeshing meshing;
+  double conductivity_S_m = 0.04;
+  double eta_m = 0.0165;
+};
+
+/// Steady CPG joint angles at phase phi (of joint 1): q_i = -alpha + A cos(phi - 2 pi k i / N).
+std::array<double, 2> SteadyJoints(const control::GaitCommand& gait, double phi);
+
+control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
+                                            const FreeSpaceOptions& options,
+                                            const std::function<void(double)>& progress = {});
+
+}  // namespace efish

@@ -1,0 +1,118 @@
+#include "efish/control/sensing.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "efish/core/error.h"
+#include "efish/core/types.h"
+#include "efish/sim/free_space.h"
+
+namespace efish::control {
+namespace {
+
+Currents Constant(double c) {
+  Currents I;
+  I.fill(c);
+  return I;
+}
+
+TEST(PeriodMean, SinusoidPlusConstantGivesTheConstant) {
+  PeriodMean pm(1000);
+  const double c = 1.7e-3, a = 2e-4, rate = 20.0;
+  double phase = 0.3;
+  double nu = 0.8;
+  int n = 0;
+  for (; n < 200; ++n) {  // 10 s at 0.8 Hz
+    pm.Add(n / rate, Constant(c + a * std::sin(phase)));
+    phase += 2 * kPi * nu / rate;
+  }
+  EXPECT_TRUE(pm.Full(nu));
+  EXPECT_NEAR(pm.Mean(nu)[0], c, 1e-12 * c);
+  // The frequency changes (the signal's too, phase continuous): once a whole new period has
+  // passed the mean is exact again over the new window.
+  nu = 1.0;
+  // The last old-regime sample is n - 1; 21 more samples make a window [n, n + 20] of 20 new steps.
+  for (int k = 0; k < 21; ++k, ++n) {
+    pm.Add(n / rate, Constant(c + a * std::sin(phase)));
+    phase += 2 * kPi * nu / rate;
+  }
+  EXPECT_NEAR(pm.Mean(nu)[2], c, 1e-12 * c);
+}
+
+TEST(PeriodMean, WindowStartInsideAnIntervalIsExactForLinearSignals) {
+  PeriodMean pm(100);
+  for (int n = 0; n < 50; ++n) pm.Add(0.05 * n, Constant(1.0 + 0.3 * (0.05 * n)));
+  // Window of 1/0.7 s: mean of a linear signal = its value at the window centre.
+  const double t_end = 0.05 * 49, T = 1 / 0.7;
+  EXPECT_NEAR(pm.Mean(0.7)[1], 1.0 + 0.3 * (t_end - T / 2), 1e-13);
+}
+
+TEST(Avoidance, TurnsAwayFromTheSideWhoseCurrentDrops) {
+  AvoidanceOptions o;
+  o.beta_f = o.beta_h = 1e3;
+  o.dead_zone = 0.01;
+  const Currents free0 = {1.7e-3, 1.83e-3, 1.7e-3, -2.6e-3, -2.6e-3};
+  Currents right = free0, left = free0;
+  right[2] -= 1e-4;  // object on the right: I3 drops
+  left[0] -= 1e-4;
+  EXPECT_GT(Avoid(o, right, free0).alpha_rad, 0.0);  // turn left
+  EXPECT_LT(Avoid(o, left, free0).alpha_rad, 0.0);   // turn right
+  EXPECT_EQ(Avoid(o, free0, free0).alpha_rad, 0.0);  // free space: dead zone
+  Currents both = right;
+  both[1] -= 5e-4;  // and something in front
+  EXPECT_GT(Avoid(o, both, free0).c_h, 0.0);
+  o.beta_alpha = 10.0;
+  EXPECT_DOUBLE_EQ(Avoid(o, right, free0).alpha_rad, o.max_alpha_rad);  // saturation
+  o.front = FrontTerm::kLiteral;
+  EXPECT_NEAR(Avoid(o, free0, free0).c_h, o.beta_h * 2 * free0[1], 1e-15);
+}
+
+TEST(FreeSpaceTable, InterpolatesAndRejectsBadFiles) {
+  const FreeSpaceTable t({-0.1, 0.0, 0.2}, {Constant(1.0), Constant(2.0), Constant(4.0)});
+  EXPECT_DOUBLE_EQ(t.At(0.1)[0], 3.0);
+  EXPECT_DOUBLE_EQ(t.At(-1.0)[4], 1.0);  // clamped
+  const Currents c = CorrectCurrents(Constant(5.0), t, 0.1);
+  EXPECT_DOUBLE_EQ(c[3], 5.0 - 3.0 + 2.0);
+  const auto dir = std::filesystem::temp_directory_path();
+  t.Save(dir / "efish_fs.csv", "test");
+  EXPECT_NEAR(FreeSpaceTable::Load(dir / "efish_fs.csv").At(0.2)[2], 4.0,
+              1e-9);  // alpha_deg to 1e-9
+  auto bad = [&](const std::string& text, const std::string& expect) {
+    std::ofstream(dir / "efish_fs_bad.csv") << text;
+    try {
+      FreeSpaceTable::Load(dir / "efish_fs_bad.csv");
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  bad("alpha_deg,I1_A,I2_A,I3_A,I4_A\n0,1,2,3,4\n", "missing column 'I5_A'");
+  bad("alpha_deg,I1_A,I2_A,I3_A,I4_A,I5_A\n0,1,2,nan,4,5\n",
+      ":2: column I3_A: expected a finite number");
+  bad("alpha_deg,I1_A,I2_A,I3_A,I4_A,I5_A\n0,1,2,3,4,5\n0,1,2,3,4,5\n",
+      ":3: alpha_deg must increase");
+}
+
+TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
+  FreeSpaceOptions o;
+  o.alphas_deg = {-20, -10, 0, 10, 20};
+  o.samples_per_period = 8;
+  o.meshing.robot_element_m = 0.006;
+  const FreeSpaceTable t = BuildFreeSpaceTable(RobotGeometry{}, o);
+  const auto& m = t.means();
+  for (int k = 0; k < 5; ++k) {
+    const auto& a = m[k];
+    const auto& b = m[4 - k];
+    EXPECT_NEAR(a[0] / b[2], 1.0, 1e-9);  // I1(alpha) = I3(-alpha)
+    EXPECT_NEAR(a[1] / b[1], 1.0, 1e-9);  // I2 even
+    EXPECT_NEAR(a[3] / b[4], 1.0, 1e-9);  // I4(alpha) = I5(-alpha)
+  }
+  EXPECT_GT(m[4][0], m[2][0]);  // bending left (alpha > 0) raises the left current
+  EXPECT_LT(m[4][2], m[2][2]);
+}
+
+}  // namespace
+}  // namespace efish::control
