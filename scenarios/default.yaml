@@ -17,6 +17,8 @@ objects:
 robot:
   start: {position_m: [-0.6, 0.0], heading_deg: 0.0}
   gait: {amplitude_deg: 25.0, frequency_hz: 0.8, wave_number: 0.5, curvature_deg: 0.0}
+control:
+  mode: closed_loop
 simulation:
   duration_s: 60.0
   dt_s: 0.001

@@ -4,7 +4,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
+
+#include "efish/sim/scenario.h"
 
 namespace efish::cli {
 
@@ -21,6 +24,9 @@ inline constexpr int kNotAvailable = 2;
 void NotAvailable(const std::string& name, const std::string& why);
 
 void AddRun(CLI::App& app);
+/// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario,
+/// PNGs).
+void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);

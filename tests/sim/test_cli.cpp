@@ -97,3 +97,53 @@ TEST(Cli, CurrentsRejectsImpossibleGeometry) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, RunWritesItsOutputs) {
+  const auto scenario = efish::testing::WriteTempFile(
+      "efish_cli_run.yaml",
+      "schema_version: 1\nname: cli_run\ncontrol: {mode: open_loop, correction: false}\n"
+      "simulation: {duration_s: 2.0}\nelectric: {element_size_m: 0.04, robot_element_size_m: "
+      "0.01}\n");
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_run_out";
+  std::filesystem::remove_all(out);
+  const auto r =
+      efish::testing::RunEfish("run " + scenario.string() + " --no-plot --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"timeseries.csv", "summary.json", "scenario.resolved.yaml", "scene.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  }
+  std::ifstream summary(out / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(summary)),
+                         std::istreambuf_iterator<char>());
+  for (const char* key : {"end_reason", "sim_time_s", "mean_speed_m_s", "wall_time_s",
+                          "realtime_factor", "elements"}) {
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+  }
+  std::ifstream csv(out / "timeseries.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,x_m,y_m,heading_deg", 0), 0u) << header;
+}
+
+TEST(Cli, RunRejectsBadScenarios) {
+  const auto outside = efish::testing::WriteTempFile(
+      "efish_cli_run_outside.yaml", "schema_version: 1\nrobot: {start: {position_m: [9, 0]}}\n");
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_run_bad";
+  std::filesystem::remove_all(out);
+  auto r = efish::testing::RunEfish("run " + outside.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("robot lies outside the tank"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "timeseries.csv"));
+  const auto negative = efish::testing::WriteTempFile(
+      "efish_cli_run_neg.yaml", "schema_version: 1\nrobot: {gait: {frequency_hz: -0.8}}\n");
+  r = efish::testing::RunEfish("run " + negative.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("robot.gait.frequency_hz: expected a positive number, got -0.8"),
+            std::string::npos)
+      << r.output;
+}
+
+}  // namespace

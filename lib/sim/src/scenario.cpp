@@ -28,6 +28,12 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
              none);
     }
   }
+  for (std::size_t i = 1; i < s.control.schedule.size(); ++i) {
+    if (!(s.control.schedule[i].t_s > s.control.schedule[i - 1].t_s)) {
+      r.Fail("control.schedule[" + std::to_string(i) + "].t_s", "schedule times must increase",
+             none);
+    }
+  }
   if (s.robot.joints_deg.size() != 2) {
     r.Fail("robot.joints_deg",
            "expected 2 joint angles (q1, q2), got " + std::to_string(s.robot.joints_deg.size()),

@@ -69,6 +69,9 @@ Currents CorrectCurrents(const Currents& mean, const FreeSpaceTable& table, doub
 enum class FrontTerm {
   kDeviation,  ///< c_h = beta_h (Ibar_2_inf(0) - I^c_2): zero in free space (default)
   kLiteral,    ///< c_h = beta_h (I^c_2 + Ibar_2_inf(0)), as printed in the paper
+  /// c_h = beta_h ref_2 (r_ref - r), r = 2 I^c_2 / (I^c_1 + I^c_3): the front current against the
+  /// side ones, insensitive to what lowers all three together (the tank's long-range effect).
+  kContrast,
 };
 
 struct AvoidanceOptions {
@@ -86,7 +89,8 @@ struct AvoidanceOutput {
 };
 
 /// The avoidance law: an object on the right lowers I3, so c_f > 0 and alpha > 0 (turn left).
+/// `reference`: the currents c_h compares against (free space at alpha = 0, or a start baseline).
 AvoidanceOutput Avoid(const AvoidanceOptions& options, const Currents& corrected,
-                      const Currents& free_space_straight);
+                      const Currents& reference);
 
 }  // namespace efish::control

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -162,13 +163,102 @@ struct ElectricOptions {
 };
 
 struct SimulationOptions {
-  double duration_s = 60.0;  ///< simulated time [s]
-  double dt_s = 1e-3;        ///< dynamics step [s]
+  double duration_s = 60.0;     ///< simulated time [s]
+  double dt_s = 1e-3;           ///< dynamics step [s]
+  bool stop_on_contact = true;  ///< end the run when the robot touches a wall or an object
 
   template <class V>
   void Visit(V& v) {
     v("duration_s", duration_s, schema::Positive());
     v("dt_s", dt_s, schema::Range(1e-6, 0.1));
+    v("stop_on_contact", stop_on_contact);
+  }
+};
+
+/// Fluid-force coefficients (docs/hydro.md).
+struct HydroOptions {
+  double skin_friction = 0.0067;  ///< C_f
+  double cross_flow = 1.8;        ///< C_n
+  double nose_drag = 0.5;         ///< C_x
+  bool added_mass = true;
+  bool tail_term = true;
+  bool resistive = true;
+
+  template <class V>
+  void Visit(V& v) {
+    v("skin_friction", skin_friction, schema::NonNegative());
+    v("cross_flow", cross_flow, schema::NonNegative());
+    v("nose_drag", nose_drag, schema::NonNegative());
+    v("added_mass", added_mass);
+    v("tail_term", tail_term);
+    v("resistive", resistive);
+  }
+};
+
+/// One step of an open-loop schedule: from t_s on, the given gait parameters (absent = unchanged).
+struct ScheduleStep {
+  double t_s = 0.0;
+  std::optional<double> amplitude_deg, frequency_hz, wave_number, curvature_deg;
+
+  template <class V>
+  void Visit(V& v) {
+    v("t_s", t_s, schema::NonNegative().Required());
+    v("amplitude_deg", amplitude_deg, schema::Range(0.0, 90.0));
+    v("frequency_hz", frequency_hz, schema::Positive());
+    v("wave_number", wave_number, schema::Range(-10.0, 10.0));
+    v("curvature_deg", curvature_deg, schema::Range(-90.0, 90.0));
+  }
+};
+
+enum class ControlMode { kOpenLoop, kClosedLoop };
+inline const schema::EnumTable<ControlMode> kControlModes = {
+    {"open_loop", ControlMode::kOpenLoop}, {"closed_loop", ControlMode::kClosedLoop}};
+enum class FrontTermOption { kDeviation, kLiteral, kContrast };
+enum class Baseline { kStart, kFreeSpace };
+inline const schema::EnumTable<Baseline> kBaselines = {{"start", Baseline::kStart},
+                                                       {"free_space", Baseline::kFreeSpace}};
+inline const schema::EnumTable<FrontTermOption> kFrontTerms = {
+    {"deviation", FrontTermOption::kDeviation},
+    {"literal", FrontTermOption::kLiteral},
+    {"contrast", FrontTermOption::kContrast}};
+
+/// Locomotion control and the sensorimotor loop (docs/control.md).
+struct ControlOptions {
+  ControlMode mode = ControlMode::kOpenLoop;
+  std::vector<ScheduleStep> schedule;               ///< open loop: gait changes over time
+  double kp = 20.0, kd = 0.5, max_torque_Nm = 1.5;  ///< PD gains
+  double cpg_rate = 20.0;        ///< CPG amplitude/offset/filter rates a = b = c [1/s]
+  double cpg_coupling = 6.0;     ///< [1/s]
+  bool correction = true;        ///< curvature correction with the free-space table
+  std::string free_space_table;  ///< CSV; empty = built for the gait at the start of the run
+  double beta_f = 1000.0;        ///< [1/A]
+  double beta_h = -1000.0;       ///< [1/A]; < 0: an obstacle ahead sends atan2 toward +-pi
+  double beta_alpha = 0.25;      ///< [-]
+  double dead_zone = 0.1;        ///< on hypot(c_f, c_h)
+  double max_curvature_deg = 30.0;
+  FrontTermOption front_term = FrontTermOption::kDeviation;
+  /// Reference of the front current in c_h: the corrected mean currents of the first full
+  /// period (`start`) or the free-space table at alpha = 0 (`free_space`).
+  Baseline baseline = Baseline::kStart;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Enum("mode", mode, kControlModes);
+    v("schedule", schedule);
+    v("kp", kp, schema::NonNegative());
+    v("kd", kd, schema::NonNegative());
+    v("max_torque_Nm", max_torque_Nm, schema::Positive());
+    v("cpg_rate", cpg_rate, schema::Positive());
+    v("cpg_coupling", cpg_coupling, schema::NonNegative());
+    v("correction", correction);
+    v("free_space_table", free_space_table);
+    v("beta_f", beta_f);
+    v("beta_h", beta_h);
+    v("beta_alpha", beta_alpha);
+    v("dead_zone", dead_zone, schema::NonNegative());
+    v("max_curvature_deg", max_curvature_deg, schema::Range(0.0, 90.0));
+    v.Enum("front_term", front_term, kFrontTerms);
+    v.Enum("baseline", baseline, kBaselines);
   }
 };
 
@@ -180,6 +270,8 @@ struct Scenario {
   std::vector<ObjectOptions> objects;
   RobotOptions robot;
   ElectricOptions electric;
+  HydroOptions hydro;
+  ControlOptions control;
   SimulationOptions simulation;
 
   template <class V>
@@ -191,6 +283,8 @@ struct Scenario {
     v("objects", objects);
     v("robot", robot);
     v("electric", electric);
+    v("hydro", hydro);
+    v("control", control);
     v("simulation", simulation);
   }
 };

@@ -1,0 +1,9 @@
+# Fig. 14-15: closed-loop avoidance of a corner. The robot starts heading toward the corner
+# (x = 1, y = 0.75) of the 2 m x 1.5 m tank; the wall is first on its right.
+schema_version: 1
+name: corner_avoidance
+tank: {shape: rectangle, center_m: [0.0, 0.0], size_m: [2.0, 1.5]}
+robot:
+  start: {position_m: [0.0, -0.1], heading_deg: 30.0}
+control: {mode: closed_loop}
+simulation: {duration_s: 60.0}

@@ -1,0 +1,74 @@
+#include "efish/sim/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/core/error.h"
+
+namespace efish {
+namespace {
+
+std::size_t Col(const CsvTable& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns().size(); ++i) {
+    if (t.columns()[i] == name) return i;
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
+  Scenario s = ParseScenario(
+      "schema_version: 1\ntank: {size_m: [3.0, 2.0]}\nrobot: {start: {position_m: [-0.8, 0.0]}}\n"
+      "control: {mode: open_loop, correction: false}\nsimulation: {duration_s: 8.0}\n"
+      "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
+      "t.yaml");
+  Simulator sim(s);
+  const SimulationResult r = sim.Run();
+  EXPECT_EQ(r.end_reason, "time limit");
+  EXPECT_NEAR(r.sim_time_s, 8.0, 1e-9);
+  EXPECT_EQ(r.electric_solves, 161);  // 20 Hz, both ends included
+  ASSERT_EQ(r.series.rows(), 161u);
+  const auto& t = r.series;
+  const std::size_t x = Col(t, "x_m"), i1 = Col(t, "I1_A"), i4 = Col(t, "I4_A"),
+                    q1 = Col(t, "q1_deg");
+  EXPECT_GT(t.at(t.rows() - 1, x) - t.at(0, x), 0.5);  // swam forward (+x) more than 0.5 m in 8 s
+  EXPECT_GT(r.mean_speed_m_s, 0.05);
+  double qmax = 0;
+  for (std::size_t k = 0; k < t.rows(); ++k) {
+    EXPECT_GT(t.at(k, i1), 0.0);  // head electrodes sink current, tail ones source it
+    EXPECT_LT(t.at(k, i4), 0.0);
+    if (t.at(k, 0) > 4.0) qmax = std::max(qmax, std::abs(t.at(k, q1)));
+  }
+  EXPECT_NEAR(qmax, 25.0, 3.0);  // the PD tracks the 25 deg gait within a few degrees
+}
+
+TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
+  Scenario s = ParseScenario(
+      "schema_version: 1\ntank: {size_m: [1.2, 1.0]}\nrobot: {start: {position_m: [-0.2, 0.0]}}\n"
+      "control: {mode: open_loop, correction: false, schedule: [{t_s: 1.0, frequency_hz: 1.5}]}\n"
+      "simulation: {duration_s: 20.0}\nelectric: {element_size_m: 0.03, robot_element_size_m: "
+      "0.008}\n",
+      "t.yaml");
+  const SimulationResult r = Simulator(s).Run();
+  EXPECT_TRUE(r.end_reason == "contact with tank" || r.end_reason == "left the tank")
+      << r.end_reason;
+  EXPECT_LT(r.sim_time_s, 20.0);
+  const std::size_t nu = Col(r.series, "nu_Hz");
+  EXPECT_DOUBLE_EQ(r.series.at(5, nu), 0.8);
+  EXPECT_DOUBLE_EQ(r.series.at(r.series.rows() - 1, nu), 1.5);
+}
+
+TEST(Simulator, RobotOutsideTheTankIsAClearError) {
+  const Scenario s =
+      ParseScenario("schema_version: 1\nrobot: {start: {position_m: [5.0, 0.0]}}\n", "t.yaml");
+  try {
+    Simulator sim(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "robot lies outside the tank");
+  }
+}
+
+}  // namespace
+}  // namespace efish
