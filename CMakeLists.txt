@@ -31,6 +31,7 @@ add_subdirectory(lib/hydro)
 add_subdirectory(lib/control)
 add_subdirectory(lib/sim)
 add_subdirectory(validation)
+add_subdirectory(calibration)
 add_subdirectory(apps/efish)
 
 if(EFISH_BUILD_TESTS)

@@ -95,7 +95,6 @@ void AddPlaceholders(CLI::App& app) {
     const char* issue;
   };
   static const Entry entries[] = {
-      {"calibrate", "Fit eta (and sensor parameters) to measured currents", "issue 9"},
       {"serve", "Run a networked service (swim, electric, control, all)", "issue 8"},
   };
   for (const auto& e : entries) {

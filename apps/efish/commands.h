@@ -31,6 +31,7 @@ void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);
 void AddTable(CLI::App& app);
+void AddCalibrate(CLI::App& app);
 void AddPlaceholders(CLI::App& app);
 
 }  // namespace efish::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   efish::cli::AddCurrents(app);
   efish::cli::AddValidate(app);
   efish::cli::AddTable(app);
+  efish::cli::AddCalibrate(app);
   efish::cli::AddPlaceholders(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,76 @@
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "efish/calibration/fit.h"
+#include "efish/core/error.h"
+#include "efish/core/io.h"
+#include "plots.h"
+
+namespace efish::cli {
+
+void AddCalibrate(CLI::App& app) {
+  struct Args {
+    std::string data, config, out = "out/calibration";
+    bool synthesize = false;
+    calibration::SynthesisOptions synth;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "calibrate",
+      "Fit eta (and per-electrode gain, offset, contact resistance) to measured currents "
+      "with Ceres; or --synthesize a data set in the lab format");
+  cmd->add_option("data", args->data,
+                  "Lab data CSV (docs/calibration.md); with --synthesize: the file to write");
+  cmd->add_option("--config", args->config,
+                  "Calibration options (YAML): free parameters, loss, bounds, mesh");
+  cmd->add_option("--out", args->out, "Output folder (calibration.json, calibration.md, PNGs)")
+      ->capture_default_str();
+  cmd->add_flag("--synthesize", args->synthesize,
+                "Write a synthetic data set to DATA instead of fitting");
+  cmd->add_option("--eta", args->synth.eta_m, "synthesis: eta [m]")->capture_default_str();
+  cmd->add_option("--noise", args->synth.noise, "synthesis: relative noise (std)")
+      ->capture_default_str();
+  cmd->add_option("--outliers", args->synth.outliers,
+                  "synthesis: fraction of gross outliers (x 1.5)")
+      ->capture_default_str();
+  cmd->add_option("--configs", args->synth.configs, "synthesis: configurations (object positions)")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->synth.seed, "synthesis: random seed")->capture_default_str();
+  cmd->callback([args] {
+    if (args->data.empty())
+      throw InputError("calibrate: give the data file (or the file to write with --synthesize)");
+    const calibration::CalibrationConfig cfg =
+        args->config.empty() ? calibration::CalibrationConfig{}
+                             : calibration::CalibrationConfig::Load(args->config);
+    if (args->synthesize) {
+      if (args->synth.configs < 1 || args->synth.noise < 0 || args->synth.outliers < 0 ||
+          args->synth.outliers > 1 || !(args->synth.eta_m > 0)) {
+        throw InputError(
+            "calibrate --synthesize: need configs >= 1, noise >= 0, outliers in [0, 1], eta > 0");
+      }
+      const auto data = calibration::Synthesize(args->synth, cfg);
+      calibration::SaveLabData(data, args->data);
+      std::printf(
+          "synthetic lab data: %zu measurements in %s (eta = %g m, noise %g, outliers %g)\n",
+          data.measurements.size(), args->data.c_str(), args->synth.eta_m, args->synth.noise,
+          args->synth.outliers);
+      return;
+    }
+    const auto data = calibration::LoadLabData(args->data);
+    const auto I2D = calibration::SolveConfigurations(data, cfg);
+    const auto r = calibration::Fit(data, I2D, cfg);
+    const std::filesystem::path out(args->out);
+    WriteJson(out / "calibration.json", calibration::ToJson(r, data));
+    WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data));
+    std::printf(
+        "eta = %.6g m +- %.2g (1 s.e.), %.1f %% of %zu measurements within 10 %%; report in %s\n",
+        r.eta_m, r.eta_std_error_m, 100 * r.within_10_percent, data.measurements.size(),
+        (out / "calibration.md").c_str());
+    RunPlotScript("plot_calibration.py", {(out / "calibration.json").string(), out.string()});
+  });
+}
+
+}  // namespace efish::cli

@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/calibration/fit.h"
+#include "efish/core/error.h"
+
+namespace efish::calibration {
+namespace {
+
+CalibrationConfig Coarse() {
+  CalibrationConfig c;
+  c.scene_element_m =
+      0.05;  // coarse meshes: the model is whatever the BEM gives, fit and data alike
+  c.robot_element_m = 0.01;
+  return c;
+}
+
+struct Fixture {
+  LabData data;
+  std::vector<std::array<double, 5>> I2D;
+};
+const Fixture& Data() {
+  static const Fixture f = [] {
+    Fixture x;
+    SynthesisOptions o;
+    o.configs = 16;
+    x.data = Synthesize(o, Coarse(), &x.I2D);
+    return x;
+  }();
+  return f;
+}
+
+TEST(Calibration, RecoversEtaWithinThreeStandardErrorsAndTheErrorIsRight) {
+  SynthesisOptions o;
+  o.configs = 16;
+  LabData d = Data().data;
+  std::vector<double> estimates;
+  double mean_se = 0.0;
+  const int trials = 30;
+  for (int k = 0; k < trials; ++k) {
+    o.seed = 100 + k;
+    Redraw(d, Data().I2D, o);
+    const CalibrationResult r = Fit(d, Data().I2D, Coarse());
+    ASSERT_TRUE(r.converged);
+    if (k == 0) {
+      EXPECT_LT(std::abs(r.eta_m - 0.0165), 3 * r.eta_std_error_m);
+    }
+    estimates.push_back(r.eta_m);
+    mean_se += r.eta_std_error_m / trials;
+  }
+  double mean = 0, var = 0;
+  for (double e : estimates) mean += e / trials;
+  for (double e : estimates) var += (e - mean) * (e - mean) / (trials - 1);
+  const double spread = std::sqrt(var);
+  EXPECT_NEAR(mean, 0.0165, 3 * spread / std::sqrt(trials));
+  EXPECT_NEAR(mean_se / spread, 1.0, 0.3) << "reported SE " << mean_se << " vs spread " << spread;
+}
+
+TEST(Calibration, HuberResistsOutliersWhereLeastSquaresIsBiased) {
+  SynthesisOptions o;
+  o.configs = 16;
+  o.outliers = 0.05;
+  o.seed = 7;
+  LabData d = Data().data;
+  Redraw(d, Data().I2D, o);
+  int outliers = 0;
+  for (std::size_t i = 0; i < d.measurements.size(); ++i) {
+    const auto& m = d.measurements[i];
+    outliers += std::abs(m.current_A / (0.0165 * Data().I2D[m.config][m.electrode]) - 1.5) < 1e-12;
+  }
+  ASSERT_GE(outliers, 2);
+  CalibrationConfig plain = Coarse(), huber = Coarse();
+  huber.loss = Loss::kHuber;
+  const double e_plain = std::abs(Fit(d, Data().I2D, plain).eta_m / 0.0165 - 1);
+  const double e_huber = std::abs(Fit(d, Data().I2D, huber).eta_m / 0.0165 - 1);
+  EXPECT_LT(e_huber, 0.01);
+  EXPECT_GT(e_plain, 0.01);
+  EXPECT_GT(e_plain, 3 * e_huber);
+}
+
+TEST(Calibration, GainsAndOffsetsCanBeFitted) {
+  SynthesisOptions o;
+  o.configs = 16;
+  o.gains = {1.1, 0.9, 1.0, 1.05, 0.95};
+  o.noise = 0.002;
+  LabData d = Data().data;
+  Redraw(d, Data().I2D, o);
+  CalibrationConfig c = Coarse();
+  c.fit_eta = false;  // gains and eta are not separable: fix eta, fit the gains
+  c.eta_initial_m = 0.0165;
+  c.fit_gains = true;
+  const CalibrationResult r = Fit(d, Data().I2D, c);
+  for (int e = 0; e < 5; ++e) EXPECT_NEAR(r.parameters[1 + e].value, o.gains[e], 0.01) << e;
+  EXPECT_EQ(r.within_10_percent, 1.0);
+}
+
+std::string Header() {
+  return "config,tank_width_m,tank_height_m,robot_x_m,robot_y_m,robot_heading_deg,q1_deg,q2_deg,"
+         "object_shape,"
+         "object_x_m,object_y_m,object_radius_m,object_class,electrode,head_V,tail_V,current,"
+         "current_unit\n";
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseLabData(text, "lab.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {
+  const std::string row = "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA\n";
+  const LabData d = ParseLabData(Header() + row, "lab.csv");
+  ASSERT_EQ(d.measurements.size(), 1u);
+  EXPECT_DOUBLE_EQ(d.measurements[0].current_A, 1.2e-3);
+  EXPECT_NE(ErrorOf("config,current\na,1\n").find("missing column 'tank_width_m'"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,kA\n"),
+            "lab.csv:2: unknown current unit 'kA' (expected A, mA, uA or nA)");
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,nan,mA\n"),
+            "lab.csv:2: column current: expected a finite number, got 'nan'");
+  EXPECT_EQ(ErrorOf(Header() + row + row), "lab.csv:3: duplicate row for config 'a' electrode e1");
+  EXPECT_NE(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e7,-5,5,1,mA\n")
+                .find("unknown electrode 'e7'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,square,0.1,0.1,0.02,insulating,e1,-5,5,1,mA\n")
+                .find("object_shape"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace efish::calibration
