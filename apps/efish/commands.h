@@ -32,6 +32,7 @@ void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);
 void AddTable(CLI::App& app);
 void AddCalibrate(CLI::App& app);
+void AddPaper(CLI::App& app);
 void AddPlaceholders(CLI::App& app);
 
 }  // namespace efish::cli

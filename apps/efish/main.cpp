@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   efish::cli::AddValidate(app);
   efish::cli::AddTable(app);
   efish::cli::AddCalibrate(app);
+  efish::cli::AddPaper(app);
   efish::cli::AddPlaceholders(app);
   try {
     app.parse(argc, argv);

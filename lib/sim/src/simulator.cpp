@@ -144,7 +144,7 @@ SimulationResult Simulator::Run(const ProgressCallback& progress) {
       Eigen::Quaterniond(Eigen::AngleAxisd(DegToRad(sc.robot.start.heading_deg), Vec3::UnitZ()));
   s.q << DegToRad(sc.robot.joints_deg[0]), DegToRad(sc.robot.joints_deg[1]);
 
-  Eigen::VectorXd q_d(2), qdot_d(2), tau(2);
+  Eigen::VectorXd q_d(2), qdot_d(2), tau = Eigen::VectorXd::Zero(2);
   cpg.SetPoints(q_d, qdot_d);
   const dyn::ForceModel forces = [&](double, const dyn::State& st, const dyn::Data& data,
                                      Eigen::VectorXd& t, dyn::Wrenches& ext) {

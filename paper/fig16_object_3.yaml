@@ -1,0 +1,8 @@
+# Fig. 16: closed-loop swim from start 3 in the tank, object.
+schema_version: 1
+name: fig16_object_3
+tank: {shape: rectangle, center_m: [0.0, 0.0], size_m: [2.0, 1.5]}
+objects: [{name: A, shape: circle, center_m: [0.3, 0.0], radius_m: 0.08, material: insulating}]
+robot: {start: {position_m: [-0.4, -0.4], heading_deg: 20}}
+control: {mode: closed_loop}
+simulation: {duration_s: 60.0}
