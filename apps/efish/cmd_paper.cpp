@@ -79,6 +79,8 @@ void AddPaper(CLI::App& app) {
     FieldAroundA(straight, out);
     std::printf("[paper] fig. 10, 11, 13: preset corner turn\n");
     RunScenario(load("corner_turn"), out / "corner_turn", false);
+    // The same preset turn in unbounded water: what the curvature alone does to the currents.
+    RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}), out / "corner_turn_free", false);
     std::printf("[paper] fig. 12: free-space table\n");
     FreeSpaceOptions fo;
     fo.gait = {DegToRad(straight.robot.gait.amplitude_deg), straight.robot.gait.frequency_hz,
