@@ -6,7 +6,7 @@ bash scripts/build.sh
 out=out/main
 mkdir -p "$out"
 build/bin/efish --version
-build/bin/efish run --check scenarios/default.yaml > "$out/scenario.resolved.yaml"
+build/bin/efish run scenarios/default.yaml --out "$out/run"
 build/bin/efish currents scenarios/default.yaml --field -1:1:161,-0.75:0.75:121 --out "$out"
 build/bin/efish convergence bem --out "$out/convergence"
 build/bin/efish validate dynamics --out "$out/validate"
