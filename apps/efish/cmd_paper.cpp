@@ -1,7 +1,13 @@
+#include <omp.h>
+
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <random>
 #include <string>
+#include <thread>
 
 #include "commands.h"
 #include "efish/bem/solver.h"
@@ -10,6 +16,7 @@
 #include "efish/core/version.h"
 #include "efish/sim/electric_scene.h"
 #include "efish/sim/free_space.h"
+#include "efish/sim/simulator.h"
 #include "plots.h"
 
 namespace efish::cli {
@@ -49,12 +56,99 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   WriteJson(out / "field" / "scene.json", scene);
 }
 
+// Robustness study: random start poses in the tank, with and without the object, closed loop.
+void Survival(const std::filesystem::path& dir, const std::filesystem::path& out, int runs,
+              double duration, const std::vector<std::string>& overrides) {
+  struct Job {
+    std::string kind;
+    int index;
+    Scenario scenario;
+  };
+  std::vector<Job> jobs;
+  std::mt19937 rng(2011);
+  std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
+  for (const char* kind : {"empty", "object"}) {
+    std::mt19937 same(2011);  // the same start poses for both kinds
+    for (int i = 0; i < runs; ++i) {
+      Scenario s = LoadScenario(dir / (std::string("fig16_") + kind + "_1.yaml"), overrides);
+      s.simulation.duration_s = duration;
+      for (int attempt = 0; attempt < 1000; ++attempt) {
+        s.robot.start.position_m = Vec2(ux(same), uy(same));
+        s.robot.start.heading_deg = uh(same);
+        try {  // a start pose must fit in the tank, clear of the object
+          const ElectricMeshing m{s.electric.element_size_m, s.electric.robot_element_size_m};
+          ValidateElectricScene(
+              BuildSceneMesh(s, m),
+              BuildRobotMesh(RobotGeometry{},
+                             Pose2{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)},
+                             {0, 0}, m));
+          break;
+        } catch (const InputError&) {
+        }
+      }
+      s.name = std::string("survival_") + kind + "_" + std::to_string(i);
+      jobs.push_back({kind, i, s});
+    }
+  }
+  (void)rng;
+  std::vector<nlohmann::json> results(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < workers; ++w) {
+    pool.emplace_back([&] {
+      omp_set_num_threads(1);  // one simulation per core
+      for (std::size_t k = next++; k < jobs.size(); k = next++) {
+        Simulator sim(jobs[k].scenario);
+        const SimulationResult r = sim.Run();
+        results[k] = {{"kind", jobs[k].kind},
+                      {"run", jobs[k].index},
+                      {"start_m",
+                       {jobs[k].scenario.robot.start.position_m.x(),
+                        jobs[k].scenario.robot.start.position_m.y()}},
+                      {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
+                      {"end_reason", r.end_reason},
+                      {"sim_time_s", r.sim_time_s}};
+        std::lock_guard<std::mutex> lock(print);
+        std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
+                    r.end_reason.c_str(), r.sim_time_s);
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  nlohmann::json summary;
+  for (const char* kind : {"empty", "object"}) {
+    int survived = 0, n = 0;
+    double t_sum = 0;
+    for (const auto& r : results) {
+      if (r["kind"] != kind) continue;
+      ++n;
+      survived += r["end_reason"] == "time limit" ? 1 : 0;
+      t_sum += r["sim_time_s"].get<double>();
+    }
+    summary[kind] = {{"runs", n},
+                     {"survived_fraction", n ? double(survived) / n : 0.0},
+                     {"mean_time_s", n ? t_sum / n : 0.0}};
+    std::printf(
+        "[survival] %s: %d of %d runs stayed %.0f s in the tank (%.0f %%), mean time %.1f s\n",
+        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0);
+  }
+  summary["duration_s"] = duration;
+  summary["runs"] = results;
+  WriteJson(out / "survival.json", summary);
+}
+
 }  // namespace
 
 void AddPaper(CLI::App& app) {
   struct Args {
     std::string out = "out/paper", dir = EFISH_PAPER_DIR;
     bool quick = false;
+    std::string study;
+    int runs = 20;
+    double duration = 120.0;
+    std::vector<std::string> overrides;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("paper",
@@ -64,8 +158,23 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--scenarios", args->dir, "Folder of the paper's scenario files")
       ->capture_default_str();
   cmd->add_flag("--quick", args->quick, "Skip the ten fig. 16 runs (the slowest part)");
+  cmd->add_option("--study", args->study,
+                  "Run one study instead: survival (random starts, closed loop)")
+      ->check(CLI::IsMember({"survival"}));
+  cmd->add_option("--runs", args->runs, "survival: start poses per condition")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--set", args->overrides,
+                  "survival: override a scenario key of every run (repeatable)");
+  cmd->add_option("--duration", args->duration, "survival: seconds per run")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
+    if (args->study == "survival") {
+      Survival(dir, out, args->runs, args->duration, args->overrides);
+      return;
+    }
     auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {
       return LoadScenario(dir / (name + ".yaml"), set);
     };
@@ -80,7 +189,8 @@ void AddPaper(CLI::App& app) {
     std::printf("[paper] fig. 10, 11, 13: preset corner turn\n");
     RunScenario(load("corner_turn"), out / "corner_turn", false);
     // The same preset turn in unbounded water: what the curvature alone does to the currents.
-    RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}), out / "corner_turn_free", false);
+    RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}),
+                out / "corner_turn_free", false);
     std::printf("[paper] fig. 12: free-space table\n");
     FreeSpaceOptions fo;
     fo.gait = {DegToRad(straight.robot.gait.amplitude_deg), straight.robot.gait.frequency_hz,
