@@ -45,15 +45,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   CsvTable t({"x_m", "y_m", "phi_V", "Ex_V_m", "Ey_V_m"});
   for (const auto& r : rows) t.AddRow({r.begin(), r.end()});
   t.Save(out / "field" / "field.csv");
-  nlohmann::json scene;
-  scene["boundaries"] = nlohmann::json::array();
-  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const Vec2& p : mesh.BoundaryVertices(b)) v.push_back({p.x(), p.y()});
-    scene["boundaries"].push_back(
-        {{"name", mesh.boundaries[b].name}, {"tank", mesh.boundaries[b].outer}, {"vertices_m", v}});
-  }
-  WriteJson(out / "field" / "scene.json", scene);
+  WriteJson(out / "field" / "scene.json", SceneJson(mesh));
 }
 
 // Robustness study: random start poses in the tank, with and without the object, closed loop.
@@ -65,7 +57,6 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
     Scenario scenario;
   };
   std::vector<Job> jobs;
-  std::mt19937 rng(2011);
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
   for (const char* kind : {"empty", "object"}) {
     std::mt19937 same(2011);  // the same start poses for both kinds
@@ -90,7 +81,6 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
       jobs.push_back({kind, i, s});
     }
   }
-  (void)rng;
   std::vector<nlohmann::json> results(jobs.size());
   std::atomic<std::size_t> next{0};
   std::mutex print;

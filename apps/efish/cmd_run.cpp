@@ -49,6 +49,18 @@ void AddRun(CLI::App& app) {
   });
 }
 
+nlohmann::json SceneJson(const bem::Mesh& mesh) {
+  nlohmann::json scene;
+  scene["boundaries"] = nlohmann::json::array();
+  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const Vec2& p : mesh.BoundaryVertices(b)) v.push_back({p.x(), p.y()});
+    scene["boundaries"].push_back(
+        {{"name", mesh.boundaries[b].name}, {"tank", mesh.boundaries[b].outer}, {"vertices_m", v}});
+  }
+  return scene;
+}
+
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots) {
   Simulator sim(s, (out / "free_space.csv").string());
   Progress progress("efish run " + s.name, s.simulation.duration_s);
@@ -57,17 +69,9 @@ void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots
   r.series.Save(out / "timeseries.csv");
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
   // The scene's polygons, for the figures.
-  nlohmann::json scene;
-  const bem::Mesh mesh =
-      BuildSceneMesh(s, {s.electric.element_size_m, s.electric.robot_element_size_m});
-  scene["boundaries"] = nlohmann::json::array();
-  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const Vec2& p : mesh.BoundaryVertices(b)) v.push_back({p.x(), p.y()});
-    scene["boundaries"].push_back(
-        {{"name", mesh.boundaries[b].name}, {"tank", mesh.boundaries[b].outer}, {"vertices_m", v}});
-  }
-  WriteJson(out / "scene.json", scene);
+  WriteJson(
+      out / "scene.json",
+      SceneJson(BuildSceneMesh(s, {s.electric.element_size_m, s.electric.robot_element_size_m})));
   nlohmann::json j = {{"efish_version", Version()},
                       {"scenario", s.name},
                       {"end_reason", r.end_reason},

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <functional>
 
+#include <nlohmann/json.hpp>
+
+#include "efish/bem/mesh.h"
 #include "efish/sim/scenario.h"
 
 namespace efish::cli {
@@ -24,6 +27,9 @@ inline constexpr int kNotAvailable = 2;
 void NotAvailable(const std::string& name, const std::string& why);
 
 void AddRun(CLI::App& app);
+/// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
+nlohmann::json SceneJson(const bem::Mesh& mesh);
+
 /// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario,
 /// PNGs).
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);

@@ -69,6 +69,22 @@ Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double dura
   return tr;
 }
 
+// The AmphiBot with reactive forces only (added mass, optionally no tail term, no drag).
+struct ReactiveBody {
+  dyn::Model model;
+  hydro::Fluid fluid;
+  explicit ReactiveBody(const RobotGeometry& g)
+      : model(AmphiBotChain(g, 1000.0)), fluid(AmphiBotHydro(g), ReactiveOnly()) {
+    fluid.FoldAddedMass(model);
+  }
+  static hydro::Options ReactiveOnly() {
+    hydro::Options opt;
+    opt.tail_term = false;
+    opt.resistive = false;
+    return opt;
+  }
+};
+
 }  // namespace
 
 SwimPoint Swim(double nu, double A_deg, double k, double duration) {
@@ -116,12 +132,9 @@ HydroReport CheckHydro(const HydroOptions& options) {
   const RobotGeometry g;
   // 1. Reactive only, no tail term, no torques: body + added-mass kinetic energy is conserved.
   {
-    hydro::Options opt;
-    opt.tail_term = false;
-    opt.resistive = false;
-    dyn::Model model = AmphiBotChain(g, 1000.0);
-    const hydro::Fluid fluid(AmphiBotHydro(g), opt);
-    fluid.FoldAddedMass(model);
+    ReactiveBody body(g);
+    const dyn::Model& model = body.model;
+    const hydro::Fluid& fluid = body.fluid;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-1, 1);
     dyn::State s = dyn::State::Zero(model);
@@ -136,12 +149,9 @@ HydroReport CheckHydro(const HydroOptions& options) {
   }
   // 2. Steady translation at incidence (rigid, straight), reactive only: d'Alembert and Munk.
   {
-    hydro::Options opt;
-    opt.tail_term = false;
-    opt.resistive = false;
-    dyn::Model model = AmphiBotChain(g, 1000.0);
-    const hydro::Fluid fluid(AmphiBotHydro(g), opt);
-    fluid.FoldAddedMass(model);
+    ReactiveBody body(g);
+    const dyn::Model& model = body.model;
+    const hydro::Fluid& fluid = body.fluid;
     dyn::Data data(model);
     const double U = 0.2, alpha = DegToRad(20.0);
     dyn::State s = dyn::State::Zero(model);

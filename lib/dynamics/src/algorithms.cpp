@@ -26,6 +26,22 @@ inline Mat6 CongruenceT(const Transform& X, const Mat6& I) {
   return M.transpose() * I * M;
 }
 
+// RNEA forward pass: body accelerations from the head acceleration a0 and qdd (into d.a), and
+// each body's net force I a + v x* I v - f_ext (into d.pA). Kinematics must have run.
+void ForwardForces(const Model& model, const State& s, const Vec6& a0, const Eigen::VectorXd& qdd,
+                   const Wrenches& f, Data& d) {
+  d.a[0] = a0;
+  for (std::size_t i = 0; i < model.bodies.size(); ++i) {
+    const Body& b = model.bodies[i];
+    if (i > 0) {
+      d.a[i] = d.X[i].Apply(d.a[b.parent]) + Axis6(b) * qdd(i - 1) +
+               CrossMotion(d.v[i], Axis6(b) * s.qd(i - 1));
+    }
+    const Mat6 I = b.TotalInertia();
+    d.pA[i] = I * d.a[i] + CrossForce(d.v[i], I * d.v[i]) - External(f, i);
+  }
+}
+
 }  // namespace
 
 void Kinematics(const Model& model, const State& s, Data& d) {
@@ -81,17 +97,8 @@ void InverseDynamics(const Model& model, const State& s, const Eigen::VectorXd& 
   const std::size_t n = model.bodies.size();
   Kinematics(model, s, d);
   // a' = acceleration with a zero head acceleration; IA holds composite inertias, pA forces.
-  d.a[0] = Vec6::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Body& b = model.bodies[i];
-    if (i > 0) {
-      d.a[i] = d.X[i].Apply(d.a[b.parent]) + Axis6(b) * qdd(i - 1) +
-               CrossMotion(d.v[i], Axis6(b) * s.qd(i - 1));
-    }
-    const Mat6 I = b.TotalInertia();
-    d.IA[i] = I;
-    d.pA[i] = I * d.a[i] + CrossForce(d.v[i], I * d.v[i]) - External(f, i);
-  }
+  ForwardForces(model, s, Vec6::Zero(), qdd, f, d);
+  for (std::size_t i = 0; i < n; ++i) d.IA[i] = model.bodies[i].TotalInertia();
   for (std::size_t i = n - 1; i >= 1; --i) {
     const int p = model.bodies[i].parent;
     d.IA[p] += CongruenceT(d.X[i], d.IA[i]);
@@ -111,17 +118,8 @@ Eigen::VectorXd GeneralizedForces(const Model& model, const State& s, const Vec6
                                   const Eigen::VectorXd& qdd, const Wrenches& f, Data& d) {
   const std::size_t n = model.bodies.size();
   Kinematics(model, s, d);
-  d.a[0] = a0;
+  ForwardForces(model, s, a0, qdd, f, d);
   std::vector<Vec6>& force = d.pA;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Body& b = model.bodies[i];
-    if (i > 0) {
-      d.a[i] = d.X[i].Apply(d.a[b.parent]) + Axis6(b) * qdd(i - 1) +
-               CrossMotion(d.v[i], Axis6(b) * s.qd(i - 1));
-    }
-    const Mat6 I = b.TotalInertia();
-    force[i] = I * d.a[i] + CrossForce(d.v[i], I * d.v[i]) - External(f, i);
-  }
   Eigen::VectorXd out(6 + model.joints());
   for (std::size_t i = n - 1; i >= 1; --i) {
     out(5 + i) = Axis6(model.bodies[i]).dot(force[i]);
