@@ -26,7 +26,9 @@ namespace {
 // Fig. 8: phi and E on a grid around object A with the robot passing it.
 void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   Scenario s = straight;
-  s.robot.start.position_m = Vec2(-0.02, 0.0);
+  // The nose just past A (on the robot's right), as the robot swims by it.
+  const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m;
+  s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
   const ElectricMeshing meshing{s.electric.element_size_m, s.electric.robot_element_size_m};
   bem::Mesh mesh = BuildSceneMesh(s, meshing);
   const bem::Mesh robot =
@@ -38,7 +40,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   std::vector<std::array<double, 5>> rows(n * n);
 #pragma omp parallel for schedule(dynamic, 16)
   for (int k = 0; k < n * n; ++k) {
-    const Vec2 x(-0.45 + 0.5 * (k % n) / (n - 1), -0.3 + 0.4 * (k / n) / (n - 1));
+    const Vec2 x(a.x() - 0.25 + 0.5 * (k % n) / (n - 1), a.y() - 0.2 + 0.4 * (k / n) / (n - 1));
     const bem::FieldSample f = bem::EvaluateField(mesh, sol, x);
     rows[k] = {x.x(), x.y(), f.phi, f.e.x(), f.e.y()};
   }

@@ -129,7 +129,7 @@ def main(out):
         X, Y = g["x_m"].reshape(shape), g["y_m"].reshape(shape)
         fig, ax = plt.subplots(figsize=(7, 6))
         c = ax.contourf(X, Y, g["phi_V"].reshape(shape), 30, cmap="RdBu_r")
-        fig.colorbar(c, label="phi [V]")
+        fig.colorbar(c, label="phi [V]", shrink=0.8)
         ax.streamplot(X, Y, g["Ex_V_m"].reshape(shape), g["Ey_V_m"].reshape(shape), color="k", density=1.4, linewidth=0.5)
         draw_scene(ax, fscene)
         ax.set_xlim(X.min(), X.max())

@@ -25,7 +25,7 @@ def draw_scene(ax, scene):
         else:
             ax.fill(v[:, 0], v[:, 1], color="0.6")
             ax.text(v[:, 0].mean(), v[:, 1].mean(), b["name"].replace("object ", "").strip("'"),
-                    ha="center", va="center", fontsize=8)
+                    ha="center", va="center", fontsize=8, clip_on=True)
 
 
 def main(d):
