@@ -25,27 +25,37 @@ void ExpTwist(const Vec6& xi, Mat3& dR, Vec3& dp) {
 
 }  // namespace
 
-State Advance(const State& s, const StateRate& r, double h) {
-  State out = s;
+void AdvanceInto(const State& s, const StateRate& r, double h, State& out) {
   Mat3 dR;
   Vec3 dp;
   ExpTwist(h * r.v0, dR, dp);
   const Mat3 R = s.R();
-  out.position = s.position + R * dp;
+  const Vec3 position = s.position + R * dp;
   out.orientation = Eigen::Quaterniond(R * dR).normalized();
+  out.position = position;
   out.v0 = s.v0 + h * r.a0;
-  out.q = s.q + h * r.qd;
+  out.q = s.q + h * r.qd;  // same sizes: no allocation after the first call
   out.qd = s.qd + h * r.qdd;
+}
+
+State Advance(const State& s, const StateRate& r, double h) {
+  State out = s;
+  AdvanceInto(s, r, h, out);
   return out;
 }
 
 Integrator::Integrator(const Model& model, ForceModel forces, Scheme scheme)
     : model_(model), forces_(std::move(forces)), scheme_(scheme), data_(model) {
-  tau_ = Eigen::VectorXd::Zero(model.joints());
+  const int n = model.joints();
+  tau_ = Eigen::VectorXd::Zero(n);
   external_.assign(model.bodies.size(), Vec6::Zero());
+  for (StateRate* r : {&k_[0], &k_[1], &k_[2], &k_[3], &sum_, &stage_rate_}) {
+    r->qd = r->qdd = Eigen::VectorXd::Zero(n);
+  }
+  stage_ = State::Zero(model);
 }
 
-StateRate Integrator::Rate(double t, const State& s) {
+void Integrator::RateInto(double t, const State& s, StateRate& out) {
   tau_.setZero();
   for (auto& f : external_) f.setZero();
   if (forces_) {
@@ -53,19 +63,28 @@ StateRate Integrator::Rate(double t, const State& s) {
     forces_(t, s, data_, tau_, external_);
   }
   ForwardDynamics(model_, s, tau_, external_, data_);
-  return {s.v0, data_.a0, s.qd, data_.qdd};
+  out.v0 = s.v0;
+  out.a0 = data_.a0;
+  out.qd = s.qd;
+  out.qdd = data_.qdd;
+}
+
+StateRate Integrator::Rate(double t, const State& s) {
+  StateRate r;
+  RateInto(t, s, r);
+  return r;
 }
 
 void Integrator::Step(double t, double dt, State& s) {
   if (scheme_ == Scheme::kSymplecticEuler) {
-    const StateRate r = Rate(t, s);
-    State next = s;
-    next.v0 = s.v0 + dt * r.a0;
-    next.qd = s.qd + dt * r.qdd;
-    const StateRate with_new_velocity{next.v0, Vec6::Zero(), next.qd,
-                                      Eigen::VectorXd::Zero(s.q.size())};
-    next = Advance(next, with_new_velocity, dt);
-    s = next;
+    RateInto(t, s, k_[0]);
+    s.v0 += dt * k_[0].a0;
+    s.qd += dt * k_[0].qdd;
+    stage_rate_.v0 = s.v0;  // the pose moves with the new velocities
+    stage_rate_.a0.setZero();
+    stage_rate_.qd = s.qd;
+    stage_rate_.qdd.setZero();
+    AdvanceInto(s, stage_rate_, dt, s);
     return;
   }
   // Runge-Kutta-Munthe-Kaas of order 4 for the pose (g' = g xi, body twist xi), classic RK4
@@ -75,27 +94,31 @@ void Integrator::Step(double t, double dt, State& s) {
     const Vec6 b1 = CrossMotion(u, xi);
     return Vec6(xi + 0.5 * b1 + CrossMotion(u, b1) / 12.0);
   };
-  auto stage = [&](const Vec6& u, double c, const StateRate& prev) {
-    StateRate r = prev;
-    r.v0 = u / (c * dt);  // so that Advance applies exactly the twist u
-    return Advance(s, r, c * dt);
+  // Stage state: s moved by the twist u and by c dt along the previous stage's rates.
+  auto stage = [&](const Vec6& u, double c, const StateRate& prev) -> const State& {
+    stage_rate_.v0 = u / (c * dt);  // so that the advance applies exactly the twist u
+    stage_rate_.a0 = prev.a0;
+    stage_rate_.qd = prev.qd;
+    stage_rate_.qdd = prev.qdd;
+    AdvanceInto(s, stage_rate_, c * dt, stage_);
+    return stage_;
   };
-  const StateRate k1 = Rate(t, s);
+  StateRate &k1 = k_[0], &k2 = k_[1], &k3 = k_[2], &k4 = k_[3];
+  RateInto(t, s, k1);
   const Vec6 K1 = dt * k1.v0;
   const Vec6 u2 = 0.5 * K1;
-  const StateRate k2 = Rate(t + 0.5 * dt, stage(u2, 0.5, k1));
+  RateInto(t + 0.5 * dt, stage(u2, 0.5, k1), k2);
   const Vec6 K2 = dt * dexpinv(u2, k2.v0);
   const Vec6 u3 = 0.5 * K2;
-  const StateRate k3 = Rate(t + 0.5 * dt, stage(u3, 0.5, k2));
+  RateInto(t + 0.5 * dt, stage(u3, 0.5, k2), k3);
   const Vec6 K3 = dt * dexpinv(u3, k3.v0);
-  const StateRate k4 = Rate(t + dt, stage(K3, 1.0, k3));
+  RateInto(t + dt, stage(K3, 1.0, k3), k4);
   const Vec6 K4 = dt * dexpinv(K3, k4.v0);
-  StateRate sum;
-  sum.v0 = (K1 + 2 * K2 + 2 * K3 + K4) / (6.0 * dt);
-  sum.a0 = (k1.a0 + 2 * k2.a0 + 2 * k3.a0 + k4.a0) / 6.0;
-  sum.qd = (k1.qd + 2 * k2.qd + 2 * k3.qd + k4.qd) / 6.0;
-  sum.qdd = (k1.qdd + 2 * k2.qdd + 2 * k3.qdd + k4.qdd) / 6.0;
-  s = Advance(s, sum, dt);
+  sum_.v0 = (K1 + 2 * K2 + 2 * K3 + K4) / (6.0 * dt);
+  sum_.a0 = (k1.a0 + 2 * k2.a0 + 2 * k3.a0 + k4.a0) / 6.0;
+  sum_.qd = (k1.qd + 2 * k2.qd + 2 * k3.qd + k4.qd) / 6.0;
+  sum_.qdd = (k1.qdd + 2 * k2.qdd + 2 * k3.qdd + k4.qdd) / 6.0;
+  AdvanceInto(s, sum_, dt, s);
 }
 
 }  // namespace efish::dyn

@@ -30,10 +30,11 @@ class Integrator {
  public:
   Integrator(const Model& model, ForceModel forces, Scheme scheme = Scheme::kRK4);
 
-  /// Advances s from t to t + dt.
+  /// Advances s from t to t + dt. Does not allocate (after construction).
   void Step(double t, double dt, State& s);
   /// Evaluates the dynamics at (t, s).
   StateRate Rate(double t, const State& s);
+  void RateInto(double t, const State& s, StateRate& out);
 
   const Data& data() const { return data_; }
   const Model& model() const { return model_; }
@@ -45,7 +46,12 @@ class Integrator {
   Data data_;
   Eigen::VectorXd tau_;
   Wrenches external_;
+  StateRate k_[4], sum_, stage_rate_;  // RK4 work space
+  State stage_;
 };
+
+/// out = s + h * rate (out may be s; no allocation when out already has the right sizes).
+void AdvanceInto(const State& s, const StateRate& rate, double h, State& out);
 
 /// s + h * rate: the pose moves along the body twist rate.v0 (exponential map), the rest
 /// linearly. Used by both schemes.

@@ -1,0 +1,59 @@
+// The time-step path of the dynamics must not allocate: count heap allocations around it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "efish/dynamics/integrator.h"
+#include "efish/hydro/fluid.h"
+#include "efish/sim/amphibot.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace efish {
+namespace {
+
+TEST(Allocation, TheCounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<double>(10);
+  EXPECT_GE(g_allocations.load() - before, 2);  // the vector object and its storage
+  delete v;
+}
+
+TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
+  const RobotGeometry g;
+  dyn::Model model = AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(AmphiBotHydro(g), {});
+  fluid.FoldAddedMass(model);
+  const dyn::ForceModel forces = [&](double t, const dyn::State&, const dyn::Data& data, Eigen::VectorXd& tau,
+                                     dyn::Wrenches& ext) {
+    tau(0) = 0.05 * std::sin(5 * t);
+    tau(1) = 0.05 * std::cos(5 * t);
+    fluid.AddWrenches(data, ext);
+  };
+  for (dyn::Scheme scheme : {dyn::Scheme::kRK4, dyn::Scheme::kSymplecticEuler}) {
+    dyn::Integrator integ(model, forces, scheme);
+    dyn::State s = dyn::State::Zero(model);
+    s.v0(3) = 0.1;
+    integ.Step(0.0, 1e-3, s);  // warm up
+    const long before = g_allocations.load();
+    for (int n = 1; n <= 100; ++n) integ.Step(n * 1e-3, 1e-3, s);
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_TRUE(s.position.allFinite());
+  }
+}
+
+}  // namespace
+}  // namespace efish
