@@ -18,9 +18,9 @@ void AddValidate(CLI::App& app) {
     std::string what, out = "out/validate";
   };
   auto args = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("validate",
-                                 "Verification report of a model (dynamics; hydro "
-                                 "lands with issue 5)");
+  auto* cmd = app.add_subcommand(
+      "validate", "Verification report of a model: dynamics (multibody checks) or hydro (fluid "
+                  "checks, Lighthill's thrust, free-swimming speed curves)");
   cmd->add_option("what", args->what, "Which model: dynamics, hydro")
       ->required()
       ->check(CLI::IsMember({"dynamics", "hydro"}));
