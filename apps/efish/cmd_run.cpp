@@ -82,6 +82,8 @@ void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots
                       {"elements", r.elements},
                       {"electric_solves", r.electric_solves},
                       {"electric_time_s", r.electric_time_s},
+                      {"electric_wait_s", r.electric_wait_s},
+                      {"pipeline_depth", s.electric.pipeline_depth},
                       {"electric_rate_hz", s.electric.rate_hz},
                       {"dt_s", s.simulation.dt_s}};
   WriteJson(out / "summary.json", j);

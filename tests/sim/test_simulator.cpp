@@ -72,3 +72,32 @@ TEST(Simulator, RobotOutsideTheTankIsAClearError) {
 
 }  // namespace
 }  // namespace efish
+
+namespace efish {
+namespace {
+
+TEST(Simulator, PipelinedElectricSolveDelaysTheCurrentsByOnePeriodExactly) {
+  const std::string text =
+      "schema_version: 1\ntank: {size_m: [3.0, 2.0]}\nrobot: {start: {position_m: [-0.8, 0.0]}}\n"
+      "control: {mode: open_loop, correction: false}\nsimulation: {duration_s: 3.0}\n"
+      "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n";
+  const SimulationResult seq = Simulator(ParseScenario(text, "t.yaml")).Run();
+  const SimulationResult par =
+      Simulator(ParseScenario(text, "t.yaml", {"electric.pipeline_depth=1"})).Run();
+  ASSERT_EQ(seq.series.rows(), par.series.rows());
+  const std::size_t x = Col(seq.series, "x_m"), i2 = Col(seq.series, "I2_A"),
+                    ib = Col(seq.series, "Ibar3_A");
+  for (std::size_t k = 0; k < seq.series.rows(); ++k) {
+    // Open loop: the currents do not act on the motion, so the trajectories are the same...
+    EXPECT_EQ(par.series.at(k, x), seq.series.at(k, x));
+    // ... and the pipelined currents are the sequential ones of the previous electric tick.
+    if (k > 0) {
+      EXPECT_EQ(par.series.at(k, i2), seq.series.at(k - 1, i2)) << k;
+      EXPECT_EQ(par.series.at(k, ib), seq.series.at(k - 1, ib)) << k;
+    }
+  }
+  EXPECT_EQ(par.electric_solves + 1, seq.electric_solves);  // the last solve is not used
+}
+
+}  // namespace
+}  // namespace efish

@@ -2,6 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <thread>
 
 #include "efish/bem/step_solver.h"
 #include "efish/control/cpg.h"
@@ -28,6 +33,52 @@ std::vector<std::string> Columns() {
   c.insert(c.end(), {"c_f", "c_h", "alpha_cmd_deg"});
   return c;
 }
+
+// One persistent worker thread (so that the OpenMP team inside the electric solve is created
+// once, not at every solve as a fresh std::async thread would).
+class Worker {
+ public:
+  Worker() : thread_([this] { Loop(); }) {}
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  template <class F>
+  auto Submit(F f) -> std::future<decltype(f())> {
+    auto task = std::make_shared<std::packaged_task<decltype(f())()>>(std::move(f));
+    auto fut = task->get_future();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      job_ = [task] { (*task)(); };
+    }
+    cv_.notify_all();
+    return fut;
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || job_; });
+        if (stop_ && !job_) return;
+        job = std::move(job_);
+        job_ = nullptr;
+      }
+      job();
+    }
+  }
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::function<void()> job_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 control::GaitCommand CommandOf(const GaitOptions& g) {
   return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};
@@ -163,11 +214,41 @@ SimulationResult Simulator::Run(const ProgressCallback& progress) {
   const int steps_per_electric = std::max(1, static_cast<int>(std::lround(electric_dt / dt)));
   const long total_steps = static_cast<long>(std::ceil(T / dt - 1e-9));
   control::AvoidanceOutput avoid{};
+  // One electric solve: its time, the body curvature then, the currents, the mesh size.
+  struct Solved {
+    double t, alpha_body;
+    control::Currents I;
+    int elements;
+  };
+  const int depth = sc.electric.pipeline_depth;
+  std::future<Solved> pending;
+  std::unique_ptr<Worker> worker = depth > 0 ? std::make_unique<Worker>() : nullptr;
   double path = 0.0;
   Vec2 last_nose(s.position.x(), s.position.y());
   res.end_reason = "time limit";
   control::Currents I{}, Ibar{}, Ic{};
   const control::Currents free0 = m.table.empty() ? control::Currents{} : m.table.At(0.0);
+  // The sensory pipeline on one completed solve (its own time stamp).
+  auto sense = [&](const Solved& solved) {
+    res.elements = std::max(res.elements, solved.elements);
+    ++res.electric_solves;
+    I = solved.I;
+    const double nu = cpg.command().frequency_hz;
+    means.Add(solved.t, I);
+    curvature.Add(solved.t, {solved.alpha_body, 0, 0, 0, 0});
+    Ibar = means.Mean(nu);
+    const double alpha_body = curvature.Mean(nu)[0];
+    Ic = sc.control.correction ? control::CorrectCurrents(Ibar, m.table, alpha_body) : Ibar;
+    if (!have_baseline && means.Full(nu)) {
+      baseline = sc.control.baseline == Baseline::kStart ? Ic : free0;
+      have_baseline = true;
+    }
+    if (sc.control.mode == ControlMode::kClosedLoop) {
+      // The first period only fills the mean: no steering on partial information.
+      avoid = have_baseline ? control::Avoid(m.avoid, Ic, baseline) : control::AvoidanceOutput{};
+      command.curvature_rad = avoid.alpha_rad;
+    }
+  };
 
   for (long n = 0;; ++n) {
     const double t = n * dt;
@@ -201,32 +282,32 @@ SimulationResult Simulator::Run(const ProgressCallback& progress) {
         res.end_reason = "contact with " + hit;
         if (sc.simulation.stop_on_contact) break;
       }
-      // Electric solve and sensory processing.
+      // Electric solve and sensory processing. Depth 0: solve now, use now. Depth 1: the solve
+      // of this tick's geometry runs in a worker thread while the dynamics integrate the next
+      // electric period; its currents are used (with their own time stamp) at the next tick.
+      if (pending.valid()) {
+        const auto w0 = std::chrono::steady_clock::now();
+        const Solved solved = pending.get();
+        res.electric_wait_s +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+        sense(solved);
+      }
       if (hit.empty()) {
-        const auto e0 = std::chrono::steady_clock::now();
-        const bem::Mesh robot = BuildRobotMesh(m.geometry, nose, q, m.meshing);
-        const bem::Solution sol = m.electric->Solve(robot);
-        const auto currents = bem::ElectrodeCurrents(m.electric->combined(), sol, gamma, eta);
-        res.electric_time_s +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
-        res.elements = std::max(res.elements, m.electric->combined().size());
-        ++res.electric_solves;
-        for (int i = 0; i < control::kElectrodes; ++i) I[i] = currents[i];
-        const double nu = cpg.command().frequency_hz;
-        means.Add(t, I);
-        curvature.Add(t, {-0.5 * (s.q(0) + s.q(1)), 0, 0, 0, 0});
-        Ibar = means.Mean(nu);
-        const double alpha_body = curvature.Mean(nu)[0];
-        Ic = sc.control.correction ? control::CorrectCurrents(Ibar, m.table, alpha_body) : Ibar;
-        if (!have_baseline && means.Full(nu)) {
-          baseline = sc.control.baseline == Baseline::kStart ? Ic : free0;
-          have_baseline = true;
-        }
-        if (sc.control.mode == ControlMode::kClosedLoop) {
-          // The first period only fills the mean: no steering on partial information.
-          avoid =
-              have_baseline ? control::Avoid(m.avoid, Ic, baseline) : control::AvoidanceOutput{};
-          command.curvature_rad = avoid.alpha_rad;
+        auto solve = [&m, &res, gamma, eta, nose, q, t, alpha_now = -0.5 * (s.q(0) + s.q(1))]() {
+          const auto e0 = std::chrono::steady_clock::now();
+          const bem::Mesh robot = BuildRobotMesh(m.geometry, nose, q, m.meshing);
+          const bem::Solution sol = m.electric->Solve(robot);
+          const auto currents = bem::ElectrodeCurrents(m.electric->combined(), sol, gamma, eta);
+          Solved out{t, alpha_now, {}, m.electric->combined().size()};
+          for (int i = 0; i < control::kElectrodes; ++i) out.I[i] = currents[i];
+          res.electric_time_s +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+          return out;
+        };
+        if (depth == 0) {
+          sense(solve());
+        } else {
+          pending = worker->Submit(solve);
         }
       }
       cpg.SetCommand(command);
@@ -263,6 +344,7 @@ SimulationResult Simulator::Run(const ProgressCallback& progress) {
     if (!s.position.allFinite() || !s.q.allFinite())
       throw InternalError("simulation diverged at t = " + std::to_string(t));
   }
+  if (pending.valid()) pending.wait();  // the last solve's currents are not used
   res.sim_time_s = res.series.rows() ? res.series.at(res.series.rows() - 1, 0) : 0.0;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.realtime_factor = res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0;

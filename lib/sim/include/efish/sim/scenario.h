@@ -151,6 +151,10 @@ struct ElectricOptions {
   double element_size_m = 0.01;                  ///< target element length on walls and objects [m]
   double robot_element_size_m = 0.004;           ///< target element length on the robot skin [m]
   std::vector<ElectrodeBodyOptions> electrodes;  ///< free-standing electrodes (besides the robot's)
+  /// 0: each electric solve is used at once (sequential). 1: the solve runs in a worker thread
+  /// in parallel with the swimming integration and its currents reach the controller one
+  /// electric period (1 / rate_hz) later.
+  int pipeline_depth = 0;
 
   template <class V>
   void Visit(V& v) {
@@ -159,6 +163,7 @@ struct ElectricOptions {
     v("element_size_m", element_size_m, schema::Positive());
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
     v("electrodes", electrodes);
+    v("pipeline_depth", pipeline_depth, schema::Range(0, 1));
   }
 };
 

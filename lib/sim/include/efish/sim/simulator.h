@@ -21,6 +21,7 @@ struct SimulationResult {
   int electric_solves = 0;
   int elements = 0;              ///< largest BEM mesh of the run
   double electric_time_s = 0.0;  ///< wall time spent in the electric solves
+  double electric_wait_s = 0.0;  ///< pipelined: wall time the loop waited for the solver
   CsvTable series{{"t_s"}};      ///< the time series (units in the column names)
 };
 
