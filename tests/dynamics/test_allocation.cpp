@@ -6,6 +6,8 @@
 #include <new>
 #include <vector>
 
+#include "efish/control/cpg.h"
+#include "efish/control/pd.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/hydro/fluid.h"
 #include "efish/sim/amphibot.h"
@@ -19,8 +21,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace efish {
 namespace {
@@ -37,8 +43,8 @@ TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
   dyn::Model model = AmphiBotChain(g, 1000.0);
   const hydro::Fluid fluid(AmphiBotHydro(g), {});
   fluid.FoldAddedMass(model);
-  const dyn::ForceModel forces = [&](double t, const dyn::State&, const dyn::Data& data, Eigen::VectorXd& tau,
-                                     dyn::Wrenches& ext) {
+  const dyn::ForceModel forces = [&](double t, const dyn::State&, const dyn::Data& data,
+                                     Eigen::VectorXd& tau, dyn::Wrenches& ext) {
     tau(0) = 0.05 * std::sin(5 * t);
     tau(1) = 0.05 * std::cos(5 * t);
     fluid.AddWrenches(data, ext);
@@ -53,6 +59,21 @@ TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
     EXPECT_EQ(g_allocations.load() - before, 0);
     EXPECT_TRUE(s.position.allFinite());
   }
+}
+
+TEST(Allocation, CpgAndPdStepDoNotAllocate) {
+  control::Cpg cpg;
+  Eigen::VectorXd qd(2), qdot(2), q = Eigen::VectorXd::Zero(2), v = Eigen::VectorXd::Zero(2),
+                                  tau(2);
+  cpg.Step(1e-3);
+  cpg.SetPoints(qd, qdot);
+  const long before = g_allocations.load();
+  for (int n = 0; n < 100; ++n) {
+    cpg.SetPoints(qd, qdot);
+    control::PdTorques(control::PdGains{}, qd, qdot, q, v, tau);
+    cpg.Step(1e-3);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 }  // namespace

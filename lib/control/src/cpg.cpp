@@ -27,13 +27,18 @@ void Cpg::Reset(const GaitCommand& command) {
   for (int i = 0; i < n; ++i) theta_(i) = -lag_f_ * i;
   r_ = dr_ = x_ = dx_ = Eigen::VectorXd::Zero(n);
   t_ = 0.0;
+  for (Eigen::VectorXd* v : {&y_, &d_, &k1_, &k2_, &k3_, &k4_, &tmp_}) v->setZero(5 * n + 2);
 }
 
-Eigen::VectorXd Cpg::Pack() const {
+void Cpg::Pack(Eigen::VectorXd& y) const {
   const int n = options_.joints;
-  Eigen::VectorXd y(5 * n + 2);
-  y << theta_, r_, dr_, x_, dx_, nu_f_, lag_f_;
-  return y;
+  y.segment(0, n) = theta_;
+  y.segment(n, n) = r_;
+  y.segment(2 * n, n) = dr_;
+  y.segment(3 * n, n) = x_;
+  y.segment(4 * n, n) = dx_;
+  y(5 * n) = nu_f_;
+  y(5 * n + 1) = lag_f_;
 }
 
 void Cpg::Unpack(const Eigen::VectorXd& y) {
@@ -47,14 +52,13 @@ void Cpg::Unpack(const Eigen::VectorXd& y) {
   lag_f_ = y(5 * n + 1);
 }
 
-Eigen::VectorXd Cpg::Derivative(const Eigen::VectorXd& y) const {
+void Cpg::Derivative(const Eigen::VectorXd& y, Eigen::VectorXd& d) const {
   const int n = options_.joints;
   const auto theta = y.segment(0, n), r = y.segment(n, n), dr = y.segment(2 * n, n);
   const auto x = y.segment(3 * n, n), dx = y.segment(4 * n, n);
   const double nu = y(5 * n), lag = y(5 * n + 1);
   const double a = options_.a, b = options_.b, w = options_.coupling;
   const double R = command_.amplitude_rad, X = -command_.curvature_rad;
-  Eigen::VectorXd d(5 * n + 2);
   for (int i = 0; i < n; ++i) {
     double dtheta = 2 * std::numbers::pi * nu;
     // phi_{i,i+1} = -lag, phi_{i,i-1} = +lag; the coupling term is sin(theta_j - theta_i - phi_ij).
@@ -68,21 +72,26 @@ Eigen::VectorXd Cpg::Derivative(const Eigen::VectorXd& y) const {
   }
   d(5 * n) = options_.c * (command_.frequency_hz - nu);
   d(5 * n + 1) = options_.c * (2 * std::numbers::pi * command_.wave_number / n - lag);
-  return d;
 }
 
 void Cpg::Step(double h) {
-  const Eigen::VectorXd y = Pack();
-  const Eigen::VectorXd k1 = Derivative(y);
-  const Eigen::VectorXd k2 = Derivative(y + 0.5 * h * k1);
-  const Eigen::VectorXd k3 = Derivative(y + 0.5 * h * k2);
-  const Eigen::VectorXd k4 = Derivative(y + h * k3);
-  Unpack(y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4));
+  Pack(y_);
+  Derivative(y_, k1_);
+  tmp_ = y_ + 0.5 * h * k1_;
+  Derivative(tmp_, k2_);
+  tmp_ = y_ + 0.5 * h * k2_;
+  Derivative(tmp_, k3_);
+  tmp_ = y_ + h * k3_;
+  Derivative(tmp_, k4_);
+  tmp_ = y_ + h / 6 * (k1_ + 2 * k2_ + 2 * k3_ + k4_);
+  Unpack(tmp_);
   t_ += h;
 }
 
 void Cpg::SetPoints(Eigen::VectorXd& qd, Eigen::VectorXd& qd_dot) const {
-  const Eigen::VectorXd d = Derivative(Pack());
+  Pack(y_);
+  Derivative(y_, d_);
+  const Eigen::VectorXd& d = d_;
   const int n = options_.joints;
   qd.resize(n);
   qd_dot.resize(n);

@@ -54,8 +54,8 @@ class Cpg {
 
  private:
   // State vector: theta (N), r (N), dr (N), x (N), dx (N), nu_f, lag_f.
-  Eigen::VectorXd Derivative(const Eigen::VectorXd& y) const;
-  Eigen::VectorXd Pack() const;
+  void Derivative(const Eigen::VectorXd& y, Eigen::VectorXd& d) const;
+  void Pack(Eigen::VectorXd& y) const;
   void Unpack(const Eigen::VectorXd& y);
 
   CpgOptions options_;
@@ -63,6 +63,9 @@ class Cpg {
   Eigen::VectorXd theta_, r_, dr_, x_, dx_;
   double nu_f_ = 0.0, lag_f_ = 0.0;  // filtered frequency and neighbour lag 2 pi k / N
   double t_ = 0.0;
+  // RK4 work space (the time step does not allocate).
+  mutable Eigen::VectorXd y_, d_;
+  Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
 };
 
 }  // namespace efish::control
