@@ -37,13 +37,26 @@ TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
   EXPECT_NEAR(lateral, 2.5518 * 0.390, 1e-3);
 }
 
-TEST(Fluid, ResistiveForcesOnlyDissipate) {
-  hydro::Options opt;
-  opt.tail_term = false;
-  const RobotGeometry g;
+// The AmphiBot chain (no added mass folded in) and its fluid with the given term switched off.
+struct Body {
+  RobotGeometry g;
   dyn::Model model = AmphiBotChain(g, 1000.0);
-  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
-  dyn::Data data(model);
+  hydro::Fluid fluid;
+  dyn::Data data{model};
+  explicit Body(hydro::Options opt) : fluid(AmphiBotHydro(g), opt) {}
+};
+hydro::Options Without(bool tail, bool resistive) {
+  hydro::Options opt;
+  opt.tail_term = tail;
+  opt.resistive = resistive;
+  return opt;
+}
+
+TEST(Fluid, ResistiveForcesOnlyDissipate) {
+  Body b(Without(false, true));
+  const dyn::Model& model = b.model;
+  const hydro::Fluid& fluid = b.fluid;
+  dyn::Data& data = b.data;
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int k = 0; k < 50; ++k) {
@@ -57,12 +70,11 @@ TEST(Fluid, ResistiveForcesOnlyDissipate) {
 }
 
 TEST(Fluid, TailTermIsLighthillsAtTheTrailingEdge) {
-  hydro::Options opt;
-  opt.resistive = false;
-  const RobotGeometry g;
-  dyn::Model model = AmphiBotChain(g, 1000.0);
-  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
-  dyn::Data data(model);
+  Body b(Without(true, false));
+  const RobotGeometry& g = b.g;
+  const dyn::Model& model = b.model;
+  const hydro::Fluid& fluid = b.fluid;
+  dyn::Data& data = b.data;
   dyn::State s = dyn::State::Zero(model);
   s.v0 << 0, 0, 0, 0.1, 0.3, 0;  // straight body: u = 0.1, w = 0.3 everywhere
   dyn::Kinematics(model, s, data);
