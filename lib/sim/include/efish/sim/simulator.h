@@ -8,22 +8,10 @@
 #include <string>
 
 #include "efish/core/io.h"
+#include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
-
-struct SimulationResult {
-  std::string end_reason;  ///< "time limit", "left the tank", "contact with <body>"
-  double sim_time_s = 0.0;
-  double wall_time_s = 0.0;
-  double realtime_factor = 0.0;  ///< simulated seconds per wall second
-  double mean_speed_m_s = 0.0;   ///< path length of the nose / time (sampled at the electric rate)
-  int electric_solves = 0;
-  int elements = 0;              ///< largest BEM mesh of the run
-  double electric_time_s = 0.0;  ///< wall time spent in the electric solves
-  double electric_wait_s = 0.0;  ///< pipelined: wall time the loop waited for the solver
-  CsvTable series{{"t_s"}};      ///< the time series (units in the column names)
-};
 
 /// Called after each electric update with the simulated time (for progress lines).
 using ProgressCallback = std::function<void(double t_s)>;

@@ -1,0 +1,125 @@
+// The three parts of the coupled simulator (paper section III; docs/simulator.md), each built
+// from the same scenario: the swimming part (dynamics + fluid + CPG + PD; it owns simulated
+// time), the electric part (the BEM solve around the current body) and the sensorimotor part
+// (schedule, period means, correction, avoidance law). `Simulator` runs them in one process;
+// `efish serve` runs each in its own process over ZeroMQ (docs/protocol.md). Both use these
+// classes, so the two give the same numbers.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "efish/control/cpg.h"
+#include "efish/control/sensing.h"
+#include "efish/core/io.h"
+#include "efish/sim/scenario.h"
+
+namespace efish {
+
+/// The body as the electric and control parts see it at one sensor tick.
+struct BodySample {
+  double t_s = 0.0;
+  Pose2 nose;                     ///< head frame (nose) pose in the tank
+  std::array<double, 2> q_rad{};  ///< joint angles
+  double alpha_body_rad = 0.0;    ///< -mean joint angle: the body's current curvature
+};
+
+/// One electric solve.
+struct ElectricSample {
+  double t_s = 0.0;             ///< time of the body it was solved for
+  double alpha_body_rad = 0.0;  ///< that body's curvature
+  control::Currents I{};        ///< electrode currents [A]
+  int elements = 0;             ///< BEM elements (scene + robot)
+  double solve_s = 0.0;         ///< wall time of the solve
+};
+
+/// What the sensorimotor part answers at a tick: the gait command and its diagnostics.
+struct ControlReport {
+  control::GaitCommand command;
+  control::Currents I{}, Ibar{}, Ic{};  ///< last raw, period-mean and corrected currents [A]
+  double c_f = 0.0, c_h = 0.0;
+};
+
+struct SimulationResult {
+  std::string end_reason;  ///< "time limit", "left the tank", "contact with <body>"
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double realtime_factor = 0.0;  ///< simulated seconds per wall second
+  double mean_speed_m_s = 0.0;   ///< path length of the nose / time (sampled at the electric rate)
+  int electric_solves = 0;
+  int elements = 0;              ///< largest BEM mesh of the run
+  double electric_time_s = 0.0;  ///< wall time spent in the electric solves
+  double electric_wait_s = 0.0;  ///< pipelined: wall time the loop waited for the solver
+  CsvTable series{{"t_s"}};      ///< the time series (units in the column names)
+};
+
+control::GaitCommand CommandOf(const GaitOptions& gait);
+
+/// The swimming part. Ticks happen every round(1 / (rate_hz dt)) dynamics steps from t = 0; the
+/// run ends at `simulation.duration_s`, on leaving the tank, or on contact (if asked).
+class SwimPart {
+ public:
+  explicit SwimPart(const Scenario& scenario);
+  ~SwimPart();
+
+  /// Back to the start pose and an empty time series.
+  void Reset();
+
+  struct Tick {
+    bool left_tank = false;  ///< the nose is outside the tank: the run ends, no row
+    std::string contact;     ///< the body touched (empty: none)
+  };
+  /// Geometry checks at the current tick (records the end reason).
+  Tick BeginTick();
+  BodySample Body() const;
+  /// Applies the command to the CPG and records the tick's row. Returns true when the run must
+  /// stop here (contact with stop_on_contact).
+  bool EndTick(const Tick& tick, const ControlReport& report);
+  /// Integrates to the next tick; false when the run ends before another tick.
+  bool Advance();
+
+  double time() const;
+  int steps_per_tick() const;
+  /// The run so far: series, end reason, simulated time, mean speed (wall-clock fields and
+  /// electric counters are the caller's).
+  SimulationResult Result() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The electric part: the scene's BEM blocks are factored once; each solve adds the robot.
+class ElectricPart {
+ public:
+  /// Throws InputError when the robot's start body crosses the scene.
+  explicit ElectricPart(const Scenario& scenario);
+  ~ElectricPart();
+  ElectricSample Solve(const BodySample& body);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The sensorimotor part: open-loop schedule, period means, curvature correction, avoidance law.
+class ControlPart {
+ public:
+  /// `free_space_out`: where to save a free-space table built for the run (empty: not saved).
+  explicit ControlPart(const Scenario& scenario, const std::string& free_space_out = "");
+  ~ControlPart();
+
+  /// Forget the means and the baseline; back to the scenario's gait.
+  void Reset();
+  /// One tick at time t: the schedule up to t, then (if given) the new solve's currents.
+  ControlReport Update(double t_s, const ElectricSample* solved);
+
+  const control::FreeSpaceTable& table() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace efish
