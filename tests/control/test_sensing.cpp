@@ -70,6 +70,21 @@ TEST(Avoidance, TurnsAwayFromTheSideWhoseCurrentDrops) {
   EXPECT_NEAR(Avoid(o, free0, free0).c_h, o.beta_h * 2 * free0[1], 1e-15);
 }
 
+TEST(Avoidance, ContrastFrontTermIgnoresACommonScaleOfTheHeadCurrents) {
+  AvoidanceOptions o;
+  o.beta_f = o.beta_h = 1e3;
+  o.front = FrontTerm::kContrast;
+  const Currents ref = {1.7e-3, 1.83e-3, 1.7e-3, -2.6e-3, -2.6e-3};
+  Currents scaled = ref, ahead = ref;
+  for (int i = 0; i < 3; ++i) scaled[i] *= 0.9;  // the tank lowers all three together
+  ahead[1] -= 5e-5;                               // something in front lowers I2 only
+  EXPECT_NEAR(Avoid(o, scaled, ref).c_h, 0.0, 1e-15);
+  // r = 2 I2 / (I1 + I3) drops by 5e-5 / 1.7e-3, times beta_h I2_ref.
+  EXPECT_NEAR(Avoid(o, ahead, ref).c_h, 1e3 * ref[1] * (5e-5 / 1.7e-3), 1e-12);
+  o.front = FrontTerm::kDeviation;
+  EXPECT_GT(std::abs(Avoid(o, scaled, ref).c_h), 0.1);  // the plain deviation sees the scale
+}
+
 TEST(FreeSpaceTable, InterpolatesAndRejectsBadFiles) {
   const FreeSpaceTable t({-0.1, 0.0, 0.2}, {Constant(1.0), Constant(2.0), Constant(4.0)});
   EXPECT_DOUBLE_EQ(t.At(0.1)[0], 3.0);

@@ -155,8 +155,19 @@ void AvoidanceOptions::Validate() const {
 AvoidanceOutput Avoid(const AvoidanceOptions& o, const Currents& Ic, const Currents& free0) {
   AvoidanceOutput out;
   out.c_f = o.beta_f * (Ic[0] - Ic[2]);
-  out.c_h = o.front == FrontTerm::kDeviation ? o.beta_h * (free0[1] - Ic[1])
-                                             : o.beta_h * (Ic[1] + free0[1]);
+  switch (o.front) {
+    case FrontTerm::kDeviation:
+      out.c_h = o.beta_h * (free0[1] - Ic[1]);
+      break;
+    case FrontTerm::kLiteral:
+      out.c_h = o.beta_h * (Ic[1] + free0[1]);
+      break;
+    case FrontTerm::kContrast: {
+      const double r = 2 * Ic[1] / (Ic[0] + Ic[2]), r_ref = 2 * free0[1] / (free0[0] + free0[2]);
+      out.c_h = o.beta_h * free0[1] * (r_ref - r);
+      break;
+    }
+  }
   if (std::hypot(out.c_f, out.c_h) < o.dead_zone) return out;
   out.alpha_rad =
       std::clamp(o.beta_alpha * std::atan2(out.c_f, out.c_h), -o.max_alpha_rad, o.max_alpha_rad);

@@ -267,6 +267,43 @@ struct ControlOptions {
   }
 };
 
+enum class Clock { kLockstep, kRealtime };
+inline const schema::EnumTable<Clock> kClocks = {{"lockstep", Clock::kLockstep},
+                                                 {"realtime", Clock::kRealtime}};
+enum class PeerLoss { kStop, kWait };
+inline const schema::EnumTable<PeerLoss> kPeerLoss = {{"stop", PeerLoss::kStop},
+                                                      {"wait", PeerLoss::kWait}};
+
+/// The networked framework (`efish serve`, docs/protocol.md): where each service listens, the
+/// clock, and what to do when a peer is lost.
+struct NetworkOptions {
+  std::string swim_endpoint = "tcp://127.0.0.1:5600";      ///< swim's command socket
+  std::string electric_endpoint = "tcp://127.0.0.1:5601";  ///< the electric service
+  std::string control_endpoint = "tcp://127.0.0.1:5602";   ///< the sensorimotor service
+  /// Services bind loopback addresses only unless this is true.
+  bool allow_remote = false;
+  /// lockstep: as fast as possible, deterministic; realtime: paced to the wall clock.
+  Clock clock = Clock::kLockstep;
+  double timeout_s = 10.0;  ///< every receive waits at most this long
+  /// stop: write the outputs and end the run; wait: keep asking until the peer is back.
+  PeerLoss on_peer_loss = PeerLoss::kStop;
+  double max_message_bytes = 1048576;  ///< larger messages get a `too_large` error reply
+  bool autostart = true;               ///< false: the swimming service waits for `start`
+
+  template <class V>
+  void Visit(V& v) {
+    v("swim_endpoint", swim_endpoint);
+    v("electric_endpoint", electric_endpoint);
+    v("control_endpoint", control_endpoint);
+    v("allow_remote", allow_remote);
+    v.Enum("clock", clock, kClocks);
+    v("timeout_s", timeout_s, schema::Range(0.01, 3600.0));
+    v.Enum("on_peer_loss", on_peer_loss, kPeerLoss);
+    v("max_message_bytes", max_message_bytes, schema::Range(1024.0, 1073741824.0));
+    v("autostart", autostart);
+  }
+};
+
 struct Scenario {
   int schema_version = kScenarioSchemaVersion;
   std::string name = "scenario";
@@ -278,6 +315,7 @@ struct Scenario {
   HydroOptions hydro;
   ControlOptions control;
   SimulationOptions simulation;
+  NetworkOptions network;
 
   template <class V>
   void Visit(V& v) {
@@ -291,6 +329,7 @@ struct Scenario {
     v("hydro", hydro);
     v("control", control);
     v("simulation", simulation);
+    v("network", network);
   }
 };
 
