@@ -15,11 +15,6 @@
 
 namespace efish::cli {
 
-void NotAvailable(const std::string& name, const std::string& why) {
-  std::fprintf(stderr, "efish %s: not available yet (%s)\n", name.c_str(), why.c_str());
-  ExitStatus() = kNotAvailable;
-}
-
 void AddRun(CLI::App& app) {
   struct Args {
     std::string scenario;
@@ -66,6 +61,11 @@ void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots
   Progress progress("efish run " + s.name, s.simulation.duration_s);
   const SimulationResult r = sim.Run([&](double t) { progress.Update(t); });
   progress.Finish();
+  WriteRunOutputs(s, out, r, {{"pipeline_depth", s.electric.pipeline_depth}}, plots);
+}
+
+void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
+                     const nlohmann::json& extra, bool plots) {
   r.series.Save(out / "timeseries.csv");
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
   // The scene's polygons, for the figures.
@@ -83,32 +83,16 @@ void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots
                       {"electric_solves", r.electric_solves},
                       {"electric_time_s", r.electric_time_s},
                       {"electric_wait_s", r.electric_wait_s},
-                      {"pipeline_depth", s.electric.pipeline_depth},
                       {"electric_rate_hz", s.electric.rate_hz},
                       {"dt_s", s.simulation.dt_s}};
+  j.update(extra);
   WriteJson(out / "summary.json", j);
   std::printf(
       "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",
       s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.wall_time_s, r.realtime_factor,
       r.elements, out.c_str());
-  if (plots) RunPlotScript("plot_run.py", {out.string()});
-}
-
-void AddPlaceholders(CLI::App& app) {
-  struct Entry {
-    const char* name;
-    const char* help;
-    const char* issue;
-  };
-  static const Entry entries[] = {
-      {"serve", "Run a networked service (swim, electric, control, all)", "issue 8"},
-  };
-  for (const auto& e : entries) {
-    auto* cmd = app.add_subcommand(e.name, e.help);
-    cmd->allow_extras();
-    const std::string name = e.name, issue = e.issue;
-    cmd->callback([name, issue] { NotAvailable(name, "lands with " + issue); });
-  }
+  std::fflush(stdout);
+  if (plots && r.series.rows() > 1) RunPlotScript("plot_run.py", {out.string()});
 }
 
 }  // namespace efish::cli

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "efish/bem/mesh.h"
+#include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
 
 namespace efish::cli {
@@ -20,12 +21,6 @@ inline int& ExitStatus() {
   return status;
 }
 
-/// Exit status of a subcommand whose capability is not built yet.
-inline constexpr int kNotAvailable = 2;
-
-/// Prints "efish <name>: not available yet (...)" and sets status 2.
-void NotAvailable(const std::string& name, const std::string& why);
-
 void AddRun(CLI::App& app);
 /// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
 nlohmann::json SceneJson(const bem::Mesh& mesh);
@@ -33,12 +28,15 @@ nlohmann::json SceneJson(const bem::Mesh& mesh);
 /// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario,
 /// PNGs).
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);
+/// Writes a run's outputs into `out`; `extra` entries are added to summary.json.
+void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
+                     const nlohmann::json& extra, bool plots);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);
 void AddTable(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddPaper(CLI::App& app);
-void AddPlaceholders(CLI::App& app);
+void AddServe(CLI::App& app);
 
 }  // namespace efish::cli

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   efish::cli::AddTable(app);
   efish::cli::AddCalibrate(app);
   efish::cli::AddPaper(app);
-  efish::cli::AddPlaceholders(app);
+  efish::cli::AddServe(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
