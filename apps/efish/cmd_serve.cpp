@@ -65,6 +65,7 @@ int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
   const net::SwimRun run = net::ServeSwim(
       s, [&](double t) { progress.Update(t); }, shutdown_peers);
   progress.Finish();
+  run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
   WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net), !a.no_plot);
   const auto& n = run.net;
   std::printf("network (%s): %ld ticks, %ld missed deadlines, latency p50 %.2f ms, p99 %.2f ms\n",

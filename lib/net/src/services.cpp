@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <optional>
@@ -179,6 +180,12 @@ int StopSignal() {
 int ServeElectric(const Scenario& s) {
   ElectricPart part(s);
   const RobotGeometry geometry;
+  // A warm-up solve at the start pose (the first solve allocates and touches the blocks), so
+  // that a real-time run does not miss its first deadline.
+  part.Solve({0.0,
+              {s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)},
+              {DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1])},
+              0.0});
   Server server("electric", s.network.electric_endpoint, "network.electric_endpoint", s.network);
   return server.Run([&](const Json& req) -> Json {
     const std::string type = req["type"];
@@ -459,7 +466,9 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
         swim.Reset();
         ping_all("reset");
         latencies.clear();
-        run.net = NetworkStats{run.net.clock};
+        const std::string clock = run.net.clock;
+        run.net = NetworkStats{};
+        run.net.clock = clock;
         w0 = SteadyClock::now();
       }
       if (StopSignal()) throw Interrupted{};
@@ -474,7 +483,9 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
       Json sense = Message("sense");
       sense["t_s"] = body.t_s;
       sense["body"] = ToJson(body);
+      sense["gait"] = ToJson(swim.command());
       sense["currents"] = nullptr;
+      double solve_s = 0.0;
       if (tick.contact.empty()) {
         Json solve = Message("solve");
         solve["body"] = ToJson(body);
@@ -483,6 +494,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
         ++run.result.electric_solves;
         run.result.elements = std::max(run.result.elements, e.elements);
         run.result.electric_time_s += e.solve_s;
+        solve_s = e.solve_s;
         sense["currents"] = ToJson(e);
       }
       const Json c = control.Call(sense, o.timeout_s);
@@ -492,19 +504,23 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
       } catch (const ProtocolError& e) {
         throw PeerFailed(std::string("the control service sent a bad command: ") + e.what());
       }
-      latencies.push_back(1e3 * Seconds(SteadyClock::now() - l0));
+      const double latency = 1e3 * Seconds(SteadyClock::now() - l0);
+      latencies.push_back(latency);
       ++run.net.ticks;
       last_ping = SteadyClock::now();
       const bool stop = swim.EndTick(tick, report);
       if (progress) progress(body.t_s);
-      if (stop || !swim.Advance()) break;
-      if (o.clock == efish::Clock::kRealtime) {
-        const double late = Seconds(SteadyClock::now() - w0) - swim.time();
+      const bool more = !stop && swim.Advance();
+      double late = std::nan("");
+      if (o.clock == efish::Clock::kRealtime && more) {
+        late = Seconds(SteadyClock::now() - w0) - swim.time();
         if (late > 0) {
           ++run.net.missed_deadlines;
           run.net.max_lateness_ms = std::max(run.net.max_lateness_ms, 1e3 * late);
         }
       }
+      run.net.per_tick.AddRow({body.t_s, latency, 1e3 * solve_s, 1e3 * late});
+      if (!more) break;
     }
   } catch (const PeerLost& e) {
     Log("swim", std::string(e.what()) + "; stopping and writing the outputs so far");

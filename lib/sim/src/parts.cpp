@@ -212,6 +212,9 @@ double SwimPart::time() const {
 int SwimPart::steps_per_tick() const {
   return impl_->steps_per_tick;
 }
+const control::GaitCommand& SwimPart::command() const {
+  return impl_->cpg->command();
+}
 
 SimulationResult SwimPart::Result() const {
   const Impl& m = *impl_;

@@ -37,6 +37,9 @@ struct NetworkStats {
   double latency_p99_ms = 0.0;
   double latency_max_ms = 0.0;
   double max_lateness_ms = 0.0;  ///< realtime: worst overrun of a deadline
+  /// Per tick: t_s, latency_ms, solve_ms (electric service), lateness_ms (realtime, <= 0: on
+  /// time).
+  CsvTable per_tick{{"t_s", "latency_ms", "solve_ms", "lateness_ms"}};
 };
 
 struct SwimRun {

@@ -81,6 +81,8 @@ class SwimPart {
 
   double time() const;
   int steps_per_tick() const;
+  /// The gait command the CPG is following.
+  const control::GaitCommand& command() const;
   /// The run so far: series, end reason, simulated time, mean speed (wall-clock fields and
   /// electric counters are the caller's).
   SimulationResult Result() const;
