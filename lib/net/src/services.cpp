@@ -98,7 +98,9 @@ class Server {
       auto parts = Receive(sock_, std::chrono::milliseconds(100));
       if (!parts) {
         const double idle = Seconds(SteadyClock::now() - last);
-        if (in_run && !warned && idle > o_.timeout_s) {
+        // Twice the timeout: the swimming service itself may be waiting that long for the
+        // other peer before it gives up and says goodbye.
+        if (in_run && !warned && idle > 2 * o_.timeout_s + 1) {
           warned = true;
           Log(name_, "no request from the swimming service for " +
                          std::to_string(static_cast<int>(idle)) + " s (peer lost?); " +
@@ -110,6 +112,7 @@ class Server {
       last = SteadyClock::now();
       warned = false;
       Json seq = nullptr, reply;
+      std::string type;
       bool shutdown = false;
       try {
         if (parts->size() != 1) {
@@ -118,7 +121,13 @@ class Server {
         }
         const Json req = ParseMessage((*parts)[0].to_string_view(), MaxBytes(o_));
         if (req.contains("seq")) seq = req["seq"];
-        const std::string type = req["type"];
+        type = req["type"];
+        if (!seq.is_null() && seq == last_seq_ && type == last_type_) {
+          // A resent request (its reply, or the first copy, was lost): the same answer again,
+          // not a second update.
+          sock_.send(zmq::buffer(last_reply_), zmq::send_flags::none);
+          continue;
+        }
         if (type == "shutdown") {
           reply = Message("ok");
           shutdown = true;
@@ -136,7 +145,13 @@ class Server {
         reply = ErrorMessage("internal", e.what(), seq);
       }
       reply["seq"] = seq;
-      sock_.send(zmq::buffer(reply.dump()), zmq::send_flags::none);
+      const std::string text = reply.dump();
+      if (!seq.is_null() && reply["type"] != "error") {
+        last_seq_ = seq;
+        last_type_ = type;
+        last_reply_ = text;
+      }
+      sock_.send(zmq::buffer(text), zmq::send_flags::none);
       if (shutdown) {
         Log(name_, "shutdown requested; bye");
         return 0;
@@ -149,6 +164,8 @@ class Server {
   NetworkOptions o_;
   zmq::context_t ctx_;
   zmq::socket_t sock_;
+  Json last_seq_ = nullptr;  // the last request served with a seq, and its reply
+  std::string last_type_, last_reply_;
 };
 
 Json Hello(const std::string& service, const Scenario& s) {
@@ -265,11 +282,23 @@ class Peer {
     const std::string payload = req.dump();
     Send(payload);
     auto sent = SteadyClock::now();
+    int resends = 0;
     for (;;) {
       if (!last && StopSignal()) throw Interrupted{};
       auto parts = Receive(*sock_, std::chrono::milliseconds(50));
       if (!parts) {
-        if (Seconds(SteadyClock::now() - sent) < timeout_s) continue;
+        const double waited = Seconds(SteadyClock::now() - sent);
+        if (waited < timeout_s) {
+          // libzmq can drop a request when a broken connection to the peer (e.g. a client
+          // that sent garbage) closes at the wrong moment: send it again now and then; the
+          // peers answer a repeated seq with the cached reply, so this is idempotent.
+          const double resend = std::min(1.0, timeout_s / 4);
+          if (waited > resend * (resends + 1)) {
+            ++resends;
+            Send(payload);
+          }
+          continue;
+        }
         const std::string what = "the " + name_ + " service at " + endpoint_ +
                                  " did not reply within " + Format(timeout_s) + " s";
         if (last || o_.on_peer_loss == PeerLoss::kStop) throw PeerLost(what);
@@ -277,6 +306,7 @@ class Peer {
         Connect();
         Send(payload);
         sent = SteadyClock::now();
+        resends = 0;
         continue;
       }
       // DEALER <- REP: [empty delimiter, payload].
@@ -373,8 +403,9 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
   const std::string digest = ScenarioDigest(s);
   auto ping_all = [&](const char* type) {
     for (Peer* p : {&electric, &control}) {
-      const Json r = p->Call(Message(type), o.timeout_s);
-      if (std::string(type) != "hello") continue;
+      const bool hello = std::string(type) == "hello";
+      const Json r = p->Call(Message(type), hello ? o.startup_timeout_s : o.timeout_s);
+      if (!hello) continue;
       if (r.value("service", std::string(p->name())) != p->name()) {
         throw PeerFailed("the service at the " + p->name() + " endpoint says it is '" +
                          r.value("service", std::string()) + "'");

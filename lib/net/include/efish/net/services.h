@@ -23,8 +23,8 @@ void InstallStopSignals();
 int StopSignal();
 
 /// Runs the electric service on `network.electric_endpoint` until a `shutdown` message, a
-/// signal, or (on_peer_loss: stop) no request from the swimming service for timeout_s once a
-/// run has started. Returns the exit status.
+/// signal, or (on_peer_loss: stop) no request from the swimming service for 2 timeout_s + 1 s
+/// once a run has started. Returns the exit status.
 int ServeElectric(const Scenario& scenario);
 /// The sensorimotor service on `network.control_endpoint` (same life cycle).
 int ServeControl(const Scenario& scenario, const std::string& free_space_out = "");

@@ -285,6 +285,9 @@ struct NetworkOptions {
   /// lockstep: as fast as possible, deterministic; realtime: paced to the wall clock.
   Clock clock = Clock::kLockstep;
   double timeout_s = 10.0;  ///< every receive waits at most this long
+  /// How long the swimming service waits for the others to answer `hello` (they may start
+  /// later and build their tables first).
+  double startup_timeout_s = 120.0;
   /// stop: write the outputs and end the run; wait: keep asking until the peer is back.
   PeerLoss on_peer_loss = PeerLoss::kStop;
   double max_message_bytes = 1048576;  ///< larger messages get a `too_large` error reply
@@ -298,6 +301,7 @@ struct NetworkOptions {
     v("allow_remote", allow_remote);
     v.Enum("clock", clock, kClocks);
     v("timeout_s", timeout_s, schema::Range(0.01, 3600.0));
+    v("startup_timeout_s", startup_timeout_s, schema::Range(0.01, 3600.0));
     v.Enum("on_peer_loss", on_peer_loss, kPeerLoss);
     v("max_message_bytes", max_message_bytes, schema::Range(1024.0, 1073741824.0));
     v("autostart", autostart);
