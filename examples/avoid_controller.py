@@ -133,9 +133,14 @@ class Controller:
         return {"command": gait, "diagnostics": self.diag, "t_s": msg["t_s"]}
 
 
+last = {"key": None, "text": None}  # the last reply, for a resent request (same seq and type)
+
+
 def reply(sock, type_, seq, **fields):
-    sock.send_string(json.dumps({"protocol": PROTOCOL, "version": VERSION, "type": type_,
-                                 "seq": seq, **fields}))
+    text = json.dumps({"protocol": PROTOCOL, "version": VERSION, "type": type_, "seq": seq,
+                       **fields})
+    sock.send_string(text)
+    return text
 
 
 def main():
@@ -159,7 +164,10 @@ def main():
         try:
             msg = json.loads(raw)
             seq = msg.get("seq")
-            if msg.get("protocol") != PROTOCOL or msg.get("version") != VERSION:
+            key = (seq, msg.get("type"))
+            if seq is not None and key == last["key"]:
+                sock.send_string(last["text"])  # answered already: same reply, no second update
+            elif msg.get("protocol") != PROTOCOL or msg.get("version") != VERSION:
                 reply(sock, "error", seq, code="version", message="expected efish protocol 1")
             elif msg["type"] == "hello":
                 reply(sock, "hello", seq, service="control", scenario="python example")
@@ -169,7 +177,7 @@ def main():
                 ctl.reset()
                 reply(sock, "ok", seq)
             elif msg["type"] == "sense":
-                reply(sock, "command", seq, **ctl.sense(msg))
+                last["text"], last["key"] = reply(sock, "command", seq, **ctl.sense(msg)), key
             elif msg["type"] == "shutdown":
                 reply(sock, "ok", seq)
                 return

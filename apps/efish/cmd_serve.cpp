@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "plots.h"
 #include "efish/core/error.h"
 #include "efish/core/progress.h"
 #include "efish/net/services.h"
@@ -67,6 +68,7 @@ int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
   progress.Finish();
   run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
   WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net), !a.no_plot);
+  if (!a.no_plot && run.net.per_tick.rows() > 1) RunPlotScript("plot_network.py", {a.out});
   const auto& n = run.net;
   std::printf("network (%s): %ld ticks, %ld missed deadlines, latency p50 %.2f ms, p99 %.2f ms\n",
               n.clock.c_str(), n.ticks, n.missed_deadlines, n.latency_p50_ms, n.latency_p99_ms);
