@@ -1,6 +1,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -101,7 +102,11 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
                         jobs[k].scenario.robot.start.position_m.y()}},
                       {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
                       {"end_reason", r.end_reason},
-                      {"sim_time_s", r.sim_time_s}};
+                      {"sim_time_s", r.sim_time_s},
+                      {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
+                      {"first_contact_s", std::isnan(r.first_contact_s)
+                                              ? nlohmann::json(nullptr)
+                                              : nlohmann::json(r.first_contact_s)}};
         std::lock_guard<std::mutex> lock(print);
         std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
                     r.end_reason.c_str(), r.sim_time_s);
@@ -111,20 +116,28 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   for (auto& t : pool) t.join();
   nlohmann::json summary;
   for (const char* kind : {"empty", "object"}) {
-    int survived = 0, n = 0;
-    double t_sum = 0;
+    int survived = 0, untouched = 0, n = 0;
+    double t_sum = 0, contact_sum = 0;
     for (const auto& r : results) {
       if (r["kind"] != kind) continue;
       ++n;
       survived += r["end_reason"] == "time limit" ? 1 : 0;
+      untouched += r["end_reason"] == "time limit" && r["first_contact_s"].is_null() ? 1 : 0;
       t_sum += r["sim_time_s"].get<double>();
+      contact_sum += r["contact_s"].get<double>();
     }
+    // The paper's criterion: a run ends when the head leaves the tank (or, here, enters the
+    // object). The stricter one: the body never touched anything.
     summary[kind] = {{"runs", n},
                      {"survived_fraction", n ? double(survived) / n : 0.0},
-                     {"mean_time_s", n ? t_sum / n : 0.0}};
+                     {"untouched_fraction", n ? double(untouched) / n : 0.0},
+                     {"mean_time_s", n ? t_sum / n : 0.0},
+                     {"mean_contact_s", n ? contact_sum / n : 0.0}};
     std::printf(
-        "[survival] %s: %d of %d runs stayed %.0f s in the tank (%.0f %%), mean time %.1f s\n",
-        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0);
+        "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%), mean time "
+        "%.1f s; %d of %d never touched a wall or the object, mean contact time %.1f s\n",
+        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0,
+        untouched, n, n ? contact_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
   summary["runs"] = results;

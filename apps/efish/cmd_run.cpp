@@ -1,3 +1,4 @@
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -83,6 +84,10 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
                       {"electric_solves", r.electric_solves},
                       {"electric_time_s", r.electric_time_s},
                       {"electric_wait_s", r.electric_wait_s},
+                      {"contact_ticks", r.contact_ticks},
+                      {"first_contact_s", std::isnan(r.first_contact_s)
+                                              ? nlohmann::json(nullptr)
+                                              : nlohmann::json(r.first_contact_s)},
                       {"electric_rate_hz", s.electric.rate_hz},
                       {"dt_s", s.simulation.dt_s}};
   j.update(extra);

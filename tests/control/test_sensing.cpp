@@ -83,6 +83,15 @@ TEST(Avoidance, ContrastFrontTermIgnoresACommonScaleOfTheHeadCurrents) {
   EXPECT_NEAR(Avoid(o, ahead, ref).c_h, 1e3 * ref[1] * (5e-5 / 1.7e-3), 1e-12);
   o.front = FrontTerm::kDeviation;
   EXPECT_GT(std::abs(Avoid(o, scaled, ref).c_h), 0.1);  // the plain deviation sees the scale
+  // Approach only: a front signal above its reference does not steer.
+  o.front = FrontTerm::kContrast;
+  o.approach_only = true;
+  Currents freer = ref;
+  freer[1] += 5e-5;
+  EXPECT_EQ(Avoid(o, freer, ref).c_h, 0.0);
+  EXPECT_NEAR(Avoid(o, ahead, ref).c_h, 1e3 * ref[1] * (5e-5 / 1.7e-3), 1e-12);
+  o.approach_only = false;
+  EXPECT_LT(Avoid(o, freer, ref).c_h, 0.0);
 }
 
 TEST(FreeSpaceTable, InterpolatesAndRejectsBadFiles) {

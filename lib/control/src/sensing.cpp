@@ -157,14 +157,14 @@ AvoidanceOutput Avoid(const AvoidanceOptions& o, const Currents& Ic, const Curre
   out.c_f = o.beta_f * (Ic[0] - Ic[2]);
   switch (o.front) {
     case FrontTerm::kDeviation:
-      out.c_h = o.beta_h * (free0[1] - Ic[1]);
+      out.c_h = o.beta_h * (o.approach_only ? std::max(0.0, free0[1] - Ic[1]) : free0[1] - Ic[1]);
       break;
     case FrontTerm::kLiteral:
       out.c_h = o.beta_h * (Ic[1] + free0[1]);
       break;
     case FrontTerm::kContrast: {
       const double r = 2 * Ic[1] / (Ic[0] + Ic[2]), r_ref = 2 * free0[1] / (free0[0] + free0[2]);
-      out.c_h = o.beta_h * free0[1] * (r_ref - r);
+      out.c_h = o.beta_h * free0[1] * (o.approach_only ? std::max(0.0, r_ref - r) : r_ref - r);
       break;
     }
   }

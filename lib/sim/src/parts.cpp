@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 
 #include "efish/bem/step_solver.h"
 #include "efish/control/pd.h"
@@ -142,6 +143,13 @@ SwimPart::Tick SwimPart::BeginTick() {
     tick.left_tank = true;
     return tick;
   }
+  for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+    if (PointInPolygon(nose.position, m.obstacles[o])) {  // the head ran into an object
+      m.res.end_reason = "head inside " + m.obstacle_names[o];
+      tick.left_tank = true;
+      return tick;
+    }
+  }
   const TaggedPolygon outline = RobotOutline(m.geometry, nose, {m.s.q(0), m.s.q(1)});
   if (!m.tank.empty() && PolygonsCross(outline.vertices, m.tank)) tick.contact = "tank";
   for (std::size_t o = 0; o < m.obstacles.size() && tick.contact.empty(); ++o) {
@@ -150,7 +158,11 @@ SwimPart::Tick SwimPart::BeginTick() {
       tick.contact = m.obstacle_names[o];
     }
   }
-  if (!tick.contact.empty()) m.res.end_reason = "contact with " + tick.contact;
+  if (!tick.contact.empty()) {
+    ++m.res.contact_ticks;
+    if (std::isnan(m.res.first_contact_s)) m.res.first_contact_s = time();
+    if (m.sc.simulation.stop_on_contact) m.res.end_reason = "contact with " + tick.contact;
+  }
   return tick;
 }
 
@@ -274,6 +286,9 @@ struct ControlPart::Impl {
   control::PeriodMean means, curvature;
   bool have_baseline = false;
   control::Currents baseline{}, free0{};
+  std::deque<std::pair<double, control::Currents>> history;  // corrected means (lagged)
+  int turn_sign = 0;                                          // latched turn (hold_turn_periods)
+  double held_alpha = 0.0, last_active_t = 0.0;
   std::size_t next_schedule = 0;
   control::GaitCommand command, in_effect;  // being built / last sent to the CPG
   ControlReport report;
@@ -292,6 +307,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   m.avoid.front = c.front_term == FrontTermOption::kDeviation ? control::FrontTerm::kDeviation
                   : c.front_term == FrontTermOption::kLiteral ? control::FrontTerm::kLiteral
                                                               : control::FrontTerm::kContrast;
+  m.avoid.approach_only = c.baseline == Baseline::kLagged;
   m.avoid.Validate();
   if (c.correction || c.mode == ControlMode::kClosedLoop) {
     if (!c.free_space_table.empty()) {
@@ -329,6 +345,9 @@ void ControlPart::Reset() {
   // mean currents were measured at, used by the correction.
   m.curvature = control::PeriodMean(m.capacity);
   m.have_baseline = false;
+  m.history.clear();
+  m.turn_sign = 0;
+  m.held_alpha = m.last_active_t = 0.0;
   m.free0 = m.table.empty() ? control::Currents{} : m.table.At(0.0);
   m.next_schedule = 0;
   m.command = m.in_effect = CommandOf(m.sc.robot.gait);
@@ -361,10 +380,37 @@ ControlReport ControlPart::Update(double t, const ElectricSample* solved) {
       m.baseline = sc.control.baseline == Baseline::kStart ? r.Ic : m.free0;
       m.have_baseline = true;
     }
+    if (sc.control.baseline == Baseline::kLagged) {
+      // The reference is the latest full-period corrected mean at least one period old (none
+      // during the first two periods).
+      m.have_baseline = false;
+      if (m.means.Full(nu)) {
+        m.history.emplace_back(solved->t_s, r.Ic);
+        const double t_ref = solved->t_s - 1.0 / nu + 1e-9;
+        while (m.history.size() > 1 && m.history[1].first <= t_ref) m.history.pop_front();
+        if (m.history.front().first <= t_ref) {
+          m.baseline = m.history.front().second;
+          m.have_baseline = true;
+        }
+      }
+    }
     if (sc.control.mode == ControlMode::kClosedLoop) {
       // The first period only fills the mean: no steering on partial information.
-      const control::AvoidanceOutput a =
+      control::AvoidanceOutput a =
           m.have_baseline ? control::Avoid(m.avoid, r.Ic, m.baseline) : control::AvoidanceOutput{};
+      if (sc.control.hold_turn_periods > 0) {
+        if (a.alpha_rad != 0.0) {
+          if (m.turn_sign == 0) m.turn_sign = a.alpha_rad > 0 ? 1 : -1;
+          a.alpha_rad = m.turn_sign * std::abs(a.alpha_rad);
+          m.held_alpha = a.alpha_rad;
+          m.last_active_t = solved->t_s;
+        } else if (m.turn_sign != 0 &&
+                   solved->t_s - m.last_active_t < sc.control.hold_turn_periods / nu) {
+          a.alpha_rad = m.held_alpha;
+        } else {
+          m.turn_sign = 0;
+        }
+      }
       r.c_f = a.c_f;
       r.c_h = a.c_h;
       m.command.curvature_rad = a.alpha_rad;

@@ -81,6 +81,10 @@ struct AvoidanceOptions {
   double dead_zone = 0.0;       ///< alpha = 0 while hypot(c_f, c_h) < dead_zone
   double max_alpha_rad = 0.52;  ///< |alpha| saturation (30 deg)
   FrontTerm front = FrontTerm::kDeviation;
+  /// Only a drop of the front signal below its reference steers (deviation / contrast: the
+  /// difference is clipped at zero on the free side). Used with a lagged reference, where a
+  /// rise only means the robot is turning away.
+  bool approach_only = false;
   void Validate() const;
 };
 

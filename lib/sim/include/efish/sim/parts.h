@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -42,7 +43,11 @@ struct ControlReport {
 };
 
 struct SimulationResult {
-  std::string end_reason;  ///< "time limit", "left the tank", "contact with <body>"
+  /// "time limit", "left the tank" (the nose), "head inside <object>", "contact with <body>"
+  /// (with stop_on_contact), or a networked run's own reasons.
+  std::string end_reason;
+  long contact_ticks = 0;  ///< sensor ticks with the body touching a wall or an object
+  double first_contact_s = std::numeric_limits<double>::quiet_NaN();
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   double realtime_factor = 0.0;  ///< simulated seconds per wall second
@@ -67,7 +72,7 @@ class SwimPart {
   void Reset();
 
   struct Tick {
-    bool left_tank = false;  ///< the nose is outside the tank: the run ends, no row
+    bool left_tank = false;  ///< the nose is outside the tank or inside an object: the run ends, no row
     std::string contact;     ///< the body touched (empty: none)
   };
   /// Geometry checks at the current tick (records the end reason).

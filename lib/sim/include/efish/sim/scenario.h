@@ -219,9 +219,10 @@ enum class ControlMode { kOpenLoop, kClosedLoop };
 inline const schema::EnumTable<ControlMode> kControlModes = {
     {"open_loop", ControlMode::kOpenLoop}, {"closed_loop", ControlMode::kClosedLoop}};
 enum class FrontTermOption { kDeviation, kLiteral, kContrast };
-enum class Baseline { kStart, kFreeSpace };
+enum class Baseline { kStart, kFreeSpace, kLagged };
 inline const schema::EnumTable<Baseline> kBaselines = {{"start", Baseline::kStart},
-                                                       {"free_space", Baseline::kFreeSpace}};
+                                                       {"free_space", Baseline::kFreeSpace},
+                                                       {"lagged", Baseline::kLagged}};
 inline const schema::EnumTable<FrontTermOption> kFrontTerms = {
     {"deviation", FrontTermOption::kDeviation},
     {"literal", FrontTermOption::kLiteral},
@@ -243,8 +244,14 @@ struct ControlOptions {
   double max_curvature_deg = 30.0;
   FrontTermOption front_term = FrontTermOption::kDeviation;
   /// Reference of the front current in c_h: the corrected mean currents of the first full
-  /// period (`start`) or the free-space table at alpha = 0 (`free_space`).
+  /// period (`start`), the free-space table at alpha = 0 (`free_space`), or the corrected mean
+  /// currents one undulation period earlier (`lagged`: c_h then measures the change over the
+  /// last period, a looming signal that walls behind or around do not bias).
   Baseline baseline = Baseline::kStart;
+  /// 0: the paper's law at every tick. > 0: a turn, once started, keeps its direction (its sign
+  /// is latched) and its last curvature for this many undulation periods after the signals fall
+  /// back inside the dead zone (no left-right chatter in front of a wall).
+  double hold_turn_periods = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -264,6 +271,7 @@ struct ControlOptions {
     v("max_curvature_deg", max_curvature_deg, schema::Range(0.0, 90.0));
     v.Enum("front_term", front_term, kFrontTerms);
     v.Enum("baseline", baseline, kBaselines);
+    v("hold_turn_periods", hold_turn_periods, schema::Range(0.0, 100.0));
   }
 };
 
