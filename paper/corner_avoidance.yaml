@@ -5,5 +5,14 @@ name: corner_avoidance
 tank: {shape: rectangle, center_m: [0.0, 0.0], size_m: [2.0, 1.5]}
 robot:
   start: {position_m: [0.0, -0.1], heading_deg: 30.0}
-control: {mode: closed_loop}
-simulation: {duration_s: 60.0}
+control:
+  mode: closed_loop
+  # The looming law (docs/control.md, docs/simulator.md): c_h from the drop of the front/side
+  # contrast over the last period, turns latched for one period, up to 60 deg of curvature.
+  baseline: lagged
+  front_term: contrast
+  beta_h: -7000
+  max_curvature_deg: 60
+  hold_turn_periods: 1
+# Runs end when the head leaves the tank (the paper), not when the body touches a wall.
+simulation: {duration_s: 60.0, stop_on_contact: false}

@@ -19,6 +19,14 @@ robot:
   gait: {amplitude_deg: 25.0, frequency_hz: 0.8, wave_number: 0.5, curvature_deg: 0.0}
 control:
   mode: closed_loop
+  # The looming law (docs/control.md, docs/simulator.md): c_h from the drop of the front/side
+  # contrast over the last period, turns latched for one period, up to 60 deg of curvature.
+  baseline: lagged
+  front_term: contrast
+  beta_h: -7000
+  max_curvature_deg: 60
+  hold_turn_periods: 1
 simulation:
   duration_s: 60.0
   dt_s: 0.001
+  stop_on_contact: false  # contacts are counted; the run ends if the head leaves the tank

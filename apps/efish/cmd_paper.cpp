@@ -60,6 +60,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
     Scenario scenario;
   };
   std::vector<Job> jobs;
+  constexpr double kStartClearance = 0.15;  // [m]
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
   for (const char* kind : {"empty", "object"}) {
     std::mt19937 same(2011);  // the same start poses for both kinds
@@ -71,12 +72,18 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
         s.robot.start.heading_deg = uh(same);
         try {  // a start pose must fit in the tank, clear of the object
           const ElectricMeshing m{s.electric.element_size_m, s.electric.robot_element_size_m};
-          ValidateElectricScene(
-              BuildSceneMesh(s, m),
-              BuildRobotMesh(RobotGeometry{},
-                             Pose2{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)},
-                             {0, 0}, m));
-          break;
+          const bem::Mesh scene = BuildSceneMesh(s, m);
+          const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
+          ValidateElectricScene(scene, BuildRobotMesh(RobotGeometry{}, pose, {0, 0}, m));
+          // ... with room to sense before touching: the body at least kStartClearance from
+          // every wall and object (the mean currents need a period to build up).
+          double clearance = 1e9;
+          for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
+            const std::vector<Vec2> poly = scene.BoundaryVertices(b);
+            for (const Vec2& p : RobotOutline(RobotGeometry{}, pose, {0, 0}).vertices)
+              clearance = std::min(clearance, DistanceToPolygon(p, poly));
+          }
+          if (clearance >= kStartClearance) break;
         } catch (const InputError&) {
         }
       }
@@ -110,6 +117,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
         std::lock_guard<std::mutex> lock(print);
         std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
                     r.end_reason.c_str(), r.sim_time_s);
+        std::fflush(stdout);  // progress also when stdout is a file
       }
     });
   }

@@ -44,6 +44,12 @@ CLI::App* AddService(CLI::App& serve, const std::string& name, const std::string
   return cmd;
 }
 
+// The options of the programs that write a run's outputs (swim, all).
+void AddOutputOptions(CLI::App* cmd, ServeArgs& a) {
+  cmd->add_option("--out", a.out, "Output folder")->capture_default_str();
+  cmd->add_flag("--no-plot", a.no_plot, "Do not draw the PNG figures");
+}
+
 nlohmann::json NetworkSummary(const Scenario& s, const net::NetworkStats& n) {
   return {{"mode", "networked"},
           {"network",
@@ -120,8 +126,7 @@ void AddServe(CLI::App& app) {
                           "The swimming service: owns simulated time, asks the electric and "
                           "control services at every sensor tick, writes the run's outputs",
                           sw);
-  swim->add_option("--out", sw->out, "Output folder")->capture_default_str();
-  swim->add_flag("--no-plot", sw->no_plot, "Do not draw the PNG figures");
+  AddOutputOptions(swim, *sw);
   swim->add_flag("--keep-peers", sw->keep_peers,
                  "Do not send `shutdown` to the other services at the end");
   swim->callback([sw] {
@@ -157,8 +162,7 @@ void AddServe(CLI::App& app) {
                          "Start the electric and control services as child processes on "
                          "loopback and run the swimming service here",
                          al);
-  all->add_option("--out", al->out, "Output folder")->capture_default_str();
-  all->add_flag("--no-plot", al->no_plot, "Do not draw the PNG figures");
+  AddOutputOptions(all, *al);
   all->callback([al] {
     const Scenario s = LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
     net::InstallStopSignals();

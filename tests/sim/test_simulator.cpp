@@ -59,6 +59,34 @@ TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
   EXPECT_DOUBLE_EQ(r.series.at(r.series.rows() - 1, nu), 1.5);
 }
 
+// The sensorimotor loop end to end: swimming at a wall 0.7 m ahead, the open-loop robot's head
+// leaves the tank; with the looming law (as in paper/fig16_*.yaml) it turns away and stays in.
+TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
+  const std::string base =
+      "schema_version: 1\nrobot: {start: {position_m: [0.3, -0.1], heading_deg: 10}}\n"
+      "simulation: {duration_s: 20.0, stop_on_contact: false}\n";
+  const SimulationResult open = Simulator(ParseScenario(
+      base + "control: {mode: open_loop, correction: false}\n", "open.yaml")).Run();
+  EXPECT_EQ(open.end_reason, "left the tank");
+  EXPECT_LT(open.sim_time_s, 8.0);
+  const SimulationResult closed = Simulator(ParseScenario(
+      base + "control: {mode: closed_loop, baseline: lagged, front_term: contrast, beta_h: -7000, "
+             "max_curvature_deg: 60, hold_turn_periods: 1}\n",
+      "closed.yaml")).Run();
+  EXPECT_EQ(closed.end_reason, "time limit");
+  const auto& t = closed.series;
+  const std::size_t x = Col(t, "x_m"), h = Col(t, "heading_deg"), a = Col(t, "alpha_cmd_deg");
+  double x_max = -1, turned = 0, alpha_max = 0;
+  for (std::size_t k = 0; k < t.rows(); ++k) {
+    x_max = std::max(x_max, t.at(k, x));
+    turned = std::max(turned, std::abs(std::remainder(t.at(k, h) - 10.0, 360.0)));
+    alpha_max = std::max(alpha_max, std::abs(t.at(k, a)));
+  }
+  EXPECT_LT(x_max, 1.0);       // the head never reached the wall at x = 1
+  EXPECT_GT(turned, 90.0);     // it turned away
+  EXPECT_GT(alpha_max, 20.0);  // by steering (the gait's own curvature is 0)
+}
+
 TEST(Simulator, RobotOutsideTheTankIsAClearError) {
   const Scenario s =
       ParseScenario("schema_version: 1\nrobot: {start: {position_m: [5.0, 0.0]}}\n", "t.yaml");

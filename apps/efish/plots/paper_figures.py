@@ -208,7 +208,9 @@ def main(out):
     trajectory(ax, a, ascene)
     ax.set_title(f'fig. 14: closed-loop corner avoidance ({asum["end_reason"]} at {asum["sim_time_s"]:.1f} s)')
     save(fig, out, "fig14_corner_avoidance.png")
-    q("closed-loop corner scenario: time in the tank", asum["sim_time_s"], ">= 60 (target)", "s")
+    q("closed-loop corner scenario: time with the head in the tank", asum["sim_time_s"], ">= 60 (target)", "s")
+    q("closed-loop corner scenario: time the body touched a wall",
+      asum.get("contact_ticks", 0) / asum["electric_rate_hz"], None, "s")
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for i in (1, 2, 3):
         axes[0].plot(a["t_s"], a[f"Ibar{i}_A"] * 1e3, label=f"mean I{i}")
