@@ -102,18 +102,18 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
       for (std::size_t k = next++; k < jobs.size(); k = next++) {
         Simulator sim(jobs[k].scenario);
         const SimulationResult r = sim.Run();
-        results[k] = {{"kind", jobs[k].kind},
-                      {"run", jobs[k].index},
-                      {"start_m",
-                       {jobs[k].scenario.robot.start.position_m.x(),
-                        jobs[k].scenario.robot.start.position_m.y()}},
-                      {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
-                      {"end_reason", r.end_reason},
-                      {"sim_time_s", r.sim_time_s},
-                      {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
-                      {"first_contact_s", std::isnan(r.first_contact_s)
-                                              ? nlohmann::json(nullptr)
-                                              : nlohmann::json(r.first_contact_s)}};
+        results[k] = {
+            {"kind", jobs[k].kind},
+            {"run", jobs[k].index},
+            {"start_m",
+             {jobs[k].scenario.robot.start.position_m.x(),
+              jobs[k].scenario.robot.start.position_m.y()}},
+            {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
+            {"end_reason", r.end_reason},
+            {"sim_time_s", r.sim_time_s},
+            {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
+            {"first_contact_s", std::isnan(r.first_contact_s) ? nlohmann::json(nullptr)
+                                                              : nlohmann::json(r.first_contact_s)}};
         std::lock_guard<std::mutex> lock(print);
         std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
                     r.end_reason.c_str(), r.sim_time_s);
@@ -144,8 +144,8 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
     std::printf(
         "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%), mean time "
         "%.1f s; %d of %d never touched a wall or the object, mean contact time %.1f s\n",
-        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0,
-        untouched, n, n ? contact_sum / n : 0.0);
+        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0, untouched,
+        n, n ? contact_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
   summary["runs"] = results;

@@ -73,23 +73,23 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
   WriteJson(
       out / "scene.json",
       SceneJson(BuildSceneMesh(s, {s.electric.element_size_m, s.electric.robot_element_size_m})));
-  nlohmann::json j = {{"efish_version", Version()},
-                      {"scenario", s.name},
-                      {"end_reason", r.end_reason},
-                      {"sim_time_s", r.sim_time_s},
-                      {"mean_speed_m_s", r.mean_speed_m_s},
-                      {"wall_time_s", r.wall_time_s},
-                      {"realtime_factor", r.realtime_factor},
-                      {"elements", r.elements},
-                      {"electric_solves", r.electric_solves},
-                      {"electric_time_s", r.electric_time_s},
-                      {"electric_wait_s", r.electric_wait_s},
-                      {"contact_ticks", r.contact_ticks},
-                      {"first_contact_s", std::isnan(r.first_contact_s)
-                                              ? nlohmann::json(nullptr)
-                                              : nlohmann::json(r.first_contact_s)},
-                      {"electric_rate_hz", s.electric.rate_hz},
-                      {"dt_s", s.simulation.dt_s}};
+  nlohmann::json j = {
+      {"efish_version", Version()},
+      {"scenario", s.name},
+      {"end_reason", r.end_reason},
+      {"sim_time_s", r.sim_time_s},
+      {"mean_speed_m_s", r.mean_speed_m_s},
+      {"wall_time_s", r.wall_time_s},
+      {"realtime_factor", r.realtime_factor},
+      {"elements", r.elements},
+      {"electric_solves", r.electric_solves},
+      {"electric_time_s", r.electric_time_s},
+      {"electric_wait_s", r.electric_wait_s},
+      {"contact_ticks", r.contact_ticks},
+      {"first_contact_s",
+       std::isnan(r.first_contact_s) ? nlohmann::json(nullptr) : nlohmann::json(r.first_contact_s)},
+      {"electric_rate_hz", s.electric.rate_hz},
+      {"dt_s", s.simulation.dt_s}};
   j.update(extra);
   WriteJson(out / "summary.json", j);
   std::printf(

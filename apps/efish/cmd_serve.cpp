@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "commands.h"
-#include "plots.h"
 #include "efish/core/error.h"
 #include "efish/core/progress.h"
 #include "efish/net/services.h"
+#include "plots.h"
 
 extern char** environ;
 

@@ -19,8 +19,9 @@ void AddValidate(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
-      "validate", "Verification report of a model: dynamics (multibody checks) or hydro (fluid "
-                  "checks, Lighthill's thrust, free-swimming speed curves)");
+      "validate",
+      "Verification report of a model: dynamics (multibody checks) or hydro (fluid "
+      "checks, Lighthill's thrust, free-swimming speed curves)");
   cmd->add_option("what", args->what, "Which model: dynamics, hydro")
       ->required()
       ->check(CLI::IsMember({"dynamics", "hydro"}));

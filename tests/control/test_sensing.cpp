@@ -77,7 +77,7 @@ TEST(Avoidance, ContrastFrontTermIgnoresACommonScaleOfTheHeadCurrents) {
   const Currents ref = {1.7e-3, 1.83e-3, 1.7e-3, -2.6e-3, -2.6e-3};
   Currents scaled = ref, ahead = ref;
   for (int i = 0; i < 3; ++i) scaled[i] *= 0.9;  // the tank lowers all three together
-  ahead[1] -= 5e-5;                               // something in front lowers I2 only
+  ahead[1] -= 5e-5;                              // something in front lowers I2 only
   EXPECT_NEAR(Avoid(o, scaled, ref).c_h, 0.0, 1e-15);
   // r = 2 I2 / (I1 + I3) drops by 5e-5 / 1.7e-3, times beta_h I2_ref.
   EXPECT_NEAR(Avoid(o, ahead, ref).c_h, 1e3 * ref[1] * (5e-5 / 1.7e-3), 1e-12);

@@ -21,10 +21,10 @@ std::string FlatTable() {
 }
 
 Scenario ClosedLoop(const std::string& extra) {
-  return ParseScenario("schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " +
-                           FlatTable() + ", front_term: contrast, baseline: lagged, " + extra +
-                           "}\n",
-                       "parts.yaml");
+  return ParseScenario(
+      "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + FlatTable() +
+          ", front_term: contrast, baseline: lagged, " + extra + "}\n",
+      "parts.yaml");
 }
 
 ElectricSample Sample(double t, double i1, double i2, double i3) {
@@ -65,8 +65,8 @@ TEST(ControlPart, LaggedBaselineSeesAChangeForOnePeriodOnly) {
 
 TEST(ControlPart, HeldTurnKeepsItsDirectionAndOutlastsTheSignal) {
   for (const double hold : {0.0, 1.0}) {
-    ControlPart part(ClosedLoop("beta_h: -7000, dead_zone: 0.02, hold_turn_periods: " +
-                                std::to_string(hold)));
+    ControlPart part(
+        ClosedLoop("beta_h: -7000, dead_zone: 0.02, hold_turn_periods: " + std::to_string(hold)));
     const double I = 1.7e-3, I2 = 1.8e-3;
     int n = 0;
     for (; n < 60; ++n) Feed(part, n * kTick, I, I2, I);

@@ -65,14 +65,18 @@ TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
   const std::string base =
       "schema_version: 1\nrobot: {start: {position_m: [0.3, -0.1], heading_deg: 10}}\n"
       "simulation: {duration_s: 20.0, stop_on_contact: false}\n";
-  const SimulationResult open = Simulator(ParseScenario(
-      base + "control: {mode: open_loop, correction: false}\n", "open.yaml")).Run();
+  const SimulationResult open =
+      Simulator(
+          ParseScenario(base + "control: {mode: open_loop, correction: false}\n", "open.yaml"))
+          .Run();
   EXPECT_EQ(open.end_reason, "left the tank");
   EXPECT_LT(open.sim_time_s, 8.0);
-  const SimulationResult closed = Simulator(ParseScenario(
-      base + "control: {mode: closed_loop, baseline: lagged, front_term: contrast, beta_h: -7000, "
-             "max_curvature_deg: 60, hold_turn_periods: 1}\n",
-      "closed.yaml")).Run();
+  const SimulationResult closed =
+      Simulator(ParseScenario(base + "control: {mode: closed_loop, baseline: lagged, front_term: "
+                                     "contrast, beta_h: -7000, "
+                                     "max_curvature_deg: 60, hold_turn_periods: 1}\n",
+                              "closed.yaml"))
+          .Run();
   EXPECT_EQ(closed.end_reason, "time limit");
   const auto& t = closed.series;
   const std::size_t x = Col(t, "x_m"), h = Col(t, "heading_deg"), a = Col(t, "alpha_cmd_deg");

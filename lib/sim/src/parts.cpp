@@ -287,7 +287,7 @@ struct ControlPart::Impl {
   bool have_baseline = false;
   control::Currents baseline{}, free0{};
   std::deque<std::pair<double, control::Currents>> history;  // corrected means (lagged)
-  int turn_sign = 0;                                          // latched turn (hold_turn_periods)
+  int turn_sign = 0;                                         // latched turn (hold_turn_periods)
   double held_alpha = 0.0, last_active_t = 0.0;
   std::size_t next_schedule = 0;
   control::GaitCommand command, in_effect;  // being built / last sent to the CPG

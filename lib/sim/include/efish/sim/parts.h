@@ -72,8 +72,9 @@ class SwimPart {
   void Reset();
 
   struct Tick {
-    bool left_tank = false;  ///< the nose is outside the tank or inside an object: the run ends, no row
-    std::string contact;     ///< the body touched (empty: none)
+    bool left_tank =
+        false;  ///< the nose is outside the tank or inside an object: the run ends, no row
+    std::string contact;  ///< the body touched (empty: none)
   };
   /// Geometry checks at the current tick (records the end reason).
   Tick BeginTick();
