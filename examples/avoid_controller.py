@@ -3,9 +3,11 @@
 
 It replaces `efish serve control`: it listens where the scenario's `network.control_endpoint`
 says, answers the swimming service's `sense` requests with a gait command, and implements the
-same avoidance law as lib/control (period means of the currents, curvature correction with the
-free-space table, alpha = beta_alpha atan2(c_f, c_h) with the `deviation` front term and the
-`start` baseline). Needs only python3-zmq (a Debian package).
+same avoidance laws as lib/control (period means of the currents, curvature correction with the
+free-space table, alpha = beta_alpha atan2(c_f, c_h)): `--law looming` (default, as in
+scenarios/default.yaml: contrast front term against the means one period earlier, only a drop
+steers, turns held one period) or `--law start` (deviation front term against the first period,
+the library's defaults). Needs only python3-zmq (a Debian package).
 
     efish table free-space --scenario S.yaml --out table.csv   # or use out/<run>/free_space.csv
     efish serve electric S.yaml &
@@ -101,6 +103,8 @@ class Controller:
     def reset(self):
         self.means, self.curvature = PeriodMean(), PeriodMean()
         self.baseline = None
+        self.history = []  # (t, corrected means), for the looming law's reference
+        self.turn_sign, self.held_alpha, self.last_active_t = 0, 0.0, 0.0
         self.diag = {"I_A": None, "Ibar_A": None, "Ic_A": None, "c_f": 0.0, "c_h": 0.0}
         self.alpha = 0.0
 
@@ -117,17 +121,41 @@ class Controller:
             if self.table:  # I^c = Ibar - Ibar_inf(alpha) + Ibar_inf(0)
                 at, zero = table_at(self.table, self.curvature.mean(nu)[0]), table_at(self.table, 0.0)
                 Ic = [m - a + z for m, a, z in zip(Ibar, at, zero)]
-            if self.baseline is None and self.means.full(nu):
+            a = self.args
+            if a.law == "start" and self.baseline is None and self.means.full(nu):
                 self.baseline = Ic
+            if a.law == "looming":  # reference: the latest full-period mean >= one period old
+                self.baseline = None
+                if self.means.full(nu):
+                    self.history.append((cur["t_s"], Ic))
+                    t_ref = cur["t_s"] - 1.0 / nu + 1e-9
+                    while len(self.history) > 1 and self.history[1][0] <= t_ref:
+                        del self.history[0]
+                    if self.history[0][0] <= t_ref:
+                        self.baseline = self.history[0][1]
             c_f = c_h = 0.0
             self.alpha = 0.0
             if self.baseline is not None:
-                a = self.args
+                ref = self.baseline
                 c_f = a.beta_f * (Ic[0] - Ic[2])
-                c_h = a.beta_h * (self.baseline[1] - Ic[1])
+                if a.law == "looming":  # front/side contrast; only its drop steers
+                    r, r_ref = 2 * Ic[1] / (Ic[0] + Ic[2]), 2 * ref[1] / (ref[0] + ref[2])
+                    c_h = a.beta_h * ref[1] * max(0.0, r_ref - r)
+                else:
+                    c_h = a.beta_h * (ref[1] - Ic[1])
                 if math.hypot(c_f, c_h) >= a.dead_zone:
                     lim = a.max_curvature_deg * math.pi / 180.0
                     self.alpha = min(max(a.beta_alpha * math.atan2(c_f, c_h), -lim), lim)
+            if a.hold_turn_periods > 0:  # a turn keeps its side, and is held after it fades
+                if self.alpha != 0.0:
+                    if self.turn_sign == 0:
+                        self.turn_sign = 1 if self.alpha > 0 else -1
+                    self.alpha = self.turn_sign * abs(self.alpha)
+                    self.held_alpha, self.last_active_t = self.alpha, cur["t_s"]
+                elif self.turn_sign != 0 and cur["t_s"] - self.last_active_t < a.hold_turn_periods / nu:
+                    self.alpha = self.held_alpha
+                else:
+                    self.turn_sign = 0
             self.diag = {"I_A": I, "Ibar_A": Ibar, "Ic_A": Ic, "c_f": c_f, "c_h": c_h}
         gait["curvature_rad"] = self.alpha
         return {"command": gait, "diagnostics": self.diag, "t_s": msg["t_s"]}
@@ -147,12 +175,23 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--endpoint", default="tcp://127.0.0.1:5602", help="where to listen")
     p.add_argument("--table", help="free-space table CSV (no curvature correction without it)")
+    p.add_argument("--law", choices=["looming", "start"], default="looming",
+                   help="looming: as scenarios/default.yaml; start: the library's default law")
     p.add_argument("--beta-f", dest="beta_f", type=float, default=1000.0)
-    p.add_argument("--beta-h", dest="beta_h", type=float, default=-1000.0)
+    p.add_argument("--beta-h", dest="beta_h", type=float, help="default -7000 looming, -1000 start")
     p.add_argument("--beta-alpha", dest="beta_alpha", type=float, default=0.25)
     p.add_argument("--dead-zone", dest="dead_zone", type=float, default=0.1)
-    p.add_argument("--max-curvature-deg", dest="max_curvature_deg", type=float, default=30.0)
+    p.add_argument("--max-curvature-deg", dest="max_curvature_deg", type=float,
+                   help="default 60 looming, 30 start")
+    p.add_argument("--hold-turn-periods", dest="hold_turn_periods", type=float,
+                   help="default 1 looming, 0 start")
     args = p.parse_args()
+    looming = args.law == "looming"
+    for key, value in (("beta_h", -7000.0 if looming else -1000.0),
+                       ("max_curvature_deg", 60.0 if looming else 30.0),
+                       ("hold_turn_periods", 1.0 if looming else 0.0)):
+        if getattr(args, key) is None:
+            setattr(args, key, value)
 
     ctl = Controller(args)
     sock = zmq.Context().socket(zmq.REP)

@@ -31,6 +31,11 @@ def read_csv(path):
     return rows
 
 
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def envelope(type_, **fields):
     return json.dumps({"protocol": "efish", "version": 1, "type": type_, **fields}).encode()
 
@@ -59,7 +64,7 @@ class Services:
     def start(self, args, name):
         log = open(os.path.join(self.tmp, name + ".log"), "w")
         p = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT)
-        p.log_path = log.name
+        p.log_path, p.log_file = log.name, log
         self.procs.append(p)
         return p
 
@@ -86,6 +91,7 @@ class Services:
             if p.poll() is None:
                 p.kill()
                 p.wait()
+            p.log_file.close()
 
 
 def request(endpoint, payload, timeout_ms=5000):
@@ -131,8 +137,8 @@ class NetworkedRun(unittest.TestCase):
             for k in COMPARED:
                 worst = max(worst, abs(float(ra[k]) - float(rb[k])))
         self.assertLessEqual(worst, tol)
-        sa = json.load(open(os.path.join(ref_dir, "summary.json")))
-        sb = json.load(open(os.path.join(net_dir, "summary.json")))
+        sa = read_json(os.path.join(ref_dir, "summary.json"))
+        sb = read_json(os.path.join(net_dir, "summary.json"))
         self.assertEqual(sa["end_reason"], sb["end_reason"])
         return a
 
@@ -149,12 +155,12 @@ class NetworkedRun(unittest.TestCase):
         rows = self.assertSameRun(ref, out)
         # The closed loop did steer (the comparison is not of two straight lines).
         self.assertGreater(max(abs(float(r["alpha_cmd_deg"])) for r in rows), 1.0)
-        summary = json.load(open(os.path.join(out, "summary.json")))
+        summary = read_json(os.path.join(out, "summary.json"))
         self.assertEqual(summary["network"]["ticks"], len(rows))
         self.assertEqual(summary["network"]["clock"], "lockstep")
 
-    def test_python_controller_drives_the_simulation(self):
-        sv = self.services = Services(self, 57020)
+    def python_controller_run(self, base_port, law, scenario_sets=()):
+        sv = self.services = Services(self, base_port, extra=scenario_sets)
         table_dir = os.path.join(sv.tmp, "table")
         # One table file for both runs: the C++ controller loads it, the Python one reads it.
         r = subprocess.run([EFISH, "table", "free-space", "--scenario", DEFAULT, "--samples", "20",
@@ -167,7 +173,7 @@ class NetworkedRun(unittest.TestCase):
         sv.run_inprocess(ref)
         el = sv.serve("electric")
         py = sv.start(["/usr/bin/python3", CONTROLLER, "--endpoint", sv.endpoint("control"),
-                       "--table", table], "python")
+                       "--table", table, "--law", law], "python")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
         self.assertEqual(sv.wait(sw), 0, sv.log(sw))
@@ -175,6 +181,15 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(el), 0)
         rows = self.assertSameRun(ref, out, tol=1e-9)
         self.assertGreater(max(abs(float(r["alpha_cmd_deg"])) for r in rows), 1.0)
+
+    def test_python_controller_drives_the_simulation(self):
+        # The looming law of scenarios/default.yaml.
+        self.python_controller_run(57020, "looming")
+
+    def test_python_controller_with_the_library_default_law(self):
+        self.python_controller_run(57090, "start", [
+            "control.baseline=start", "control.front_term=deviation", "control.beta_h=-1000",
+            "control.max_curvature_deg=30", "control.hold_turn_periods=0"])
 
     def test_killing_the_controller_mid_run_stops_cleanly_with_outputs(self):
         sv = self.services = Services(self, 57030, duration_s=60,
@@ -193,7 +208,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(sw), 4, sv.log(sw))  # peer lost
         self.assertIn("control service", sv.log(sw))
         self.assertIn("did not reply within 1.5 s", sv.log(sw))
-        summary = json.load(open(os.path.join(out, "summary.json")))
+        summary = read_json(os.path.join(out, "summary.json"))
         self.assertTrue(summary["end_reason"].startswith("peer lost"), summary["end_reason"])
         rows = read_csv(os.path.join(out, "timeseries.csv"))
         self.assertGreaterEqual(float(rows[-1]["t_s"]), 1.9)
@@ -238,7 +253,7 @@ class NetworkedRun(unittest.TestCase):
                     raw.sendall(os.urandom(4096))
             time.sleep(0.3)
         self.assertEqual(sv.wait(sw), 0, sv.log(sw))
-        self.assertEqual(json.load(open(os.path.join(out, "summary.json")))["end_reason"],
+        self.assertEqual(read_json(os.path.join(out, "summary.json"))["end_reason"],
                          "time limit")
         self.assertEqual(sv.wait(el), 0)
         self.assertEqual(sv.wait(co), 0)
@@ -269,7 +284,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertGreater(request(swim, envelope("status"))["t_s"], t_paused)
         self.assertEqual(request(swim, envelope("stop"))["type"], "ok")
         self.assertEqual(sv.wait(sw), 0, sv.log(sw))
-        summary = json.load(open(os.path.join(out, "summary.json")))
+        summary = read_json(os.path.join(out, "summary.json"))
         self.assertEqual(summary["end_reason"], "stopped by command")
 
     def test_sigterm_flushes_the_outputs(self):
@@ -284,7 +299,7 @@ class NetworkedRun(unittest.TestCase):
             time.sleep(0.1)
         sw.send_signal(signal.SIGTERM)
         self.assertEqual(sv.wait(sw), 128 + signal.SIGTERM, sv.log(sw))
-        summary = json.load(open(os.path.join(out, "summary.json")))
+        summary = read_json(os.path.join(out, "summary.json"))
         self.assertEqual(summary["end_reason"], "interrupted (SIGTERM)")
         rows = read_csv(os.path.join(out, "timeseries.csv"))
         self.assertGreaterEqual(float(rows[-1]["t_s"]), 0.9)
@@ -306,7 +321,7 @@ class NetworkedRun(unittest.TestCase):
         p = sv.start([EFISH, "serve", "all", DEFAULT, "--out", out, "--no-plot",
                       *sv.set_args()], "all")
         self.assertEqual(sv.wait(p), 0, sv.log(p))
-        summary = json.load(open(os.path.join(out, "summary.json")))
+        summary = read_json(os.path.join(out, "summary.json"))
         self.assertEqual(summary["network"]["clock"], "realtime")
         # Paced: 3 s of simulated time cannot take less than ~3 s of wall time.
         self.assertGreaterEqual(summary["wall_time_s"], 2.9)
