@@ -71,7 +71,7 @@ void AddCurrents(CLI::App& app) {
     bem::Mesh robot;
     if (s.robot.present) {
       const Pose2 nose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
-      robot = BuildRobotMesh(RobotGeometry{}, nose,
+      robot = BuildRobotMesh(RobotGeometryOf(s), nose,
                              {DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1])},
                              meshing);
     }

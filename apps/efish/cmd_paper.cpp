@@ -33,7 +33,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   const ElectricMeshing meshing{s.electric.element_size_m, s.electric.robot_element_size_m};
   bem::Mesh mesh = BuildSceneMesh(s, meshing);
   const bem::Mesh robot =
-      BuildRobotMesh(RobotGeometry{}, Pose2{s.robot.start.position_m, 0.0}, {0, 0}, meshing);
+      BuildRobotMesh(RobotGeometryOf(s), Pose2{s.robot.start.position_m, 0.0}, {0, 0}, meshing);
   ValidateElectricScene(mesh, robot);
   bem::Append(mesh, robot);
   const bem::Solution sol = bem::SolveDense(mesh);
@@ -74,13 +74,14 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
           const ElectricMeshing m{s.electric.element_size_m, s.electric.robot_element_size_m};
           const bem::Mesh scene = BuildSceneMesh(s, m);
           const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
-          ValidateElectricScene(scene, BuildRobotMesh(RobotGeometry{}, pose, {0, 0}, m));
+          const RobotGeometry geometry = RobotGeometryOf(s);
+          ValidateElectricScene(scene, BuildRobotMesh(geometry, pose, {0, 0}, m));
           // ... with room to sense before touching: the body at least kStartClearance from
           // every wall and object (the mean currents need a period to build up).
           double clearance = 1e9;
           for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
             const std::vector<Vec2> poly = scene.BoundaryVertices(b);
-            for (const Vec2& p : RobotOutline(RobotGeometry{}, pose, {0, 0}).vertices)
+            for (const Vec2& p : RobotOutline(geometry, pose, {0, 0}).vertices)
               clearance = std::min(clearance, DistanceToPolygon(p, poly));
           }
           if (clearance >= kStartClearance) break;
@@ -210,7 +211,7 @@ void AddPaper(CLI::App& app) {
                straight.robot.gait.wave_number, 0.0};
     for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
     fo.meshing = {straight.electric.element_size_m, straight.electric.robot_element_size_m};
-    BuildFreeSpaceTable(RobotGeometry{}, fo)
+    BuildFreeSpaceTable(RobotGeometryOf(straight), fo)
         .Save(out / "free_space.csv", "fig. 12 free-space table");
     std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
     RunScenario(load("corner_avoidance"), out / "corner_avoidance", false);

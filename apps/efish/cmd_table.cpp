@@ -55,7 +55,7 @@ void AddTable(CLI::App& app) {
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
     const auto table =
-        BuildFreeSpaceTable(RobotGeometry{}, o, [&](double f) { progress.Update(f); });
+        BuildFreeSpaceTable(RobotGeometryOf(s), o, [&](double f) { progress.Update(f); });
     progress.Finish();
     std::ostringstream comment;
     comment << "efish " << Version()

@@ -90,5 +90,25 @@ TEST(ControlPart, HeldTurnKeepsItsDirectionAndOutlastsTheSignal) {
   }
 }
 
+// The scenario's robot description reaches the electric solve: a longer left electrode e1
+// collects more current, the right one stays (nearly) as it was.
+TEST(ElectricPart, SolvesTheScenariosElectrodes) {
+  const std::string base = "schema_version: 1\ntank: {shape: none}\n";
+  const BodySample body{0.0, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, 0.0};
+  const ElectricSample ref = ElectricPart(ParseScenario(base, "a.yaml")).Solve(body);
+  const ElectricSample big =
+      ElectricPart(ParseScenario(base, "b.yaml",
+                                 {"robot.electrodes=[{arclength_m: 0.065, "
+                                  "size_m: 0.03, side: left}, {side: nose}, "
+                                  "{arclength_m: 0.065, side: right}, "
+                                  "{arclength_m: 0.35, side: left, potential_V: "
+                                  "5}, {arclength_m: 0.35, side: right, "
+                                  "potential_V: 5}]"}))
+          .Solve(body);
+  EXPECT_NEAR(ref.I[0], ref.I[2], 1e-3 * std::abs(ref.I[0]));  // symmetric robot
+  EXPECT_GT(big.I[0], 1.1 * ref.I[0]);                         // twice the size: +17 %
+  EXPECT_NEAR(big.I[2], ref.I[2], 0.05 * std::abs(ref.I[2]));
+}
+
 }  // namespace
 }  // namespace efish

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "efish/core/error.h"
 
 namespace efish {
@@ -96,6 +98,69 @@ TEST(Scenario, CrossFieldRules) {
             std::string::npos);
   EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {joints_deg: [1, 2, 3]}\n").find("expected 2 joint"),
             std::string::npos);
+}
+
+TEST(Scenario, RobotDescriptionDefaultsToTheElectroAmphiBot) {
+  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml");
+  const RobotGeometry g = RobotGeometryOf(s), d;
+  EXPECT_EQ(g.length_m, d.length_m);
+  EXPECT_EQ(g.joint2_m, d.joint2_m);
+  ASSERT_EQ(s.robot.electrodes.size(), d.electrodes.size());
+  for (std::size_t i = 0; i < d.electrodes.size(); ++i) {
+    EXPECT_EQ(g.electrodes[i].arclength_m, d.electrodes[i].arclength_m);
+    EXPECT_EQ(g.electrodes[i].size_m, d.electrodes[i].size_m);
+    EXPECT_EQ(g.electrodes[i].side, d.electrodes[i].side);
+    EXPECT_EQ(g.electrodes[i].potential_V, d.electrodes[i].potential_V);
+  }
+}
+
+TEST(Scenario, RobotDescriptionIsRead) {
+  const Scenario s = ParseScenario(
+      "schema_version: 1\nrobot:\n  body: {length_m: 0.45, fin_start_m: 0.36}\n"
+      "  electrodes:\n"
+      "    - {arclength_m: 0.06, size_m: 0.02, side: left, potential_V: -4}\n"
+      "    - {side: nose, size_m: 0.01}\n"
+      "    - {arclength_m: 0.06, size_m: 0.02, side: right, potential_V: -4}\n"
+      "    - {arclength_m: 0.40, side: left, potential_V: 5}\n"
+      "    - {arclength_m: 0.40, side: right, potential_V: 5}\n",
+      "s.yaml");
+  const RobotGeometry g = RobotGeometryOf(s);
+  EXPECT_DOUBLE_EQ(g.length_m, 0.45);
+  EXPECT_DOUBLE_EQ(g.fin_start_m, 0.36);
+  EXPECT_DOUBLE_EQ(g.width_m, RobotGeometry{}.width_m);  // unchanged keys keep their defaults
+  EXPECT_EQ(g.electrodes[0].side, +1);
+  EXPECT_EQ(g.electrodes[1].side, 0);
+  EXPECT_EQ(g.electrodes[2].side, -1);
+  EXPECT_DOUBLE_EQ(g.electrodes[0].potential_V, -4.0);
+  EXPECT_DOUBLE_EQ(g.electrodes[1].potential_V, -5.0);  // the entry's default
+  EXPECT_DOUBLE_EQ(g.electrodes[3].arclength_m, 0.40);
+  // The outline follows: the tail tip is 0.45 m behind the nose.
+  double tail = 0;
+  for (const Vec2& v : RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, {0, 0}).vertices)
+    tail = std::max(tail, -v.x());
+  EXPECT_NEAR(tail, 0.45, 1e-9);
+}
+
+TEST(Scenario, ImpossibleRobotDescriptionIsOneClearError) {
+  EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {electrodes: [{side: nose}]}\n")
+                .find("robot.electrodes: expected 5 electrodes"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {body: {joint1_m: 0.3}}\n")
+                .find("need width < joint1 < joint2"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.electrodes=[{side: up}, {}, {}, {}, {}]"})
+                .find("robot.electrodes[0].side: expected one of {left, nose, right}"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.body.fin_start_m=0.2"})
+                .find("robot.body.fin_start_m: must lie behind the end of module m2 (0.22 m"),
+            std::string::npos);
+  // An electrode over a joint region.
+  const std::string over_joint =
+      "schema_version: 1\nrobot:\n  electrodes:\n    - {arclength_m: 0.15, side: left}\n"
+      "    - {side: nose}\n    - {arclength_m: 0.065, side: right}\n"
+      "    - {arclength_m: 0.35, side: left, potential_V: 5}\n"
+      "    - {arclength_m: 0.35, side: right, potential_V: 5}\n";
+  EXPECT_NE(ErrorOf(over_joint).find("electrode e1"), std::string::npos) << ErrorOf(over_joint);
 }
 
 TEST(Scenario, OverridesApplyBeforeValidation) {

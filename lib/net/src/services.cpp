@@ -196,7 +196,7 @@ int StopSignal() {
 
 int ServeElectric(const Scenario& s) {
   ElectricPart part(s);
-  const RobotGeometry geometry;
+  const RobotGeometry geometry = RobotGeometryOf(s);
   // A warm-up solve at the start pose (the first solve allocates and touches the blocks), so
   // that a real-time run does not miss its first deadline.
   part.Solve({0.0,

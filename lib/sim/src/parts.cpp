@@ -73,6 +73,7 @@ struct SwimPart::Impl {
 SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.sc = scenario;
+  m.geometry = RobotGeometryOf(scenario);
   m.geometry.Validate();
   m.model = AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
   hydro::Options ho;
@@ -248,6 +249,7 @@ struct ElectricPart::Impl {
 
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  m.geometry = RobotGeometryOf(sc);
   m.geometry.Validate();
   m.meshing = MeshingOf(sc);
   m.gamma = sc.water.conductivity_S_m;
@@ -313,7 +315,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
     if (!c.free_space_table.empty()) {
       m.table = control::FreeSpaceTable::Load(c.free_space_table);
     } else {
-      RobotGeometry geometry;
+      const RobotGeometry geometry = RobotGeometryOf(sc);
       geometry.Validate();
       FreeSpaceOptions fo;
       fo.gait = CommandOf(sc.robot.gait);

@@ -1,10 +1,17 @@
 #include "efish/sim/scenario.h"
 
+#include <sstream>
+
 #include "efish/core/io.h"
+#include "efish/sim/amphibot.h"
 
 namespace efish {
 
 namespace {
+
+int SideOf(ElectrodeSide side) {
+  return side == ElectrodeSide::kLeft ? +1 : side == ElectrodeSide::kRight ? -1 : 0;
+}
 
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
@@ -39,9 +46,58 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
            "expected 2 joint angles (q1, q2), got " + std::to_string(s.robot.joints_deg.size()),
            none);
   }
+  if (s.robot.electrodes.size() != RobotGeometry{}.electrodes.size()) {
+    r.Fail("robot.electrodes",
+           "expected 5 electrodes (e1 left, e2 front, e3 right, e4, e5), got " +
+               std::to_string(s.robot.electrodes.size()),
+           none);
+  }
+  if (!(s.robot.body.fin_start_m > MassSegments{}.m2_end_m)) {
+    std::ostringstream m;
+    m << "must lie behind the end of module m2 (" << MassSegments{}.m2_end_m
+      << " m behind the nose; the mass segments are the AmphiBot's)";
+    r.Fail("robot.body.fin_start_m", m.str(), none);
+  }
+  try {
+    RobotGeometryOf(s).Validate();
+  } catch (const InputError& e) {
+    r.Fail("robot", e.what(), none);  // body and electrodes together
+  }
 }
 
 }  // namespace
+
+std::vector<RobotElectrodeOptions> DefaultRobotElectrodes() {
+  std::vector<RobotElectrodeOptions> out;
+  for (const ElectrodeSpec& e : RobotGeometry{}.electrodes) {
+    out.push_back({e.arclength_m, e.size_m,
+                   e.side > 0   ? ElectrodeSide::kLeft
+                   : e.side < 0 ? ElectrodeSide::kRight
+                                : ElectrodeSide::kNose,
+                   e.potential_V});
+  }
+  return out;
+}
+
+RobotGeometry RobotGeometryOf(const Scenario& scenario) {
+  const RobotOptions& r = scenario.robot;
+  RobotGeometry g;
+  g.length_m = r.body.length_m;
+  g.width_m = r.body.width_m;
+  g.height_m = r.body.height_m;
+  g.joint1_m = r.body.joint1_m;
+  g.joint2_m = r.body.joint2_m;
+  g.fin_start_m = r.body.fin_start_m;
+  g.fin_thickness_m = r.body.fin_thickness_m;
+  if (r.electrodes.size() != g.electrodes.size())
+    throw InputError("robot.electrodes: expected 5 electrodes, got " +
+                     std::to_string(r.electrodes.size()));
+  for (std::size_t i = 0; i < g.electrodes.size(); ++i) {
+    const RobotElectrodeOptions& e = r.electrodes[i];
+    g.electrodes[i] = {e.arclength_m, e.size_m, SideOf(e.side), e.potential_V};
+  }
+  return g;
+}
 
 Scenario ParseScenario(const std::string& text, const std::string& source,
                        const std::vector<std::string>& overrides) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "efish/core/types.h"
+#include "efish/sim/robot_geometry.h"
 #include "efish/sim/schema.h"
 
 namespace efish {
@@ -113,8 +114,58 @@ struct StartOptions {
   }
 };
 
+enum class ElectrodeSide { kLeft, kNose, kRight };
+inline const schema::EnumTable<ElectrodeSide> kElectrodeSides = {{"left", ElectrodeSide::kLeft},
+                                                                 {"nose", ElectrodeSide::kNose},
+                                                                 {"right", ElectrodeSide::kRight}};
+
+/// One electrode on the robot's skin (RobotGeometry's ElectrodeSpec as scenario keys).
+struct RobotElectrodeOptions {
+  double arclength_m = 0.0;  ///< centre, behind the nose along the backbone (ignored on the nose)
+  double size_m = 0.015;     ///< length along the skin
+  ElectrodeSide side = ElectrodeSide::kNose;
+  double potential_V = -5.0;
+
+  template <class V>
+  void Visit(V& v) {
+    v("arclength_m", arclength_m, schema::NonNegative());
+    v("size_m", size_m, schema::Positive());
+    v.Enum("side", side, kElectrodeSides);
+    v("potential_V", potential_V);
+  }
+};
+
+/// The body's dimensions (defaults: the Electro-AmphiBot, RobotGeometry's defaults).
+struct RobotBodyOptions {
+  double length_m = RobotGeometry{}.length_m;
+  double width_m = RobotGeometry{}.width_m;
+  double height_m = RobotGeometry{}.height_m;
+  double joint1_m = RobotGeometry{}.joint1_m;
+  double joint2_m = RobotGeometry{}.joint2_m;
+  double fin_start_m = RobotGeometry{}.fin_start_m;
+  double fin_thickness_m = RobotGeometry{}.fin_thickness_m;
+
+  template <class V>
+  void Visit(V& v) {
+    v("length_m", length_m, schema::Positive());
+    v("width_m", width_m, schema::Positive());
+    v("height_m", height_m, schema::Positive());
+    v("joint1_m", joint1_m, schema::Positive());
+    v("joint2_m", joint2_m, schema::Positive());
+    v("fin_start_m", fin_start_m, schema::Positive());
+    v("fin_thickness_m", fin_thickness_m, schema::Positive());
+  }
+};
+
+/// The default electrodes e1..e5 (RobotGeometry's).
+std::vector<RobotElectrodeOptions> DefaultRobotElectrodes();
+
 struct RobotOptions {
   bool present = true;  ///< false: no robot (e.g. free-standing electrodes only)
+  RobotBodyOptions body;
+  /// Exactly five: e1 left, e2 front, e3 right (the measurement electrodes the sensing reads as
+  /// I1..I3), e4, e5 (the discharge electrodes on the fin).
+  std::vector<RobotElectrodeOptions> electrodes = DefaultRobotElectrodes();
   StartOptions start;
   std::vector<double> joints_deg = {0.0, 0.0};  ///< initial joint angles q1, q2
   GaitOptions gait;
@@ -122,6 +173,8 @@ struct RobotOptions {
   template <class V>
   void Visit(V& v) {
     v("present", present);
+    v("body", body);
+    v("electrodes", electrodes);
     v("start", start);
     v("joints_deg", joints_deg, schema::Range(-90.0, 90.0));
     v("gait", gait);
@@ -353,6 +406,9 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 /// Reads and parses a scenario file.
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides = {});
+
+/// The robot description of `robot.body` and `robot.electrodes` (validated by ParseScenario).
+RobotGeometry RobotGeometryOf(const Scenario& scenario);
 
 /// The fully resolved scenario as YAML text (every default visible).
 std::string ScenarioToYaml(const Scenario& scenario);
