@@ -53,7 +53,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
 
 // Robustness study: random start poses in the tank, with and without the object, closed loop.
 void Survival(const std::filesystem::path& dir, const std::filesystem::path& out, int runs,
-              double duration, const std::vector<std::string>& overrides) {
+              double duration, unsigned seed, const std::vector<std::string>& overrides) {
   struct Job {
     std::string kind;
     int index;
@@ -63,7 +63,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   constexpr double kStartClearance = 0.15;  // [m]
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
   for (const char* kind : {"empty", "object"}) {
-    std::mt19937 same(2011);  // the same start poses for both kinds
+    std::mt19937 same(seed);  // the same start poses for both kinds
     for (int i = 0; i < runs; ++i) {
       Scenario s = LoadScenario(dir / (std::string("fig16_") + kind + "_1.yaml"), overrides);
       s.simulation.duration_s = duration;
@@ -149,6 +149,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
         n, n ? contact_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
+  summary["seed"] = seed;
   summary["runs"] = results;
   WriteJson(out / "survival.json", summary);
 }
@@ -161,6 +162,7 @@ void AddPaper(CLI::App& app) {
     bool quick = false;
     std::string study;
     int runs = 20;
+    unsigned seed = 2011;
     double duration = 120.0;
     std::vector<std::string> overrides;
   };
@@ -175,6 +177,8 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--study", args->study,
                   "Run one study instead: survival (random starts, closed loop)")
       ->check(CLI::IsMember({"survival"}));
+  cmd->add_option("--seed", args->seed, "survival: seed of the random start poses")
+      ->capture_default_str();
   cmd->add_option("--runs", args->runs, "survival: start poses per condition")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -186,7 +190,7 @@ void AddPaper(CLI::App& app) {
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
     if (args->study == "survival") {
-      Survival(dir, out, args->runs, args->duration, args->overrides);
+      Survival(dir, out, args->runs, args->duration, args->seed, args->overrides);
       return;
     }
     auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {
