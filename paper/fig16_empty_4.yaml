@@ -6,11 +6,14 @@ robot: {start: {position_m: [0.0, 0.5], heading_deg: -30}}
 control:
   mode: closed_loop
   # The looming law (docs/control.md, docs/simulator.md): c_h from the drop of the front/side
-  # contrast over the last period, turns latched for one period, up to 60 deg of curvature.
+  # contrast over the last period, turns latched for one period, up to 60 deg of curvature,
+  # a dead zone of 0.05 (survival study: 0.1 kept 4/10 runs with the object, 0.05 7/10 and,
+  # on other start poses, 8/10).
   baseline: lagged
   front_term: contrast
   beta_h: -7000
   max_curvature_deg: 60
   hold_turn_periods: 1
+  dead_zone: 0.05
 # Runs end when the head leaves the tank (the paper), not when the body touches a wall.
 simulation: {duration_s: 60.0, stop_on_contact: false}

@@ -189,7 +189,7 @@ class NetworkedRun(unittest.TestCase):
     def test_python_controller_with_the_library_default_law(self):
         self.python_controller_run(57090, "start", [
             "control.baseline=start", "control.front_term=deviation", "control.beta_h=-1000",
-            "control.max_curvature_deg=30", "control.hold_turn_periods=0"])
+            "control.dead_zone=0.1", "control.max_curvature_deg=30", "control.hold_turn_periods=0"])
 
     def test_killing_the_controller_mid_run_stops_cleanly_with_outputs(self):
         sv = self.services = Services(self, 57030, duration_s=60,

@@ -72,9 +72,10 @@ TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
   EXPECT_EQ(open.end_reason, "left the tank");
   EXPECT_LT(open.sim_time_s, 8.0);
   const SimulationResult closed =
-      Simulator(ParseScenario(base + "control: {mode: closed_loop, baseline: lagged, front_term: "
-                                     "contrast, beta_h: -7000, "
-                                     "max_curvature_deg: 60, hold_turn_periods: 1}\n",
+      Simulator(ParseScenario(base +
+                                  "control: {mode: closed_loop, baseline: lagged, front_term: "
+                                  "contrast, beta_h: -7000, "
+                                  "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n",
                               "closed.yaml"))
           .Run();
   EXPECT_EQ(closed.end_reason, "time limit");
