@@ -78,10 +78,11 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
           ValidateElectricScene(scene, BuildRobotMesh(geometry, pose, {0, 0}, m));
           // ... with room to sense before touching: the body at least kStartClearance from
           // every wall and object (the mean currents need a period to build up).
+          const std::vector<Vec2> outline = RobotOutline(geometry, pose, {0, 0}).vertices;
           double clearance = 1e9;
           for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
             const std::vector<Vec2> poly = scene.BoundaryVertices(b);
-            for (const Vec2& p : RobotOutline(geometry, pose, {0, 0}).vertices)
+            for (const Vec2& p : outline)
               clearance = std::min(clearance, DistanceToPolygon(p, poly));
           }
           if (clearance >= kStartClearance) break;

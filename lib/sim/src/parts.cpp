@@ -74,7 +74,6 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.sc = scenario;
   m.geometry = RobotGeometryOf(scenario);
-  m.geometry.Validate();
   m.model = AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
   hydro::Options ho;
   ho.density = scenario.water.density_kg_m3;
@@ -250,7 +249,6 @@ struct ElectricPart::Impl {
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.geometry = RobotGeometryOf(sc);
-  m.geometry.Validate();
   m.meshing = MeshingOf(sc);
   m.gamma = sc.water.conductivity_S_m;
   m.eta = sc.electric.eta_m;
@@ -316,7 +314,6 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       m.table = control::FreeSpaceTable::Load(c.free_space_table);
     } else {
       const RobotGeometry geometry = RobotGeometryOf(sc);
-      geometry.Validate();
       FreeSpaceOptions fo;
       fo.gait = CommandOf(sc.robot.gait);
       const double max_deg = std::max(30.0, c.max_curvature_deg);

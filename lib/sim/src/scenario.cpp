@@ -59,7 +59,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
     r.Fail("robot.body.fin_start_m", m.str(), none);
   }
   try {
-    RobotGeometryOf(s).Validate();
+    RobotGeometryOf(s);
   } catch (const InputError& e) {
     r.Fail("robot", e.what(), none);  // body and electrodes together
   }
@@ -96,6 +96,7 @@ RobotGeometry RobotGeometryOf(const Scenario& scenario) {
     const RobotElectrodeOptions& e = r.electrodes[i];
     g.electrodes[i] = {e.arclength_m, e.size_m, SideOf(e.side), e.potential_V};
   }
+  g.Validate();
   return g;
 }
 

@@ -72,8 +72,8 @@ class SwimPart {
   void Reset();
 
   struct Tick {
-    bool left_tank =
-        false;  ///< the nose is outside the tank or inside an object: the run ends, no row
+    /// The nose is outside the tank or inside an object: the run ends, no row.
+    bool left_tank = false;
     std::string contact;  ///< the body touched (empty: none)
   };
   /// Geometry checks at the current tick (records the end reason).

@@ -407,7 +407,8 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides = {});
 
-/// The robot description of `robot.body` and `robot.electrodes` (validated by ParseScenario).
+/// The robot description of `robot.body` and `robot.electrodes`, validated (InputError naming
+/// the rule; ParseScenario has already checked it for a parsed scenario).
 RobotGeometry RobotGeometryOf(const Scenario& scenario);
 
 /// The fully resolved scenario as YAML text (every default visible).
