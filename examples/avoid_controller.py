@@ -197,6 +197,8 @@ def main():
     ctl = Controller(args)
     sock = zmq.Context().socket(zmq.REP)
     sock.setsockopt(zmq.LINGER, 0)
+    # ZMTP 3 peers only: raw bytes on the port are then never read as (legacy-framed) requests.
+    sock.setsockopt(zmq.ZAP_DOMAIN, b"efish")
     sock.bind(args.endpoint)
     print(f"avoid_controller: listening on {args.endpoint}", file=sys.stderr, flush=True)
     while True:

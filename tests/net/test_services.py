@@ -1,7 +1,9 @@
 """The networked framework as separate processes on loopback (issue 8; docs/protocol.md).
 
 Run by ctest (`net_services`, label integration) with EFISH_BIN and EFISH_SOURCE_DIR set.
-Each test uses its own ports, so the file can run beside other tests.
+Each test uses its own ports, so the file can run beside other tests. The ports (270xx) are below
+Linux's ephemeral range (32768-60999): a port inside it can be taken as the source port of an
+outgoing connection (one test's client sockets) and then fail to bind ("Address already in use").
 """
 import csv
 import json
@@ -143,7 +145,7 @@ class NetworkedRun(unittest.TestCase):
         return a
 
     def test_lockstep_three_processes_reproduce_efish_run(self):
-        sv = self.services = Services(self, 57010)
+        sv = self.services = Services(self, 27010)
         ref = os.path.join(sv.tmp, "ref")
         sv.run_inprocess(ref)
         el, co = sv.serve("electric"), sv.serve("control")
@@ -184,15 +186,15 @@ class NetworkedRun(unittest.TestCase):
 
     def test_python_controller_drives_the_simulation(self):
         # The looming law of scenarios/default.yaml.
-        self.python_controller_run(57020, "looming")
+        self.python_controller_run(27020, "looming")
 
     def test_python_controller_with_the_library_default_law(self):
-        self.python_controller_run(57090, "start", [
+        self.python_controller_run(27090, "start", [
             "control.baseline=start", "control.front_term=deviation", "control.beta_h=-1000",
             "control.dead_zone=0.1", "control.max_curvature_deg=30", "control.hold_turn_periods=0"])
 
     def test_killing_the_controller_mid_run_stops_cleanly_with_outputs(self):
-        sv = self.services = Services(self, 57030, duration_s=60,
+        sv = self.services = Services(self, 27030, duration_s=60,
                                       extra=["network.timeout_s=1.5"])
         el, co = sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
@@ -216,7 +218,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(el), 0)  # told to shut down
 
     def test_garbage_oversized_and_wrong_version_get_error_replies(self):
-        sv = self.services = Services(self, 57040, extra=["network.autostart=false"])
+        sv = self.services = Services(self, 27040, extra=["network.autostart=false"])
         el, co = sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
@@ -235,12 +237,15 @@ class NetworkedRun(unittest.TestCase):
                 self.assertEqual(r["type"], "error", f"{name}: {r}")
                 self.assertEqual(r["code"], code, f"{name}: {r}")
                 self.assertTrue(r["message"])
-            # Raw bytes that are not even ZeroMQ: the connection is dropped, the service lives.
-            with socket.create_connection(("127.0.0.1", sv.ports[name])) as raw:
-                raw.sendall(os.urandom(4096))
-            # (libzmq may drop the first request after such a connection: ask twice.)
-            alive = request(ep, envelope("ping"), 2000) or request(ep, envelope("ping"), 2000)
-            self.assertIsNotNone(alive, f"{name} died")
+            # Raw bytes that are not even ZeroMQ: the connection is dropped, the service lives
+            # and answers the very next request. (Before the services refused unversioned ZMTP,
+            # about 1 such connection in 40 made the next request vanish: 40 per service.)
+            for k in range(40):
+                with socket.create_connection(("127.0.0.1", sv.ports[name])) as raw:
+                    raw.sendall(os.urandom(4096))
+                alive = request(ep, envelope("ping"), 3000)
+                self.assertIsNotNone(alive, f"{name}: no reply to the ping after raw bytes {k}")
+                self.assertEqual(alive["type"], "pong", f"{name}: {alive}")
         bad_body = request(sv.endpoint("electric"), envelope("solve", body={"t_s": 0}))
         self.assertEqual(bad_body["code"], "bad_field")
         self.assertIn("solve.body.nose", bad_body["message"])
@@ -259,7 +264,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(co), 0)
 
     def test_commands_pause_resume_stop(self):
-        sv = self.services = Services(self, 57050, duration_s=60,
+        sv = self.services = Services(self, 27050, duration_s=60,
                                       extra=["network.autostart=false"])
         sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
@@ -288,7 +293,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(summary["end_reason"], "stopped by command")
 
     def test_sigterm_flushes_the_outputs(self):
-        sv = self.services = Services(self, 57060, duration_s=60)
+        sv = self.services = Services(self, 27060, duration_s=60)
         sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
@@ -307,14 +312,14 @@ class NetworkedRun(unittest.TestCase):
 
     def test_remote_bind_needs_permission(self):
         r = subprocess.run([EFISH, "serve", "electric", DEFAULT, "--set",
-                            "network.electric_endpoint=tcp://0.0.0.0:57071"],
+                            "network.electric_endpoint=tcp://0.0.0.0:27071"],
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 1)
         self.assertEqual(r.stderr.count("\n"), 1, r.stderr)
         self.assertIn("network.allow_remote", r.stderr)
 
     def test_serve_all_in_realtime_is_paced_by_the_wall_clock(self):
-        sv = self.services = Services(self, 57080, duration_s=3,
+        sv = self.services = Services(self, 27080, duration_s=3,
                                       extra=["network.clock=realtime"])
         out = os.path.join(sv.tmp, "net")
         t0 = time.time()

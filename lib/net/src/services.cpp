@@ -43,9 +43,14 @@ std::size_t MaxBytes(const NetworkOptions& o) {
 // Frames far beyond the protocol limit are dropped by libzmq itself (the connection is closed)
 // so that a hostile peer cannot make a service allocate without bound; frames between the two
 // limits get a `too_large` reply.
+// A ZAP domain makes libzmq refuse peers that speak the unversioned ZMTP 1.0 / 2.0 framings
+// (there is no ZAP handler, so ZMTP 3 peers are let in as before). Without it, arbitrary bytes on
+// the port are read as ZMTP 1.0 frames; a garbage multi-part message cut off by its sender's
+// disconnect then swallowed the next genuine request (seen as a lost ping in the fault test).
 void Harden(zmq::socket_t& s, const NetworkOptions& o) {
   s.set(zmq::sockopt::linger, 0);
   s.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(16 * MaxBytes(o)));
+  s.set(zmq::sockopt::zap_domain, "efish");
 }
 
 void Bind(zmq::socket_t& s, const std::string& endpoint, const NetworkOptions& o,
