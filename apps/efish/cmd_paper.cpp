@@ -53,7 +53,8 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
 
 // Robustness study: random start poses in the tank, with and without the object, closed loop.
 void Survival(const std::filesystem::path& dir, const std::filesystem::path& out, int runs,
-              double duration, unsigned seed, const std::vector<std::string>& overrides) {
+              double duration, unsigned seed, const std::string& condition,
+              const std::vector<std::string>& overrides) {
   struct Job {
     std::string kind;
     int index;
@@ -63,6 +64,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   constexpr double kStartClearance = 0.15;  // [m]
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
   for (const char* kind : {"empty", "object"}) {
+    if (condition != "both" && condition != kind) continue;
     std::mt19937 same(seed);  // the same start poses for both kinds
     for (int i = 0; i < runs; ++i) {
       Scenario s = LoadScenario(dir / (std::string("fig16_") + kind + "_1.yaml"), overrides);
@@ -126,6 +128,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   for (auto& t : pool) t.join();
   nlohmann::json summary;
   for (const char* kind : {"empty", "object"}) {
+    if (condition != "both" && condition != kind) continue;
     int survived = 0, untouched = 0, n = 0;
     double t_sum = 0, contact_sum = 0;
     for (const auto& r : results) {
@@ -165,6 +168,7 @@ void AddPaper(CLI::App& app) {
     int runs = 20;
     unsigned seed = 2011;
     double duration = 120.0;
+    std::string condition = "both";
     std::vector<std::string> overrides;
   };
   auto args = std::make_shared<Args>();
@@ -188,10 +192,14 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--duration", args->duration, "survival: seconds per run")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--condition", args->condition,
+                  "survival: the tank without the object, with it, or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"empty", "object", "both"}));
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
     if (args->study == "survival") {
-      Survival(dir, out, args->runs, args->duration, args->seed, args->overrides);
+      Survival(dir, out, args->runs, args->duration, args->seed, args->condition, args->overrides);
       return;
     }
     auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {

@@ -147,3 +147,27 @@ TEST(Cli, RunRejectsBadScenarios) {
 }
 
 }  // namespace
+
+namespace {
+
+// The survival study end to end, tiny: one condition only, its start poses, its JSON summary.
+TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_survival";
+  std::filesystem::remove_all(out);
+  const auto r = efish::testing::RunEfish(
+      "paper --study survival --condition object --runs 2 --duration 0.3 --seed 5 --scenarios " +
+      std::string(EFISH_SOURCE_DIR) + "/paper --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("[survival] object: 2 of 2 runs"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("[survival] empty"), std::string::npos) << r.output;
+  std::ifstream f(out / "survival.json");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"object\""), std::string::npos);
+  EXPECT_EQ(text.find("\"empty\""), std::string::npos);
+  EXPECT_NE(text.find("\"seed\": 5"), std::string::npos) << text;
+  const auto bad = efish::testing::RunEfish("paper --study survival --condition neither");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("--condition"), std::string::npos) << bad.output;
+}
+
+}  // namespace
