@@ -178,7 +178,7 @@ def main():
     p.add_argument("--law", choices=["looming", "start"], default="looming",
                    help="looming: as scenarios/default.yaml; start: the library's default law")
     p.add_argument("--beta-f", dest="beta_f", type=float, default=1000.0)
-    p.add_argument("--beta-h", dest="beta_h", type=float, help="default -7000 looming, -1000 start")
+    p.add_argument("--beta-h", dest="beta_h", type=float, help="default -14000 looming, -1000 start")
     p.add_argument("--beta-alpha", dest="beta_alpha", type=float, default=0.25)
     p.add_argument("--dead-zone", dest="dead_zone", type=float, help="default 0.05 looming, 0.1 start")
     p.add_argument("--max-curvature-deg", dest="max_curvature_deg", type=float,
@@ -187,7 +187,7 @@ def main():
                    help="default 1 looming, 0 start")
     args = p.parse_args()
     looming = args.law == "looming"
-    for key, value in (("beta_h", -7000.0 if looming else -1000.0),
+    for key, value in (("beta_h", -14000.0 if looming else -1000.0),
                        ("dead_zone", 0.05 if looming else 0.1),
                        ("max_curvature_deg", 60.0 if looming else 30.0),
                        ("hold_turn_periods", 1.0 if looming else 0.0)):

@@ -9,11 +9,11 @@ control:
   mode: closed_loop
   # The looming law (docs/control.md, docs/simulator.md): c_h from the drop of the front/side
   # contrast over the last period, turns latched for one period, up to 60 deg of curvature,
-  # a dead zone of 0.05 (survival study: 0.1 kept 4/10 runs with the object, 0.05 7/10 and,
-  # on other start poses, 8/10).
+  # a dead zone of 0.05 and beta_h -14000 (survival study with the object: 24/30 runs over
+  # three sets of start poses; beta_h -7000 kept 15/20 on the two it was tuned on).
   baseline: lagged
   front_term: contrast
-  beta_h: -7000
+  beta_h: -14000
   max_curvature_deg: 60
   hold_turn_periods: 1
   dead_zone: 0.05

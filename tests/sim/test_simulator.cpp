@@ -74,7 +74,7 @@ TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
   const SimulationResult closed =
       Simulator(ParseScenario(base +
                                   "control: {mode: closed_loop, baseline: lagged, front_term: "
-                                  "contrast, beta_h: -7000, "
+                                  "contrast, beta_h: -14000, "
                                   "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n",
                               "closed.yaml"))
           .Run();
