@@ -60,11 +60,12 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
     int index;
     Scenario scenario;
   };
+  auto wanted = [&](const std::string& kind) { return condition == "both" || condition == kind; };
   std::vector<Job> jobs;
   constexpr double kStartClearance = 0.15;  // [m]
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
   for (const char* kind : {"empty", "object"}) {
-    if (condition != "both" && condition != kind) continue;
+    if (!wanted(kind)) continue;
     std::mt19937 same(seed);  // the same start poses for both kinds
     for (int i = 0; i < runs; ++i) {
       Scenario s = LoadScenario(dir / (std::string("fig16_") + kind + "_1.yaml"), overrides);
@@ -128,7 +129,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   for (auto& t : pool) t.join();
   nlohmann::json summary;
   for (const char* kind : {"empty", "object"}) {
-    if (condition != "both" && condition != kind) continue;
+    if (!wanted(kind)) continue;
     int survived = 0, untouched = 0, n = 0;
     double t_sum = 0, contact_sum = 0;
     for (const auto& r : results) {
