@@ -1,3 +1,10 @@
 efish_test(sim SOURCES test_scenario.cpp test_cli.cpp test_electric_scene.cpp test_simulator.cpp test_parts.cpp DEPS efish::sim LABELS unit)
 target_compile_definitions(test_sim PRIVATE ${EFISH_TEST_DEFS})
 add_dependencies(test_sim efish)
+
+# `efish paper --quick` and its report against issue 7's targets (long: label validation).
+add_test(NAME paper_report
+         COMMAND /usr/bin/python3 -m unittest -v test_paper_report
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(paper_report PROPERTIES LABELS "validation" TIMEOUT 1800
+  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

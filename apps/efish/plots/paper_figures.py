@@ -23,6 +23,14 @@ def save(fig, out, name):
     plt.close(fig)
 
 
+def write_whole(path, text):
+    """Writes text to path through a temporary file, so a failure never leaves half a report."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
 def trajectory(ax, d, scene, label=None, color="b"):
     draw_scene(ax, scene)
     ax.plot(d["x_m"], d["y_m"], "-", color=color, lw=1, label=label)
@@ -160,23 +168,43 @@ def main(out):
     ax.legend(fontsize=7, ncol=3)
     ax.set_title("fig. 11: currents during the preset turn")
     save(fig, out, "fig11_corner_turn_currents.png")
-    w = (c["t_s"] > C + PERIOD) & (c["t_s"] < E)
-    var_mean = np.ptp(c["Ibar3_A"][w]) if w.any() else None
-    var_corr = np.ptp(c["Ic3_A"][w]) if w.any() else None
-    q("variation of mean I3 between C and E", None if var_mean is None else 1e6 * var_mean, None, "uA")
-    q("variation of corrected I3 between C and E", None if var_corr is None else 1e6 * var_corr, None, "uA")
-    q("reduction of the I3 variation by the correction", None if not var_corr else var_mean / var_corr, ">= 3 (target)", "x")
+    # Variation (max - min) of the mean and the corrected I3 over [C, E] (the issue's wording: the
+    # mean goes from the straight to the bent body's value, which the correction should remove),
+    # and over [C + one period, E] (once the period mean holds only bent swimming; most of the
+    # curvature step is then already in, so the tank's slow drift weighs more).
+    def variations(d, lo):
+        w = (d["t_s"] >= lo - 1e-9) & (d["t_s"] <= E + 1e-9)
+        return np.ptp(d["Ibar3_A"][w]), np.ptp(d["Ic3_A"][w]), w
+
+    for lo, span in ((C, "between C and E"), (C + PERIOD, "between C + one period and E")):
+        vm, vc, _ = variations(c, lo)
+        q(f"variation of mean I3 {span}", 1e6 * vm, None, "uA")
+        q(f"variation of corrected I3 {span}", 1e6 * vc, None, "uA")
+        q(f"reduction of the I3 variation by the correction ({span})", vm / max(vc, 1e-30),
+          ">= 3 (target)" if lo == C else None, "x")
     free_dir = os.path.join(out, "corner_turn_free")
+    cf = None
     if os.path.exists(os.path.join(free_dir, "timeseries.csv")):
         cf = np.genfromtxt(os.path.join(free_dir, "timeseries.csv"), delimiter=",", names=True)
-        wf2 = (cf["t_s"] > C + PERIOD) & (cf["t_s"] < E)
-        vm, vc = np.ptp(cf["Ibar3_A"][wf2]), np.ptp(cf["Ic3_A"][wf2])
-        q("same turn in unbounded water: variation of mean I3", 1e6 * vm, None, "uA")
-        q("same turn in unbounded water: variation of corrected I3", 1e6 * vc, None, "uA")
+        vm, vc, _ = variations(cf, C)
+        q("same turn in unbounded water: variation of mean I3 between C and E", 1e6 * vm, None, "uA")
+        q("same turn in unbounded water: variation of corrected I3 between C and E", 1e6 * vc, None, "uA")
         q("same turn in unbounded water: reduction by the correction", vm / max(vc, 1e-30), ">= 3 (target)", "x")
+        # The body moves the same in both runs (the tank only changes the field), so the tank run's
+        # corrected I3 minus the unbounded run's is the tank's own influence along the path: what
+        # the correction leaves because it is not a curvature effect.
+        n = min(len(c), len(cf))
+        if np.allclose(c["x_m"][:n], cf["x_m"][:n]) and np.allclose(c["y_m"][:n], cf["y_m"][:n]):
+            w = variations(c[:n], C)[2]
+            share = np.ptp((c["Ic3_A"][:n] - cf["Ic3_A"][:n])[w])
+            q("variation between C and E of the tank's influence on corrected I3 (tank - unbounded, same path)",
+              1e6 * share, None, "uA")
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(c["t_s"], c["Ibar3_A"] * 1e3, label="mean I3")
     ax.plot(c["t_s"], c["Ic3_A"] * 1e3, label="corrected I3")
+    if cf is not None:
+        ax.plot(cf["t_s"], cf["Ibar3_A"] * 1e3, ":", color="C0", label="mean I3, unbounded water")
+        ax.plot(cf["t_s"], cf["Ic3_A"] * 1e3, ":", color="C1", label="corrected I3, unbounded water")
     for t0 in (C, E):
         ax.axvline(t0, color="k", lw=0.8)
     ax.set_xlabel("t [s]")
@@ -228,7 +256,9 @@ def main(out):
     save(fig, out, "fig15_avoidance_signals.png")
 
     # ---- fig. 16: several closed-loop runs ----
-    runs = sorted(glob.glob(os.path.join(out, "fig16_*")))
+    # Run folders only (a figure of an earlier call, fig16_trajectories.png, matches the pattern too).
+    runs = sorted(r for r in glob.glob(os.path.join(out, "fig16_*"))
+                  if os.path.isfile(os.path.join(r, "timeseries.csv")))
     if runs:
         fig, axes = plt.subplots(1, 2, figsize=(14, 5.5))
         surv = {"empty": [], "object": []}
@@ -246,16 +276,14 @@ def main(out):
             if v:
                 q(f"fig. 16 runs ({kind}): mean time in the tank (60 s max)", np.mean(v), "quite long", "s")
 
-    with open(os.path.join(out, "report.json"), "w") as fh:
-        json.dump(report, fh, indent=2)
+    write_whole(os.path.join(out, "report.json"), json.dumps(report, indent=2) + "\n")
     lines = ["# Reproduction of the paper's studies", "",
              "Geometry of the tank, objects and start points: paper/*.yaml (the paper does not give them).", "",
              "| quantity | ours | paper | unit |", "|---|---|---|---|"]
     for r in report:
         ours = "n/a" if r["ours"] is None else f'{r["ours"]:.3g}'
         lines.append(f'| {r["quantity"]} | {ours} | {r["paper"] if r["paper"] is not None else "-"} | {r["unit"]} |')
-    with open(os.path.join(out, "report.md"), "w") as fh:
-        fh.write("\n".join(lines) + "\n")
+    write_whole(os.path.join(out, "report.md"), "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,84 @@
+"""The paper's reproduction (issue 7): `efish paper --quick`, then its report against the targets.
+
+Run by ctest (`paper_report`, label validation: about 1.5 min on two idle cores) with EFISH_BIN
+and EFISH_SOURCE_DIR set; `ctest --preset validation` or scripts/report.sh runs it. It asserts the
+issue's targets that the report claims to meet; the figures that miss the paper (the drops are
+about half the paper's) are printed, not asserted.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+EFISH = os.environ.get("EFISH_BIN", "efish")
+SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+FIGURES = os.path.join(SRC, "apps", "efish", "plots", "paper_figures.py")
+
+
+class PaperReport(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="efish_paper_")
+        cls.out = cls.tmp.name
+        subprocess.run([EFISH, "paper", "--quick", "--out", cls.out,
+                        "--scenarios", os.path.join(SRC, "paper")], check=True)
+        with open(os.path.join(cls.out, "report.json")) as fh:
+            cls.rows = {r["quantity"]: r["ours"] for r in json.load(fh)}
+        for name, value in cls.rows.items():
+            print(f"  {name}: {value}", file=sys.stderr)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def ours(self, quantity):
+        self.assertIn(quantity, self.rows)
+        value = self.rows[quantity]
+        self.assertIsNotNone(value, quantity)
+        return value
+
+    def test_each_side_electrode_sees_its_own_sides_object(self):
+        self.assertGreater(self.ours("I1 drop near B (left), mean currents"),
+                           3 * abs(self.ours("I1 change near A (right)")))
+        self.assertGreater(self.ours("I3 drop near A (right)"),
+                           3 * abs(self.ours("I3 change near B (left)")))
+
+    def test_the_front_electrode_sees_both_objects_and_the_wall(self):
+        for q in ("I2 drop near A", "I2 drop near B", "mean I2 drop at the wall (last sample, no objects)"):
+            self.assertGreater(self.ours(q), 1.0, q)  # percent
+        self.assertLess(self.ours("wall effect on mean I2 (2 % below its value at d = 0.5 m) from d ="), 0.3)
+
+    def test_the_period_mean_cuts_the_ripple_five_times(self):
+        for i in (1, 3):
+            self.assertGreaterEqual(self.ours(f"ripple reduction by the period mean (I{i})"), 5.0)
+
+    def test_the_correction_flattens_the_corner_turn(self):
+        self.assertGreaterEqual(
+            self.ours("reduction of the I3 variation by the correction (between C and E)"), 3.0)
+        self.assertGreaterEqual(self.ours("same turn in unbounded water: reduction by the correction"), 3.0)
+        # What the correction leaves in the tank is the tank's own influence along the path: the
+        # residual is no larger than that influence plus the unbounded run's residual.
+        left = self.ours("variation of corrected I3 between C and E")
+        tank = self.ours("variation between C and E of the tank's influence on corrected I3 "
+                         "(tank - unbounded, same path)")
+        free = self.ours("same turn in unbounded water: variation of corrected I3 between C and E")
+        self.assertLessEqual(left, tank + free)
+
+    def test_the_closed_loop_stays_in_the_corner_60_s(self):
+        self.assertGreaterEqual(self.ours("closed-loop corner scenario: time with the head in the tank"), 60.0)
+
+    def test_the_figures_are_drawn_and_can_be_redrawn(self):
+        for png in ("fig07_straight_trajectory.png", "fig09_currents_vs_wall_distance.png",
+                    "fig13_correction.png", "fig14_corner_avoidance.png"):
+            self.assertGreater(os.path.getsize(os.path.join(self.out, png)), 1000, png)
+        # Drawing again over the same folder (its own figures now in it) gives the same report.
+        before = open(os.path.join(self.out, "report.json")).read()
+        subprocess.run(["/usr/bin/python3", FIGURES, self.out], check=True)
+        self.assertEqual(open(os.path.join(self.out, "report.json")).read(), before)
+        self.assertFalse(any(n.endswith(".tmp") for n in os.listdir(self.out)))
+
+
+if __name__ == "__main__":
+    unittest.main()
