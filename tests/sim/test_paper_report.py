@@ -48,7 +48,10 @@ class PaperReport(unittest.TestCase):
     def test_the_front_electrode_sees_both_objects_and_the_wall(self):
         for q in ("I2 drop near A", "I2 drop near B", "mean I2 drop at the wall (last sample, no objects)"):
             self.assertGreater(self.ours(q), 1.0, q)  # percent
-        self.assertLess(self.ours("wall effect on mean I2 (2 % below its value at d = 0.5 m) from d ="), 0.3)
+        # The wall is noticeable (1 % on the mean front current) only within about 0.2-0.3 m.
+        onset = self.ours("wall effect on mean I2 (1 % below its value at d = 0.5 m) from d =")
+        self.assertGreaterEqual(onset, 0.2)
+        self.assertLessEqual(onset, 0.3)
 
     def test_the_period_mean_cuts_the_ripple_five_times(self):
         for i in (1, 3):

@@ -85,13 +85,15 @@ def main(out):
     q("I3 change near B (left)", drop(3, B), 0, "%")
     q("I2 drop near A", drop(2, A), 8, "%")
     q("I2 drop near B", drop(2, B), 8, "%")
-    # Wall: in the run without objects, where the mean front current departs by 2 % from its
-    # value 0.5 m from the wall.
+    # Wall: in the run without objects, where the mean front current departs by 1 % and by 2 %
+    # from its value 0.5 m from the wall (the paper: noticeable within about 0.2-0.3 m).
     wf = xmax - f["x_m"]
     ref = np.interp(0.5, wf[::-1], f["Ibar2_A"][::-1])
     dev = np.abs(f["Ibar2_A"] / ref - 1)
-    near = [x for x, v in zip(wf, dev) if v > 0.02 and x < 0.5]
-    q("wall effect on mean I2 (2 % below its value at d = 0.5 m) from d =", max(near) if near else None, 0.2, "m")
+    for pct in (1, 2):
+        near = [x for x, v in zip(wf, dev) if v > pct / 100 and x < 0.5]
+        q(f"wall effect on mean I2 ({pct} % below its value at d = 0.5 m) from d =",
+          max(near) if near else None, "0.2-0.3", "m")
     q("mean I2 drop at the wall (last sample, no objects)", 100 * (1 - f["Ibar2_A"][-1] / ref), None, "%")
     # Undulation ripple: raw current against its centred period mean (the recorded mean trails by
     # half a period), and what is left of it in the mean (the mean minus its own centred mean).
