@@ -7,8 +7,8 @@ control:
   mode: closed_loop
   # The looming law (docs/control.md, docs/simulator.md): c_h from the drop of the front/side
   # contrast over the last period, turns latched for one period, up to 60 deg of curvature,
-  # a dead zone of 0.05 and beta_h -14000 (survival study with the object: 24/30 runs over
-  # three sets of start poses; beta_h -7000 kept 15/20 on the two it was tuned on).
+  # a dead zone of 0.05 and beta_h -14000 (survival study with the object: 33/40 runs over
+  # four sets of start poses; beta_h -7000 kept 15/20 on the two it was tuned on).
   baseline: lagged
   front_term: contrast
   beta_h: -14000
