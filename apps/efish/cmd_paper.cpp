@@ -220,13 +220,11 @@ void AddPaper(CLI::App& app) {
     RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}),
                 out / "corner_turn_free", false);
     std::printf("[paper] fig. 12: free-space table\n");
-    FreeSpaceOptions fo;
-    fo.gait = {DegToRad(straight.robot.gait.amplitude_deg), straight.robot.gait.frequency_hz,
-               straight.robot.gait.wave_number, 0.0};
+    FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
     for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
-    fo.meshing = {straight.electric.element_size_m, straight.electric.robot_element_size_m};
-    BuildFreeSpaceTable(RobotGeometryOf(straight), fo)
-        .Save(out / "free_space.csv", "fig. 12 free-space table");
+    const RobotGeometry geometry = RobotGeometryOf(straight);
+    BuildFreeSpaceTable(geometry, fo)
+        .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
     std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
     RunScenario(load("corner_avoidance"), out / "corner_avoidance", false);
     if (!args->quick) {

@@ -8,6 +8,7 @@
 #include "efish/core/progress.h"
 #include "efish/core/version.h"
 #include "efish/sim/free_space.h"
+#include "efish/sim/parts.h"
 
 namespace efish::cli {
 
@@ -33,15 +34,9 @@ void AddTable(CLI::App& app) {
   cmd->add_option("--samples", args->samples, "Samples per undulation period (even)")
       ->capture_default_str();
   cmd->callback([args] {
-    FreeSpaceOptions o;
     Scenario s = args->scenario.empty() ? ParseScenario("schema_version: 1\n", "(defaults)")
                                         : LoadScenario(args->scenario);
-    o.gait.amplitude_rad = DegToRad(s.robot.gait.amplitude_deg);
-    o.gait.frequency_hz = s.robot.gait.frequency_hz;
-    o.gait.wave_number = s.robot.gait.wave_number;
-    o.conductivity_S_m = s.water.conductivity_S_m;
-    o.eta_m = s.electric.eta_m;
-    o.meshing = {s.electric.element_size_m, s.electric.robot_element_size_m};
+    FreeSpaceOptions o = FreeSpaceOptionsOf(s);
     o.samples_per_period = args->samples;
     double lo, hi;
     int n;
@@ -54,8 +49,8 @@ void AddTable(CLI::App& app) {
     }
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
-    const auto table =
-        BuildFreeSpaceTable(RobotGeometryOf(s), o, [&](double f) { progress.Update(f); });
+    const RobotGeometry geometry = RobotGeometryOf(s);
+    const auto table = BuildFreeSpaceTable(geometry, o, [&](double f) { progress.Update(f); });
     progress.Finish();
     std::ostringstream comment;
     comment << "efish " << Version()
@@ -63,7 +58,8 @@ void AddTable(CLI::App& app) {
             << "gait A = " << s.robot.gait.amplitude_deg << " deg, nu = " << o.gait.frequency_hz
             << " Hz, k = " << o.gait.wave_number << "; gamma = " << o.conductivity_S_m
             << " S/m, eta = " << o.eta_m << " m; robot elements " << o.meshing.robot_element_m
-            << " m; " << o.samples_per_period << " samples per period";
+            << " m; " << o.samples_per_period << " samples per period\n"
+            << FreeSpaceRecipe(geometry, o);
     table.Save(args->out, comment.str());
     std::printf("free-space table: %d alphas written to %s\n", n, args->out.c_str());
   });

@@ -101,9 +101,11 @@ TEST(FreeSpaceTable, InterpolatesAndRejectsBadFiles) {
   const Currents c = CorrectCurrents(Constant(5.0), t, 0.1);
   EXPECT_DOUBLE_EQ(c[3], 5.0 - 3.0 + 2.0);
   const auto dir = std::filesystem::temp_directory_path();
-  t.Save(dir / "efish_fs.csv", "test");
-  EXPECT_NEAR(FreeSpaceTable::Load(dir / "efish_fs.csv").At(0.2)[2], 4.0,
-              1e-9);  // alpha_deg to 1e-9
+  t.Save(dir / "efish_fs.csv", "test\nbuilt for: a robot");
+  const FreeSpaceTable loaded = FreeSpaceTable::Load(dir / "efish_fs.csv");
+  EXPECT_NEAR(loaded.At(0.2)[2], 4.0, 1e-9);  // alpha_deg to 1e-9
+  EXPECT_EQ(loaded.notes(), (std::vector<std::string>{"test", "built for: a robot"}));
+  EXPECT_TRUE(t.notes().empty());
   auto bad = [&](const std::string& text, const std::string& expect) {
     std::ofstream(dir / "efish_fs_bad.csv") << text;
     try {

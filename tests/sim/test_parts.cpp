@@ -92,6 +92,39 @@ TEST(ControlPart, HeldTurnKeepsItsDirectionAndOutlastsTheSignal) {
 
 // The scenario's robot description reaches the electric solve: a longer left electrode e1
 // collects more current, the right one stays (nearly) as it was.
+// A table saved with this scenario's recipe loads; one built for another gait or robot is an
+// InputError naming what differs; one that says nothing is used as it is.
+TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
+  const Scenario sc = ClosedLoop("beta_h: -7000");
+  const auto path = std::filesystem::temp_directory_path() / "efish_parts_recipe_table.csv";
+  control::FreeSpaceTable(std::vector<double>{-1.0, 1.0},
+                          std::vector<control::Currents>(
+                              2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
+      .Save(path, "test\n" + FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+  auto with = [&](const std::string& extra) {
+    return ParseScenario("schema_version: 1\n" + extra +
+                             "control: {mode: closed_loop, free_space_table: " + path.string() +
+                             ", front_term: contrast, baseline: lagged}\n",
+                         "parts.yaml");
+  };
+  EXPECT_NO_THROW(ControlPart{with("")});
+  auto rejected = [&](const std::string& extra, const std::string& expect) {
+    try {
+      ControlPart part(with(extra));
+      ADD_FAILURE() << "no error for " << extra;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(expect), std::string::npos) << what;
+      EXPECT_NE(what.find("control.free_space_table"), std::string::npos) << what;
+    }
+  };
+  rejected("robot: {gait: {frequency_hz: 1.0}}\n",
+           "'gait A 25 deg nu 0.8 Hz k 0.5' where this run has 'gait A 25 deg nu 1 Hz k 0.5'");
+  rejected("robot: {body: {length_m: 0.45}}\n", "robot length 0.39");
+  rejected("water: {conductivity_S_m: 0.05}\n", "where this run has 'gamma 0.05 S/m'");
+  EXPECT_NO_THROW(ControlPart{ClosedLoop("")});  // FlatTable(): no recipe line
+}
+
 TEST(ElectricPart, SolvesTheScenariosElectrodes) {
   const std::string base = "schema_version: 1\ntank: {shape: none}\n";
   const BodySample body{0.0, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, 0.0};

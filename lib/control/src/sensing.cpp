@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sstream>
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
@@ -74,7 +75,8 @@ FreeSpaceTable::FreeSpaceTable(std::vector<double> alpha, std::vector<Currents> 
 
 FreeSpaceTable FreeSpaceTable::Load(const std::filesystem::path& path) {
   const std::string src = path.string();
-  const CsvData d = ParseCsv(ReadTextFile(path), src);
+  const std::string text = ReadTextFile(path);
+  const CsvData d = ParseCsv(text, src);
   const std::size_t ca = d.Column("alpha_deg", src);
   std::array<std::size_t, kElectrodes> ci;
   for (int i = 0; i < kElectrodes; ++i) ci[i] = d.Column("I" + std::to_string(i + 1) + "_A", src);
@@ -102,7 +104,15 @@ FreeSpaceTable FreeSpaceTable::Load(const std::filesystem::path& path) {
     mean.push_back(I);
   }
   if (alpha.empty()) throw InputError(src + ": the table has no rows");
-  return FreeSpaceTable(std::move(alpha), std::move(mean));
+  FreeSpaceTable table(std::move(alpha), std::move(mean));
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.rfind('#', 0) != 0) continue;
+    line.erase(0, line.rfind("# ", 0) == 0 ? 2 : 1);
+    table.notes_.push_back(line);
+  }
+  return table;
 }
 
 void FreeSpaceTable::Save(const std::filesystem::path& path, const std::string& comment) const {

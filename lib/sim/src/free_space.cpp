@@ -1,6 +1,7 @@
 #include "efish/sim/free_space.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "efish/bem/solver.h"
 #include "efish/core/error.h"
@@ -11,6 +12,23 @@ std::array<double, 2> SteadyJoints(const control::GaitCommand& g, double phi) {
   const double lag = 2 * kPi * g.wave_number / 2;
   return {-g.curvature_rad + g.amplitude_rad * std::cos(phi),
           -g.curvature_rad + g.amplitude_rad * std::cos(phi - lag)};
+}
+
+std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
+  // Ten significant digits: the same value always prints the same, and round trips through
+  // degrees and radians do not show.
+  std::ostringstream s;
+  s.precision(10);
+  s << kRecipePrefix << "robot length " << g.length_m << " width " << g.width_m << " joints "
+    << g.joint1_m << " " << g.joint2_m << " fin " << g.fin_start_m << " " << g.fin_thickness_m
+    << " arcs " << g.arc_segment_m << "; electrodes";
+  for (const auto& e : g.electrodes) {
+    s << " (" << e.arclength_m << " " << e.size_m << " " << e.side << " " << e.potential_V << ")";
+  }
+  s << "; gait A " << RadToDeg(o.gait.amplitude_rad) << " deg nu " << o.gait.frequency_hz
+    << " Hz k " << o.gait.wave_number << "; robot elements " << o.meshing.robot_element_m
+    << " m; gamma " << o.conductivity_S_m << " S/m; eta " << o.eta_m << " m";
+  return s.str();
 }
 
 control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,

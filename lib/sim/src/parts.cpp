@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 
 #include "efish/bem/step_solver.h"
@@ -33,10 +34,56 @@ ElectricMeshing MeshingOf(const Scenario& s) {
   return {s.electric.element_size_m, s.electric.robot_element_size_m};
 }
 
+// A loaded table must have been built for this robot, gait and water: its "built for:" line must
+// be this scenario's. A table that does not say (made by hand or by another tool) is used, with a
+// warning that it cannot be checked.
+void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& path,
+                      const std::string& recipe) {
+  for (const std::string& note : table.notes()) {
+    if (note.rfind(kRecipePrefix, 0) != 0) continue;
+    if (note == recipe) return;
+    // Name the parts that differ ("; "-separated: robot, electrodes, gait, mesh, water, eta).
+    auto parts = [](const std::string& line) {
+      std::vector<std::string> out;
+      std::size_t from = 0;
+      for (std::size_t at; (at = line.find("; ", from)) != std::string::npos; from = at + 2)
+        out.push_back(line.substr(from, at - from));
+      out.push_back(line.substr(from));
+      return out;
+    };
+    const auto theirs = parts(note.substr(kRecipePrefix.size()));
+    const auto ours = parts(recipe.substr(kRecipePrefix.size()));
+    std::string diff;
+    for (std::size_t i = 0; i < std::max(theirs.size(), ours.size()); ++i) {
+      const std::string a = i < theirs.size() ? theirs[i] : "(nothing)";
+      const std::string b = i < ours.size() ? ours[i] : "(nothing)";
+      if (a != b)
+        diff += (diff.empty() ? "" : ", ") + ("'" + a + "' where this run has '" + b + "'");
+    }
+    throw InputError("control.free_space_table " + path +
+                     ": built for another robot, gait or water: " + diff +
+                     " (make one with: efish table free-space --scenario SCENARIO.yaml)");
+  }
+  std::fprintf(stderr,
+               "efish: warning: control.free_space_table %s has no 'built for:' line; its robot, "
+               "gait and water cannot be checked against the scenario\n",
+               path.c_str());
+}
+
 }  // namespace
 
 control::GaitCommand CommandOf(const GaitOptions& g) {
   return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};
+}
+
+FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
+  FreeSpaceOptions fo;
+  fo.gait = CommandOf(sc.robot.gait);
+  fo.gait.curvature_rad = 0.0;  // swept
+  fo.meshing = MeshingOf(sc);
+  fo.conductivity_S_m = sc.water.conductivity_S_m;
+  fo.eta_m = sc.electric.eta_m;
+  return fo;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -310,21 +357,19 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   m.avoid.approach_only = c.baseline == Baseline::kLagged;
   m.avoid.Validate();
   if (c.correction || c.mode == ControlMode::kClosedLoop) {
+    const RobotGeometry geometry = RobotGeometryOf(sc);
+    FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
+    const std::string recipe = FreeSpaceRecipe(geometry, fo);
     if (!c.free_space_table.empty()) {
       m.table = control::FreeSpaceTable::Load(c.free_space_table);
+      CheckTableRecipe(m.table, c.free_space_table, recipe);
     } else {
-      const RobotGeometry geometry = RobotGeometryOf(sc);
-      FreeSpaceOptions fo;
-      fo.gait = CommandOf(sc.robot.gait);
       const double max_deg = std::max(30.0, c.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);
       fo.samples_per_period = 20;
-      fo.meshing = MeshingOf(sc);
-      fo.conductivity_S_m = sc.water.conductivity_S_m;
-      fo.eta_m = sc.electric.eta_m;
       m.table = BuildFreeSpaceTable(geometry, fo);
       if (!free_space_out.empty())
-        m.table.Save(free_space_out, "free-space table built for this run");
+        m.table.Save(free_space_out, "free-space table built for this run\n" + recipe);
     }
   }
   m.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;

@@ -57,10 +57,13 @@ class FreeSpaceTable {
   bool empty() const { return alpha_.empty(); }
   const std::vector<double>& alphas() const { return alpha_; }
   const std::vector<Currents>& means() const { return mean_; }
+  /// The file's comment lines ('#' and one space stripped), in order; empty for a built table.
+  const std::vector<std::string>& notes() const { return notes_; }
 
  private:
   std::vector<double> alpha_;
   std::vector<Currents> mean_;
+  std::vector<std::string> notes_;
 };
 
 /// I^c_i = Ibar_i - Ibar_inf_i(alpha) + Ibar_inf_i(0).

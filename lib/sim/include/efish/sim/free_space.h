@@ -6,6 +6,8 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "efish/control/cpg.h"
@@ -25,6 +27,12 @@ struct FreeSpaceOptions {
 
 /// Steady CPG joint angles at phase phi (of joint 1): q_i = -alpha + A cos(phi - 2 pi k i / N).
 std::array<double, 2> SteadyJoints(const control::GaitCommand& gait, double phi);
+
+/// One line naming everything a table's values depend on (the robot's outline and electrodes, the
+/// gait, the robot's mesh size, the water's conductivity, eta), "built for: ...". Written into
+/// every table efish saves and compared when a scenario loads one.
+inline constexpr std::string_view kRecipePrefix = "built for: ";
+std::string FreeSpaceRecipe(const RobotGeometry& geometry, const FreeSpaceOptions& options);
 
 control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
                                             const FreeSpaceOptions& options,

@@ -14,6 +14,7 @@
 #include "efish/control/cpg.h"
 #include "efish/control/sensing.h"
 #include "efish/core/io.h"
+#include "efish/sim/free_space.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
@@ -60,6 +61,10 @@ struct SimulationResult {
 };
 
 control::GaitCommand CommandOf(const GaitOptions& gait);
+
+/// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
+/// alpha grid is left empty for the caller, samples per period at the default).
+FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
 
 /// The swimming part. Ticks happen every round(1 / (rate_hz dt)) dynamics steps from t = 0; the
 /// run ends at `simulation.duration_s`, on leaving the tank, or on contact (if asked).
