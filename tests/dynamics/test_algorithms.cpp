@@ -70,6 +70,13 @@ TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
   for (const auto& b : m.bodies) mass += b.inertia(5, 5);
   // 310 mm of 40 x 57 mm modules + an 80 x 4 x 57 mm fin, at 1000 kg/m^3.
   EXPECT_NEAR(mass, 1000.0 * (0.310 * 0.04 * 0.057 + 0.080 * 0.004 * 0.057), 1e-12);
+  EXPECT_NEAR(m.bodies[0].inertia(5, 5), 1000.0 * 0.130 * 0.04 * 0.057, 1e-12);  // head 0-130 mm
+  // The modules follow the joints: joint 1 at 0.20 m makes the head module 0-180 mm, m2 180-220.
+  RobotGeometry g;
+  g.joint1_m = 0.20;
+  const dyn::Model moved = AmphiBotChain(g, 1000.0);
+  EXPECT_NEAR(moved.bodies[0].inertia(5, 5), 1000.0 * 0.180 * 0.04 * 0.057, 1e-12);
+  EXPECT_NEAR(moved.bodies[1].inertia(5, 5), 1000.0 * 0.040 * 0.04 * 0.057, 1e-12);
 }
 
 TEST(Dynamics, RotatingFreeBodyKeepsAUnitQuaternion) {

@@ -152,7 +152,10 @@ TEST(Scenario, ImpossibleRobotDescriptionIsOneClearError) {
                 .find("robot.electrodes[0].side: expected one of {left, nose, right}"),
             std::string::npos);
   EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.body.fin_start_m=0.2"})
-                .find("robot.body.fin_start_m: must lie behind the end of module m2 (0.22 m"),
+                .find("need width < joint1 < joint2 < fin_start"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nrobot: {body: {width_m: 0.01, joint1_m: 0.015}}\n")
+                .find("joint1_m must exceed the modules' 0.02 m overhang"),
             std::string::npos);
   // An electrode over a joint region.
   const std::string over_joint =

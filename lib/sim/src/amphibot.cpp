@@ -1,5 +1,7 @@
 #include "efish/sim/amphibot.h"
 
+#include "efish/core/error.h"
+
 namespace efish {
 
 namespace {
@@ -13,8 +15,22 @@ dyn::Mat6 Segment(double s0, double s1, double s_joint, double w, double h, doub
 }
 }  // namespace
 
-dyn::Model AmphiBotChain(const RobotGeometry& g, double rho, const MassSegments& seg) {
+MassSegments MassSegmentsOf(const RobotGeometry& g) {
+  if (!(g.joint1_m > kModuleOverhang_m)) {
+    throw InputError(
+        "robot geometry: joint1_m must exceed the modules' 0.02 m overhang ahead of "
+        "their joint axes");
+  }
+  // joint - overhang, written as the AmphiBot's segment ends moved with their joints, so that the
+  // default robot gets exactly 0.130 and 0.220 (0.15 - 0.02 is 0.12999999999999998 in doubles,
+  // and a closed-loop run would not stay bit-identical to the results measured with those).
+  const RobotGeometry amphibot;
+  return {0.130 + (g.joint1_m - amphibot.joint1_m), 0.220 + (g.joint2_m - amphibot.joint2_m)};
+}
+
+dyn::Model AmphiBotChain(const RobotGeometry& g, double rho) {
   g.Validate();
+  const MassSegments seg = MassSegmentsOf(g);
   dyn::Model model;
   dyn::Body head;
   head.name = "head";
@@ -39,7 +55,8 @@ dyn::Model AmphiBotChain(const RobotGeometry& g, double rho, const MassSegments&
   return model;
 }
 
-hydro::Geometry AmphiBotHydro(const RobotGeometry& g, const MassSegments& seg, int n) {
+hydro::Geometry AmphiBotHydro(const RobotGeometry& g, int n) {
+  const MassSegments seg = MassSegmentsOf(g);
   hydro::Geometry h;
   auto add = [&](int body, double s0, double s1, double s_joint, double width) {
     hydro::LinkSlices* link = nullptr;

@@ -52,14 +52,8 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
                std::to_string(s.robot.electrodes.size()),
            none);
   }
-  if (!(s.robot.body.fin_start_m > MassSegments{}.m2_end_m)) {
-    std::ostringstream m;
-    m << "must lie behind the end of module m2 (" << MassSegments{}.m2_end_m
-      << " m behind the nose; the mass segments are the AmphiBot's)";
-    r.Fail("robot.body.fin_start_m", m.str(), none);
-  }
   try {
-    RobotGeometryOf(s);
+    MassSegmentsOf(RobotGeometryOf(s));
   } catch (const InputError& e) {
     r.Fail("robot", e.what(), none);  // body and electrodes together
   }

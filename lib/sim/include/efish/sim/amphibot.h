@@ -3,8 +3,8 @@
 // (body 2, frame at joint 2), joints about z. Neutrally buoyant: each segment's mass is the
 // water density times its volume (boxes of width x height; the fin a thin plate), centre of
 // mass at the segment's geometric centre, inertia of a uniform box. The mass segments follow the
-// modules (head 0-130 mm, m2 130-220, m3 220-310, fin 310-390): each module's front 20 mm sits
-// ahead of its joint axis, as on the robot.
+// modules: each module's front 20 mm sits ahead of its joint axis, as on the robot (defaults:
+// head 0-130 mm, m2 130-220, m3 220-310, fin 310-390).
 #pragma once
 
 #include "efish/dynamics/chain.h"
@@ -13,18 +13,22 @@
 
 namespace efish {
 
+/// How far ahead of its joint axis a module (m2, m3) begins [m].
+inline constexpr double kModuleOverhang_m = 0.020;
+
 struct MassSegments {
-  double head_end_m = 0.130;  ///< end of the head module behind the nose
-  double m2_end_m = 0.220;    ///< end of m2 (m3 ends at fin_start_m)
+  double head_end_m;  ///< end of the head module behind the nose: joint1 - overhang
+  double m2_end_m;    ///< end of m2: joint2 - overhang (m3 ends at fin_start_m)
 };
 
-dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3,
-                         const MassSegments& segments = {});
+/// The segments of a robot; an InputError unless joint1_m > kModuleOverhang_m.
+MassSegments MassSegmentsOf(const RobotGeometry& geometry);
+
+dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3);
 
 /// The slices of the same segments on the same bodies (box sections width x height, the fin a
 /// thin plate of the full height), `slices_per_module` per module, the trailing edge at the tail
 /// tip, the nose at the head's origin.
-hydro::Geometry AmphiBotHydro(const RobotGeometry& geometry, const MassSegments& segments = {},
-                              int slices_per_module = 8);
+hydro::Geometry AmphiBotHydro(const RobotGeometry& geometry, int slices_per_module = 8);
 
 }  // namespace efish
