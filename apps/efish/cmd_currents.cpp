@@ -66,7 +66,7 @@ void AddCurrents(CLI::App& app) {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
-    ElectricMeshing meshing{s.electric.element_size_m, s.electric.robot_element_size_m};
+    ElectricMeshing meshing = MeshingOf(s);
     bem::Mesh scene = BuildSceneMesh(s, meshing);
     bem::Mesh robot;
     if (s.robot.present) {

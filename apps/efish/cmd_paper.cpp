@@ -1,5 +1,6 @@
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -30,7 +31,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   // The nose just past A (on the robot's right), as the robot swims by it.
   const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m;
   s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
-  const ElectricMeshing meshing{s.electric.element_size_m, s.electric.robot_element_size_m};
+  const ElectricMeshing meshing = MeshingOf(s);
   bem::Mesh mesh = BuildSceneMesh(s, meshing);
   const bem::Mesh robot =
       BuildRobotMesh(RobotGeometryOf(s), Pose2{s.robot.start.position_m, 0.0}, {0, 0}, meshing);
@@ -74,7 +75,7 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
         s.robot.start.position_m = Vec2(ux(same), uy(same));
         s.robot.start.heading_deg = uh(same);
         try {  // a start pose must fit in the tank, clear of the object
-          const ElectricMeshing m{s.electric.element_size_m, s.electric.robot_element_size_m};
+          const ElectricMeshing m = MeshingOf(s);
           const bem::Mesh scene = BuildSceneMesh(s, m);
           const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
           const RobotGeometry geometry = RobotGeometryOf(s);
@@ -107,6 +108,17 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
       for (std::size_t k = next++; k < jobs.size(); k = next++) {
         Simulator sim(jobs[k].scenario);
         const SimulationResult r = sim.Run();
+        // The nose's path at 4 Hz (and its last sample), for the figure.
+        nlohmann::json path = nlohmann::json::array();
+        const auto& cols = r.series.columns();
+        const auto cx = std::find(cols.begin(), cols.end(), "x_m") - cols.begin();
+        const auto cy = std::find(cols.begin(), cols.end(), "y_m") - cols.begin();
+        const std::size_t every =
+            std::max<std::size_t>(1, std::lround(jobs[k].scenario.electric.rate_hz / 4.0));
+        for (std::size_t row = 0; row < r.series.rows(); ++row) {
+          if (row % every == 0 || row + 1 == r.series.rows())
+            path.push_back({r.series.at(row, cx), r.series.at(row, cy)});
+        }
         results[k] = {
             {"kind", jobs[k].kind},
             {"run", jobs[k].index},
@@ -118,7 +130,8 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
             {"sim_time_s", r.sim_time_s},
             {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
             {"first_contact_s", std::isnan(r.first_contact_s) ? nlohmann::json(nullptr)
-                                                              : nlohmann::json(r.first_contact_s)}};
+                                                              : nlohmann::json(r.first_contact_s)},
+            {"path_m", path}};
         std::lock_guard<std::mutex> lock(print);
         std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
                     r.end_reason.c_str(), r.sim_time_s);
@@ -127,7 +140,12 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
     });
   }
   for (auto& t : pool) t.join();
-  nlohmann::json summary;
+  nlohmann::json summary, scenes;
+  for (const Job& job : jobs) {  // the tank (and object) of each condition, for the figure
+    if (!scenes.contains(job.kind)) {
+      scenes[job.kind] = SceneJson(BuildSceneMesh(job.scenario, MeshingOf(job.scenario)));
+    }
+  }
   for (const char* kind : {"empty", "object"}) {
     if (!wanted(kind)) continue;
     int survived = 0, untouched = 0, n = 0;
@@ -156,7 +174,10 @@ void Survival(const std::filesystem::path& dir, const std::filesystem::path& out
   summary["duration_s"] = duration;
   summary["seed"] = seed;
   summary["runs"] = results;
+  summary["scenes"] = scenes;
   WriteJson(out / "survival.json", summary);
+  if (RunPlotScript("plot_survival.py", {(out / "survival.json").string()}))
+    std::printf("[survival] figure: %s\n", (out / "survival.png").c_str());
 }
 
 }  // namespace

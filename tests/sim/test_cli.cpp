@@ -165,6 +165,9 @@ TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
   EXPECT_NE(text.find("\"object\""), std::string::npos);
   EXPECT_EQ(text.find("\"empty\""), std::string::npos);
   EXPECT_NE(text.find("\"seed\": 5"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"path_m\""), std::string::npos);  // the nose's path, for the figure
+  EXPECT_NE(text.find("\"scenes\""), std::string::npos);
+  EXPECT_GT(std::filesystem::file_size(out / "survival.png"), 1000u);
   const auto bad = efish::testing::RunEfish("paper --study survival --condition neither");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--condition"), std::string::npos) << bad.output;

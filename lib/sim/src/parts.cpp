@@ -30,10 +30,6 @@ std::vector<std::string> Columns() {
   return c;
 }
 
-ElectricMeshing MeshingOf(const Scenario& s) {
-  return {s.electric.element_size_m, s.electric.robot_element_size_m};
-}
-
 // A loaded table must have been built for this robot, gait and water: its "built for:" line must
 // be this scenario's. A table that does not say (made by hand or by another tool) is used, with a
 // warning that it cannot be checked.
@@ -71,6 +67,10 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
 }
 
 }  // namespace
+
+ElectricMeshing MeshingOf(const Scenario& s) {
+  return {s.electric.element_size_m, s.electric.robot_element_size_m};
+}
 
 control::GaitCommand CommandOf(const GaitOptions& g) {
   return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};

@@ -62,6 +62,9 @@ struct SimulationResult {
 
 control::GaitCommand CommandOf(const GaitOptions& gait);
 
+/// The scenario's element sizes (tank and objects, robot).
+ElectricMeshing MeshingOf(const Scenario& scenario);
+
 /// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
 /// alpha grid is left empty for the caller, samples per period at the default).
 FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);

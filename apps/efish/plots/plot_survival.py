@@ -1,0 +1,73 @@
+"""Figure of a survival study (`efish paper --study survival`): reads DIR/survival.json, writes
+DIR/survival.png. One panel per condition: every run's nose path in the tank, coloured by how it
+ended (time limit, left the tank, nose in the object), its start marked; below, the time each run
+lasted."""
+import json
+import os
+import sys
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(__file__))
+from plot_run import draw_scene  # noqa: E402
+
+OUTCOMES = (("time limit", "survived", "tab:green"), ("left the tank", "left the tank", "tab:red"),
+            ("object", "nose in the object", "tab:purple"))
+
+
+def outcome(reason):
+    for key, label, color in OUTCOMES:
+        if key in reason:
+            return label, color
+    return reason, "0.3"
+
+
+def main(path):
+    with open(path) as fh:
+        study = json.load(fh)
+    kinds = [k for k in ("empty", "object") if k in study]
+    fig, axes = plt.subplots(2, len(kinds), figsize=(7.5 * len(kinds), 9.5), squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 1]})
+    for col, kind in enumerate(kinds):
+        ax, bar = axes[0][col], axes[1][col]
+        scene = study.get("scenes", {}).get(kind)
+        if scene:
+            draw_scene(ax, scene)
+        runs = sorted((r for r in study["runs"] if r["kind"] == kind), key=lambda r: r["run"])
+        seen = set()
+        for r in runs:
+            label, color = outcome(r["end_reason"])
+            p = np.array(r.get("path_m") or [r["start_m"]])
+            ax.plot(p[:, 0], p[:, 1], "-", color=color, lw=0.7, alpha=0.8,  # nose, 4 Hz samples
+                    label=None if label in seen else label)
+            seen.add(label)
+            ax.plot(*r["start_m"], "o", color=color, ms=4)
+            ax.annotate(str(r["run"]), r["start_m"], fontsize=7, xytext=(3, 3),
+                        textcoords="offset points")
+            if label != "survived":
+                ax.plot(p[-1, 0], p[-1, 1], "x", color=color, ms=7)
+        s = study[kind]
+        ax.set_title(f"{kind} tank: {100 * s['survived_fraction']:.0f} % of {s['runs']} runs "
+                     f"lasted {study['duration_s']:.0f} s (seed {study['seed']})")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.legend(fontsize=8, loc="upper right")
+        bar.bar([r["run"] for r in runs], [r["sim_time_s"] for r in runs],
+                color=[outcome(r["end_reason"])[1] for r in runs])
+        bar.axhline(study["duration_s"], color="k", lw=0.8, ls="--")
+        bar.set_xlabel("run (o: start of the path above, x: where it ended)")
+        bar.set_ylabel("time in the tank [s]")
+    fig.tight_layout()
+    out = os.path.join(os.path.dirname(os.path.abspath(path)), "survival.png")
+    tmp = out + ".tmp.png"
+    fig.savefig(tmp, dpi=90)
+    os.replace(tmp, out)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
