@@ -16,16 +16,18 @@ dyn::Mat6 Segment(double s0, double s1, double s_joint, double w, double h, doub
 }  // namespace
 
 MassSegments MassSegmentsOf(const RobotGeometry& g) {
-  if (!(g.joint1_m > kModuleOverhang_m)) {
+  // joint - 0.02 m, written as the AmphiBot's segment ends (0.130, 0.220) moved with their joints,
+  // so that the default robot gets exactly those (0.15 - 0.02 is 0.12999999999999998 in doubles,
+  // and a closed-loop run would not stay bit-identical to the results measured with them).
+  const RobotGeometry amphibot;
+  const MassSegments seg{0.130 + (g.joint1_m - amphibot.joint1_m),
+                         0.220 + (g.joint2_m - amphibot.joint2_m)};
+  if (!(seg.head_end_m > 0.0)) {
     throw InputError(
         "robot geometry: joint1_m must exceed the modules' 0.02 m overhang ahead of "
         "their joint axes");
   }
-  // joint - overhang, written as the AmphiBot's segment ends moved with their joints, so that the
-  // default robot gets exactly 0.130 and 0.220 (0.15 - 0.02 is 0.12999999999999998 in doubles,
-  // and a closed-loop run would not stay bit-identical to the results measured with those).
-  const RobotGeometry amphibot;
-  return {0.130 + (g.joint1_m - amphibot.joint1_m), 0.220 + (g.joint2_m - amphibot.joint2_m)};
+  return seg;
 }
 
 dyn::Model AmphiBotChain(const RobotGeometry& g, double rho) {

@@ -13,15 +13,13 @@
 
 namespace efish {
 
-/// How far ahead of its joint axis a module (m2, m3) begins [m].
-inline constexpr double kModuleOverhang_m = 0.020;
-
 struct MassSegments {
-  double head_end_m;  ///< end of the head module behind the nose: joint1 - overhang
-  double m2_end_m;    ///< end of m2: joint2 - overhang (m3 ends at fin_start_m)
+  double head_end_m;  ///< end of the head module behind the nose: joint1 - 0.02 m
+  double m2_end_m;    ///< end of m2: joint2 - 0.02 m (m3 ends at fin_start_m)
 };
 
-/// The segments of a robot; an InputError unless joint1_m > kModuleOverhang_m.
+/// The segments of a robot (each module begins 20 mm ahead of its joint axis); an InputError
+/// unless joint1_m > 0.02 m.
 MassSegments MassSegmentsOf(const RobotGeometry& geometry);
 
 dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3);
