@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
-#include <sstream>
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
@@ -75,8 +74,7 @@ FreeSpaceTable::FreeSpaceTable(std::vector<double> alpha, std::vector<Currents> 
 
 FreeSpaceTable FreeSpaceTable::Load(const std::filesystem::path& path) {
   const std::string src = path.string();
-  const std::string text = ReadTextFile(path);
-  const CsvData d = ParseCsv(text, src);
+  const CsvData d = ParseCsv(ReadTextFile(path), src);
   const std::size_t ca = d.Column("alpha_deg", src);
   std::array<std::size_t, kElectrodes> ci;
   for (int i = 0; i < kElectrodes; ++i) ci[i] = d.Column("I" + std::to_string(i + 1) + "_A", src);
@@ -105,13 +103,7 @@ FreeSpaceTable FreeSpaceTable::Load(const std::filesystem::path& path) {
   }
   if (alpha.empty()) throw InputError(src + ": the table has no rows");
   FreeSpaceTable table(std::move(alpha), std::move(mean));
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.rfind('#', 0) != 0) continue;
-    line.erase(0, line.rfind("# ", 0) == 0 ? 2 : 1);
-    table.notes_.push_back(line);
-  }
+  table.notes_ = d.comments;
   return table;
 }
 

@@ -116,7 +116,12 @@ CsvData ParseCsv(const std::string& text, const std::string& source) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const auto first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
+    if (first == std::string::npos) continue;
+    if (line[first] == '#') {
+      const std::size_t from = first + 1 + (line.compare(first, 2, "# ") == 0 ? 1 : 0);
+      data.comments.push_back(line.substr(from));
+      continue;
+    }
     auto cells = SplitCells(line);
     if (!header) {
       std::set<std::string> seen;

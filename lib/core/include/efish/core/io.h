@@ -48,6 +48,7 @@ struct CsvData {
   std::vector<std::string> columns;
   std::vector<std::vector<std::string>> cells;  ///< raw cells, row-major
   std::vector<int> line_numbers;                ///< 1-based source line of each row
+  std::vector<std::string> comments;  ///< '#' lines, in order, without the '#' and one space
 
   /// Index of `column`; throws InputError naming `source` when absent.
   std::size_t Column(const std::string& column, const std::string& source) const;
