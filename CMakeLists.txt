@@ -30,11 +30,32 @@ add_subdirectory(lib/bem)
 add_subdirectory(lib/dynamics)
 add_subdirectory(lib/hydro)
 add_subdirectory(lib/control)
+add_subdirectory(lib/config)
+add_subdirectory(lib/model)
+add_subdirectory(lib/electric)
 add_subdirectory(lib/sim)
 add_subdirectory(lib/net)
+add_subdirectory(lib/studies)
 add_subdirectory(validation)
 add_subdirectory(calibration)
 add_subdirectory(apps/efish)
+
+# The installable package: headers, libraries and the efish tool under the prefix, the figure
+# scripts and the paper's scenarios under share/efish, and efishConfig.cmake for
+# find_package(efish) (docs/architecture.md).
+include(CMakePackageConfigHelpers)
+set(EFISH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/efish)
+install(EXPORT efishTargets NAMESPACE efish:: DESTINATION ${EFISH_CMAKE_DIR})
+configure_package_config_file(cmake/efishConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/efishConfig.cmake
+                              INSTALL_DESTINATION ${EFISH_CMAKE_DIR}
+                              PATH_VARS CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/efishConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/efishConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/efishConfigVersion.cmake
+        DESTINATION ${EFISH_CMAKE_DIR})
+install(DIRECTORY paper/ DESTINATION ${CMAKE_INSTALL_DATADIR}/efish/paper)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/efish/scenarios)
 
 if(EFISH_BUILD_TESTS)
   enable_testing()

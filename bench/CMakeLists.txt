@@ -1,5 +1,5 @@
 add_executable(bench_bem bench_bem.cpp)
-target_link_libraries(bench_bem PRIVATE efish::sim benchmark::benchmark)
+target_link_libraries(bench_bem PRIVATE efish::electric benchmark::benchmark)
 efish_target_defaults(bench_bem)
 add_executable(bench_dynamics bench_dynamics.cpp)
 target_link_libraries(bench_dynamics PRIVATE efish::validation benchmark::benchmark)

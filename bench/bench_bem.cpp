@@ -9,7 +9,7 @@
 
 #include "efish/bem/solver.h"
 #include "efish/bem/step_solver.h"
-#include "efish/sim/electric_scene.h"
+#include "efish/electric/meshing.h"
 
 namespace {
 
@@ -23,13 +23,13 @@ struct Setup {
 const Setup& GetSetup() {
   static const Setup setup = [] {
     Setup s;
-    Scenario scenario = ParseScenario(
-        "schema_version: 1\nobjects: [{name: A, center_m: [0.2, -0.15], radius_m: 0.05}]\n",
-        "bench");
+    Scene scene;  // the default 2 m x 1.5 m tank with one insulating cylinder
+    scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+    scene.objects.push_back({"A", Shape::Circle(Vec2(0.2, -0.15), 0.05)});
     ElectricMeshing m;
     m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
     m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges
-    s.scene = BuildSceneMesh(scenario, m);
+    s.scene = BuildSceneMesh(scene, m);
     RobotGeometry g;
     for (int k = 0; k < 8; ++k) {
       const double t = 0.1 * k;

@@ -4,7 +4,7 @@
 #include <random>
 
 #include "efish/dynamics/algorithms.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 #include "efish/validation/dynamics_checks.h"
 
 namespace {

@@ -1,4 +1,4 @@
 # Calibration of eta (and sensor parameters) against measured currents, with Ceres.
 efish_module(calibration
   SOURCES src/lab_data.cpp src/fit.cpp
-  DEPS efish::sim Ceres::ceres)
+  DEPS efish::electric efish::config Ceres::ceres)

@@ -1,4 +1,5 @@
-# Helpers shared by every efish target: language level, warnings, sanitizers.
+# Helpers shared by every efish target: language level, warnings, sanitizers, installation.
+include(GNUInstallDirs)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
 set(EFISH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-restrict)
 
@@ -19,17 +20,26 @@ function(efish_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   if(ARG_SOURCES)
     add_library(efish_${name} ${ARG_SOURCES})
-    target_include_directories(efish_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_include_directories(efish_${name}
+                               PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
     target_link_libraries(efish_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
     efish_target_defaults(efish_${name})
   else()
     add_library(efish_${name} INTERFACE)
-    target_include_directories(efish_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_include_directories(efish_${name}
+                               INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(efish_${name} INTERFACE ${ARG_DEPS})
     target_compile_features(efish_${name} INTERFACE cxx_std_20)
   endif()
   add_library(efish::${name} ALIAS efish_${name})
+  # Installed as efish::<name> (find_package(efish)): the library, and its public headers.
+  set_target_properties(efish_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS efish_${name} EXPORT efishTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 # efish_test(MODULE SOURCES... LABELS ...): one GoogleTest executable per module.

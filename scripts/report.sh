@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The long studies: builds, then runs the ctest label `validation` (the paper's reproduction
-# checked against issue 7's targets, a few minutes). The survival study is a command of its own:
+# checked against its targets (docs/simulator.md), a few minutes). The survival study is a command of its own:
 #   build/bin/efish paper --study survival --out out/survival    (20 runs per condition: about 35 min on two cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,4 +1,4 @@
 # Verification studies as a library: the efish tool writes their reports, ctest asserts them.
 efish_module(validation
   SOURCES src/bem_convergence.cpp src/robot_mms.cpp src/dynamics_checks.cpp src/hydro_checks.cpp
-  DEPS efish::bem efish::sim)
+  DEPS efish::bem efish::model efish::electric)

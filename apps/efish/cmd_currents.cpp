@@ -2,14 +2,17 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "commands.h"
-#include "efish/bem/solver.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/sim/electric_scene.h"
+#include "efish/electric/bem2d_model.h"
+#include "efish/electric/meshing.h"
+#include "efish/sim/mapping.h"
+#include "efish/studies/field_map.h"
 
 namespace efish::cli {
 
@@ -66,25 +69,17 @@ void AddCurrents(CLI::App& app) {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
-    ElectricMeshing meshing = MeshingOf(s);
-    bem::Mesh scene = BuildSceneMesh(s, meshing);
-    bem::Mesh robot;
-    if (s.robot.present) {
-      const Pose2 nose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
-      robot = BuildRobotMesh(RobotGeometryOf(s), nose,
-                             {DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1])},
-                             meshing);
-    }
-    ValidateElectricScene(scene, robot);
-    bem::Mesh all = scene;
-    bem::Append(all, robot);
-    bool any_electrode = false;
-    for (const auto& e : all.elements) any_electrode |= e.bc.electrode >= 0;
-    if (!any_electrode)
+    std::optional<RobotPose> pose;
+    if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
+    const Scene scene = SceneOf(s);
+    Bem2dModel model(scene, s.robot.present ? std::optional(RobotGeometryOf(s)) : std::nullopt,
+                     {MeshingOf(s), s.electric.eta_m, Bem2dModel::Method::kDense});
+    model.Check(pose);
+    if (!s.robot.present && scene.electrodes.empty())
       throw InputError(args->scenario + ": no electrode (no robot, no electric.electrodes)");
-    const bem::Solution sol = bem::SolveDense(all);
+    const ElectricSolution solution = model.Solve(pose);
+    const std::vector<double>& I = solution.currents_A;
     const double gamma = s.water.conductivity_S_m, eta = s.electric.eta_m;
-    const auto I = bem::ElectrodeCurrents(all, sol, gamma, eta);
     nlohmann::json j;
     j["currents_A"] = nlohmann::json::object();
     double largest = 0.0;
@@ -97,25 +92,16 @@ void AddCurrents(CLI::App& app) {
       j["currents_A"][name] = I[i];
       largest = std::max(largest, std::abs(I[i]));
     }
-    j["conservation_residual_A"] = bem::ConservationResidual(all, sol, gamma, eta);
+    j["conservation_residual_A"] = solution.conservation_residual_A;
     j["conservation_residual_relative"] =
         largest > 0 ? std::abs(j["conservation_residual_A"].get<double>()) / largest : 0.0;
-    j["elements"] = all.size();
+    j["elements"] = solution.elements;
     j["eta_m"] = eta;
     j["conductivity_S_m"] = gamma;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
-      CsvTable t({"x_m", "y_m", "phi_V", "Ex_V_m", "Ey_V_m"});
-      std::vector<std::array<double, 5>> rows(static_cast<std::size_t>(ax.n) * ay.n);
-#pragma omp parallel for schedule(dynamic, 16)
-      for (int k = 0; k < ax.n * ay.n; ++k) {
-        const int i = k % ax.n, jj = k / ax.n;
-        const Vec2 x(ax.lo + (ax.hi - ax.lo) * i / (ax.n - 1),
-                     ay.lo + (ay.hi - ay.lo) * jj / (ay.n - 1));
-        const bem::FieldSample f = bem::EvaluateField(all, sol, x);
-        rows[k] = {x.x(), x.y(), f.phi, f.e.x(), f.e.y()};
-      }
-      for (const auto& r : rows) t.AddRow({r.begin(), r.end()});
+      const CsvTable t = studies::FieldOnGrid(model, {ax.lo, ax.hi - ax.lo, ax.n},
+                                              {ay.lo, ay.hi - ay.lo, ay.n});
       const std::filesystem::path out(args->out);
       t.Save(out / "field.csv");
       WriteJson(out / "currents.json", j);

@@ -9,9 +9,8 @@
 #include "efish/core/io.h"
 #include "efish/core/progress.h"
 #include "efish/core/version.h"
-#include "efish/sim/electric_scene.h"
 #include "efish/sim/scenario.h"
-#include "efish/sim/simulator.h"
+#include "efish/studies/run_outputs.h"
 #include "plots.h"
 
 namespace efish::cli {
@@ -45,58 +44,8 @@ void AddRun(CLI::App& app) {
   });
 }
 
-nlohmann::json SceneJson(const bem::Mesh& mesh) {
-  nlohmann::json scene;
-  scene["boundaries"] = nlohmann::json::array();
-  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const Vec2& p : mesh.BoundaryVertices(b)) v.push_back({p.x(), p.y()});
-    scene["boundaries"].push_back(
-        {{"name", mesh.boundaries[b].name}, {"tank", mesh.boundaries[b].outer}, {"vertices_m", v}});
-  }
-  return scene;
-}
-
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots) {
-  Simulator sim(s, (out / "free_space.csv").string());
-  Progress progress("efish run " + s.name, s.simulation.duration_s);
-  const SimulationResult r = sim.Run([&](double t) { progress.Update(t); });
-  progress.Finish();
-  WriteRunOutputs(s, out, r, {{"pipeline_depth", s.electric.pipeline_depth}}, plots);
-}
-
-void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
-                     const nlohmann::json& extra, bool plots) {
-  r.series.Save(out / "timeseries.csv");
-  WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
-  // The scene's polygons, for the figures.
-  WriteJson(
-      out / "scene.json",
-      SceneJson(BuildSceneMesh(s, {s.electric.element_size_m, s.electric.robot_element_size_m})));
-  nlohmann::json j = {
-      {"efish_version", Version()},
-      {"scenario", s.name},
-      {"end_reason", r.end_reason},
-      {"sim_time_s", r.sim_time_s},
-      {"mean_speed_m_s", r.mean_speed_m_s},
-      {"wall_time_s", r.wall_time_s},
-      {"realtime_factor", r.realtime_factor},
-      {"elements", r.elements},
-      {"electric_solves", r.electric_solves},
-      {"electric_time_s", r.electric_time_s},
-      {"electric_wait_s", r.electric_wait_s},
-      {"contact_ticks", r.contact_ticks},
-      {"first_contact_s",
-       std::isnan(r.first_contact_s) ? nlohmann::json(nullptr) : nlohmann::json(r.first_contact_s)},
-      {"electric_rate_hz", s.electric.rate_hz},
-      {"dt_s", s.simulation.dt_s}};
-  j.update(extra);
-  WriteJson(out / "summary.json", j);
-  std::printf(
-      "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",
-      s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.wall_time_s, r.realtime_factor,
-      r.elements, out.c_str());
-  std::fflush(stdout);
+  const SimulationResult r = studies::RunScenario(s, out);
   if (plots && r.series.rows() > 1) RunPlotScript("plot_run.py", {out.string()});
 }
 

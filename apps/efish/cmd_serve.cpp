@@ -16,6 +16,7 @@
 #include "efish/core/error.h"
 #include "efish/core/progress.h"
 #include "efish/net/services.h"
+#include "efish/studies/run_outputs.h"
 #include "plots.h"
 
 extern char** environ;
@@ -73,7 +74,8 @@ int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
       s, [&](double t) { progress.Update(t); }, shutdown_peers);
   progress.Finish();
   run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
-  WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net), !a.no_plot);
+  studies::WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net));
+  if (!a.no_plot && run.result.series.rows() > 1) RunPlotScript("plot_run.py", {a.out});
   if (!a.no_plot && run.net.per_tick.rows() > 1) RunPlotScript("plot_network.py", {a.out});
   const auto& n = run.net;
   std::printf("network (%s): %ld ticks, %ld missed deadlines, latency p50 %.2f ms, p99 %.2f ms\n",

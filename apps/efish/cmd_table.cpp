@@ -7,8 +7,8 @@
 #include "efish/core/error.h"
 #include "efish/core/progress.h"
 #include "efish/core/version.h"
-#include "efish/sim/free_space.h"
-#include "efish/sim/parts.h"
+#include "efish/electric/free_space.h"
+#include "efish/sim/mapping.h"
 
 namespace efish::cli {
 

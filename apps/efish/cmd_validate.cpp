@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "efish/core/io.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 #include "efish/validation/dynamics_checks.h"
 #include "efish/validation/hydro_checks.h"
 #include "plots.h"

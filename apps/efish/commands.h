@@ -9,7 +9,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "efish/bem/mesh.h"
 #include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
 
@@ -22,15 +21,9 @@ inline int& ExitStatus() {
 }
 
 void AddRun(CLI::App& app);
-/// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
-nlohmann::json SceneJson(const bem::Mesh& mesh);
-
-/// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario,
-/// PNGs).
+/// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario)
+/// and draws its figures.
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);
-/// Writes a run's outputs into `out`; `extra` entries are added to summary.json.
-void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
-                     const nlohmann::json& extra, bool plots);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddValidate(CLI::App& app);

@@ -21,10 +21,20 @@ void AppendQuoted(std::string& out, const std::string& s) {
 }
 }  // namespace
 
+std::filesystem::path DataDir(const char* env_name, const std::string& installed,
+                              const std::string& source) {
+  if (const char* env = std::getenv(env_name)) return env;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto dir = exe.parent_path().parent_path() / "share" / "efish" / installed;
+    if (std::filesystem::is_directory(dir, ec)) return dir;
+  }
+  return source;
+}
+
 bool RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
-  // The scripts live in the source tree; EFISH_PLOTS_DIR overrides (e.g. an installed copy).
-  const char* env = std::getenv("EFISH_PLOTS_DIR");
-  const std::filesystem::path dir = env ? env : EFISH_PLOTS_DIR;
+  const std::filesystem::path dir = DataDir("EFISH_PLOTS_DIR", "plots", EFISH_PLOTS_DIR);
   std::string cmd = "/usr/bin/python3";
   AppendQuoted(cmd, (dir / script).string());
   for (const auto& a : args) AppendQuoted(cmd, a);

@@ -9,8 +9,8 @@
 #include "efish/bem/solver.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/sim/electric_scene.h"
-#include "efish/sim/schema.h"
+#include "efish/config/schema.h"
+#include "efish/electric/meshing.h"
 
 namespace efish::calibration {
 
@@ -103,20 +103,17 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
 #pragma omp parallel for schedule(dynamic)
   for (int k = 0; k < static_cast<int>(data.configurations.size()); ++k) {
     const Configuration& c = data.configurations[k];
-    Scenario s = ParseScenario("schema_version: 1\n", "(calibration)");
-    s.tank.size_m = Vec2(c.tank_width_m, c.tank_height_m);
-    s.water.conductivity_S_m = cfg.conductivity_S_m;
+    Scene scene;  // the lab tank: a rectangle centred at the origin
+    scene.conductivity_S_m = cfg.conductivity_S_m;
+    scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
     if (c.has_object) {
-      ObjectOptions o;
-      o.name = "object";
-      o.center_m = Vec2(c.object_x_m, c.object_y_m);
-      o.radius_m = c.object_radius_m;
-      o.material = c.object_conducting ? Material::kConducting : Material::kInsulating;
-      s.objects.push_back(o);
+      scene.objects.push_back(
+          {"object", Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m),
+           c.object_conducting ? Material::kPerfectConductor : Material::kInsulating, 0.0});
     }
     RobotGeometry g;
     for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e < 3 ? c.head_V : c.tail_V;
-    bem::Mesh mesh = BuildSceneMesh(s, meshing);
+    bem::Mesh mesh = BuildSceneMesh(scene, meshing);
     const bem::Mesh robot =
         BuildRobotMesh(g, Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
                        {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}, meshing);

@@ -1,3 +1,3 @@
 efish_module(control
-  SOURCES src/cpg.cpp src/pd.cpp src/sensing.cpp
+  SOURCES src/cpg.cpp src/pd.cpp src/sensing.cpp src/sensorimotor.cpp
   DEPS efish::core)

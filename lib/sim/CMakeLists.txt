@@ -1,3 +1,4 @@
+# Scenario files -> model values, the three parts of the coupled simulator and its loop.
 efish_module(sim
-  SOURCES src/schema.cpp src/scenario.cpp src/robot_geometry.cpp src/electric_scene.cpp src/amphibot.cpp src/free_space.cpp src/parts.cpp src/simulator.cpp
-  DEPS efish::core efish::bem efish::dynamics efish::hydro efish::control yaml-cpp)
+  SOURCES src/scenario.cpp src/mapping.cpp src/parts.cpp src/coupled_loop.cpp src/simulator.cpp
+  DEPS efish::config efish::model efish::electric efish::dynamics efish::hydro efish::control)

@@ -8,7 +8,7 @@
 
 #include "efish/core/error.h"
 #include "efish/core/types.h"
-#include "efish/sim/free_space.h"
+#include "efish/electric/free_space.h"
 
 namespace efish::control {
 namespace {

@@ -1,9 +1,9 @@
-// The dynamics checks of PHYSICS.md section 3 on the AmphiBot chain and a random 10-link chain.
+// The dynamics checks of docs/physics.md section 3 on the AmphiBot chain and a random 10-link chain.
 #include <gtest/gtest.h>
 
 #include "efish/dynamics/algorithms.h"
 #include "efish/dynamics/integrator.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 #include "efish/validation/dynamics_checks.h"
 #include "efish_testing.h"
 

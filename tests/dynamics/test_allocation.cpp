@@ -10,7 +10,7 @@
 #include "efish/control/pd.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/hydro/fluid.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 
 namespace {
 std::atomic<long> g_allocations{0};

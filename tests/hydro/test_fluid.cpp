@@ -6,7 +6,7 @@
 #include <random>
 
 #include "efish/dynamics/algorithms.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 #include "efish/validation/hydro_checks.h"
 #include "efish_testing.h"
 

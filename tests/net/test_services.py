@@ -1,4 +1,4 @@
-"""The networked framework as separate processes on loopback (issue 8; docs/protocol.md).
+"""The networked framework as separate processes on loopback (docs/protocol.md).
 
 Run by ctest (`net_services`, label integration) with EFISH_BIN and EFISH_SOURCE_DIR set.
 Each test uses its own ports, so the file can run beside other tests. The ports (270xx) are below

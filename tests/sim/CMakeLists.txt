@@ -2,7 +2,7 @@ efish_test(sim SOURCES test_scenario.cpp test_cli.cpp test_electric_scene.cpp te
 target_compile_definitions(test_sim PRIVATE ${EFISH_TEST_DEFS})
 add_dependencies(test_sim efish)
 
-# `efish paper --quick` and its report against issue 7's targets (long: label validation).
+# `efish paper --quick` and its report against the reproduction targets of docs/simulator.md (long: label validation).
 add_test(NAME paper_report
          COMMAND /usr/bin/python3 -m unittest -v test_paper_report
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

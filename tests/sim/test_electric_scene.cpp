@@ -1,4 +1,4 @@
-#include "efish/sim/electric_scene.h"
+#include "efish/electric/meshing.h"
 
 #include <gtest/gtest.h>
 
@@ -7,6 +7,7 @@
 #include "efish/bem/solver.h"
 #include "efish/bem/step_solver.h"
 #include "efish/core/error.h"
+#include "efish/sim/mapping.h"
 
 namespace efish {
 namespace {
@@ -75,7 +76,7 @@ double Largest(const std::vector<double>& I) {
 TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
   Scenario s = Default();
   s.objects.clear();
-  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   const bem::Mesh robot =
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
@@ -89,7 +90,7 @@ TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
 
 TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
   Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   // Object A at (0.1, -0.12); the robot passes above it, so A is on its right.
   const bem::Mesh robot =
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0}, {0, 0}, DefaultMeshing());
@@ -101,7 +102,7 @@ TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
 
 TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
   const Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   const bem::Mesh robot =
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4}, {0.3, -0.2}, DefaultMeshing());
   bem::Mesh m = scene;
@@ -118,7 +119,7 @@ TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
 
 TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
   const Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   bem::StepSolver solver(scene);
   for (int k = 0; k < 6; ++k) {
     const Pose2 nose{Vec2(-0.6 + 0.12 * k, 0.03 * k), 0.1 * k};
@@ -140,7 +141,7 @@ TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
 
 TEST(ElectricScene, BadGeometryIsAnInputError) {
   Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(s, DefaultMeshing());
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   const bem::Mesh on_object =
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(ValidateElectricScene(scene, on_object), InputError);
@@ -148,7 +149,7 @@ TEST(ElectricScene, BadGeometryIsAnInputError) {
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(ValidateElectricScene(scene, outside), InputError);
   s.objects.push_back(s.objects[0]);  // two identical objects overlap
-  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(s, DefaultMeshing()), bem::Mesh{}), InputError);
+  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}), InputError);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
-"""The paper's reproduction (issue 7): `efish paper --quick`, then its report against the targets.
+"""The paper's reproduction: `efish paper --quick`, then its report against the targets.
 
 Run by ctest (`paper_report`, label validation: about 1.5 min on two idle cores) with EFISH_BIN
 and EFISH_SOURCE_DIR set; `ctest --preset validation` or scripts/report.sh runs it. It asserts the
-issue's targets that the report claims to meet; the figures that miss the paper (the drops are
+targets (docs/simulator.md) that the report claims to meet; the figures that miss the paper (the drops are
 about half the paper's) are printed, not asserted.
 """
 import json

@@ -1,6 +1,7 @@
 // The sensorimotor part on synthetic currents: the lagged baseline (looming signal) and the
 // latched turn. (The coupled loop itself is tested in test_simulator.cpp.)
 #include "efish/sim/parts.h"
+#include "efish/sim/mapping.h"
 
 #include <gtest/gtest.h>
 

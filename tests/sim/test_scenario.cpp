@@ -1,4 +1,5 @@
 #include "efish/sim/scenario.h"
+#include "efish/sim/mapping.h"
 
 #include <gtest/gtest.h>
 
@@ -40,7 +41,7 @@ robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
   EXPECT_EQ(s.tank.shape, TankShape::kPolygon);
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].name, "A");
-  EXPECT_EQ(s.objects[0].material, Material::kConducting);
+  EXPECT_EQ(s.objects[0].material, Material::kPerfectConductor);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.y(), -0.2);
   EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
   EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);

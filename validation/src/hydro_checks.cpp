@@ -8,7 +8,7 @@
 #include "efish/dynamics/algorithms.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/hydro/fluid.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
 
 namespace efish::validation {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "efish/bem/solver.h"
-#include "efish/sim/robot_geometry.h"
+#include "efish/model/robot_geometry.h"
 
 namespace efish::validation {
 

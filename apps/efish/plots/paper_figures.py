@@ -170,7 +170,7 @@ def main(out):
     ax.legend(fontsize=7, ncol=3)
     ax.set_title("fig. 11: currents during the preset turn")
     save(fig, out, "fig11_corner_turn_currents.png")
-    # Variation (max - min) of the mean and the corrected I3 over [C, E] (the wording: the
+    # Variation (max - min) of the mean and the corrected I3 over [C, E] (as the target words it: the
     # mean goes from the straight to the bent body's value, which the correction should remove),
     # and over [C + one period, E] (once the period mean holds only bent swimming; most of the
     # curvature step is then already in, so the tank's slow drift weighs more).

@@ -3,17 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 
-#include "efish/bem/step_solver.h"
 #include "efish/control/pd.h"
 #include "efish/core/error.h"
 #include "efish/dynamics/integrator.h"
+#include "efish/electric/bem2d_model.h"
 #include "efish/hydro/fluid.h"
-#include "efish/sim/amphibot.h"
-#include "efish/sim/electric_scene.h"
-#include "efish/sim/free_space.h"
-#include "efish/sim/robot_geometry.h"
+#include "efish/model/amphibot.h"
+#include "efish/sim/mapping.h"
 
 namespace efish {
 
@@ -68,24 +65,6 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
 
 }  // namespace
 
-ElectricMeshing MeshingOf(const Scenario& s) {
-  return {s.electric.element_size_m, s.electric.robot_element_size_m};
-}
-
-control::GaitCommand CommandOf(const GaitOptions& g) {
-  return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};
-}
-
-FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
-  FreeSpaceOptions fo;
-  fo.gait = CommandOf(sc.robot.gait);
-  fo.gait.curvature_rad = 0.0;  // swept
-  fo.meshing = MeshingOf(sc);
-  fo.conductivity_S_m = sc.water.conductivity_S_m;
-  fo.eta_m = sc.electric.eta_m;
-  return fo;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Swimming part.
 
@@ -122,17 +101,11 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   m.sc = scenario;
   m.geometry = RobotGeometryOf(scenario);
   m.model = AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
-  hydro::Options ho;
+  hydro::Options ho = scenario.hydro;
   ho.density = scenario.water.density_kg_m3;
-  ho.skin_friction = scenario.hydro.skin_friction;
-  ho.cross_flow = scenario.hydro.cross_flow;
-  ho.nose_drag = scenario.hydro.nose_drag;
-  ho.added_mass = scenario.hydro.added_mass;
-  ho.tail_term = scenario.hydro.tail_term;
-  ho.resistive = scenario.hydro.resistive;
   m.fluid = std::make_unique<hydro::Fluid>(AmphiBotHydro(m.geometry), ho);
   m.fluid->FoldAddedMass(m.model);
-  const bem::Mesh scene = BuildSceneMesh(scenario, MeshingOf(scenario));
+  const bem::Mesh scene = BuildSceneMesh(SceneOf(scenario), MeshingOf(scenario));
   for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
     if (scene.boundaries[b].outer) {
       m.tank = scene.BoundaryVertices(b);
@@ -141,7 +114,7 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
       m.obstacle_names.push_back(scene.boundaries[b].name);
     }
   }
-  m.pd = {scenario.control.kp, scenario.control.kd, scenario.control.max_torque_Nm};
+  m.pd = scenario.control.pd;
   m.pd.Validate();
   const double dt = scenario.simulation.dt_s;
   m.steps_per_tick =
@@ -187,13 +160,13 @@ SwimPart::Tick SwimPart::BeginTick() {
   const Pose2 nose = m.Nose();
   if (!m.tank.empty() && !PointInPolygon(nose.position, m.tank)) {
     m.res.end_reason = "left the tank";
-    tick.left_tank = true;
+    tick.run_ended = true;
     return tick;
   }
   for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
     if (PointInPolygon(nose.position, m.obstacles[o])) {  // the head ran into an object
       m.res.end_reason = "head inside " + m.obstacle_names[o];
-      tick.left_tank = true;
+      tick.run_ended = true;
       return tick;
     }
   }
@@ -287,36 +260,23 @@ SimulationResult SwimPart::Result() const {
 // Electric part.
 
 struct ElectricPart::Impl {
-  RobotGeometry geometry;
-  ElectricMeshing meshing;
-  double gamma = 0.0, eta = 0.0;
-  std::unique_ptr<bem::StepSolver> solver;
+  std::unique_ptr<Bem2dModel> model;
 };
 
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
-  Impl& m = *impl_;
-  m.geometry = RobotGeometryOf(sc);
-  m.meshing = MeshingOf(sc);
-  m.gamma = sc.water.conductivity_S_m;
-  m.eta = sc.electric.eta_m;
-  bem::Mesh scene = BuildSceneMesh(sc, m.meshing);
-  const Pose2 nose{sc.robot.start.position_m, DegToRad(sc.robot.start.heading_deg)};
-  const std::array<double, 2> q0 = {DegToRad(sc.robot.joints_deg[0]),
-                                    DegToRad(sc.robot.joints_deg[1])};
-  ValidateElectricScene(scene, BuildRobotMesh(m.geometry, nose, q0, m.meshing));
-  m.solver = std::make_unique<bem::StepSolver>(std::move(scene));
+  impl_->model = std::make_unique<Bem2dModel>(
+      SceneOf(sc), RobotGeometryOf(sc),
+      Bem2dModel::Options{MeshingOf(sc), sc.electric.eta_m, Bem2dModel::Method::kStep});
+  impl_->model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
 }
 
 ElectricPart::~ElectricPart() = default;
 
 ElectricSample ElectricPart::Solve(const BodySample& body) {
-  Impl& m = *impl_;
   const auto e0 = std::chrono::steady_clock::now();
-  const bem::Mesh robot = BuildRobotMesh(m.geometry, body.nose, body.q_rad, m.meshing);
-  const bem::Solution sol = m.solver->Solve(robot);
-  const auto currents = bem::ElectrodeCurrents(m.solver->combined(), sol, m.gamma, m.eta);
-  ElectricSample out{body.t_s, body.alpha_body_rad, {}, m.solver->combined().size(), 0.0};
-  for (int i = 0; i < control::kElectrodes; ++i) out.I[i] = currents[i];
+  const ElectricSolution sol = impl_->model->Solve(RobotPose{body.nose, body.q_rad});
+  ElectricSample out{body.t_s, body.alpha_body_rad, {}, sol.elements, 0.0};
+  for (int i = 0; i < control::kElectrodes; ++i) out.I[i] = sol.currents_A[i];
   out.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
   return out;
 }
@@ -325,144 +285,70 @@ ElectricSample ElectricPart::Solve(const BodySample& body) {
 // Sensorimotor part.
 
 struct ControlPart::Impl {
-  Scenario sc;
-  control::FreeSpaceTable table;
-  control::AvoidanceOptions avoid;
-  std::size_t capacity = 0;
-  // Run state.
-  control::PeriodMean means, curvature;
-  bool have_baseline = false;
-  control::Currents baseline{}, free0{};
-  std::deque<std::pair<double, control::Currents>> history;  // corrected means (lagged)
-  int turn_sign = 0;                                         // latched turn (hold_turn_periods)
-  double held_alpha = 0.0, last_active_t = 0.0;
-  std::size_t next_schedule = 0;
-  control::GaitCommand command, in_effect;  // being built / last sent to the CPG
-  ControlReport report;
+  std::unique_ptr<control::Sensorimotor> controller;
 };
 
 ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
     : impl_(std::make_unique<Impl>()) {
-  Impl& m = *impl_;
-  m.sc = sc;
   const auto& c = sc.control;
-  m.avoid.beta_f = c.beta_f;
-  m.avoid.beta_h = c.beta_h;
-  m.avoid.beta_alpha = c.beta_alpha;
-  m.avoid.dead_zone = c.dead_zone;
-  m.avoid.max_alpha_rad = DegToRad(c.max_curvature_deg);
-  m.avoid.front = c.front_term == FrontTermOption::kDeviation ? control::FrontTerm::kDeviation
-                  : c.front_term == FrontTermOption::kLiteral ? control::FrontTerm::kLiteral
-                                                              : control::FrontTerm::kContrast;
-  m.avoid.approach_only = c.baseline == Baseline::kLagged;
-  m.avoid.Validate();
+  control::SensorimotorOptions o;
+  o.closed_loop = c.mode == ControlMode::kClosedLoop;
+  for (const ScheduleStep& st : c.schedule) {
+    control::GaitChange g{st.t_s, {}, st.frequency_hz, st.wave_number, {}};
+    if (st.amplitude_deg) g.amplitude_rad = DegToRad(*st.amplitude_deg);
+    if (st.curvature_deg) g.curvature_rad = DegToRad(*st.curvature_deg);
+    o.schedule.push_back(g);
+  }
+  o.correction = c.correction;
+  o.baseline = c.baseline == Baseline::kStart       ? control::Baseline::kStart
+               : c.baseline == Baseline::kFreeSpace ? control::Baseline::kFreeSpace
+                                                    : control::Baseline::kLagged;
+  o.hold_turn_periods = c.hold_turn_periods;
+  o.avoidance.beta_f = c.beta_f;
+  o.avoidance.beta_h = c.beta_h;
+  o.avoidance.beta_alpha = c.beta_alpha;
+  o.avoidance.dead_zone = c.dead_zone;
+  o.avoidance.max_alpha_rad = DegToRad(c.max_curvature_deg);
+  o.avoidance.front = c.front_term == FrontTermOption::kDeviation ? control::FrontTerm::kDeviation
+                      : c.front_term == FrontTermOption::kLiteral ? control::FrontTerm::kLiteral
+                                                                  : control::FrontTerm::kContrast;
+  o.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;
+  o.avoidance.Validate();  // before the table is built
+  control::FreeSpaceTable table;
   if (c.correction || c.mode == ControlMode::kClosedLoop) {
     const RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
     const std::string recipe = FreeSpaceRecipe(geometry, fo);
     if (!c.free_space_table.empty()) {
-      m.table = control::FreeSpaceTable::Load(c.free_space_table);
-      CheckTableRecipe(m.table, c.free_space_table, recipe);
+      table = control::FreeSpaceTable::Load(c.free_space_table);
+      CheckTableRecipe(table, c.free_space_table, recipe);
     } else {
       const double max_deg = std::max(30.0, c.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);
       fo.samples_per_period = 20;
-      m.table = BuildFreeSpaceTable(geometry, fo);
+      table = BuildFreeSpaceTable(geometry, fo);
       if (!free_space_out.empty())
-        m.table.Save(free_space_out, "free-space table built for this run\n" + recipe);
+        table.Save(free_space_out, "free-space table built for this run\n" + recipe);
     }
   }
-  m.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;
-  Reset();
+  impl_->controller =
+      std::make_unique<control::Sensorimotor>(std::move(o), std::move(table), CommandOf(sc.robot.gait));
 }
 
 ControlPart::~ControlPart() = default;
 
 const control::FreeSpaceTable& ControlPart::table() const {
-  return impl_->table;
+  return impl_->controller->table();
 }
 
 void ControlPart::Reset() {
-  Impl& m = *impl_;
-  m.means = control::PeriodMean(m.capacity);
-  // Period mean of the body's actual curvature (minus the mean joint angle): the curvature the
-  // mean currents were measured at, used by the correction.
-  m.curvature = control::PeriodMean(m.capacity);
-  m.have_baseline = false;
-  m.history.clear();
-  m.turn_sign = 0;
-  m.held_alpha = m.last_active_t = 0.0;
-  m.free0 = m.table.empty() ? control::Currents{} : m.table.At(0.0);
-  m.next_schedule = 0;
-  m.command = m.in_effect = CommandOf(m.sc.robot.gait);
-  m.report = ControlReport{};
-  m.report.command = m.command;
+  impl_->controller->Reset();
 }
 
 ControlReport ControlPart::Update(double t, const ElectricSample* solved) {
-  Impl& m = *impl_;
-  const Scenario& sc = m.sc;
-  while (m.next_schedule < sc.control.schedule.size() &&
-         sc.control.schedule[m.next_schedule].t_s <= t + 1e-12) {
-    const auto& st = sc.control.schedule[m.next_schedule++];
-    if (st.amplitude_deg) m.command.amplitude_rad = DegToRad(*st.amplitude_deg);
-    if (st.frequency_hz) m.command.frequency_hz = *st.frequency_hz;
-    if (st.wave_number) m.command.wave_number = *st.wave_number;
-    if (st.curvature_deg) m.command.curvature_rad = DegToRad(*st.curvature_deg);
-  }
-  ControlReport& r = m.report;
-  if (solved) {
-    r.I = solved->I;
-    // The means follow the frequency the CPG is running at (the last command sent).
-    const double nu = m.in_effect.frequency_hz;
-    m.means.Add(solved->t_s, r.I);
-    m.curvature.Add(solved->t_s, {solved->alpha_body_rad, 0, 0, 0, 0});
-    r.Ibar = m.means.Mean(nu);
-    const double alpha_body = m.curvature.Mean(nu)[0];
-    r.Ic = sc.control.correction ? control::CorrectCurrents(r.Ibar, m.table, alpha_body) : r.Ibar;
-    if (!m.have_baseline && m.means.Full(nu)) {
-      m.baseline = sc.control.baseline == Baseline::kStart ? r.Ic : m.free0;
-      m.have_baseline = true;
-    }
-    if (sc.control.baseline == Baseline::kLagged) {
-      // The reference is the latest full-period corrected mean at least one period old (none
-      // during the first two periods).
-      m.have_baseline = false;
-      if (m.means.Full(nu)) {
-        m.history.emplace_back(solved->t_s, r.Ic);
-        const double t_ref = solved->t_s - 1.0 / nu + 1e-9;
-        while (m.history.size() > 1 && m.history[1].first <= t_ref) m.history.pop_front();
-        if (m.history.front().first <= t_ref) {
-          m.baseline = m.history.front().second;
-          m.have_baseline = true;
-        }
-      }
-    }
-    if (sc.control.mode == ControlMode::kClosedLoop) {
-      // The first period only fills the mean: no steering on partial information.
-      control::AvoidanceOutput a =
-          m.have_baseline ? control::Avoid(m.avoid, r.Ic, m.baseline) : control::AvoidanceOutput{};
-      if (sc.control.hold_turn_periods > 0) {
-        if (a.alpha_rad != 0.0) {
-          if (m.turn_sign == 0) m.turn_sign = a.alpha_rad > 0 ? 1 : -1;
-          a.alpha_rad = m.turn_sign * std::abs(a.alpha_rad);
-          m.held_alpha = a.alpha_rad;
-          m.last_active_t = solved->t_s;
-        } else if (m.turn_sign != 0 &&
-                   solved->t_s - m.last_active_t < sc.control.hold_turn_periods / nu) {
-          a.alpha_rad = m.held_alpha;
-        } else {
-          m.turn_sign = 0;
-        }
-      }
-      r.c_f = a.c_f;
-      r.c_h = a.c_h;
-      m.command.curvature_rad = a.alpha_rad;
-    }
-  }
-  m.in_effect = m.command;
-  r.command = m.command;
-  return r;
+  if (!solved) return impl_->controller->Update(t, nullptr);
+  const control::SensedCurrents sensed{solved->t_s, solved->alpha_body_rad, solved->I};
+  return impl_->controller->Update(t, &sensed);
 }
 
 }  // namespace efish

@@ -3,15 +3,12 @@
 #include <sstream>
 
 #include "efish/core/io.h"
-#include "efish/sim/amphibot.h"
+#include "efish/model/amphibot.h"
+#include "efish/sim/mapping.h"
 
 namespace efish {
 
 namespace {
-
-int SideOf(ElectrodeSide side) {
-  return side == ElectrodeSide::kLeft ? +1 : side == ElectrodeSide::kRight ? -1 : 0;
-}
 
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
@@ -30,7 +27,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
           "a polygon object needs at least 3 vertices, got " + std::to_string(o.vertices_m.size()),
           none);
     }
-    if (o.material == Material::kConductive && !(o.conductivity_S_m > 0.0)) {
+    if (o.material == Material::kFiniteConductor && !(o.conductivity_S_m > 0.0)) {
       r.Fail(path + ".conductivity_S_m", "a 'conductive' object needs a positive conductivity_S_m",
              none);
     }
@@ -71,27 +68,6 @@ std::vector<RobotElectrodeOptions> DefaultRobotElectrodes() {
                    e.potential_V});
   }
   return out;
-}
-
-RobotGeometry RobotGeometryOf(const Scenario& scenario) {
-  const RobotOptions& r = scenario.robot;
-  RobotGeometry g;
-  g.length_m = r.body.length_m;
-  g.width_m = r.body.width_m;
-  g.height_m = r.body.height_m;
-  g.joint1_m = r.body.joint1_m;
-  g.joint2_m = r.body.joint2_m;
-  g.fin_start_m = r.body.fin_start_m;
-  g.fin_thickness_m = r.body.fin_thickness_m;
-  if (r.electrodes.size() != g.electrodes.size())
-    throw InputError("robot.electrodes: expected 5 electrodes, got " +
-                     std::to_string(r.electrodes.size()));
-  for (std::size_t i = 0; i < g.electrodes.size(); ++i) {
-    const RobotElectrodeOptions& e = r.electrodes[i];
-    g.electrodes[i] = {e.arclength_m, e.size_m, SideOf(e.side), e.potential_V};
-  }
-  g.Validate();
-  return g;
 }
 
 Scenario ParseScenario(const std::string& text, const std::string& source,

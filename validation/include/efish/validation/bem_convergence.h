@@ -1,4 +1,4 @@
-// BEM convergence study against analytic solutions (PHYSICS.md section 2): each case is solved
+// BEM convergence study against analytic solutions (docs/physics.md section 2): each case is solved
 // at a sequence of refinements with constant elements and with quadratic elements on exact
 // circles; errors and observed orders go into a JSON + markdown report.
 #pragma once

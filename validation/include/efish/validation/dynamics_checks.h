@@ -1,4 +1,4 @@
-// Verification of the multibody dynamics (PHYSICS.md section 3): each check returns its
+// Verification of the multibody dynamics (docs/physics.md section 3): each check returns its
 // measured figure; the report command writes them, the tests assert them.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Verification of the hydrodynamic model (PHYSICS.md section 4) and the free-swimming study of
+// Verification of the hydrodynamic model (docs/physics.md section 4) and the free-swimming study of
 // the AmphiBot with prescribed joint angles q_i(t) = alpha + A sin(2 pi nu t - 2 pi k i / N).
 #pragma once
 

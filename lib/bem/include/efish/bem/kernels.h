@@ -1,5 +1,5 @@
 // Closed-form integrals of the 2-D Laplace kernels over a straight element [a, b]
-// (PHYSICS.md section 2). G(x, y) = (1/2pi) ln(ell / r), r = |y - x|, with a length scale ell
+// (docs/physics.md section 2). G(x, y) = (1/2pi) ln(ell / r), r = |y - x|, with a length scale ell
 // (ell = 1 gives the textbook kernel; efish uses the mesh diameter so that the kernel is immune to
 // the degenerate scale and independent of the length unit). n is the right normal of a -> b.
 #pragma once

@@ -1,4 +1,4 @@
-// The 2-D Laplace BEM with constant elements and midpoint collocation (PHYSICS.md section 2):
+// The 2-D Laplace BEM with constant elements and midpoint collocation (docs/physics.md section 2):
 //   1/2 phi_l + sum_m H_lm phi_m - sum_m G_lm q_m [- C] = phi_inc(x_l)
 // with Dirichlet / Neumann elements, floating perfect conductors, finite-conductivity bodies
 // (a second BIE inside), and bounded (tank) or unbounded water.

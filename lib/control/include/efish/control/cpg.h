@@ -1,5 +1,5 @@
 // Central Pattern Generator: amplitude-controlled phase oscillators, one per joint
-// (Ijspeert/Crespi; PHYSICS.md section 5):
+// (Ijspeert/Crespi; docs/physics.md section 5):
 //   dtheta_i/dt = 2 pi nu_f + sum_j w r_j sin(theta_j - theta_i - phi_ij)
 //   r_i'' = a (a/4 (R - r_i) - r_i'),  x_i'' = b (b/4 (X - x_i) - x_i'),  q_d,i = x_i + r_i
 //   cos(theta_i)

@@ -1,4 +1,4 @@
-// Electro-sensory processing and the avoidance law (PHYSICS.md section 6; paper IV.B-C).
+// Electro-sensory processing and the avoidance law (docs/physics.md section 6; paper IV.B-C).
 #pragma once
 
 #include <array>

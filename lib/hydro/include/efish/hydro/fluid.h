@@ -1,4 +1,4 @@
-// Fluid forces on a chain of rigid links (PHYSICS.md section 4; Boyer et al. 2008, Porez et al.
+// Fluid forces on a chain of rigid links (docs/physics.md section 4; Boyer et al. 2008, Porez et al.
 // 2014): Lighthill's large-amplitude elongated-body theory (reactive) + Taylor-like drag
 // (resistive). Each link carries slices (planar cross-sections) along its body x axis (the
 // backbone, t = +x toward the nose, n = +y lateral, b = +z vertical).
@@ -13,6 +13,8 @@
 // Resistive part, per unit length, opposite to the slice's velocity:
 //   f = -1/2 rho [C_f P |u| u t + C_n (2 b_z) |w| w n],  nose: -1/2 rho C_x S_front |u| u t.
 #pragma once
+
+#include "efish/core/rules.h"
 
 #include <vector>
 
@@ -54,6 +56,17 @@ struct Options {
   double skin_friction = 0.0067;
   double cross_flow = 1.8;  ///< C_n: flat-faced box in cross flow (1.5-2)
   double nose_drag = 0.5;   ///< C_x: blunt nose
+
+  /// The scenario keys (`hydro.*`, docs/scenario.md); the density is the water's.
+  template <class V>
+  void Visit(V& v) {
+    v("skin_friction", skin_friction, schema::NonNegative());
+    v("cross_flow", cross_flow, schema::NonNegative());
+    v("nose_drag", nose_drag, schema::NonNegative());
+    v("added_mass", added_mass);
+    v("tail_term", tail_term);
+    v("resistive", resistive);
+  }
 };
 
 class Fluid {

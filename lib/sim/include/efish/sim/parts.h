@@ -13,8 +13,8 @@
 
 #include "efish/control/cpg.h"
 #include "efish/control/sensing.h"
+#include "efish/control/sensorimotor.h"
 #include "efish/core/io.h"
-#include "efish/sim/free_space.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
@@ -37,11 +37,7 @@ struct ElectricSample {
 };
 
 /// What the sensorimotor part answers at a tick: the gait command and its diagnostics.
-struct ControlReport {
-  control::GaitCommand command;
-  control::Currents I{}, Ibar{}, Ic{};  ///< last raw, period-mean and corrected currents [A]
-  double c_f = 0.0, c_h = 0.0;
-};
+using ControlReport = control::SensorimotorReport;
 
 struct SimulationResult {
   /// "time limit", "left the tank" (the nose), "head inside <object>", "contact with <body>"
@@ -60,15 +56,6 @@ struct SimulationResult {
   CsvTable series{{"t_s"}};      ///< the time series (units in the column names)
 };
 
-control::GaitCommand CommandOf(const GaitOptions& gait);
-
-/// The scenario's element sizes (tank and objects, robot).
-ElectricMeshing MeshingOf(const Scenario& scenario);
-
-/// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
-/// alpha grid is left empty for the caller, samples per period at the default).
-FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
-
 /// The swimming part. Ticks happen every round(1 / (rate_hz dt)) dynamics steps from t = 0; the
 /// run ends at `simulation.duration_s`, on leaving the tank, or on contact (if asked).
 class SwimPart {
@@ -80,8 +67,8 @@ class SwimPart {
   void Reset();
 
   struct Tick {
-    /// The nose is outside the tank or inside an object: the run ends, no row.
-    bool left_tank = false;
+    /// The nose is outside the tank or inside an object: the run ends here, no row.
+    bool run_ended = false;
     std::string contact;  ///< the body touched (empty: none)
   };
   /// Geometry checks at the current tick (records the end reason).

@@ -9,8 +9,11 @@
 #include <vector>
 
 #include "efish/core/types.h"
-#include "efish/sim/robot_geometry.h"
-#include "efish/sim/schema.h"
+#include "efish/config/schema.h"
+#include "efish/control/pd.h"
+#include "efish/hydro/fluid.h"
+#include "efish/model/robot_geometry.h"
+#include "efish/model/scene.h"
 
 namespace efish {
 
@@ -55,10 +58,10 @@ inline const schema::EnumTable<ObjectShape> kObjectShapes = {{"circle", ObjectSh
                                                              {"rectangle", ObjectShape::kRectangle},
                                                              {"polygon", ObjectShape::kPolygon}};
 
-enum class Material { kInsulating, kConducting, kConductive };
-inline const schema::EnumTable<Material> kMaterials = {{"insulating", Material::kInsulating},
-                                                       {"conducting", Material::kConducting},
-                                                       {"conductive", Material::kConductive}};
+inline const schema::EnumTable<Material> kMaterials = {
+    {"insulating", Material::kInsulating},
+    {"conducting", Material::kPerfectConductor},
+    {"conductive", Material::kFiniteConductor}};
 
 /// A fixed object in the tank. `conducting` = perfect conductor at a floating potential;
 /// `conductive` = finite conductivity `conductivity_S_m`.
@@ -233,26 +236,6 @@ struct SimulationOptions {
   }
 };
 
-/// Fluid-force coefficients (docs/hydro.md).
-struct HydroOptions {
-  double skin_friction = 0.0067;  ///< C_f
-  double cross_flow = 1.8;        ///< C_n
-  double nose_drag = 0.5;         ///< C_x
-  bool added_mass = true;
-  bool tail_term = true;
-  bool resistive = true;
-
-  template <class V>
-  void Visit(V& v) {
-    v("skin_friction", skin_friction, schema::NonNegative());
-    v("cross_flow", cross_flow, schema::NonNegative());
-    v("nose_drag", nose_drag, schema::NonNegative());
-    v("added_mass", added_mass);
-    v("tail_term", tail_term);
-    v("resistive", resistive);
-  }
-};
-
 /// One step of an open-loop schedule: from t_s on, the given gait parameters (absent = unchanged).
 struct ScheduleStep {
   double t_s = 0.0;
@@ -285,7 +268,7 @@ inline const schema::EnumTable<FrontTermOption> kFrontTerms = {
 struct ControlOptions {
   ControlMode mode = ControlMode::kOpenLoop;
   std::vector<ScheduleStep> schedule;               ///< open loop: gait changes over time
-  double kp = 20.0, kd = 0.5, max_torque_Nm = 1.5;  ///< PD gains
+  control::PdGains pd;  ///< the joints' PD gains (keys kp, kd, max_torque_Nm)
   double cpg_rate = 20.0;        ///< CPG amplitude/offset/filter rates a = b = c [1/s]
   double cpg_coupling = 6.0;     ///< [1/s]
   bool correction = true;        ///< curvature correction with the free-space table
@@ -310,9 +293,7 @@ struct ControlOptions {
   void Visit(V& v) {
     v.Enum("mode", mode, kControlModes);
     v("schedule", schedule);
-    v("kp", kp, schema::NonNegative());
-    v("kd", kd, schema::NonNegative());
-    v("max_torque_Nm", max_torque_Nm, schema::Positive());
+    pd.Visit(v);
     v("cpg_rate", cpg_rate, schema::Positive());
     v("cpg_coupling", cpg_coupling, schema::NonNegative());
     v("correction", correction);
@@ -377,7 +358,7 @@ struct Scenario {
   std::vector<ObjectOptions> objects;
   RobotOptions robot;
   ElectricOptions electric;
-  HydroOptions hydro;
+  hydro::Options hydro;  ///< fluid-force coefficients (docs/hydro.md; the density is the water's)
   ControlOptions control;
   SimulationOptions simulation;
   NetworkOptions network;
@@ -406,10 +387,6 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 /// Reads and parses a scenario file.
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides = {});
-
-/// The robot description of `robot.body` and `robot.electrodes`, validated (InputError naming
-/// the rule; ParseScenario has already checked it for a parsed scenario).
-RobotGeometry RobotGeometryOf(const Scenario& scenario);
 
 /// The fully resolved scenario as YAML text (every default visible).
 std::string ScenarioToYaml(const Scenario& scenario);

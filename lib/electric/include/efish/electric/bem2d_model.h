@@ -1,0 +1,46 @@
+// The 2-D electric model (docs/bem.md): the robot as a prism of infinite height, the objects as
+// infinite cylinders; currents per metre of depth times eta [m] give amperes.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "efish/bem/mesh.h"
+#include "efish/electric/electric_model.h"
+#include "efish/electric/meshing.h"
+#include "efish/model/robot_geometry.h"
+#include "efish/model/scene.h"
+
+namespace efish {
+
+class Bem2dModel : public ElectricModel {
+ public:
+  /// kDense: scene + robot assembled and factored at every solve (the reference path).
+  /// kStep: the scene factored once, a Schur complement on the robot at every solve (agrees with
+  /// kDense to round-off; the path of a moving robot).
+  enum class Method { kDense, kStep };
+
+  struct Options {
+    ElectricMeshing meshing;
+    double eta_m = 0.0165;  ///< 2-D -> 3-D coefficient [m]
+    Method method = Method::kStep;
+  };
+
+  /// `robot`: nothing when the scene has no robot. Throws InputError for a bad scene.
+  Bem2dModel(const Scene& scene, std::optional<RobotGeometry> robot, const Options& options);
+  ~Bem2dModel() override;
+
+  void Check(const std::optional<RobotPose>& pose) const override;
+  ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
+  std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
+
+  /// The scene's mesh, and the mesh of the last solve (scene then robot).
+  const bem::Mesh& scene_mesh() const;
+  const bem::Mesh& last_mesh() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace efish

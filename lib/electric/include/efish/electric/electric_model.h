@@ -1,0 +1,50 @@
+// The electric model as the rest of efish sees it: the scene and the robot's description go in
+// at construction; each solve takes the robot's pose and gives the electrode currents in
+// amperes; the potential and the field can then be evaluated at points. The 2-D BEM implements
+// it (Bem2dModel: currents per metre of depth times eta, docs/bem.md); a 3-D model implements the
+// same interface. The coupled loop does not know which one it has.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "efish/core/types.h"
+
+namespace efish {
+
+/// Where the robot is: the nose (head frame) pose in the tank and the joint angles [rad].
+struct RobotPose {
+  Pose2 nose;
+  std::array<double, 2> joints_rad{};
+};
+
+struct ElectricSolution {
+  /// Current into each electrode [A], by id: the robot's e1..e5 (ids 0-4), then the
+  /// free-standing electrodes (5, 6, ...).
+  std::vector<double> currents_A;
+  /// Sum of the currents through every boundary [A] (zero for exact conservation).
+  double conservation_residual_A = 0.0;
+  int elements = 0;  ///< boundary elements of the solve
+};
+
+/// The potential and the field E = -grad phi at a point (NaN inside an insulator or outside the
+/// tank). 2-D models leave E's z component zero.
+struct FieldValue {
+  double phi_V = 0.0;
+  Vec3 e_V_m = Vec3::Zero();
+};
+
+class ElectricModel {
+ public:
+  virtual ~ElectricModel() = default;
+
+  /// Throws InputError naming the bodies when the robot at `pose` crosses the scene.
+  virtual void Check(const std::optional<RobotPose>& pose) const = 0;
+  /// Solves with the robot at `pose` (nothing: a scene without the robot).
+  virtual ElectricSolution Solve(const std::optional<RobotPose>& pose) = 0;
+  /// The potential and the field of the last solve at `points` [m].
+  virtual std::vector<FieldValue> Field(const std::vector<Vec3>& points) const = 0;
+};
+
+}  // namespace efish

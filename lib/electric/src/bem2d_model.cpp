@@ -1,0 +1,85 @@
+#include "efish/electric/bem2d_model.h"
+
+#include "efish/bem/solver.h"
+#include "efish/bem/step_solver.h"
+#include "efish/core/error.h"
+
+namespace efish {
+
+struct Bem2dModel::Impl {
+  double gamma = 0.0;
+  std::optional<RobotGeometry> robot;
+  Options options;
+  bem::Mesh scene;
+  std::unique_ptr<bem::StepSolver> step;  // kStep
+  bem::Mesh dense_mesh;                   // kDense: the last solve's mesh
+  bem::Solution last;
+
+  bem::Mesh RobotMesh(const std::optional<RobotPose>& pose) const {
+    if (!pose) return {};
+    if (!robot) throw InternalError("Bem2dModel: a robot pose for a scene without the robot");
+    return BuildRobotMesh(*robot, pose->nose, pose->joints_rad, options.meshing);
+  }
+  const bem::Mesh& Last() const { return step ? step->combined() : dense_mesh; }
+  // (Before the first solve both are empty: Field then has nothing to evaluate.)
+};
+
+Bem2dModel::Bem2dModel(const Scene& scene, std::optional<RobotGeometry> robot,
+                       const Options& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.gamma = scene.conductivity_S_m;
+  m.robot = std::move(robot);
+  m.options = options;
+  m.scene = BuildSceneMesh(scene, options.meshing);
+}
+
+Bem2dModel::~Bem2dModel() = default;
+
+void Bem2dModel::Check(const std::optional<RobotPose>& pose) const {
+  ValidateElectricScene(impl_->scene, impl_->RobotMesh(pose));
+}
+
+ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
+  Impl& m = *impl_;
+  const bem::Mesh robot = m.RobotMesh(pose);
+  // The step solver factors the scene at the first solve (after a Check has had its say).
+  if (m.options.method == Method::kStep && !m.step)
+    m.step = std::make_unique<bem::StepSolver>(m.scene);
+  if (m.step) {
+    m.last = m.step->Solve(robot);
+  } else {
+    m.dense_mesh = m.scene;
+    bem::Append(m.dense_mesh, robot);
+    m.last = bem::SolveDense(m.dense_mesh);
+  }
+  const bem::Mesh& mesh = m.Last();
+  ElectricSolution out;
+  out.currents_A = bem::ElectrodeCurrents(mesh, m.last, m.gamma, m.options.eta_m);
+  out.conservation_residual_A =
+      bem::ConservationResidual(mesh, m.last, m.gamma, m.options.eta_m);
+  out.elements = mesh.size();
+  return out;
+}
+
+std::vector<FieldValue> Bem2dModel::Field(const std::vector<Vec3>& points) const {
+  const Impl& m = *impl_;
+  std::vector<FieldValue> out(points.size());
+  const bem::Mesh& mesh = m.Last();
+#pragma omp parallel for schedule(dynamic, 16)
+  for (int k = 0; k < static_cast<int>(points.size()); ++k) {
+    const bem::FieldSample f =
+        bem::EvaluateField(mesh, m.last, Vec2(points[k].x(), points[k].y()));
+    out[k] = {f.phi, Vec3(f.e.x(), f.e.y(), 0.0)};
+  }
+  return out;
+}
+
+const bem::Mesh& Bem2dModel::scene_mesh() const {
+  return impl_->scene;
+}
+const bem::Mesh& Bem2dModel::last_mesh() const {
+  return impl_->Last();
+}
+
+}  // namespace efish

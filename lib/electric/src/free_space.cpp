@@ -1,0 +1,63 @@
+#include "efish/electric/free_space.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "efish/bem/solver.h"
+#include "efish/core/error.h"
+
+namespace efish {
+
+std::array<double, 2> SteadyJoints(const control::GaitCommand& g, double phi) {
+  const double lag = 2 * kPi * g.wave_number / 2;
+  return {-g.curvature_rad + g.amplitude_rad * std::cos(phi),
+          -g.curvature_rad + g.amplitude_rad * std::cos(phi - lag)};
+}
+
+std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
+  // Ten significant digits: the same value always prints the same, and round trips through
+  // degrees and radians do not show.
+  std::ostringstream s;
+  s.precision(10);
+  s << kRecipePrefix << "robot length " << g.length_m << " width " << g.width_m << " joints "
+    << g.joint1_m << " " << g.joint2_m << " fin " << g.fin_start_m << " " << g.fin_thickness_m
+    << " arcs " << g.arc_segment_m << "; electrodes";
+  for (const auto& e : g.electrodes) {
+    s << " (" << e.arclength_m << " " << e.size_m << " " << e.side << " " << e.potential_V << ")";
+  }
+  s << "; gait A " << RadToDeg(o.gait.amplitude_rad) << " deg nu " << o.gait.frequency_hz
+    << " Hz k " << o.gait.wave_number << "; robot elements " << o.meshing.robot_element_m
+    << " m; gamma " << o.conductivity_S_m << " S/m; eta " << o.eta_m << " m";
+  return s.str();
+}
+
+control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
+                                            const FreeSpaceOptions& o,
+                                            const std::function<void(double)>& progress) {
+  if (o.alphas_deg.empty()) throw InputError("free-space table: no alpha");
+  if (o.samples_per_period < 2 || o.samples_per_period % 2) {
+    throw InputError("free-space table: samples_per_period must be even and >= 2");
+  }
+  std::vector<double> alphas;
+  std::vector<control::Currents> means;
+  const int total = static_cast<int>(o.alphas_deg.size()) * o.samples_per_period;
+  int done = 0;
+  for (double alpha_deg : o.alphas_deg) {
+    control::GaitCommand g = o.gait;
+    g.curvature_rad = DegToRad(alpha_deg);
+    control::Currents mean{};
+    for (int j = 0; j < o.samples_per_period; ++j) {
+      const double phi = 2 * kPi * j / o.samples_per_period;
+      const bem::Mesh robot = BuildRobotMesh(geometry, Pose2{}, SteadyJoints(g, phi), o.meshing);
+      const auto I =
+          bem::ElectrodeCurrents(robot, bem::SolveDense(robot), o.conductivity_S_m, o.eta_m);
+      for (int i = 0; i < control::kElectrodes; ++i) mean[i] += I[i] / o.samples_per_period;
+      if (progress) progress(static_cast<double>(++done) / total);
+    }
+    alphas.push_back(g.curvature_rad);
+    means.push_back(mean);
+  }
+  return control::FreeSpaceTable(std::move(alphas), std::move(means));
+}
+
+}  // namespace efish

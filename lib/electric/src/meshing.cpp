@@ -1,0 +1,94 @@
+#include "efish/electric/meshing.h"
+
+#include <cmath>
+
+#include "efish/core/error.h"
+
+namespace efish {
+
+namespace {
+bem::ElementBc Insulating() {
+  return {bem::Bc::kNeumann, 0.0, -1};
+}
+
+// Appends a closed shape of the scene as one boundary (a circle as chords of about the element
+// size, at least 12; a polygon's segments cut to the element size).
+void AddShape(bem::Mesh& mesh, const Shape& shape, bool water_inside, const bem::TagBc& bc,
+              const bem::Meshing& m, const std::string& name,
+              bem::BoundaryKind kind = bem::BoundaryKind::kMixed, double ratio = 1.0) {
+  if (shape.kind == Shape::Kind::kCircle) {
+    const int n =
+        std::max(12, static_cast<int>(std::ceil(2 * kPi * shape.radius / m.element_size)));
+    bem::AddCircle(
+        mesh, shape.center, shape.radius, n, water_inside, [&](const Vec2&) { return bc(0); },
+        name, kind, ratio);
+    return;
+  }
+  if (auto why = FindSelfIntersection(shape.vertices)) throw InputError(name + ": " + *why);
+  const TaggedPolygon p{shape.vertices, std::vector<int>(shape.vertices.size(), 0), {}};
+  bem::AddPolygon(mesh, p, water_inside, bc, m, name, kind, ratio);
+}
+}  // namespace
+
+std::string ElectrodeName(int index) {
+  return "e" + std::to_string(index + 1);
+}
+
+bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
+  bem::Mesh mesh;
+  bem::Meshing m;
+  m.element_size = meshing.scene_element_m;
+  if (s.tank) {
+    AddShape(
+        mesh, *s.tank, true, [](int) { return Insulating(); }, m, "tank");
+  }
+  for (const SceneObject& o : s.objects) {
+    const bem::BoundaryKind kind = o.material == Material::kInsulating ? bem::BoundaryKind::kMixed
+                                   : o.material == Material::kPerfectConductor
+                                       ? bem::BoundaryKind::kFloating
+                                       : bem::BoundaryKind::kTransmission;
+    const double ratio = o.material == Material::kFiniteConductor
+                             ? o.conductivity_S_m / s.conductivity_S_m
+                             : 1.0;
+    AddShape(
+        mesh, o.shape, false, [](int) { return Insulating(); }, m, "object '" + o.name + "'",
+        kind, ratio);
+  }
+  const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
+  for (std::size_t i = 0; i < s.electrodes.size(); ++i) {
+    const SceneElectrode& e = s.electrodes[i];
+    const bem::ElementBc bc{bem::Bc::kDirichlet, e.potential_V, first_id + static_cast<int>(i)};
+    AddShape(
+        mesh, Shape::Circle(e.center, e.radius_m), false, [bc](int) { return bc; }, m,
+        "electrode '" + e.name + "'");
+  }
+  return mesh;
+}
+
+bem::Mesh BuildRobotMesh(const RobotGeometry& g, const Pose2& nose,
+                         const std::array<double, 2>& joints, const ElectricMeshing& meshing) {
+  RobotGeometry geometry = g;
+  geometry.arc_segment_m = std::min(g.arc_segment_m, meshing.robot_element_m);
+  const TaggedPolygon outline = RobotOutline(geometry, nose, joints);
+  bem::Meshing m;
+  m.element_size = meshing.robot_element_m;
+  m.grading = bem::Grading::kAlgebraic;
+  m.graded_zone = 3.0 * meshing.robot_element_m;
+  bem::Mesh mesh;
+  bem::AddPolygon(
+      mesh, outline, false,
+      [&](int tag) {
+        if (tag == kSkinTag) return Insulating();
+        return bem::ElementBc{bem::Bc::kDirichlet, g.electrodes[tag - 1].potential_V, tag - 1};
+      },
+      m, "robot");
+  return mesh;
+}
+
+void ValidateElectricScene(const bem::Mesh& scene, const bem::Mesh& robot) {
+  bem::Mesh all = scene;
+  bem::Append(all, robot);
+  bem::ValidateMesh(all);
+}
+
+}  // namespace efish

@@ -1,0 +1,53 @@
+// The 2-D outline of the Electro-AmphiBot (docs/physics.md section 1; lengths are the documented
+// assumptions, overridable): a chain of three links (head, m2, m3 + caudal fin) joined by two
+// revolute joints, with five electrodes on its skin. The outline is the offset of the backbone:
+// at each joint the outer side follows an arc about the joint axis, the inner side is clipped
+// where the two links' sides meet, so the contour stays simple over the whole joint range.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "efish/core/polyline.h"
+#include "efish/core/types.h"
+
+namespace efish {
+
+struct ElectrodeSpec {
+  double arclength_m;  ///< centre position: distance behind the nose along the backbone [m]
+  double size_m;       ///< length along the skin [m]
+  int side;            ///< +1 left, -1 right, 0 nose (front)
+  double potential_V;
+};
+
+struct RobotGeometry {
+  double length_m = 0.390;  ///< nose to tail tip
+  double width_m = 0.040;   ///< module width in the swimming plane
+  double height_m = 0.057;  ///< module height (for hydrodynamics)
+  double joint1_m = 0.150;  ///< joint axes behind the nose
+  double joint2_m = 0.240;
+  double fin_start_m = 0.310;  ///< where the caudal fin begins
+  double fin_thickness_m = 0.004;
+  /// e1 left, e2 nose, e3 right (measurement, -5 V), e4 left fin, e5 right fin (discharge, +5 V).
+  std::array<ElectrodeSpec, 5> electrodes = {{{0.065, 0.015, +1, -5.0},
+                                              {0.0, 0.015, 0, -5.0},
+                                              {0.065, 0.015, -1, -5.0},
+                                              {0.350, 0.015, +1, +5.0},
+                                              {0.350, 0.015, -1, +5.0}}};
+  double arc_segment_m = 0.004;  ///< longest chord of the polygonal nose and joint arcs [m]
+
+  /// Throws InputError naming the field when the description is impossible.
+  void Validate() const;
+};
+
+/// Tag of the skin between electrodes; electrode i (0-based) has tag i + 1.
+inline constexpr int kSkinTag = 0;
+
+/// The outline for the nose pose (position of the nose tip, heading) and joint angles
+/// (q_i = heading of link i minus heading of link i-1, counter-clockwise positive).
+/// Vertices run counter-clockwise; segment tags are kSkinTag or electrode id + 1; the genuine
+/// corners (fin step, tail end, inner side of a bent joint) are flagged for mesh grading.
+TaggedPolygon RobotOutline(const RobotGeometry& geometry, const Pose2& nose,
+                           const std::array<double, 2>& joints);
+
+}  // namespace efish

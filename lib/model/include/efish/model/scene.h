@@ -1,0 +1,68 @@
+// The scene: the water, the tank and the fixed bodies in it as exact shapes (polygons and
+// circles), independent of any mesh. The electric layer meshes it (docs/bem.md), the swimming
+// part checks contacts against it (docs/simulator.md), calibration builds one per measured
+// configuration (docs/calibration.md).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "efish/core/types.h"
+
+namespace efish {
+
+/// A closed 2-D shape: a circle or a simple polygon (either orientation).
+struct Shape {
+  enum class Kind { kCircle, kPolygon };
+  Kind kind = Kind::kPolygon;
+  Vec2 center = Vec2::Zero();    ///< circle centre [m]
+  double radius = 0.0;           ///< circle radius [m]
+  std::vector<Vec2> vertices;    ///< polygon vertices [m]
+
+  static Shape Circle(const Vec2& center, double radius);
+  static Shape Polygon(std::vector<Vec2> vertices);
+  /// The rectangle of extent `size` centred at `center`, rotated by `angle_rad` counter-clockwise.
+  static Shape Rectangle(const Vec2& center, const Vec2& size, double angle_rad = 0.0);
+
+  /// True for points strictly inside (points on the boundary may go either way).
+  bool Contains(const Vec2& p) const;
+  /// Distance from p to the boundary [m].
+  double DistanceToBoundary(const Vec2& p) const;
+  /// True when the closed polygon `outline` crosses the boundary.
+  bool Crosses(const std::vector<Vec2>& outline) const;
+  /// A point of the boundary (to test whether an outline encloses the shape).
+  Vec2 BoundaryPoint() const;
+};
+
+/// What a fixed body is made of (docs/bem.md, boundary kinds).
+enum class Material {
+  kInsulating,        ///< no current through its surface
+  kPerfectConductor,  ///< one unknown (floating) potential, zero net current
+  kFiniteConductor,   ///< conductivity `conductivity_S_m`: current flows through it
+};
+
+struct SceneObject {
+  std::string name;
+  Shape shape;
+  Material material = Material::kInsulating;
+  double conductivity_S_m = 0.0;  ///< kFiniteConductor only
+};
+
+/// A free-standing electrode: a circular body at an imposed potential.
+struct SceneElectrode {
+  std::string name;
+  Vec2 center = Vec2::Zero();
+  double radius_m = 0.0;
+  double potential_V = 0.0;
+};
+
+struct Scene {
+  double conductivity_S_m = 0.04;  ///< the water's gamma [S/m]
+  /// The insulating tank (water inside); none: unbounded water.
+  std::optional<Shape> tank;
+  std::vector<SceneObject> objects;
+  std::vector<SceneElectrode> electrodes;
+};
+
+}  // namespace efish

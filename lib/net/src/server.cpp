@@ -1,0 +1,81 @@
+#include "server.h"
+
+#include <csignal>
+
+#include "efish/net/services.h"
+
+namespace efish::net {
+
+int Server::Run(const std::function<Json(const Json&)>& handle) {
+  auto last = SteadyClock::now();
+  bool in_run = false, warned = false;
+  for (;;) {
+    if (const int sig = StopSignal()) {
+      Log(name_, std::string("stopping on ") + (sig == SIGINT ? "SIGINT" : "SIGTERM"));
+      return 128 + sig;
+    }
+    auto parts = Receive(sock_, std::chrono::milliseconds(100));
+    if (!parts) {
+      const double idle = Seconds(SteadyClock::now() - last);
+      // Twice the timeout: the swimming service itself may be waiting that long for the
+      // other peer before it gives up and says goodbye.
+      if (in_run && !warned && idle > 2 * o_.timeout_s + 1) {
+        warned = true;
+        Log(name_, "no request from the swimming service for " +
+                       std::to_string(static_cast<int>(idle)) + " s (peer lost?); " +
+                       (o_.on_peer_loss == PeerLoss::kStop ? "stopping" : "waiting"));
+        if (o_.on_peer_loss == PeerLoss::kStop) return kExitPeerLost;
+      }
+      continue;
+    }
+    last = SteadyClock::now();
+    warned = false;
+    Json seq = nullptr, reply;
+    std::string type;
+    bool shutdown = false;
+    try {
+      if (parts->size() != 1) {
+        throw ProtocolError("malformed",
+                            "expected one frame, got " + std::to_string(parts->size()));
+      }
+      const Json req = ParseMessage((*parts)[0].to_string_view(), MaxBytes(o_));
+      if (req.contains("seq")) seq = req["seq"];
+      type = req["type"];
+      if (!seq.is_null() && seq == last_seq_ && type == last_type_) {
+        // A resent request (its reply, or the first copy, was lost): the same answer again,
+        // not a second update.
+        sock_.send(zmq::buffer(last_reply_), zmq::send_flags::none);
+        continue;
+      }
+      if (type == "shutdown") {
+        reply = Message("ok");
+        shutdown = true;
+      } else if (type == "ping") {
+        reply = Message("pong");
+      } else {
+        reply = handle(req);
+        if (type != "hello") in_run = true;
+      }
+    } catch (const ProtocolError& e) {
+      Log(name_, "rejected a message (" + e.code() + "): " + e.what());
+      reply = ErrorMessage(e.code(), e.what(), seq);
+    } catch (const std::exception& e) {
+      Log(name_, std::string("could not serve a request: ") + e.what());
+      reply = ErrorMessage("internal", e.what(), seq);
+    }
+    reply["seq"] = seq;
+    const std::string text = reply.dump();
+    if (!seq.is_null() && reply["type"] != "error") {
+      last_seq_ = seq;
+      last_type_ = type;
+      last_reply_ = text;
+    }
+    sock_.send(zmq::buffer(text), zmq::send_flags::none);
+    if (shutdown) {
+      Log(name_, "shutdown requested; bye");
+      return 0;
+    }
+  }
+}
+
+}  // namespace efish::net

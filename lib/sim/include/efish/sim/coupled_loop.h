@@ -1,0 +1,83 @@
+// The coupled tick loop, written once (docs/simulator.md): at every sensor tick the swimming part
+// checks the body against the scene, the electric link solves the body (unless it touches
+// something), the control link turns the currents into the next gait command, and the swimming
+// part integrates to the next tick. `Simulator` runs it with local links (in process, the solve
+// optionally pipelined in a worker thread); `efish serve swim` runs it with ZeroMQ links to the
+// other two programs (efish/net). The physics is the same either way.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "efish/sim/parts.h"
+
+namespace efish {
+
+/// The electric part as the loop sees it.
+class ElectricLink {
+ public:
+  virtual ~ElectricLink() = default;
+  /// One tick: `body` is to be solved (nullptr: no solve at this tick). Returns the solve whose
+  /// currents the controller gets at this tick (nothing: none).
+  virtual std::optional<ElectricSample> Exchange(const BodySample* body) = 0;
+  /// The run is over: wait for (and drop) a solve still under way.
+  virtual void Finish() {}
+  /// Wall time the loop spent waiting for a pipelined solve [s].
+  virtual double wait_s() const { return 0.0; }
+};
+
+/// The sensorimotor part as the loop sees it.
+class ControlLink {
+ public:
+  virtual ~ControlLink() = default;
+  /// One tick: the body, the gait command the CPG follows, and this tick's solve (if any).
+  virtual ControlReport Update(const BodySample& body, const control::GaitCommand& gait,
+                               const ElectricSample* solved) = 0;
+};
+
+/// In-process links. Depth 0: the solve of a tick's body is used at that tick. Depth 1: it runs
+/// in a worker thread while the dynamics integrate the next period, and its currents (with their
+/// own time stamp) are used at the next tick.
+std::unique_ptr<ElectricLink> LocalElectricLink(ElectricPart& part, int pipeline_depth);
+std::unique_ptr<ControlLink> LocalControlLink(ControlPart& part);
+
+/// What the loop reports after each tick.
+struct TickInfo {
+  BodySample body;
+  double exchange_s = 0.0;  ///< wall time of the electric + control exchange
+  double solve_s = 0.0;     ///< the solve's own wall time (0: none at this tick)
+  bool more = false;        ///< another tick follows
+};
+
+struct LoopHooks {
+  /// Before each tick (commands, pacing); false ends the run before the tick.
+  std::function<bool()> before_tick;
+  /// After each tick (statistics).
+  std::function<void(const TickInfo&)> after_tick;
+  /// After each tick, with its simulated time (progress lines).
+  std::function<void(double t_s)> progress;
+};
+
+class CoupledLoop {
+ public:
+  CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control);
+
+  /// Ticks until the swimming part ends the run (time limit, the head out of the tank, contact
+  /// with stop_on_contact) or `before_tick` says stop. Exceptions of the links propagate; the
+  /// result so far stays available.
+  void Run(const LoopHooks& hooks = {});
+
+  /// The run so far: the swimming part's result with the electric counters (the wall-clock
+  /// fields are the caller's).
+  SimulationResult Result() const;
+
+ private:
+  SwimPart& swim_;
+  ElectricLink& electric_;
+  ControlLink& control_;
+  int solves_ = 0, elements_ = 0;
+  double electric_time_s_ = 0.0;
+};
+
+}  // namespace efish

@@ -1,0 +1,36 @@
+// Scenario -> model: the values the physics modules take, built from a parsed scenario (the
+// robot description, the scene, the element sizes, the gait, the free-space table's recipe).
+#pragma once
+
+#include <array>
+
+#include "efish/control/cpg.h"
+#include "efish/electric/free_space.h"
+#include "efish/electric/meshing.h"
+#include "efish/model/robot_geometry.h"
+#include "efish/model/scene.h"
+#include "efish/sim/scenario.h"
+
+namespace efish {
+
+/// The robot description of `robot.body` and `robot.electrodes`, validated (InputError naming
+/// the rule; ParseScenario has already checked it for a parsed scenario).
+RobotGeometry RobotGeometryOf(const Scenario& scenario);
+
+/// The water, tank, objects and free-standing electrodes as exact shapes.
+Scene SceneOf(const Scenario& scenario);
+
+/// The scenario's element sizes (tank and objects, robot).
+ElectricMeshing MeshingOf(const Scenario& scenario);
+
+/// The start pose of the nose and the start joint angles [rad].
+Pose2 StartPoseOf(const Scenario& scenario);
+std::array<double, 2> StartJointsOf(const Scenario& scenario);
+
+control::GaitCommand CommandOf(const GaitOptions& gait);
+
+/// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
+/// alpha grid is left empty for the caller, samples per period at the default).
+FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
+
+}  // namespace efish

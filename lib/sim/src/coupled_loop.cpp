@@ -1,0 +1,167 @@
+#include "efish/sim/coupled_loop.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <future>
+#include <mutex>
+#include <thread>
+
+namespace efish {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One persistent worker thread (so that the OpenMP team inside the electric solve is created
+// once, not at every solve as a fresh std::async thread would).
+class Worker {
+ public:
+  Worker() : thread_([this] { Loop(); }) {}
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  template <class F>
+  auto Submit(F f) -> std::future<decltype(f())> {
+    auto task = std::make_shared<std::packaged_task<decltype(f())()>>(std::move(f));
+    auto fut = task->get_future();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      job_ = [task] { (*task)(); };
+    }
+    cv_.notify_all();
+    return fut;
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || job_; });
+        if (stop_ && !job_) return;
+        job = std::move(job_);
+        job_ = nullptr;
+      }
+      job();
+    }
+  }
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::function<void()> job_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+class SequentialElectric : public ElectricLink {
+ public:
+  explicit SequentialElectric(ElectricPart& part) : part_(part) {}
+  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+    if (!body) return std::nullopt;
+    return part_.Solve(*body);
+  }
+
+ private:
+  ElectricPart& part_;
+};
+
+class PipelinedElectric : public ElectricLink {
+ public:
+  explicit PipelinedElectric(ElectricPart& part) : part_(part) {}
+  ~PipelinedElectric() override { Finish(); }
+  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+    std::optional<ElectricSample> solved;
+    if (pending_.valid()) {
+      const auto w0 = std::chrono::steady_clock::now();
+      solved = pending_.get();
+      wait_s_ += SecondsSince(w0);
+    }
+    if (body) {
+      const BodySample b = *body;
+      pending_ = worker_.Submit([this, b] { return part_.Solve(b); });
+    }
+    return solved;
+  }
+  void Finish() override {
+    if (pending_.valid()) pending_.wait();  // the last solve's currents are not used
+  }
+  double wait_s() const override { return wait_s_; }
+
+ private:
+  ElectricPart& part_;
+  Worker worker_;
+  std::future<ElectricSample> pending_;
+  double wait_s_ = 0.0;
+};
+
+class LocalControl : public ControlLink {
+ public:
+  explicit LocalControl(ControlPart& part) : part_(part) {}
+  ControlReport Update(const BodySample& body, const control::GaitCommand&,
+                       const ElectricSample* solved) override {
+    return part_.Update(body.t_s, solved);
+  }
+
+ private:
+  ControlPart& part_;
+};
+
+}  // namespace
+
+std::unique_ptr<ElectricLink> LocalElectricLink(ElectricPart& part, int pipeline_depth) {
+  if (pipeline_depth > 0) return std::make_unique<PipelinedElectric>(part);
+  return std::make_unique<SequentialElectric>(part);
+}
+
+std::unique_ptr<ControlLink> LocalControlLink(ControlPart& part) {
+  return std::make_unique<LocalControl>(part);
+}
+
+CoupledLoop::CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control)
+    : swim_(swim), electric_(electric), control_(control) {}
+
+void CoupledLoop::Run(const LoopHooks& hooks) {
+  for (;;) {
+    if (hooks.before_tick && !hooks.before_tick()) break;
+    const SwimPart::Tick tick = swim_.BeginTick();
+    if (tick.run_ended) break;
+    TickInfo info;
+    info.body = swim_.Body();
+    const auto x0 = std::chrono::steady_clock::now();
+    const std::optional<ElectricSample> solved =
+        electric_.Exchange(tick.contact.empty() ? &info.body : nullptr);
+    if (solved) {
+      ++solves_;
+      elements_ = std::max(elements_, solved->elements);
+      electric_time_s_ += solved->solve_s;
+      info.solve_s = solved->solve_s;
+    }
+    const ControlReport report =
+        control_.Update(info.body, swim_.command(), solved ? &*solved : nullptr);
+    info.exchange_s = SecondsSince(x0);
+    const bool stop = swim_.EndTick(tick, report);
+    if (hooks.progress) hooks.progress(info.body.t_s);
+    info.more = !stop && swim_.Advance();
+    if (hooks.after_tick) hooks.after_tick(info);
+    if (!info.more) break;
+  }
+  electric_.Finish();
+}
+
+SimulationResult CoupledLoop::Result() const {
+  SimulationResult r = swim_.Result();
+  r.electric_solves = solves_;
+  r.elements = elements_;
+  r.electric_time_s = electric_time_s_;
+  r.electric_wait_s = electric_.wait_s();
+  return r;
+}
+
+}  // namespace efish

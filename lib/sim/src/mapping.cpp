@@ -1,0 +1,93 @@
+#include "efish/sim/mapping.h"
+
+#include "efish/core/error.h"
+
+namespace efish {
+
+namespace {
+int SideOf(ElectrodeSide side) {
+  return side == ElectrodeSide::kLeft ? +1 : side == ElectrodeSide::kRight ? -1 : 0;
+}
+}  // namespace
+
+RobotGeometry RobotGeometryOf(const Scenario& scenario) {
+  const RobotOptions& r = scenario.robot;
+  RobotGeometry g;
+  g.length_m = r.body.length_m;
+  g.width_m = r.body.width_m;
+  g.height_m = r.body.height_m;
+  g.joint1_m = r.body.joint1_m;
+  g.joint2_m = r.body.joint2_m;
+  g.fin_start_m = r.body.fin_start_m;
+  g.fin_thickness_m = r.body.fin_thickness_m;
+  if (r.electrodes.size() != g.electrodes.size())
+    throw InputError("robot.electrodes: expected 5 electrodes, got " +
+                     std::to_string(r.electrodes.size()));
+  for (std::size_t i = 0; i < g.electrodes.size(); ++i) {
+    const RobotElectrodeOptions& e = r.electrodes[i];
+    g.electrodes[i] = {e.arclength_m, e.size_m, SideOf(e.side), e.potential_V};
+  }
+  g.Validate();
+  return g;
+}
+
+Scene SceneOf(const Scenario& s) {
+  Scene scene;
+  scene.conductivity_S_m = s.water.conductivity_S_m;
+  switch (s.tank.shape) {
+    case TankShape::kRectangle:
+      scene.tank = Shape::Rectangle(s.tank.center_m, s.tank.size_m);
+      break;
+    case TankShape::kPolygon:
+      scene.tank = Shape::Polygon(s.tank.vertices_m);
+      break;
+    case TankShape::kNone:
+      break;
+  }
+  for (const ObjectOptions& o : s.objects) {
+    SceneObject obj{o.name, {}, o.material, o.conductivity_S_m};
+    switch (o.shape) {
+      case ObjectShape::kCircle:
+        obj.shape = Shape::Circle(o.center_m, o.radius_m);
+        break;
+      case ObjectShape::kRectangle:
+        obj.shape = Shape::Rectangle(o.center_m, o.size_m, DegToRad(o.angle_deg));
+        break;
+      case ObjectShape::kPolygon:
+        obj.shape = Shape::Polygon(o.vertices_m);
+        break;
+    }
+    scene.objects.push_back(std::move(obj));
+  }
+  for (const ElectrodeBodyOptions& e : s.electric.electrodes)
+    scene.electrodes.push_back({e.name, e.center_m, e.radius_m, e.potential_V});
+  return scene;
+}
+
+ElectricMeshing MeshingOf(const Scenario& s) {
+  return {s.electric.element_size_m, s.electric.robot_element_size_m};
+}
+
+Pose2 StartPoseOf(const Scenario& s) {
+  return {s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
+}
+
+std::array<double, 2> StartJointsOf(const Scenario& s) {
+  return {DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1])};
+}
+
+control::GaitCommand CommandOf(const GaitOptions& g) {
+  return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};
+}
+
+FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
+  FreeSpaceOptions fo;
+  fo.gait = CommandOf(sc.robot.gait);
+  fo.gait.curvature_rad = 0.0;  // swept
+  fo.meshing = MeshingOf(sc);
+  fo.conductivity_S_m = sc.water.conductivity_S_m;
+  fo.eta_m = sc.electric.eta_m;
+  return fo;
+}
+
+}  // namespace efish

@@ -1,0 +1,44 @@
+// The paper's studies (docs/simulator.md): the sequence of runs behind figs. 7-16, and the
+// survival study (closed loop from random start poses). The scenarios come from a folder
+// (paper/): straight.yaml, corner_turn.yaml, and the closed-loop runs of `runs.yaml`, each the
+// base scenario it names plus its own overrides.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "efish/sim/scenario.h"
+
+namespace efish::studies {
+
+/// The closed-loop run `name` of `dir`/runs.yaml (corner_avoidance, fig16_empty_1, ...): its
+/// base scenario with the run's overrides, then `overrides`.
+Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
+                      const std::vector<std::string>& overrides = {});
+/// The names of the runs in `dir`/runs.yaml, in order.
+std::vector<std::string> PaperRunNames(const std::filesystem::path& dir);
+
+struct PaperOptions {
+  std::filesystem::path dir;  ///< the scenario folder
+  bool quick = false;         ///< skip the fig. 16 runs
+};
+
+/// Runs the sequence into `out` (one folder per run, field/, free_space.csv); the figures and
+/// the report are drawn from those files.
+void RunPaper(const PaperOptions& options, const std::filesystem::path& out);
+
+struct SurvivalOptions {
+  std::filesystem::path dir;  ///< the scenario folder (the runs fig16_empty_1, fig16_object_1)
+  int runs = 20;              ///< start poses per condition
+  double duration_s = 120.0;
+  unsigned seed = 2011;                ///< of the start poses
+  std::string condition = "both";      ///< empty | object | both
+  std::vector<std::string> overrides;  ///< applied to every run
+};
+
+/// Runs the study, writes `out`/survival.json and returns it.
+nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem::path& out);
+
+}  // namespace efish::studies

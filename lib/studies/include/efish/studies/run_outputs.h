@@ -1,0 +1,26 @@
+// One scenario run and the files it leaves (docs/simulator.md, outputs): timeseries.csv,
+// summary.json, scene.json, scenario.resolved.yaml and, for a table built for the run,
+// free_space.csv.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "efish/bem/mesh.h"
+#include "efish/sim/parts.h"
+#include "efish/sim/scenario.h"
+
+namespace efish::studies {
+
+/// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
+nlohmann::json SceneJson(const bem::Mesh& mesh);
+
+/// Writes a run's outputs into `out` (`extra` entries are added to summary.json) and prints its
+/// one-line summary.
+void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out,
+                     const SimulationResult& r, const nlohmann::json& extra);
+
+/// Runs one scenario with a progress line and writes its outputs into `out`.
+SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out);
+
+}  // namespace efish::studies

@@ -1,0 +1,274 @@
+#include "efish/studies/paper.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "efish/config/schema.h"
+#include "efish/core/error.h"
+#include "efish/core/io.h"
+#include "efish/electric/bem2d_model.h"
+#include "efish/electric/free_space.h"
+#include "efish/sim/mapping.h"
+#include "efish/sim/simulator.h"
+#include "efish/studies/field_map.h"
+#include "efish/studies/run_outputs.h"
+
+namespace efish::studies {
+
+namespace {
+
+// runs.yaml: the closed-loop runs, each a base scenario plus overrides.
+struct PaperRun {
+  std::string name;
+  std::vector<std::string> set;
+  template <class V>
+  void Visit(V& v) {
+    v("name", name, schema::Any().Required());
+    v("set", set);
+  }
+};
+struct PaperRuns {
+  int schema_version = 1;
+  std::string base;
+  std::vector<PaperRun> runs;
+  template <class V>
+  void Visit(V& v) {
+    v("schema_version", schema_version, schema::Range(1, 1).Required());
+    v("base", base, schema::Any().Required());
+    v("runs", runs);
+  }
+};
+
+PaperRuns LoadRuns(const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / "runs.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::Load(ReadTextFile(path));
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path.string() + ":" + std::to_string(e.mark.line + 1) +
+                     ": not valid YAML: " + e.msg);
+  }
+  PaperRuns runs;
+  schema::Reader reader(root, "", path.string());
+  runs.Visit(reader);
+  reader.Finish();
+  return runs;
+}
+
+}  // namespace
+
+Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
+                      const std::vector<std::string>& overrides) {
+  const PaperRuns runs = LoadRuns(dir);
+  for (const PaperRun& run : runs.runs) {
+    if (run.name != name) continue;
+    std::vector<std::string> set = run.set;
+    set.push_back("name=" + run.name);
+    set.insert(set.end(), overrides.begin(), overrides.end());
+    return LoadScenario(dir / runs.base, set);
+  }
+  throw InputError((dir / "runs.yaml").string() + ": runs: no run named '" + name + "'");
+}
+
+std::vector<std::string> PaperRunNames(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const PaperRun& run : LoadRuns(dir).runs) names.push_back(run.name);
+  return names;
+}
+
+namespace {
+
+// Fig. 8: phi and E on a grid around object A with the robot passing it.
+void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
+  Scenario s = straight;
+  // The nose just past A (on the robot's right), as the robot swims by it.
+  const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m;
+  s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
+  Bem2dModel model(SceneOf(s), RobotGeometryOf(s),
+                   {MeshingOf(s), s.electric.eta_m, Bem2dModel::Method::kDense});
+  const RobotPose pose{Pose2{s.robot.start.position_m, 0.0}, {0, 0}};
+  model.Check(pose);
+  model.Solve(pose);
+  const int n = 101;
+  FieldOnGrid(model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}).Save(out / "field" / "field.csv");
+  WriteJson(out / "field" / "scene.json", SceneJson(model.last_mesh()));
+}
+
+// Robustness study: random start poses in the tank, with and without the object, closed loop.
+}  // namespace
+
+nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem::path& out) {
+  const std::filesystem::path& dir = options.dir;
+  const int runs = options.runs;
+  const double duration = options.duration_s;
+  const unsigned seed = options.seed;
+  const std::string& condition = options.condition;
+  const std::vector<std::string>& overrides = options.overrides;
+  struct Job {
+    std::string kind;
+    int index;
+    Scenario scenario;
+  };
+  auto wanted = [&](const std::string& kind) { return condition == "both" || condition == kind; };
+  std::vector<Job> jobs;
+  constexpr double kStartClearance = 0.15;  // [m]
+  std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
+  for (const char* kind : {"empty", "object"}) {
+    if (!wanted(kind)) continue;
+    std::mt19937 same(seed);  // the same start poses for both kinds
+    for (int i = 0; i < runs; ++i) {
+      Scenario s = LoadPaperRun(dir, std::string("fig16_") + kind + "_1", overrides);
+      s.simulation.duration_s = duration;
+      for (int attempt = 0; attempt < 1000; ++attempt) {
+        s.robot.start.position_m = Vec2(ux(same), uy(same));
+        s.robot.start.heading_deg = uh(same);
+        try {  // a start pose must fit in the tank, clear of the object
+          const ElectricMeshing m = MeshingOf(s);
+          const bem::Mesh scene = BuildSceneMesh(SceneOf(s), m);
+          const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
+          const RobotGeometry geometry = RobotGeometryOf(s);
+          ValidateElectricScene(scene, BuildRobotMesh(geometry, pose, {0, 0}, m));
+          // ... with room to sense before touching: the body at least kStartClearance from
+          // every wall and object (the mean currents need a period to build up).
+          const std::vector<Vec2> outline = RobotOutline(geometry, pose, {0, 0}).vertices;
+          double clearance = 1e9;
+          for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
+            const std::vector<Vec2> poly = scene.BoundaryVertices(b);
+            for (const Vec2& p : outline)
+              clearance = std::min(clearance, DistanceToPolygon(p, poly));
+          }
+          if (clearance >= kStartClearance) break;
+        } catch (const InputError&) {
+        }
+      }
+      s.name = std::string("survival_") + kind + "_" + std::to_string(i);
+      jobs.push_back({kind, i, s});
+    }
+  }
+  std::vector<nlohmann::json> results(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < workers; ++w) {
+    pool.emplace_back([&] {
+      omp_set_num_threads(1);  // one simulation per core
+      for (std::size_t k = next++; k < jobs.size(); k = next++) {
+        Simulator sim(jobs[k].scenario);
+        const SimulationResult r = sim.Run();
+        // The nose's path at 4 Hz (and its last sample), for the figure.
+        nlohmann::json path = nlohmann::json::array();
+        const auto& cols = r.series.columns();
+        const auto cx = std::find(cols.begin(), cols.end(), "x_m") - cols.begin();
+        const auto cy = std::find(cols.begin(), cols.end(), "y_m") - cols.begin();
+        const std::size_t every =
+            std::max<std::size_t>(1, std::lround(jobs[k].scenario.electric.rate_hz / 4.0));
+        for (std::size_t row = 0; row < r.series.rows(); ++row) {
+          if (row % every == 0 || row + 1 == r.series.rows())
+            path.push_back({r.series.at(row, cx), r.series.at(row, cy)});
+        }
+        results[k] = {
+            {"kind", jobs[k].kind},
+            {"run", jobs[k].index},
+            {"start_m",
+             {jobs[k].scenario.robot.start.position_m.x(),
+              jobs[k].scenario.robot.start.position_m.y()}},
+            {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
+            {"end_reason", r.end_reason},
+            {"sim_time_s", r.sim_time_s},
+            {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
+            {"first_contact_s", std::isnan(r.first_contact_s) ? nlohmann::json(nullptr)
+                                                              : nlohmann::json(r.first_contact_s)},
+            {"path_m", path}};
+        std::lock_guard<std::mutex> lock(print);
+        std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
+                    r.end_reason.c_str(), r.sim_time_s);
+        std::fflush(stdout);  // progress also when stdout is a file
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  nlohmann::json summary, scenes;
+  for (const Job& job : jobs) {  // the tank (and object) of each condition, for the figure
+    if (!scenes.contains(job.kind)) {
+      scenes[job.kind] = SceneJson(BuildSceneMesh(SceneOf(job.scenario), MeshingOf(job.scenario)));
+    }
+  }
+  for (const char* kind : {"empty", "object"}) {
+    if (!wanted(kind)) continue;
+    int survived = 0, untouched = 0, n = 0;
+    double t_sum = 0, contact_sum = 0;
+    for (const auto& r : results) {
+      if (r["kind"] != kind) continue;
+      ++n;
+      survived += r["end_reason"] == "time limit" ? 1 : 0;
+      untouched += r["end_reason"] == "time limit" && r["first_contact_s"].is_null() ? 1 : 0;
+      t_sum += r["sim_time_s"].get<double>();
+      contact_sum += r["contact_s"].get<double>();
+    }
+    // The paper's criterion: a run ends when the head leaves the tank (or, here, enters the
+    // object). The stricter one: the body never touched anything.
+    summary[kind] = {{"runs", n},
+                     {"survived_fraction", n ? double(survived) / n : 0.0},
+                     {"untouched_fraction", n ? double(untouched) / n : 0.0},
+                     {"mean_time_s", n ? t_sum / n : 0.0},
+                     {"mean_contact_s", n ? contact_sum / n : 0.0}};
+    std::printf(
+        "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%), mean time "
+        "%.1f s; %d of %d never touched a wall or the object, mean contact time %.1f s\n",
+        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0, untouched,
+        n, n ? contact_sum / n : 0.0);
+  }
+  summary["duration_s"] = duration;
+  summary["seed"] = seed;
+  summary["runs"] = results;
+  summary["scenes"] = scenes;
+  WriteJson(out / "survival.json", summary);
+  return summary;
+}
+
+
+void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
+const std::filesystem::path& dir = options.dir;
+  auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {
+    return LoadScenario(dir / (name + ".yaml"), set);
+  };
+  const Scenario straight = load("straight");
+  std::printf(
+      "[paper] fig. 7, 9: straight swim past A and B, and the same swim without objects\n");
+  RunScenario(straight, out / "straight");
+  RunScenario(load("straight", {"objects=[]", "name=straight_free"}), out / "straight_free");
+  std::printf("[paper] fig. 8: field around A\n");
+  FieldAroundA(straight, out);
+  std::printf("[paper] fig. 10, 11, 13: preset corner turn\n");
+  RunScenario(load("corner_turn"), out / "corner_turn");
+  // The same preset turn in unbounded water: what the curvature alone does to the currents.
+  RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}),
+              out / "corner_turn_free");
+  std::printf("[paper] fig. 12: free-space table\n");
+  FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
+  for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
+  const RobotGeometry geometry = RobotGeometryOf(straight);
+  BuildFreeSpaceTable(geometry, fo)
+      .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
+  std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
+  RunScenario(LoadPaperRun(dir, "corner_avoidance"), out / "corner_avoidance");
+  if (!options.quick) {
+    for (const char* kind : {"empty", "object"}) {
+      for (int i = 1; i <= 5; ++i) {
+        const std::string name = std::string("fig16_") + kind + "_" + std::to_string(i);
+        std::printf("[paper] fig. 16: %s\n", name.c_str());
+        RunScenario(LoadPaperRun(dir, name), out / name);
+      }
+    }
+  }
+}
+
+}  // namespace efish::studies
