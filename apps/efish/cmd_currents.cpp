@@ -100,8 +100,8 @@ void AddCurrents(CLI::App& app) {
     j["conductivity_S_m"] = gamma;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
-      const CsvTable t = studies::FieldOnGrid(model, {ax.lo, ax.hi - ax.lo, ax.n},
-                                              {ay.lo, ay.hi - ay.lo, ay.n});
+      const CsvTable t =
+          studies::FieldOnGrid(model, {ax.lo, ax.hi - ax.lo, ax.n}, {ay.lo, ay.hi - ay.lo, ay.n});
       const std::filesystem::path out(args->out);
       t.Save(out / "field.csv");
       WriteJson(out / "currents.json", j);

@@ -48,9 +48,8 @@ void AddPaper(CLI::App& app) {
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
     if (args->study == "survival") {
-      studies::RunSurvival({dir, args->runs, args->duration, args->seed, args->condition,
-                            args->overrides},
-                           out);
+      studies::RunSurvival(
+          {dir, args->runs, args->duration, args->seed, args->condition, args->overrides}, out);
       if (RunPlotScript("plot_survival.py", {(out / "survival.json").string()}))
         std::printf("[survival] figure: %s\n", (out / "survival.png").c_str());
       return;

@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "efish/bem/solver.h"
+#include "efish/config/schema.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/config/schema.h"
 #include "efish/electric/meshing.h"
 
 namespace efish::calibration {
@@ -20,7 +20,7 @@ struct ConfigFile {
   bool fit_eta = true, fit_gains = false, fit_offsets = false, fit_contact = false;
   std::string loss = "none";
   double loss_scale = 2.0, eta_initial_m = 0.01, eta_min_m = 1e-4, eta_max_m = 1.0;
-  double relative_sigma = 0.01, conductivity_S_m = 0.04, scene_element_m = 0.02,
+  double relative_sigma = 0.01, conductivity_S_m = kWaterConductivity_S_m, scene_element_m = 0.02,
          robot_element_m = 0.006;
   template <class V>
   void Visit(V& v) {

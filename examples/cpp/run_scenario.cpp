@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
     Simulator simulator(s);
     const SimulationResult r = simulator.Run();
     std::printf("%s: %s after %.2f s, %d electric solves of %d elements, %zu rows\n",
-                s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.electric_solves,
-                r.elements, r.series.rows());
+                s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.electric_solves, r.elements,
+                r.series.rows());
     return r.series.rows() > 0 ? 0 : 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "run_scenario: %s\n", e.what());

@@ -1,1 +1,1 @@
-efish_test(control SOURCES test_cpg.cpp test_sensing.cpp DEPS efish::control efish::sim LABELS unit)
+efish_test(control SOURCES test_cpg.cpp test_sensing.cpp test_sensorimotor.cpp DEPS efish::control efish::sim LABELS unit)

@@ -21,7 +21,7 @@ TEST(Cpg, AmplitudeFollowsTheCriticallyDampedClosedForm) {
   for (int n = 1; n <= 1000; ++n) {
     cpg.Step(dt);
     const double t = n * dt;
-    const double exact = 0.4 - 0.4 * (1 + opt.a * t / 2) * std::exp(-opt.a * t / 2);
+    const double exact = 0.4 - 0.4 * (1 + opt.rate * t / 2) * std::exp(-opt.rate * t / 2);
     for (int i = 0; i < 2; ++i) worst = std::max(worst, std::abs(cpg.amplitudes()(i) - exact));
   }
   EXPECT_LT(worst, 1e-10);

@@ -65,7 +65,7 @@ TEST(Avoidance, TurnsAwayFromTheSideWhoseCurrentDrops) {
   both[1] -= 5e-4;  // and something in front
   EXPECT_GT(Avoid(o, both, free0).c_h, 0.0);
   o.beta_alpha = 10.0;
-  EXPECT_DOUBLE_EQ(Avoid(o, right, free0).alpha_rad, o.max_alpha_rad);  // saturation
+  EXPECT_DOUBLE_EQ(Avoid(o, right, free0).alpha_rad, o.max_alpha_rad());  // saturation
   o.front = FrontTerm::kLiteral;
   EXPECT_NEAR(Avoid(o, free0, free0).c_h, o.beta_h * 2 * free0[1], 1e-15);
 }
@@ -73,6 +73,7 @@ TEST(Avoidance, TurnsAwayFromTheSideWhoseCurrentDrops) {
 TEST(Avoidance, ContrastFrontTermIgnoresACommonScaleOfTheHeadCurrents) {
   AvoidanceOptions o;
   o.beta_f = o.beta_h = 1e3;
+  o.dead_zone = 0.0;
   o.front = FrontTerm::kContrast;
   const Currents ref = {1.7e-3, 1.83e-3, 1.7e-3, -2.6e-3, -2.6e-3};
   Currents scaled = ref, ahead = ref;

@@ -1,4 +1,5 @@
-// The dynamics checks of docs/physics.md section 3 on the AmphiBot chain and a random 10-link chain.
+// The dynamics checks of docs/physics.md section 3 on the AmphiBot chain and a random 10-link
+// chain.
 #include <gtest/gtest.h>
 
 #include "efish/dynamics/algorithms.h"

@@ -149,7 +149,8 @@ TEST(ElectricScene, BadGeometryIsAnInputError) {
       BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(ValidateElectricScene(scene, outside), InputError);
   s.objects.push_back(s.objects[0]);  // two identical objects overlap
-  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}), InputError);
+  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}),
+               InputError);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
-// The sensorimotor part on synthetic currents: the lagged baseline (looming signal) and the
-// latched turn. (The coupled loop itself is tested in test_simulator.cpp.)
-#include "efish/sim/parts.h"
+// The parts built from a scenario: the sensorimotor part's free-space table must be this
+// scenario's, the electric part solves the scenario's electrodes. (The controller's logic is
+// tested in tests/control/test_sensorimotor.cpp, the coupled loop in test_simulator.cpp and
+// test_coupled_loop.cpp.)
 #include "efish/sim/mapping.h"
+#include "efish/sim/parts.h"
 
 #include <gtest/gtest.h>
 
@@ -26,69 +28,6 @@ Scenario ClosedLoop(const std::string& extra) {
       "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + FlatTable() +
           ", front_term: contrast, baseline: lagged, " + extra + "}\n",
       "parts.yaml");
-}
-
-ElectricSample Sample(double t, double i1, double i2, double i3) {
-  return {t, 0.0, {i1, i2, i3, -2.6e-3, -2.6e-3}, 0, 0.0};
-}
-
-ControlReport Feed(ControlPart& part, double t, double i1, double i2, double i3) {
-  const ElectricSample e = Sample(t, i1, i2, i3);
-  return part.Update(t, &e);
-}
-
-constexpr double kTick = 0.05;  // 20 Hz; the gait's period is 1.25 s = 25 ticks
-
-TEST(ControlPart, LaggedBaselineSeesAChangeForOnePeriodOnly) {
-  ControlPart part(ClosedLoop("beta_h: -7000, dead_zone: 0.05"));
-  const double I = 1.7e-3, I2 = 1.8e-3;
-  int n = 0;
-  ControlReport r;
-  for (; n < 100; ++n) r = Feed(part, n * kTick, I, I2, I);
-  EXPECT_NEAR(r.c_h, 0.0, 1e-12);  // steady: nothing ahead
-  EXPECT_EQ(r.command.curvature_rad, 0.0);
-  // I2 drops by 2 % (something ahead) and stays there.
-  double most = 0.0;
-  for (; n < 130; ++n) {
-    r = Feed(part, n * kTick, I, 0.98 * I2, I);
-    most = std::min(most, r.c_h);
-  }
-  // Once the mean has taken the drop in, c_h = beta_h I2_ref (r_ref - r), with the reference
-  // (the mean one period earlier) already holding half a sample interval of the new level:
-  // 0.5 * 0.05 s / 1.25 s = 2 % of the drop.
-  const double r_ref = 2 * I2 / (2 * I), r_now = 2 * 0.98 * I2 / (2 * I);
-  EXPECT_NEAR(most, 0.98 * -7000 * I2 * (r_ref - r_now), 1e-9);
-  // Two periods later the reference has caught up: a constant level is not an obstacle.
-  for (; n < 180; ++n) r = Feed(part, n * kTick, I, 0.98 * I2, I);
-  EXPECT_NEAR(r.c_h, 0.0, 1e-12);
-  EXPECT_EQ(r.command.curvature_rad, 0.0);
-}
-
-TEST(ControlPart, HeldTurnKeepsItsDirectionAndOutlastsTheSignal) {
-  for (const double hold : {0.0, 1.0}) {
-    ControlPart part(
-        ClosedLoop("beta_h: -7000, dead_zone: 0.02, hold_turn_periods: " + std::to_string(hold)));
-    const double I = 1.7e-3, I2 = 1.8e-3;
-    int n = 0;
-    for (; n < 60; ++n) Feed(part, n * kTick, I, I2, I);
-    // The right side drops, the left one rises as much (r = 2 I2 / (I1 + I3) unchanged, so
-    // c_h = 0 and c_f alone steers): turn left, alpha = beta_alpha pi / 2 > 0 ...
-    ControlReport r;
-    for (; n < 90; ++n) r = Feed(part, n * kTick, 1.015 * I, I2, 0.985 * I);
-    ASSERT_NEAR(r.c_h, 0.0, 1e-9);
-    ASSERT_NEAR(r.command.curvature_rad, 0.25 * M_PI / 2, 1e-12);
-    const double turning = r.command.curvature_rad;
-    // ... then the other way round: the paper's law turns right at once, the held turn keeps
-    // turning left.
-    for (int k = 0; k < 30; ++k, ++n) r = Feed(part, n * kTick, 0.985 * I, I2, 1.015 * I);
-    EXPECT_NEAR(r.command.curvature_rad, hold == 0.0 ? -turning : turning, 1e-12);
-    // Symmetric again: the paper's law stops turning once the mean is back inside the dead
-    // zone; the held turn keeps its curvature for one more period, then stops.
-    for (int k = 0; k < 30; ++k, ++n) r = Feed(part, n * kTick, I, I2, I);
-    EXPECT_NEAR(r.command.curvature_rad, hold == 0.0 ? 0.0 : turning, 1e-12) << "hold " << hold;
-    for (int k = 0; k < 30; ++k, ++n) r = Feed(part, n * kTick, I, I2, I);
-    EXPECT_EQ(r.command.curvature_rad, 0.0) << "hold " << hold;
-  }
 }
 
 // The scenario's robot description reaches the electric solve: a longer left electrode e1

@@ -1,5 +1,5 @@
-#include "efish/sim/scenario.h"
 #include "efish/sim/mapping.h"
+#include "efish/sim/scenario.h"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@ namespace efish::control {
 
 void CpgOptions::Validate() const {
   if (joints < 1) throw InputError("cpg: joints must be >= 1");
-  if (!(a > 0 && b > 0 && c > 0)) throw InputError("cpg: rates a, b, c must be positive");
+  if (!(rate > 0)) throw InputError("cpg: cpg_rate must be positive");
   if (!(coupling >= 0)) throw InputError("cpg: coupling must be >= 0");
 }
 
@@ -57,7 +57,7 @@ void Cpg::Derivative(const Eigen::VectorXd& y, Eigen::VectorXd& d) const {
   const auto theta = y.segment(0, n), r = y.segment(n, n), dr = y.segment(2 * n, n);
   const auto x = y.segment(3 * n, n), dx = y.segment(4 * n, n);
   const double nu = y(5 * n), lag = y(5 * n + 1);
-  const double a = options_.a, b = options_.b, w = options_.coupling;
+  const double a = options_.rate, b = options_.rate, w = options_.coupling;
   const double R = command_.amplitude_rad, X = -command_.curvature_rad;
   for (int i = 0; i < n; ++i) {
     double dtheta = 2 * std::numbers::pi * nu;
@@ -70,8 +70,8 @@ void Cpg::Derivative(const Eigen::VectorXd& y, Eigen::VectorXd& d) const {
     d(3 * n + i) = dx(i);
     d(4 * n + i) = b * (b / 4 * (X - x(i)) - dx(i));
   }
-  d(5 * n) = options_.c * (command_.frequency_hz - nu);
-  d(5 * n + 1) = options_.c * (2 * std::numbers::pi * command_.wave_number / n - lag);
+  d(5 * n) = options_.rate * (command_.frequency_hz - nu);
+  d(5 * n + 1) = options_.rate * (2 * std::numbers::pi * command_.wave_number / n - lag);
 }
 
 void Cpg::Step(double h) {

@@ -148,9 +148,11 @@ Currents CorrectCurrents(const Currents& mean, const FreeSpaceTable& table, doub
 }
 
 void AvoidanceOptions::Validate() const {
-  if (!(dead_zone >= 0) || !(max_alpha_rad > 0) || !std::isfinite(beta_f) ||
+  if (!(dead_zone >= 0) || !(max_curvature_deg > 0) || !std::isfinite(beta_f) ||
       !std::isfinite(beta_h) || !std::isfinite(beta_alpha)) {
-    throw InputError("avoidance: gains must be finite, dead_zone >= 0, max_alpha > 0");
+    throw InputError(
+        "control: beta_f, beta_h, beta_alpha must be finite, dead_zone >= 0 and "
+        "max_curvature_deg > 0");
   }
 }
 
@@ -171,8 +173,8 @@ AvoidanceOutput Avoid(const AvoidanceOptions& o, const Currents& Ic, const Curre
     }
   }
   if (std::hypot(out.c_f, out.c_h) < o.dead_zone) return out;
-  out.alpha_rad =
-      std::clamp(o.beta_alpha * std::atan2(out.c_f, out.c_h), -o.max_alpha_rad, o.max_alpha_rad);
+  out.alpha_rad = std::clamp(o.beta_alpha * std::atan2(out.c_f, out.c_h), -o.max_alpha_rad(),
+                             o.max_alpha_rad());
   return out;
 }
 

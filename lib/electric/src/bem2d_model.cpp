@@ -56,8 +56,7 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
   const bem::Mesh& mesh = m.Last();
   ElectricSolution out;
   out.currents_A = bem::ElectrodeCurrents(mesh, m.last, m.gamma, m.options.eta_m);
-  out.conservation_residual_A =
-      bem::ConservationResidual(mesh, m.last, m.gamma, m.options.eta_m);
+  out.conservation_residual_A = bem::ConservationResidual(mesh, m.last, m.gamma, m.options.eta_m);
   out.elements = mesh.size();
   return out;
 }
@@ -68,8 +67,7 @@ std::vector<FieldValue> Bem2dModel::Field(const std::vector<Vec3>& points) const
   const bem::Mesh& mesh = m.Last();
 #pragma omp parallel for schedule(dynamic, 16)
   for (int k = 0; k < static_cast<int>(points.size()); ++k) {
-    const bem::FieldSample f =
-        bem::EvaluateField(mesh, m.last, Vec2(points[k].x(), points[k].y()));
+    const bem::FieldSample f = bem::EvaluateField(mesh, m.last, Vec2(points[k].x(), points[k].y()));
     out[k] = {f.phi, Vec3(f.e.x(), f.e.y(), 0.0)};
   }
   return out;

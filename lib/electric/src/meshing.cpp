@@ -20,8 +20,8 @@ void AddShape(bem::Mesh& mesh, const Shape& shape, bool water_inside, const bem:
     const int n =
         std::max(12, static_cast<int>(std::ceil(2 * kPi * shape.radius / m.element_size)));
     bem::AddCircle(
-        mesh, shape.center, shape.radius, n, water_inside, [&](const Vec2&) { return bc(0); },
-        name, kind, ratio);
+        mesh, shape.center, shape.radius, n, water_inside, [&](const Vec2&) { return bc(0); }, name,
+        kind, ratio);
     return;
   }
   if (auto why = FindSelfIntersection(shape.vertices)) throw InputError(name + ": " + *why);
@@ -47,12 +47,11 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
                                    : o.material == Material::kPerfectConductor
                                        ? bem::BoundaryKind::kFloating
                                        : bem::BoundaryKind::kTransmission;
-    const double ratio = o.material == Material::kFiniteConductor
-                             ? o.conductivity_S_m / s.conductivity_S_m
-                             : 1.0;
+    const double ratio =
+        o.material == Material::kFiniteConductor ? o.conductivity_S_m / s.conductivity_S_m : 1.0;
     AddShape(
-        mesh, o.shape, false, [](int) { return Insulating(); }, m, "object '" + o.name + "'",
-        kind, ratio);
+        mesh, o.shape, false, [](int) { return Insulating(); }, m, "object '" + o.name + "'", kind,
+        ratio);
   }
   const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
   for (std::size_t i = 0; i < s.electrodes.size(); ++i) {

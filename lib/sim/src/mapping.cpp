@@ -65,7 +65,7 @@ Scene SceneOf(const Scenario& s) {
 }
 
 ElectricMeshing MeshingOf(const Scenario& s) {
-  return {s.electric.element_size_m, s.electric.robot_element_size_m};
+  return s.electric.meshing;
 }
 
 Pose2 StartPoseOf(const Scenario& s) {

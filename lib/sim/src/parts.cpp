@@ -128,11 +128,7 @@ SwimPart::~SwimPart() = default;
 void SwimPart::Reset() {
   Impl& m = *impl_;
   const Scenario& sc = m.sc;
-  control::CpgOptions co;
-  co.joints = 2;
-  co.a = co.b = co.c = sc.control.cpg_rate;
-  co.coupling = sc.control.cpg_coupling;
-  m.cpg = std::make_unique<control::Cpg>(co, CommandOf(sc.robot.gait));
+  m.cpg = std::make_unique<control::Cpg>(sc.control.cpg, CommandOf(sc.robot.gait));
   m.s = dyn::State::Zero(m.model);
   m.s.position = Vec3(sc.robot.start.position_m.x(), sc.robot.start.position_m.y(), 0.0);
   m.s.orientation =
@@ -300,18 +296,9 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
     o.schedule.push_back(g);
   }
   o.correction = c.correction;
-  o.baseline = c.baseline == Baseline::kStart       ? control::Baseline::kStart
-               : c.baseline == Baseline::kFreeSpace ? control::Baseline::kFreeSpace
-                                                    : control::Baseline::kLagged;
+  o.baseline = c.baseline;
   o.hold_turn_periods = c.hold_turn_periods;
-  o.avoidance.beta_f = c.beta_f;
-  o.avoidance.beta_h = c.beta_h;
-  o.avoidance.beta_alpha = c.beta_alpha;
-  o.avoidance.dead_zone = c.dead_zone;
-  o.avoidance.max_alpha_rad = DegToRad(c.max_curvature_deg);
-  o.avoidance.front = c.front_term == FrontTermOption::kDeviation ? control::FrontTerm::kDeviation
-                      : c.front_term == FrontTermOption::kLiteral ? control::FrontTerm::kLiteral
-                                                                  : control::FrontTerm::kContrast;
+  o.avoidance = c.avoidance;
   o.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
@@ -323,7 +310,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       table = control::FreeSpaceTable::Load(c.free_space_table);
       CheckTableRecipe(table, c.free_space_table, recipe);
     } else {
-      const double max_deg = std::max(30.0, c.max_curvature_deg);
+      const double max_deg = std::max(30.0, c.avoidance.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);
       fo.samples_per_period = 20;
       table = BuildFreeSpaceTable(geometry, fo);
@@ -331,8 +318,8 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
         table.Save(free_space_out, "free-space table built for this run\n" + recipe);
     }
   }
-  impl_->controller =
-      std::make_unique<control::Sensorimotor>(std::move(o), std::move(table), CommandOf(sc.robot.gait));
+  impl_->controller = std::make_unique<control::Sensorimotor>(std::move(o), std::move(table),
+                                                              CommandOf(sc.robot.gait));
 }
 
 ControlPart::~ControlPart() = default;

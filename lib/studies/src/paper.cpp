@@ -97,7 +97,8 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   model.Check(pose);
   model.Solve(pose);
   const int n = 101;
-  FieldOnGrid(model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}).Save(out / "field" / "field.csv");
+  FieldOnGrid(model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n})
+      .Save(out / "field" / "field.csv");
   WriteJson(out / "field" / "scene.json", SceneJson(model.last_mesh()));
 }
 
@@ -234,15 +235,13 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   return summary;
 }
 
-
 void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
-const std::filesystem::path& dir = options.dir;
+  const std::filesystem::path& dir = options.dir;
   auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {
     return LoadScenario(dir / (name + ".yaml"), set);
   };
   const Scenario straight = load("straight");
-  std::printf(
-      "[paper] fig. 7, 9: straight swim past A and B, and the same swim without objects\n");
+  std::printf("[paper] fig. 7, 9: straight swim past A and B, and the same swim without objects\n");
   RunScenario(straight, out / "straight");
   RunScenario(load("straight", {"objects=[]", "name=straight_free"}), out / "straight_free");
   std::printf("[paper] fig. 8: field around A\n");

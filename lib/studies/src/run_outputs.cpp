@@ -33,8 +33,8 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
   return r;
 }
 
-void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out,
-                     const SimulationResult& r, const nlohmann::json& extra) {
+void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
+                     const nlohmann::json& extra) {
   r.series.Save(out / "timeseries.csv");
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
   // The scene's polygons, for the figures.

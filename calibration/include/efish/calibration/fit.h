@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "efish/calibration/lab_data.h"
+#include "efish/electric/meshing.h"
 
 namespace efish::calibration {
 
@@ -24,7 +25,7 @@ struct CalibrationConfig {
   double loss_scale = 2.0;  ///< in units of the residual's sigma
   double eta_initial_m = 0.01, eta_min_m = 1e-4, eta_max_m = 1.0;
   double relative_sigma = 0.01;  ///< sigma = this * |I| for rows without current_std
-  double conductivity_S_m = 0.04;
+  double conductivity_S_m = kWaterConductivity_S_m;
   double scene_element_m = 0.02, robot_element_m = 0.006;  ///< BEM mesh of the configurations
 
   /// Reads calib.yaml (keys as above, see docs); unknown keys are errors.
@@ -63,7 +64,7 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data);
 /// eta * gain * I2D with relative Gaussian noise and a fraction of gross outliers (x 1.5).
 struct SynthesisOptions {
   int configs = 24;
-  double eta_m = 0.0165;
+  double eta_m = kPaperEta_m;
   std::array<double, 5> gains = {1, 1, 1, 1, 1};
   double noise = 0.01, outliers = 0.0;
   unsigned seed = 1;

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <concepts>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -123,6 +124,13 @@ class Reader {
     if (x != std::floor(x) || std::abs(x) > 1e9)
       Fail(path, "expected an integer, got " + Show(n), n);
     v = static_cast<int>(x);
+  }
+  void Parse(const YAML::Node& n, const std::string& path, std::int64_t& v,
+             const Rule& rule) const {
+    const double x = Number(n, path, rule);
+    if (x != std::floor(x) || std::abs(x) > 9007199254740992.0)  // 2^53: exact in a double
+      Fail(path, "expected an integer, got " + Show(n), n);
+    v = static_cast<std::int64_t>(x);
   }
   void Parse(const YAML::Node& n, const std::string& path, bool& v, const Rule&) const {
     if (!n.IsScalar()) Fail(path, "expected true or false, got " + Show(n), n);

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "efish/core/rules.h"
+
 namespace efish::control {
 
 /// What the CPG is asked to produce (changeable at any instant).
@@ -24,11 +26,18 @@ struct GaitCommand {
 
 struct CpgOptions {
   int joints = 2;
-  double a = 20.0;        ///< amplitude convergence rate [1/s] (time constant 2/a)
-  double b = 20.0;        ///< offset convergence rate [1/s]
-  double c = 20.0;        ///< frequency / phase-lag filter rate [1/s]
+  /// a = b = c: the amplitude and offset convergence rates (time constant 2/a) and the frequency
+  /// / phase-lag filter rate [1/s].
+  double rate = 20.0;
   double coupling = 6.0;  ///< w [1/s]
   void Validate() const;
+
+  /// The scenario keys (in `control`, docs/scenario.md).
+  template <class V>
+  void Visit(V& v) {
+    v("cpg_rate", rate, schema::Positive());
+    v("cpg_coupling", coupling, schema::NonNegative());
+  }
 };
 
 class Cpg {

@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "efish/core/rules.h"
+#include "efish/core/types.h"
+
 namespace efish::control {
 
 inline constexpr int kElectrodes = 5;
@@ -77,18 +80,34 @@ enum class FrontTerm {
   kContrast,
 };
 
+inline const schema::EnumTable<FrontTerm> kFrontTerms = {{"deviation", FrontTerm::kDeviation},
+                                                         {"literal", FrontTerm::kLiteral},
+                                                         {"contrast", FrontTerm::kContrast}};
+
 struct AvoidanceOptions {
-  double beta_f = 1.0;          ///< [1/A] on the left-right difference
-  double beta_h = 1.0;          ///< [1/A] on the front term
-  double beta_alpha = 0.3;      ///< [-] alpha = beta_alpha atan2(c_f, c_h) [rad]
-  double dead_zone = 0.0;       ///< alpha = 0 while hypot(c_f, c_h) < dead_zone
-  double max_alpha_rad = 0.52;  ///< |alpha| saturation (30 deg)
+  double beta_f = 1000.0;           ///< [1/A] on the left-right difference
+  double beta_h = -1000.0;          ///< [1/A]; < 0: an obstacle ahead sends atan2 toward +-pi
+  double beta_alpha = 0.25;         ///< [-] alpha = beta_alpha atan2(c_f, c_h) [rad]
+  double dead_zone = 0.1;           ///< alpha = 0 while hypot(c_f, c_h) < dead_zone
+  double max_curvature_deg = 30.0;  ///< |alpha| saturation [deg]
   FrontTerm front = FrontTerm::kDeviation;
   /// Only a drop of the front signal below its reference steers (deviation / contrast: the
   /// difference is clipped at zero on the free side). Used with a lagged reference, where a
   /// rise only means the robot is turning away.
   bool approach_only = false;
   void Validate() const;
+  double max_alpha_rad() const { return DegToRad(max_curvature_deg); }
+
+  /// The scenario keys (in `control`, docs/scenario.md; approach_only follows the baseline).
+  template <class V>
+  void Visit(V& v) {
+    v("beta_f", beta_f);
+    v("beta_h", beta_h);
+    v("beta_alpha", beta_alpha);
+    v("dead_zone", dead_zone, schema::NonNegative());
+    v("max_curvature_deg", max_curvature_deg, schema::Range(0.0, 90.0));
+    v.Enum("front_term", front, kFrontTerms);
+  }
 };
 
 struct AvoidanceOutput {

@@ -28,6 +28,9 @@ enum class Baseline {
   kFreeSpace,  ///< the free-space table at alpha = 0
   kLagged,     ///< the corrected means one undulation period earlier (a looming signal)
 };
+inline const schema::EnumTable<Baseline> kBaselines = {{"start", Baseline::kStart},
+                                                       {"free_space", Baseline::kFreeSpace},
+                                                       {"lagged", Baseline::kLagged}};
 
 struct SensorimotorOptions {
   bool closed_loop = false;          ///< false: the schedule alone sets the gait

@@ -22,7 +22,7 @@ class Bem2dModel : public ElectricModel {
 
   struct Options {
     ElectricMeshing meshing;
-    double eta_m = 0.0165;  ///< 2-D -> 3-D coefficient [m]
+    double eta_m = kPaperEta_m;  ///< 2-D -> 3-D coefficient [m]
     Method method = Method::kStep;
   };
 

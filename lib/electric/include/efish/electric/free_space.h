@@ -21,8 +21,8 @@ struct FreeSpaceOptions {
   std::vector<double> alphas_deg;  ///< the grid (sorted)
   int samples_per_period = 40;     ///< even, so that alpha and -alpha sample mirror shapes
   ElectricMeshing meshing;
-  double conductivity_S_m = 0.04;
-  double eta_m = 0.0165;
+  double conductivity_S_m = kWaterConductivity_S_m;
+  double eta_m = kPaperEta_m;
 };
 
 /// Steady CPG joint angles at phase phi (of joint 1): q_i = -alpha + A cos(phi - 2 pi k i / N).

@@ -7,15 +7,27 @@
 #include <string>
 
 #include "efish/bem/mesh.h"
+#include "efish/core/rules.h"
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
 
 namespace efish {
 
+/// The 2-D -> 3-D coefficient eta [m]: the paper's 16.5, read as millimetres (docs/physics.md
+/// section 2).
+inline constexpr double kPaperEta_m = 0.0165;
+
 /// Element sizes of the 2-D electric model.
 struct ElectricMeshing {
   double scene_element_m = 0.01;   ///< tank walls and objects
   double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
+
+  /// The scenario keys (in `electric`, docs/scenario.md).
+  template <class V>
+  void Visit(V& v) {
+    v("element_size_m", scene_element_m, schema::Positive());
+    v("robot_element_size_m", robot_element_m, schema::Positive());
+  }
 };
 
 /// Tank + objects + free-standing electrodes (the part that never moves). The free-standing

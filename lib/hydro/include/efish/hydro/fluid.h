@@ -1,5 +1,5 @@
-// Fluid forces on a chain of rigid links (docs/physics.md section 4; Boyer et al. 2008, Porez et al.
-// 2014): Lighthill's large-amplitude elongated-body theory (reactive) + Taylor-like drag
+// Fluid forces on a chain of rigid links (docs/physics.md section 4; Boyer et al. 2008, Porez et
+// al. 2014): Lighthill's large-amplitude elongated-body theory (reactive) + Taylor-like drag
 // (resistive). Each link carries slices (planar cross-sections) along its body x axis (the
 // backbone, t = +x toward the nose, n = +y lateral, b = +z vertical).
 //

@@ -12,13 +12,16 @@
 
 namespace efish {
 
+/// The water of the Electro-AmphiBot's tank: gamma [S/m] (docs/physics.md section 1).
+inline constexpr double kWaterConductivity_S_m = 0.04;
+
 /// A closed 2-D shape: a circle or a simple polygon (either orientation).
 struct Shape {
   enum class Kind { kCircle, kPolygon };
   Kind kind = Kind::kPolygon;
-  Vec2 center = Vec2::Zero();    ///< circle centre [m]
-  double radius = 0.0;           ///< circle radius [m]
-  std::vector<Vec2> vertices;    ///< polygon vertices [m]
+  Vec2 center = Vec2::Zero();  ///< circle centre [m]
+  double radius = 0.0;         ///< circle radius [m]
+  std::vector<Vec2> vertices;  ///< polygon vertices [m]
 
   static Shape Circle(const Vec2& center, double radius);
   static Shape Polygon(std::vector<Vec2> vertices);
@@ -58,7 +61,7 @@ struct SceneElectrode {
 };
 
 struct Scene {
-  double conductivity_S_m = 0.04;  ///< the water's gamma [S/m]
+  double conductivity_S_m = kWaterConductivity_S_m;  ///< the water's gamma [S/m]
   /// The insulating tank (water inside); none: unbounded water.
   std::optional<Shape> tank;
   std::vector<SceneObject> objects;

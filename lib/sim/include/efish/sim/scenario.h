@@ -3,14 +3,19 @@
 // scenario (all defaults visible) beside its outputs.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "efish/core/types.h"
 #include "efish/config/schema.h"
+#include "efish/control/cpg.h"
 #include "efish/control/pd.h"
+#include "efish/control/sensing.h"
+#include "efish/control/sensorimotor.h"
+#include "efish/core/types.h"
+#include "efish/electric/meshing.h"
 #include "efish/hydro/fluid.h"
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
@@ -20,9 +25,9 @@ namespace efish {
 inline constexpr int kScenarioSchemaVersion = 1;
 
 struct WaterOptions {
-  double conductivity_S_m = 0.04;          ///< gamma [S/m]
-  double density_kg_m3 = 1000.0;           ///< rho [kg/m^3]
-  double kinematic_viscosity_m2_s = 1e-6;  ///< nu [m^2/s]
+  double conductivity_S_m = kWaterConductivity_S_m;  ///< gamma [S/m]
+  double density_kg_m3 = 1000.0;                     ///< rho [kg/m^3]
+  double kinematic_viscosity_m2_s = 1e-6;            ///< nu [m^2/s]
 
   template <class V>
   void Visit(V& v) {
@@ -58,10 +63,9 @@ inline const schema::EnumTable<ObjectShape> kObjectShapes = {{"circle", ObjectSh
                                                              {"rectangle", ObjectShape::kRectangle},
                                                              {"polygon", ObjectShape::kPolygon}};
 
-inline const schema::EnumTable<Material> kMaterials = {
-    {"insulating", Material::kInsulating},
-    {"conducting", Material::kPerfectConductor},
-    {"conductive", Material::kFiniteConductor}};
+inline const schema::EnumTable<Material> kMaterials = {{"insulating", Material::kInsulating},
+                                                       {"conducting", Material::kPerfectConductor},
+                                                       {"conductive", Material::kFiniteConductor}};
 
 /// A fixed object in the tank. `conducting` = perfect conductor at a floating potential;
 /// `conductive` = finite conductivity `conductivity_S_m`.
@@ -202,10 +206,9 @@ struct ElectrodeBodyOptions {
 };
 
 struct ElectricOptions {
-  double eta_m = 0.0165;                         ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
-  double rate_hz = 20.0;                         ///< electric solves per second of simulated time
-  double element_size_m = 0.01;                  ///< target element length on walls and objects [m]
-  double robot_element_size_m = 0.004;           ///< target element length on the robot skin [m]
+  double eta_m = kPaperEta_m;  ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
+  double rate_hz = 20.0;       ///< electric solves per second of simulated time
+  ElectricMeshing meshing;     ///< element sizes (keys element_size_m, robot_element_size_m)
   std::vector<ElectrodeBodyOptions> electrodes;  ///< free-standing electrodes (besides the robot's)
   /// 0: each electric solve is used at once (sequential). 1: the solve runs in a worker thread
   /// in parallel with the swimming integration and its currents reach the controller one
@@ -216,8 +219,7 @@ struct ElectricOptions {
   void Visit(V& v) {
     v("eta_m", eta_m, schema::Positive());
     v("rate_hz", rate_hz, schema::Positive());
-    v("element_size_m", element_size_m, schema::Positive());
-    v("robot_element_size_m", robot_element_size_m, schema::Positive());
+    meshing.Visit(v);
     v("electrodes", electrodes);
     v("pipeline_depth", pipeline_depth, schema::Range(0, 1));
   }
@@ -254,36 +256,22 @@ struct ScheduleStep {
 enum class ControlMode { kOpenLoop, kClosedLoop };
 inline const schema::EnumTable<ControlMode> kControlModes = {
     {"open_loop", ControlMode::kOpenLoop}, {"closed_loop", ControlMode::kClosedLoop}};
-enum class FrontTermOption { kDeviation, kLiteral, kContrast };
-enum class Baseline { kStart, kFreeSpace, kLagged };
-inline const schema::EnumTable<Baseline> kBaselines = {{"start", Baseline::kStart},
-                                                       {"free_space", Baseline::kFreeSpace},
-                                                       {"lagged", Baseline::kLagged}};
-inline const schema::EnumTable<FrontTermOption> kFrontTerms = {
-    {"deviation", FrontTermOption::kDeviation},
-    {"literal", FrontTermOption::kLiteral},
-    {"contrast", FrontTermOption::kContrast}};
-
 /// Locomotion control and the sensorimotor loop (docs/control.md).
 struct ControlOptions {
   ControlMode mode = ControlMode::kOpenLoop;
-  std::vector<ScheduleStep> schedule;               ///< open loop: gait changes over time
-  control::PdGains pd;  ///< the joints' PD gains (keys kp, kd, max_torque_Nm)
-  double cpg_rate = 20.0;        ///< CPG amplitude/offset/filter rates a = b = c [1/s]
-  double cpg_coupling = 6.0;     ///< [1/s]
-  bool correction = true;        ///< curvature correction with the free-space table
-  std::string free_space_table;  ///< CSV; empty = built for the gait at the start of the run
-  double beta_f = 1000.0;        ///< [1/A]
-  double beta_h = -1000.0;       ///< [1/A]; < 0: an obstacle ahead sends atan2 toward +-pi
-  double beta_alpha = 0.25;      ///< [-]
-  double dead_zone = 0.1;        ///< on hypot(c_f, c_h)
-  double max_curvature_deg = 30.0;
-  FrontTermOption front_term = FrontTermOption::kDeviation;
+  std::vector<ScheduleStep> schedule;  ///< open loop: gait changes over time
+  control::PdGains pd;                 ///< the joints' PD gains (keys kp, kd, max_torque_Nm)
+  control::CpgOptions cpg;             ///< the CPG's rates (keys cpg_rate, cpg_coupling)
+  bool correction = true;              ///< curvature correction with the free-space table
+  std::string free_space_table;        ///< CSV; empty = built for the gait at the start of the run
+  /// The avoidance law (keys beta_f, beta_h, beta_alpha, dead_zone, max_curvature_deg,
+  /// front_term; docs/control.md).
+  control::AvoidanceOptions avoidance;
   /// Reference of the front current in c_h: the corrected mean currents of the first full
   /// period (`start`), the free-space table at alpha = 0 (`free_space`), or the corrected mean
   /// currents one undulation period earlier (`lagged`: c_h then measures the change over the
   /// last period, a looming signal that walls behind or around do not bias).
-  Baseline baseline = Baseline::kStart;
+  control::Baseline baseline = control::Baseline::kStart;
   /// 0: the paper's law at every tick. > 0: a turn, once started, keeps its direction (its sign
   /// is latched) and its last curvature for this many undulation periods after the signals fall
   /// back inside the dead zone (no left-right chatter in front of a wall).
@@ -294,17 +282,11 @@ struct ControlOptions {
     v.Enum("mode", mode, kControlModes);
     v("schedule", schedule);
     pd.Visit(v);
-    v("cpg_rate", cpg_rate, schema::Positive());
-    v("cpg_coupling", cpg_coupling, schema::NonNegative());
+    cpg.Visit(v);
     v("correction", correction);
     v("free_space_table", free_space_table);
-    v("beta_f", beta_f);
-    v("beta_h", beta_h);
-    v("beta_alpha", beta_alpha);
-    v("dead_zone", dead_zone, schema::NonNegative());
-    v("max_curvature_deg", max_curvature_deg, schema::Range(0.0, 90.0));
-    v.Enum("front_term", front_term, kFrontTerms);
-    v.Enum("baseline", baseline, kBaselines);
+    avoidance.Visit(v);
+    v.Enum("baseline", baseline, control::kBaselines);
     v("hold_turn_periods", hold_turn_periods, schema::Range(0.0, 100.0));
   }
 };
@@ -332,8 +314,8 @@ struct NetworkOptions {
   double startup_timeout_s = 120.0;
   /// stop: write the outputs and end the run; wait: keep asking until the peer is back.
   PeerLoss on_peer_loss = PeerLoss::kStop;
-  double max_message_bytes = 1048576;  ///< larger messages get a `too_large` error reply
-  bool autostart = true;               ///< false: the swimming service waits for `start`
+  std::int64_t max_message_bytes = 1048576;  ///< larger messages get a `too_large` error reply
+  bool autostart = true;                     ///< false: the swimming service waits for `start`
 
   template <class V>
   void Visit(V& v) {

@@ -17,8 +17,8 @@ nlohmann::json SceneJson(const bem::Mesh& mesh);
 
 /// Writes a run's outputs into `out` (`extra` entries are added to summary.json) and prints its
 /// one-line summary.
-void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out,
-                     const SimulationResult& r, const nlohmann::json& extra);
+void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
+                     const nlohmann::json& extra);
 
 /// Runs one scenario with a progress line and writes its outputs into `out`.
 SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out);

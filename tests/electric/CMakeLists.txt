@@ -1,0 +1,1 @@
+efish_test(electric SOURCES test_bem2d_model.cpp DEPS efish::electric LABELS unit)

@@ -1,0 +1,86 @@
+// The 2-D electric model behind the ElectricModel interface: the step path against the dense
+// reference, the field against the currents' own solve, and the checks.
+#include "efish/electric/bem2d_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/core/error.h"
+
+namespace efish {
+namespace {
+
+Scene TankWithCylinder() {
+  Scene s;
+  s.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.8));
+  s.objects.push_back({"A", Shape::Circle(Vec2(0.0, -0.12), 0.04)});
+  return s;
+}
+
+Bem2dModel::Options Coarse(Bem2dModel::Method method) {
+  Bem2dModel::Options o;
+  o.meshing = {0.02, 0.008};
+  o.method = method;
+  return o;
+}
+
+TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
+  Bem2dModel dense(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
+  Bem2dModel step(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
+  for (int k = 0; k < 4; ++k) {
+    const RobotPose pose{Pose2{Vec2(-0.1 + 0.05 * k, 0.02 * k), 0.1 * k}, {0.3, -0.2 * k}};
+    const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose);
+    ASSERT_EQ(a.elements, b.elements);
+    ASSERT_EQ(a.currents_A.size(), 5u);
+    for (int i = 0; i < 5; ++i)
+      EXPECT_NEAR(b.currents_A[i], a.currents_A[i], 1e-9 * std::abs(a.currents_A[i])) << k;
+    // A closed insulating tank conserves current.
+    double largest = 0.0;
+    for (double I : a.currents_A) largest = std::max(largest, std::abs(I));
+    EXPECT_LT(std::abs(a.conservation_residual_A), 1e-3 * largest);
+  }
+}
+
+TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
+  Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
+  Bem2dModel a(TankWithCylinder(), RobotGeometry{}, o);
+  o.eta_m *= 2;
+  Bem2dModel b(TankWithCylinder(), RobotGeometry{}, o);
+  const RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.0}, {0.0, 0.0}};
+  const ElectricSolution sa = a.Solve(pose), sb = b.Solve(pose);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(sb.currents_A[i], 2 * sa.currents_A[i], 1e-12);
+  EXPECT_GT(sa.currents_A[1], 0.0);  // into the -5 V nose electrode
+  EXPECT_LT(sa.currents_A[3], 0.0);  // out of the +5 V fin electrode
+  // In the water the field is finite; inside the insulating cylinder it is not defined.
+  const auto f = a.Field({Vec3(0.3, 0.3, 0.0), Vec3(0.0, -0.12, 0.0)});
+  EXPECT_TRUE(std::isfinite(f[0].phi_V) && f[0].e_V_m.allFinite());
+  EXPECT_TRUE(std::isnan(f[1].phi_V));
+  EXPECT_EQ(f[0].e_V_m.z(), 0.0);
+}
+
+TEST(Bem2dModel, CheckRefusesARobotAcrossTheScene) {
+  Bem2dModel m(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
+  EXPECT_NO_THROW(m.Check(RobotPose{Pose2{Vec2(0.2, 0.1), 0.0}, {0, 0}}));
+  EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.1, -0.12), 0.0}, {0, 0}}), InputError);
+  EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.6, 0.0), 0.0}, {0, 0}}), InputError);
+}
+
+TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
+  Scene s;  // unbounded water, two electrodes
+  s.electrodes.push_back({"a", Vec2(-0.1, 0.0), 0.01, 1.0});
+  s.electrodes.push_back({"b", Vec2(0.1, 0.0), 0.01, -1.0});
+  Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
+  o.meshing.scene_element_m = 0.001;
+  o.eta_m = 1.0;  // per metre of depth
+  Bem2dModel m(s, std::nullopt, o);
+  const ElectricSolution sol = m.Solve(std::nullopt);
+  ASSERT_EQ(sol.currents_A.size(), 7u);  // ids 0-4 are the robot's (absent), 5 and 6 these
+  // Two cylinders at +-1 V: conductance per metre pi gamma / arccosh(d / 2a) (docs/physics.md 2).
+  const double expected = 2.0 * kPi * s.conductivity_S_m / std::acosh(0.2 / 0.02);
+  EXPECT_NEAR(-sol.currents_A[5], expected, 5e-3 * expected);
+  EXPECT_NEAR(sol.currents_A[6], expected, 5e-3 * expected);
+}
+
+}  // namespace
+}  // namespace efish

@@ -1,0 +1,89 @@
+// The one coupled loop with stand-in links (to isolate the loop from the electric and control
+// parts).
+#include "efish/sim/coupled_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "efish/sim/scenario.h"
+
+namespace efish {
+namespace {
+
+// Records what the loop asks; answers with fixed currents.
+class FakeElectric : public ElectricLink {
+ public:
+  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+    asked.push_back(body ? body->t_s : -1.0);
+    if (!body) return std::nullopt;
+    return ElectricSample{body->t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
+  }
+  void Finish() override { ++finished; }
+  std::vector<double> asked;
+  int finished = 0;
+};
+
+class FakeControl : public ControlLink {
+ public:
+  ControlReport Update(const BodySample& body, const control::GaitCommand& gait,
+                       const ElectricSample* solved) override {
+    ticks.push_back(body.t_s);
+    with_currents += solved ? 1 : 0;
+    ControlReport r;
+    r.command = gait;
+    r.command.curvature_rad = 0.1;  // the loop must hand this to the CPG
+    return r;
+  }
+  std::vector<double> ticks;
+  int with_currents = 0;
+};
+
+Scenario Open(const std::string& extra = "") {
+  return ParseScenario("schema_version: 1\nsimulation: {duration_s: 0.5}\n" + extra, "loop.yaml");
+}
+
+TEST(CoupledLoop, TicksAtTheElectricRateAndCountsTheSolves) {
+  SwimPart swim(Open());
+  FakeElectric electric;
+  FakeControl control;
+  CoupledLoop loop(swim, electric, control);
+  int after = 0;
+  LoopHooks hooks;
+  hooks.after_tick = [&](const TickInfo& t) {
+    ++after;
+    EXPECT_EQ(t.solve_s, 0.25);
+  };
+  loop.Run(hooks);
+  // 0.5 s at 20 Hz: ticks at 0, 0.05, ..., 0.5.
+  ASSERT_EQ(control.ticks.size(), 11u);
+  EXPECT_DOUBLE_EQ(control.ticks.back(), 0.5);
+  EXPECT_EQ(after, 11);
+  EXPECT_EQ(control.with_currents, 11);
+  EXPECT_EQ(electric.finished, 1);
+  const SimulationResult r = loop.Result();
+  EXPECT_EQ(r.electric_solves, 11);
+  EXPECT_EQ(r.elements, 321);
+  EXPECT_DOUBLE_EQ(r.electric_time_s, 11 * 0.25);
+  EXPECT_EQ(r.end_reason, "time limit");
+  EXPECT_EQ(r.series.rows(), 11u);
+  // The command reached the CPG.
+  EXPECT_DOUBLE_EQ(swim.command().curvature_rad, 0.1);
+}
+
+TEST(CoupledLoop, BeforeTickCanStopTheRun) {
+  SwimPart swim(Open());
+  FakeElectric electric;
+  FakeControl control;
+  CoupledLoop loop(swim, electric, control);
+  int calls = 0;
+  LoopHooks hooks;
+  hooks.before_tick = [&] { return ++calls <= 3; };
+  loop.Run(hooks);
+  EXPECT_EQ(control.ticks.size(), 3u);
+  EXPECT_EQ(loop.Result().series.rows(), 3u);
+}
+
+}  // namespace
+}  // namespace efish
