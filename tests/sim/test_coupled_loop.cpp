@@ -1,5 +1,5 @@
 // The one coupled loop with stand-in links (to isolate the loop from the electric and control
-// parts).
+// parts), and the swimming part's contact checks on the scene's exact shapes.
 #include "efish/sim/coupled_loop.h"
 
 #include <gtest/gtest.h>
@@ -83,6 +83,32 @@ TEST(CoupledLoop, BeforeTickCanStopTheRun) {
   loop.Run(hooks);
   EXPECT_EQ(control.ticks.size(), 3u);
   EXPECT_EQ(loop.Result().series.rows(), 3u);
+}
+
+// Contacts use the exact circle, not the chords of its mesh: a robot whose side enters the
+// cylinder by 1 mm touches it whatever the element size. The robot heads 15 deg, so its side
+// meets the circle at 105 deg, halfway between two vertices of the 12-chord mesh of a coarse
+// element size (those chords stop 1.7 mm short of the circle there: they would miss it).
+Scenario SideAgainstCylinder(double overlap_m, double element_m) {
+  const double a = DegToRad(15.0), half_width = 0.02, radius = 0.05;
+  const Vec2 t(std::cos(a), std::sin(a)), left(-std::sin(a), std::cos(a));
+  const Vec2 c = -0.07 * t - (half_width + radius - overlap_m) * left;
+  return Open(
+      "robot: {start: {position_m: [0.0, 0.0], heading_deg: 15}}\n"
+      "objects: [{name: A, shape: circle, center_m: [" +
+      std::to_string(c.x()) + ", " + std::to_string(c.y()) +
+      "], radius_m: 0.05}]\nelectric: {element_size_m: " + std::to_string(element_m) + "}\n");
+}
+
+TEST(SwimPart, ContactIsCheckedOnTheExactCircle) {
+  for (const double h : {0.05, 0.002}) {
+    SwimPart swim(SideAgainstCylinder(1e-3, h));
+    const SwimPart::Tick tick = swim.BeginTick();
+    EXPECT_FALSE(tick.run_ended);
+    EXPECT_EQ(tick.contact, "object 'A'") << "element size " << h;
+    SwimPart clear(SideAgainstCylinder(-1e-3, h));  // 1 mm apart
+    EXPECT_EQ(clear.BeginTick().contact, "") << "element size " << h;
+  }
 }
 
 }  // namespace

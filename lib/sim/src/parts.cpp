@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "efish/control/pd.h"
 #include "efish/core/error.h"
@@ -27,15 +28,16 @@ std::vector<std::string> Columns() {
   return c;
 }
 
-// A loaded table must have been built for this robot, gait and water: its "built for:" line must
-// be this scenario's. A table that does not say (made by hand or by another tool) is used, with a
-// warning that it cannot be checked.
+// A loaded table must have been built for this robot, gait and water: its
+// "built for:" line must be this scenario's. A table that does not say (made by
+// hand or by another tool) is used, with a warning that it cannot be checked.
 void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& path,
                       const std::string& recipe) {
   for (const std::string& note : table.notes()) {
     if (note.rfind(kRecipePrefix, 0) != 0) continue;
     if (note == recipe) return;
-    // Name the parts that differ ("; "-separated: robot, electrodes, gait, mesh, water, eta).
+    // Name the parts that differ ("; "-separated: robot, electrodes, gait,
+    // mesh, water, eta).
     auto parts = [](const std::string& line) {
       std::vector<std::string> out;
       std::size_t from = 0;
@@ -58,7 +60,8 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
                      " (make one with: efish table free-space --scenario SCENARIO.yaml)");
   }
   std::fprintf(stderr,
-               "efish: warning: control.free_space_table %s has no 'built for:' line; its robot, "
+               "efish: warning: control.free_space_table %s has no 'built "
+               "for:' line; its robot, "
                "gait and water cannot be checked against the scenario\n",
                path.c_str());
 }
@@ -73,9 +76,12 @@ struct SwimPart::Impl {
   RobotGeometry geometry;
   dyn::Model model;
   std::unique_ptr<hydro::Fluid> fluid;
-  std::vector<std::vector<Vec2>> obstacles;  // scene boundaries for contact checks
+  // The scene's exact shapes for the contact checks: the tank (none: unbounded)
+  // and the bodies in the water (objects and free-standing electrodes) with
+  // their names.
+  std::optional<Shape> tank;
+  std::vector<Shape> obstacles;
   std::vector<std::string> obstacle_names;
-  std::vector<Vec2> tank;  // empty = unbounded
   control::PdGains pd;
 
   // Run state.
@@ -105,14 +111,15 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   ho.density = scenario.water.density_kg_m3;
   m.fluid = std::make_unique<hydro::Fluid>(AmphiBotHydro(m.geometry), ho);
   m.fluid->FoldAddedMass(m.model);
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(scenario), MeshingOf(scenario));
-  for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
-    if (scene.boundaries[b].outer) {
-      m.tank = scene.BoundaryVertices(b);
-    } else {
-      m.obstacles.push_back(scene.BoundaryVertices(b));
-      m.obstacle_names.push_back(scene.boundaries[b].name);
-    }
+  const Scene scene = SceneOf(scenario);
+  m.tank = scene.tank;
+  for (const SceneObject& o : scene.objects) {
+    m.obstacles.push_back(o.shape);
+    m.obstacle_names.push_back("object '" + o.name + "'");
+  }
+  for (const SceneElectrode& e : scene.electrodes) {
+    m.obstacles.push_back(Shape::Circle(e.center, e.radius_m));
+    m.obstacle_names.push_back("electrode '" + e.name + "'");
   }
   m.pd = scenario.control.pd;
   m.pd.Validate();
@@ -154,23 +161,23 @@ SwimPart::Tick SwimPart::BeginTick() {
   Impl& m = *impl_;
   Tick tick;
   const Pose2 nose = m.Nose();
-  if (!m.tank.empty() && !PointInPolygon(nose.position, m.tank)) {
+  if (m.tank && !m.tank->Contains(nose.position)) {
     m.res.end_reason = "left the tank";
     tick.run_ended = true;
     return tick;
   }
   for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
-    if (PointInPolygon(nose.position, m.obstacles[o])) {  // the head ran into an object
+    if (m.obstacles[o].Contains(nose.position)) {  // the head ran into an object
       m.res.end_reason = "head inside " + m.obstacle_names[o];
       tick.run_ended = true;
       return tick;
     }
   }
   const TaggedPolygon outline = RobotOutline(m.geometry, nose, {m.s.q(0), m.s.q(1)});
-  if (!m.tank.empty() && PolygonsCross(outline.vertices, m.tank)) tick.contact = "tank";
+  if (m.tank && m.tank->Crosses(outline.vertices)) tick.contact = "tank";
   for (std::size_t o = 0; o < m.obstacles.size() && tick.contact.empty(); ++o) {
-    if (PolygonsCross(outline.vertices, m.obstacles[o]) ||
-        PointInPolygon(m.obstacles[o][0], outline.vertices)) {
+    if (m.obstacles[o].Crosses(outline.vertices) ||
+        PointInPolygon(m.obstacles[o].BoundaryPoint(), outline.vertices)) {
       tick.contact = m.obstacle_names[o];
     }
   }
@@ -193,7 +200,7 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   const Pose2 nose = m.Nose();
   m.path += (nose.position - m.last_nose).norm();
   m.last_nose = nose.position;
-  const double wall = m.tank.empty() ? std::nan("") : DistanceToPolygon(nose.position, m.tank);
+  const double wall = m.tank ? m.tank->DistanceToBoundary(nose.position) : std::nan("");
   const control::GaitCommand& c = m.cpg->command();
   std::vector<double> row = {time(),
                              nose.position.x(),
@@ -222,7 +229,8 @@ bool SwimPart::Advance() {
   const double dt = m.sc.simulation.dt_s;
   do {
     const double t = m.n * dt;
-    // Control at the dynamics rate: set points held over the step, then the CPG advances.
+    // Control at the dynamics rate: set points held over the step, then the CPG
+    // advances.
     m.cpg->SetPoints(m.q_d, m.qdot_d);
     control::PdTorques(m.pd, m.q_d, m.qdot_d, m.s.q, m.s.qd, m.tau);
     m.integ->Step(t, dt, m.s);
