@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "efish/studies/paper.h"
+#include "efish/studies/paper_report.h"
 #include "plots.h"
 
 namespace efish::cli {
@@ -12,7 +13,7 @@ namespace efish::cli {
 void AddPaper(CLI::App& app) {
   struct Args {
     std::string out = "out/paper", dir = DataDir("EFISH_PAPER_DIR", "paper", EFISH_PAPER_DIR);
-    bool quick = false;
+    bool quick = false, report_only = false;
     std::string study;
     int runs = 20;
     unsigned seed = 2011;
@@ -28,6 +29,9 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--scenarios", args->dir, "Folder of the paper's scenario files")
       ->capture_default_str();
   cmd->add_flag("--quick", args->quick, "Skip the ten fig. 16 runs (the slowest part)");
+  cmd->add_flag(
+      "--report-only", args->report_only,
+      "Run nothing: measure the report and draw the figures of the runs already in --out");
   cmd->add_option("--study", args->study,
                   "Run one study instead: survival (random starts, closed loop)")
       ->check(CLI::IsMember({"survival"}));
@@ -54,7 +58,8 @@ void AddPaper(CLI::App& app) {
         std::printf("[survival] figure: %s\n", (out / "survival.png").c_str());
       return;
     }
-    studies::RunPaper({dir, args->quick}, out);
+    if (!args->report_only) studies::RunPaper({dir, args->quick}, out);
+    studies::WritePaperReport(out, studies::MeasurePaperReport(out));
     RunPlotScript("paper_figures.py", {out.string()});
     std::printf("[paper] figures and report in %s\n", out.c_str());
   });

@@ -76,8 +76,11 @@ class PaperReport(unittest.TestCase):
         for png in ("fig07_straight_trajectory.png", "fig09_currents_vs_wall_distance.png",
                     "fig13_correction.png", "fig14_corner_avoidance.png"):
             self.assertGreater(os.path.getsize(os.path.join(self.out, png)), 1000, png)
-        # Drawing again over the same folder (its own figures now in it) gives the same report.
+        # Measuring and drawing again over the same folder (its own figures now in it) gives the
+        # same report, and leaves no temporary file.
         before = open(os.path.join(self.out, "report.json")).read()
+        subprocess.run([EFISH, "paper", "--report-only", "--out", self.out], check=True)
+        self.assertEqual(open(os.path.join(self.out, "report.json")).read(), before)
         subprocess.run(["/usr/bin/python3", FIGURES, self.out], check=True)
         self.assertEqual(open(os.path.join(self.out, "report.json")).read(), before)
         self.assertFalse(any(n.endswith(".tmp") for n in os.listdir(self.out)))

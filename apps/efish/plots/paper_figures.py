@@ -1,5 +1,6 @@
-"""Figures 7-16 of the paper and report.{md,json}, from the outputs of `efish paper` (reads only
-the CSV / JSON files it wrote)."""
+"""Figures 7-16 of the paper from the outputs of `efish paper` (reads only the CSV / JSON files it
+wrote). It only draws: the report's quantities are measured in C++ (efish::studies,
+MeasurePaperReport), which writes report.json and report.md."""
 import glob
 import json
 import os
@@ -23,14 +24,6 @@ def save(fig, out, name):
     plt.close(fig)
 
 
-def write_whole(path, text):
-    """Writes text to path through a temporary file, so a failure never leaves half a report."""
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 def trajectory(ax, d, scene, label=None, color="b"):
     draw_scene(ax, scene)
     ax.plot(d["x_m"], d["y_m"], "-", color=color, lw=1, label=label)
@@ -49,11 +42,6 @@ def object_centre(scene, name):
 
 
 def main(out):
-    report = []
-
-    def q(quantity, ours, paper, unit):
-        report.append({"quantity": quantity, "ours": None if ours is None else float(ours), "paper": paper, "unit": unit})
-
     # ---- fig. 7, 9: straight swim ----
     d, scene = load(os.path.join(out, "straight"))
     f, _ = load(os.path.join(out, "straight_free"))
@@ -67,50 +55,8 @@ def main(out):
     # Distance from the nose to the wall ahead (the robot swims along +x toward x = x_max).
     xmax = max(v[0] for b in scene["boundaries"] if b["tank"] for v in b["vertices_m"])
     d_front = xmax - d["x_m"]
-    rel = {i: d[f"Ibar{i}_A"] / f[f"Ibar{i}_A"] - 1 for i in (1, 2, 3)}
     A, B = object_centre(scene, "A"), object_centre(scene, "B")
-
-    # The period mean trails by half a period (~0.1 m at 0.17 m/s) and the side electrodes sit
-    # 65 mm behind the nose, so an object's response peaks ~0.2 m past it: the two objects'
-    # windows split at their midpoint shifted by 0.2 m.
-    split = 0.5 * (A[0] + B[0]) + 0.2
-
-    def drop(i, centre):
-        w = full & ((d["x_m"] < split) if centre[0] < split else (d["x_m"] >= split))
-        return -100 * rel[i][w].min() if w.any() else None
-
-    q("I1 drop near B (left), mean currents", drop(1, B), 15, "%")
-    q("I1 change near A (right)", drop(1, A), 0, "%")
-    q("I3 drop near A (right)", drop(3, A), 10, "%")
-    q("I3 change near B (left)", drop(3, B), 0, "%")
-    q("I2 drop near A", drop(2, A), 8, "%")
-    q("I2 drop near B", drop(2, B), 8, "%")
-    # Wall: in the run without objects, where the mean front current departs by 1 % and by 2 %
-    # from its value 0.5 m from the wall (the paper: noticeable within about 0.2-0.3 m).
     wf = xmax - f["x_m"]
-    ref = np.interp(0.5, wf[::-1], f["Ibar2_A"][::-1])
-    dev = np.abs(f["Ibar2_A"] / ref - 1)
-    for pct in (1, 2):
-        near = [x for x, v in zip(wf, dev) if v > pct / 100 and x < 0.5]
-        q(f"wall effect on mean I2 ({pct} % below its value at d = 0.5 m) from d =",
-          max(near) if near else None, "0.2-0.3", "m")
-    q("mean I2 drop at the wall (last sample, no objects)", 100 * (1 - f["Ibar2_A"][-1] / ref), None, "%")
-    # Undulation ripple: raw current against its centred period mean (the recorded mean trails by
-    # half a period), and what is left of it in the mean (the mean minus its own centred mean).
-    rate = 1.0 / np.median(np.diff(d["t_s"]))
-    win = int(round(PERIOD * rate))
-
-    def centred(x):
-        return np.convolve(x, np.ones(win) / win, mode="same")
-
-    for i in (1, 3):
-        raw, mean = d[f"I{i}_A"], d[f"Ibar{i}_A"]
-        sl = slice(win, len(raw) - win)
-        ripple = 100 * np.max(np.abs(raw[sl] - centred(raw)[sl])) / raw[sl].mean()
-        left = 100 * np.max(np.abs(mean[sl] - centred(mean)[sl])) / mean[sl].mean()
-        q(f"undulation ripple of I{i} (max deviation from its period mean)", ripple, 7, "%")
-        q(f"ripple left in the mean of I{i}", left, None, "%")
-        q(f"ripple reduction by the period mean (I{i})", ripple / max(left, 1e-12), ">= 5 (target)", "x")
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     for ax, i in zip(axes, (1, 2, 3)):
         ax.plot(d_front, d[f"I{i}_A"] * 1e3, lw=0.7, label=f"I{i}")
@@ -170,37 +116,10 @@ def main(out):
     ax.legend(fontsize=7, ncol=3)
     ax.set_title("fig. 11: currents during the preset turn")
     save(fig, out, "fig11_corner_turn_currents.png")
-    # Variation (max - min) of the mean and the corrected I3 over [C, E] (as the target words it: the
-    # mean goes from the straight to the bent body's value, which the correction should remove),
-    # and over [C + one period, E] (once the period mean holds only bent swimming; most of the
-    # curvature step is then already in, so the tank's slow drift weighs more).
-    def variations(d, lo):
-        w = (d["t_s"] >= lo - 1e-9) & (d["t_s"] <= E + 1e-9)
-        return np.ptp(d["Ibar3_A"][w]), np.ptp(d["Ic3_A"][w]), w
-
-    for lo, span in ((C, "between C and E"), (C + PERIOD, "between C + one period and E")):
-        vm, vc, _ = variations(c, lo)
-        q(f"variation of mean I3 {span}", 1e6 * vm, None, "uA")
-        q(f"variation of corrected I3 {span}", 1e6 * vc, None, "uA")
-        q(f"reduction of the I3 variation by the correction ({span})", vm / max(vc, 1e-30),
-          ">= 3 (target)" if lo == C else None, "x")
     free_dir = os.path.join(out, "corner_turn_free")
     cf = None
     if os.path.exists(os.path.join(free_dir, "timeseries.csv")):
         cf = np.genfromtxt(os.path.join(free_dir, "timeseries.csv"), delimiter=",", names=True)
-        vm, vc, _ = variations(cf, C)
-        q("same turn in unbounded water: variation of mean I3 between C and E", 1e6 * vm, None, "uA")
-        q("same turn in unbounded water: variation of corrected I3 between C and E", 1e6 * vc, None, "uA")
-        q("same turn in unbounded water: reduction by the correction", vm / max(vc, 1e-30), ">= 3 (target)", "x")
-        # The body moves the same in both runs (the tank only changes the field), so the tank run's
-        # corrected I3 minus the unbounded run's is the tank's own influence along the path: what
-        # the correction leaves because it is not a curvature effect.
-        n = min(len(c), len(cf))
-        if np.allclose(c["x_m"][:n], cf["x_m"][:n]) and np.allclose(c["y_m"][:n], cf["y_m"][:n]):
-            w = variations(c[:n], C)[2]
-            share = np.ptp((c["Ic3_A"][:n] - cf["Ic3_A"][:n])[w])
-            q("variation between C and E of the tank's influence on corrected I3 (tank - unbounded, same path)",
-              1e6 * share, None, "uA")
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(c["t_s"], c["Ibar3_A"] * 1e3, label="mean I3")
     ax.plot(c["t_s"], c["Ic3_A"] * 1e3, label="corrected I3")
@@ -238,9 +157,6 @@ def main(out):
     trajectory(ax, a, ascene)
     ax.set_title(f'fig. 14: closed-loop corner avoidance ({asum["end_reason"]} at {asum["sim_time_s"]:.1f} s)')
     save(fig, out, "fig14_corner_avoidance.png")
-    q("closed-loop corner scenario: time with the head in the tank", asum["sim_time_s"], ">= 60 (target)", "s")
-    q("closed-loop corner scenario: time the body touched a wall",
-      asum.get("contact_ticks", 0) / asum["electric_rate_hz"], None, "s")
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for i in (1, 2, 3):
         axes[0].plot(a["t_s"], a[f"Ibar{i}_A"] * 1e3, label=f"mean I{i}")
@@ -263,29 +179,13 @@ def main(out):
                   if os.path.isfile(os.path.join(r, "timeseries.csv")))
     if runs:
         fig, axes = plt.subplots(1, 2, figsize=(14, 5.5))
-        surv = {"empty": [], "object": []}
         for r in runs:
             kind = "object" if "object" in os.path.basename(r) else "empty"
             rd, rs = load(r)
-            with open(os.path.join(r, "summary.json")) as fh:
-                s = json.load(fh)
-            surv[kind].append(s["sim_time_s"])
             trajectory(axes[0 if kind == "empty" else 1], rd, rs)
         for ax, kind in zip(axes, ("empty", "object")):
             ax.set_title(f"fig. 16: closed loop, tank {kind}")
         save(fig, out, "fig16_trajectories.png")
-        for kind, v in surv.items():
-            if v:
-                q(f"fig. 16 runs ({kind}): mean time in the tank (60 s max)", np.mean(v), "quite long", "s")
-
-    write_whole(os.path.join(out, "report.json"), json.dumps(report, indent=2) + "\n")
-    lines = ["# Reproduction of the paper's studies", "",
-             "Geometry of the tank, objects and start points: paper/*.yaml (the paper does not give them).", "",
-             "| quantity | ours | paper | unit |", "|---|---|---|---|"]
-    for r in report:
-        ours = "n/a" if r["ours"] is None else f'{r["ours"]:.3g}'
-        lines.append(f'| {r["quantity"]} | {ours} | {r["paper"] if r["paper"] is not None else "-"} | {r["unit"]} |')
-    write_whole(os.path.join(out, "report.md"), "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
