@@ -9,6 +9,7 @@ set(EFISH_TEST_DEFS EFISH_BIN="$<TARGET_FILE:efish>" EFISH_SOURCE_DIR="${PROJECT
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(bem)
+add_subdirectory(bem3d)
 add_subdirectory(model)
 add_subdirectory(electric)
 add_subdirectory(validation)

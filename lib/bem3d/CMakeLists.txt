@@ -1,0 +1,6 @@
+# The 3-D Laplace BEM: triangle surface meshes, closed-form layer potentials, the dense solver
+# with the 2-D boundary kinds, mesh generators (docs/bem3d.md).
+efish_module(bem3d
+  SOURCES src/mesh.cpp src/kernels.cpp src/solver.cpp src/meshes.cpp
+  DEPS efish::bem efish::core
+  PRIVATE_DEPS OpenMP::OpenMP_CXX)

@@ -1,0 +1,43 @@
+// Parametric surface meshes with deterministic refinement (docs/bem3d.md): surfaces of
+// revolution about z cut into latitude rings, so that any prescribed polar angle (an electrode's
+// rim) is a ring of mesh vertices and its edge lies on mesh edges.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "efish/bem3d/mesh.h"
+
+namespace efish::bem3d {
+
+/// The boundary condition of a triangle, from the unit direction of its centroid seen from the
+/// surface's centre and its polar angle about z.
+using BcOfDirection = std::function<ElementBc(const Vec3& direction, double polar_angle)>;
+
+struct RingSurface {
+  Vec3 center = Vec3::Zero();
+  /// The meridian: radius from the axis r(t) and height z(t) for t in [0, pi] (t = 0 and pi are
+  /// the poles, where r = 0).
+  std::function<double(double)> r, z;
+  int rings = 8;  ///< latitude intervals from pole to pole (about pi / h_t)
+  /// Parameter values that must be rings (electrode rims), strictly inside (0, pi).
+  std::vector<double> rims;
+  bool water_inside = false;  ///< a tank (normals outward) or a body (normals inward)
+  BcOfDirection bc;
+  std::string name = "surface";
+  BoundaryKind kind = BoundaryKind::kMixed;
+  double conductivity_ratio = 1.0;
+};
+
+/// Appends the ring surface as one boundary. Each ring k has max(3, round(2 pi r(t_k) / h))
+/// vertices, h the mean meridian step, so the triangles stay close to equilateral; neighbouring
+/// rings are joined by a zipper of triangles.
+int AddRingSurface(Mesh& mesh, const RingSurface& surface);
+
+/// A sphere of radius a: r = a sin t, z = a cos t (t the polar angle).
+RingSurface Sphere(const Vec3& center, double radius, int rings);
+/// A prolate spheroid with semi-axis a along z and b < a across: r = b sin t, z = a cos t.
+RingSurface Spheroid(const Vec3& center, double a, double b, int rings);
+
+}  // namespace efish::bem3d

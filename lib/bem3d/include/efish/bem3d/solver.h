@@ -1,0 +1,66 @@
+// The 3-D Laplace BEM with piecewise-constant densities on flat triangles and centroid
+// collocation (docs/bem3d.md), the 3-D counterpart of efish/bem/solver.h:
+//   1/2 phi_l + sum_m H_lm phi_m - sum_m G_lm q_m [- C] = phi_inc(x_l),
+// G_lm and H_lm the single and double layers of triangle m at the centroid of l (closed forms,
+// efish/bem3d/kernels.h). Boundary kinds as in 2-D: Dirichlet / Neumann triangles, floating
+// perfect conductors (one unknown potential, zero net current), finite-conductivity bodies (a
+// second BIE inside), a closed tank or unbounded water. Currents come out in amperes.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "efish/bem3d/mesh.h"
+
+namespace efish::bem3d {
+
+/// An applied potential, harmonic everywhere (unbounded water only).
+using IncidentField3 = std::function<double(const Vec3&)>;
+
+/// Unbounded water: what holds at infinity.
+enum class Infinity {
+  kZeroCurrent,  ///< the potential there is unknown and the currents sum to zero (an isolated
+                 ///< robot; the 2-D model's only choice)
+  kGrounded,     ///< the potential there is 0 and current may flow to infinity (one electrode)
+};
+
+struct SolveOptions3 {
+  IncidentField3 incident;
+  Infinity infinity = Infinity::kZeroCurrent;
+};
+
+/// The unknowns, numbered as in 2-D: per triangle its primary unknown (q on Dirichlet and
+/// floating triangles, phi elsewhere) then, on transmission bodies, its flux; per floating
+/// boundary its potential; then the constant C (potential at infinity, or the gauge of a closed
+/// tank without Dirichlet data).
+struct Layout3 {
+  std::vector<int> primary, transmission, floating;
+  int constant = -1;
+  bool gauge = false;
+  int size = 0;
+  static Layout3 Of(const Mesh& mesh, const SolveOptions3& options);
+};
+
+struct Solution3 {
+  Eigen::VectorXd phi;  ///< per triangle [V]
+  Eigen::VectorXd q;    ///< dphi/dn per triangle (water side, n out of the water) [V/m]
+  std::vector<double> floating_potential;  ///< per boundary (NaN unless floating)
+  double constant = 0.0;                   ///< C
+};
+
+/// Assembles (in parallel) and solves by dense LU: the reference path.
+Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options = {});
+
+/// Current into each electrode I_i = -gamma sum_{m in e_i} q_m A_m [A].
+std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution3& s, double conductivity);
+/// -gamma sum over all triangles of q_m A_m [A]: zero for exact conservation in a closed tank.
+double ConservationResidual(const Mesh& mesh, const Solution3& s, double conductivity);
+/// The current through boundary b (into the body) [A].
+double BoundaryCurrent(const Mesh& mesh, const Solution3& s, double conductivity, int b);
+
+/// The potential at a point of the water (not on the surface).
+double PotentialInWater(const Mesh& mesh, const Solution3& s, const Vec3& x,
+                        const SolveOptions3& options = {});
+
+}  // namespace efish::bem3d
