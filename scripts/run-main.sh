@@ -9,6 +9,7 @@ build/bin/efish --version
 build/bin/efish run scenarios/default.yaml --out "$out/run"
 build/bin/efish currents scenarios/default.yaml --field -1:1:161,-0.75:0.75:121 --out "$out"
 build/bin/efish convergence bem --out "$out/convergence"
+build/bin/efish convergence bem3d --out "$out/convergence"
 build/bin/efish validate dynamics --out "$out/validate"
 build/bin/efish validate hydro --out "$out/validate"
 echo "main job: outputs in $out/"

@@ -1,1 +1,2 @@
 efish_test(validation_bem SOURCES test_bem_convergence.cpp DEPS efish::validation LABELS convergence)
+efish_test(validation_bem3d SOURCES test_bem3d_convergence.cpp DEPS efish::validation LABELS convergence)

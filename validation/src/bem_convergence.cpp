@@ -248,14 +248,20 @@ std::vector<Case> AnalyticCases() {
 // rank one, so quadratic nodal values of cos(theta) data come out exact) and gets no order.
 constexpr double kRoundOff = 1e-8;
 
-void Finish(CaseStudy& s, const std::vector<double>& h) {
+}  // namespace
+
+void FinishStudy(CaseStudy& s, const std::vector<double>& h,
+                 const std::vector<std::string>& eligible) {
   const std::vector<double>* e = nullptr;
   if (s.order_quantity == "potential") e = &s.error_potential;  // preset by the case
+  auto allowed = [&](const std::string& name) {
+    return eligible.empty() || std::find(eligible.begin(), eligible.end(), name) != eligible.end();
+  };
   if (!e)
     for (auto [v, name] : {std::pair{&s.error_potential, "potential"},
                            {&s.error_flux, "flux"},
                            {&s.error_current, "current"}}) {
-      if (!v->empty() && (!e || v->back() > e->back())) {
+      if (!v->empty() && allowed(name) && (!e || v->back() > e->back())) {
         e = v;
         s.order_quantity = name;
       }
@@ -270,8 +276,6 @@ void Finish(CaseStudy& s, const std::vector<double>& h) {
   s.orders_pairwise = study.PairwiseOrders();
   s.order_fitted = study.FittedOrder(h.size() >= 3 ? h.size() - 3 : 0);
 }
-
-}  // namespace
 
 std::vector<CaseStudy> RunBemConvergence(const BemConvergenceOptions& options) {
   std::vector<CaseStudy> out;
@@ -299,7 +303,7 @@ std::vector<CaseStudy> RunBemConvergence(const BemConvergenceOptions& options) {
         if (has_q) s.error_flux.push_back(e.q);
         if (c.current_electrode >= 0) s.error_current.push_back(e.current);
       }
-      Finish(s, h);
+      FinishStudy(s, h);
       out.push_back(std::move(s));
     }
   }
@@ -307,7 +311,7 @@ std::vector<CaseStudy> RunBemConvergence(const BemConvergenceOptions& options) {
     CaseStudy s = RobotManufacturedStudy(options.levels_robot);
     std::vector<double> h;
     for (int n : s.n) h.push_back(1.0 / n);
-    Finish(s, h);
+    FinishStudy(s, h);
     out.push_back(std::move(s));
   }
   return out;
@@ -339,17 +343,18 @@ nlohmann::json ToJson(const std::vector<CaseStudy>& cases) {
   return j;
 }
 
-std::string ToMarkdown(const std::vector<CaseStudy>& cases) {
+std::string ToMarkdown(const std::vector<CaseStudy>& cases, const std::string& title,
+                       const std::string& levels, const std::string& note) {
   std::ostringstream os;
-  os << "# BEM convergence report\n\n"
+  os << "# " << title << "\n\n"
      << "Errors are relative: potential / (E0 a) or / V, flux / E0 or / its scale, current / "
         "|exact|.\n"
-     << "`n` = elements on the main circle (the tank has twice as many). Orders are fitted by "
-        "least\n"
+     << levels << ". Orders are fitted by least\n"
      << "squares over the three finest levels, on the quantity with the largest error. Expected:\n"
      << "constant elements 2, quadratic 3 (pass: observed > expected - 0.1). A case whose errors "
         "all\n"
      << "stay below 1e-8 is exact to round-off (no order).\n\n"
+     << (note.empty() ? "" : note + "\n\n")
      << "| case | element | fitted on | observed order | expected | pass "
         "|\n|---|---|---|---|---|---|\n";
   for (const auto& c : cases) {

@@ -11,8 +11,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main(src, dst):
     with open(src) as f:
         cases = json.load(f)["cases"]
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5), sharey=True)
-    for ax, element in zip(axes, ["constant", "quadratic"]):
+    elements = [e for e in ("constant", "quadratic") if any(c["element"] == e for c in cases)]
+    fig, axes = plt.subplots(1, len(elements), figsize=(6.5 * len(elements), 5.5), sharey=True,
+                             squeeze=False)
+    axes = axes[0]
+    for ax, element in zip(axes, elements):
         for c in cases:
             if c["element"] != element:
                 continue
@@ -22,7 +25,8 @@ def main(src, dst):
             err = [max(e, 1e-16) for e in c[key]]
             ax.loglog(h, err, "o-", label=f'{c["name"]} ({c["order_quantity"]}, {p})')
         p = 2 if element == "constant" else 3
-        h0 = [1.0 / 16, 1.0 / 256]
+        ns = [n for c in cases if c["element"] == element for n in c["n"]]
+        h0 = [1.0 / min(ns), 1.0 / max(ns)]
         ax.loglog(h0, [1e-2 * (x / h0[0]) ** p for x in h0], "k--", label=f"slope {p}")
         ax.set_title(f"{element} elements")
         ax.set_xlabel("h = 1/n")

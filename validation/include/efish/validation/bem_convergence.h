@@ -39,6 +39,17 @@ struct BemConvergenceOptions {
 std::vector<CaseStudy> RunBemConvergence(const BemConvergenceOptions& options = {});
 
 nlohmann::json ToJson(const std::vector<CaseStudy>& cases);
-std::string ToMarkdown(const std::vector<CaseStudy>& cases);
+/// `title` and `levels` (what `n` counts) head the report.
+std::string ToMarkdown(
+    const std::vector<CaseStudy>& cases, const std::string& title = "BEM convergence report",
+    const std::string& levels = "`n` = elements on the main circle (the tank has twice as many)",
+    const std::string& note = "");
+
+/// Fills the order fields of a study from its errors at mesh sizes h: the order is fitted by
+/// least squares over the three finest levels on the quantity with the largest error; a study
+/// whose errors all stay below 1e-8 is exact to round-off. `eligible`: the quantities the fit
+/// may use (potential, flux, current; empty: all).
+void FinishStudy(CaseStudy& study, const std::vector<double>& h,
+                 const std::vector<std::string>& eligible = {});
 
 }  // namespace efish::validation

@@ -1,0 +1,25 @@
+// Convergence of the 3-D BEM against analytic sphere and spheroid solutions (docs/bem3d.md,
+// docs/physics.md section 8): each case is solved on ring meshes of increasing refinement; errors
+// and observed orders go into the same report schema as the 2-D study.
+#pragma once
+
+#include <vector>
+
+#include "efish/validation/bem_convergence.h"
+
+namespace efish::validation {
+
+struct Bem3dConvergenceOptions {
+  std::vector<int> rings = {8, 16, 32};  ///< latitude intervals pole to pole, per level
+};
+
+std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& options = {});
+
+/// The current between two equal spheres (radius a, centres d apart) at +V and -V in unbounded
+/// water of conductivity gamma, from the bispherical series of the capacitance coefficients.
+double TwoSpheresCurrent(double a, double d, double V, double gamma);
+
+/// The depolarisation factor of a prolate spheroid (semi-axes a > b = c) along its long axis.
+double ProlateDepolarisation(double a, double b);
+
+}  // namespace efish::validation
