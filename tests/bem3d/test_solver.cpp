@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "efish/bem3d/meshes.h"
 #include "efish/core/error.h"
@@ -132,6 +133,92 @@ TEST(SolveDense3, FloatingConductorInAUniformFieldStaysAtZeroAndCarriesNoNetCurr
     if (f.centroid.z() < 0) lower -= kGamma * sol.q(t) * f.area;
   }
   EXPECT_NEAR(std::abs(lower) / (3 * kPi * 0.05 * 0.05 * kGamma), 1.0, 0.02);
+}
+
+// A manufactured solution in a closed tank: phi = sum_k s_k / (4 pi gamma |x - x_k|), one source
+// inside a sphere electrode (phi imposed on it) and one outside the box tank (dphi/dn imposed on
+// the walls, floor and surface). The sphere's current is minus the enclosed source, the walls'
+// potential the formula's; both converge at second order, and the tank conserves current.
+struct Manufactured {
+  double current_error, potential_error, conservation;
+};
+Manufactured BoxWithSphere(double scale, bool conserve = true) {
+  const Vec3 s1(0.02, -0.01, 0.11), s2(0.6, 0.25, 0.2);  // inside the sphere; outside the box
+  const double q1 = 2e-3, q2 = -5e-3;
+  auto phi = [&](const Vec3& x) {
+    return q1 / (4 * kPi * kGamma * (x - s1).norm()) + q2 / (4 * kPi * kGamma * (x - s2).norm());
+  };
+  auto grad = [&](const Vec3& x) {
+    const Vec3 a = x - s1, b = x - s2;
+    return Vec3(-q1 * a / (4 * kPi * kGamma * std::pow(a.norm(), 3)) -
+                q2 * b / (4 * kPi * kGamma * std::pow(b.norm(), 3)));
+  };
+  Mesh mesh;
+  BoxSurface box;
+  box.lo = Vec3(-0.2, -0.15, 0.0);
+  box.hi = Vec3(0.2, 0.15, 0.2);
+  box.element_m = 0.04 * scale;
+  box.focus = Vec3(0.0, 0.0, 0.1);
+  box.focus_element_m = 0.0;  // uniform
+  box.bc = [&](const Vec3& c, const Vec3& n) {
+    return ElementBc{Bc::kNeumann, grad(c).dot(n), -1};
+  };
+  AddBox(mesh, box);
+  RingSurface sphere = Sphere(Vec3(0.0, 0.0, 0.1), 0.04, static_cast<int>(std::lround(8 / scale)));
+  Mesh body;
+  AddRingSurface(body, sphere);
+  for (Triangle& t : body.triangles)
+    t.bc = ElementBc{Bc::kDirichlet, phi(body.FacetOf(&t - &body.triangles[0]).centroid), 0};
+  Append(mesh, body);
+  ValidateMesh(mesh);
+  SolveOptions3 options;
+  options.conserve = conserve;
+  const Solution3 sol = SolveDense(mesh, options);
+  Manufactured r{};
+  r.current_error = std::abs(ElectrodeCurrents(mesh, sol, kGamma)[0] + q1) / q1;
+  double scale_phi = 0.0;
+  for (int m = 0; m < mesh.boundaries[0].count; ++m) {
+    const double exact = phi(mesh.FacetOf(m).centroid);
+    scale_phi = std::max(scale_phi, std::abs(exact));
+    r.potential_error = std::max(r.potential_error, std::abs(sol.phi(m) - exact));
+  }
+  r.potential_error /= scale_phi;
+  r.conservation = std::abs(ConservationResidual(mesh, sol, kGamma)) / q1;
+  return r;
+}
+
+TEST(SolveDense3, ManufacturedSolutionInABoxTank) {
+  const Manufactured coarse = BoxWithSphere(1.0), fine = BoxWithSphere(0.5);
+  // The electrode's current converges at second order (measured 1.94: 2.5e-3 -> 6.6e-4) ...
+  EXPECT_GT(std::log2(coarse.current_error / fine.current_error), 1.9)
+      << coarse.current_error << " -> " << fine.current_error;
+  EXPECT_LT(fine.current_error, 1e-3);
+  // ... the walls' pointwise potential more slowly (measured 1.19: 2.5e-2 -> 1.1e-2; docs) ...
+  EXPECT_LT(fine.potential_error, 0.6 * coarse.potential_error);
+  // ... and the tank conserves current to round-off (enforced; without it 7.6e-4 of the current).
+  EXPECT_LT(fine.conservation, 1e-12);
+  const Manufactured loose = BoxWithSphere(0.5, false);
+  EXPECT_GT(loose.conservation, 1e-5);
+}
+
+TEST(BoxSurface, IsAClosedTankGradedTowardItsFocus) {
+  const auto x = GradedAxis(-1.0, 1.0, 0.3, 0.2, 0.02, 10.0);
+  EXPECT_EQ(x.front(), -1.0);
+  EXPECT_EQ(x.back(), 1.0);
+  double smallest = 1.0, largest = 0.0;
+  for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+    ASSERT_GT(x[i + 1], x[i]);
+    smallest = std::min(smallest, x[i + 1] - x[i]);
+    largest = std::max(largest, x[i + 1] - x[i]);
+  }
+  EXPECT_LT(smallest, 0.03);
+  EXPECT_LT(largest, 0.25);
+  Mesh mesh;
+  BoxSurface box;
+  box.focus_element_m = 0.05;
+  box.element_m = 0.2;
+  AddBox(mesh, box);
+  EXPECT_NO_THROW(ValidateMesh(mesh));
 }
 
 }  // namespace

@@ -45,6 +45,8 @@ Layout3 Layout3::Of(const Mesh& mesh, const SolveOptions3& options) {
     if (!dirichlet) {  // defined up to a constant: gauge it
       L.constant = idx++;
       L.gauge = true;
+    } else if (options.conserve) {  // C with the zero-total-current row
+      L.constant = idx++;
     }
   } else if (dirichlet && options.infinity == Infinity::kZeroCurrent) {
     L.constant = idx++;  // the potential at infinity, with the zero-total-current row

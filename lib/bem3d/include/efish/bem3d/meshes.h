@@ -40,4 +40,26 @@ RingSurface Sphere(const Vec3& center, double radius, int rings);
 /// A prolate spheroid with semi-axis a along z and b < a across: r = b sin t, z = a cos t.
 RingSurface Spheroid(const Vec3& center, double a, double b, int rings);
 
+/// A rectangular box (a tank: water inside, the default) cut into a tensor grid of triangles.
+/// Element sizes along each axis grow from `focus_element_m` at `focus` (the robot, the
+/// objects) as focus_element_m (1 + growth d), d the distance, up to `element_m`; refinement
+/// scales both sizes, so the whole surface refines.
+struct BoxSurface {
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Ones();
+  double element_m = 0.1;
+  Vec3 focus = Vec3::Zero();
+  double focus_element_m = 0.0;  ///< 0: uniform elements of element_m
+  double growth = 10.0;          ///< [1/m]
+  bool water_inside = true;
+  /// The condition of a triangle from its centroid and its outward normal (out of the box).
+  std::function<ElementBc(const Vec3& centroid, const Vec3& normal)> bc;
+  std::string name = "tank";
+};
+
+int AddBox(Mesh& mesh, const BoxSurface& box);
+
+/// The grid points from lo to hi, graded toward focus as AddBox does (exposed for tests).
+std::vector<double> GradedAxis(double lo, double hi, double focus, double h, double h_focus,
+                               double growth);
+
 }  // namespace efish::bem3d

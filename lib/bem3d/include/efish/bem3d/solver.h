@@ -28,6 +28,10 @@ enum class Infinity {
 struct SolveOptions3 {
   IncidentField3 incident;
   Infinity infinity = Infinity::kZeroCurrent;
+  /// A closed tank with Dirichlet data: enforce the zero total current exactly with an unknown
+  /// constant C in every equation (it tends to 0 with the mesh; the exact solution conserves).
+  /// Without it the collocation conserves current only to the discretisation error.
+  bool conserve = true;
 };
 
 /// The unknowns, numbered as in 2-D: per triangle its primary unknown (q on Dirichlet and
