@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "efish/bem3d/meshes.h"
+#include "efish/bem3d/step_solver.h"
 #include "efish/core/error.h"
 
 namespace efish::bem3d {
@@ -219,6 +220,58 @@ TEST(BoxSurface, IsAClosedTankGradedTowardItsFocus) {
   box.element_m = 0.2;
   AddBox(mesh, box);
   EXPECT_NO_THROW(ValidateMesh(mesh));
+}
+
+// The step solver (scene factored once, Schur complement on the robot) against the dense solve
+// of the same combined mesh, as a "robot" of two sphere electrodes moves: in a closed insulating
+// tank (its scene block singular) with a floating and a conductive object, and in unbounded
+// water with an insulating object.
+Mesh TwoElectrodeRobot(const Vec3& at) {
+  Mesh robot;
+  for (int i = 0; i < 2; ++i) {
+    RingSurface s = Sphere(at + Vec3(i ? 0.03 : -0.03, 0, 0), 0.01, 6);
+    const double v = i ? 5.0 : -5.0;
+    s.bc = [v, i](const Vec3&, double) { return ElementBc{Bc::kDirichlet, v, i}; };
+    s.name = i ? "e2" : "e1";
+    AddRingSurface(robot, s);
+  }
+  return robot;
+}
+
+TEST(StepSolver3, MatchesTheDenseSolveAsTheRobotMoves) {
+  for (const bool tank : {true, false}) {
+    Mesh scene;
+    if (tank) {
+      BoxSurface box;
+      box.lo = Vec3(-0.2, -0.15, 0.0);
+      box.hi = Vec3(0.2, 0.15, 0.15);
+      box.element_m = 0.05;
+      AddBox(scene, box);
+    }
+    RingSurface conductor = Sphere(Vec3(0.08, 0.06, 0.07), 0.025, 6);
+    conductor.kind = tank ? BoundaryKind::kFloating : BoundaryKind::kMixed;
+    AddRingSurface(scene, conductor);
+    RingSurface body = Sphere(Vec3(-0.09, -0.05, 0.08), 0.02, 6);
+    body.kind = BoundaryKind::kTransmission;
+    body.conductivity_ratio = 3.0;
+    AddRingSurface(scene, body);
+    StepSolver3 step(scene);
+    for (int k = 0; k < 3; ++k) {
+      const Mesh robot = TwoElectrodeRobot(Vec3(-0.02 + 0.02 * k, 0.01 * k, 0.075));
+      const Solution3 fast = step.Solve(robot);
+      Mesh all = scene;
+      Append(all, robot);
+      const Solution3 dense = SolveDense(all);
+      const auto If = ElectrodeCurrents(step.combined(), fast, kGamma);
+      const auto Id = ElectrodeCurrents(all, dense, kGamma);
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(If[i], Id[i], 1e-10 * std::abs(Id[i])) << tank << k;
+      EXPECT_LT((fast.phi - dense.phi).cwiseAbs().maxCoeff(), 1e-10 * 5.0) << tank << k;
+      EXPECT_LT((fast.q - dense.q).cwiseAbs().maxCoeff(), 1e-10 * dense.q.cwiseAbs().maxCoeff());
+      if (tank) {
+        EXPECT_NEAR(fast.floating_potential[1], dense.floating_potential[1], 1e-10);
+      }
+    }
+  }
 }
 
 }  // namespace

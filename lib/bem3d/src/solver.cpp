@@ -55,23 +55,26 @@ Layout3 Layout3::Of(const Mesh& mesh, const SolveOptions3& options) {
   return L;
 }
 
-Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
-  if (mesh.triangles.empty()) throw InputError("the 3-D BEM mesh is empty");
-  if (options.incident && mesh.Bounded())
-    throw InputError("an incident field is only meaningful in unbounded water");
-  const Layout3 L = Layout3::Of(mesh, options);
-  const int n = mesh.size();
-  std::vector<Facet> facets(n);
-  for (int m = 0; m < n; ++m) facets[m] = mesh.FacetOf(m);
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(L.size);
-  // Rows: each row l is written by one thread only (its BIE and, on a transmission body, its
-  // inside BIE), so the rows fill in parallel.
+void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets,
+                      const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block) {
+  const auto in = [&](int row, int col) {
+    const int r = row - block.row0, c = col - block.col0;
+    return r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols();
+  };
+  const auto add = [&](int row, int col, double v) {
+    if (in(row, col)) block.A(row - block.row0, col - block.col0) += v;
+  };
+  const auto rhs = [&](int row, double v) {
+    const int r = row - block.row0;
+    if (r >= 0 && r < block.b.size()) block.b(r) += v;
+  };
+  // Each row l is written by one thread only (its BIE and, on a transmission body, its inside
+  // BIE), so the rows fill in parallel.
 #pragma omp parallel for schedule(dynamic, 8)
-  for (int l = 0; l < n; ++l) {
+  for (int l = l0; l < l1; ++l) {
     const Vec3 x = facets[l].centroid;
     const int row = L.primary[l], row_in = L.transmission[l];
-    for (int m = 0; m < n; ++m) {
+    for (int m = m0; m < m1; ++m) {
       const Triangle& tm = mesh.triangles[m];
       const Boundary& bm = mesh.boundaries[tm.boundary];
       const Layers3 k = TriangleLayers(x, facets[m].p);
@@ -82,62 +85,84 @@ Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
       switch (bm.kind) {
         case BoundaryKind::kMixed:
           if (tm.bc.type == Bc::kDirichlet) {
-            A(row, L.primary[m]) -= G;
-            b(row) -= H * tm.bc.value;
+            add(row, L.primary[m], -G);
+            rhs(row, -H * tm.bc.value);
           } else {
-            A(row, L.primary[m]) += H;
-            b(row) += G * tm.bc.value;
+            add(row, L.primary[m], H);
+            rhs(row, G * tm.bc.value);
           }
           break;
         case BoundaryKind::kFloating:
-          A(row, L.primary[m]) -= G;
-          A(row, L.floating[tm.boundary]) += H;
+          add(row, L.primary[m], -G);
+          add(row, L.floating[tm.boundary], H);
           break;
         case BoundaryKind::kTransmission:
-          A(row, L.primary[m]) += H;
-          A(row, L.transmission[m]) -= G;
+          add(row, L.primary[m], H);
+          add(row, L.transmission[m], -G);
           if (row_in >= 0 && mesh.triangles[l].boundary == tm.boundary) {
             // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
-            A(row_in, L.primary[m]) += jump - Hk;
-            A(row_in, L.transmission[m]) += G / bm.conductivity_ratio;
+            add(row_in, L.primary[m], jump - Hk);
+            add(row_in, L.transmission[m], G / bm.conductivity_ratio);
           }
           break;
       }
     }
-    if (L.constant >= 0) A(row, L.constant) -= 1.0;
-    if (options.incident) b(row) += options.incident(x);
+    if (options.incident && m0 == 0) rhs(row, options.incident(x));  // once per row
   }
+}
+
+void AddGlobalEntries3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets, int l0,
+                       int l1, int m0, int m1, Block3& block) {
+  const auto add = [&](int row, int col, double v) {
+    const int r = row - block.row0, c = col - block.col0;
+    if (r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols()) block.A(r, c) += v;
+  };
+  const auto rhs = [&](int row, double v) {
+    const int r = row - block.row0;
+    if (r >= 0 && r < block.b.size()) block.b(r) += v;
+  };
+  const int c = L.constant;
+  if (c >= 0)
+    for (int l = l0; l < l1; ++l) add(L.primary[l], c, -1.0);
   // The rows that are not BIEs: zero net current of each floating body, and C's row.
   const int outer = OuterBoundary(mesh);
-  for (int m = 0; m < n; ++m) {
+  for (int m = m0; m < m1; ++m) {
     const Triangle& tm = mesh.triangles[m];
     const Boundary& bm = mesh.boundaries[tm.boundary];
     const double area = facets[m].area;
-    if (bm.kind == BoundaryKind::kFloating) A(L.floating[tm.boundary], L.primary[m]) += area;
-    if (L.constant < 0) continue;
-    const int c = L.constant;
+    if (bm.kind == BoundaryKind::kFloating) add(L.floating[tm.boundary], L.primary[m], area);
+    if (c < 0) continue;
     if (L.gauge) {
-      if (tm.boundary == outer) A(c, L.primary[m]) += area;  // mean phi on the tank = 0
+      if (tm.boundary == outer) add(c, L.primary[m], area);  // mean phi on the tank = 0
       continue;
     }
     switch (bm.kind) {  // zero total current
       case BoundaryKind::kMixed:
         if (tm.bc.type == Bc::kDirichlet) {
-          A(c, L.primary[m]) += area;
+          add(c, L.primary[m], area);
         } else {
-          b(c) -= area * tm.bc.value;
+          rhs(c, -area * tm.bc.value);
         }
         break;
       case BoundaryKind::kFloating:
-        A(c, L.primary[m]) += area;
+        add(c, L.primary[m], area);
         break;
       case BoundaryKind::kTransmission:
-        A(c, L.transmission[m]) += area;
+        add(c, L.transmission[m], area);
         break;
     }
   }
-  const Eigen::VectorXd sol = A.partialPivLu().solve(b);
+}
+
+std::vector<Facet> FacetsOf(const Mesh& mesh) {
+  std::vector<Facet> facets(mesh.size());
+  for (int m = 0; m < mesh.size(); ++m) facets[m] = mesh.FacetOf(m);
+  return facets;
+}
+
+Solution3 Unpack(const Mesh& mesh, const Layout3& L, const Eigen::VectorXd& sol) {
   if (!sol.allFinite()) throw InternalError("3-D BEM solve produced non-finite values");
+  const int n = mesh.size();
   Solution3 s;
   s.phi.resize(n);
   s.q.resize(n);
@@ -165,6 +190,21 @@ Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
   }
   s.constant = L.constant >= 0 ? sol(L.constant) : 0.0;
   return s;
+}
+
+Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
+  if (mesh.triangles.empty()) throw InputError("the 3-D BEM mesh is empty");
+  if (options.incident && mesh.Bounded())
+    throw InputError("an incident field is only meaningful in unbounded water");
+  const Layout3 L = Layout3::Of(mesh, options);
+  const int n = mesh.size();
+  const std::vector<Facet> facets = FacetsOf(mesh);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(L.size);
+  Block3 block{A, b, 0, 0};
+  AddElementPairs3(mesh, L, facets, options, 0, n, 0, n, block);
+  AddGlobalEntries3(mesh, L, facets, 0, n, 0, n, block);
+  return Unpack(mesh, L, A.partialPivLu().solve(b));
 }
 
 std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution3& s, double conductivity) {

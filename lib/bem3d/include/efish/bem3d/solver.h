@@ -53,6 +53,27 @@ struct Solution3 {
   double constant = 0.0;                   ///< C
 };
 
+/// A view of the system: rows [row0, row0 + A.rows()) and columns [col0, col0 + A.cols()) of
+/// the global matrix, b the right-hand side of those rows. Entries outside are skipped.
+struct Block3 {
+  Eigen::Ref<Eigen::MatrixXd> A;
+  Eigen::Ref<Eigen::VectorXd> b;
+  int row0, col0;
+};
+
+/// The pair contributions of rows l in [l0, l1) (their BIEs, and the inside BIEs of
+/// transmission triangles) from columns m in [m0, m1) (unknowns, or the right-hand side for known
+/// data); the incident field goes into the rows' right-hand side when m0 == 0. Rows in parallel.
+void AddElementPairs3(const Mesh& mesh, const Layout3& layout, const std::vector<Facet>& facets,
+                      const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block);
+/// The entries that are not pairs: C's column in the rows of [l0, l1), the floating rows and
+/// C's row in the columns of [m0, m1).
+void AddGlobalEntries3(const Mesh& mesh, const Layout3& layout, const std::vector<Facet>& facets,
+                       int l0, int l1, int m0, int m1, Block3& block);
+std::vector<Facet> FacetsOf(const Mesh& mesh);
+/// The boundary data from the solution vector.
+Solution3 Unpack(const Mesh& mesh, const Layout3& layout, const Eigen::VectorXd& x);
+
 /// Assembles (in parallel) and solves by dense LU: the reference path.
 Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options = {});
 
