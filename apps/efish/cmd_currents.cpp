@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,7 +10,6 @@
 #include "commands.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/electric/bem2d_model.h"
 #include "efish/electric/meshing.h"
 #include "efish/sim/mapping.h"
 #include "efish/studies/field_map.h"
@@ -53,6 +53,7 @@ std::pair<Axis, Axis> ParseGrid(const std::string& text) {
 void AddCurrents(CLI::App& app) {
   struct Args {
     std::string scenario, field, out = "out/currents";
+    double field_z = std::nan("");
     std::vector<std::string> overrides;
   };
   auto args = std::make_shared<Args>();
@@ -65,19 +66,21 @@ void AddCurrents(CLI::App& app) {
   cmd->add_option("--field", args->field,
                   "Also write phi and E on a grid x0:x1:nx,y0:y1:ny [m] to OUT/field.csv");
   cmd->add_option("--out", args->out, "Output folder for --field")->capture_default_str();
+  cmd->add_option("--field-z", args->field_z,
+                  "3-D: height of the field's horizontal plane above the floor [m] (default: the "
+                  "robot's axis)");
   cmd->callback([args] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
     std::optional<RobotPose> pose;
     if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
-    const Scene scene = SceneOf(s);
-    Bem2dModel model(scene, s.robot.present ? std::optional(RobotGeometryOf(s)) : std::nullopt,
-                     {MeshingOf(s), s.electric.eta_m, Bem2dModel::Method::kDense});
-    model.Check(pose);
-    if (!s.robot.present && scene.electrodes.empty())
+    if (!s.robot.present && s.electric.electrodes.empty())
       throw InputError(args->scenario + ": no electrode (no robot, no electric.electrodes)");
-    const ElectricSolution solution = model.Solve(pose);
+    const bool three_d = s.electric.model == ElectricModelKind::k3d;
+    const auto model = ElectricModelOf(s, /*dense=*/true);
+    model->Check(pose);
+    const ElectricSolution solution = model->Solve(pose);
     const std::vector<double>& I = solution.currents_A;
     const double gamma = s.water.conductivity_S_m, eta = s.electric.eta_m;
     nlohmann::json j;
@@ -96,12 +99,18 @@ void AddCurrents(CLI::App& app) {
     j["conservation_residual_relative"] =
         largest > 0 ? std::abs(j["conservation_residual_A"].get<double>()) / largest : 0.0;
     j["elements"] = solution.elements;
-    j["eta_m"] = eta;
+    if (three_d) {
+      j["model"] = "3d";  // amperes from the 3-D solve: no eta
+    } else {
+      j["eta_m"] = eta;
+    }
     j["conductivity_S_m"] = gamma;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
-      const CsvTable t =
-          studies::FieldOnGrid(model, {ax.lo, ax.hi - ax.lo, ax.n}, {ay.lo, ay.hi - ay.lo, ay.n});
+      const double z =
+          std::isnan(args->field_z) ? (three_d ? AxisHeightOf(s) : 0.0) : args->field_z;
+      const CsvTable t = studies::FieldOnGrid(*model, {ax.lo, ax.hi - ax.lo, ax.n},
+                                              {ay.lo, ay.hi - ay.lo, ay.n}, z);
       const std::filesystem::path out(args->out);
       t.Save(out / "field.csv");
       WriteJson(out / "currents.json", j);

@@ -100,6 +100,36 @@ TEST(Cli, CurrentsRejectsImpossibleGeometry) {
 
 namespace {
 
+// The 3-D model through the same command: currents in amperes that sum to zero in the closed
+// tank; what it does not hold yet is one clear line naming the key.
+TEST(Cli, CurrentsInThreeDimensions) {
+  const std::string scenario = std::string(EFISH_SOURCE_DIR) + "/scenarios/currents_3d.yaml";
+  const efish::testing::CliResult r = RunEfish("currents " + scenario +
+                                               " --set electric.mesh_3d.robot_element_size_m=0.012 "
+                                               "--set electric.mesh_3d.tank_element_size_m=0.3");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("\"model\": \"3d\""), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("eta_m"), std::string::npos) << r.output;
+  const auto at = r.output.find("\"conservation_residual_relative\": ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_LT(std::stod(r.output.substr(at + 34)), 1e-10) << r.output;
+  for (const auto& [set, key] :
+       {std::pair{"robot.start.depth_m=0.02", "robot.start.depth_m"},
+        {"tank.depth_m=0.04", "robot.start.depth_m"},
+        {"'objects=[{name: A, center_m: [0.2, 0.1]}]'", "objects: objects are not modelled"},
+        {"tank.shape=polygon --set 'tank.vertices_m=[[-1,-1],[1,-1],[0,1]]'", "tank.shape"}}) {
+    const efish::testing::CliResult bad = RunEfish("currents " + scenario + " --set " + set);
+    EXPECT_EQ(bad.status, 1) << set << ": " << bad.output;
+    EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
+    EXPECT_NE(bad.output.find(key), std::string::npos) << bad.output;
+  }
+  // efish run needs the free-space table, built in 2-D only so far.
+  const efish::testing::CliResult run =
+      RunEfish("run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d");
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_NE(run.output.find("electric.model 3d"), std::string::npos) << run.output;
+}
+
 TEST(Cli, RunWritesItsOutputs) {
   const auto scenario = efish::testing::WriteTempFile(
       "efish_cli_run.yaml",

@@ -1,6 +1,8 @@
 #include "efish/sim/mapping.h"
 
 #include "efish/core/error.h"
+#include "efish/electric/bem2d_model.h"
+#include "efish/electric/bem3d_model.h"
 
 namespace efish {
 
@@ -78,6 +80,29 @@ std::array<double, 2> StartJointsOf(const Scenario& s) {
 
 control::GaitCommand CommandOf(const GaitOptions& g) {
   return {DegToRad(g.amplitude_deg), g.frequency_hz, g.wave_number, DegToRad(g.curvature_deg)};
+}
+
+double AxisHeightOf(const Scenario& s) {
+  return s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
+}
+
+std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
+  std::optional<RobotGeometry> robot;
+  if (s.robot.present) robot = RobotGeometryOf(s);
+  if (s.electric.model == ElectricModelKind::k3d) {
+    Bem3dModel::Options o;
+    o.meshing.robot_element_m = s.electric.mesh_3d.robot_element_size_m;
+    o.meshing.tank_element_m = s.electric.mesh_3d.tank_element_size_m;
+    o.meshing.tank_focus_element_m = s.electric.mesh_3d.tank_focus_element_size_m;
+    o.depth_m = s.tank.depth_m;
+    o.axis_height_m = AxisHeightOf(s);
+    o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
+    return std::make_unique<Bem3dModel>(SceneOf(s), robot, o);
+  }
+  return std::make_unique<Bem2dModel>(
+      SceneOf(s), robot,
+      Bem2dModel::Options{MeshingOf(s), s.electric.eta_m,
+                          dense ? Bem2dModel::Method::kDense : Bem2dModel::Method::kStep});
 }
 
 FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {

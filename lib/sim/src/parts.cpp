@@ -264,13 +264,11 @@ SimulationResult SwimPart::Result() const {
 // Electric part.
 
 struct ElectricPart::Impl {
-  std::unique_ptr<Bem2dModel> model;
+  std::unique_ptr<ElectricModel> model;
 };
 
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
-  impl_->model = std::make_unique<Bem2dModel>(
-      SceneOf(sc), RobotGeometryOf(sc),
-      Bem2dModel::Options{MeshingOf(sc), sc.electric.eta_m, Bem2dModel::Method::kStep});
+  impl_->model = ElectricModelOf(sc, /*dense=*/false);
   impl_->model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
 }
 
@@ -310,7 +308,14 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   o.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
-  if (c.correction || c.mode == ControlMode::kClosedLoop) {
+  const bool needs_table = c.correction || c.mode == ControlMode::kClosedLoop;
+  if (needs_table && sc.electric.model == ElectricModelKind::k3d) {
+    throw InputError(
+        "electric.model 3d: the free-space table of control.correction and closed_loop is built "
+        "in 2-D only so far; with the 3-D model set control.correction: false and control.mode: "
+        "open_loop (or use efish currents)");
+  }
+  if (needs_table) {
     const RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
     const std::string recipe = FreeSpaceRecipe(geometry, fo);

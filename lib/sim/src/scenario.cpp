@@ -49,6 +49,26 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
                std::to_string(s.robot.electrodes.size()),
            none);
   }
+  if (s.electric.model == ElectricModelKind::k3d) {
+    if (!s.objects.empty())
+      r.Fail("objects", "objects are not modelled with electric.model 3d yet", none);
+    if (!s.electric.electrodes.empty())
+      r.Fail("electric.electrodes",
+             "free-standing electrodes are not modelled with electric.model 3d yet", none);
+    if (s.tank.shape == TankShape::kPolygon)
+      r.Fail("tank.shape", "electric.model 3d needs a rectangle tank (or none)", none);
+    const double axis = s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
+    const double half = 0.5 * s.robot.body.height_m;
+    if (s.robot.present && !(axis - half > 0 && axis + half < s.tank.depth_m)) {
+      r.Fail("robot.start.depth_m",
+             "the body (height " + std::to_string(s.robot.body.height_m) + " m) at " +
+                 std::to_string(axis) +
+                 " m must lie between the floor and the free surface "
+                 "(tank.depth_m = " +
+                 std::to_string(s.tank.depth_m) + " m)",
+             none);
+    }
+  }
   try {
     MassSegmentsOf(RobotGeometryOf(s));
   } catch (const InputError& e) {

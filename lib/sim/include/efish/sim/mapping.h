@@ -3,8 +3,10 @@
 #pragma once
 
 #include <array>
+#include <memory>
 
 #include "efish/control/cpg.h"
+#include "efish/electric/electric_model.h"
 #include "efish/electric/free_space.h"
 #include "efish/electric/meshing.h"
 #include "efish/model/robot_geometry.h"
@@ -28,6 +30,14 @@ Pose2 StartPoseOf(const Scenario& scenario);
 std::array<double, 2> StartJointsOf(const Scenario& scenario);
 
 control::GaitCommand CommandOf(const GaitOptions& gait);
+
+/// The robot's axis height above the floor for the 3-D model [m].
+double AxisHeightOf(const Scenario& scenario);
+
+/// The scenario's electric model (`electric.model`): the 2-D BEM or the 3-D one, on the scene
+/// and the robot (none without `robot.present`); `dense`: the reference solver at every solve,
+/// else the step solver (the scene factored once).
+std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& scenario, bool dense);
 
 /// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
 /// alpha grid is left empty for the caller, samples per period at the default).

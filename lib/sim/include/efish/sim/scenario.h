@@ -48,6 +48,7 @@ struct TankOptions {
   Vec2 center_m = Vec2::Zero();  ///< rectangle centre [m]
   Vec2 size_m = Vec2(2.0, 1.5);  ///< rectangle extent along x and y [m]
   std::vector<Vec2> vertices_m;  ///< polygon vertices [m] (either orientation)
+  double depth_m = 0.3;          ///< water depth (3-D model: floor at z = 0, surface at depth)
 
   template <class V>
   void Visit(V& v) {
@@ -55,6 +56,7 @@ struct TankOptions {
     v("center_m", center_m);
     v("size_m", size_m, schema::Positive());
     v("vertices_m", vertices_m);
+    v("depth_m", depth_m, schema::Positive());
   }
 };
 
@@ -113,11 +115,14 @@ struct GaitOptions {
 struct StartOptions {
   Vec2 position_m = Vec2(-0.6, 0.0);  ///< head frame origin (nose) [m]
   double heading_deg = 0.0;           ///< swimming direction, counter-clockwise from +x
+  /// 3-D model: the body axis's height above the floor [m]; absent: half the water's depth.
+  std::optional<double> depth_m;
 
   template <class V>
   void Visit(V& v) {
     v("position_m", position_m);
     v("heading_deg", heading_deg);
+    v("depth_m", depth_m, schema::Positive());
   }
 };
 
@@ -205,7 +210,29 @@ struct ElectrodeBodyOptions {
   }
 };
 
+enum class ElectricModelKind { k2d, k3d };
+inline const schema::EnumTable<ElectricModelKind> kElectricModels = {
+    {"2d", ElectricModelKind::k2d}, {"3d", ElectricModelKind::k3d}};
+
+/// Element sizes of the 3-D model (`electric.mesh_3d`).
+struct Mesh3dOptions {
+  double robot_element_size_m = 0.008;
+  double tank_element_size_m = 0.12;
+  double tank_focus_element_size_m = 0.03;  ///< the tank nearest the robot
+
+  template <class V>
+  void Visit(V& v) {
+    v("robot_element_size_m", robot_element_size_m, schema::Positive());
+    v("tank_element_size_m", tank_element_size_m, schema::Positive());
+    v("tank_focus_element_size_m", tank_focus_element_size_m, schema::Positive());
+  }
+};
+
 struct ElectricOptions {
+  /// 2d: the robot as a prism of infinite height, currents per metre times eta; 3d: the robot's
+  /// surface in a box tank of tank.depth_m, currents in amperes (docs/bem3d.md).
+  ElectricModelKind model = ElectricModelKind::k2d;
+  Mesh3dOptions mesh_3d;
   double eta_m = kPaperEta_m;  ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
   double rate_hz = 20.0;       ///< electric solves per second of simulated time
   ElectricMeshing meshing;     ///< element sizes (keys element_size_m, robot_element_size_m)
@@ -222,6 +249,8 @@ struct ElectricOptions {
     meshing.Visit(v);
     v("electrodes", electrodes);
     v("pipeline_depth", pipeline_depth, schema::Range(0, 1));
+    v.Enum("model", model, kElectricModels);
+    v("mesh_3d", mesh_3d);
   }
 };
 

@@ -1,0 +1,46 @@
+// The 3-D electric model (docs/bem3d.md) behind the ElectricModel interface: the scene's
+// rectangular tank as a box of the water's depth (walls, floor and free surface insulating; none:
+// unbounded water), the robot as its outline extruded over its height at its axis height, and
+// electrode currents in amperes with no eta.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "efish/electric/electric_model.h"
+#include "efish/electric/robot3d.h"
+#include "efish/model/robot_geometry.h"
+#include "efish/model/scene.h"
+
+namespace efish {
+
+class Bem3dModel : public ElectricModel {
+ public:
+  enum class Method { kDense, kStep };
+  struct Options {
+    Meshing3 meshing;
+    double depth_m = 0.3;         ///< water depth: the box spans z in [0, depth]
+    double axis_height_m = 0.15;  ///< the robot's axis above the floor
+    Method method = Method::kStep;
+  };
+
+  /// Throws InputError for what the 3-D model does not hold: a tank that is not an axis-aligned
+  /// rectangle, objects or free-standing electrodes (not yet modelled in 3-D), a robot that does
+  /// not fit between the floor and the free surface.
+  Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot, const Options& options);
+  ~Bem3dModel() override;
+
+  void Check(const std::optional<RobotPose>& pose) const override;
+  ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
+  /// phi in the water from the last solve; E by central differences of phi (1e-4 m).
+  std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
+
+  /// The last solve's mesh (tank first).
+  const bem3d::Mesh& last_mesh() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace efish
