@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -25,11 +26,9 @@ double MinAngle(const Vec2& a, const Vec2& b, const Vec2& c) {
   return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
 }
 
-// Ear clipping of a simple counter-clockwise polygon, taking at each step the ear whose smallest
-// angle is largest (fewer slivers). Returns index triples, counter-clockwise.
-std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec2>& p) {
-  std::vector<int> left(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) left[i] = static_cast<int>(i);
+// Ear clipping of a simple counter-clockwise polygon without collinear vertices, taking at each
+// step the ear whose smallest angle is largest (fewer slivers).
+std::vector<std::array<int, 3>> EarClip(const std::vector<Vec2>& p, std::vector<int> left) {
   std::vector<std::array<int, 3>> out;
   while (left.size() > 3) {
     const int n = static_cast<int>(left.size());
@@ -37,15 +36,13 @@ std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec2>& p) {
     double best_angle = -1.0;
     for (int k = 0; k < n; ++k) {
       const int a = left[(k + n - 1) % n], b = left[k], c = left[(k + 1) % n];
-      if (Cross(p[b] - p[a], p[c] - p[b]) <= 0) continue;  // reflex (or flat): not an ear
+      if (Cross(p[b] - p[a], p[c] - p[b]) <= 0) continue;  // reflex: not an ear
       bool empty = true;
       for (int j = 0; j < n && empty; ++j) {
         const int v = left[j];
         if (v == a || v == b || v == c) continue;
-        const bool inside = Cross(p[b] - p[a], p[v] - p[a]) >= 0 &&
-                            Cross(p[c] - p[b], p[v] - p[b]) >= 0 &&
-                            Cross(p[a] - p[c], p[v] - p[c]) >= 0;
-        empty = !inside;
+        empty = !(Cross(p[b] - p[a], p[v] - p[a]) >= 0 && Cross(p[c] - p[b], p[v] - p[b]) >= 0 &&
+                  Cross(p[a] - p[c], p[v] - p[c]) >= 0);
       }
       if (!empty) continue;
       const double q = MinAngle(p[a], p[b], p[c]);
@@ -60,6 +57,88 @@ std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec2>& p) {
   }
   out.push_back({left[0], left[1], left[2]});
   return out;
+}
+
+// Triangulates a simple counter-clockwise polygon whose straight runs carry many collinear
+// vertices (the outline cut into element-sized pieces). Ear clipping may leave a degenerate
+// triangle (a, b, c) with b on the segment ac; it is removed by splitting the triangle across ac,
+// (c, a, d), at b into (a, b, d) and (b, c, d), which keeps the triangulation conforming.
+std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec2>& p) {
+  std::vector<int> all(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) all[i] = static_cast<int>(i);
+  std::vector<std::array<int, 3>> t = EarClip(p, all);
+  auto degenerate = [&](const std::array<int, 3>& x) {
+    const Vec2 u = p[x[1]] - p[x[0]], v = p[x[2]] - p[x[0]];
+    return std::abs(Cross(u, v)) <= 1e-12 * u.norm() * v.norm();
+  };
+  for (int guard = 0; guard < 100000; ++guard) {
+    std::size_t bad = 0;
+    while (bad < t.size() && !degenerate(t[bad])) ++bad;
+    if (bad == t.size()) return t;
+    // The vertex between the other two.
+    std::array<int, 3> d = t[bad];
+    int mid = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 a = p[d[(k + 1) % 3]], c = p[d[(k + 2) % 3]], b = p[d[k]];
+      if ((b - a).dot(c - b) >= 0) mid = k;
+    }
+    const int b = d[mid], a = d[(mid + 1) % 3], c = d[(mid + 2) % 3];
+    t.erase(t.begin() + static_cast<long>(bad));
+    bool split = false;
+    for (std::size_t i = 0; i < t.size() && !split; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const int x = t[i][k], y = t[i][(k + 1) % 3], z = t[i][(k + 2) % 3];
+        if ((x == a && y == c) || (x == c && y == a)) {
+          t[i] = {x, b, z};
+          t.push_back({b, y, z});
+          split = true;
+          break;
+        }
+      }
+    }
+    if (!split) throw InternalError("robot cap: a degenerate triangle on the outline");
+  }
+  throw InternalError("robot cap: triangulation did not finish");
+}
+
+// Refines a planar triangulation until no edge is longer than h: the longest edge over h is
+// bisected in both triangles that share it (so the mesh stays conforming; boundary edges no
+// longer than h are never split). New vertices are appended to p.
+void RefineToSize(std::vector<Vec2>& p, std::vector<std::array<int, 3>>& tris, double h) {
+  auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+  for (int guard = 0; guard < 1000000; ++guard) {
+    // The longest edge of all (deterministic: the first of the longest).
+    double longest = h * (1 + 1e-9);
+    std::pair<int, int> edge{-1, -1};
+    for (const auto& t : tris) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        const double len = (p[a] - p[b]).norm();
+        if (len > longest) {
+          longest = len;
+          edge = key(a, b);
+        }
+      }
+    }
+    if (edge.first < 0) return;
+    const int m = static_cast<int>(p.size());
+    p.push_back(0.5 * (p[edge.first] + p[edge.second]));
+    std::vector<std::array<int, 3>> next;
+    for (const auto& t : tris) {
+      int k = 0;
+      for (; k < 3; ++k)
+        if (key(t[k], t[(k + 1) % 3]) == edge) break;
+      if (k == 3) {
+        next.push_back(t);
+        continue;
+      }
+      const int a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+      next.push_back({a, m, c});
+      next.push_back({m, b, c});
+    }
+    tris.swap(next);
+  }
+  throw InternalError("robot cap: refinement did not finish");
 }
 
 }  // namespace
@@ -126,9 +205,26 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
       add(id(k, j), id(k + 1, j + 1), id(k, j + 1), inward, bc);
     }
   }
-  for (const auto& tri : Triangulate(P)) {
-    add(id(tri[0], 0), id(tri[1], 0), id(tri[2], 0), Vec3(0, 0, 1), skin);  // bottom: up
-    add(id(tri[0], nz - 1), id(tri[1], nz - 1), id(tri[2], nz - 1), Vec3(0, 0, -1), skin);
+  // The caps: the outline triangulated, then refined to the element size inside (the outline's
+  // own pieces are already no longer than h); top and bottom share the triangulation.
+  std::vector<Vec2> cap = P;
+  std::vector<std::array<int, 3>> tris = Triangulate(P);
+  RefineToSize(cap, tris, h);
+  std::vector<int> bottom(cap.size()), top(cap.size());
+  for (std::size_t k = 0; k < cap.size(); ++k) {
+    if (static_cast<int>(k) < np) {
+      bottom[k] = id(static_cast<int>(k), 0);
+      top[k] = id(static_cast<int>(k), nz - 1);
+    } else {
+      bottom[k] = static_cast<int>(mesh.vertices.size());
+      mesh.vertices.push_back(Vec3(cap[k].x(), cap[k].y(), zc + z.front()));
+      top[k] = static_cast<int>(mesh.vertices.size());
+      mesh.vertices.push_back(Vec3(cap[k].x(), cap[k].y(), zc + z.back()));
+    }
+  }
+  for (const auto& tri : tris) {
+    add(bottom[tri[0]], bottom[tri[1]], bottom[tri[2]], Vec3(0, 0, 1), skin);  // into the body: up
+    add(top[tri[0]], top[tri[1]], top[tri[2]], Vec3(0, 0, -1), skin);
   }
   mesh.boundaries[0].count = mesh.size();
   return mesh;
