@@ -66,13 +66,23 @@ void AddCurrents(CLI::App& app) {
   cmd->add_option("--field", args->field,
                   "Also write phi and E on a grid x0:x1:nx,y0:y1:ny [m] to OUT/field.csv");
   cmd->add_option("--out", args->out, "Output folder for --field")->capture_default_str();
-  cmd->add_option("--field-z", args->field_z,
-                  "3-D: height of the field's horizontal plane above the floor [m] (default: the "
-                  "robot's axis)");
-  cmd->callback([args] {
+  auto* field_z = cmd->add_option(
+      "--field-z", args->field_z,
+      "3-D: height of the field's horizontal plane above the floor [m] (default: the robot's "
+      "axis)");
+  cmd->callback([args, field_z] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
+    if (field_z->count() > 0) {
+      const bool in_water = s.electric.model == ElectricModelKind::k3d && args->field_z > 0.0 &&
+                            args->field_z < s.tank.depth_m;
+      if (!in_water) {
+        throw InputError("--field-z " + std::to_string(args->field_z) +
+                         ": expected a height inside the water, 0 < z < tank.depth_m (" +
+                         std::to_string(s.tank.depth_m) + " m), with electric.model 3d");
+      }
+    }
     std::optional<RobotPose> pose;
     if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
     if (!s.robot.present && s.electric.electrodes.empty())

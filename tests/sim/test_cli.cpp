@@ -123,6 +123,14 @@ TEST(Cli, CurrentsInThreeDimensions) {
     EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
     EXPECT_NE(bad.output.find(key), std::string::npos) << bad.output;
   }
+  // A field plane outside the water.
+  const efish::testing::CliResult z = RunEfish("currents " + scenario +
+                                               " --field -0.1:0.1:2,-0.1:0.1:2 --field-z 0.4 --out "
+                                               "/tmp/efish_cli_field3d");
+  EXPECT_EQ(z.status, 1) << z.output;
+  EXPECT_NE(z.output.find("--field-z 0.400000: expected a height inside the water"),
+            std::string::npos)
+      << z.output;
   // efish run needs the free-space table, built in 2-D only so far.
   const efish::testing::CliResult run =
       RunEfish("run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d");
