@@ -18,7 +18,8 @@ struct Bem3dModel::Impl {
   std::optional<Shape> tank;
   bem3d::Mesh scene;
   std::unique_ptr<bem3d::StepSolver3> step;
-  bem3d::Mesh last;
+  bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (kStep: the step solver's)
+  const bem3d::Mesh& Last() const { return step ? step->combined() : dense_mesh; }
   bem3d::Solution3 solution;
 };
 
@@ -90,16 +91,16 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {
   if (m.options.method == Method::kStep) {
     if (!m.step) m.step = std::make_unique<bem3d::StepSolver3>(m.scene);
     m.solution = m.step->Solve(robot);
-    m.last = m.step->combined();
   } else {
-    m.last = m.scene;
-    bem3d::Append(m.last, robot);
-    m.solution = bem3d::SolveDense(m.last);
+    m.dense_mesh = m.scene;
+    bem3d::Append(m.dense_mesh, robot);
+    m.solution = bem3d::SolveDense(m.dense_mesh);
   }
   ElectricSolution out;
-  out.currents_A = bem3d::ElectrodeCurrents(m.last, m.solution, m.gamma);
-  out.conservation_residual_A = bem3d::ConservationResidual(m.last, m.solution, m.gamma);
-  out.elements = m.last.size();
+  const bem3d::Mesh& mesh = m.Last();
+  out.currents_A = bem3d::ElectrodeCurrents(mesh, m.solution, m.gamma);
+  out.conservation_residual_A = bem3d::ConservationResidual(mesh, m.solution, m.gamma);
+  out.elements = mesh.size();
   return out;
 }
 
@@ -109,7 +110,7 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
   const double h = 1e-4;
 #pragma omp parallel for schedule(dynamic, 4)
   for (int k = 0; k < static_cast<int>(points.size()); ++k) {
-    auto phi = [&](const Vec3& x) { return bem3d::PotentialInWater(m.last, m.solution, x); };
+    auto phi = [&](const Vec3& x) { return bem3d::PotentialInWater(m.Last(), m.solution, x); };
     const Vec3& x = points[k];
     Vec3 e;
     for (int a = 0; a < 3; ++a) {
@@ -123,7 +124,7 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
 }
 
 const bem3d::Mesh& Bem3dModel::last_mesh() const {
-  return impl_->last;
+  return impl_->Last();
 }
 
 }  // namespace efish
