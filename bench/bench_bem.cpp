@@ -25,7 +25,8 @@ const Setup& GetSetup() {
     Setup s;
     Scene scene;  // the default 2 m x 1.5 m tank with one insulating cylinder
     scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-    scene.objects.push_back({"A", Shape::Circle(Vec2(0.2, -0.15), 0.05)});
+    scene.objects.push_back(
+        {"A", Shape::Circle(Vec2(0.2, -0.15), 0.05), Material::kInsulating, 0.0, {}, {}});
     ElectricMeshing m;
     m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
     m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges

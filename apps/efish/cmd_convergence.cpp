@@ -23,7 +23,9 @@ void AddConvergence(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "convergence",
       "Convergence report of a solver against analytic solutions (bem: 2-D, bem3d: 3-D)");
-  cmd->add_option("what", args->what, "Which study: bem (2-D) or bem3d (3-D, spheres)")
+  cmd->add_option("what", args->what,
+                  "Which study: bem (2-D) or bem3d (3-D: spheres, a spheroid, manufactured "
+                  "solutions on the robot and a column in a box tank)")
       ->required()
       ->check(CLI::IsMember({"bem", "bem3d"}));
   cmd->add_option("--out", args->out, "Output folder")->capture_default_str();
@@ -34,7 +36,10 @@ void AddConvergence(CLI::App& app) {
     std::vector<validation::CaseStudy> cases;
     if (three_d) {
       validation::Bem3dConvergenceOptions options;
-      if (args->quick) options.rings = {6, 12, 24};
+      if (args->quick) {
+        options.rings = {6, 12, 24};
+        options.scales = {1.0, 0.7071067811865476};
+      }
       cases = validation::RunBem3dConvergence(options);
     } else {
       validation::BemConvergenceOptions options;
@@ -51,12 +56,16 @@ void AddConvergence(CLI::App& app) {
     WriteFileAtomic(
         out / (stem + ".md"),
         three_d ? validation::ToMarkdown(
-                      cases, "3-D BEM convergence report", "`n` = latitude rings from pole to pole",
+                      cases, "3-D BEM convergence report",
+                      "`n` = latitude rings from pole to pole (spheres, spheroid) or triangles "
+                      "(manufactured cases, "
+                      "element sizes x 1, 1/sqrt 2, 1/2)",
                       "In 3-D the order is fitted on the case's current (a "
                       "capacitance-type quantity) or, without one, on its potential. "
                       "The pointwise errors of the others are listed with them: the "
                       "flux's largest error over the triangles, found next to the "
-                      "poles, converges more slowly (docs/bem3d.md).")
+                      "poles, and the manufactured cases' pointwise potential converge more "
+                      "slowly (docs/bem3d.md).")
                 : validation::ToMarkdown(cases));
     int failed = 0;
     for (const auto& c : cases) failed += c.Passed() ? 0 : 1;

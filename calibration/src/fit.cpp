@@ -108,8 +108,12 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
     scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
     if (c.has_object) {
       scene.objects.push_back(
-          {"object", Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m),
-           c.object_conducting ? Material::kPerfectConductor : Material::kInsulating, 0.0});
+          {"object",
+           Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m),
+           c.object_conducting ? Material::kPerfectConductor : Material::kInsulating,
+           0.0,
+           {},
+           {}});
     }
     RobotGeometry g;
     for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e < 3 ? c.head_V : c.tail_V;

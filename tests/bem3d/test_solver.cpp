@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "efish/bem3d/kernels.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/step_solver.h"
 #include "efish/core/error.h"
@@ -220,6 +221,130 @@ TEST(BoxSurface, IsAClosedTankGradedTowardItsFocus) {
   box.element_m = 0.2;
   AddBox(mesh, box);
   EXPECT_NO_THROW(ValidateMesh(mesh));
+}
+
+// A tank with two columns from the floor to the lid: the floor and lid have holes, the sides
+// close them. The mesh is closed and faces out of the water, so the double layer of the whole
+// surface is -1 at any point of the water, -1/2 at a centroid (exact for flat triangles) and 0
+// inside a column: a gap, a flipped triangle or an overlap breaks these.
+BoxSurface TankWithColumns(double scale) {
+  BoxSurface box;
+  box.lo = Vec3(-0.5, -0.3, 0.0);
+  box.hi = Vec3(0.5, 0.3, 0.2);
+  box.element_m = 0.12 * scale;
+  box.focus = Vec3(-0.2, 0.0, 0.1);
+  box.focus_element_m = 0.04 * scale;
+  for (int c = 0; c < 2; ++c) {
+    BoxSurface::Column col;
+    col.center = c ? Vec2(0.22, -0.05) : Vec2(-0.1, 0.12);
+    col.radius = c ? 0.05 : 0.03;
+    col.element_m = 0.015 * scale;
+    col.name = c ? "B" : "A";
+    if (c) col.kind = BoundaryKind::kFloating;
+    box.columns.push_back(col);
+  }
+  return box;
+}
+
+double DoubleLayerOfAll(const Mesh& mesh, const Vec3& x, int skip = -1) {
+  double sum = 0.0;
+  for (int m = 0; m < mesh.size(); ++m) {
+    if (m != skip) sum += TriangleLayers(x, mesh.FacetOf(m).p).dbl;
+  }
+  return sum;
+}
+
+TEST(BoxSurface, ColumnsCutTheFloorAndTheLidAndCloseTheWater) {
+  Mesh mesh;
+  AddBox(mesh, TankWithColumns(1.0));
+  ASSERT_EQ(mesh.boundaries.size(), 3u);
+  EXPECT_TRUE(mesh.boundaries[1].on_tank && mesh.boundaries[2].on_tank);
+  EXPECT_EQ(mesh.boundaries[2].kind, BoundaryKind::kFloating);
+  ASSERT_NO_THROW(ValidateMesh(mesh));
+  for (const Vec3& x : {Vec3(0.0, 0.0, 0.1), Vec3(-0.1, 0.165, 0.03), Vec3(0.28, -0.05, 0.19)})
+    EXPECT_NEAR(DoubleLayerOfAll(mesh, x), -1.0, 1e-10) << x.transpose();
+  for (const Vec3& x : {Vec3(-0.1, 0.12, 0.1), Vec3(0.25, -0.04, 0.01)})
+    EXPECT_NEAR(DoubleLayerOfAll(mesh, x), 0.0, 1e-10) << x.transpose();
+  for (int m = 0; m < mesh.size(); m += 97)
+    EXPECT_NEAR(DoubleLayerOfAll(mesh, mesh.FacetOf(m).centroid, m), -0.5, 1e-10) << m;
+  // The sides are the columns' cylinders: every vertex at the radius.
+  for (int b : {1, 2}) {
+    const BoxSurface::Column col = TankWithColumns(1.0).columns[b - 1];
+    double area = 0.0;
+    for (int t = mesh.boundaries[b].first; t < mesh.boundaries[b].first + mesh.boundaries[b].count;
+         ++t) {
+      area += mesh.FacetOf(t).area;
+      for (int v : mesh.triangles[t].v) {
+        const Vec3& p = mesh.vertices[v];
+        EXPECT_NEAR(std::hypot(p.x() - col.center.x(), p.y() - col.center.y()), col.radius, 1e-12);
+      }
+    }
+    EXPECT_NEAR(area / (2 * kPi * col.radius * 0.2), 1.0, 0.03);  // chords
+  }
+  // Without its side the tank is open.
+  mesh.boundaries[1].on_tank = false;
+  EXPECT_THROW(ValidateMesh(mesh), InputError);
+}
+
+TEST(BoxSurface, ColumnsTooCloseToAWallOrEachOtherAreRefused) {
+  BoxSurface box = TankWithColumns(1.0);
+  box.columns[1].center = Vec2(0.47, 0.0);
+  Mesh a;
+  EXPECT_THROW(AddBox(a, box), InputError);
+  box = TankWithColumns(1.0);
+  box.columns[1].center = Vec2(-0.02, 0.12);
+  Mesh b;
+  EXPECT_THROW(AddBox(b, box), InputError);
+}
+
+// A manufactured solution with a column: a source on the column's axis inside it and one on the
+// same axis above the lid; the column's side is at the exact potential (an electrode), the rest
+// of the tank gets the exact flux. The side's current is known in closed form from the solid
+// angles of the two end disks, Omega = 2 pi (1 - h / sqrt(h^2 + R^2)) seen from the axis.
+double ColumnCurrentError(double scale) {
+  const Vec2 c(0.1, 0.05);
+  const double R = 0.05, depth = 0.2;
+  const Vec3 s1(c.x(), c.y(), 0.07), s2(c.x(), c.y(), 0.32);
+  const double q1 = 2e-3, q2 = -5e-3;
+  auto phi = [&](const Vec3& x) {
+    return q1 / (4 * kPi * kGamma * (x - s1).norm()) + q2 / (4 * kPi * kGamma * (x - s2).norm());
+  };
+  auto grad = [&](const Vec3& x) {
+    const Vec3 a = x - s1, b = x - s2;
+    return Vec3(-q1 * a / (4 * kPi * kGamma * std::pow(a.norm(), 3)) -
+                q2 * b / (4 * kPi * kGamma * std::pow(b.norm(), 3)));
+  };
+  auto disk = [&](double h) { return 2 * kPi * (1 - h / std::hypot(h, R)); };
+  // Outward fractions through the side: all of s1 but its two disks; for s2 (outside, above)
+  // what enters by the top leaves by the side and the bottom.
+  const double side1 = 1 - (disk(s1.z()) + disk(depth - s1.z())) / (4 * kPi);
+  const double side2 = (disk(s2.z() - depth) - disk(s2.z())) / (4 * kPi);
+  const double exact = -(q1 * side1 + q2 * side2);
+  BoxSurface box;
+  box.lo = Vec3(-0.2, -0.15, 0.0);
+  box.hi = Vec3(0.3, 0.2, depth);
+  box.element_m = 0.04 * scale;
+  box.bc = [&](const Vec3& x, const Vec3& n) {
+    return ElementBc{Bc::kNeumann, grad(x).dot(n), -1};
+  };
+  BoxSurface::Column col;
+  col.center = c;
+  col.radius = R;
+  col.element_m = 0.02 * scale;
+  box.columns.push_back(col);
+  Mesh mesh;
+  AddBox(mesh, box);
+  for (int t = mesh.boundaries[1].first; t < mesh.size(); ++t)
+    mesh.triangles[t].bc = ElementBc{Bc::kDirichlet, phi(mesh.FacetOf(t).centroid), 0};
+  ValidateMesh(mesh);
+  const Solution3 sol = SolveDense(mesh);
+  return std::abs(ElectrodeCurrents(mesh, sol, kGamma)[0] - exact) / std::abs(exact);
+}
+
+TEST(SolveDense3, ManufacturedSolutionWithAColumn) {
+  const double e1 = ColumnCurrentError(1.0), e2 = ColumnCurrentError(0.5);
+  std::printf("column current error %.3e -> %.3e, order %.2f\n", e1, e2, std::log2(e1 / e2));
+  EXPECT_GT(std::log2(e1 / e2), 1.9) << e1 << " -> " << e2;
 }
 
 // The step solver (scene factored once, Schur complement on the robot) against the dense solve

@@ -14,7 +14,8 @@ namespace {
 Scene TankWithCylinder() {
   Scene s;
   s.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.8));
-  s.objects.push_back({"A", Shape::Circle(Vec2(0.0, -0.12), 0.04)});
+  s.objects.push_back(
+      {"A", Shape::Circle(Vec2(0.0, -0.12), 0.04), Material::kInsulating, 0.0, {}, {}});
   return s;
 }
 
@@ -68,8 +69,8 @@ TEST(Bem2dModel, CheckRefusesARobotAcrossTheScene) {
 
 TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
   Scene s;  // unbounded water, two electrodes
-  s.electrodes.push_back({"a", Vec2(-0.1, 0.0), 0.01, 1.0});
-  s.electrodes.push_back({"b", Vec2(0.1, 0.0), 0.01, -1.0});
+  s.electrodes.push_back({"a", Vec2(-0.1, 0.0), 0.01, 1.0, {}});
+  s.electrodes.push_back({"b", Vec2(0.1, 0.0), 0.01, -1.0, {}});
   Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
   o.meshing.scene_element_m = 0.001;
   o.eta_m = 1.0;  // per metre of depth

@@ -6,9 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <memory>
 
 #include "efish/bem3d/solver.h"
 #include "efish/core/error.h"
+#include "efish/electric/bem2d_model.h"
+#include "efish/validation/bem3d_convergence.h"
 
 namespace efish {
 namespace {
@@ -91,9 +95,26 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
   o.depth_m = 0.05;  // shallower than the body
   EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
   o.depth_m = 0.3;
-  scene.objects.push_back({"A", Shape::Circle(Vec2(0.2, 0.1), 0.05)});
+  // Columns that 3-D does not hold: a rectangle, a finite conductor, one in unbounded water.
+  scene.objects.push_back({"A",
+                           Shape::Rectangle(Vec2(0.2, 0.1), Vec2(0.05, 0.05)),
+                           Material::kInsulating,
+                           0.0,
+                           {},
+                           {}});
+  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  scene.objects[0] = {"A", Shape::Circle(Vec2(0.2, 0.1), 0.05), Material::kFiniteConductor, 0.1, {},
+                      {}};
+  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  scene.objects[0].material = Material::kInsulating;
+  EXPECT_THROW(Bem3dModel(Scene{{}, {}, scene.objects, {}}, RobotGeometry{}, o), InputError);
+  // A sphere through the floor, and a free-standing electrode without a height.
+  scene.objects[0].sphere_z_m = 0.03;
   EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
   scene.objects.clear();
+  scene.electrodes.push_back({"a", Vec2(0.3, 0.1), 0.01, 1.0, {}});
+  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  scene.electrodes.clear();
   scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6), 0.3);  // not axis-aligned
   EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
   scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
@@ -102,6 +123,90 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
                InputError);  // nose out
   EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.0, 0.29), 0.0}, {0, 0}}), InputError);  // side
   EXPECT_NO_THROW(model.Check(RobotPose{Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}}));
+}
+
+// Objects near the left electrode e1, against the 2-D model with the same objects: an insulating
+// column lowers I1 and a conducting one raises it, in 3-D as in 2-D; a sphere of the same radius
+// at the axis height changes I1 the same way but less (it fills less of the water column); the
+// robot overlapping a column is refused.
+TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
+  const RobotPose pose{Pose2{Vec2(0.1, 0.0), 0.0}, {0, 0}};
+  const Vec2 at(0.0, 0.09);  // beside e1, 4 cm from the skin
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
+  Bem3dModel::Options o;
+  o.meshing = Coarse();
+  o.meshing.object_element_m = 0.015;
+  o.depth_m = 0.2;
+  o.axis_height_m = 0.1;
+  Bem2dModel::Options o2;
+  o2.meshing.scene_element_m = 0.02;
+  o2.meshing.robot_element_m = 0.006;
+  o2.method = Bem2dModel::Method::kDense;
+  auto change = [&](std::optional<SceneObject> object, bool three) {
+    Scene s = scene;
+    if (object) s.objects.push_back(*object);
+    double base = 0.0, with = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      Scene sk = k ? s : scene;
+      std::unique_ptr<ElectricModel> model;
+      if (three)
+        model = std::make_unique<Bem3dModel>(sk, RobotGeometry{}, o);
+      else
+        model = std::make_unique<Bem2dModel>(sk, RobotGeometry{}, o2);
+      model->Check(pose);
+      const ElectricSolution sol = model->Solve(pose);
+      if (three) {
+        double largest = 0.0;
+        for (double I : sol.currents_A) largest = std::max(largest, std::abs(I));
+        EXPECT_LT(std::abs(sol.conservation_residual_A), 1e-10 * largest);
+      }
+      (k ? with : base) = sol.currents_A[0];
+    }
+    return with / base - 1.0;
+  };
+  const SceneObject insulating{"A", Shape::Circle(at, 0.03), Material::kInsulating, 0.0, {}, {}};
+  SceneObject conducting = insulating;
+  conducting.material = Material::kPerfectConductor;
+  SceneObject sphere = insulating;
+  sphere.sphere_z_m = 0.1;
+  const double ins3 = change(insulating, true), ins2 = change(insulating, false);
+  const double con3 = change(conducting, true), con2 = change(conducting, false);
+  const double sph3 = change(sphere, true);
+  std::printf(
+      "dI1/I1: insulating column 3-D %.4f 2-D %.4f, conducting 3-D %.4f 2-D %.4f, "
+      "insulating sphere 3-D %.4f\n",
+      ins3, ins2, con3, con2, sph3);
+  EXPECT_LT(ins3, 0.0);
+  EXPECT_LT(ins2, 0.0);
+  EXPECT_GT(con3, 0.0);
+  EXPECT_GT(con2, 0.0);
+  EXPECT_LT(sph3, 0.0);
+  EXPECT_LT(std::abs(sph3), std::abs(ins3));
+  scene.objects.push_back(insulating);
+  Bem3dModel model(scene, RobotGeometry{}, o);
+  EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}), InputError);
+  scene.objects[0].sphere_z_m = 0.16;  // above the body (its top at 0.1 + 0.0275)
+  Bem3dModel above(scene, RobotGeometry{}, o);
+  EXPECT_NO_THROW(above.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}));
+}
+
+// Two free-standing sphere electrodes in unbounded water, without the robot: their currents are
+// equal and opposite and match the bispherical series.
+TEST(Bem3dModel, FreeStandingSphereElectrodesMatchTheBisphericalSeries) {
+  Scene scene;
+  const double a = 0.01, d = 0.05;
+  scene.electrodes.push_back({"a", Vec2(-0.5 * d, 0.0), a, 1.0, 0.0});
+  scene.electrodes.push_back({"b", Vec2(0.5 * d, 0.0), a, -1.0, 0.0});
+  Bem3dModel::Options o;
+  o.meshing.object_element_m = 0.0015;
+  o.method = Bem3dModel::Method::kDense;
+  Bem3dModel model(scene, std::nullopt, o);
+  const ElectricSolution s = model.Solve(std::nullopt);
+  ASSERT_EQ(s.currents_A.size(), 7u);  // ids after the robot's five
+  const double exact = validation::TwoSpheresCurrent(a, d, 1.0, scene.conductivity_S_m);
+  EXPECT_NEAR(s.currents_A[6], -s.currents_A[5], 1e-10 * exact);
+  EXPECT_NEAR(s.currents_A[6] / exact, 1.0, 0.01) << s.currents_A[6] << " vs " << exact;
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // End-to-end checks of the efish tool's error handling (runs the built binary).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "efish_cli.h"
 
 namespace {
@@ -116,7 +119,15 @@ TEST(Cli, CurrentsInThreeDimensions) {
   for (const auto& [set, key] :
        {std::pair{"robot.start.depth_m=0.02", "robot.start.depth_m"},
         {"tank.depth_m=0.04", "robot.start.depth_m"},
-        {"'objects=[{name: A, center_m: [0.2, 0.1]}]'", "objects: objects are not modelled"},
+        {"robot.start.depth_m=0.29", "robot.start.depth_m"},  // the body above the surface
+        {"'objects=[{name: A, shape: sphere, center_m: [0.2, 0.1, 0.02], radius_m: 0.05}]'",
+         "objects[0].center_m: the sphere (radius 0.05 m, centre at z = 0.02 m) crosses the floor"},
+        {"'objects=[{name: A, shape: sphere, center_m: [0.2, 0.1], radius_m: 0.05}]'",
+         "objects[0].center_m: a sphere needs [x, y, z]"},
+        {"'objects=[{name: A, shape: rectangle, center_m: [0.2, 0.1]}]'", "objects[0].shape"},
+        {"'objects=[{name: A, center_m: [0.2, 0.1, 0.1]}]'", "objects[0].center_m"},
+        {"'electric.electrodes=[{name: a, center_m: [0.2, 0.1], radius_m: 0.01}]'",
+         "electric.electrodes[0].center_m"},
         {"tank.shape=polygon --set 'tank.vertices_m=[[-1,-1],[1,-1],[0,1]]'", "tank.shape"}}) {
     const efish::testing::CliResult bad = RunEfish("currents " + scenario + " --set " + set);
     EXPECT_EQ(bad.status, 1) << set << ": " << bad.output;
@@ -209,6 +220,78 @@ TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
   const auto bad = efish::testing::RunEfish("paper --study survival --condition neither");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--condition"), std::string::npos) << bad.output;
+}
+
+// A CAD body from a Gmsh file next to the scenario (an octahedron of 40 mm in millimetres): the
+// 3-D currents see it; a bad surface is one line naming the key and the file's problem, exit 1,
+// and no output folder.
+std::string OctahedronMsh(const std::string& faces, int count = 8,
+                          const std::string& group = "rock") {
+  return "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 5 \"" + group +
+         "\"\n$EndPhysicalNames\n$Entities\n0 0 1 0\n1 -40 -40 -40 40 40 40 1 5 0\n$EndEntities\n"
+         "$Nodes\n1 6 1 6\n2 1 0 6\n1\n2\n3\n4\n5\n6\n"
+         "40 0 0\n-40 0 0\n0 40 0\n0 -40 0\n0 0 40\n0 0 -40\n$EndNodes\n$Elements\n1 " +
+         std::to_string(count) + " 1 " + std::to_string(count) + "\n2 1 2 " +
+         std::to_string(count) + "\n" + faces + "$EndElements\n";
+}
+
+TEST(Cli, CurrentsWithAGmshBodyInThreeDimensions) {
+  const std::string faces =
+      "1 1 3 5\n2 3 2 5\n3 2 4 5\n4 4 1 5\n5 3 1 6\n6 2 3 6\n7 4 2 6\n8 1 4 6\n";
+  const std::string scenario =
+      "schema_version: 1\ntank: {size_m: [1.0, 0.6], depth_m: 0.2}\n"
+      "robot: {start: {position_m: [0.1, 0.0], depth_m: 0.1}}\n"
+      "objects: [{name: rock, shape: mesh, mesh_file: rock.msh, mesh_group: rock, mesh_scale: "
+      "0.001, center_m: [0.0, 0.1, 0.1], material: conducting}]\n"
+      "electric: {model: 3d, mesh_3d: {robot_element_size_m: 0.012, tank_element_size_m: 0.25, "
+      "tank_focus_element_size_m: 0.06}}\n";
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_gmsh";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string yaml = write("scene.yaml", scenario);
+  write("rock.msh", OctahedronMsh(faces));
+  const auto out = dir / "out";
+  const efish::testing::CliResult ok = RunEfish("currents " + yaml + " --out " + out.string());
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("\"elements\": "), std::string::npos) << ok.output;
+  const efish::testing::CliResult no_rock =
+      RunEfish("currents " + yaml + " --set 'objects=[]' --out " + (dir / "out0").string());
+  ASSERT_EQ(no_rock.status, 0) << no_rock.output;
+  auto e1 = [](const std::string& o) { return std::stod(o.substr(o.find("\"e1\": ") + 6)); };
+  EXPECT_GT(e1(ok.output), e1(no_rock.output));  // a conductor beside e1 draws more current
+  std::string flipped = faces;
+  flipped.replace(flipped.find("1 1 3 5"), 7, "1 3 1 5");
+  for (const auto& [msh, why] :
+       {std::pair{OctahedronMsh(faces.substr(0, faces.rfind("8 ")), 7), "open"},
+        {OctahedronMsh(flipped), "same direction"},
+        {OctahedronMsh(faces, 8, "stone"), "physical group 'stone' has no boundary"}}) {
+    write("rock.msh", msh);
+    const auto bad_out = dir / "bad_out";
+    const efish::testing::CliResult bad =
+        RunEfish("currents " + yaml + " --out " + bad_out.string());
+    EXPECT_EQ(bad.status, 1) << bad.output;
+    EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
+    EXPECT_NE(bad.output.find("objects[0].mesh_file: "), std::string::npos) << bad.output;
+    EXPECT_NE(bad.output.find("rock.msh"), std::string::npos) << bad.output;
+    EXPECT_NE(bad.output.find(why), std::string::npos) << bad.output;
+    EXPECT_FALSE(std::filesystem::exists(bad_out)) << bad.output;
+  }
+  // A body sticking out of the water, and a mesh body in 2-D.
+  write("rock.msh", OctahedronMsh(faces));
+  std::string high_text = scenario;
+  high_text.replace(high_text.find("[0.0, 0.1, 0.1]"), 15, "[0.0, 0.1, 0.18]");
+  const efish::testing::CliResult high = RunEfish("currents " + write("high.yaml", high_text));
+  EXPECT_EQ(high.status, 1) << high.output;
+  EXPECT_NE(high.output.find("is not in the water"), std::string::npos) << high.output;
+  const efish::testing::CliResult flat = RunEfish("currents " + yaml + " --set electric.model=2d");
+  EXPECT_EQ(flat.status, 1) << flat.output;
+  EXPECT_NE(flat.output.find("objects[0].shape: a mesh body needs electric.model: 3d"),
+            std::string::npos)
+      << flat.output;
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].name, "A");
   EXPECT_EQ(s.objects[0].material, Material::kPerfectConductor);
-  EXPECT_DOUBLE_EQ(s.objects[0].center_m.y(), -0.2);
+  EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), -0.2);
   EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
   EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);
   EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.2);
@@ -191,6 +191,50 @@ TEST(Scenario, ResolvedYamlRoundTrips) {
   EXPECT_EQ(ScenarioToYaml(t), yaml);
   EXPECT_EQ(t.water.conductivity_S_m, s.water.conductivity_S_m);
   EXPECT_EQ(t.objects[0].center_m, s.objects[0].center_m);
+  EXPECT_FALSE(t.objects[0].center_m.z);
+  // A sphere's third coordinate survives the round trip.
+  const Scenario sphere = ParseScenario(
+      "schema_version: 1\nelectric: {model: 3d}\nobjects: [{name: S, shape: sphere, center_m: "
+      "[0.1, 0.2, 0.12], radius_m: 0.03}]\n",
+      "s.yaml");
+  const Scenario back = ParseScenario(ScenarioToYaml(sphere), "resolved.yaml");
+  ASSERT_TRUE(back.objects[0].center_m.z);
+  EXPECT_EQ(*back.objects[0].center_m.z, 0.12);
+  EXPECT_EQ(back.objects[0].shape, ObjectShape::kSphere);
+}
+
+// What each electric model holds: spheres only in 3-D, in the water; centres of the right size.
+TEST(Scenario, SpheresAndColumnsPerElectricModel) {
+  auto error = [](const std::string& body) {
+    try {
+      ParseScenario("schema_version: 1\n" + body, "s.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("objects: [{shape: sphere, center_m: [0, 0.3, 0.1]}]")
+                .find("objects[0].shape: a sphere needs electric.model: 3d"),
+            std::string::npos);
+  EXPECT_NE(error("electric: {model: 3d}\nobjects: [{shape: sphere, center_m: [0, 0.3, 0.29]}]")
+                .find("crosses the free surface"),
+            std::string::npos);
+  EXPECT_NE(error("objects: [{center_m: [0, 0.3, 0.1]}]").find("objects[0].center_m: a circle"),
+            std::string::npos);
+  EXPECT_NE(error("objects: [{center_m: [0, 0.3, 0.1, 4]}]").find("expected [x, y] or [x, y, z]"),
+            std::string::npos);
+  EXPECT_NE(error("electric: {model: 3d, electrodes: [{center_m: [0, 0.3]}]}")
+                .find("electric.electrodes[0].center_m"),
+            std::string::npos);
+  EXPECT_NE(error("electric: {model: 3d}\nobjects: [{center_m: [0, 0.3], material: conductive, "
+                  "conductivity_S_m: 1}]")
+                .find("objects[0].material"),
+            std::string::npos);
+  EXPECT_NE(error("objects: [{shape: mesh, mesh_file: a.msh, mesh_group: a}]").find("3d"),
+            std::string::npos);
+  EXPECT_EQ(error("electric: {model: 3d}\nobjects: [{shape: sphere, center_m: [0, 0.3, 0.1]}, "
+                  "{center_m: [0.3, 0.3], material: conducting}]"),
+            "");
 }
 
 }  // namespace

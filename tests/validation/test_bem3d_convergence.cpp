@@ -1,4 +1,5 @@
-// Observed orders of the 3-D BEM against the sphere and spheroid solutions (label: convergence).
+// Observed orders of the 3-D BEM against the sphere and spheroid solutions and two manufactured
+// solutions in a box tank (label: convergence).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,14 +10,18 @@
 namespace efish::validation {
 namespace {
 
-const std::vector<CaseStudy>& Studies() {
-  static const std::vector<CaseStudy> studies = RunBem3dConvergence();
-  return studies;
+// Each test runs in its own process under ctest: each solves only the cases it checks.
+std::vector<CaseStudy> Studies(bool manufactured) {
+  Bem3dConvergenceOptions o;
+  o.include_analytic = !manufactured;
+  o.include_manufactured = manufactured;
+  return RunBem3dConvergence(o);
 }
 
 TEST(Bem3dConvergence, CurrentsAndPotentialsConvergeAtSecondOrder) {
-  ASSERT_EQ(Studies().size(), 6u);
-  for (const auto& s : Studies()) {
+  const std::vector<CaseStudy> studies = Studies(false);
+  ASSERT_EQ(studies.size(), 6u);
+  for (const auto& s : studies) {
     EXPECT_FALSE(s.exact) << s.name;
     EXPECT_GE(s.order_fitted, 1.9) << s.name << " fitted on " << s.order_quantity;
     // ... on the finest pair too, and on every current the case has.
@@ -27,6 +32,25 @@ TEST(Bem3dConvergence, CurrentsAndPotentialsConvergeAtSecondOrder) {
       EXPECT_LT(s.error_current.back(), 3e-3) << s.name;  // 32 rings: 0.2 % or better
     }
   }
+}
+
+// The manufactured solutions on the robot and on a column in a box tank: the electrodes'
+// currents against the exact fluxes through their triangles, at robot elements of 15, 10 and
+// 7.5 mm (measured: 1.71, errors 2.2e-2 -> 6.6e-3) and column elements of 20, 13 and 10 mm
+// (1.89, 5.5e-3 -> 1.5e-3), above the first order that constant elements guarantee on surfaces
+// with edges; the pointwise potential decreases too.
+TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
+  int found = 0;
+  for (const auto& s : Studies(true)) {
+    ++found;
+    EXPECT_EQ(s.order_quantity, "current") << s.name;
+    EXPECT_GE(s.order_fitted, s.expected_order - 0.1) << s.name;
+    EXPECT_GE(s.order_fitted, 1.5) << s.name;
+    EXPECT_LT(s.error_current.back(), s.name == "manufactured_robot_in_tank" ? 1e-2 : 2e-3)
+        << s.name;
+    EXPECT_LT(s.error_potential.back(), 0.7 * s.error_potential.front()) << s.name;
+  }
+  EXPECT_EQ(found, 2);
 }
 
 TEST(Bem3dConvergence, ReferenceFormulas) {

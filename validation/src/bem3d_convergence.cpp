@@ -6,6 +6,9 @@
 
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
+#include "efish/core/error.h"
+#include "efish/core/polyline.h"
+#include "efish/electric/robot3d.h"
 
 namespace efish::validation {
 
@@ -21,6 +24,7 @@ constexpr double kGamma = 1.0;  // water [S/m]
 
 struct Errors {
   double phi = 0, q = 0, current = 0;
+  int triangles = 0;
 };
 
 struct Case3 {
@@ -28,6 +32,145 @@ struct Case3 {
   std::function<Errors(int rings)> solve;
   bool potential = false, flux = false, current = false;
 };
+
+// A manufactured case: solved at a scale of its element sizes.
+struct Manufactured3 {
+  std::string name, description;
+  std::function<Errors(double scale)> solve;
+};
+
+// phi = sum_k q_k / (4 pi gamma |x - s_k|), point sources outside the water, and its gradient.
+struct PointSources {
+  std::vector<Vec3> at;
+  std::vector<double> q;
+  double Phi(const Vec3& x) const {
+    double v = 0.0;
+    for (std::size_t k = 0; k < at.size(); ++k) v += q[k] / (4 * kPi * kGamma * (x - at[k]).norm());
+    return v;
+  }
+  Vec3 Grad(const Vec3& x) const {
+    Vec3 g = Vec3::Zero();
+    for (std::size_t k = 0; k < at.size(); ++k) {
+      const Vec3 d = x - at[k];
+      g -= q[k] * d / (4 * kPi * kGamma * std::pow(d.norm(), 3));
+    }
+    return g;
+  }
+  /// dphi/dn integrated over a triangle: its 4^levels similar sub-triangles, each by the
+  /// 3-point edge-midpoint rule (exact for quadratics).
+  double Flux(const std::array<Vec3, 3>& p, const Vec3& n, int levels = 4) const {
+    if (levels == 0) {
+      const double area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+      double sum = 0.0;
+      for (int k = 0; k < 3; ++k) sum += Grad(0.5 * (p[k] + p[(k + 1) % 3])).dot(n);
+      return area * sum / 3.0;
+    }
+    const Vec3 a = 0.5 * (p[0] + p[1]), b = 0.5 * (p[1] + p[2]), c = 0.5 * (p[2] + p[0]);
+    return Flux({p[0], a, c}, n, levels - 1) + Flux({a, p[1], b}, n, levels - 1) +
+           Flux({c, b, p[2]}, n, levels - 1) + Flux({a, b, c}, n, levels - 1);
+  }
+};
+
+// Solves a mesh whose triangles are Dirichlet (electrodes, id >= 0) or Neumann with the exact
+// data, and compares: the electrodes' currents with the exact fluxes through their triangles
+// (relative to the largest), the potential where it is unknown (relative to its largest).
+Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src) {
+  for (int t = 0; t < mesh.size(); ++t) {
+    const bem3d::Facet f = mesh.FacetOf(t);
+    bem3d::ElementBc& bc = mesh.triangles[t].bc;
+    bc.value = bc.type == Bc::kDirichlet ? src.Phi(f.centroid) : src.Grad(f.centroid).dot(f.normal);
+  }
+  bem3d::ValidateMesh(mesh);
+  const bem3d::Solution3 sol = bem3d::SolveDense(mesh);
+  const std::vector<double> I = bem3d::ElectrodeCurrents(mesh, sol, kGamma);
+  std::vector<double> exact(I.size(), 0.0);
+  double phi_scale = 0.0, phi_error = 0.0;
+  for (int t = 0; t < mesh.size(); ++t) {
+    const bem3d::Facet f = mesh.FacetOf(t);
+    const bem3d::ElementBc& bc = mesh.triangles[t].bc;
+    if (bc.type == Bc::kDirichlet) {
+      exact[bc.electrode] -= kGamma * src.Flux(f.p, f.normal);
+    } else {
+      const double e = src.Phi(f.centroid);
+      phi_scale = std::max(phi_scale, std::abs(e));
+      phi_error = std::max(phi_error, std::abs(sol.phi(t) - e));
+    }
+  }
+  Errors out;
+  double largest = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < I.size(); ++i) {
+    largest = std::max(largest, std::abs(exact[i]));
+    worst = std::max(worst, std::abs(I[i] - exact[i]));
+  }
+  out.current = worst / largest;
+  out.phi = phi_error / phi_scale;
+  out.triangles = mesh.size();
+  return out;
+}
+
+std::vector<Manufactured3> ManufacturedCases() {
+  std::vector<Manufactured3> cases;
+  cases.push_back(
+      {"manufactured_robot_in_tank",
+       "the 3-D AmphiBot (joints 0.15, -0.1 rad; 30 mm electrodes, so that each is cut into 2, "
+       "3 and 4 pieces) in a close 0.5 x 0.16 x 0.12 m box tank: phi of a source in its head, "
+       "one in its middle module and one outside the box; phi on the five electrodes, dphi/dn on "
+       "the skin and the tank; robot elements 15 mm x scale, tank 30 mm x scale",
+       [](double scale) {
+         RobotGeometry g;
+         for (ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
+         g.Validate();
+         const Pose2 nose{Vec2(0.2, 0.0), 0.0};
+         const std::array<double, 2> q = {0.15, -0.1};
+         const double axis = 0.06;
+         Meshing3 m;
+         m.robot_element_m = 0.015 * scale;
+         bem3d::Mesh mesh;
+         bem3d::BoxSurface box;
+         box.lo = Vec3(-0.24, -0.08, 0.0);
+         box.hi = Vec3(0.26, 0.08, 0.12);
+         box.element_m = 0.03 * scale;
+         box.bc = [](const Vec3&, const Vec3&) { return ElementBc{Bc::kNeumann, 0.0, -1}; };
+         bem3d::AddBox(mesh, box);
+         bem3d::Append(mesh, BuildRobotMesh3(g, nose, q, axis, m));
+         PointSources src;
+         src.at = {Vec3(0.17, 0.0, axis), Vec3(0.0, 0.0, axis + 0.01), Vec3(0.5, 0.2, 0.2)};
+         src.q = {2e-3, -1.5e-3, -5e-3};
+         const TaggedPolygon outline = RobotOutline(g, nose, q);
+         for (int k = 0; k < 2; ++k) {
+           if (!PointInPolygon(src.at[k].head<2>(), outline.vertices))
+             throw InternalError("manufactured_robot_in_tank: a source is not inside the body");
+         }
+         return ManufacturedErrors(mesh, src);
+       }});
+  cases.push_back(
+      {"manufactured_column_in_tank",
+       "an electrode column (r = 5 cm) from the floor to the free surface of a 0.5 x 0.35 x 0.2 "
+       "m box: phi of a source on its axis inside it and one above the tank; phi on the column, "
+       "dphi/dn on the tank; tank elements 40 mm x scale, column 20 mm x scale",
+       [](double scale) {
+         bem3d::BoxSurface box;
+         box.lo = Vec3(-0.2, -0.15, 0.0);
+         box.hi = Vec3(0.3, 0.2, 0.2);
+         box.element_m = 0.06 * scale;
+         box.focus = Vec3(0.1, 0.05, 0.1);
+         box.focus_element_m = 0.02 * scale;
+         box.bc = [](const Vec3&, const Vec3&) { return ElementBc{Bc::kNeumann, 0.0, -1}; };
+         bem3d::BoxSurface::Column col;
+         col.center = Vec2(0.1, 0.05);
+         col.radius = 0.05;
+         col.element_m = 0.02 * scale;
+         col.bc = ElementBc{Bc::kDirichlet, 0.0, 0};
+         box.columns.push_back(col);
+         bem3d::Mesh mesh;
+         bem3d::AddBox(mesh, box);
+         PointSources src;
+         src.at = {Vec3(0.1, 0.05, 0.07), Vec3(0.1, 0.05, 0.32)};
+         src.q = {2e-3, -5e-3};
+         return ManufacturedErrors(mesh, src);
+       }});
+  return cases;
+}
 
 double Polar(const Vec3& x, const Vec3& c = Vec3::Zero()) {
   return std::acos(std::clamp((x - c).normalized().z(), -1.0, 1.0));
@@ -179,7 +322,7 @@ double ProlateDepolarisation(double a, double b) {
 
 std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& options) {
   std::vector<CaseStudy> out;
-  for (const Case3& c : Cases()) {
+  for (const Case3& c : options.include_analytic ? Cases() : std::vector<Case3>{}) {
     CaseStudy s;
     s.name = c.name;
     s.description = c.description;
@@ -199,6 +342,28 @@ std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& option
     FinishStudy(
         s, h,
         c.current ? std::vector<std::string>{"current"} : std::vector<std::string>{"potential"});
+    out.push_back(std::move(s));
+  }
+  if (!options.include_manufactured) return out;
+  for (const Manufactured3& c : ManufacturedCases()) {
+    CaseStudy s;
+    s.name = c.name;
+    s.description = c.description;
+    s.element = ElementType::kConstant;
+    // First order: on a polyhedral surface with edges (the robot's caps, the column's foot)
+    // and triangles cut from a grid, centroid collocation loses the superconvergence that gives
+    // the spheres' currents their second order, and the guaranteed order of constant elements
+    // is 1 (docs/bem3d.md). What the cases reach beyond it is reported, not assumed.
+    s.expected_order = 1.0;
+    std::vector<double> h;
+    for (double scale : options.scales) {
+      const Errors e = c.solve(scale);
+      s.n.push_back(e.triangles);
+      h.push_back(scale);
+      s.error_potential.push_back(e.phi);
+      s.error_current.push_back(e.current);
+    }
+    FinishStudy(s, h, {"current"});
     out.push_back(std::move(s));
   }
   return out;

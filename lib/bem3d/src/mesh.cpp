@@ -57,28 +57,61 @@ void Append(Mesh& mesh, const Mesh& other) {
 
 void ValidateMesh(const Mesh& mesh) {
   const int nv = static_cast<int>(mesh.vertices.size());
+  int outer = -1;
   for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi) {
     const Boundary& b = mesh.boundaries[bi];
-    if (b.count < 4) throw InputError(b.name + ": a closed surface needs at least 4 triangles");
+    if (b.outer && b.on_tank) throw InputError(b.name + ": a tank cannot lie on a tank");
+    if (b.outer) {
+      if (outer >= 0)
+        throw InputError(b.name + ": a second tank (only one boundary may hold the water)");
+      outer = static_cast<int>(bi);
+    }
+  }
+  // The closed surfaces: each boundary alone, but the tank with the open surfaces on it.
+  std::vector<std::vector<int>> surfaces;
+  for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi) {
+    const Boundary& b = mesh.boundaries[bi];
+    if (b.on_tank) {
+      if (outer < 0) throw InputError(b.name + ": lies on a tank, but there is no tank");
+      continue;
+    }
+    surfaces.push_back({static_cast<int>(bi)});
+    if (b.outer) {
+      for (std::size_t bj = 0; bj < mesh.boundaries.size(); ++bj)
+        if (mesh.boundaries[bj].on_tank) surfaces.back().push_back(static_cast<int>(bj));
+    }
+  }
+  for (const std::vector<int>& surface : surfaces) {
+    const Boundary& first = mesh.boundaries[surface[0]];
+    std::string name = first.name;
+    for (std::size_t k = 1; k < surface.size(); ++k)
+      name += (k == 1 ? " with " : ", ") + mesh.boundaries[surface[k]].name;
     // Directed edge -> number of uses.
     std::map<std::pair<int, int>, int> edges;
     double volume = 0.0;  // signed: > 0 when the normals point out of the enclosed volume
-    for (int t = b.first; t < b.first + b.count; ++t) {
-      const Triangle& tri = mesh.triangles[t];
-      if (tri.boundary != static_cast<int>(bi))
-        throw InputError(b.name + ": triangle " + std::to_string(t) +
-                         " is in another boundary's range");
-      for (int k = 0; k < 3; ++k) {
-        if (tri.v[k] < 0 || tri.v[k] >= nv)
+    int triangles = 0;
+    for (const int bi : surface) {
+      const Boundary& b = mesh.boundaries[bi];
+      for (int t = b.first; t < b.first + b.count; ++t) {
+        const Triangle& tri = mesh.triangles[t];
+        if (tri.boundary != bi)
           throw InputError(b.name + ": triangle " + std::to_string(t) +
-                           " has a vertex index out of range");
+                           " is in another boundary's range");
+        for (int k = 0; k < 3; ++k) {
+          if (tri.v[k] < 0 || tri.v[k] >= nv)
+            throw InputError(b.name + ": triangle " + std::to_string(t) +
+                             " has a vertex index out of range");
+        }
+        if (!(mesh.FacetOf(t).area > 0.0))
+          throw InputError(b.name + ": triangle " + std::to_string(t) +
+                           " is degenerate (zero area)");
+        for (int k = 0; k < 3; ++k) ++edges[{tri.v[k], tri.v[(k + 1) % 3]}];
+        const auto& p = mesh.vertices;
+        volume += p[tri.v[0]].dot(p[tri.v[1]].cross(p[tri.v[2]])) / 6.0;
+        ++triangles;
       }
-      if (!(mesh.FacetOf(t).area > 0.0))
-        throw InputError(b.name + ": triangle " + std::to_string(t) + " is degenerate (zero area)");
-      for (int k = 0; k < 3; ++k) ++edges[{tri.v[k], tri.v[(k + 1) % 3]}];
-      const auto& p = mesh.vertices;
-      volume += p[tri.v[0]].dot(p[tri.v[1]].cross(p[tri.v[2]])) / 6.0;
     }
+    if (triangles < 4) throw InputError(name + ": a closed surface needs at least 4 triangles");
     for (const auto& [e, uses] : edges) {
       const auto back = edges.find({e.second, e.first});
       std::string problem;
@@ -89,16 +122,16 @@ void ValidateMesh(const Mesh& mesh) {
       }
       if (!problem.empty()) {
         std::ostringstream os;
-        os << b.name << ": the edge between vertices " << e.first << " and " << e.second << " "
+        os << name << ": the edge between vertices " << e.first << " and " << e.second << " "
            << problem;
         throw InputError(os.str());
       }
     }
     // Normals out of the water: out of the tank's volume, into a body's.
-    if (b.outer ? !(volume > 0) : !(volume < 0)) {
-      throw InputError(b.name +
+    if (first.outer ? !(volume > 0) : !(volume < 0)) {
+      throw InputError(name +
                        ": the triangles face the wrong way (their normals must point out of " +
-                       "the water: " + (b.outer ? "out of the tank" : "into the body") + ")");
+                       "the water: " + (first.outer ? "out of the tank" : "into the body") + ")");
     }
   }
 }

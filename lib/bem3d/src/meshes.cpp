@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "efish/core/error.h"
@@ -128,6 +129,80 @@ std::vector<double> GradedAxis(double lo, double hi, double focus, double h, dou
   return x;
 }
 
+namespace {
+
+// A closed loop of vertices around a column's axis, with their azimuths in [0, 2 pi), sorted.
+struct Loop {
+  std::vector<int> ids;
+  std::vector<double> angle;
+};
+
+Loop SortedLoop(const Mesh& mesh, const Vec2& c, const std::vector<int>& ids) {
+  std::vector<std::pair<double, int>> a;
+  for (int id : ids) {
+    const Vec3& p = mesh.vertices[id];
+    double t = std::atan2(p.y() - c.y(), p.x() - c.x());
+    if (t < 0) t += 2 * kPi;
+    a.push_back({t, id});
+  }
+  std::sort(a.begin(), a.end());
+  Loop loop;
+  for (const auto& [t, id] : a) {
+    loop.ids.push_back(id);
+    loop.angle.push_back(t);
+  }
+  return loop;
+}
+
+// Joins an inner loop A to an outer loop B around the same axis (both counter-clockwise in the
+// plane z = const) by a zipper in azimuth, as the rings of a ring surface: each step advances the
+// loop whose next vertex comes first, unless that triangle would fold (turn counter-clockwise)
+// and the other would not. Returns false when neither can be laid.
+bool Zip(const Mesh& mesh, const Loop& A, const Loop& B,
+         const std::function<void(int, int, int)>& add) {
+  const int na = static_cast<int>(A.ids.size()), nb = static_cast<int>(B.ids.size());
+  auto next = [](const Loop& L, int i) {
+    return i + 1 < static_cast<int>(L.ids.size()) ? L.angle[i + 1] : L.angle[0] + 2 * kPi;
+  };
+  auto clockwise = [&](int p, int q, int r) {
+    const Vec3 a = mesh.vertices[p], e1 = mesh.vertices[q] - a, e2 = mesh.vertices[r] - a;
+    return e1.x() * e2.y() - e1.y() * e2.x() < 0;
+  };
+  for (int i = 0, j = 0; i < na || j < nb;) {
+    const bool can_a = i < na && clockwise(A.ids[i], A.ids[(i + 1) % na], B.ids[j % nb]);
+    const bool can_b = j < nb && clockwise(A.ids[i % na], B.ids[(j + 1) % nb], B.ids[j]);
+    if (!can_a && !can_b) return false;
+    const bool prefer_a = j == nb || (i < na && next(A, i) < next(B, j));
+    const bool advance_a = can_a && (prefer_a || !can_b);
+    if (advance_a) {
+      add(A.ids[i], A.ids[(i + 1) % na], B.ids[j % nb]);
+      ++i;
+    } else {
+      add(A.ids[i % na], B.ids[(j + 1) % nb], B.ids[j]);
+      ++j;
+    }
+  }
+  return true;
+}
+
+// Distance from c along azimuth t to the star-shaped polygon `poly` (vertices in order).
+double RayToPolygon(const Vec2& c, double t, const std::vector<Vec2>& poly) {
+  const Vec2 d(std::cos(t), std::sin(t));
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const Vec2 p = poly[k] - c, e = poly[(k + 1) % poly.size()] - poly[k];
+    const double det = d.x() * (-e.y()) - d.y() * (-e.x());
+    if (std::abs(det) < 1e-300) continue;
+    // c + r d = poly[k] + s e
+    const double r = (p.x() * (-e.y()) - p.y() * (-e.x())) / det;
+    const double sv = (d.x() * p.y() - d.y() * p.x()) / det;
+    if (r > 0 && sv >= -1e-12 && sv <= 1 + 1e-12) best = std::min(best, r);
+  }
+  return best;
+}
+
+}  // namespace
+
 int AddBox(Mesh& mesh, const BoxSurface& box) {
   std::array<std::vector<double>, 3> axis;
   for (int a = 0; a < 3; ++a) {
@@ -146,12 +221,56 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
     ids.emplace(ijk, id);
     return id;
   };
+  // The floor and lid cells (i, j) taken out for the columns: cell -> column.
+  const int nx = static_cast<int>(axis[0].size()) - 1, ny = static_cast<int>(axis[1].size()) - 1;
+  std::map<std::pair<int, int>, int> taken;
+  if (!box.columns.empty() && !box.water_inside)
+    throw InputError(box.name + ": columns need the water inside the box");
+  for (std::size_t c = 0; c < box.columns.size(); ++c) {
+    const BoxSurface::Column& col = box.columns[c];
+    if (!(col.radius > 0 && col.element_m > 0))
+      throw InputError(col.name + ": a column needs a positive radius and element size");
+    const double reach = col.radius + 0.5 * col.element_m;
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        const double dx =
+            std::max({axis[0][i] - col.center.x(), 0.0, col.center.x() - axis[0][i + 1]});
+        const double dy =
+            std::max({axis[1][j] - col.center.y(), 0.0, col.center.y() - axis[1][j + 1]});
+        if (std::hypot(dx, dy) >= reach) continue;
+        if (i == 0 || j == 0 || i + 1 == nx || j + 1 == ny)
+          throw InputError(col.name +
+                           ": too close to the tank's wall for the 3-D mesh (keep one "
+                           "tank element between them)");
+        for (int di = -1; di <= 1; ++di)
+          for (int dj = -1; dj <= 1; ++dj) {
+            auto it = taken.find({i + di, j + dj});
+            if (it != taken.end() && it->second != static_cast<int>(c))
+              throw InputError(col.name + ": too close to " + box.columns[it->second].name +
+                               " for the 3-D mesh (keep one tank element between them)");
+          }
+        taken[{i, j}] = static_cast<int>(c);
+      }
+    }
+  }
+  std::vector<Triangle> tank;  // the tank's triangles (the columns' sides follow them)
+  auto add_tank = [&](const std::array<int, 3>& tri, const Vec3& outward) {
+    Triangle t{tri, index, {}};
+    const Vec3 p0 = mesh.vertices[tri[0]], p1 = mesh.vertices[tri[1]], p2 = mesh.vertices[tri[2]];
+    const bool faces_out = (p1 - p0).cross(p2 - p0).dot(outward) > 0;
+    if (faces_out != box.water_inside) std::swap(t.v[1], t.v[2]);
+    t.bc = box.bc ? box.bc((p0 + p1 + p2) / 3.0, outward) : ElementBc{};
+    tank.push_back(t);
+  };
   for (int a = 0; a < 3; ++a) {  // the face's normal axis
     const int u = (a + 1) % 3, v = (a + 2) % 3;
     for (int side = 0; side < 2; ++side) {
       const int fixed = side ? static_cast<int>(axis[a].size()) - 1 : 0;
+      Vec3 outward = Vec3::Zero();
+      outward[a] = side ? 1.0 : -1.0;
       for (std::size_t i = 0; i + 1 < axis[u].size(); ++i) {
         for (std::size_t j = 0; j + 1 < axis[v].size(); ++j) {
+          if (a == 2 && taken.count({static_cast<int>(i), static_cast<int>(j)})) continue;
           std::array<int, 3> c[4];
           const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
           for (int k = 0; k < 4; ++k) {
@@ -160,25 +279,166 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
             c[k][v] = static_cast<int>(j) + dj[k];
           }
           const int q[4] = {vertex(c[0]), vertex(c[1]), vertex(c[2]), vertex(c[3])};
-          for (const auto& tri :
-               {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
-            Triangle t{tri, index, {}};
-            const Vec3 p0 = mesh.vertices[tri[0]], p1 = mesh.vertices[tri[1]],
-                       p2 = mesh.vertices[tri[2]];
-            const Vec3 cen = (p0 + p1 + p2) / 3.0;
-            Vec3 outward = Vec3::Zero();
-            outward[a] = side ? 1.0 : -1.0;
-            const bool faces_out = (p1 - p0).cross(p2 - p0).dot(outward) > 0;
-            if (faces_out != box.water_inside) std::swap(t.v[1], t.v[2]);
-            t.bc = box.bc ? box.bc(cen, outward) : ElementBc{};
-            mesh.triangles.push_back(t);
-          }
+          add_tank({q[0], q[1], q[2]}, outward);
+          add_tank({q[0], q[2], q[3]}, outward);
         }
       }
     }
   }
+  // Each column: its rim rings on the floor and the lid, the rings across the gap to the
+  // staircase of taken cells, and its side.
+  std::vector<std::vector<Triangle>> sides(box.columns.size());
+  const int nz = static_cast<int>(axis[2].size()) - 1;
+  for (std::size_t c = 0; c < box.columns.size(); ++c) {
+    const BoxSurface::Column& col = box.columns[c];
+    const int ring = std::max(8, static_cast<int>(std::ceil(2 * kPi * col.radius / col.element_m)));
+    const double height = box.hi.z() - box.lo.z();
+    const int levels = std::max(1, static_cast<int>(std::ceil(height / col.element_m - 1e-9)));
+    // The staircase: the edges of taken cells that border kept ones, as one loop of grid
+    // points (i, j).
+    std::map<std::pair<int, int>, std::pair<int, int>> next;
+    for (const auto& [cell, owner] : taken) {
+      if (owner != static_cast<int>(c)) continue;
+      const auto [i, j] = cell;
+      const std::pair<int, int> corner[4] = {{i, j}, {i + 1, j}, {i + 1, j + 1}, {i, j + 1}};
+      const std::pair<int, int> across[4] = {{i, j - 1}, {i + 1, j}, {i, j + 1}, {i - 1, j}};
+      for (int k = 0; k < 4; ++k) {
+        if (taken.count(across[k])) continue;
+        if (!next.emplace(corner[k], corner[(k + 1) % 4]).second)
+          throw InputError(col.name +
+                           ": the tank's grid around it cannot be cut for the 3-D "
+                           "mesh (change electric.mesh_3d's element sizes)");
+      }
+    }
+    std::vector<std::pair<int, int>> stair = {next.begin()->first};
+    while (true) {
+      const auto n = next.at(stair.back());
+      if (n == stair.front()) break;
+      stair.push_back(n);
+      if (stair.size() > next.size())
+        throw InternalError(col.name + ": the staircase around the column is not one loop");
+    }
+    if (stair.size() != next.size())
+      throw InputError(col.name +
+                       ": the tank's grid around it cannot be cut for the 3-D mesh "
+                       "(change electric.mesh_3d's element sizes)");
+    std::vector<Vec2> poly;
+    for (const auto& [i, j] : stair) poly.push_back(Vec2(axis[0][i], axis[1][j]));
+    for (std::size_t k = 0; k < poly.size(); ++k) {  // star-shaped about the axis
+      const Vec2 p = poly[k] - col.center, q = poly[(k + 1) % poly.size()] - col.center;
+      if (!(p.x() * q.y() - p.y() * q.x() > 0))
+        throw InputError(col.name +
+                         ": the tank's grid around it cannot be cut for the 3-D "
+                         "mesh (change electric.mesh_3d's element sizes)");
+    }
+    double gap = 0.0;
+    for (const Vec2& p : poly) gap = std::max(gap, (p - col.center).norm() - col.radius);
+    const int layers = std::max(1, static_cast<int>(std::lround(gap / col.element_m)));
+    std::array<std::vector<int>, 2> rim;  // the rim's vertex ids on the floor and the lid
+    for (int side = 0; side < 2; ++side) {
+      const double z = side ? box.hi.z() : box.lo.z();
+      const int fixed = side ? nz : 0;
+      const Vec3 outward(0, 0, side ? 1.0 : -1.0);
+      // The staircase's corners in azimuth: every ring across the gap has a vertex on each of
+      // these rays, so that the rings stay nested where the staircase turns.
+      std::vector<double> corners;
+      for (const Vec2& p : poly) {
+        double t = std::atan2(p.y() - col.center.y(), p.x() - col.center.x());
+        corners.push_back(t < 0 ? t + 2 * kPi : t);
+      }
+      std::sort(corners.begin(), corners.end());
+      std::vector<Loop> loops;
+      for (int layer = 0; layer < layers; ++layer) {
+        const double f = static_cast<double>(layer) / layers;
+        const int count =
+            static_cast<int>(std::lround(ring + f * (static_cast<double>(poly.size()) - ring)));
+        std::vector<double> azimuths;
+        for (int k = 0; k < count; ++k) azimuths.push_back(2 * kPi * k / count);
+        if (layer > 0) {
+          const double keep_off = 0.3 * 2 * kPi / count;
+          std::vector<double> merged = corners;
+          for (double t : azimuths) {
+            bool near = false;
+            for (double corner : corners) {
+              const double d = std::abs(t - corner);
+              near = near || std::min(d, 2 * kPi - d) < keep_off;
+            }
+            if (!near) merged.push_back(t);
+          }
+          std::sort(merged.begin(), merged.end());
+          azimuths = merged;
+        }
+        std::vector<int> ids_k;
+        for (double t : azimuths) {
+          const double r = col.radius + f * (RayToPolygon(col.center, t, poly) - col.radius);
+          ids_k.push_back(static_cast<int>(mesh.vertices.size()));
+          mesh.vertices.push_back(
+              Vec3(col.center.x() + r * std::cos(t), col.center.y() + r * std::sin(t), z));
+        }
+        if (layer == 0) rim[side] = ids_k;
+        loops.push_back(SortedLoop(mesh, col.center, ids_k));
+      }
+      std::vector<int> stair_ids;
+      for (const auto& [i, j] : stair) {
+        std::array<int, 3> ijk;
+        ijk[0] = i;
+        ijk[1] = j;
+        ijk[2] = fixed;
+        stair_ids.push_back(vertex(ijk));
+      }
+      loops.push_back(SortedLoop(mesh, col.center, stair_ids));
+      for (std::size_t k = 0; k + 1 < loops.size(); ++k) {
+        if (!Zip(mesh, loops[k], loops[k + 1], [&](int p, int q, int r) {
+              add_tank({p, q, r}, outward);
+            }))
+          throw InputError(col.name +
+                           ": the tank's grid around it cannot be joined to it for the 3-D "
+                           "mesh (change electric.mesh_3d's element sizes)");
+      }
+    }
+    // The side: `levels` bands of quads between the floor's rim and the lid's.
+    std::vector<std::vector<int>> bands = {rim[0]};
+    for (int l = 1; l < levels; ++l) {
+      const double z = box.lo.z() + height * l / levels;
+      std::vector<int> ids_l;
+      for (int k = 0; k < ring; ++k) {
+        const double t = 2 * kPi * k / ring;
+        ids_l.push_back(static_cast<int>(mesh.vertices.size()));
+        mesh.vertices.push_back(Vec3(col.center.x() + col.radius * std::cos(t),
+                                     col.center.y() + col.radius * std::sin(t), z));
+      }
+      bands.push_back(ids_l);
+    }
+    bands.push_back(rim[1]);
+    const int bi = index + 1 + static_cast<int>(c);
+    for (int l = 0; l < levels; ++l) {
+      for (int k = 0; k < ring; ++k) {
+        const int q[4] = {bands[l][k], bands[l][(k + 1) % ring], bands[l + 1][(k + 1) % ring],
+                          bands[l + 1][k]};
+        for (const auto& tri :
+             {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+          Triangle t{tri, bi, col.bc};
+          const Vec3 p0 = mesh.vertices[tri[0]], p1 = mesh.vertices[tri[1]],
+                     p2 = mesh.vertices[tri[2]];
+          const Vec3 cen = (p0 + p1 + p2) / 3.0;
+          const Vec3 in(col.center.x() - cen.x(), col.center.y() - cen.y(), 0.0);
+          if ((p1 - p0).cross(p2 - p0).dot(in) < 0) std::swap(t.v[1], t.v[2]);  // into the body
+          sides[c].push_back(t);
+        }
+      }
+    }
+  }
+  mesh.triangles.insert(mesh.triangles.end(), tank.begin(), tank.end());
   b.count = mesh.size() - b.first;
   mesh.boundaries.push_back(b);
+  for (std::size_t c = 0; c < box.columns.size(); ++c) {
+    const BoxSurface::Column& col = box.columns[c];
+    Boundary side{col.name, col.kind, 1.0, false, mesh.size(), 0};
+    side.on_tank = true;
+    mesh.triangles.insert(mesh.triangles.end(), sides[c].begin(), sides[c].end());
+    side.count = mesh.size() - side.first;
+    mesh.boundaries.push_back(side);
+  }
   return index;
 }
 

@@ -8,6 +8,7 @@
 #include "efish/bem3d/step_solver.h"
 #include "efish/core/error.h"
 #include "efish/core/polyline.h"
+#include "efish/electric/mesh_body.h"
 
 namespace efish {
 
@@ -16,6 +17,8 @@ struct Bem3dModel::Impl {
   std::optional<RobotGeometry> robot;
   Options options;
   std::optional<Shape> tank;
+  std::vector<SceneObject> objects;
+  std::vector<SceneElectrode> electrodes;
   bem3d::Mesh scene;
   std::unique_ptr<bem3d::StepSolver3> step;
   bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (kStep: the step solver's)
@@ -31,12 +34,98 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   m.robot = std::move(robot);
   m.options = options;
   m.tank = scene.tank;
-  if (!scene.objects.empty())
-    throw InputError("electric.model 3d: objects are not modelled in 3-D yet (objects[0] '" +
-                     scene.objects[0].name + "'); remove them or use electric.model 2d");
-  if (!scene.electrodes.empty())
-    throw InputError("electric.model 3d: free-standing electrodes are not modelled in 3-D yet");
   if (!(options.depth_m > 0)) throw InputError("tank.depth_m: expected a positive number");
+  const double h_object = options.meshing.object_element_m;
+  if (!(h_object > 0))
+    throw InputError("electric.mesh_3d.object_element_size_m: expected a positive number");
+  const bem3d::ElementBc insulating{bem3d::Bc::kNeumann, 0.0, -1};
+  // A sphere of the scene: it must lie in the water (bounded: between floor and surface).
+  auto sphere = [&](const std::string& name, const Vec2& c, double z, double r) {
+    if (m.tank && !(z - r > 0 && z + r < options.depth_m)) {
+      std::ostringstream os;
+      os << name << ": the sphere (radius " << r << " m, centre at z = " << z
+         << " m) crosses the floor or the free surface (tank.depth_m = " << options.depth_m
+         << " m)";
+      throw InputError(os.str());
+    }
+    if (m.tank && !m.tank->Contains(c))
+      throw InputError(name + ": the sphere's centre is not inside the tank");
+    const int rings = std::max(4, static_cast<int>(std::ceil(kPi * r / h_object - 1e-9)));
+    bem3d::RingSurface s = bem3d::Sphere(Vec3(c.x(), c.y(), z), r, rings);
+    s.name = name;
+    return s;
+  };
+  std::vector<bem3d::RingSurface> spheres;
+  std::vector<bem3d::BoxSurface::Column> columns;
+  std::vector<bem3d::Mesh> bodies;
+  for (const SceneObject& o : scene.objects) {
+    const std::string name = "object '" + o.name + "'";
+    if (o.mesh) {
+      bodies.push_back(
+          ReadMeshBody(*o.mesh, o.material, o.conductivity_S_m / scene.conductivity_S_m, name));
+      for (const Vec3& v : bodies.back().vertices) {
+        const bool in_water =
+            !m.tank || (v.z() > 0 && v.z() < options.depth_m && m.tank->Contains(v.head<2>()));
+        if (!in_water) {
+          std::ostringstream os;
+          os << name << " (" << o.mesh->file << "): the vertex (" << v.x() << ", " << v.y() << ", "
+             << v.z() << ") m is not in the water (inside the tank, 0 < z < " << options.depth_m
+             << " m)";
+          throw InputError(os.str());
+        }
+      }
+      continue;
+    }
+    if (o.sphere_z_m) {
+      bem3d::RingSurface s = sphere(name, o.shape.center, *o.sphere_z_m, o.shape.radius);
+      if (o.material == Material::kInsulating) {
+        s.bc = [insulating](const Vec3&, double) { return insulating; };
+      } else if (o.material == Material::kPerfectConductor) {
+        s.kind = bem3d::BoundaryKind::kFloating;
+      } else {
+        s.kind = bem3d::BoundaryKind::kTransmission;
+        s.conductivity_ratio = o.conductivity_S_m / scene.conductivity_S_m;
+      }
+      spheres.push_back(std::move(s));
+      continue;
+    }
+    if (o.shape.kind != Shape::Kind::kCircle)
+      throw InputError(name +
+                       ": electric.model 3d holds circle columns and spheres; rectangle and "
+                       "polygon columns are not modelled in 3-D yet");
+    if (!m.tank)
+      throw InputError(name +
+                       ": a circle column spans the water from the floor to the free surface; in "
+                       "unbounded water use a sphere");
+    if (o.material == Material::kFiniteConductor)
+      throw InputError(name +
+                       ": a conductive (finite conductivity) column is not modelled in 3-D "
+                       "yet: use a sphere, or an insulating or conducting column");
+    bem3d::BoxSurface::Column c;
+    c.center = o.shape.center;
+    c.radius = o.shape.radius;
+    c.element_m = h_object;
+    c.name = name;
+    if (o.material == Material::kPerfectConductor)
+      c.kind = bem3d::BoundaryKind::kFloating;
+    else
+      c.bc = insulating;
+    columns.push_back(c);
+  }
+  // Free-standing electrodes are spheres, numbered after the robot's (as in 2-D).
+  const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
+  for (std::size_t i = 0; i < scene.electrodes.size(); ++i) {
+    const SceneElectrode& e = scene.electrodes[i];
+    const std::string name = "electrode '" + e.name + "'";
+    if (!e.z_m)
+      throw InputError(name +
+                       ": with electric.model 3d a free-standing electrode is a sphere: "
+                       "give center_m [x, y, z]");
+    bem3d::RingSurface s = sphere(name, e.center, *e.z_m, e.radius_m);
+    const bem3d::ElementBc bc{bem3d::Bc::kDirichlet, e.potential_V, first_id + static_cast<int>(i)};
+    s.bc = [bc](const Vec3&, double) { return bc; };
+    spheres.push_back(std::move(s));
+  }
   if (m.robot) {
     const double h = m.robot->height_m;
     if (!(options.axis_height_m - 0.5 * h > 0 &&
@@ -63,21 +152,41 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     b.element_m = options.meshing.tank_element_m;
     b.focus_element_m = options.meshing.tank_focus_element_m;
     b.focus = Vec3(0.5 * (b.lo.x() + b.hi.x()), 0.5 * (b.lo.y() + b.hi.y()), options.axis_height_m);
+    b.columns = columns;
     bem3d::AddBox(m.scene, b);
   }
+  for (const bem3d::RingSurface& s : spheres) bem3d::AddRingSurface(m.scene, s);
+  for (const bem3d::Mesh& body : bodies) bem3d::Append(m.scene, body);
+  bem3d::ValidateMesh(m.scene);
+  m.objects = scene.objects;
+  m.electrodes = scene.electrodes;
 }
 
 Bem3dModel::~Bem3dModel() = default;
 
 void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
   const Impl& m = *impl_;
-  if (!pose || !m.tank || !m.robot) return;
+  if (!pose || !m.robot) return;
   const TaggedPolygon outline = RobotOutline(*m.robot, pose->nose, pose->joints_rad);
-  for (const Vec2& p : outline.vertices) {
-    if (!m.tank->Contains(p)) throw InputError("robot: the body is not inside the tank");
+  if (m.tank) {
+    for (const Vec2& p : outline.vertices) {
+      if (!m.tank->Contains(p)) throw InputError("robot: the body is not inside the tank");
+    }
+    if (m.tank->Crosses(outline.vertices))
+      throw InputError("robot: the body crosses the tank's wall");
   }
-  if (m.tank->Crosses(outline.vertices))
-    throw InputError("robot: the body crosses the tank's wall");
+  // The bodies' widest horizontal sections within the robot's height.
+  const double z0 = m.options.axis_height_m - 0.5 * m.robot->height_m;
+  const double z1 = z0 + m.robot->height_m;
+  auto clear = [&](const std::optional<Shape>& section, const std::string& name) {
+    if (section && (section->Crosses(outline.vertices) ||
+                    PointInPolygon(section->BoundaryPoint(), outline.vertices) ||
+                    section->Contains(outline.vertices[0])))
+      throw InputError("robot: the body overlaps " + name);
+  };
+  for (const SceneObject& o : m.objects) clear(o.SectionBetween(z0, z1), "object '" + o.name + "'");
+  for (const SceneElectrode& e : m.electrodes)
+    clear(e.SectionBetween(z0, z1), "electrode '" + e.name + "'");
 }
 
 ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {

@@ -43,6 +43,13 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
         mesh, *s.tank, true, [](int) { return Insulating(); }, m, "tank");
   }
   for (const SceneObject& o : s.objects) {
+    if (o.mesh)
+      throw InputError("object '" + o.name +
+                       "': a mesh body needs the 3-D model (electric.model: 3d)");
+    if (o.sphere_z_m)
+      throw InputError("object '" + o.name +
+                       "': a sphere needs the 3-D model (electric.model: 3d); the 2-D model's "
+                       "bodies are vertical prisms (shape: circle)");
     const bem::BoundaryKind kind = o.material == Material::kInsulating ? bem::BoundaryKind::kMixed
                                    : o.material == Material::kPerfectConductor
                                        ? bem::BoundaryKind::kFloating
@@ -56,6 +63,10 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
   const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
   for (std::size_t i = 0; i < s.electrodes.size(); ++i) {
     const SceneElectrode& e = s.electrodes[i];
+    if (e.z_m)
+      throw InputError("electrode '" + e.name +
+                       "': center_m [x, y, z] is a sphere, for the 3-D model (electric.model: "
+                       "3d); the 2-D model takes [x, y]");
     const bem::ElementBc bc{bem::Bc::kDirichlet, e.potential_V, first_id + static_cast<int>(i)};
     AddShape(
         mesh, Shape::Circle(e.center, e.radius_m), false, [bc](int) { return bc; }, m,

@@ -1,5 +1,6 @@
 #include "efish/model/scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "efish/core/polyline.h"
@@ -54,6 +55,29 @@ bool Shape::Crosses(const std::vector<Vec2>& outline) const {
 
 Vec2 Shape::BoundaryPoint() const {
   return kind == Kind::kCircle ? Vec2(center + Vec2(radius, 0.0)) : vertices.front();
+}
+
+namespace {
+// The widest section of a sphere (centre height zc, radius r) within [z0, z1].
+std::optional<Shape> SphereSection(const Vec2& c, double zc, double r, double z0, double z1) {
+  const double dz = zc - std::clamp(zc, z0, z1);
+  if (std::abs(dz) >= r) return std::nullopt;
+  return Shape::Circle(c, std::sqrt(r * r - dz * dz));
+}
+}  // namespace
+
+std::optional<Shape> SceneObject::SectionBetween(double z0, double z1) const {
+  if (mesh) {
+    if (mesh->z_max <= z0 || mesh->z_min >= z1) return std::nullopt;
+    return shape;  // the plan view's hull: conservative
+  }
+  if (!sphere_z_m) return shape;
+  return SphereSection(shape.center, *sphere_z_m, shape.radius, z0, z1);
+}
+
+std::optional<Shape> SceneElectrode::SectionBetween(double z0, double z1) const {
+  if (!z_m) return Shape::Circle(center, radius_m);
+  return SphereSection(center, *z_m, radius_m, z0, z1);
 }
 
 }  // namespace efish

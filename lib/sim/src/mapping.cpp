@@ -3,6 +3,7 @@
 #include "efish/core/error.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/electric/bem3d_model.h"
+#include "efish/electric/mesh_body.h"
 
 namespace efish {
 
@@ -46,14 +47,36 @@ Scene SceneOf(const Scenario& s) {
     case TankShape::kNone:
       break;
   }
-  for (const ObjectOptions& o : s.objects) {
-    SceneObject obj{o.name, {}, o.material, o.conductivity_S_m};
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const ObjectOptions& o = s.objects[i];
+    SceneObject obj{o.name, {}, o.material, o.conductivity_S_m, {}, {}};
     switch (o.shape) {
+      case ObjectShape::kMesh: {
+        MeshBody body{o.mesh_file, o.mesh_group, o.mesh_scale,
+                      Vec3(o.center_m.xy.x(), o.center_m.xy.y(), o.center_m.z.value_or(0.0))};
+        try {
+          const bem3d::Mesh mesh = ReadMeshBody(body, o.material, 1.0, o.name);
+          obj.shape = PlanHull(mesh);
+          body.z_min = body.z_max = mesh.vertices[0].z();
+          for (const Vec3& v : mesh.vertices) {
+            body.z_min = std::min(body.z_min, v.z());
+            body.z_max = std::max(body.z_max, v.z());
+          }
+        } catch (const InputError& e) {
+          throw InputError("objects[" + std::to_string(i) + "].mesh_file: " + e.what());
+        }
+        obj.mesh = body;
+        break;
+      }
       case ObjectShape::kCircle:
-        obj.shape = Shape::Circle(o.center_m, o.radius_m);
+        obj.shape = Shape::Circle(o.center_m.xy, o.radius_m);
+        break;
+      case ObjectShape::kSphere:
+        obj.shape = Shape::Circle(o.center_m.xy, o.radius_m);
+        obj.sphere_z_m = o.center_m.z;
         break;
       case ObjectShape::kRectangle:
-        obj.shape = Shape::Rectangle(o.center_m, o.size_m, DegToRad(o.angle_deg));
+        obj.shape = Shape::Rectangle(o.center_m.xy, o.size_m, DegToRad(o.angle_deg));
         break;
       case ObjectShape::kPolygon:
         obj.shape = Shape::Polygon(o.vertices_m);
@@ -62,7 +85,7 @@ Scene SceneOf(const Scenario& s) {
     scene.objects.push_back(std::move(obj));
   }
   for (const ElectrodeBodyOptions& e : s.electric.electrodes)
-    scene.electrodes.push_back({e.name, e.center_m, e.radius_m, e.potential_V});
+    scene.electrodes.push_back({e.name, e.center_m.xy, e.radius_m, e.potential_V, e.center_m.z});
   return scene;
 }
 
@@ -94,6 +117,7 @@ std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
     o.meshing.robot_element_m = s.electric.mesh_3d.robot_element_size_m;
     o.meshing.tank_element_m = s.electric.mesh_3d.tank_element_size_m;
     o.meshing.tank_focus_element_m = s.electric.mesh_3d.tank_focus_element_size_m;
+    o.meshing.object_element_m = s.electric.mesh_3d.object_element_size_m;
     o.depth_m = s.tank.depth_m;
     o.axis_height_m = AxisHeightOf(s);
     o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;

@@ -113,13 +113,20 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   m.fluid->FoldAddedMass(m.model);
   const Scene scene = SceneOf(scenario);
   m.tank = scene.tank;
+  // A sphere counts by its widest section within the body's height (it swims level).
+  const double z0 = AxisHeightOf(scenario) - 0.5 * m.geometry.height_m;
+  const double z1 = z0 + m.geometry.height_m;
   for (const SceneObject& o : scene.objects) {
-    m.obstacles.push_back(o.shape);
-    m.obstacle_names.push_back("object '" + o.name + "'");
+    if (auto section = o.SectionBetween(z0, z1)) {
+      m.obstacles.push_back(*section);
+      m.obstacle_names.push_back("object '" + o.name + "'");
+    }
   }
   for (const SceneElectrode& e : scene.electrodes) {
-    m.obstacles.push_back(Shape::Circle(e.center, e.radius_m));
-    m.obstacle_names.push_back("electrode '" + e.name + "'");
+    if (auto section = e.SectionBetween(z0, z1)) {
+      m.obstacles.push_back(*section);
+      m.obstacle_names.push_back("electrode '" + e.name + "'");
+    }
   }
   m.pd = scenario.control.pd;
   m.pd.Validate();

@@ -10,6 +10,93 @@ namespace efish {
 
 namespace {
 
+std::string Num(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+// A sphere (object or electrode) must lie in the water: above the floor, below the free surface.
+void CheckSphereInWater(const Scenario& s, const schema::Reader& r, const std::string& path,
+                        double z, double radius) {
+  if (s.tank.shape == TankShape::kNone) return;  // unbounded water
+  const std::string what =
+      "the sphere (radius " + Num(radius) + " m, centre at z = " + Num(z) + " m) crosses ";
+  if (!(z - radius > 0))
+    r.Fail(path + ".center_m", what + "the floor (z = 0): it must lie in the water", {});
+  if (!(z + radius < s.tank.depth_m))
+    r.Fail(path + ".center_m",
+           what + "the free surface (tank.depth_m = " + Num(s.tank.depth_m) +
+               " m): it must lie in the water",
+           {});
+}
+
+// Which bodies each electric model holds: spheres ([x, y, z]) in 3-D only; in 3-D, columns
+// through the water column are circles between a floor and a surface, not finite conductors.
+void CheckBodiesIn3d(const Scenario& s, const schema::Reader& r) {
+  const bool three = s.electric.model == ElectricModelKind::k3d;
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const ObjectOptions& o = s.objects[i];
+    const std::string path = "objects[" + std::to_string(i) + "]";
+    if (o.shape == ObjectShape::kMesh) {
+      if (!three) r.Fail(path + ".shape", "a mesh body needs electric.model: 3d", {});
+      if (o.mesh_file.empty())
+        r.Fail(path + ".mesh_file", "a mesh body needs its Gmsh file (MSH 4.1 ASCII)", {});
+      if (o.mesh_group.empty())
+        r.Fail(path + ".mesh_group", "a mesh body needs the name of its physical surface group",
+               {});
+      continue;
+    }
+    if (o.shape == ObjectShape::kSphere) {
+      if (!three)
+        r.Fail(path + ".shape",
+               "a sphere needs electric.model: 3d (the 2-D model's bodies are vertical prisms: "
+               "use circle)",
+               {});
+      if (!o.center_m.z)
+        r.Fail(path + ".center_m",
+               "a sphere needs [x, y, z] (z: the centre's height above the floor)", {});
+      CheckSphereInWater(s, r, path, *o.center_m.z, o.radius_m);
+      continue;
+    }
+    if (o.center_m.z)
+      r.Fail(path + ".center_m",
+             "a " + std::string(o.shape == ObjectShape::kCircle ? "circle" : "prism") +
+                 " spans the whole water column: give [x, y] (only a sphere takes [x, y, z])",
+             {});
+    if (!three) continue;
+    if (o.shape != ObjectShape::kCircle)
+      r.Fail(path + ".shape",
+             "electric.model 3d holds circle columns and spheres; rectangle and polygon columns "
+             "are not modelled in 3-D yet",
+             {});
+    if (s.tank.shape == TankShape::kNone)
+      r.Fail(path + ".shape",
+             "a circle column spans the water from the floor to the free surface: in 3-D it "
+             "needs a tank (tank.shape: rectangle); in unbounded water use a sphere",
+             {});
+    if (o.material == Material::kFiniteConductor)
+      r.Fail(path + ".material",
+             "a conductive (finite conductivity) column is not modelled in 3-D yet: use a "
+             "sphere, or an insulating or conducting column",
+             {});
+  }
+  for (std::size_t i = 0; i < s.electric.electrodes.size(); ++i) {
+    const ElectrodeBodyOptions& e = s.electric.electrodes[i];
+    const std::string path = "electric.electrodes[" + std::to_string(i) + "]";
+    if (three && !e.center_m.z)
+      r.Fail(path + ".center_m",
+             "with electric.model 3d a free-standing electrode is a sphere: give [x, y, z] (z: "
+             "its centre's height above the floor)",
+             {});
+    if (!three && e.center_m.z)
+      r.Fail(path + ".center_m",
+             "[x, y, z] is a sphere electrode, for electric.model 3d; the 2-D model takes [x, y]",
+             {});
+    if (three) CheckSphereInWater(s, r, path, *e.center_m.z, e.radius_m);
+  }
+}
+
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
   if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
@@ -49,12 +136,8 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
                std::to_string(s.robot.electrodes.size()),
            none);
   }
+  CheckBodiesIn3d(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {
-    if (!s.objects.empty())
-      r.Fail("objects", "objects are not modelled with electric.model 3d yet", none);
-    if (!s.electric.electrodes.empty())
-      r.Fail("electric.electrodes",
-             "free-standing electrodes are not modelled with electric.model 3d yet", none);
     if (s.tank.shape == TankShape::kPolygon)
       r.Fail("tank.shape", "electric.model 3d needs a rectangle tank (or none)", none);
     const double axis = s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
@@ -112,7 +195,13 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides) {
-  return ParseScenario(ReadTextFile(path), path.string(), overrides);
+  Scenario s = ParseScenario(ReadTextFile(path), path.string(), overrides);
+  // Files the scenario names are relative to its folder.
+  for (ObjectOptions& o : s.objects) {
+    if (!o.mesh_file.empty() && std::filesystem::path(o.mesh_file).is_relative())
+      o.mesh_file = (path.parent_path() / o.mesh_file).lexically_normal().string();
+  }
+  return s;
 }
 
 std::string ScenarioToYaml(const Scenario& scenario) {

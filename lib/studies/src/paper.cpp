@@ -89,7 +89,7 @@ namespace {
 void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   Scenario s = straight;
   // The nose just past A (on the robot's right), as the robot swims by it.
-  const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m;
+  const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m.xy;
   s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
   Bem2dModel model(SceneOf(s), RobotGeometryOf(s),
                    {MeshingOf(s), s.electric.eta_m, Bem2dModel::Method::kDense});

@@ -118,8 +118,8 @@ std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
     rel[i].resize(n);
     for (std::size_t k = 0; k < n; ++k) rel[i][k] = a[k] / b[k] - 1;
   }
-  const Vec2 A = ObjectNamed(straight, "A", straight_yaml).center_m;
-  const Vec2 B = ObjectNamed(straight, "B", straight_yaml).center_m;
+  const Vec2 A = ObjectNamed(straight, "A", straight_yaml).center_m.xy;
+  const Vec2 B = ObjectNamed(straight, "B", straight_yaml).center_m.xy;
   // The period mean trails by half a period (~0.1 m at 0.17 m/s) and the side electrodes sit
   // 65 mm behind the nose, so an object's response peaks ~0.2 m past it: the two objects'
   // windows split at their midpoint shifted by 0.2 m.

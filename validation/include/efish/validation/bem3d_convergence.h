@@ -11,6 +11,11 @@ namespace efish::validation {
 
 struct Bem3dConvergenceOptions {
   std::vector<int> rings = {8, 16, 32};  ///< latitude intervals pole to pole, per level
+  /// The manufactured cases (the robot in a box tank, a column in a box tank): every element
+  /// size times these, per level.
+  std::vector<double> scales = {1.0, 2.0 / 3.0, 0.5};
+  bool include_manufactured = true;
+  bool include_analytic = true;  ///< the sphere and spheroid cases
 };
 
 std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& options = {});

@@ -31,6 +31,9 @@ struct Boundary {
   double conductivity_ratio = 1.0;  ///< gamma_inside / gamma_water (kTransmission)
   bool outer = false;               ///< the tank (water inside it)
   int first = 0, count = 0;         ///< triangle range
+  /// An open surface that closes the water together with the tank (the side of a column from
+  /// the floor to the free surface, where the tank has holes): checked for closure with it.
+  bool on_tank = false;
 };
 
 /// Geometry of one triangle, precomputed.
@@ -59,7 +62,8 @@ void Append(Mesh& mesh, const Mesh& other);
 
 /// Checks what the solver relies on: indices in range, no degenerate triangle, every boundary a
 /// closed two-manifold (each edge shared by exactly two of its triangles, used once in each
-/// direction: a consistent orientation). Throws InputError naming the boundary and the edge.
+/// direction: a consistent orientation), facing out of the water; boundaries `on_tank` count
+/// as part of the tank's surface. Throws InputError naming the boundary and the edge.
 void ValidateMesh(const Mesh& mesh);
 
 }  // namespace efish::bem3d

@@ -54,8 +54,25 @@ struct BoxSurface {
   /// The condition of a triangle from its centroid and its outward normal (out of the box).
   std::function<ElementBc(const Vec3& centroid, const Vec3& normal)> bc;
   std::string name = "tank";
+
+  /// A vertical cylinder from the floor (z = lo) to the lid (z = hi) (water inside the box
+  /// only): the floor and the lid get a hole each, the cylinder's side is its own open boundary
+  /// (`on_tank`). The grid cells that come within element_m / 2 of the cylinder are taken out
+  /// and the gap between their staircase and the cylinder's rim is filled with rings.
+  struct Column {
+    Vec2 center = Vec2::Zero();
+    double radius = 0.05;
+    double element_m = 0.01;  ///< around and up the side, and across the gap
+    std::string name = "column";
+    BoundaryKind kind = BoundaryKind::kMixed;  ///< kMixed (with `bc`) or kFloating
+    ElementBc bc;                              ///< kMixed: the side's condition
+  };
+  std::vector<Column> columns;
 };
 
+/// Appends the box as one boundary (its index is returned), then its columns' sides, one
+/// boundary each. Throws InputError when a column comes within a grid cell of a wall or of
+/// another column.
 int AddBox(Mesh& mesh, const BoxSurface& box);
 
 /// The grid points from lo to hi, graded toward focus as AddBox does (exposed for tests).

@@ -25,6 +25,13 @@
 
 namespace efish::schema {
 
+/// A position given as [x, y] or, where the third dimension counts, [x, y, z] [m].
+struct Point {
+  Vec2 xy = Vec2::Zero();
+  std::optional<double> z;  ///< absent for a 2-element list
+  bool operator==(const Point&) const = default;
+};
+
 template <class T, class V>
 concept Visitable = requires(T& t, V& v) {
   t.Visit(v);
@@ -148,6 +155,13 @@ class Reader {
     if (!n.IsSequence() || n.size() != 2) Fail(path, "expected a pair [x, y], got " + Show(n), n);
     for (int i = 0; i < 2; ++i) v[i] = Number(n[i], path + "[" + std::to_string(i) + "]", rule);
   }
+  void Parse(const YAML::Node& n, const std::string& path, Point& v, const Rule& rule) const {
+    if (!n.IsSequence() || (n.size() != 2 && n.size() != 3))
+      Fail(path, "expected [x, y] or [x, y, z], got " + Show(n), n);
+    for (int i = 0; i < 2; ++i) v.xy[i] = Number(n[i], path + "[" + std::to_string(i) + "]", rule);
+    v.z.reset();
+    if (n.size() == 3) v.z = Number(n[2], path + "[2]", rule);
+  }
   template <class T>
   void Parse(const YAML::Node& n, const std::string& path, std::vector<T>& v,
              const Rule& rule) const {
@@ -200,6 +214,11 @@ class Writer {
     } else if constexpr (std::is_same_v<T, Vec2>) {
       n.push_back(v.x());
       n.push_back(v.y());
+      n.SetStyle(YAML::EmitterStyle::Flow);
+    } else if constexpr (std::is_same_v<T, Point>) {
+      n.push_back(v.xy.x());
+      n.push_back(v.xy.y());
+      if (v.z) n.push_back(*v.z);
       n.SetStyle(YAML::EmitterStyle::Flow);
     } else {
       n = v;

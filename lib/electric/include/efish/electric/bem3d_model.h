@@ -1,7 +1,8 @@
 // The 3-D electric model (docs/bem3d.md) behind the ElectricModel interface: the scene's
 // rectangular tank as a box of the water's depth (walls, floor and free surface insulating; none:
-// unbounded water), the robot as its outline extruded over its height at its axis height, and
-// electrode currents in amperes with no eta.
+// unbounded water), the robot as its outline extruded over its height at its axis height,
+// spheres (objects and free-standing electrodes) and circle columns from the floor to the free
+// surface, and electrode currents in amperes with no eta.
 #pragma once
 
 #include <memory>
@@ -25,8 +26,9 @@ class Bem3dModel : public ElectricModel {
   };
 
   /// Throws InputError for what the 3-D model does not hold: a tank that is not an axis-aligned
-  /// rectangle, objects or free-standing electrodes (not yet modelled in 3-D), a robot that does
-  /// not fit between the floor and the free surface.
+  /// rectangle, a column that is not a circle or is a finite conductor or stands in unbounded
+  /// water, a free-standing electrode without a height, a body that does not fit between the
+  /// floor and the free surface.
   Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot, const Options& options);
   ~Bem3dModel() override;
 

@@ -16,7 +16,7 @@ struct Meshing3 {
   double robot_element_m = 0.008;      ///< along the skin and up its side
   double tank_element_m = 0.12;        ///< the tank far from the robot
   double tank_focus_element_m = 0.03;  ///< the tank nearest the robot (grading toward it)
-  int object_rings = 12;               ///< latitude rings of a sphere object
+  double object_element_m = 0.01;      ///< on the objects and free-standing electrodes
 };
 
 /// The robot's closed surface: electrode i Dirichlet at its potential with id i, skin Neumann.

@@ -45,19 +45,42 @@ enum class Material {
   kFiniteConductor,   ///< conductivity `conductivity_S_m`: current flows through it
 };
 
+/// A body read from a Gmsh surface file (the 3-D model only, docs/bem3d.md).
+struct MeshBody {
+  std::string file;             ///< MSH 4.1 ASCII
+  std::string group;            ///< its one physical surface group
+  double scale = 1.0;           ///< the file's length unit [m] (0.001: millimetres)
+  Vec3 offset = Vec3::Zero();   ///< added after scaling [m]
+  double z_min = 0, z_max = 0;  ///< its vertical extent once placed [m]
+};
+
+/// A fixed body: a vertical prism of `shape` through the whole water column, a sphere
+/// (`sphere_z_m` set: centre (shape.center, z), radius shape.radius; the 3-D model only) or a
+/// Gmsh body (`mesh` set: `shape` is the convex hull of its plan view; the 3-D model only).
 struct SceneObject {
   std::string name;
   Shape shape;
   Material material = Material::kInsulating;
   double conductivity_S_m = 0.0;  ///< kFiniteConductor only
+  std::optional<double> sphere_z_m;
+  std::optional<MeshBody> mesh;
+
+  /// The body's widest horizontal section within heights [z0, z1] (a robot's vertical extent);
+  /// none when a sphere does not reach that band.
+  std::optional<Shape> SectionBetween(double z0, double z1) const;
 };
 
-/// A free-standing electrode: a circular body at an imposed potential.
+/// A free-standing electrode at an imposed potential: a vertical cylinder through the water
+/// column, or a sphere (`z_m` set: the 3-D model only).
 struct SceneElectrode {
   std::string name;
   Vec2 center = Vec2::Zero();
   double radius_m = 0.0;
   double potential_V = 0.0;
+  std::optional<double> z_m;
+
+  /// As SceneObject::SectionBetween.
+  std::optional<Shape> SectionBetween(double z0, double z1) const;
 };
 
 struct Scene {

@@ -60,32 +60,44 @@ struct TankOptions {
   }
 };
 
-enum class ObjectShape { kCircle, kRectangle, kPolygon };
+enum class ObjectShape { kCircle, kRectangle, kPolygon, kSphere, kMesh };
 inline const schema::EnumTable<ObjectShape> kObjectShapes = {{"circle", ObjectShape::kCircle},
                                                              {"rectangle", ObjectShape::kRectangle},
-                                                             {"polygon", ObjectShape::kPolygon}};
+                                                             {"polygon", ObjectShape::kPolygon},
+                                                             {"sphere", ObjectShape::kSphere},
+                                                             {"mesh", ObjectShape::kMesh}};
 
 inline const schema::EnumTable<Material> kMaterials = {{"insulating", Material::kInsulating},
                                                        {"conducting", Material::kPerfectConductor},
                                                        {"conductive", Material::kFiniteConductor}};
 
 /// A fixed object in the tank. `conducting` = perfect conductor at a floating potential;
-/// `conductive` = finite conductivity `conductivity_S_m`.
+/// `conductive` = finite conductivity `conductivity_S_m`. Circles, rectangles and polygons are
+/// vertical prisms through the whole water column (center_m [x, y]); a sphere (3-D model only)
+/// has center_m [x, y, z], z its height above the floor. A mesh (3-D model only) is the closed
+/// surface of physical group `mesh_group` in the Gmsh MSH 4.1 ASCII file `mesh_file` (relative to
+/// the scenario's folder), its coordinates times `mesh_scale` plus center_m.
 struct ObjectOptions {
   std::string name = "object";
   ObjectShape shape = ObjectShape::kCircle;
-  Vec2 center_m = Vec2::Zero();
-  double radius_m = 0.05;        ///< circle
+  schema::Point center_m;
+  double radius_m = 0.05;        ///< circle, sphere
   Vec2 size_m = Vec2(0.1, 0.1);  ///< rectangle extent (before rotation)
   double angle_deg = 0.0;        ///< rectangle rotation, counter-clockwise
   std::vector<Vec2> vertices_m;  ///< polygon (absolute coordinates)
   Material material = Material::kInsulating;
   double conductivity_S_m = 0.0;  ///< only for `conductive`
+  std::string mesh_file;          ///< mesh
+  std::string mesh_group;         ///< mesh
+  double mesh_scale = 1.0;        ///< mesh: the file's length unit [m]
 
   template <class V>
   void Visit(V& v) {
     v("name", name);
     v.Enum("shape", shape, kObjectShapes);
+    v("mesh_file", mesh_file);
+    v("mesh_group", mesh_group);
+    v("mesh_scale", mesh_scale, schema::Positive());
     v("center_m", center_m);
     v("radius_m", radius_m, schema::Positive());
     v("size_m", size_m, schema::Positive());
@@ -193,11 +205,12 @@ struct RobotOptions {
   }
 };
 
-/// A free-standing circular electrode (a body at an imposed potential), e.g. for calibration
-/// set-ups or analytic checks without the robot.
+/// A free-standing electrode (a body at an imposed potential), e.g. for calibration set-ups or
+/// analytic checks without the robot: a circle (a vertical cylinder) in 2-D, center_m [x, y]; a
+/// sphere in 3-D, center_m [x, y, z].
 struct ElectrodeBodyOptions {
   std::string name = "electrode";
-  Vec2 center_m = Vec2::Zero();
+  schema::Point center_m;
   double radius_m = 0.0075;
   double potential_V = 0.0;
 
@@ -219,12 +232,14 @@ struct Mesh3dOptions {
   double robot_element_size_m = 0.008;
   double tank_element_size_m = 0.12;
   double tank_focus_element_size_m = 0.03;  ///< the tank nearest the robot
+  double object_element_size_m = 0.01;      ///< spheres, columns, free-standing electrodes
 
   template <class V>
   void Visit(V& v) {
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
     v("tank_element_size_m", tank_element_size_m, schema::Positive());
     v("tank_focus_element_size_m", tank_focus_element_size_m, schema::Positive());
+    v("object_element_size_m", object_element_size_m, schema::Positive());
   }
 };
 
