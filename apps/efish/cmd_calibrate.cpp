@@ -15,6 +15,7 @@ void AddCalibrate(CLI::App& app) {
   struct Args {
     std::string data, config, out = "out/calibration";
     bool synthesize = false;
+    std::string model = "2d";
     calibration::SynthesisOptions synth;
   };
   auto args = std::make_shared<Args>();
@@ -39,6 +40,14 @@ void AddCalibrate(CLI::App& app) {
   cmd->add_option("--configs", args->synth.configs, "synthesis: configurations (object positions)")
       ->capture_default_str();
   cmd->add_option("--seed", args->synth.seed, "synthesis: random seed")->capture_default_str();
+  cmd->add_option("--model", args->model,
+                  "synthesis: the model that makes the data: 2d (eta * the 2-D currents) or 3d "
+                  "(the 3-D model's amperes, in a tank of --depth; then --eta is not used)")
+      ->check(CLI::IsMember({"2d", "3d"}))
+      ->capture_default_str();
+  cmd->add_option("--depth", args->synth.depth_m, "synthesis with --model 3d: water depth [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->callback([args] {
     if (args->data.empty())
       throw InputError("calibrate: give the data file (or the file to write with --synthesize)");
@@ -51,12 +60,21 @@ void AddCalibrate(CLI::App& app) {
         throw InputError(
             "calibrate --synthesize: need configs >= 1, noise >= 0, outliers in [0, 1], eta > 0");
       }
+      args->synth.model_3d = args->model == "3d";
       const auto data = calibration::Synthesize(args->synth, cfg);
       calibration::SaveLabData(data, args->data);
-      std::printf(
-          "synthetic lab data: %zu measurements in %s (eta = %g m, noise %g, outliers %g)\n",
-          data.measurements.size(), args->data.c_str(), args->synth.eta_m, args->synth.noise,
-          args->synth.outliers);
+      if (args->synth.model_3d) {
+        std::printf(
+            "synthetic lab data: %zu measurements in %s (3-D model, depth %g m, noise %g, "
+            "outliers %g)\n",
+            data.measurements.size(), args->data.c_str(), args->synth.depth_m, args->synth.noise,
+            args->synth.outliers);
+      } else {
+        std::printf(
+            "synthetic lab data: %zu measurements in %s (eta = %g m, noise %g, outliers %g)\n",
+            data.measurements.size(), args->data.c_str(), args->synth.eta_m, args->synth.noise,
+            args->synth.outliers);
+      }
       return;
     }
     const auto data = calibration::LoadLabData(args->data);

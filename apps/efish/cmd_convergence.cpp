@@ -59,7 +59,7 @@ void AddConvergence(CLI::App& app) {
                       cases, "3-D BEM convergence report",
                       "`n` = latitude rings from pole to pole (spheres, spheroid) or triangles "
                       "(manufactured cases, "
-                      "element sizes x 1, 1/sqrt 2, 1/2)",
+                      "element sizes x 1, 2/3, 1/2)",
                       "In 3-D the order is fitted on the case's current (a "
                       "capacitance-type quantity) or, without one, on its potential. "
                       "The pointwise errors of the others are listed with them: the "

@@ -26,6 +26,7 @@ void AddRun(CLI::App& app);
 void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
+void AddEta(CLI::App& app);
 void AddValidate(CLI::App& app);
 void AddTable(CLI::App& app);
 void AddCalibrate(CLI::App& app);

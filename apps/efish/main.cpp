@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   efish::cli::AddRun(app);
   efish::cli::AddConvergence(app);
   efish::cli::AddCurrents(app);
+  efish::cli::AddEta(app);
   efish::cli::AddValidate(app);
   efish::cli::AddTable(app);
   efish::cli::AddCalibrate(app);

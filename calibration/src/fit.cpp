@@ -1,5 +1,7 @@
 #include "efish/calibration/fit.h"
 
+#include "efish/electric/bem3d_model.h"
+
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -96,6 +98,29 @@ CalibrationConfig CalibrationConfig::Load(const std::filesystem::path& path) {
   return c;
 }
 
+namespace {
+// The lab tank (a rectangle centred at the origin) with the configuration's object.
+Scene SceneOfConfiguration(const Configuration& c, const CalibrationConfig& cfg) {
+  Scene scene;
+  scene.conductivity_S_m = cfg.conductivity_S_m;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
+  if (c.has_object) {
+    SceneObject object;
+    object.name = "object";
+    object.shape = Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m);
+    object.material = c.object_conducting ? Material::kPerfectConductor : Material::kInsulating;
+    scene.objects.push_back(object);
+  }
+  return scene;
+}
+
+RobotGeometry RobotOfConfiguration(const Configuration& c) {
+  RobotGeometry g;
+  for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e < 3 ? c.head_V : c.tail_V;
+  return g;
+}
+}  // namespace
+
 std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
                                                        const CalibrationConfig& cfg) {
   std::vector<std::array<double, 5>> out(data.configurations.size());
@@ -103,20 +128,8 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
 #pragma omp parallel for schedule(dynamic)
   for (int k = 0; k < static_cast<int>(data.configurations.size()); ++k) {
     const Configuration& c = data.configurations[k];
-    Scene scene;  // the lab tank: a rectangle centred at the origin
-    scene.conductivity_S_m = cfg.conductivity_S_m;
-    scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
-    if (c.has_object) {
-      scene.objects.push_back(
-          {"object",
-           Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m),
-           c.object_conducting ? Material::kPerfectConductor : Material::kInsulating,
-           0.0,
-           {},
-           {}});
-    }
-    RobotGeometry g;
-    for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e < 3 ? c.head_V : c.tail_V;
+    const Scene scene = SceneOfConfiguration(c, cfg);
+    const RobotGeometry g = RobotOfConfiguration(c);
     bem::Mesh mesh = BuildSceneMesh(scene, meshing);
     const bem::Mesh robot =
         BuildRobotMesh(g, Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
@@ -313,25 +326,69 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
     for (int e = 0; e < 5; ++e) data.measurements.push_back({k, e, 0.0, 0.0, 0});
   }
   const auto I2D = SolveConfigurations(data, cfg);
-  Redraw(data, I2D, o);
+  if (o.model_3d) {
+    RedrawAround(data, SolveConfigurations3d(data, cfg, o.depth_m, o.meshing_3d), o);
+  } else {
+    Redraw(data, I2D, o);
+  }
   if (I2D_out) *I2D_out = I2D;
   return data;
 }
 
-void Redraw(LabData& data, const std::vector<std::array<double, 5>>& I2D,
-            const SynthesisOptions& o) {
+std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
+                                                         const CalibrationConfig& cfg,
+                                                         double depth_m, const Meshing3& meshing) {
+  std::vector<std::array<double, 5>> out(data.configurations.size());
+  for (std::size_t k = 0; k < data.configurations.size(); ++k) {
+    const Configuration& c = data.configurations[k];
+    const Scene scene = SceneOfConfiguration(c, cfg);
+    const RobotGeometry g = RobotOfConfiguration(c);
+    Bem3dModel::Options o;
+    o.meshing = meshing;
+    o.depth_m = depth_m;
+    o.axis_height_m = 0.5 * depth_m;
+    o.method = Bem3dModel::Method::kDense;
+    Bem3dModel model(scene, g, o);
+    const RobotPose pose{Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
+                         {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}};
+    model.Check(pose);
+    const ElectricSolution s = model.Solve(pose);
+    for (int e = 0; e < 5; ++e) out[k][e] = s.currents_A[e];
+  }
+  return out;
+}
+
+namespace {
+// The noise draw around gain * eta * I (2-D, per metre) or gain * I (amperes): the same
+// arithmetic as before the 3-D path existed.
+void Draw(LabData& data, const std::vector<std::array<double, 5>>& currents,
+          const SynthesisOptions& o, bool per_metre) {
   std::mt19937 rng(o.seed * 7919 + 13);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int line = 2;
   for (Measurement& m : data.measurements) {
-    const double clean = o.gains[m.electrode] * o.eta_m * I2D[m.config][m.electrode];
+    const double clean = per_metre
+                             ? o.gains[m.electrode] * o.eta_m * currents[m.config][m.electrode]
+                             : o.gains[m.electrode] * currents[m.config][m.electrode];
     double value = clean * (1.0 + o.noise * noise(rng));
     if (u(rng) < o.outliers) value = clean * 1.5;
     m.current_A = value;
     m.std_A = o.write_std && o.noise > 0 ? o.noise * std::abs(clean) : 0.0;
     m.line = line++;
   }
+}
+
+}  // namespace
+
+void Redraw(LabData& data, const std::vector<std::array<double, 5>>& I2D,
+            const SynthesisOptions& o) {
+  Draw(data, I2D, o, true);
+}
+
+void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& currents_A,
+                  const SynthesisOptions& o) {
+  Draw(data, currents_A, o, false);
 }
 
 }  // namespace efish::calibration

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "efish/calibration/fit.h"
 #include "efish/core/error.h"
@@ -55,6 +56,49 @@ TEST(Calibration, RecoversEtaWithinThreeStandardErrorsAndTheErrorIsRight) {
   const double spread = std::sqrt(var);
   EXPECT_NEAR(mean, 0.0165, 3 * spread / std::sqrt(trials));
   EXPECT_NEAR(mean_se / spread, 1.0, 0.3) << "reported SE " << mean_se << " vs spread " << spread;
+}
+
+// Data the fitted model did not make: the 3-D model's amperes for the same configurations (a
+// column for the object). The 2-D calibration must find the eta that maps its currents onto the
+// 3-D ones, as `efish eta` defines it (least squares over all the electrodes), to 5 %; a model
+// fitted on four configurations predicts the fifth (held out) to its own misfit.
+TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
+  SynthesisOptions o;
+  o.configs = 5;
+  o.model_3d = true;
+  o.noise = 0.0;
+  o.meshing_3d.robot_element_m = 0.012;
+  o.meshing_3d.tank_element_m = 0.25;
+  o.meshing_3d.tank_focus_element_m = 0.06;
+  o.meshing_3d.object_element_m = 0.015;
+  std::vector<std::array<double, 5>> I2D;
+  const LabData data = Synthesize(o, Coarse(), &I2D);
+  double num = 0.0, den = 0.0;
+  for (const Measurement& m : data.measurements) {
+    num += I2D[m.config][m.electrode] * m.current_A;
+    den += I2D[m.config][m.electrode] * I2D[m.config][m.electrode];
+  }
+  const double eta_ls = num / den;
+  const CalibrationResult r = Fit(data, I2D, Coarse());
+  ASSERT_TRUE(r.converged);
+  std::printf("3-D data: eta fitted %.5f m +- %.2g, least squares %.5f m, rms errors", r.eta_m,
+              r.eta_std_error_m, eta_ls);
+  for (double e : r.rms_relative_error) std::printf(" %.3f", e);
+  EXPECT_NEAR(r.eta_m / eta_ls, 1.0, 0.05);
+  EXPECT_GT(r.eta_m, 2 * kPaperEta_m);  // far from the 2-D synthesizer's default
+  // Held out: fit on configurations 0-3, predict 4.
+  LabData train = data;
+  train.measurements.clear();
+  std::vector<Measurement> test;
+  for (const Measurement& m : data.measurements)
+    (m.config < 4 ? train.measurements : test).push_back(m);
+  const CalibrationResult t = Fit(train, I2D, Coarse());
+  double sq = 0.0;
+  for (const Measurement& m : test)
+    sq += std::pow(t.eta_m * I2D[m.config][m.electrode] / m.current_A - 1.0, 2);
+  const double held_out = std::sqrt(sq / test.size());
+  std::printf("; held-out rms relative error %.3f\n", held_out);
+  EXPECT_LT(held_out, 0.15);
 }
 
 TEST(Calibration, HuberResistsOutliersWhereLeastSquaresIsBiased) {

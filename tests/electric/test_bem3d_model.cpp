@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/core/error.h"
 #include "efish/electric/bem2d_model.h"
@@ -207,6 +208,47 @@ TEST(Bem3dModel, FreeStandingSphereElectrodesMatchTheBisphericalSeries) {
   const double exact = validation::TwoSpheresCurrent(a, d, 1.0, scene.conductivity_S_m);
   EXPECT_NEAR(s.currents_A[6], -s.currents_A[5], 1e-10 * exact);
   EXPECT_NEAR(s.currents_A[6] / exact, 1.0, 0.01) << s.currents_A[6] << " vs " << exact;
+}
+
+// The prism limit, where eta is known exactly: two electrode columns through the whole water
+// column of a box tank (insulating floor and surface) make a z-independent field, so the 3-D
+// currents are the 2-D currents per metre (two circles in the same rectangle) times the depth.
+// Independent meshes and solvers: 2-D segments against 3-D triangles.
+TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
+  const double depth = 0.06, r = 0.02, gamma = kWaterConductivity_S_m;
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(0.6, 0.4));
+  scene.electrodes.push_back({"a", Vec2(-0.1, 0.03), r, 1.0, {}});
+  scene.electrodes.push_back({"b", Vec2(0.12, -0.02), r, -1.0, {}});
+  Bem2dModel::Options o2;
+  o2.meshing.scene_element_m = 0.004;
+  o2.eta_m = 1.0;  // per metre
+  o2.method = Bem2dModel::Method::kDense;
+  const ElectricSolution two = Bem2dModel(scene, std::nullopt, o2).Solve(std::nullopt);
+  bem3d::BoxSurface box;
+  box.lo = Vec3(-0.3, -0.2, 0.0);
+  box.hi = Vec3(0.3, 0.2, depth);
+  box.element_m = 0.04;
+  box.focus = Vec3(0.0, 0.0, 0.5 * depth);
+  box.focus_element_m = 0.012;
+  box.bc = [](const Vec3&, const Vec3&) { return bem3d::ElementBc{bem3d::Bc::kNeumann, 0.0, -1}; };
+  for (int i = 0; i < 2; ++i) {
+    bem3d::BoxSurface::Column c;
+    c.center = scene.electrodes[i].center;
+    c.radius = r;
+    c.element_m = 0.005;
+    c.bc = bem3d::ElementBc{bem3d::Bc::kDirichlet, scene.electrodes[i].potential_V, i};
+    box.columns.push_back(c);
+  }
+  bem3d::Mesh mesh;
+  bem3d::AddBox(mesh, box);
+  const auto I3 = bem3d::ElectrodeCurrents(mesh, bem3d::SolveDense(mesh), gamma);
+  for (int i = 0; i < 2; ++i) {
+    const double eta = I3[i] / two.currents_A[5 + i];
+    EXPECT_NEAR(eta / depth, 1.0, 0.01) << "electrode " << i << ": eta " << eta;
+  }
+  std::printf("prism limit: eta / depth = %.5f (%d triangles, %d segments)\n",
+              I3[0] / two.currents_A[5] / depth, mesh.size(), two.elements);
 }
 
 }  // namespace

@@ -294,4 +294,33 @@ TEST(Cli, CurrentsWithAGmshBodyInThreeDimensions) {
       << flat.output;
 }
 
+// efish eta: the fit's files, and a body without a 2-D counterpart refused before anything is
+// written.
+TEST(Cli, EtaWritesItsFitAndRefusesWhatHasNo2dCounterpart) {
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_eta";
+  std::filesystem::remove_all(dir);
+  const std::string coarse =
+      " --set tank.size_m=[1.0,0.6] --set tank.depth_m=0.2 --set robot.start.position_m=[0.2,0] "
+      "--set electric.mesh_3d.robot_element_size_m=0.012 --set "
+      "electric.mesh_3d.tank_element_size_m=0.25 --set "
+      "electric.mesh_3d.tank_focus_element_size_m=0.06 --set 'objects=[]'";
+  const std::string scenario = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const efish::testing::CliResult ok =
+      RunEfish("eta " + scenario + coarse + " --out " + (dir / "ok").string());
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("\"eta_m\": "), std::string::npos) << ok.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "ok" / "eta.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "ok" / "eta.md"));
+  const efish::testing::CliResult bad = RunEfish(
+      "eta " + scenario + coarse +
+      " --set electric.model=3d --set 'objects=[{name: S, shape: sphere, center_m: [-0.3, 0.2, "
+      "0.1], radius_m: 0.03}]' --out " +
+      (dir / "bad").string());
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
+  EXPECT_NE(bad.output.find("objects[0].shape: eta compares like for like"), std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+}
+
 }  // namespace

@@ -37,7 +37,7 @@ TEST(Bem3dConvergence, CurrentsAndPotentialsConvergeAtSecondOrder) {
 // The manufactured solutions on the robot and on a column in a box tank: the electrodes'
 // currents against the exact fluxes through their triangles, at robot elements of 15, 10 and
 // 7.5 mm (measured: 1.71, errors 2.2e-2 -> 6.6e-3) and column elements of 20, 13 and 10 mm
-// (1.89, 5.5e-3 -> 1.5e-3), above the first order that constant elements guarantee on surfaces
+// (1.92, 5.7e-3 -> 1.5e-3), above the first order that constant elements guarantee on surfaces
 // with edges; the pointwise potential decreases too.
 TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
   int found = 0;

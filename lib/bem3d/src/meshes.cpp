@@ -154,37 +154,6 @@ Loop SortedLoop(const Mesh& mesh, const Vec2& c, const std::vector<int>& ids) {
   return loop;
 }
 
-// Joins an inner loop A to an outer loop B around the same axis (both counter-clockwise in the
-// plane z = const) by a zipper in azimuth, as the rings of a ring surface: each step advances the
-// loop whose next vertex comes first, unless that triangle would fold (turn counter-clockwise)
-// and the other would not. Returns false when neither can be laid.
-bool Zip(const Mesh& mesh, const Loop& A, const Loop& B,
-         const std::function<void(int, int, int)>& add) {
-  const int na = static_cast<int>(A.ids.size()), nb = static_cast<int>(B.ids.size());
-  auto next = [](const Loop& L, int i) {
-    return i + 1 < static_cast<int>(L.ids.size()) ? L.angle[i + 1] : L.angle[0] + 2 * kPi;
-  };
-  auto clockwise = [&](int p, int q, int r) {
-    const Vec3 a = mesh.vertices[p], e1 = mesh.vertices[q] - a, e2 = mesh.vertices[r] - a;
-    return e1.x() * e2.y() - e1.y() * e2.x() < 0;
-  };
-  for (int i = 0, j = 0; i < na || j < nb;) {
-    const bool can_a = i < na && clockwise(A.ids[i], A.ids[(i + 1) % na], B.ids[j % nb]);
-    const bool can_b = j < nb && clockwise(A.ids[i % na], B.ids[(j + 1) % nb], B.ids[j]);
-    if (!can_a && !can_b) return false;
-    const bool prefer_a = j == nb || (i < na && next(A, i) < next(B, j));
-    const bool advance_a = can_a && (prefer_a || !can_b);
-    if (advance_a) {
-      add(A.ids[i], A.ids[(i + 1) % na], B.ids[j % nb]);
-      ++i;
-    } else {
-      add(A.ids[i % na], B.ids[(j + 1) % nb], B.ids[j]);
-      ++j;
-    }
-  }
-  return true;
-}
-
 // Distance from c along azimuth t to the star-shaped polygon `poly` (vertices in order).
 double RayToPolygon(const Vec2& c, double t, const std::vector<Vec2>& poly) {
   const Vec2 d(std::cos(t), std::sin(t));
@@ -334,75 +303,114 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
     double gap = 0.0;
     for (const Vec2& p : poly) gap = std::max(gap, (p - col.center).norm() - col.radius);
     const int layers = std::max(1, static_cast<int>(std::lround(gap / col.element_m)));
-    std::array<std::vector<int>, 2> rim;  // the rim's vertex ids on the floor and the lid
+    // The rays of every ring (the rim, the rings across the gap, the side's): about 2 pi r / h
+    // evenly spaced ones plus one through each staircase corner (even ones too close to a
+    // corner are dropped), so that all rings are nested along the same rays.
+    std::vector<double> corners;
+    for (const Vec2& p : poly) {
+      const double t = std::atan2(p.y() - col.center.y(), p.x() - col.center.x());
+      corners.push_back(t < 0 ? t + 2 * kPi : t);
+    }
+    std::sort(corners.begin(), corners.end());
+    std::vector<double> azimuths = corners;
+    for (int k = 0; k < ring; ++k) {
+      const double t = 2 * kPi * k / ring;
+      bool near = false;
+      for (double corner : corners) {
+        const double d = std::abs(t - corner);
+        near = near || std::min(d, 2 * kPi - d) < 0.3 * 2 * kPi / ring;
+      }
+      if (!near) azimuths.push_back(t);
+    }
+    std::sort(azimuths.begin(), azimuths.end());
+    std::array<std::vector<int>, 2> stair_ids;
     for (int side = 0; side < 2; ++side) {
-      const double z = side ? box.hi.z() : box.lo.z();
-      const int fixed = side ? nz : 0;
-      const Vec3 outward(0, 0, side ? 1.0 : -1.0);
-      // The staircase's corners in azimuth: every ring across the gap has a vertex on each of
-      // these rays, so that the rings stay nested where the staircase turns.
-      std::vector<double> corners;
-      for (const Vec2& p : poly) {
-        double t = std::atan2(p.y() - col.center.y(), p.x() - col.center.x());
-        corners.push_back(t < 0 ? t + 2 * kPi : t);
-      }
-      std::sort(corners.begin(), corners.end());
-      std::vector<Loop> loops;
-      for (int layer = 0; layer < layers; ++layer) {
-        const double f = static_cast<double>(layer) / layers;
-        const int count =
-            static_cast<int>(std::lround(ring + f * (static_cast<double>(poly.size()) - ring)));
-        std::vector<double> azimuths;
-        for (int k = 0; k < count; ++k) azimuths.push_back(2 * kPi * k / count);
-        if (layer > 0) {
-          const double keep_off = 0.3 * 2 * kPi / count;
-          std::vector<double> merged = corners;
-          for (double t : azimuths) {
-            bool near = false;
-            for (double corner : corners) {
-              const double d = std::abs(t - corner);
-              near = near || std::min(d, 2 * kPi - d) < keep_off;
-            }
-            if (!near) merged.push_back(t);
-          }
-          std::sort(merged.begin(), merged.end());
-          azimuths = merged;
-        }
-        std::vector<int> ids_k;
-        for (double t : azimuths) {
-          const double r = col.radius + f * (RayToPolygon(col.center, t, poly) - col.radius);
-          ids_k.push_back(static_cast<int>(mesh.vertices.size()));
-          mesh.vertices.push_back(
-              Vec3(col.center.x() + r * std::cos(t), col.center.y() + r * std::sin(t), z));
-        }
-        if (layer == 0) rim[side] = ids_k;
-        loops.push_back(SortedLoop(mesh, col.center, ids_k));
-      }
-      std::vector<int> stair_ids;
       for (const auto& [i, j] : stair) {
         std::array<int, 3> ijk;
         ijk[0] = i;
         ijk[1] = j;
-        ijk[2] = fixed;
-        stair_ids.push_back(vertex(ijk));
+        ijk[2] = side ? nz : 0;
+        stair_ids[side].push_back(vertex(ijk));
       }
-      loops.push_back(SortedLoop(mesh, col.center, stair_ids));
-      for (std::size_t k = 0; k + 1 < loops.size(); ++k) {
-        if (!Zip(mesh, loops[k], loops[k + 1], [&](int p, int q, int r) {
-              add_tank({p, q, r}, outward);
-            }))
-          throw InputError(col.name +
-                           ": the tank's grid around it cannot be joined to it for the 3-D "
-                           "mesh (change electric.mesh_3d's element sizes)");
+    }
+    std::array<std::vector<int>, 2> rim;  // the rim's vertex ids on the floor and the lid
+    for (int side = 0; side < 2; ++side) {
+      const double z = side ? box.hi.z() : box.lo.z();
+      const Vec3 outward(0, 0, side ? 1.0 : -1.0);
+      std::vector<std::vector<int>> ring_ids(layers);
+      for (int layer = 0; layer < layers; ++layer) {
+        const double f = static_cast<double>(layer) / layers;
+        for (double t : azimuths) {
+          const double r = layer == 0
+                               ? col.radius
+                               : col.radius + f * (RayToPolygon(col.center, t, poly) - col.radius);
+          ring_ids[layer].push_back(static_cast<int>(mesh.vertices.size()));
+          mesh.vertices.push_back(
+              Vec3(col.center.x() + r * std::cos(t), col.center.y() + r * std::sin(t), z));
+        }
+      }
+      rim[side] = ring_ids[0];
+      auto clockwise = [&](int p, int q, int r) {
+        const Vec3 a = mesh.vertices[p], e1 = mesh.vertices[q] - a, e2 = mesh.vertices[r] - a;
+        return e1.x() * e2.y() - e1.y() * e2.x() < 0;
+      };
+      const std::string cannot = col.name +
+                                 ": the tank's grid around it cannot be joined to it for the "
+                                 "3-D mesh (change electric.mesh_3d's element sizes)";
+      // Rings on the same rays: each pair of rays and of rings bounds a simple quadrilateral
+      // (the inner ring nearer the axis on both rays); split it by the diagonal that keeps both
+      // triangles turning the same way.
+      const int n = static_cast<int>(azimuths.size());
+      for (int layer = 0; layer + 1 < layers; ++layer) {
+        for (int k = 0; k < n; ++k) {
+          const int a0 = ring_ids[layer][k], a1 = ring_ids[layer][(k + 1) % n];
+          const int b0 = ring_ids[layer + 1][k], b1 = ring_ids[layer + 1][(k + 1) % n];
+          if (clockwise(a0, a1, b1) && clockwise(a0, b1, b0)) {
+            add_tank({a0, a1, b1}, outward);
+            add_tank({a0, b1, b0}, outward);
+          } else if (clockwise(a0, a1, b0) && clockwise(a1, b1, b0)) {
+            add_tank({a0, a1, b0}, outward);
+            add_tank({a1, b1, b0}, outward);
+          } else {
+            throw InputError(cannot);
+          }
+        }
+      }
+      // The outer ring to the staircase, one staircase edge at a time: the ring's vertices
+      // between the edge's two corner rays are fanned to its ends.
+      std::vector<int> corner_at;  // ray index of each corner, in azimuth order
+      for (double t : corners)
+        corner_at.push_back(static_cast<int>(std::lower_bound(azimuths.begin(), azimuths.end(), t) -
+                                             azimuths.begin()));
+      const Loop stair_loop = SortedLoop(mesh, col.center, stair_ids[side]);
+      const std::vector<int>& outer = ring_ids[layers - 1];
+      const int nc = static_cast<int>(corner_at.size());
+      for (int q = 0; q < nc; ++q) {
+        const int k0 = corner_at[q], k1 = corner_at[(q + 1) % nc];
+        const int span = ((k1 - k0) % n + n) % n;
+        const int B0 = stair_loop.ids[q], B1 = stair_loop.ids[(q + 1) % nc];
+        auto a = [&](int i) { return outer[(k0 + i) % n]; };
+        bool done = false;
+        for (int step = 0; step <= span && !done; ++step) {  // split nearest the middle first
+          const int split = span / 2 + (step % 2 ? (step + 1) / 2 : -(step / 2));
+          if (split < 0 || split > span) continue;
+          bool ok = clockwise(a(split), B1, B0);
+          for (int i = 0; i < span && ok; ++i) ok = clockwise(a(i), a(i + 1), i < split ? B0 : B1);
+          if (!ok) continue;
+          for (int i = 0; i < span; ++i) add_tank({a(i), a(i + 1), i < split ? B0 : B1}, outward);
+          add_tank({a(split), B1, B0}, outward);
+          done = true;
+        }
+        if (!done) throw InputError(cannot);
       }
     }
     // The side: `levels` bands of quads between the floor's rim and the lid's.
+    const int ring_n = static_cast<int>(azimuths.size());
     std::vector<std::vector<int>> bands = {rim[0]};
     for (int l = 1; l < levels; ++l) {
       const double z = box.lo.z() + height * l / levels;
       std::vector<int> ids_l;
-      for (int k = 0; k < ring; ++k) {
-        const double t = 2 * kPi * k / ring;
+      for (double t : azimuths) {
         ids_l.push_back(static_cast<int>(mesh.vertices.size()));
         mesh.vertices.push_back(Vec3(col.center.x() + col.radius * std::cos(t),
                                      col.center.y() + col.radius * std::sin(t), z));
@@ -412,8 +420,8 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
     bands.push_back(rim[1]);
     const int bi = index + 1 + static_cast<int>(c);
     for (int l = 0; l < levels; ++l) {
-      for (int k = 0; k < ring; ++k) {
-        const int q[4] = {bands[l][k], bands[l][(k + 1) % ring], bands[l + 1][(k + 1) % ring],
+      for (int k = 0; k < ring_n; ++k) {
+        const int q[4] = {bands[l][k], bands[l][(k + 1) % ring_n], bands[l + 1][(k + 1) % ring_n],
                           bands[l + 1][k]};
         for (const auto& tri :
              {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {

@@ -14,6 +14,7 @@
 
 #include "efish/calibration/lab_data.h"
 #include "efish/electric/meshing.h"
+#include "efish/electric/robot3d.h"
 
 namespace efish::calibration {
 
@@ -59,6 +60,12 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
 nlohmann::json ToJson(const CalibrationResult& r, const LabData& data);
 std::string ToMarkdown(const CalibrationResult& r, const LabData& data);
 
+/// The same configurations solved by the 3-D model (docs/bem3d.md), in amperes: the tank a box of
+/// `depth_m`, the robot's axis half way up, the object a column through the water column.
+std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
+                                                         const CalibrationConfig& config,
+                                                         double depth_m, const Meshing3& meshing);
+
 /// A synthetic data set in the lab format from the model: a circular object (insulating) scanned
 /// at `configs` positions around the robot's head in a 2 m x 1.5 m tank, currents
 /// eta * gain * I2D with relative Gaussian noise and a fraction of gross outliers (x 1.5).
@@ -69,6 +76,11 @@ struct SynthesisOptions {
   double noise = 0.01, outliers = 0.0;
   unsigned seed = 1;
   bool write_std = true;
+  /// The currents from the 3-D model (amperes, no eta: `eta_m` is not used) instead of
+  /// eta * I2D, so that the 2-D calibration fits data it did not make.
+  bool model_3d = false;
+  double depth_m = 0.3;
+  Meshing3 meshing_3d;
 };
 LabData Synthesize(const SynthesisOptions& options, const CalibrationConfig& config,
                    std::vector<std::array<double, 5>>* I2D_out = nullptr);
@@ -77,5 +89,8 @@ LabData Synthesize(const SynthesisOptions& options, const CalibrationConfig& con
 /// experiments on fixed geometry).
 void Redraw(LabData& data, const std::vector<std::array<double, 5>>& I2D,
             const SynthesisOptions& options);
+/// The same around given model currents in amperes (gains applied, no eta).
+void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& currents_A,
+                  const SynthesisOptions& options);
 
 }  // namespace efish::calibration

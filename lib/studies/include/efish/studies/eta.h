@@ -1,0 +1,49 @@
+// eta from the 3-D model (docs/eta.md): the 2-D model gives currents per metre of depth, the 3-D
+// model amperes; eta [m] is the length that maps the first onto the second. `MeasureEta` solves
+// a scenario's robot at its start pose in both; `RunEtaStudy` measures how eta depends on the
+// water depth, the robot's height above the floor, its joint angles and the distance to a wall,
+// and how well the 2-D model reproduces the relative current changes caused by objects and walls.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "efish/sim/scenario.h"
+
+namespace efish::studies {
+
+/// One eta for the robot's five electrodes.
+struct EtaFit {
+  double eta_m = 0.0;                       ///< least squares: min sum (eta I2 - I3)^2
+  std::vector<double> per_electrode_m;      ///< I3 / I2, electrode by electrode
+  std::vector<double> currents_2d_A_per_m;  ///< the 2-D model with eta = 1 m
+  std::vector<double> currents_3d_A;        ///< the 3-D model
+  double misfit_relative = 0.0;             ///< rms(eta I2 - I3) / rms(I3)
+  int elements_2d = 0, elements_3d = 0;
+};
+
+/// The least-squares eta of currents per metre `i2` onto amperes `i3` (same electrodes).
+EtaFit FitEta(const std::vector<double>& i2, const std::vector<double>& i3);
+
+/// Solves the scenario's robot at its start pose with both models (its electric.model is
+/// ignored). Its bodies must have a 2-D counterpart (circle columns); throws InputError naming
+/// the key otherwise.
+EtaFit MeasureEta(const Scenario& scenario);
+
+nlohmann::json ToJson(const EtaFit& fit);
+/// A readable report of the fit, with the paper's 16.5 mm beside it.
+std::string ToMarkdown(const EtaFit& fit, const std::string& scenario_name);
+
+struct EtaStudyOptions {
+  bool quick = false;  ///< fewer values per factor (a smoke run)
+  bool progress = true;
+};
+
+/// The study: writes DIR/eta_study.json and DIR/eta_study.md; returns the JSON.
+nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& out,
+                           const EtaStudyOptions& options = {});
+
+}  // namespace efish::studies

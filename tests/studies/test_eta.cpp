@@ -1,0 +1,73 @@
+// eta from the 3-D model: the least-squares fit, and MeasureEta on a coarse robot in a tank
+// (left and right mirror each other; only bodies with a 2-D counterpart are compared).
+#include "efish/studies/eta.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/core/error.h"
+
+namespace efish::studies {
+namespace {
+
+TEST(FitEta, RecoversAProportionalMapAndMeasuresTheMisfit) {
+  const std::vector<double> i2 = {0.09, 0.1, 0.09, -0.14, -0.14};
+  std::vector<double> i3;
+  for (double x : i2) i3.push_back(0.05 * x);
+  const EtaFit exact = FitEta(i2, i3);
+  EXPECT_NEAR(exact.eta_m, 0.05, 1e-15);
+  EXPECT_NEAR(exact.misfit_relative, 0.0, 1e-14);
+  for (double e : exact.per_electrode_m) EXPECT_NEAR(e, 0.05, 1e-15);
+  i3[1] *= 1.2;  // the nose electrode draws 20 % more than the map says
+  const EtaFit off = FitEta(i2, i3);
+  EXPECT_NEAR(off.per_electrode_m[1], 0.06, 1e-15);
+  EXPECT_GT(off.eta_m, 0.05);
+  EXPECT_LT(off.eta_m, 0.06);
+  EXPECT_GT(off.misfit_relative, 0.01);
+  EXPECT_THROW(FitEta(i2, {1.0}), InternalError);
+}
+
+Scenario Coarse() {
+  Scenario s = ParseScenario(
+      "schema_version: 1\ntank: {size_m: [1.0, 0.6], depth_m: 0.2}\n"
+      "robot: {start: {position_m: [0.2, 0.0]}}\n"
+      "electric: {element_size_m: 0.02, robot_element_size_m: 0.008, mesh_3d: "
+      "{robot_element_size_m: 0.012, tank_element_size_m: 0.25, tank_focus_element_size_m: "
+      "0.06}}\n",
+      "coarse.yaml");
+  return s;
+}
+
+TEST(MeasureEta, GivesOneLengthWithAMirrorSymmetricSpread) {
+  const EtaFit f = MeasureEta(Coarse());
+  ASSERT_EQ(f.per_electrode_m.size(), 5u);
+  // Of the order of the body's height (57 mm): the 2-D prism is infinitely tall.
+  EXPECT_GT(f.eta_m, 0.02);
+  EXPECT_LT(f.eta_m, 0.08);
+  EXPECT_NEAR(f.per_electrode_m[0] / f.per_electrode_m[2], 1.0, 0.02);
+  EXPECT_NEAR(f.per_electrode_m[3] / f.per_electrode_m[4], 1.0, 0.02);
+  EXPECT_LT(f.misfit_relative, 0.1);
+  EXPECT_GT(f.elements_3d, f.elements_2d);
+}
+
+TEST(MeasureEta, ComparesLikeForLikeOnly) {
+  Scenario s = Coarse();
+  ObjectOptions sphere;
+  sphere.shape = ObjectShape::kSphere;
+  sphere.center_m.xy = Vec2(-0.3, 0.2);
+  sphere.center_m.z = 0.1;
+  s.objects.push_back(sphere);
+  try {
+    MeasureEta(s);
+    ADD_FAILURE() << "a sphere has no 2-D counterpart";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("objects[0].shape"), std::string::npos) << e.what();
+  }
+  s.objects.clear();
+  s.robot.present = false;
+  EXPECT_THROW(MeasureEta(s), InputError);
+}
+
+}  // namespace
+}  // namespace efish::studies
