@@ -109,6 +109,7 @@ Scene SceneOfConfiguration(const Configuration& c, const CalibrationConfig& cfg)
     object.name = "object";
     object.shape = Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m);
     object.material = c.object_conducting ? Material::kPerfectConductor : Material::kInsulating;
+    object.sphere_z_m = c.object_z_m;
     scene.objects.push_back(object);
   }
   return scene;
@@ -125,6 +126,12 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
                                                        const CalibrationConfig& cfg) {
   std::vector<std::array<double, 5>> out(data.configurations.size());
   const ElectricMeshing meshing{cfg.scene_element_m, cfg.robot_element_m};
+  for (const Configuration& c : data.configurations) {  // before the parallel loop: no throws in it
+    if (c.object_z_m)
+      throw InputError("config '" + c.id +
+                       "': a sphere object has no 2-D model (the 2-D calibration fits circle "
+                       "columns only)");
+  }
 #pragma omp parallel for schedule(dynamic)
   for (int k = 0; k < static_cast<int>(data.configurations.size()); ++k) {
     const Configuration& c = data.configurations[k];
@@ -327,7 +334,8 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
   }
   const auto I2D = SolveConfigurations(data, cfg);
   if (o.model_3d) {
-    RedrawAround(data, SolveConfigurations3d(data, cfg, o.depth_m, o.meshing_3d), o);
+    for (Configuration& c : data.configurations) c.water_depth_m = o.depth_m;
+    RedrawAround(data, SolveConfigurations3d(data, cfg, o.meshing_3d), o);
   } else {
     Redraw(data, I2D, o);
   }
@@ -337,7 +345,7 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
 
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& cfg,
-                                                         double depth_m, const Meshing3& meshing) {
+                                                         const Meshing3& meshing) {
   std::vector<std::array<double, 5>> out(data.configurations.size());
   for (std::size_t k = 0; k < data.configurations.size(); ++k) {
     const Configuration& c = data.configurations[k];
@@ -345,8 +353,8 @@ std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
     const RobotGeometry g = RobotOfConfiguration(c);
     Bem3dModel::Options o;
     o.meshing = meshing;
-    o.depth_m = depth_m;
-    o.axis_height_m = 0.5 * depth_m;
+    o.depth_m = c.water_depth_m;
+    o.axis_height_m = c.robot_axis_height_m.value_or(0.5 * c.water_depth_m);
     o.method = Bem3dModel::Method::kDense;
     Bem3dModel model(scene, g, o);
     const RobotPose pose{Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},

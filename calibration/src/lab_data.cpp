@@ -21,6 +21,13 @@ double UnitFactor(const std::string& unit, const std::string& where) {
   throw InputError(where + ": unknown current unit '" + unit + "' (expected A, mA, uA or nA)");
 }
 
+std::string Optional(const std::optional<double>& x) {
+  if (!x) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", *x);
+  return buf;
+}
+
 }  // namespace
 
 LabData ParseLabData(const std::string& text, const std::string& source) {
@@ -35,6 +42,11 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
   const bool has_std =
       std::find(d.columns.begin(), d.columns.end(), "current_std") != d.columns.end();
   if (has_std) col["current_std"] = d.Column("current_std", source);
+  auto has = [&](const char* name) {
+    return std::find(d.columns.begin(), d.columns.end(), name) != d.columns.end();
+  };
+  for (const char* c : {"water_depth_m", "robot_axis_height_m", "object_z_m"})
+    if (has(c)) col[c] = d.Column(c, source);
 
   LabData out;
   std::map<std::string, int> config_index;
@@ -64,8 +76,29 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
     c.robot_heading_deg = number("robot_heading_deg");
     c.q1_deg = number("q1_deg");
     c.q2_deg = number("q2_deg");
+    // The optional 3-D columns: empty or absent cells keep the defaults.
+    auto given = [&](const char* name) { return col.count(name) && !cell(name).empty(); };
+    if (given("water_depth_m")) {
+      c.water_depth_m = number("water_depth_m");
+      if (!(c.water_depth_m > 0)) throw InputError(where + ": water_depth_m must be positive");
+    }
+    if (given("robot_axis_height_m")) {
+      c.robot_axis_height_m = number("robot_axis_height_m");
+      if (!(*c.robot_axis_height_m > 0 && *c.robot_axis_height_m < c.water_depth_m))
+        throw InputError(where +
+                         ": robot_axis_height_m must lie between the floor and the "
+                         "water's surface (0 < h < water_depth_m)");
+    }
     const std::string shape = cell("object_shape");
-    if (shape == "circle") {
+    if (shape == "sphere") {
+      if (!given("object_z_m"))
+        throw InputError(where + ": object_shape sphere needs column object_z_m");
+      c.object_z_m = number("object_z_m");
+    } else if (given("object_z_m")) {
+      throw InputError(where + ": object_z_m is for object_shape sphere only (got '" + shape +
+                       "')");
+    }
+    if (shape == "circle" || shape == "sphere") {
       c.has_object = true;
       c.object_x_m = number("object_x_m");
       c.object_y_m = number("object_y_m");
@@ -77,8 +110,14 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
                          "' (expected insulating or conducting)");
       }
       c.object_conducting = cls == "conducting";
+      if (c.object_z_m && !(*c.object_z_m - c.object_radius_m > 0 &&
+                            *c.object_z_m + c.object_radius_m < c.water_depth_m))
+        throw InputError(where +
+                         ": the sphere (object_z_m, object_radius_m) must lie in the "
+                         "water, between the floor and water_depth_m");
     } else if (shape != "none") {
-      throw InputError(where + ": unknown object_shape '" + shape + "' (expected none or circle)");
+      throw InputError(where + ": unknown object_shape '" + shape +
+                       "' (expected none, circle or sphere)");
     }
     c.head_V = number("head_V");
     c.tail_V = number("tail_V");
@@ -93,7 +132,9 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
       const Configuration& k = out.configurations[it->second];
       if (k.robot_x_m != c.robot_x_m || k.robot_y_m != c.robot_y_m ||
           k.has_object != c.has_object || k.object_x_m != c.object_x_m ||
-          k.object_y_m != c.object_y_m || k.head_V != c.head_V) {
+          k.object_y_m != c.object_y_m || k.head_V != c.head_V ||
+          k.water_depth_m != c.water_depth_m || k.robot_axis_height_m != c.robot_axis_height_m ||
+          k.object_z_m != c.object_z_m) {
         throw InputError(where + ": config '" + c.id +
                          "' was given a different geometry on an earlier line");
       }
@@ -127,20 +168,24 @@ void SaveLabData(const LabData& data, const std::filesystem::path& path) {
       "object_shape,"
       "object_x_m,object_y_m,object_radius_m,object_class,electrode,head_V,tail_V,current,current_"
       "unit,"
-      "current_std\n";
-  char buf[640];
+      "current_std,water_depth_m,robot_axis_height_m,object_z_m\n";
+  char buf[800];
   for (const Measurement& m : data.measurements) {
     const Configuration& c = data.configurations[m.config];
     char std_text[40] = "";
     if (m.std_A > 0) std::snprintf(std_text, sizeof std_text, "%.17g", m.std_A * 1e6);
     std::snprintf(buf, sizeof buf,
                   "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g,%s,e%d,%.17g,%"
-                  ".17g,%.17g,uA,%s\n",
+                  ".17g,%.17g,uA,%s,%.17g,%s,%s\n",
                   c.id.c_str(), c.tank_width_m, c.tank_height_m, c.robot_x_m, c.robot_y_m,
-                  c.robot_heading_deg, c.q1_deg, c.q2_deg, c.has_object ? "circle" : "none",
+                  c.robot_heading_deg, c.q1_deg, c.q2_deg,
+                  !c.has_object  ? "none"
+                  : c.object_z_m ? "sphere"
+                                 : "circle",
                   c.object_x_m, c.object_y_m, c.object_radius_m,
                   c.object_conducting ? "conducting" : "insulating", m.electrode + 1, c.head_V,
-                  c.tail_V, m.current_A * 1e6, std_text);
+                  c.tail_V, m.current_A * 1e6, std_text, c.water_depth_m,
+                  Optional(c.robot_axis_height_m).c_str(), Optional(c.object_z_m).c_str());
     s += buf;
   }
   WriteFileAtomic(path, s);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "efish/calibration/fit.h"
 #include "efish/core/error.h"
@@ -173,6 +174,52 @@ TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {
   EXPECT_NE(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,square,0.1,0.1,0.02,insulating,e1,-5,5,1,mA\n")
                 .find("object_shape"),
             std::string::npos);
+}
+
+// The optional 3-D columns: old files (without them) keep the defaults, new values are checked
+// naming the line, and a saved file reads back the same.
+TEST(LabData, ThreeDimensionalColumnsAreOptionalAndChecked) {
+  const std::string old_row = "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA\n";
+  const LabData old = ParseLabData(Header() + old_row, "lab.csv");
+  EXPECT_EQ(old.configurations[0].water_depth_m, 0.3);
+  EXPECT_FALSE(old.configurations[0].robot_axis_height_m);
+  EXPECT_FALSE(old.configurations[0].object_z_m);
+  const std::string header =
+      Header().substr(0, Header().size() - 1) + ",water_depth_m,robot_axis_height_m,object_z_m\n";
+  const std::string base = "a,2,1.5,0,0,0,0,0,";
+  const LabData d = ParseLabData(
+      header + base + "sphere,0.1,0.1,0.02,conducting,e1,-5,5,1.2,mA,0.2,0.08,0.05\n", "lab.csv");
+  const Configuration& c = d.configurations[0];
+  EXPECT_EQ(c.water_depth_m, 0.2);
+  EXPECT_EQ(*c.robot_axis_height_m, 0.08);
+  EXPECT_EQ(*c.object_z_m, 0.05);
+  // Empty cells keep the defaults.
+  const LabData e =
+      ParseLabData(header + base + "circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,,,\n", "lab.csv");
+  EXPECT_EQ(e.configurations[0].water_depth_m, 0.3);
+  EXPECT_EQ(ErrorOf(header + base + "circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,deep,,\n"),
+            "lab.csv:2: column water_depth_m: expected a finite number, got 'deep'");
+  EXPECT_NE(ErrorOf(header + base + "circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,0.2,0.25,\n")
+                .find("lab.csv:2: robot_axis_height_m must lie between"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(header + base + "sphere,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,0.2,,0.01\n")
+                .find("lab.csv:2: the sphere"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(header + base + "sphere,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,0.2,,\n")
+                .find("lab.csv:2: object_shape sphere needs column object_z_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(header + base + "circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA,0.2,,0.1\n")
+                .find("object_z_m is for object_shape sphere only"),
+            std::string::npos);
+  // Round trip through the writer.
+  const auto path = std::filesystem::temp_directory_path() / "efish_lab_3d.csv";
+  SaveLabData(d, path);
+  const LabData back = LoadLabData(path);
+  EXPECT_EQ(back.configurations[0].water_depth_m, 0.2);
+  EXPECT_EQ(*back.configurations[0].object_z_m, 0.05);
+  EXPECT_EQ(*back.configurations[0].robot_axis_height_m, 0.08);
+  // A sphere has no 2-D model: the 2-D calibration refuses it by configuration.
+  EXPECT_THROW(SolveConfigurations(d, Coarse()), InputError);
 }
 
 }  // namespace

@@ -61,10 +61,11 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data);
 std::string ToMarkdown(const CalibrationResult& r, const LabData& data);
 
 /// The same configurations solved by the 3-D model (docs/bem3d.md), in amperes: the tank a box of
-/// `depth_m`, the robot's axis half way up, the object a column through the water column.
+/// each configuration's water depth, the robot's axis at its height (default half way up), the
+/// object a column through the water column or a sphere.
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& config,
-                                                         double depth_m, const Meshing3& meshing);
+                                                         const Meshing3& meshing);
 
 /// A synthetic data set in the lab format from the model: a circular object (insulating) scanned
 /// at `configs` positions around the robot's head in a 2 m x 1.5 m tank, currents

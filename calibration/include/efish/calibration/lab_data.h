@@ -10,9 +10,14 @@
 //   head_V, tail_V    potentials of the measurement (e1-e3) and discharge (e4, e5) electrodes
 //   current, current_unit   the measured current into the electrode, unit A | mA | uA | nA
 //   current_std       optional: its standard deviation, same unit
+// Optional 3-D columns (absent or empty: the defaults; the 2-D model ignores them):
+//   water_depth_m          the water's depth (default 0.3)
+//   robot_axis_height_m    the robot's axis above the floor (default: half the depth)
+//   object_z_m             a sphere's centre above the floor (object_shape sphere only)
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +31,9 @@ struct Configuration {
   double object_x_m = 0, object_y_m = 0, object_radius_m = 0;
   bool object_conducting = false;
   double head_V = -5.0, tail_V = 5.0;
+  double water_depth_m = 0.3;
+  std::optional<double> robot_axis_height_m;  ///< absent: half the depth
+  std::optional<double> object_z_m;           ///< set: the object is a sphere (3-D model only)
 };
 
 struct Measurement {
