@@ -60,6 +60,8 @@ void AddCalibrate(CLI::App& app) {
         throw InputError(
             "calibrate --synthesize: need configs >= 1, noise >= 0, outliers in [0, 1], eta > 0");
       }
+      if (!(args->synth.depth_m > 0))  // NaN passes CLI11's range check
+        throw InputError("calibrate --depth: expected a positive water depth [m]");
       args->synth.model_3d = args->model == "3d";
       const auto data = calibration::Synthesize(args->synth, cfg);
       calibration::SaveLabData(data, args->data);

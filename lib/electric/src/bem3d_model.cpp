@@ -17,8 +17,7 @@ struct Bem3dModel::Impl {
   std::optional<RobotGeometry> robot;
   Options options;
   std::optional<Shape> tank;
-  std::vector<SceneObject> objects;
-  std::vector<SceneElectrode> electrodes;
+  std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
   bem3d::Mesh scene;
   std::unique_ptr<bem3d::StepSolver3> step;
   bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (kStep: the step solver's)
@@ -158,8 +157,10 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   for (const bem3d::RingSurface& s : spheres) bem3d::AddRingSurface(m.scene, s);
   for (const bem3d::Mesh& body : bodies) bem3d::Append(m.scene, body);
   bem3d::ValidateMesh(m.scene);
-  m.objects = scene.objects;
-  m.electrodes = scene.electrodes;
+  if (m.robot) {
+    const double z0 = options.axis_height_m - 0.5 * m.robot->height_m;
+    m.bodies = scene.SectionsBetween(z0, z0 + m.robot->height_m);
+  }
 }
 
 Bem3dModel::~Bem3dModel() = default;
@@ -175,18 +176,12 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
     if (m.tank->Crosses(outline.vertices))
       throw InputError("robot: the body crosses the tank's wall");
   }
-  // The bodies' widest horizontal sections within the robot's height.
-  const double z0 = m.options.axis_height_m - 0.5 * m.robot->height_m;
-  const double z1 = z0 + m.robot->height_m;
-  auto clear = [&](const std::optional<Shape>& section, const std::string& name) {
-    if (section && (section->Crosses(outline.vertices) ||
-                    PointInPolygon(section->BoundaryPoint(), outline.vertices) ||
-                    section->Contains(outline.vertices[0])))
-      throw InputError("robot: the body overlaps " + name);
-  };
-  for (const SceneObject& o : m.objects) clear(o.SectionBetween(z0, z1), "object '" + o.name + "'");
-  for (const SceneElectrode& e : m.electrodes)
-    clear(e.SectionBetween(z0, z1), "electrode '" + e.name + "'");
+  for (const NamedShape& b : m.bodies) {
+    if (b.shape.Crosses(outline.vertices) ||
+        PointInPolygon(b.shape.BoundaryPoint(), outline.vertices) ||
+        b.shape.Contains(outline.vertices[0]))
+      throw InputError("robot: the body overlaps " + b.name);
+  }
 }
 
 ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {

@@ -80,4 +80,17 @@ std::optional<Shape> SceneElectrode::SectionBetween(double z0, double z1) const 
   return SphereSection(center, *z_m, radius_m, z0, z1);
 }
 
+std::vector<NamedShape> Scene::SectionsBetween(double z0, double z1) const {
+  std::vector<NamedShape> out;
+  for (const SceneObject& o : objects) {
+    if (auto section = o.SectionBetween(z0, z1))
+      out.push_back({*section, "object '" + o.name + "'"});
+  }
+  for (const SceneElectrode& e : electrodes) {
+    if (auto section = e.SectionBetween(z0, z1))
+      out.push_back({*section, "electrode '" + e.name + "'"});
+  }
+  return out;
+}
+
 }  // namespace efish

@@ -115,18 +115,9 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   m.tank = scene.tank;
   // A sphere counts by its widest section within the body's height (it swims level).
   const double z0 = AxisHeightOf(scenario) - 0.5 * m.geometry.height_m;
-  const double z1 = z0 + m.geometry.height_m;
-  for (const SceneObject& o : scene.objects) {
-    if (auto section = o.SectionBetween(z0, z1)) {
-      m.obstacles.push_back(*section);
-      m.obstacle_names.push_back("object '" + o.name + "'");
-    }
-  }
-  for (const SceneElectrode& e : scene.electrodes) {
-    if (auto section = e.SectionBetween(z0, z1)) {
-      m.obstacles.push_back(*section);
-      m.obstacle_names.push_back("electrode '" + e.name + "'");
-    }
+  for (NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m)) {
+    m.obstacles.push_back(std::move(body.shape));
+    m.obstacle_names.push_back(std::move(body.name));
   }
   m.pd = scenario.control.pd;
   m.pd.Validate();

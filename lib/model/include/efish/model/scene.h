@@ -83,12 +83,22 @@ struct SceneElectrode {
   std::optional<Shape> SectionBetween(double z0, double z1) const;
 };
 
+/// A body's horizontal section with the name messages give it ("object 'A'").
+struct NamedShape {
+  Shape shape;
+  std::string name;
+};
+
 struct Scene {
   double conductivity_S_m = kWaterConductivity_S_m;  ///< the water's gamma [S/m]
   /// The insulating tank (water inside); none: unbounded water.
   std::optional<Shape> tank;
   std::vector<SceneObject> objects;
   std::vector<SceneElectrode> electrodes;
+
+  /// The widest horizontal sections within heights [z0, z1] of the bodies that reach that band
+  /// (objects, then free-standing electrodes): what a robot of that height can touch.
+  std::vector<NamedShape> SectionsBetween(double z0, double z1) const;
 };
 
 }  // namespace efish
