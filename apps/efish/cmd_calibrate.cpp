@@ -11,10 +11,18 @@
 
 namespace efish::cli {
 
+namespace {
+std::string Format(const char* fmt, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+}  // namespace
+
 void AddCalibrate(CLI::App& app) {
   struct Args {
     std::string data, config, out = "out/calibration";
-    bool synthesize = false;
+    bool synthesize = false, no_plot = false;
     std::string model = "2d";
     calibration::SynthesisOptions synth;
   };
@@ -29,6 +37,7 @@ void AddCalibrate(CLI::App& app) {
                   "Calibration options (YAML): free parameters, loss, bounds, mesh");
   cmd->add_option("--out", args->out, "Output folder (calibration.json, calibration.md, PNGs)")
       ->capture_default_str();
+  cmd->add_flag("--no-plot", args->no_plot, "Do not draw the PNG figures");
   cmd->add_flag("--synthesize", args->synthesize,
                 "Write a synthetic data set to DATA instead of fitting");
   cmd->add_option("--eta", args->synth.eta_m, "synthesis: eta [m]")->capture_default_str();
@@ -45,7 +54,10 @@ void AddCalibrate(CLI::App& app) {
                   "(the 3-D model's amperes, in a tank of --depth; then --eta is not used)")
       ->check(CLI::IsMember({"2d", "3d"}))
       ->capture_default_str();
-  cmd->add_option("--depth", args->synth.depth_m, "synthesis with --model 3d: water depth [m]")
+  cmd->add_option("--depth", args->synth.depths_m,
+                  "synthesis with --model 3d: water depth [m]; several (0.1,0.3): the "
+                  "configurations take them in turn")
+      ->delimiter(',')
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->callback([args] {
@@ -60,16 +72,21 @@ void AddCalibrate(CLI::App& app) {
         throw InputError(
             "calibrate --synthesize: need configs >= 1, noise >= 0, outliers in [0, 1], eta > 0");
       }
-      if (!(args->synth.depth_m > 0))  // NaN passes CLI11's range check
-        throw InputError("calibrate --depth: expected a positive water depth [m]");
+      for (double d : args->synth.depths_m) {
+        if (!(d > 0))  // NaN passes CLI11's range check
+          throw InputError("calibrate --depth: expected positive water depths [m]");
+      }
       args->synth.model_3d = args->model == "3d";
       const auto data = calibration::Synthesize(args->synth, cfg);
       calibration::SaveLabData(data, args->data);
       if (args->synth.model_3d) {
+        std::string depths;
+        for (double d : args->synth.depths_m)
+          depths += (depths.empty() ? "" : ", ") + Format("%g", d);
         std::printf(
-            "synthetic lab data: %zu measurements in %s (3-D model, depth %g m, noise %g, "
+            "synthetic lab data: %zu measurements in %s (3-D model, depth %s m, noise %g, "
             "outliers %g)\n",
-            data.measurements.size(), args->data.c_str(), args->synth.depth_m, args->synth.noise,
+            data.measurements.size(), args->data.c_str(), depths.c_str(), args->synth.noise,
             args->synth.outliers);
       } else {
         std::printf(
@@ -82,14 +99,36 @@ void AddCalibrate(CLI::App& app) {
     const auto data = calibration::LoadLabData(args->data);
     const auto I2D = calibration::SolveConfigurations(data, cfg);
     const auto r = calibration::Fit(data, I2D, cfg);
+    const auto laws = cfg.compare_eta_laws ? calibration::CompareEtaLaws(data, I2D, cfg)
+                                           : std::vector<calibration::EtaLawScore>{};
     const std::filesystem::path out(args->out);
-    WriteJson(out / "calibration.json", calibration::ToJson(r, data));
-    WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data));
-    std::printf(
-        "eta = %.6g m +- %.2g (1 s.e.), %.1f %% of %zu measurements within 10 %%; report in %s\n",
-        r.eta_m, r.eta_std_error_m, 100 * r.within_10_percent, data.measurements.size(),
-        (out / "calibration.md").c_str());
-    RunPlotScript("plot_calibration.py", {(out / "calibration.json").string(), out.string()});
+    WriteJson(out / "calibration.json", calibration::ToJson(r, data, laws));
+    WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data, laws));
+    using calibration::EtaLaw;
+    if (r.law == EtaLaw::kPerElectrode) {
+      std::printf("eta per electrode = %.5g, %.5g, %.5g, %.5g, %.5g m (mean %.6g m +- %.2g)",
+                  r.eta_per_electrode_m[0], r.eta_per_electrode_m[1], r.eta_per_electrode_m[2],
+                  r.eta_per_electrode_m[3], r.eta_per_electrode_m[4], r.eta_m, r.eta_std_error_m);
+    } else if (r.law == EtaLaw::kLinearInDepth) {
+      std::printf("eta = %.6g m +- %.2g at depth %.4g m, slope %.4g per m of depth", r.eta_m,
+                  r.eta_std_error_m, r.depth_ref_m, r.eta_depth_slope);
+    } else {
+      std::printf("eta = %.6g m +- %.2g (1 s.e.)", r.eta_m, r.eta_std_error_m);
+    }
+    std::printf(", %.1f %% of %zu measurements within 10 %%; report in %s\n",
+                100 * r.within_10_percent, data.measurements.size(),
+                (out / "calibration.md").c_str());
+    if (!laws.empty()) {
+      std::string line;
+      for (const auto& s : laws) {
+        line += std::string(line.empty() ? "" : ", ") + calibration::ToString(s.law) + " " +
+                (s.identifiable ? Format("%.3g %%", 100 * s.held_out_rms) : "n/a");
+      }
+      std::printf("eta laws, held-out rms error: %s; preferred: %s\n", line.c_str(),
+                  calibration::ToString(calibration::PreferredLaw(laws)));
+    }
+    if (!args->no_plot)
+      RunPlotScript("plot_calibration.py", {(out / "calibration.json").string(), out.string()});
   });
 }
 

@@ -24,6 +24,8 @@ struct ConfigFile {
   double loss_scale = 2.0, eta_initial_m = 0.01, eta_min_m = 1e-4, eta_max_m = 1.0;
   double relative_sigma = 0.01, conductivity_S_m = kWaterConductivity_S_m, scene_element_m = 0.02,
          robot_element_m = 0.006;
+  std::string eta_law = "one";
+  bool compare_eta_laws = true;
   template <class V>
   void Visit(V& v) {
     v("fit_eta", fit_eta);
@@ -39,6 +41,8 @@ struct ConfigFile {
     v("conductivity_S_m", conductivity_S_m, schema::Positive());
     v("scene_element_m", scene_element_m, schema::Positive());
     v("robot_element_m", robot_element_m, schema::Positive());
+    v("eta_law", eta_law);
+    v("compare_eta_laws", compare_eta_laws);
   }
 };
 
@@ -54,7 +58,96 @@ struct Residual {
   }
 };
 
+// The same with eta linear in depth: eta + slope * dd, dd = the configuration's depth - d_ref.
+struct DepthResidual {
+  double I2D, measured, sigma, dd;
+  template <class T>
+  bool operator()(const T* eta, const T* slope, const T* gain, const T* offset, const T* contact,
+                  T* r) const {
+    using std::abs;
+    const T ideal = (eta[0] + slope[0] * T(dd)) * T(I2D);
+    const T model = gain[0] * ideal / (T(1.0) + contact[0] * abs(ideal)) + offset[0];
+    r[0] = (T(measured) - model) / T(sigma);
+    return true;
+  }
+};
+
+// The water depths of the configurations that have measurements, each once.
+std::vector<double> DepthsMeasured(const LabData& data) {
+  std::vector<double> depths;
+  for (const Measurement& m : data.measurements) {
+    const double d = data.configurations[m.config].water_depth_m;
+    bool seen = false;
+    for (double x : depths) seen = seen || std::abs(x - d) <= 1e-9 * std::max(1.0, std::abs(d));
+    if (!seen) depths.push_back(d);
+  }
+  return depths;
+}
+
+// The mean depth over the measurements' configurations, each configuration counted once.
+double MeanDepth(const LabData& data) {
+  std::vector<bool> seen(data.configurations.size(), false);
+  double sum = 0.0;
+  int n = 0;
+  for (const Measurement& m : data.measurements) {
+    if (seen[m.config]) continue;
+    seen[m.config] = true;
+    sum += data.configurations[m.config].water_depth_m;
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+// Why the data or the free parameters cannot fit the law (empty: they can).
+std::string WhyNotIdentifiable(const LabData& data, const CalibrationConfig& cfg) {
+  if (cfg.eta_law == EtaLaw::kOne) return "";
+  if (!cfg.fit_eta)
+    return std::string(ToString(cfg.eta_law)) + " needs fit_eta: true (its etas are fitted)";
+  if (cfg.eta_law == EtaLaw::kPerElectrode && cfg.fit_gains)
+    return "per_electrode with fit_gains: a per-electrode eta and a per-electrode gain are not "
+           "separable (fit one of them)";
+  if (cfg.eta_law == EtaLaw::kLinearInDepth) {
+    const auto depths = DepthsMeasured(data);
+    if (depths.size() < 2) {
+      std::ostringstream os;
+      os << "linear_in_depth: the data has one water depth (" << (depths.empty() ? 0.0 : depths[0])
+         << " m): a law in depth needs configurations at two depths or more";
+      return os.str();
+    }
+  }
+  return "";
+}
+
 }  // namespace
+
+const char* ToString(EtaLaw law) {
+  switch (law) {
+    case EtaLaw::kOne:
+      return "one";
+    case EtaLaw::kPerElectrode:
+      return "per_electrode";
+    case EtaLaw::kLinearInDepth:
+      return "linear_in_depth";
+  }
+  return "?";
+}
+
+const ParameterEstimate& CalibrationResult::Parameter(const std::string& name) const {
+  for (const ParameterEstimate& p : parameters)
+    if (p.name == name) return p;
+  throw InternalError("calibration result: no parameter '" + name + "'");
+}
+
+double CalibrationResult::EtaOf(const Configuration& c, int e) const {
+  if (law == EtaLaw::kLinearInDepth)
+    return eta_m + eta_depth_slope * (c.water_depth_m - depth_ref_m);
+  return eta_per_electrode_m[e];
+}
+
+double CalibrationResult::ModelCurrent(const Configuration& c, int e, double I2D) const {
+  const double ideal = EtaOf(c, e) * I2D;
+  return gain[e] * ideal / (1 + contact_per_A[e] * std::abs(ideal)) + offset_A[e];
+}
 
 CalibrationConfig CalibrationConfig::Load(const std::filesystem::path& path) {
   const std::string src = path.string();
@@ -69,6 +162,19 @@ CalibrationConfig CalibrationConfig::Load(const std::filesystem::path& path) {
   f.Visit(reader);
   reader.Finish();
   CalibrationConfig c;
+  c.source = src;
+  if (f.eta_law == "one") {
+    c.eta_law = EtaLaw::kOne;
+  } else if (f.eta_law == "per_electrode") {
+    c.eta_law = EtaLaw::kPerElectrode;
+  } else if (f.eta_law == "linear_in_depth") {
+    c.eta_law = EtaLaw::kLinearInDepth;
+  } else {
+    throw InputError(src +
+                     ": eta_law: expected one of {one, per_electrode, linear_in_depth}, got '" +
+                     f.eta_law + "'");
+  }
+  c.compare_eta_laws = f.compare_eta_laws;
   c.fit_eta = f.fit_eta;
   c.fit_gains = f.fit_gains;
   c.fit_offsets = f.fit_offsets;
@@ -151,7 +257,13 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
 
 CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 5>>& I2D,
                       const CalibrationConfig& cfg) {
-  double eta = cfg.eta_initial_m;
+  if (const std::string why = WhyNotIdentifiable(data, cfg); !why.empty())
+    throw InputError(cfg.source + ": eta_law: " + why);
+  const EtaLaw law = cfg.eta_law;
+  std::array<double, 5> eta;  // one and linear_in_depth use eta[0]
+  eta.fill(cfg.eta_initial_m);
+  double slope = 0.0;
+  const double d_ref = law == EtaLaw::kLinearInDepth ? MeanDepth(data) : 0.0;
   std::array<double, 5> gain{1, 1, 1, 1, 1}, offset{}, contact{};
   ceres::Problem problem;
   std::vector<double> sigma(data.measurements.size());
@@ -161,14 +273,26 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
     ceres::LossFunction* loss = nullptr;
     if (cfg.loss == Loss::kHuber) loss = new ceres::HuberLoss(cfg.loss_scale);
     if (cfg.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(cfg.loss_scale);
-    auto* cost = new ceres::AutoDiffCostFunction<Residual, 1, 1, 1, 1, 1>(
-        new Residual{I2D[m.config][m.electrode], m.current_A, sigma[i]});
-    problem.AddResidualBlock(cost, loss, &eta, &gain[m.electrode], &offset[m.electrode],
-                             &contact[m.electrode]);
+    const int e = m.electrode;
+    const double I = I2D[m.config][e];
+    if (law == EtaLaw::kLinearInDepth) {
+      const double dd = data.configurations[m.config].water_depth_m - d_ref;
+      auto* cost = new ceres::AutoDiffCostFunction<DepthResidual, 1, 1, 1, 1, 1, 1>(
+          new DepthResidual{I, m.current_A, sigma[i], dd});
+      problem.AddResidualBlock(cost, loss, &eta[0], &slope, &gain[e], &offset[e], &contact[e]);
+    } else {
+      auto* cost = new ceres::AutoDiffCostFunction<Residual, 1, 1, 1, 1, 1>(
+          new Residual{I, m.current_A, sigma[i]});
+      double* eta_block = law == EtaLaw::kPerElectrode ? &eta[e] : &eta[0];
+      problem.AddResidualBlock(cost, loss, eta_block, &gain[e], &offset[e], &contact[e]);
+    }
   }
-  problem.SetParameterLowerBound(&eta, 0, cfg.eta_min_m);
-  problem.SetParameterUpperBound(&eta, 0, cfg.eta_max_m);
-  if (!cfg.fit_eta) problem.SetParameterBlockConstant(&eta);
+  for (double& x : eta) {
+    if (!problem.HasParameterBlock(&x)) continue;
+    problem.SetParameterLowerBound(&x, 0, cfg.eta_min_m);
+    problem.SetParameterUpperBound(&x, 0, cfg.eta_max_m);
+    if (!cfg.fit_eta) problem.SetParameterBlockConstant(&x);
+  }
   for (int e = 0; e < 5; ++e) {
     if (!problem.HasParameterBlock(&gain[e])) continue;
     if (!cfg.fit_gains) problem.SetParameterBlockConstant(&gain[e]);
@@ -189,15 +313,28 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
   ceres::Solve(opt, &problem, &summary);
 
   CalibrationResult r;
+  r.law = law;
   r.iterations = static_cast<int>(summary.iterations.size());
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.eta_m = eta[0];
+  r.eta_per_electrode_m = law == EtaLaw::kPerElectrode ? eta : std::array<double, 5>{};
+  if (law != EtaLaw::kPerElectrode) r.eta_per_electrode_m.fill(eta[0]);
+  r.eta_depth_slope = slope;
+  r.depth_ref_m = d_ref;
+  r.gain = gain;
+  r.offset_A = offset;
+  r.contact_per_A = contact;
   // Covariance of the free parameters, scaled by the reduced chi^2 (the residual variance), so
   // that the standard errors hold whether or not the sigmas were known.
-  std::vector<const double*> free;
+  std::vector<const double*> free, free_etas;
   auto is_free = [&](const double* p) {
     return problem.HasParameterBlock(p) && !problem.IsParameterBlockConstant(p);
   };
-  if (is_free(&eta)) free.push_back(&eta);
+  for (const double& x : eta) {
+    if (is_free(&x)) free.push_back(&x);
+  }
+  if (law == EtaLaw::kPerElectrode) free_etas = free;
+  if (is_free(&slope)) free.push_back(&slope);
   for (int e = 0; e < 5; ++e) {
     for (const double* p : {&gain[e], &offset[e], &contact[e]}) {
       if (is_free(p)) free.push_back(p);
@@ -211,9 +348,8 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
   int within = 0;
   for (int i = 0; i < n; ++i) {
     const Measurement& m = data.measurements[i];
-    const double ideal = eta * I2D[m.config][m.electrode];
-    r.model_A[i] = gain[m.electrode] * ideal / (1 + contact[m.electrode] * std::abs(ideal)) +
-                   offset[m.electrode];
+    r.model_A[i] =
+        r.ModelCurrent(data.configurations[m.config], m.electrode, I2D[m.config][m.electrode]);
     r.residual_sigma[i] = (m.current_A - r.model_A[i]) / sigma[i];
     chi2 += r.residual_sigma[i] * r.residual_sigma[i];
     const double rel = (m.current_A - r.model_A[i]) / m.current_A;
@@ -224,18 +360,31 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
   for (int e = 0; e < 5; ++e)
     r.rms_relative_error[e] = cnt[e] > 0 ? std::sqrt(sq[e] / cnt[e]) : 0.0;
   r.within_10_percent = static_cast<double>(within) / n;
+  r.chi2 = chi2;
+  r.free_parameters = p;
   r.reduced_chi2 = n > p ? chi2 / (n - p) : 0.0;
   std::map<const double*, double> var;
+  double mean_eta_var = 0.0;  // per_electrode: the variance of the mean of the fitted etas
   if (p > 0) {
     ceres::Covariance::Options co;
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> blocks;
     for (const double* b : free) blocks.emplace_back(b, b);
+    for (std::size_t a = 0; a < free_etas.size(); ++a)
+      for (std::size_t b = a + 1; b < free_etas.size(); ++b)
+        blocks.emplace_back(free_etas[a], free_etas[b]);
     if (cov.Compute(blocks, &problem)) {
       for (const double* b : free) {
         double v = 0;
         cov.GetCovarianceBlock(b, b, &v);
         var[b] = v * r.reduced_chi2;
+      }
+      for (const double* a : free_etas) {
+        for (const double* b : free_etas) {
+          double v = 0;
+          cov.GetCovarianceBlock(a, b, &v);
+          mean_eta_var += v * r.reduced_chi2;
+        }
       }
     }
   }
@@ -243,21 +392,138 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
     const bool fitted = var.count(v) > 0;
     r.parameters.push_back({name, *v, fitted ? std::sqrt(var[v]) : 0.0, fitted});
   };
-  add("eta_m", &eta);
+  if (law == EtaLaw::kPerElectrode) {
+    for (int e = 0; e < 5; ++e) add("eta_e" + std::to_string(e + 1) + "_m", &eta[e]);
+  } else {
+    add("eta_m", &eta[0]);
+    r.eta_std_error_m = r.parameters[0].std_error;
+  }
+  if (law == EtaLaw::kLinearInDepth) add("eta_depth_slope", &slope);
   for (int e = 0; e < 5; ++e) add("gain_e" + std::to_string(e + 1), &gain[e]);
   for (int e = 0; e < 5; ++e) add("offset_e" + std::to_string(e + 1) + "_A", &offset[e]);
   for (int e = 0; e < 5; ++e) add("contact_e" + std::to_string(e + 1) + "_per_A", &contact[e]);
-  r.eta_m = eta;
-  r.eta_std_error_m = r.parameters[0].std_error;
+  if (law == EtaLaw::kPerElectrode) {  // the mean of the electrodes that were measured
+    double sum = 0.0;
+    int k = 0;
+    for (int e = 0; e < 5; ++e) {
+      if (!problem.HasParameterBlock(&eta[e])) continue;
+      sum += eta[e];
+      ++k;
+    }
+    r.eta_m = sum / k;
+    r.eta_std_error_m = std::sqrt(mean_eta_var) / k;
+  }
   return r;
 }
 
-nlohmann::json ToJson(const CalibrationResult& r, const LabData& data) {
+std::vector<EtaLawScore> CompareEtaLaws(const LabData& data,
+                                        const std::vector<std::array<double, 5>>& I2D,
+                                        const CalibrationConfig& config) {
+  bool all_std = true;
+  for (const Measurement& m : data.measurements) all_std = all_std && m.std_A > 0;
+  std::vector<EtaLawScore> out;
+  for (EtaLaw law : {EtaLaw::kOne, EtaLaw::kPerElectrode, EtaLaw::kLinearInDepth}) {
+    CalibrationConfig cfg = config;
+    cfg.eta_law = law;
+    EtaLawScore s;
+    s.law = law;
+    s.note = WhyNotIdentifiable(data, cfg);
+    s.identifiable = s.note.empty();
+    if (!s.identifiable) {
+      out.push_back(s);
+      continue;
+    }
+    const CalibrationResult r = Fit(data, I2D, cfg);
+    const int n = static_cast<int>(data.measurements.size());
+    s.parameters = r.free_parameters;
+    s.measurements = n;
+    s.eta_m = r.eta_m;
+    s.chi2 = r.chi2;
+    const double fit_term = all_std ? r.chi2 : n * std::log(r.chi2 / n);
+    s.aic = fit_term + 2.0 * s.parameters;
+    s.bic = fit_term + s.parameters * std::log(static_cast<double>(n));
+    // Leave one configuration out: fit on the others, predict its currents.
+    double sq = 0.0;
+    int predicted = 0;
+    std::vector<double> fold_mse;
+    for (int k = 0; k < static_cast<int>(data.configurations.size()); ++k) {
+      LabData train;
+      train.configurations = data.configurations;
+      std::vector<const Measurement*> test;
+      for (const Measurement& m : data.measurements) {
+        if (m.config == k) {
+          test.push_back(&m);
+        } else {
+          train.measurements.push_back(m);
+        }
+      }
+      if (test.empty() || train.measurements.empty() || !WhyNotIdentifiable(train, cfg).empty())
+        continue;
+      const CalibrationResult t = Fit(train, I2D, cfg);
+      double fold_sq = 0.0;
+      for (const Measurement* m : test) {
+        const double model =
+            t.ModelCurrent(data.configurations[k], m->electrode, I2D[k][m->electrode]);
+        fold_sq += std::pow(model / m->current_A - 1.0, 2);
+        ++predicted;
+      }
+      sq += fold_sq;
+      fold_mse.push_back(fold_sq / static_cast<double>(test.size()));
+      ++s.folds;
+    }
+    s.held_out_rms = predicted > 0 ? std::sqrt(sq / predicted) : std::nan("");
+    // Its standard error from the spread of the folds' mean squares (the folds are the
+    // independent units), carried to the rms to first order.
+    if (s.folds > 1) {
+      double mean = 0.0, var = 0.0;
+      for (double x : fold_mse) mean += x / s.folds;
+      for (double x : fold_mse) var += (x - mean) * (x - mean) / (s.folds - 1);
+      s.held_out_se = std::sqrt(var / s.folds) / (2.0 * s.held_out_rms);
+    } else {
+      s.held_out_se = std::nan("");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+EtaLaw PreferredLaw(const std::vector<EtaLawScore>& scores) {
+  const EtaLawScore* best = nullptr;
+  for (const EtaLawScore& s : scores) {
+    if (!s.identifiable || s.folds == 0) continue;
+    if (!best || s.held_out_rms < best->held_out_rms) best = &s;
+  }
+  if (!best) return EtaLaw::kOne;
+  // The one-standard-error rule: the simplest law within one standard error of the best.
+  const double bound =
+      best->held_out_rms + (std::isfinite(best->held_out_se) ? best->held_out_se : 0);
+  const EtaLawScore* pick = best;
+  for (const EtaLawScore& s : scores) {
+    if (!s.identifiable || s.folds == 0 || s.held_out_rms > bound) continue;
+    if (s.parameters < pick->parameters) pick = &s;
+  }
+  return pick->law;
+}
+
+namespace {
+nlohmann::json Number(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+}
+}  // namespace
+
+nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
+                      const std::vector<EtaLawScore>& laws) {
   nlohmann::json j;
   j["converged"] = r.converged;
   j["iterations"] = r.iterations;
+  j["eta_law"] = ToString(r.law);
   j["eta_m"] = r.eta_m;
   j["eta_std_error_m"] = r.eta_std_error_m;
+  if (r.law == EtaLaw::kPerElectrode) j["eta_per_electrode_m"] = r.eta_per_electrode_m;
+  if (r.law == EtaLaw::kLinearInDepth) {
+    j["eta_depth_slope"] = r.eta_depth_slope;
+    j["depth_ref_m"] = r.depth_ref_m;
+  }
   j["reduced_chi2"] = r.reduced_chi2;
   j["within_10_percent"] = r.within_10_percent;
   j["rms_relative_error_per_electrode"] = r.rms_relative_error;
@@ -282,10 +548,32 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data) {
                                  {"residual_sigma", r.residual_sigma[i]},
                                  {"object_distance_m", d}});
   }
+  if (!laws.empty()) {
+    j["eta_laws"] = nlohmann::json::array();
+    for (const EtaLawScore& s : laws) {
+      nlohmann::json l = {{"law", ToString(s.law)}, {"identifiable", s.identifiable}};
+      if (s.identifiable) {
+        l.update({{"free_parameters", s.parameters},
+                  {"measurements", s.measurements},
+                  {"eta_m", s.eta_m},
+                  {"chi2", s.chi2},
+                  {"aic", s.aic},
+                  {"bic", s.bic},
+                  {"held_out_rms_relative_error", Number(s.held_out_rms)},
+                  {"held_out_std_error", Number(s.held_out_se)},
+                  {"held_out_folds", s.folds}});
+      } else {
+        l["why_not"] = s.note;
+      }
+      j["eta_laws"].push_back(l);
+    }
+    j["preferred_eta_law"] = ToString(PreferredLaw(laws));
+  }
   return j;
 }
 
-std::string ToMarkdown(const CalibrationResult& r, const LabData& data) {
+std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
+                       const std::vector<EtaLawScore>& laws) {
   std::ostringstream os;
   os << std::setprecision(5);
   os << "# Calibration report\n\n"
@@ -295,12 +583,39 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data) {
      << "**eta = " << r.eta_m << " m +- " << r.eta_std_error_m << "** (1 standard error); "
      << 100 * r.within_10_percent
      << " % of the measurements within 10 % of the model (paper: all within 10 % with "
-     << "eta = 16.5).\n\n| parameter | value | std error |\n|---|---|---|\n";
+     << "eta = 16.5).\n\n";
+  if (r.law == EtaLaw::kPerElectrode)
+    os << "eta law: per_electrode (eta above is the mean of the electrodes' etas).\n\n";
+  if (r.law == EtaLaw::kLinearInDepth)
+    os << "eta law: linear_in_depth, eta(d) = " << r.eta_m << " m + " << r.eta_depth_slope
+       << " x (d - " << r.depth_ref_m << " m).\n\n";
+  os << "| parameter | value | std error |\n|---|---|---|\n";
   for (const auto& p : r.parameters) {
     if (p.fitted) os << "| " << p.name << " | " << p.value << " | " << p.std_error << " |\n";
   }
   os << "\n| electrode | rms relative error |\n|---|---|\n";
   for (int e = 0; e < 5; ++e) os << "| e" << e + 1 << " | " << r.rms_relative_error[e] << " |\n";
+  if (!laws.empty()) {
+    os << "\n## What eta depends on\n\nEach law fitted to all the data (AIC, BIC: lower is "
+          "better) and, leaving one configuration out at a time, fitted to the others and used "
+          "to predict it (held-out rms relative error).\n\n"
+          "| eta law | free parameters | chi^2 | AIC | BIC | held-out rms error | folds | eta [m] "
+          "(per_electrode: mean; linear_in_depth: at the mean depth) |\n"
+          "|---|---|---|---|---|---|---|---|\n";
+    for (const EtaLawScore& s : laws) {
+      os << "| " << ToString(s.law) << (s.law == r.law ? " (fitted)" : "") << " | ";
+      if (!s.identifiable) {
+        os << "not identifiable: " << s.note << " | | | | | | |\n";
+        continue;
+      }
+      os << s.parameters << " | " << s.chi2 << " | " << s.aic << " | " << s.bic << " | "
+         << 100 * s.held_out_rms << " % +- " << 100 * s.held_out_se << " % | " << s.folds << " | "
+         << s.eta_m << " |\n";
+    }
+    os << "\nPreferred (the simplest law whose held-out error is within one standard error of "
+          "the smallest): **"
+       << ToString(PreferredLaw(laws)) << "**.\n";
+  }
   return os.str();
 }
 
@@ -334,7 +649,9 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
   }
   const auto I2D = SolveConfigurations(data, cfg);
   if (o.model_3d) {
-    for (Configuration& c : data.configurations) c.water_depth_m = o.depth_m;
+    if (o.depths_m.empty()) throw InputError("synthesis: give at least one water depth");
+    for (std::size_t k = 0; k < data.configurations.size(); ++k)
+      data.configurations[k].water_depth_m = o.depths_m[k % o.depths_m.size()];
     RedrawAround(data, SolveConfigurations3d(data, cfg, o.meshing_3d), o);
   } else {
     Redraw(data, I2D, o);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "efish/calibration/fit.h"
 #include "efish/core/error.h"
@@ -102,6 +103,52 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
   EXPECT_LT(held_out, 0.15);
 }
 
+// 3-D data at two water depths: eta depends on depth (docs/eta.md), so a law linear in depth
+// must be preferred, and its eta at each depth must be the least-squares eta of that depth's
+// configurations (what `efish eta` computes) to 5 %.
+TEST(Calibration, ALawInDepthFitsThe3dModelAtTwoDepths) {
+  SynthesisOptions o;
+  o.configs = 6;
+  o.model_3d = true;
+  o.noise = 0.0;
+  o.depths_m = {0.12, 0.3};
+  o.meshing_3d.robot_element_m = 0.012;
+  o.meshing_3d.tank_element_m = 0.25;
+  o.meshing_3d.tank_focus_element_m = 0.06;
+  o.meshing_3d.object_element_m = 0.015;
+  std::vector<std::array<double, 5>> I2D;
+  const LabData data = Synthesize(o, Coarse(), &I2D);
+  const auto scores = CompareEtaLaws(data, I2D, Coarse());
+  for (const EtaLawScore& s : scores) {
+    std::printf("%s: %d parameters, aic %.1f, held-out %.4f +- %.4f, eta %.5f\n", ToString(s.law),
+                s.parameters, s.aic, s.held_out_rms, s.held_out_se, s.eta_m);
+  }
+  ASSERT_TRUE(scores[2].identifiable);
+  EXPECT_EQ(scores[2].folds, 6);
+  EXPECT_LT(scores[2].held_out_rms, scores[0].held_out_rms);
+  EXPECT_LT(scores[2].aic, scores[0].aic);
+  EXPECT_STREQ(ToString(PreferredLaw(scores)), ToString(EtaLaw::kLinearInDepth));
+  CalibrationConfig c = Coarse();
+  c.eta_law = EtaLaw::kLinearInDepth;
+  const CalibrationResult r = Fit(data, I2D, c);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.depth_ref_m, 0.21, 1e-12);
+  for (double depth : o.depths_m) {
+    double num = 0.0, den = 0.0;
+    for (const Measurement& m : data.measurements) {
+      if (data.configurations[m.config].water_depth_m != depth) continue;
+      num += I2D[m.config][m.electrode] * m.current_A;
+      den += I2D[m.config][m.electrode] * I2D[m.config][m.electrode];
+    }
+    Configuration at;
+    at.water_depth_m = depth;
+    std::printf("depth %.2f m: eta of the law %.5f m, least squares %.5f m\n", depth,
+                r.EtaOf(at, 0), num / den);
+    EXPECT_NEAR(r.EtaOf(at, 0) / (num / den), 1.0, 0.05) << depth;
+  }
+  EXPECT_GT(r.eta_depth_slope, 0.0);  // shallower water, smaller eta
+}
+
 TEST(Calibration, HuberResistsOutliersWhereLeastSquaresIsBiased) {
   SynthesisOptions o;
   o.configs = 16;
@@ -136,8 +183,105 @@ TEST(Calibration, GainsAndOffsetsCanBeFitted) {
   c.eta_initial_m = 0.0165;
   c.fit_gains = true;
   const CalibrationResult r = Fit(d, Data().I2D, c);
-  for (int e = 0; e < 5; ++e) EXPECT_NEAR(r.parameters[1 + e].value, o.gains[e], 0.01) << e;
+  for (int e = 0; e < 5; ++e)
+    EXPECT_NEAR(r.Parameter("gain_e" + std::to_string(e + 1)).value, o.gains[e], 0.01) << e;
   EXPECT_EQ(r.within_10_percent, 1.0);
+}
+
+// Data made with one eta (2-D model, 1 % noise): the comparison must not prefer a law with
+// more parameters, and a per-electrode eta or a depth slope it fits must be what the data hold.
+TEST(Calibration, EtaLawsAreComparedAndTheExtraParametersOfAWrongLawAreNotPreferred) {
+  const LabData& d = Data().data;
+  CalibrationConfig c = Coarse();
+  const auto scores = CompareEtaLaws(d, Data().I2D, c);
+  ASSERT_EQ(scores.size(), 3u);
+  EXPECT_EQ(scores[0].law, EtaLaw::kOne);
+  EXPECT_EQ(scores[0].folds, 16);
+  EXPECT_LT(scores[0].aic, scores[1].aic);  // per_electrode: 4 parameters more, for noise
+  EXPECT_FALSE(scores[2].identifiable);     // one depth
+  EXPECT_NE(scores[2].note.find("one water depth (0.3 m)"), std::string::npos) << scores[2].note;
+  EXPECT_STREQ(ToString(PreferredLaw(scores)), ToString(EtaLaw::kOne));
+  c.eta_law = EtaLaw::kPerElectrode;
+  const CalibrationResult r = Fit(d, Data().I2D, c);
+  for (int e = 0; e < 5; ++e) {
+    const ParameterEstimate& p = r.Parameter("eta_e" + std::to_string(e + 1) + "_m");
+    EXPECT_NEAR(p.value, 0.0165, 3 * p.std_error) << e;
+  }
+  EXPECT_NEAR(r.eta_m, 0.0165, 3 * r.eta_std_error_m);
+  EXPECT_GT(r.eta_std_error_m, 0.0);
+
+  // The same data said to come from two depths (the 2-D model has none): a slope within its
+  // error of zero, and the one eta still preferred by AIC.
+  LabData two = d;
+  for (std::size_t k = 1; k < two.configurations.size(); k += 2)
+    two.configurations[k].water_depth_m = 0.15;
+  c.eta_law = EtaLaw::kLinearInDepth;
+  const CalibrationResult depth = Fit(two, Data().I2D, c);
+  const ParameterEstimate& slope = depth.Parameter("eta_depth_slope");
+  EXPECT_NEAR(depth.depth_ref_m, 0.225, 1e-12);
+  EXPECT_GT(slope.std_error, 0.0);
+  EXPECT_LT(std::abs(slope.value), 3 * slope.std_error);
+  const auto s2 = CompareEtaLaws(two, Data().I2D, Coarse());
+  ASSERT_TRUE(s2[2].identifiable);
+  std::printf("one: bic %.3f held-out %.5f +- %.5f; depth: bic %.3f held-out %.5f +- %.5f\n",
+              s2[0].bic, s2[0].held_out_rms, s2[0].held_out_se, s2[2].bic, s2[2].held_out_rms,
+              s2[2].held_out_se);
+  // A spurious parameter lowers chi^2 by a chi^2(1) draw: AIC (penalty 2) takes it 16 % of the
+  // time (it does on this draw), BIC (ln 80 = 4.4) 4 %; the held-out error cannot tell a
+  // difference of a hair, so the one-standard-error rule keeps the one eta.
+  EXPECT_LT(s2[0].bic, s2[2].bic);
+  EXPECT_STREQ(ToString(PreferredLaw(s2)), ToString(EtaLaw::kOne));
+}
+
+// Per-electrode amplifier gains the fit is not told about: a per-electrode eta absorbs them and
+// must win, by AIC and by the held-out error, with each electrode's eta = eta * gain.
+TEST(Calibration, APerElectrodeEtaWinsWhereTheElectrodesDiffer) {
+  SynthesisOptions o;
+  o.configs = 16;
+  o.gains = {1.0, 1.06, 0.96, 1.0, 1.03};
+  LabData d = Data().data;
+  Redraw(d, Data().I2D, o);
+  const auto scores = CompareEtaLaws(d, Data().I2D, Coarse());
+  EXPECT_LT(scores[1].aic, scores[0].aic);
+  EXPECT_LT(scores[1].held_out_rms, scores[0].held_out_rms);
+  EXPECT_STREQ(ToString(PreferredLaw(scores)), ToString(EtaLaw::kPerElectrode));
+  CalibrationConfig c = Coarse();
+  c.eta_law = EtaLaw::kPerElectrode;
+  const CalibrationResult r = Fit(d, Data().I2D, c);
+  for (int e = 0; e < 5; ++e)
+    EXPECT_NEAR(r.eta_per_electrode_m[e] / (0.0165 * o.gains[e]), 1.0, 0.01) << e;
+}
+
+TEST(Calibration, LawsTheDataCannotFitAreRefusedNamingTheKey) {
+  CalibrationConfig c = Coarse();
+  c.source = "calib.yaml";
+  c.eta_law = EtaLaw::kLinearInDepth;
+  try {
+    Fit(Data().data, Data().I2D, c);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "calib.yaml: eta_law: linear_in_depth: the data has one water depth (0.3 m): a law "
+              "in depth needs configurations at two depths or more");
+  }
+  c.eta_law = EtaLaw::kPerElectrode;
+  c.fit_gains = true;
+  EXPECT_THROW(Fit(Data().data, Data().I2D, c), InputError);
+  const auto yaml = std::filesystem::temp_directory_path() / "efish_calib_law.yaml";
+  std::ofstream(yaml) << "eta_law: per_electrod\n";
+  try {
+    CalibrationConfig::Load(yaml);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("eta_law: expected one of {one, per_electrode, "
+                                         "linear_in_depth}, got 'per_electrod'"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(yaml) << "eta_law: linear_in_depth\ncompare_eta_laws: false\n";
+  const CalibrationConfig loaded = CalibrationConfig::Load(yaml);
+  EXPECT_EQ(loaded.eta_law, EtaLaw::kLinearInDepth);
+  EXPECT_FALSE(loaded.compare_eta_laws);
 }
 
 std::string Header() {

@@ -323,4 +323,40 @@ TEST(Cli, EtaWritesItsFitAndRefusesWhatHasNo2dCounterpart) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
 }
 
+// The calibration file chooses what eta depends on; a law the data cannot fit is one line
+// naming the file and the key, exit 1, nothing written; the report compares the laws.
+TEST(Cli, CalibrateFitsTheChosenEtaLawAndComparesThem) {
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_calibrate";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string data = (dir / "lab.csv").string();
+  const efish::testing::CliResult synth =
+      RunEfish("calibrate --synthesize " + data + " --configs 6 --seed 2");
+  ASSERT_EQ(synth.status, 0) << synth.output;
+  const auto depth = WriteTempFile("efish_cli_law_depth.yaml", "eta_law: linear_in_depth\n");
+  const efish::testing::CliResult bad =
+      RunEfish("calibrate " + data + " --no-plot --config " + depth.string() + " --out " +
+               (dir / "bad").string());
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
+  EXPECT_NE(bad.output.find(depth.string() + ": eta_law: linear_in_depth: the data has one water "
+                                             "depth (0.3 m)"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  const auto per = WriteTempFile("efish_cli_law_per.yaml", "eta_law: per_electrode\n");
+  const efish::testing::CliResult ok = RunEfish("calibrate " + data + " --no-plot --config " +
+                                                per.string() + " --out " + (dir / "ok").string());
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("eta per electrode = "), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("eta laws, held-out rms error: one "), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("linear_in_depth n/a; preferred: one"), std::string::npos) << ok.output;
+  std::ifstream json(dir / "ok" / "calibration.json");
+  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"eta_law\": \"per_electrode\""), std::string::npos);
+  EXPECT_NE(text.find("\"eta_per_electrode_m\""), std::string::npos);
+  EXPECT_NE(text.find("\"preferred_eta_law\": \"one\""), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "ok" / "measured_vs_fitted.png"));
+}
+
 }  // namespace

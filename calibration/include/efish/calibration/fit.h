@@ -20,6 +20,12 @@ namespace efish::calibration {
 
 enum class Loss { kNone, kHuber, kCauchy };
 
+/// What eta depends on (docs/calibration.md): one eta for every measurement; one per electrode;
+/// or linear in the configuration's water depth, eta(d) = eta + slope * (d - d_ref) with d_ref the
+/// mean depth of the configurations.
+enum class EtaLaw { kOne, kPerElectrode, kLinearInDepth };
+const char* ToString(EtaLaw law);  ///< one | per_electrode | linear_in_depth
+
 struct CalibrationConfig {
   bool fit_eta = true, fit_gains = false, fit_offsets = false, fit_contact = false;
   Loss loss = Loss::kNone;
@@ -28,6 +34,9 @@ struct CalibrationConfig {
   double relative_sigma = 0.01;  ///< sigma = this * |I| for rows without current_std
   double conductivity_S_m = kWaterConductivity_S_m;
   double scene_element_m = 0.02, robot_element_m = 0.006;  ///< BEM mesh of the configurations
+  EtaLaw eta_law = EtaLaw::kOne;
+  bool compare_eta_laws = true;  ///< score every law the data can identify (CompareEtaLaws)
+  std::string source = "calibration options";  ///< named in errors (the file when loaded)
 
   /// Reads calib.yaml (keys as above, see docs); unknown keys are errors.
   static CalibrationConfig Load(const std::filesystem::path& path);
@@ -40,25 +49,73 @@ struct ParameterEstimate {
 };
 
 struct CalibrationResult {
-  std::vector<ParameterEstimate> parameters;  ///< eta, g1..g5, o1..o5, c1..c5
+  /// The law's eta parameters (one: eta_m; per_electrode: eta_e1_m..eta_e5_m; linear_in_depth:
+  /// eta_m at the reference depth, eta_depth_slope), then gain_e1..5, offset_e1..5_A,
+  /// contact_e1..5_per_A.
+  std::vector<ParameterEstimate> parameters;
+  EtaLaw law = EtaLaw::kOne;
+  /// The one eta (per_electrode: the mean of the five; linear_in_depth: eta at depth_ref_m).
   double eta_m = 0, eta_std_error_m = 0;
+  std::array<double, 5> eta_per_electrode_m{};  ///< per_electrode (the others: eta_m each)
+  double eta_depth_slope = 0, depth_ref_m = 0;  ///< linear_in_depth
+  std::array<double, 5> gain{1, 1, 1, 1, 1}, offset_A{}, contact_per_A{};
   double reduced_chi2 = 0;
   int iterations = 0;
   bool converged = false;
   std::vector<double> model_A, residual_sigma;  ///< per measurement
   std::array<double, 5> rms_relative_error{};   ///< per electrode
   double within_10_percent = 0;                 ///< fraction of measurements within 10 %
+  double chi2 = 0;                              ///< sum of squared residuals in sigmas
+  int free_parameters = 0;
+
+  const ParameterEstimate& Parameter(const std::string& name) const;  ///< throws if absent
+  /// The eta this result gives a measurement on electrode e (0..4) of configuration c.
+  double EtaOf(const Configuration& c, int e) const;
+  /// The model current [A] of electrode e of configuration c whose 2-D current is I2D [A/m].
+  double ModelCurrent(const Configuration& c, int e, double I2D) const;
+};
+
+/// One law's score on the data: information criteria of the full fit and the error of
+/// predicting each configuration from a fit on all the others (leave one configuration out).
+struct EtaLawScore {
+  EtaLaw law = EtaLaw::kOne;
+  bool identifiable = false;  ///< false: the data cannot fit this law (`note` says why)
+  std::string note;
+  int parameters = 0, measurements = 0;
+  double eta_m = 0, chi2 = 0;
+  /// AIC = chi2 + 2p and BIC = chi2 + p ln n when every row gives current_std (chi2 is then
+  /// -2 ln L up to a constant); otherwise the unknown common sigma is profiled out:
+  /// n ln(chi2 / n) + 2p (BIC: p ln n).
+  double aic = 0, bic = 0;
+  double held_out_rms = 0;  ///< rms relative error of the held-out predictions
+  double held_out_se = 0;   ///< its standard error (from the spread over the folds)
+  int folds = 0;            ///< configurations predicted (those whose training set fits the law)
 };
 
 /// The 2-D currents (per metre of depth, eta = 1) of every configuration: [config][electrode].
 std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
                                                        const CalibrationConfig& config);
 
+/// Fits config.eta_law and the free sensor parameters. A law the data cannot identify (a law in
+/// depth on one depth) or that is not separable from the free parameters (per-electrode eta with
+/// per-electrode gains) is an InputError naming `eta_law`.
 CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 5>>& I2D,
                       const CalibrationConfig& config);
 
-nlohmann::json ToJson(const CalibrationResult& r, const LabData& data);
-std::string ToMarkdown(const CalibrationResult& r, const LabData& data);
+/// Every law, each with the config's other settings: its full fit's AIC/BIC and its
+/// leave-one-configuration-out prediction error. Laws the data cannot identify are listed with
+/// identifiable = false.
+std::vector<EtaLawScore> CompareEtaLaws(const LabData& data,
+                                        const std::vector<std::array<double, 5>>& I2D,
+                                        const CalibrationConfig& config);
+/// The simplest identifiable law (fewest free parameters) whose held-out error is within one
+/// standard error of the smallest (the one-standard-error rule of cross-validation).
+EtaLaw PreferredLaw(const std::vector<EtaLawScore>& scores);
+
+nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
+                      const std::vector<EtaLawScore>& laws = {});
+std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
+                       const std::vector<EtaLawScore>& laws = {});
 
 /// The same configurations solved by the 3-D model (docs/bem3d.md), in amperes: the tank a box of
 /// each configuration's water depth, the robot's axis at its height (default half way up), the
@@ -80,7 +137,7 @@ struct SynthesisOptions {
   /// The currents from the 3-D model (amperes, no eta: `eta_m` is not used) instead of
   /// eta * I2D, so that the 2-D calibration fits data it did not make.
   bool model_3d = false;
-  double depth_m = 0.3;
+  std::vector<double> depths_m = {0.3};  ///< configuration k at depths_m[k % size] (3-D only)
   Meshing3 meshing_3d;
 };
 LabData Synthesize(const SynthesisOptions& options, const CalibrationConfig& config,
