@@ -505,6 +505,51 @@ EtaLaw PreferredLaw(const std::vector<EtaLawScore>& scores) {
   return pick->law;
 }
 
+ObjectChanges CompareObjectChanges(const CalibrationResult& r, const LabData& data) {
+  auto same_but_object = [](const Configuration& a, const Configuration& b) {
+    return a.tank_width_m == b.tank_width_m && a.tank_height_m == b.tank_height_m &&
+           a.robot_x_m == b.robot_x_m && a.robot_y_m == b.robot_y_m &&
+           a.robot_heading_deg == b.robot_heading_deg && a.q1_deg == b.q1_deg &&
+           a.q2_deg == b.q2_deg && a.head_V == b.head_V && a.tail_V == b.tail_V &&
+           a.water_depth_m == b.water_depth_m && a.robot_axis_height_m == b.robot_axis_height_m;
+  };
+  const int nc = static_cast<int>(data.configurations.size());
+  std::vector<std::array<int, 5>> row(nc);  // measurement index per (config, electrode), -1: none
+  for (auto& x : row) x.fill(-1);
+  for (std::size_t i = 0; i < data.measurements.size(); ++i)
+    row[data.measurements[i].config][data.measurements[i].electrode] = static_cast<int>(i);
+  ObjectChanges out;
+  std::array<double, 5> mm{}, dd{}, md{}, ee{};
+  for (int k = 0; k < nc; ++k) {
+    if (!data.configurations[k].has_object) continue;
+    int ref = -1;
+    for (int j = 0; j < nc && ref < 0; ++j) {
+      if (!data.configurations[j].has_object &&
+          same_but_object(data.configurations[j], data.configurations[k]))
+        ref = j;
+    }
+    if (ref < 0) continue;
+    for (int e = 0; e < 5; ++e) {
+      const int a = row[k][e], b = row[ref][e];
+      if (a < 0 || b < 0) continue;
+      const double measured = data.measurements[a].current_A / data.measurements[b].current_A - 1;
+      const double model = r.model_A[a] / r.model_A[b] - 1;
+      ++out.pairs[e];
+      mm[e] += measured * measured;
+      dd[e] += model * model;
+      md[e] += model * measured;
+      ee[e] += (model - measured) * (model - measured);
+    }
+  }
+  for (int e = 0; e < 5; ++e) {
+    if (out.pairs[e] == 0) continue;
+    out.measured_rms[e] = std::sqrt(mm[e] / out.pairs[e]);
+    out.error_rms[e] = std::sqrt(ee[e] / out.pairs[e]);
+    out.slope[e] = mm[e] > 0 ? md[e] / mm[e] : std::nan("");
+  }
+  return out;
+}
+
 namespace {
 nlohmann::json Number(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
@@ -547,6 +592,16 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
                                  {"model_A", r.model_A[i]},
                                  {"residual_sigma", r.residual_sigma[i]},
                                  {"object_distance_m", d}});
+  }
+  if (const ObjectChanges oc = CompareObjectChanges(r, data); oc.Total() > 0) {
+    j["object_changes"] = nlohmann::json::array();
+    for (int e = 0; e < 5; ++e) {
+      j["object_changes"].push_back({{"electrode", "e" + std::to_string(e + 1)},
+                                     {"pairs", oc.pairs[e]},
+                                     {"measured_rms", oc.measured_rms[e]},
+                                     {"model_minus_measured_rms", oc.error_rms[e]},
+                                     {"slope_model_on_measured", Number(oc.slope[e])}});
+    }
   }
   if (!laws.empty()) {
     j["eta_laws"] = nlohmann::json::array();
@@ -595,6 +650,16 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
   }
   os << "\n| electrode | rms relative error |\n|---|---|\n";
   for (int e = 0; e < 5; ++e) os << "| e" << e + 1 << " | " << r.rms_relative_error[e] << " |\n";
+  if (const ObjectChanges oc = CompareObjectChanges(r, data); oc.Total() > 0) {
+    os << "\n## Object-induced changes\n\nEach configuration with an object against the one "
+          "without it that is otherwise the same: the relative change dI/I of the currents, "
+          "measured and modelled.\n\n| electrode | pairs | rms measured dI/I | rms (model - "
+          "measured) | slope model on measured |\n|---|---|---|---|---|\n";
+    for (int e = 0; e < 5; ++e) {
+      os << "| e" << e + 1 << " | " << oc.pairs[e] << " | " << 100 * oc.measured_rms[e] << " % | "
+         << 100 * oc.error_rms[e] << " % | " << oc.slope[e] << " |\n";
+    }
+  }
   if (!laws.empty()) {
     os << "\n## What eta depends on\n\nEach law fitted to all the data (AIC, BIC: lower is "
           "better) and, leaving one configuration out at a time, fitted to the others and used "
@@ -629,7 +694,10 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
     c.id = "c" + std::to_string(k);
     c.robot_x_m = -0.2;
     c.robot_y_m = 0.0;
-    if (k > 0) {  // config 0: no object; then an insulating cylinder scanned around the head
+    // The first configuration at each depth has no object (the reference of the object-induced
+    // changes); the others an insulating cylinder scanned around the head.
+    const std::size_t references = o.model_3d ? std::max<std::size_t>(1, o.depths_m.size()) : 1;
+    if (static_cast<std::size_t>(k) >= references) {
       const TaggedPolygon outline =
           RobotOutline(RobotGeometry{}, Pose2{Vec2(c.robot_x_m, c.robot_y_m), 0.0}, {0, 0});
       for (int attempt = 0; attempt < 1000; ++attempt) {

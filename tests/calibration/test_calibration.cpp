@@ -101,6 +101,15 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
   const double held_out = std::sqrt(sq / test.size());
   std::printf("; held-out rms relative error %.3f\n", held_out);
   EXPECT_LT(held_out, 0.15);
+  // The object-induced changes against the configuration without the object: the 2-D model
+  // overestimates them (docs/eta.md), and eta cancels from dI/I, so no fit repairs it.
+  const ObjectChanges oc = CompareObjectChanges(r, data);
+  for (int e = 0; e < 5; ++e) {
+    std::printf("e%d: %d pairs, measured dI/I rms %.4f, error %.4f, slope %.2f\n", e + 1,
+                oc.pairs[e], oc.measured_rms[e], oc.error_rms[e], oc.slope[e]);
+    EXPECT_EQ(oc.pairs[e], 4);
+    EXPECT_GT(oc.slope[e], 2.0) << e;  // measured here: 4.3-7.4
+  }
 }
 
 // 3-D data at two water depths: eta depends on depth (docs/eta.md), so a law linear in depth
@@ -250,6 +259,29 @@ TEST(Calibration, APerElectrodeEtaWinsWhereTheElectrodesDiffer) {
   const CalibrationResult r = Fit(d, Data().I2D, c);
   for (int e = 0; e < 5; ++e)
     EXPECT_NEAR(r.eta_per_electrode_m[e] / (0.0165 * o.gains[e]), 1.0, 0.01) << e;
+}
+
+// On noise-free data from the fitted model itself the object-induced changes are reproduced
+// exactly: slope 1, no error (the check of CompareObjectChanges' bookkeeping).
+TEST(Calibration, ObjectChangesOfTheModelsOwnDataAreExact) {
+  SynthesisOptions o;
+  o.configs = 16;
+  o.noise = 0.0;
+  LabData d = Data().data;
+  Redraw(d, Data().I2D, o);
+  const ObjectChanges oc = CompareObjectChanges(Fit(d, Data().I2D, Coarse()), d);
+  for (int e = 0; e < 5; ++e) {
+    EXPECT_EQ(oc.pairs[e], 15);
+    EXPECT_GT(oc.measured_rms[e], 1e-3) << e;
+    EXPECT_LT(oc.error_rms[e], 1e-9) << e;
+    EXPECT_NEAR(oc.slope[e], 1.0, 1e-9) << e;
+  }
+  // Without the reference configuration there is nothing to compare.
+  LabData no_ref = d;
+  no_ref.configurations[0].has_object = true;
+  no_ref.configurations[0].object_x_m = 0.3;
+  no_ref.configurations[0].object_radius_m = 0.02;
+  EXPECT_EQ(CompareObjectChanges(Fit(d, Data().I2D, Coarse()), no_ref).Total(), 0);
 }
 
 TEST(Calibration, LawsTheDataCannotFitAreRefusedNamingTheKey) {

@@ -75,6 +75,20 @@ struct CalibrationResult {
   double ModelCurrent(const Configuration& c, int e, double I2D) const;
 };
 
+/// How well the fitted model reproduces the currents' changes caused by the objects, the signal
+/// the sense uses: each configuration with an object against its reference, the configuration
+/// without one that is otherwise the same (tank, pose, joints, potentials, depth, height).
+/// Per electrode: dI/I measured and modelled (the model's I(object) / I(reference) - 1).
+struct ObjectChanges {
+  std::array<int, 5> pairs{};
+  std::array<double, 5> measured_rms{};  ///< rms of the measured dI/I
+  std::array<double, 5> error_rms{};     ///< rms of (modelled - measured) dI/I
+  /// Least-squares slope of modelled on measured dI/I (1: the right size; 2: twice too large).
+  std::array<double, 5> slope{};
+  int Total() const { return pairs[0] + pairs[1] + pairs[2] + pairs[3] + pairs[4]; }
+};
+ObjectChanges CompareObjectChanges(const CalibrationResult& r, const LabData& data);
+
 /// One law's score on the data: information criteria of the full fit and the error of
 /// predicting each configuration from a fit on all the others (leave one configuration out).
 struct EtaLawScore {
