@@ -131,29 +131,6 @@ std::vector<double> GradedAxis(double lo, double hi, double focus, double h, dou
 
 namespace {
 
-// A closed loop of vertices around a column's axis, with their azimuths in [0, 2 pi), sorted.
-struct Loop {
-  std::vector<int> ids;
-  std::vector<double> angle;
-};
-
-Loop SortedLoop(const Mesh& mesh, const Vec2& c, const std::vector<int>& ids) {
-  std::vector<std::pair<double, int>> a;
-  for (int id : ids) {
-    const Vec3& p = mesh.vertices[id];
-    double t = std::atan2(p.y() - c.y(), p.x() - c.x());
-    if (t < 0) t += 2 * kPi;
-    a.push_back({t, id});
-  }
-  std::sort(a.begin(), a.end());
-  Loop loop;
-  for (const auto& [t, id] : a) {
-    loop.ids.push_back(id);
-    loop.angle.push_back(t);
-  }
-  return loop;
-}
-
 // Distance from c along azimuth t to the star-shaped polygon `poly` (vertices in order).
 double RayToPolygon(const Vec2& c, double t, const std::vector<Vec2>& poly) {
   const Vec2 d(std::cos(t), std::sin(t));
@@ -171,6 +148,104 @@ double RayToPolygon(const Vec2& c, double t, const std::vector<Vec2>& poly) {
 }
 
 }  // namespace
+
+AnnulusMesh MeshAnnulus(const std::vector<Vec2>& poly, const Vec2& center, double radius,
+                        double element_m, int min_rays, const std::string& what) {
+  const std::string cannot_cut =
+      what + " cannot be cut for the 3-D mesh (change electric.mesh_3d's element sizes)";
+  const std::string cannot =
+      what + " cannot be joined to it for the 3-D mesh (change electric.mesh_3d's element sizes)";
+  for (std::size_t k = 0; k < poly.size(); ++k) {  // star-shaped about the centre
+    const Vec2 p = poly[k] - center, q = poly[(k + 1) % poly.size()] - center;
+    if (!(p.x() * q.y() - p.y() * q.x() > 0)) throw InputError(cannot_cut);
+  }
+  AnnulusMesh out;
+  const int ring = std::max(min_rays, static_cast<int>(std::ceil(2 * kPi * radius / element_m)));
+  double gap = 0.0;
+  for (const Vec2& p : poly) gap = std::max(gap, (p - center).norm() - radius);
+  const int layers = std::max(1, static_cast<int>(std::lround(gap / element_m)));
+  out.layers = layers;
+  // The rays of every ring: the even ones plus one through each loop vertex (even ones too
+  // close to a vertex are dropped), so that all rings are nested along the same rays.
+  std::vector<std::pair<double, int>> corner_of;  // (azimuth, loop index), by azimuth
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const double t = std::atan2(poly[k].y() - center.y(), poly[k].x() - center.x());
+    corner_of.push_back({t < 0 ? t + 2 * kPi : t, static_cast<int>(k)});
+  }
+  std::sort(corner_of.begin(), corner_of.end());
+  std::vector<double> corners;
+  for (const auto& c : corner_of) corners.push_back(c.first);
+  std::vector<double>& azimuths = out.azimuths;
+  azimuths = corners;
+  for (int k = 0; k < ring; ++k) {
+    const double t = 2 * kPi * k / ring;
+    bool near = false;
+    for (double corner : corners) {
+      const double d = std::abs(t - corner);
+      near = near || std::min(d, 2 * kPi - d) < 0.3 * 2 * kPi / ring;
+    }
+    if (!near) azimuths.push_back(t);
+  }
+  std::sort(azimuths.begin(), azimuths.end());
+  const int n = static_cast<int>(azimuths.size());
+  for (int layer = 0; layer < layers; ++layer) {
+    const double f = static_cast<double>(layer) / layers;
+    for (double t : azimuths) {
+      const double r = layer == 0 ? radius : radius + f * (RayToPolygon(center, t, poly) - radius);
+      out.points.push_back(Vec2(center.x() + r * std::cos(t), center.y() + r * std::sin(t)));
+    }
+  }
+  auto at = [&](int i) { return i >= 0 ? out.points[i] : poly[-1 - i]; };
+  auto clockwise = [&](int p, int q, int r) {
+    const Vec2 a = at(p), e1 = at(q) - a, e2 = at(r) - a;
+    return e1.x() * e2.y() - e1.y() * e2.x() < 0;
+  };
+  // Rings on the same rays: each pair of rays and of rings bounds a simple quadrilateral (the
+  // inner ring nearer the centre on both rays); split it by the diagonal that keeps both
+  // triangles turning the same way.
+  auto id = [n](int layer, int k) { return layer * n + (k % n); };
+  for (int layer = 0; layer + 1 < layers; ++layer) {
+    for (int k = 0; k < n; ++k) {
+      const int a0 = id(layer, k), a1 = id(layer, k + 1);
+      const int b0 = id(layer + 1, k), b1 = id(layer + 1, k + 1);
+      if (clockwise(a0, a1, b1) && clockwise(a0, b1, b0)) {
+        out.triangles.push_back({a0, a1, b1});
+        out.triangles.push_back({a0, b1, b0});
+      } else if (clockwise(a0, a1, b0) && clockwise(a1, b1, b0)) {
+        out.triangles.push_back({a0, a1, b0});
+        out.triangles.push_back({a1, b1, b0});
+      } else {
+        throw InputError(cannot);
+      }
+    }
+  }
+  // The outer ring to the loop, one loop edge at a time: the ring's vertices between the edge's
+  // two corner rays are fanned to its ends.
+  std::vector<int> corner_at;  // ray index of each corner, in azimuth order
+  for (double t : corners)
+    corner_at.push_back(
+        static_cast<int>(std::lower_bound(azimuths.begin(), azimuths.end(), t) - azimuths.begin()));
+  const int nc = static_cast<int>(corner_at.size());
+  for (int q = 0; q < nc; ++q) {
+    const int k0 = corner_at[q], k1 = corner_at[(q + 1) % nc];
+    const int span = ((k1 - k0) % n + n) % n;
+    const int B0 = -1 - corner_of[q].second, B1 = -1 - corner_of[(q + 1) % nc].second;
+    auto a = [&](int i) { return id(layers - 1, k0 + i); };
+    bool done = false;
+    for (int step = 0; step <= span && !done; ++step) {  // split nearest the middle first
+      const int split = span / 2 + (step % 2 ? (step + 1) / 2 : -(step / 2));
+      if (split < 0 || split > span) continue;
+      bool ok = clockwise(a(split), B1, B0);
+      for (int i = 0; i < span && ok; ++i) ok = clockwise(a(i), a(i + 1), i < split ? B0 : B1);
+      if (!ok) continue;
+      for (int i = 0; i < span; ++i) out.triangles.push_back({a(i), a(i + 1), i < split ? B0 : B1});
+      out.triangles.push_back({a(split), B1, B0});
+      done = true;
+    }
+    if (!done) throw InputError(cannot);
+  }
+  return out;
+}
 
 int AddBox(Mesh& mesh, const BoxSurface& box) {
   std::array<std::vector<double>, 3> axis;
@@ -260,7 +335,6 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
   const int nz = static_cast<int>(axis[2].size()) - 1;
   for (std::size_t c = 0; c < box.columns.size(); ++c) {
     const BoxSurface::Column& col = box.columns[c];
-    const int ring = std::max(8, static_cast<int>(std::ceil(2 * kPi * col.radius / col.element_m)));
     const double height = box.hi.z() - box.lo.z();
     const int levels = std::max(1, static_cast<int>(std::ceil(height / col.element_m - 1e-9)));
     // The staircase: the edges of taken cells that border kept ones, as one loop of grid
@@ -293,36 +367,9 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
                        "(change electric.mesh_3d's element sizes)");
     std::vector<Vec2> poly;
     for (const auto& [i, j] : stair) poly.push_back(Vec2(axis[0][i], axis[1][j]));
-    for (std::size_t k = 0; k < poly.size(); ++k) {  // star-shaped about the axis
-      const Vec2 p = poly[k] - col.center, q = poly[(k + 1) % poly.size()] - col.center;
-      if (!(p.x() * q.y() - p.y() * q.x() > 0))
-        throw InputError(col.name +
-                         ": the tank's grid around it cannot be cut for the 3-D "
-                         "mesh (change electric.mesh_3d's element sizes)");
-    }
-    double gap = 0.0;
-    for (const Vec2& p : poly) gap = std::max(gap, (p - col.center).norm() - col.radius);
-    const int layers = std::max(1, static_cast<int>(std::lround(gap / col.element_m)));
-    // The rays of every ring (the rim, the rings across the gap, the side's): about 2 pi r / h
-    // evenly spaced ones plus one through each staircase corner (even ones too close to a
-    // corner are dropped), so that all rings are nested along the same rays.
-    std::vector<double> corners;
-    for (const Vec2& p : poly) {
-      const double t = std::atan2(p.y() - col.center.y(), p.x() - col.center.x());
-      corners.push_back(t < 0 ? t + 2 * kPi : t);
-    }
-    std::sort(corners.begin(), corners.end());
-    std::vector<double> azimuths = corners;
-    for (int k = 0; k < ring; ++k) {
-      const double t = 2 * kPi * k / ring;
-      bool near = false;
-      for (double corner : corners) {
-        const double d = std::abs(t - corner);
-        near = near || std::min(d, 2 * kPi - d) < 0.3 * 2 * kPi / ring;
-      }
-      if (!near) azimuths.push_back(t);
-    }
-    std::sort(azimuths.begin(), azimuths.end());
+    const AnnulusMesh fill = MeshAnnulus(poly, col.center, col.radius, col.element_m, 8,
+                                         col.name + ": the tank's grid around it");
+    const std::vector<double>& azimuths = fill.azimuths;
     std::array<std::vector<int>, 2> stair_ids;
     for (int side = 0; side < 2; ++side) {
       for (const auto& [i, j] : stair) {
@@ -337,72 +384,11 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
     for (int side = 0; side < 2; ++side) {
       const double z = side ? box.hi.z() : box.lo.z();
       const Vec3 outward(0, 0, side ? 1.0 : -1.0);
-      std::vector<std::vector<int>> ring_ids(layers);
-      for (int layer = 0; layer < layers; ++layer) {
-        const double f = static_cast<double>(layer) / layers;
-        for (double t : azimuths) {
-          const double r = layer == 0
-                               ? col.radius
-                               : col.radius + f * (RayToPolygon(col.center, t, poly) - col.radius);
-          ring_ids[layer].push_back(static_cast<int>(mesh.vertices.size()));
-          mesh.vertices.push_back(
-              Vec3(col.center.x() + r * std::cos(t), col.center.y() + r * std::sin(t), z));
-        }
-      }
-      rim[side] = ring_ids[0];
-      auto clockwise = [&](int p, int q, int r) {
-        const Vec3 a = mesh.vertices[p], e1 = mesh.vertices[q] - a, e2 = mesh.vertices[r] - a;
-        return e1.x() * e2.y() - e1.y() * e2.x() < 0;
-      };
-      const std::string cannot = col.name +
-                                 ": the tank's grid around it cannot be joined to it for the "
-                                 "3-D mesh (change electric.mesh_3d's element sizes)";
-      // Rings on the same rays: each pair of rays and of rings bounds a simple quadrilateral
-      // (the inner ring nearer the axis on both rays); split it by the diagonal that keeps both
-      // triangles turning the same way.
-      const int n = static_cast<int>(azimuths.size());
-      for (int layer = 0; layer + 1 < layers; ++layer) {
-        for (int k = 0; k < n; ++k) {
-          const int a0 = ring_ids[layer][k], a1 = ring_ids[layer][(k + 1) % n];
-          const int b0 = ring_ids[layer + 1][k], b1 = ring_ids[layer + 1][(k + 1) % n];
-          if (clockwise(a0, a1, b1) && clockwise(a0, b1, b0)) {
-            add_tank({a0, a1, b1}, outward);
-            add_tank({a0, b1, b0}, outward);
-          } else if (clockwise(a0, a1, b0) && clockwise(a1, b1, b0)) {
-            add_tank({a0, a1, b0}, outward);
-            add_tank({a1, b1, b0}, outward);
-          } else {
-            throw InputError(cannot);
-          }
-        }
-      }
-      // The outer ring to the staircase, one staircase edge at a time: the ring's vertices
-      // between the edge's two corner rays are fanned to its ends.
-      std::vector<int> corner_at;  // ray index of each corner, in azimuth order
-      for (double t : corners)
-        corner_at.push_back(static_cast<int>(std::lower_bound(azimuths.begin(), azimuths.end(), t) -
-                                             azimuths.begin()));
-      const Loop stair_loop = SortedLoop(mesh, col.center, stair_ids[side]);
-      const std::vector<int>& outer = ring_ids[layers - 1];
-      const int nc = static_cast<int>(corner_at.size());
-      for (int q = 0; q < nc; ++q) {
-        const int k0 = corner_at[q], k1 = corner_at[(q + 1) % nc];
-        const int span = ((k1 - k0) % n + n) % n;
-        const int B0 = stair_loop.ids[q], B1 = stair_loop.ids[(q + 1) % nc];
-        auto a = [&](int i) { return outer[(k0 + i) % n]; };
-        bool done = false;
-        for (int step = 0; step <= span && !done; ++step) {  // split nearest the middle first
-          const int split = span / 2 + (step % 2 ? (step + 1) / 2 : -(step / 2));
-          if (split < 0 || split > span) continue;
-          bool ok = clockwise(a(split), B1, B0);
-          for (int i = 0; i < span && ok; ++i) ok = clockwise(a(i), a(i + 1), i < split ? B0 : B1);
-          if (!ok) continue;
-          for (int i = 0; i < span; ++i) add_tank({a(i), a(i + 1), i < split ? B0 : B1}, outward);
-          add_tank({a(split), B1, B0}, outward);
-          done = true;
-        }
-        if (!done) throw InputError(cannot);
-      }
+      const int first = static_cast<int>(mesh.vertices.size());
+      for (const Vec2& p : fill.points) mesh.vertices.push_back(Vec3(p.x(), p.y(), z));
+      for (std::size_t k = 0; k < azimuths.size(); ++k) rim[side].push_back(first + k);
+      auto id = [&](int i) { return i >= 0 ? first + i : stair_ids[side][-1 - i]; };
+      for (const auto& t : fill.triangles) add_tank({id(t[0]), id(t[1]), id(t[2])}, outward);
     }
     // The side: `levels` bands of quads between the floor's rim and the lid's.
     const int ring_n = static_cast<int>(azimuths.size());

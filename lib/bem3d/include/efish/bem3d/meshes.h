@@ -3,6 +3,7 @@
 // rim) is a ring of mesh vertices and its edge lies on mesh edges.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -39,6 +40,23 @@ int AddRingSurface(Mesh& mesh, const RingSurface& surface);
 RingSurface Sphere(const Vec3& center, double radius, int rings);
 /// A prolate spheroid with semi-axis a along z and b < a across: r = b sin t, z = a cos t.
 RingSurface Spheroid(const Vec3& center, double a, double b, int rings);
+
+/// The planar gap between a loop and a circle inside it, triangulated in rings on common rays
+/// (the hole a column cuts in the tank's floor, the skin around a hemispherical electrode): the
+/// rays are about 2 pi r / h evenly spaced azimuths (at least `min_rays`) plus one through each
+/// loop vertex; `layers` rings from the circle (layer 0, the rim) toward the loop, each a fraction
+/// of the way along every ray; the outermost ring is fanned to the loop's edges.
+struct AnnulusMesh {
+  std::vector<double> azimuths;  ///< the rays, ascending in [0, 2 pi)
+  int layers = 1;
+  std::vector<Vec2> points;  ///< ray k of layer l at index l * azimuths.size() + k
+  /// Clockwise in the plane; an index i >= 0 is points[i], i < 0 the loop's vertex -1 - i.
+  std::vector<std::array<int, 3>> triangles;
+};
+/// `loop` in the plane, counter-clockwise and star-shaped about `center`, around the circle of
+/// `radius`. Throws InputError "`what` cannot be cut / joined ..." when it cannot be meshed so.
+AnnulusMesh MeshAnnulus(const std::vector<Vec2>& loop, const Vec2& center, double radius,
+                        double element_m, int min_rays, const std::string& what);
 
 /// A rectangular box (a tank: water inside, the default) cut into a tensor grid of triangles.
 /// Element sizes along each axis grow from `focus_element_m` at `focus` (the robot, the
