@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
@@ -26,10 +27,12 @@ Meshing3 Coarse() {
   return m;
 }
 
-TEST(RobotMesh3, IsClosedWithFifteenMillimetreElectrodes) {
+TEST(RobotMesh3, IsClosedWithFifteenMillimetrePatches) {
   const RobotGeometry g;
+  Meshing3 patches = Coarse();
+  patches.electrodes = ElectrodeShape3::kPatch;
   for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
-    const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{Vec2(0.1, -0.2), 0.3}, q, 0.15, Coarse());
+    const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{Vec2(0.1, -0.2), 0.3}, q, 0.15, patches);
     EXPECT_NO_THROW(bem3d::ValidateMesh(mesh));
     std::array<double, 5> area{};
     for (int t = 0; t < mesh.size(); ++t) {
@@ -44,6 +47,102 @@ TEST(RobotMesh3, IsClosedWithFifteenMillimetreElectrodes) {
     for (int e : {0, 2, 3, 4}) EXPECT_NEAR(area[e], 0.015 * 0.015, 1e-9) << "e" << e + 1;
     EXPECT_NEAR(area[1], 0.015 * 0.015, 0.02 * 0.015 * 0.015);  // the nose arc, by chords
   }
+}
+
+// The paper's electrodes: hemispheres of 15 mm diameter. The mesh is closed and consistently
+// oriented at every element size; on the flat sides (e1, e3, e4, e5) every dome vertex lies on
+// the sphere of radius 7.5 mm about its centre on the skin, and the dome's area converges to
+// 2 pi a^2 at second order (an inscribed polyhedron); the nose's dome stands on the curved nose.
+TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
+  const RobotGeometry g;
+  const double a = 0.0075, exact = 2 * kPi * a * a;
+  std::vector<double> hs, errors;
+  for (double h : {0.5 * kPi * a / 3, 0.5 * kPi * a / 6, 0.5 * kPi * a / 12}) {  // 3, 6, 12 rings
+    Meshing3 m = Coarse();
+    m.electrode_element_m = h;
+    for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
+      const Pose2 nose{Vec2(0.1, -0.2), 0.3};
+      const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, q, 0.15, m);
+      EXPECT_NO_THROW(bem3d::ValidateMesh(mesh)) << h;
+      std::array<double, 5> area{};
+      std::array<double, 5> radius_error{};
+      // The centres: each electrode's place on the 2-D outline, at the axis height.
+      const TaggedPolygon outline = RobotOutline(g, nose, q);
+      std::array<Vec3, 5> centre{};
+      for (int e = 0; e < 5; ++e) {
+        double len = 0.0;
+        Vec2 sum = Vec2::Zero();
+        for (std::size_t i = 0; i < outline.size(); ++i) {
+          if (outline.tags[i] != e + 1) continue;
+          const double l = (outline.End(i) - outline.Start(i)).norm();
+          sum += 0.5 * l * (outline.Start(i) + outline.End(i));
+          len += l;
+        }
+        centre[e] = Vec3(sum.x() / len, sum.y() / len, 0.15);
+      }
+      for (int t = 0; t < mesh.size(); ++t) {
+        const int e = mesh.triangles[t].bc.electrode;
+        if (e < 0) continue;
+        area[e] += mesh.FacetOf(t).area;
+        for (int v : mesh.triangles[t].v) {
+          radius_error[e] =
+              std::max(radius_error[e], std::abs((mesh.vertices[v] - centre[e]).norm() - a));
+        }
+      }
+      for (int e : {0, 2, 3, 4}) {
+        EXPECT_LT(radius_error[e], 1e-9) << "e" << e + 1 << " h " << h;
+        EXPECT_LT(area[e], exact) << "e" << e + 1;  // inscribed
+      }
+      EXPECT_NEAR(area[1] / exact, 1.0, 0.1) << h;  // the nose's dome on the curved nose
+      if (q[0] == 0.0) {
+        hs.push_back(h);
+        errors.push_back(exact - area[0]);
+      }
+      std::printf(
+          "h %.3f q1 %.1f: dome areas / 2 pi a^2 = %.4f %.4f %.4f %.4f %.4f (%d elements)\n", h,
+          q[0], area[0] / exact, area[1] / exact, area[2] / exact, area[3] / exact, area[4] / exact,
+          mesh.size());
+    }
+  }
+  for (std::size_t i = 0; i + 1 < hs.size(); ++i) {
+    const double p = std::log(errors[i] / errors[i + 1]) / std::log(hs[i] / hs[i + 1]);
+    std::printf("dome area error order %.2f\n", p);
+    EXPECT_GT(p, 1.9);
+  }
+}
+
+// Over the robot and electrode element sizes in use (the manufactured case's 15 mm robot
+// elements, where an end of the square once snapped onto the rim and left zero-area triangles)
+// no triangle of the sides and the electrodes is a sliver (measured: 4.8 degrees at worst, from
+// the fans between a fine rim and a coarse square).
+TEST(RobotMesh3, HemisphereMeshesHaveNoSlivers) {
+  const RobotGeometry g;
+  double worst = 180.0;
+  for (double h : {0.015, 0.012, 0.010, 0.008, 0.0075, 0.006}) {
+    for (double he : {0.005, 0.004, 0.00375, 0.0025, 0.002}) {
+      Meshing3 m;
+      m.robot_element_m = h;
+      m.electrode_element_m = he;
+      for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.15, -0.1}}) {
+        const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{Vec2(0.2, 0.0), 0.0}, q, 0.06, m);
+        ASSERT_NO_THROW(bem3d::ValidateMesh(mesh)) << h << " " << he;
+        for (int t = 0; t < mesh.size(); ++t) {
+          if (mesh.triangles[t].bc.electrode < 0 && mesh.FacetOf(t).area > 0 &&
+              std::abs(mesh.FacetOf(t).normal.z()) > 0.5)
+            continue;  // the caps (ear-clipped and bisected, not this mesher's)
+          const auto& v = mesh.triangles[t].v;
+          for (int k = 0; k < 3; ++k) {
+            const Vec3 a = mesh.vertices[v[k]], b = mesh.vertices[v[(k + 1) % 3]],
+                       c = mesh.vertices[v[(k + 2) % 3]];
+            const double cosine = (b - a).normalized().dot((c - a).normalized());
+            worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / kPi);
+          }
+        }
+      }
+    }
+  }
+  std::printf("smallest angle on the sides and electrodes: %.2f deg\n", worst);
+  EXPECT_GT(worst, 3.0);
 }
 
 TEST(Bem3dModel, UnboundedRobotConservesAndHasThePapersSigns) {
@@ -124,6 +223,16 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
                InputError);  // nose out
   EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.0, 0.29), 0.0}, {0, 0}}), InputError);  // side
   EXPECT_NO_THROW(model.Check(RobotPose{Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}}));
+  // The skin 4 mm from the wall, the left electrode's hemisphere (7.5 mm) through it.
+  const RobotPose near_wall{Pose2{Vec2(0.0, 0.276), 0.0}, {0, 0}};
+  try {
+    model.Check(near_wall);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "robot: electrode e1 (a hemisphere) reaches out of the tank");
+  }
+  o.meshing.electrodes = ElectrodeShape3::kPatch;  // flat patches: the skin alone counts
+  EXPECT_NO_THROW(Bem3dModel(scene, RobotGeometry{}, o).Check(near_wall));
 }
 
 // Objects near the left electrode e1, against the 2-D model with the same objects: an insulating

@@ -2,6 +2,8 @@
 // solutions in a box tank (label: convergence).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "efish/core/types.h"
@@ -12,7 +14,7 @@ namespace {
 
 // Each test runs in its own process under ctest: each solves only the cases it checks.
 std::vector<CaseStudy> Studies(bool manufactured) {
-  Bem3dConvergenceOptions o;
+  efish::validation::Bem3dConvergenceOptions o;
   o.include_analytic = !manufactured;
   o.include_manufactured = manufactured;
   return RunBem3dConvergence(o);
@@ -43,6 +45,9 @@ TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
   int found = 0;
   for (const auto& s : Studies(true)) {
     ++found;
+    std::printf("%s: fitted order %.2f, current errors", s.name.c_str(), s.order_fitted);
+    for (double e : s.error_current) std::printf(" %.3g", e);
+    std::printf("\n");
     EXPECT_EQ(s.order_quantity, "current") << s.name;
     EXPECT_GE(s.order_fitted, s.expected_order - 0.1) << s.name;
     EXPECT_GE(s.order_fitted, 1.5) << s.name;

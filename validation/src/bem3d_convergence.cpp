@@ -110,39 +110,52 @@ Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src) {
 
 std::vector<Manufactured3> ManufacturedCases() {
   std::vector<Manufactured3> cases;
+  // The robot in a close box: 30 mm patches (each cut into 2, 3 and 4 pieces) or the paper's
+  // 15 mm hemispheres.
+  auto robot_in_tank = [](double scale, bool hemispheres) {
+    RobotGeometry g;
+    Meshing3 m;
+    m.robot_element_m = 0.015 * scale;
+    if (hemispheres) {
+      m.electrode_element_m = 0.0075 * scale;
+    } else {
+      for (ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
+      g.Validate();
+      m.electrodes = ElectrodeShape3::kPatch;
+    }
+    const Pose2 nose{Vec2(0.2, 0.0), 0.0};
+    const std::array<double, 2> q = {0.15, -0.1};
+    const double axis = 0.06;
+    bem3d::Mesh mesh;
+    bem3d::BoxSurface box;
+    box.lo = Vec3(-0.24, -0.08, 0.0);
+    box.hi = Vec3(0.26, 0.08, 0.12);
+    box.element_m = 0.03 * scale;
+    box.bc = [](const Vec3&, const Vec3&) { return ElementBc{Bc::kNeumann, 0.0, -1}; };
+    bem3d::AddBox(mesh, box);
+    bem3d::Append(mesh, BuildRobotMesh3(g, nose, q, axis, m));
+    PointSources src;
+    src.at = {Vec3(0.17, 0.0, axis), Vec3(0.0, 0.0, axis + 0.01), Vec3(0.5, 0.2, 0.2)};
+    src.q = {2e-3, -1.5e-3, -5e-3};
+    const TaggedPolygon outline = RobotOutline(g, nose, q);
+    for (int k = 0; k < 2; ++k) {
+      if (!PointInPolygon(src.at[k].head<2>(), outline.vertices))
+        throw InternalError("manufactured_robot_in_tank: a source is not inside the body");
+    }
+    return ManufacturedErrors(mesh, src);
+  };
   cases.push_back(
       {"manufactured_robot_in_tank",
-       "the 3-D AmphiBot (joints 0.15, -0.1 rad; 30 mm electrodes, so that each is cut into 2, "
-       "3 and 4 pieces) in a close 0.5 x 0.16 x 0.12 m box tank: phi of a source in its head, "
-       "one in its middle module and one outside the box; phi on the five electrodes, dphi/dn on "
-       "the skin and the tank; robot elements 15 mm x scale, tank 30 mm x scale",
-       [](double scale) {
-         RobotGeometry g;
-         for (ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
-         g.Validate();
-         const Pose2 nose{Vec2(0.2, 0.0), 0.0};
-         const std::array<double, 2> q = {0.15, -0.1};
-         const double axis = 0.06;
-         Meshing3 m;
-         m.robot_element_m = 0.015 * scale;
-         bem3d::Mesh mesh;
-         bem3d::BoxSurface box;
-         box.lo = Vec3(-0.24, -0.08, 0.0);
-         box.hi = Vec3(0.26, 0.08, 0.12);
-         box.element_m = 0.03 * scale;
-         box.bc = [](const Vec3&, const Vec3&) { return ElementBc{Bc::kNeumann, 0.0, -1}; };
-         bem3d::AddBox(mesh, box);
-         bem3d::Append(mesh, BuildRobotMesh3(g, nose, q, axis, m));
-         PointSources src;
-         src.at = {Vec3(0.17, 0.0, axis), Vec3(0.0, 0.0, axis + 0.01), Vec3(0.5, 0.2, 0.2)};
-         src.q = {2e-3, -1.5e-3, -5e-3};
-         const TaggedPolygon outline = RobotOutline(g, nose, q);
-         for (int k = 0; k < 2; ++k) {
-           if (!PointInPolygon(src.at[k].head<2>(), outline.vertices))
-             throw InternalError("manufactured_robot_in_tank: a source is not inside the body");
-         }
-         return ManufacturedErrors(mesh, src);
-       }});
+       "the 3-D AmphiBot (joints 0.15, -0.1 rad; 30 mm electrode patches, so that each is cut "
+       "into 2, 3 and 4 pieces) in a close 0.5 x 0.16 x 0.12 m box tank: phi of a source in its "
+       "head, one in its middle module and one outside the box; phi on the five electrodes, "
+       "dphi/dn on the skin and the tank; robot elements 15 mm x scale, tank 30 mm x scale",
+       [robot_in_tank](double scale) { return robot_in_tank(scale, false); }});
+  cases.push_back(
+      {"manufactured_hemisphere_robot_in_tank",
+       "the same with the paper's hemispherical electrodes (15 mm diameter; electrode elements "
+       "7.5 mm x scale)",
+       [robot_in_tank](double scale) { return robot_in_tank(scale, true); }});
   cases.push_back(
       {"manufactured_column_in_tank",
        "an electrode column (r = 5 cm) from the floor to the free surface of a 0.5 x 0.35 x 0.2 "
@@ -344,8 +357,9 @@ std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& option
         c.current ? std::vector<std::string>{"current"} : std::vector<std::string>{"potential"});
     out.push_back(std::move(s));
   }
-  if (!options.include_manufactured) return out;
   for (const Manufactured3& c : ManufacturedCases()) {
+    const bool hemispheres = c.name == "manufactured_hemisphere_robot_in_tank";
+    if (hemispheres ? !options.include_hemisphere_robot : !options.include_manufactured) continue;
     CaseStudy s;
     s.name = c.name;
     s.description = c.description;

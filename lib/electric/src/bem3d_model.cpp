@@ -182,6 +182,18 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
         b.shape.Contains(outline.vertices[0]))
       throw InputError("robot: the body overlaps " + b.name);
   }
+  // The hemispherical electrodes stand out of the skin by their radius.
+  if (m.options.meshing.electrodes != ElectrodeShape3::kHemisphere) return;
+  const auto domes = HemisphereSections(*m.robot, pose->nose, pose->joints_rad);
+  for (int e = 0; e < 5; ++e) {
+    const std::string name = "robot: electrode e" + std::to_string(e + 1) + " (a hemisphere)";
+    for (const Vec2& p : domes[e]) {
+      if (m.tank && !m.tank->Contains(p)) throw InputError(name + " reaches out of the tank");
+      for (const NamedShape& b : m.bodies) {
+        if (b.shape.Contains(p)) throw InputError(name + " overlaps " + b.name);
+      }
+    }
+  }
 }
 
 ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {

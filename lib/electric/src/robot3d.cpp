@@ -5,8 +5,10 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <string>
 #include <vector>
 
+#include "efish/bem3d/meshes.h"
 #include "efish/core/error.h"
 
 namespace efish {
@@ -143,36 +145,206 @@ void RefineToSize(std::vector<Vec2>& p, std::vector<std::array<int, 3>>& tris, d
 
 }  // namespace
 
+namespace {
+
+// Arc length along a closed polygon: the vertices' positions and the point at any position.
+struct Arclength {
+  const std::vector<Vec2>* v = nullptr;
+  std::vector<double> at;  // at[i]: vertex i; at[n]: the perimeter
+  explicit Arclength(const std::vector<Vec2>& vertices) : v(&vertices), at{0.0} {
+    const std::size_t n = vertices.size();
+    for (std::size_t i = 0; i < n; ++i)
+      at.push_back(at.back() + (vertices[(i + 1) % n] - vertices[i]).norm());
+  }
+  double length() const { return at.back(); }
+  double Wrap(double s) const {
+    const double L = length();
+    s = std::fmod(s, L);
+    return s < 0 ? s + L : s;
+  }
+  // The signed offset of s from c, in (-L/2, L/2].
+  double Offset(double s, double c) const {
+    double d = Wrap(s - c);
+    return d > 0.5 * length() ? d - length() : d;
+  }
+  Vec2 Point(double s) const {
+    s = Wrap(s);
+    const std::size_t n = v->size();
+    std::size_t i = std::upper_bound(at.begin(), at.end(), s) - at.begin();
+    i = std::min(std::max<std::size_t>(i, 1), n) - 1;
+    const double len = at[i + 1] - at[i];
+    const double t = len > 0 ? (s - at[i]) / len : 0.0;
+    return (*v)[i] + ((*v)[(i + 1) % n] - (*v)[i]) * t;
+  }
+};
+
+// A hemispherical electrode's square of skin: the outline from lo to hi (arc lengths, lo may
+// exceed hi across the outline's start) by [-half, half] in height, about its centre c.
+struct Block {
+  int electrode = 0;
+  double c = 0, lo = 0, hi = 0, radius = 0, half = 0;
+  Vec2 normal = Vec2::Zero();  // out of the body at the centre
+};
+
+// Where electrode e (0..4) sits on the outline: the middle of its run of tagged segments, with
+// the outward normal there (from the chord over half its radius on either side).
+struct OnSkin {
+  double s = 0;
+  Vec2 point = Vec2::Zero(), normal = Vec2::Zero();
+};
+OnSkin ElectrodeOnSkin(const TaggedPolygon& outline, const Arclength& arc, int e, double radius) {
+  const std::string name = "electrode e" + std::to_string(e + 1);
+  double first = -1, last = -1;  // the run of segments tagged e + 1
+  const std::size_t n = outline.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (outline.tags[i] != e + 1) continue;
+    if (outline.tags[(i + n - 1) % n] != e + 1) {
+      if (first >= 0) throw InternalError(name + ": its skin piece is not one run");
+      first = arc.at[i];
+    }
+    if (outline.tags[(i + 1) % n] != e + 1) last = arc.at[i + 1];
+  }
+  if (first < 0) throw InternalError(name + ": not on the outline");
+  OnSkin out;
+  out.s = arc.Wrap(first + 0.5 * arc.Offset(last, first));
+  out.point = arc.Point(out.s);
+  const Vec2 d = arc.Point(out.s + 0.25 * radius) - arc.Point(out.s - 0.25 * radius);
+  out.normal = Vec2(d.y(), -d.x()).normalized();  // the outline runs counter-clockwise
+  return out;
+}
+
+}  // namespace
+
+std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& g, const Pose2& nose,
+                                                    const std::array<double, 2>& joints) {
+  const TaggedPolygon outline = RobotOutline(g, nose, joints);
+  const Arclength arc(outline.vertices);
+  std::array<std::vector<Vec2>, 5> out;
+  for (int e = 0; e < 5; ++e) {
+    const double a = 0.5 * g.electrodes[e].size_m;
+    const OnSkin at = ElectrodeOnSkin(outline, arc, e, a);
+    const Vec2 t(-at.normal.y(), at.normal.x());
+    for (int k = 0; k <= 16; ++k) {
+      const double phi = kPi * (k / 16.0 - 0.5);
+      out[e].push_back(at.point + a * (std::cos(phi) * at.normal + std::sin(phi) * t));
+    }
+  }
+  return out;
+}
+
 bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
                             const std::array<double, 2>& joints, double zc, const Meshing3& m) {
-  const double h = m.robot_element_m;
+  const double h = m.robot_element_m, he = m.electrode_element_m;
   if (!(h > 0)) throw InputError("3-D robot mesh: the element size must be positive");
+  const bool hemispheres = m.electrodes == ElectrodeShape3::kHemisphere;
+  if (hemispheres && !(he > 0))
+    throw InputError("3-D robot mesh: the electrodes' element size must be positive");
   RobotGeometry geometry = g;
   geometry.arc_segment_m = std::min(g.arc_segment_m, h);
   const TaggedPolygon outline = RobotOutline(geometry, nose, joints);
-  // The outline cut into pieces of at most h, each with its segment's tag.
+  const Arclength arc(outline.vertices);
+  // Hemispheres: each on a square of skin of side 3 radii about its outline piece's centre.
+  std::vector<Block> blocks;
+  for (int e = 0; hemispheres && e < 5; ++e) {
+    const std::string name = "electrode e" + std::to_string(e + 1);
+    const std::size_t n = outline.size();
+    const OnSkin at = ElectrodeOnSkin(outline, arc, e, 0.5 * g.electrodes[e].size_m);
+    Block b;
+    b.electrode = e;
+    b.radius = 0.5 * g.electrodes[e].size_m;
+    b.half = 1.5 * b.radius;
+    b.c = at.s;
+    b.normal = at.normal;
+    if (!(b.half < 0.5 * g.height_m))
+      throw InputError(name + ": a hemisphere of diameter " + std::to_string(2 * b.radius) +
+                       " m needs a body taller than " + std::to_string(3 * b.radius) + " m");
+    // The ends, snapped to an outline vertex within h / 4 (no slivers beside them), but never
+    // nearer the centre than 1.25 a (the square must stay clear of the rim).
+    auto snap = [&](double s) {
+      s = arc.Wrap(s);
+      for (std::size_t i = 0; i <= n; ++i) {
+        if (std::abs(arc.Offset(arc.at[i], s)) < 0.25 * h &&
+            std::abs(arc.Offset(arc.at[i], b.c)) >= 1.25 * b.radius)
+          return arc.Wrap(arc.at[i]);
+      }
+      return s;
+    };
+    b.lo = snap(b.c - b.half);
+    b.hi = snap(b.c + b.half);
+    const double lo = arc.Offset(b.lo, b.c), hi = arc.Offset(b.hi, b.c);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = arc.Offset(arc.at[i], b.c);
+      if (!outline.corners.empty() && outline.corners[i] && u > lo + 1e-12 && u < hi - 1e-12)
+        throw InputError(name + ": a hemisphere of diameter " + std::to_string(2 * b.radius) +
+                         " m does not fit on a smooth stretch of skin (it needs " +
+                         std::to_string(3 * b.radius) + " m without a corner)");
+    }
+    for (const Block& o : blocks) {
+      const double gap = std::abs(arc.Offset(o.c, b.c));
+      if (gap < o.half + b.half)
+        throw InputError(name + ": its hemisphere's square of skin overlaps electrode e" +
+                         std::to_string(o.electrode + 1) + "'s");
+    }
+    blocks.push_back(b);
+  }
+  // The outline cut into pieces of at most h (and at the blocks' ends), each with its segment's
+  // tag and its start's arc length.
   std::vector<Vec2> P;
   std::vector<int> tag;
+  std::vector<double> S;
   for (std::size_t i = 0; i < outline.size(); ++i) {
     const Vec2 a = outline.Start(i), b = outline.End(i);
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / h - 1e-9)));
-    for (int k = 0; k < n; ++k) {
-      P.push_back(a + (b - a) * (double(k) / n));
-      tag.push_back(outline.tags[i]);
+    const double s0 = arc.at[i], s1 = arc.at[i + 1];
+    std::vector<double> cuts = {s0};
+    for (const Block& bl : blocks) {
+      for (double s : {bl.lo, bl.hi}) {
+        if (s > s0 + 1e-12 && s < s1 - 1e-12) cuts.push_back(s);
+      }
+    }
+    std::sort(cuts.begin(), cuts.end());
+    cuts.push_back(s1);
+    for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+      const double len = cuts[c + 1] - cuts[c];
+      // Inside a hemisphere's square the skin takes the electrodes' element size.
+      double size = h;
+      for (const Block& bl : blocks) {
+        const double mid = arc.Offset(0.5 * (cuts[c] + cuts[c + 1]), bl.c);
+        if (mid > arc.Offset(bl.lo, bl.c) && mid < arc.Offset(bl.hi, bl.c)) size = std::min(h, he);
+      }
+      const int n = std::max(1, static_cast<int>(std::ceil(len / size - 1e-9)));
+      for (int k = 0; k < n; ++k) {
+        if (cuts.size() == 2) {  // the segment uncut (the patch mesh's formula)
+          P.push_back(a + (b - a) * (double(k) / n));
+        } else {
+          P.push_back(a + (b - a) * ((cuts[c] - s0 + len * k / n) / (s1 - s0)));
+        }
+        S.push_back(cuts[c] + len * k / n);
+        tag.push_back(outline.tags[i]);
+      }
     }
   }
-  // Heights: the body's bottom to top, with every electrode's edges as levels.
+  // Heights: the body's bottom to top, with every electrode's edges (or its square's) as levels.
   std::set<double> breaks = {-0.5 * g.height_m, 0.5 * g.height_m};
   for (const auto& e : g.electrodes) {
     if (!(e.size_m < g.height_m))
       throw InputError("3-D robot mesh: an electrode must be smaller than the body's height");
-    breaks.insert(-0.5 * e.size_m);
-    breaks.insert(0.5 * e.size_m);
+    if (!hemispheres) {
+      breaks.insert(-0.5 * e.size_m);
+      breaks.insert(0.5 * e.size_m);
+    }
+  }
+  for (const Block& b : blocks) {
+    breaks.insert(-b.half);
+    breaks.insert(b.half);
   }
   std::vector<double> z;
   for (auto it = breaks.begin(); std::next(it) != breaks.end(); ++it) {
     const double lo = *it, hi = *std::next(it);
-    const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / h - 1e-9)));
+    double size = h;
+    for (const Block& b : blocks) {
+      if (lo >= -b.half - 1e-12 && hi <= b.half + 1e-12) size = std::min(h, he);
+    }
+    const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / size - 1e-9)));
     for (int k = 0; k < n; ++k) z.push_back(lo + (hi - lo) * k / n);
   }
   z.push_back(0.5 * g.height_m);
@@ -189,6 +361,18 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     if (n.dot(inward) < 0) std::swap(t.v[1], t.v[2]);
     mesh.triangles.push_back(t);
   };
+  // The block a side cell (piece k, level j) belongs to, or -1.
+  auto block_of = [&](int k, int j) {
+    for (std::size_t q = 0; q < blocks.size(); ++q) {
+      const Block& b = blocks[q];
+      const double u0 = arc.Offset(S[k], b.c);
+      const double u1 = u0 + arc.Offset(S[(k + 1) % np], S[k]);
+      if (u0 >= arc.Offset(b.lo, b.c) - 1e-12 && u1 <= arc.Offset(b.hi, b.c) + 1e-12 &&
+          z[j] >= -b.half - 1e-12 && z[j + 1] <= b.half + 1e-12)
+        return static_cast<int>(q);
+    }
+    return -1;
+  };
   const bem3d::ElementBc skin{bem3d::Bc::kNeumann, 0.0, -1};
   for (int k = 0; k < np; ++k) {
     const Vec2 d = P[(k + 1) % np] - P[k];
@@ -196,13 +380,114 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     const int t = tag[k];
     for (int j = 0; j + 1 < nz; ++j) {
       bem3d::ElementBc bc = skin;
-      if (t != kSkinTag) {
+      if (hemispheres) {
+        if (block_of(k, j) >= 0) continue;
+        if (t != kSkinTag && std::abs(0.5 * (z[j] + z[j + 1])) < g.electrodes[t - 1].size_m / 2)
+          throw InternalError("3-D robot mesh: an electrode's skin outside its square");
+      } else if (t != kSkinTag) {
         const auto& e = g.electrodes[t - 1];
         const double mid = 0.5 * (z[j] + z[j + 1]);
         if (std::abs(mid) < 0.5 * e.size_m) bc = {bem3d::Bc::kDirichlet, e.potential_V, t - 1};
       }
       add(id(k, j), id(k + 1, j), id(k + 1, j + 1), inward, bc);
       add(id(k, j), id(k + 1, j + 1), id(k, j + 1), inward, bc);
+    }
+  }
+  // Each hemisphere: the skin between its square and its rim (MeshAnnulus in the square's own
+  // coordinates, u along the outline and z), then the dome in rings from the rim to the pole.
+  for (const Block& b : blocks) {
+    const std::string name = "electrode e" + std::to_string(b.electrode + 1);
+    std::vector<int> ks;  // the square's piece points, in order along the outline
+    for (int k = 0; k < np; ++k) {
+      const double u = arc.Offset(S[k], b.c);
+      if (u >= arc.Offset(b.lo, b.c) - 1e-12 && u <= arc.Offset(b.hi, b.c) + 1e-12) ks.push_back(k);
+    }
+    std::sort(ks.begin(), ks.end(),
+              [&](int x, int y) { return arc.Offset(S[x], b.c) < arc.Offset(S[y], b.c); });
+    int j0 = -1, j1 = -1;
+    for (int j = 0; j < nz; ++j) {
+      if (std::abs(z[j] + b.half) < 1e-12) j0 = j;
+      if (std::abs(z[j] - b.half) < 1e-12) j1 = j;
+    }
+    if (ks.size() < 2 || j0 < 0 || j1 <= j0)
+      throw InternalError(name + ": its square is not on the skin's grid");
+    // The loop, counter-clockwise in (u, z): bottom, right side, top, left side.
+    std::vector<std::pair<int, int>> loop;
+    for (int k : ks) loop.push_back({k, j0});
+    for (int j = j0 + 1; j <= j1; ++j) loop.push_back({ks.back(), j});
+    for (std::size_t i = ks.size() - 1; i-- > 0;) loop.push_back({ks[i], j1});
+    for (int j = j1 - 1; j > j0; --j) loop.push_back({ks.front(), j});
+    std::vector<Vec2> loop2;
+    for (const auto& [k, j] : loop) loop2.push_back(Vec2(arc.Offset(S[k], b.c), z[j]));
+    const int rings = std::max(2, static_cast<int>(std::ceil(0.5 * kPi * b.radius / he - 1e-9)));
+    const double step = 0.5 * kPi * b.radius / rings;  // along the dome's meridians
+    const bem3d::AnnulusMesh fill = bem3d::MeshAnnulus(loop2, Vec2::Zero(), b.radius, step, 8,
+                                                       name + ": the skin's grid around it");
+    const Vec3 n3(b.normal.x(), b.normal.y(), 0.0);
+    auto on_skin = [&](const Vec2& uz) {
+      const Vec2 p = arc.Point(b.c + uz.x());
+      return Vec3(p.x(), p.y(), zc + uz.y());
+    };
+    const int first = static_cast<int>(mesh.vertices.size());
+    for (const Vec2& p : fill.points) mesh.vertices.push_back(on_skin(p));
+    auto vid = [&](int i) {
+      return i >= 0 ? first + i : id(loop[-1 - i].first, loop[-1 - i].second);
+    };
+    for (const auto& t : fill.triangles) add(vid(t[0]), vid(t[1]), vid(t[2]), -n3, skin);
+    // The dome: rings at elevations pi/2 i/rings over the skin's disc, point on the skin at
+    // radius a cos(elevation) raised a sin(elevation) along the centre's normal (on a flat
+    // side exactly the hemisphere of radius a).
+    const bem3d::ElementBc dirichlet{bem3d::Bc::kDirichlet, g.electrodes[b.electrode].potential_V,
+                                     b.electrode};
+    const Vec3 centre = on_skin(Vec2::Zero());
+    std::vector<int> lower;
+    std::vector<double> lower_az = fill.azimuths;
+    for (std::size_t k = 0; k < fill.azimuths.size(); ++k) lower.push_back(first + k);
+    for (int i = 1; i <= rings; ++i) {
+      const double elevation = 0.5 * kPi * i / rings;
+      const double rho = b.radius * std::cos(elevation), lift = b.radius * std::sin(elevation);
+      const int count =
+          i == rings ? 1 : std::max(3, static_cast<int>(std::lround(2 * kPi * rho / step)));
+      std::vector<int> upper;
+      std::vector<double> upper_az;
+      for (int q = 0; q < count; ++q) {
+        const double phi = 2 * kPi * q / count;
+        upper.push_back(static_cast<int>(mesh.vertices.size()));
+        upper_az.push_back(phi);
+        mesh.vertices.push_back(on_skin(Vec2(rho * std::cos(phi), rho * std::sin(phi))) +
+                                lift * n3);
+      }
+      auto inward = [&](int a, int c, int d) {
+        return centre - (mesh.vertices[a] + mesh.vertices[c] + mesh.vertices[d]) / 3.0;
+      };
+      const int na = static_cast<int>(lower.size()), nb = static_cast<int>(upper.size());
+      if (nb == 1) {
+        for (int q = 0; q < na; ++q) {
+          const int a = lower[q], c = lower[(q + 1) % na];
+          add(a, c, upper[0], inward(a, c, upper[0]), dirichlet);
+        }
+      } else {
+        // A zipper by azimuth: advance on the ring whose next vertex comes first.
+        auto next_az = [](const std::vector<double>& az, int q) {
+          return q + 1 < static_cast<int>(az.size()) ? az[q + 1] : az[0] + 2 * kPi;
+        };
+        for (int qa = 0, qb = 0; qa < na || qb < nb;) {
+          const bool advance_a =
+              qb == nb || (qa < na && next_az(lower_az, qa) < next_az(upper_az, qb));
+          const int a = lower[qa % na], bb = upper[qb % nb];
+          if (advance_a) {
+            const int c = lower[(qa + 1) % na];
+            add(a, c, bb, inward(a, c, bb), dirichlet);
+            ++qa;
+          } else {
+            const int c = upper[(qb + 1) % nb];
+            add(a, c, bb, inward(a, c, bb), dirichlet);
+            ++qb;
+          }
+        }
+      }
+      lower = upper;
+      lower_az = upper_az;
     }
   }
   // The caps: the outline triangulated, then refined to the element size inside (the outline's

@@ -114,7 +114,11 @@ std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
   if (s.robot.present) robot = RobotGeometryOf(s);
   if (s.electric.model == ElectricModelKind::k3d) {
     Bem3dModel::Options o;
+    o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch
+                               ? ElectrodeShape3::kPatch
+                               : ElectrodeShape3::kHemisphere;
     o.meshing.robot_element_m = s.electric.mesh_3d.robot_element_size_m;
+    o.meshing.electrode_element_m = s.electric.mesh_3d.electrode_element_size_m;
     o.meshing.tank_element_m = s.electric.mesh_3d.tank_element_size_m;
     o.meshing.tank_focus_element_m = s.electric.mesh_3d.tank_focus_element_size_m;
     o.meshing.object_element_m = s.electric.mesh_3d.object_element_size_m;

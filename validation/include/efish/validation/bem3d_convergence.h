@@ -15,6 +15,8 @@ struct Bem3dConvergenceOptions {
   /// size times these, per level.
   std::vector<double> scales = {1.0, 2.0 / 3.0, 0.5};
   bool include_manufactured = true;
+  /// The robot with hemispherical electrodes, manufactured too (long: ~2 min).
+  bool include_hemisphere_robot = true;
   bool include_analytic = true;  ///< the sphere and spheroid cases
 };
 

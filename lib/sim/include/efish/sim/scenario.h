@@ -227,16 +227,26 @@ enum class ElectricModelKind { k2d, k3d };
 inline const schema::EnumTable<ElectricModelKind> kElectricModels = {
     {"2d", ElectricModelKind::k2d}, {"3d", ElectricModelKind::k3d}};
 
+/// The 3-D robot's electrodes: hemispheres of their size as diameter (the Electro-AmphiBot's),
+/// or flat square patches of the skin (for comparison with earlier results).
+enum class Electrode3dShape { kHemisphere, kPatch };
+inline const schema::EnumTable<Electrode3dShape> kElectrode3dShapes = {
+    {"hemisphere", Electrode3dShape::kHemisphere}, {"patch", Electrode3dShape::kPatch}};
+
 /// Element sizes of the 3-D model (`electric.mesh_3d`).
 struct Mesh3dOptions {
+  Electrode3dShape electrode_shape = Electrode3dShape::kHemisphere;
   double robot_element_size_m = 0.008;
+  double electrode_element_size_m = 0.004;  ///< on the hemispherical electrodes and around them
   double tank_element_size_m = 0.12;
   double tank_focus_element_size_m = 0.03;  ///< the tank nearest the robot
   double object_element_size_m = 0.01;      ///< spheres, columns, free-standing electrodes
 
   template <class V>
   void Visit(V& v) {
+    v.Enum("electrode_shape", electrode_shape, kElectrode3dShapes);
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
+    v("electrode_element_size_m", electrode_element_size_m, schema::Positive());
     v("tank_element_size_m", tank_element_size_m, schema::Positive());
     v("tank_focus_element_size_m", tank_focus_element_size_m, schema::Positive());
     v("object_element_size_m", object_element_size_m, schema::Positive());
