@@ -19,6 +19,19 @@ CalibrationConfig Coarse() {
   return c;
 }
 
+// Noise-free data from the 3-D model on coarse meshes.
+SynthesisOptions Noiseless3d(int configs) {
+  SynthesisOptions o;
+  o.configs = configs;
+  o.model_3d = true;
+  o.noise = 0.0;
+  o.meshing_3d.robot_element_m = 0.012;
+  o.meshing_3d.tank_element_m = 0.25;
+  o.meshing_3d.tank_focus_element_m = 0.06;
+  o.meshing_3d.object_element_m = 0.015;
+  return o;
+}
+
 struct Fixture {
   LabData data;
   std::vector<std::array<double, 5>> I2D;
@@ -65,14 +78,7 @@ TEST(Calibration, RecoversEtaWithinThreeStandardErrorsAndTheErrorIsRight) {
 // 3-D ones, as `efish eta` defines it (least squares over all the electrodes), to 5 %; a model
 // fitted on four configurations predicts the fifth (held out) to its own misfit.
 TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
-  SynthesisOptions o;
-  o.configs = 5;
-  o.model_3d = true;
-  o.noise = 0.0;
-  o.meshing_3d.robot_element_m = 0.012;
-  o.meshing_3d.tank_element_m = 0.25;
-  o.meshing_3d.tank_focus_element_m = 0.06;
-  o.meshing_3d.object_element_m = 0.015;
+  const SynthesisOptions o = Noiseless3d(5);
   std::vector<std::array<double, 5>> I2D;
   const LabData data = Synthesize(o, Coarse(), &I2D);
   double num = 0.0, den = 0.0;
@@ -108,7 +114,7 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
     std::printf("e%d: %d pairs, measured dI/I rms %.4f, error %.4f, slope %.2f\n", e + 1,
                 oc.pairs[e], oc.measured_rms[e], oc.error_rms[e], oc.slope[e]);
     EXPECT_EQ(oc.pairs[e], 4);
-    EXPECT_GT(oc.slope[e], 2.0) << e;  // measured here: 4.3-7.4
+    EXPECT_GT(oc.slope[e], 2.0) << e;  // measured here: 2.9-4.7
   }
 }
 
@@ -116,15 +122,8 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
 // must be preferred, and its eta at each depth must be the least-squares eta of that depth's
 // configurations (what `efish eta` computes) to 5 %.
 TEST(Calibration, ALawInDepthFitsThe3dModelAtTwoDepths) {
-  SynthesisOptions o;
-  o.configs = 6;
-  o.model_3d = true;
-  o.noise = 0.0;
+  SynthesisOptions o = Noiseless3d(6);
   o.depths_m = {0.12, 0.3};
-  o.meshing_3d.robot_element_m = 0.012;
-  o.meshing_3d.tank_element_m = 0.25;
-  o.meshing_3d.tank_focus_element_m = 0.06;
-  o.meshing_3d.object_element_m = 0.015;
   std::vector<std::array<double, 5>> I2D;
   const LabData data = Synthesize(o, Coarse(), &I2D);
   const auto scores = CompareEtaLaws(data, I2D, Coarse());

@@ -14,9 +14,10 @@ namespace {
 
 // Each test runs in its own process under ctest: each solves only the cases it checks.
 std::vector<CaseStudy> Studies(bool manufactured) {
-  efish::validation::Bem3dConvergenceOptions o;
+  Bem3dConvergenceOptions o;
   o.include_analytic = !manufactured;
   o.include_manufactured = manufactured;
+  o.include_hemisphere_robot = false;  // long: test_bem3d_hemisphere_robot.cpp (validation)
   return RunBem3dConvergence(o);
 }
 

@@ -22,6 +22,10 @@ TEST(Bem3dConvergence, ManufacturedRobotWithHemisphericalElectrodes) {
   const CaseStudy& s = studies[0];
   std::printf("%s: fitted order %.2f, current errors", s.name.c_str(), s.order_fitted);
   for (double e : s.error_current) std::printf(" %.3g", e);
+  std::printf(", potential errors");
+  for (double e : s.error_potential) std::printf(" %.3g", e);
+  std::printf(", triangles");
+  for (int n : s.n) std::printf(" %d", n);
   std::printf("\n");
   EXPECT_EQ(s.order_quantity, "current");
   EXPECT_GE(s.order_fitted, s.expected_order - 0.1);
