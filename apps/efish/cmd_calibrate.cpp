@@ -58,8 +58,7 @@ void AddCalibrate(CLI::App& app) {
                   "synthesis with --model 3d: water depth [m]; several (0.1,0.3): the "
                   "configurations take them in turn")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+      ->capture_default_str();  // checked below, with NaN
   cmd->callback([args] {
     if (args->data.empty())
       throw InputError("calibrate: give the data file (or the file to write with --synthesize)");

@@ -37,6 +37,7 @@ struct Case3 {
 struct Manufactured3 {
   std::string name, description;
   std::function<Errors(double scale)> solve;
+  bool hemisphere_robot = false;  ///< selected by include_hemisphere_robot, not _manufactured
 };
 
 // phi = sum_k q_k / (4 pi gamma |x - s_k|), point sources outside the water, and its gradient.
@@ -155,7 +156,7 @@ std::vector<Manufactured3> ManufacturedCases() {
       {"manufactured_hemisphere_robot_in_tank",
        "the same with the paper's hemispherical electrodes (15 mm diameter; electrode elements "
        "7.5 mm x scale)",
-       [robot_in_tank](double scale) { return robot_in_tank(scale, true); }});
+       [robot_in_tank](double scale) { return robot_in_tank(scale, true); }, true});
   cases.push_back(
       {"manufactured_column_in_tank",
        "an electrode column (r = 5 cm) from the floor to the free surface of a 0.5 x 0.35 x 0.2 "
@@ -358,8 +359,8 @@ std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& option
     out.push_back(std::move(s));
   }
   for (const Manufactured3& c : ManufacturedCases()) {
-    const bool hemispheres = c.name == "manufactured_hemisphere_robot_in_tank";
-    if (hemispheres ? !options.include_hemisphere_robot : !options.include_manufactured) continue;
+    if (c.hemisphere_robot ? !options.include_hemisphere_robot : !options.include_manufactured)
+      continue;
     CaseStudy s;
     s.name = c.name;
     s.description = c.description;

@@ -183,7 +183,10 @@ struct Arclength {
 struct Block {
   int electrode = 0;
   double c = 0, lo = 0, hi = 0, radius = 0, half = 0;
+  double u_lo = 0, u_hi = 0;   // lo and hi as offsets from c along the outline
   Vec2 normal = Vec2::Zero();  // out of the body at the centre
+  // Whether the outline from offset u0 to u1 (from c) lies in the square, to round-off.
+  bool Spans(double u0, double u1) const { return u0 >= u_lo - 1e-12 && u1 <= u_hi + 1e-12; }
 };
 
 // Where electrode e (0..4) sits on the outline: the middle of its run of tagged segments, with
@@ -271,10 +274,12 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     };
     b.lo = snap(b.c - b.half);
     b.hi = snap(b.c + b.half);
-    const double lo = arc.Offset(b.lo, b.c), hi = arc.Offset(b.hi, b.c);
+    b.u_lo = arc.Offset(b.lo, b.c);
+    b.u_hi = arc.Offset(b.hi, b.c);
     for (std::size_t i = 0; i < n; ++i) {
       const double u = arc.Offset(arc.at[i], b.c);
-      if (!outline.corners.empty() && outline.corners[i] && u > lo + 1e-12 && u < hi - 1e-12)
+      if (!outline.corners.empty() && outline.corners[i] && u > b.u_lo + 1e-12 &&
+          u < b.u_hi - 1e-12)
         throw InputError(name + ": a hemisphere of diameter " + std::to_string(2 * b.radius) +
                          " m does not fit on a smooth stretch of skin (it needs " +
                          std::to_string(3 * b.radius) + " m without a corner)");
@@ -309,7 +314,7 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
       double size = h;
       for (const Block& bl : blocks) {
         const double mid = arc.Offset(0.5 * (cuts[c] + cuts[c + 1]), bl.c);
-        if (mid > arc.Offset(bl.lo, bl.c) && mid < arc.Offset(bl.hi, bl.c)) size = std::min(h, he);
+        if (mid > bl.u_lo && mid < bl.u_hi) size = std::min(h, he);
       }
       const int n = std::max(1, static_cast<int>(std::ceil(len / size - 1e-9)));
       for (int k = 0; k < n; ++k) {
@@ -367,8 +372,7 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
       const Block& b = blocks[q];
       const double u0 = arc.Offset(S[k], b.c);
       const double u1 = u0 + arc.Offset(S[(k + 1) % np], S[k]);
-      if (u0 >= arc.Offset(b.lo, b.c) - 1e-12 && u1 <= arc.Offset(b.hi, b.c) + 1e-12 &&
-          z[j] >= -b.half - 1e-12 && z[j + 1] <= b.half + 1e-12)
+      if (b.Spans(u0, u1) && z[j] >= -b.half - 1e-12 && z[j + 1] <= b.half + 1e-12)
         return static_cast<int>(q);
     }
     return -1;
@@ -400,7 +404,7 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     std::vector<int> ks;  // the square's piece points, in order along the outline
     for (int k = 0; k < np; ++k) {
       const double u = arc.Offset(S[k], b.c);
-      if (u >= arc.Offset(b.lo, b.c) - 1e-12 && u <= arc.Offset(b.hi, b.c) + 1e-12) ks.push_back(k);
+      if (b.Spans(u, u)) ks.push_back(k);
     }
     std::sort(ks.begin(), ks.end(),
               [&](int x, int y) { return arc.Offset(S[x], b.c) < arc.Offset(S[y], b.c); });
