@@ -357,13 +357,13 @@ TEST(Cli, CalibrateFitsTheChosenEtaLawAndComparesThem) {
   EXPECT_NE(text.find("\"eta_per_electrode_m\""), std::string::npos);
   EXPECT_NE(text.find("\"preferred_eta_law\": \"one\""), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "ok" / "measured_vs_fitted.png"));
-  for (const char* bad : {"-1", "nan", "0.1,0"}) {
+  for (const char* value : {"-1", "nan", "0.1,0"}) {
     const std::string to = (dir / "deep.csv").string();
     const efish::testing::CliResult r =
-        RunEfish("calibrate --synthesize " + to + " --model 3d --depth " + bad);
-    EXPECT_EQ(r.status, 1) << bad << ": " << r.output;
-    EXPECT_EQ(r.output, "efish: calibrate --depth: expected positive water depths [m]\n") << bad;
-    EXPECT_FALSE(std::filesystem::exists(to)) << bad;
+        RunEfish("calibrate --synthesize " + to + " --model 3d --depth " + value);
+    EXPECT_EQ(r.status, 1) << value << ": " << r.output;
+    EXPECT_EQ(r.output, "efish: calibrate --depth: expected positive water depths [m]\n") << value;
+    EXPECT_FALSE(std::filesystem::exists(to)) << value;
   }
 }
 
