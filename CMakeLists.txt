@@ -22,6 +22,7 @@ find_package(EfishSuiteSparse REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(cppzmq 4.7 REQUIRED)
+find_package(MPI 3.0 REQUIRED COMPONENTS CXX)  # efish sweep under mpirun (docs/sweep.md)
 
 include(EfishTargets)
 

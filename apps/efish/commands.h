@@ -32,5 +32,6 @@ void AddTable(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddPaper(CLI::App& app);
 void AddServe(CLI::App& app);
+void AddSweep(CLI::App& app);
 
 }  // namespace efish::cli

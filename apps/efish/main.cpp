@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   efish::cli::AddCalibrate(app);
   efish::cli::AddPaper(app);
   efish::cli::AddServe(app);
+  efish::cli::AddSweep(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

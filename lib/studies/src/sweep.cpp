@@ -1,0 +1,507 @@
+#include "efish/studies/sweep.h"
+
+#include <omp.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <random>
+#include <set>
+
+#include "efish/config/schema.h"
+#include "efish/core/error.h"
+#include "efish/core/io.h"
+#include "efish/sim/scenario.h"
+#include "efish/sim/simulator.h"
+
+namespace efish::studies {
+
+namespace {
+
+constexpr int kSweepVersion = 1;
+constexpr std::size_t kMaxRuns = 100000;
+
+std::string Number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+// The value of a node as one line of YAML (flow style, full precision).
+std::string FlowText(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Flow << n;
+  return out.c_str();
+}
+
+class SweepReader {
+ public:
+  explicit SweepReader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void Fail(const YAML::Node& at, const std::string& key,
+                         const std::string& what) const {
+    std::string where = source_;
+    if (at && at.Mark().line >= 0) where += ":" + std::to_string(at.Mark().line + 1);
+    throw InputError(where + ": " + key + ": " + what);
+  }
+  double Real(const YAML::Node& n, const std::string& key) const {
+    double x = 0.0;
+    bool ok = n.IsScalar();
+    if (ok) {
+      try {
+        x = n.as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || !std::isfinite(x)) Fail(n, key, "expected a finite number");
+    return x;
+  }
+  long Integer(const YAML::Node& n, const std::string& key, long lo, long hi) const {
+    const double x = Real(n, key);
+    if (x != std::floor(x) || x < lo || x > hi)
+      Fail(n, key, "expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
+    return static_cast<long>(x);
+  }
+  // A number or a list of numbers.
+  std::vector<double> Reals(const YAML::Node& n, const std::string& key) const {
+    if (n.IsScalar()) return {Real(n, key)};
+    if (!n.IsSequence() || n.size() == 0) Fail(n, key, "expected a number or a list of numbers");
+    std::vector<double> v;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      v.push_back(Real(n[i], key + "[" + std::to_string(i) + "]"));
+    return v;
+  }
+
+ private:
+  std::string source_;
+};
+
+void CheckKeys(const SweepReader& r, const YAML::Node& map, const std::string& where,
+               const std::set<std::string>& known) {
+  for (const auto& kv : map) {
+    const std::string k = kv.first.as<std::string>();
+    if (known.count(k)) continue;
+    std::string list;
+    for (const auto& c : known) list += (list.empty() ? "" : ", ") + c;
+    r.Fail(kv.first, where.empty() ? k : where + "." + k,
+           "unknown key (known keys here: " + list + ")");
+  }
+}
+
+// A swept key must name a scenario key: the base with that key set to its first value must not
+// be refused for an unknown key (other refusals are the run's own, reported in its row).
+void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Node& key_node,
+                    const std::string& key, const std::string& first) {
+  std::vector<std::string> set = plan.set;
+  set.push_back(key + "=" + first);
+  try {
+    LoadScenario(plan.base, set);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.find("unknown key") != std::string::npos || what.find("--set") != std::string::npos)
+      r.Fail(key_node, key, "not a key of the base scenario: " + what);
+  }
+}
+
+}  // namespace
+
+SweepPlan ParseSweep(const std::string& text, const std::string& source,
+                     const std::filesystem::path& dir) {
+  const SweepReader r(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root || !root.IsMap()) throw InputError(source + ": expected a map of keys at the top level");
+  CheckKeys(r, root, "", {"sweep_version", "base", "set", "grid", "random", "keep_path"});
+  if (!root["sweep_version"]) r.Fail(root, "sweep_version", "is required but missing");
+  if (r.Integer(root["sweep_version"], "sweep_version", 1, 1000) != kSweepVersion)
+    r.Fail(root["sweep_version"], "sweep_version",
+           "this efish reads version " + std::to_string(kSweepVersion));
+  SweepPlan plan;
+  plan.source = source;
+  const YAML::Node base = root["base"];
+  if (!base || !base.IsScalar() || base.Scalar().empty())
+    r.Fail(base ? base : root, "base", "expected the base scenario's file (relative to this file)");
+  plan.base = std::filesystem::path(base.Scalar()).is_relative()
+                  ? (dir / base.Scalar()).lexically_normal()
+                  : std::filesystem::path(base.Scalar());
+  if (!std::filesystem::is_regular_file(plan.base))
+    r.Fail(base, "base", "no such file: " + plan.base.string());
+  if (const YAML::Node set = root["set"]) {
+    if (!set.IsSequence()) r.Fail(set, "set", "expected a list of key.path=value strings");
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      if (!set[i].IsScalar()) r.Fail(set[i], "set[" + std::to_string(i) + "]", "expected key.path=value");
+      plan.set.push_back(set[i].Scalar());
+    }
+  }
+  try {  // the common overrides must make a valid scenario
+    LoadScenario(plan.base, plan.set);
+  } catch (const InputError& e) {
+    r.Fail(root["set"] ? root["set"] : base, root["set"] ? "set" : "base",
+           std::string("the base scenario with these overrides is refused: ") + e.what());
+  }
+  if (const YAML::Node keep = root["keep_path"]) {
+    try {
+      plan.keep_path = keep.as<bool>();
+    } catch (const YAML::Exception&) {
+      r.Fail(keep, "keep_path", "expected true or false");
+    }
+  }
+  const YAML::Node grid = root["grid"], random = root["random"];
+  if (!!grid == !!random) r.Fail(root, grid ? "random" : "grid", "give exactly one of grid and random");
+  if (grid) {
+    plan.kind = "grid";
+    if (!grid.IsMap() || grid.size() == 0)
+      r.Fail(grid, "grid", "expected a map: scenario key -> list of values");
+    std::vector<std::vector<std::string>> values;
+    std::size_t total = 1;
+    for (const auto& kv : grid) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string where = "grid." + key;
+      if (!kv.second.IsSequence() || kv.second.size() == 0)
+        r.Fail(kv.second, where, "expected a non-empty list of values");
+      std::vector<std::string> v;
+      for (const auto& x : kv.second) {
+        if (x.IsNull()) r.Fail(x, where, "a value is empty");
+        v.push_back(FlowText(x));
+      }
+      CheckParameter(r, plan, kv.first, key, v.front());
+      total *= v.size();
+      if (total > kMaxRuns)
+        r.Fail(kv.first, where, "the grid has more than " + std::to_string(kMaxRuns) + " runs");
+      plan.parameters.push_back(key);
+      values.push_back(std::move(v));
+    }
+    // The Cartesian product, the first key varying slowest.
+    for (std::size_t i = 0; i < total; ++i) {
+      SweepPoint p;
+      p.index = static_cast<int>(i);
+      std::size_t rest = i;
+      std::vector<std::string> chosen(values.size());
+      for (std::size_t k = values.size(); k-- > 0;) {
+        chosen[k] = values[k][rest % values[k].size()];
+        rest /= values[k].size();
+      }
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        p.overrides.push_back(plan.parameters[k] + "=" + chosen[k]);
+        p.values.push_back(chosen[k]);
+      }
+      plan.points.push_back(std::move(p));
+    }
+  } else {
+    plan.kind = "random";
+    if (!random.IsMap()) r.Fail(random, "random", "expected a map (samples, seed, uniform)");
+    CheckKeys(r, random, "random", {"samples", "seed", "uniform"});
+    if (!random["samples"]) r.Fail(random, "random.samples", "is required but missing");
+    const long samples = r.Integer(random["samples"], "random.samples", 1, kMaxRuns);
+    const long seed =
+        random["seed"] ? r.Integer(random["seed"], "random.seed", 0, 4294967295L) : 1;
+    const YAML::Node uniform = random["uniform"];
+    if (!uniform || !uniform.IsMap() || uniform.size() == 0)
+      r.Fail(uniform ? uniform : random, "random.uniform",
+             "expected a map: scenario key -> [low, high] (numbers, or lists of one length)");
+    struct Range {
+      std::vector<double> lo, hi;
+      bool scalar;
+    };
+    std::vector<Range> ranges;
+    for (const auto& kv : uniform) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string where = "random.uniform." + key;
+      if (!kv.second.IsSequence() || kv.second.size() != 2)
+        r.Fail(kv.second, where, "expected [low, high]");
+      Range range{r.Reals(kv.second[0], where + "[0]"), r.Reals(kv.second[1], where + "[1]"),
+                  kv.second[0].IsScalar()};
+      if (range.lo.size() != range.hi.size() || kv.second[0].IsScalar() != kv.second[1].IsScalar())
+        r.Fail(kv.second, where, "low and high must have the same shape");
+      for (std::size_t c = 0; c < range.lo.size(); ++c) {
+        if (!(range.lo[c] <= range.hi[c])) r.Fail(kv.second, where, "expected low <= high");
+      }
+      plan.parameters.push_back(key);
+      ranges.push_back(range);
+    }
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (long i = 0; i < samples; ++i) {
+      SweepPoint p;
+      p.index = static_cast<int>(i);
+      for (std::size_t k = 0; k < ranges.size(); ++k) {
+        std::string value;
+        for (std::size_t c = 0; c < ranges[k].lo.size(); ++c) {
+          const double x = ranges[k].lo[c] + (ranges[k].hi[c] - ranges[k].lo[c]) * unit(rng);
+          value += (c ? ", " : "") + Number(x);
+        }
+        if (!ranges[k].scalar) value = "[" + value + "]";
+        p.overrides.push_back(plan.parameters[k] + "=" + value);
+        p.values.push_back(value);
+      }
+      plan.points.push_back(std::move(p));
+    }
+    std::size_t k = 0;
+    for (const auto& kv : uniform) {
+      CheckParameter(r, plan, kv.first, plan.parameters[k], plan.points[0].values[k]);
+      ++k;
+    }
+  }
+  return plan;
+}
+
+SweepPlan LoadSweep(const std::filesystem::path& file) {
+  if (std::filesystem::exists(file) && !std::filesystem::is_regular_file(file))
+    throw InputError(file.string() + ": not a regular file");
+  return ParseSweep(ReadTextFile(file), file.string(), file.parent_path());
+}
+
+nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& point) {
+  nlohmann::ordered_json row;
+  row["index"] = point.index;
+  for (std::size_t k = 0; k < plan.parameters.size(); ++k) row[plan.parameters[k]] = point.values[k];
+  const auto start = std::chrono::steady_clock::now();
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);  // one thread per run: the rows do not depend on how runs are spread
+  try {
+    std::vector<std::string> set = plan.set;
+    set.insert(set.end(), point.overrides.begin(), point.overrides.end());
+    const Scenario s = LoadScenario(plan.base, set);
+    Simulator sim(s);
+    const SimulationResult r = sim.Run();
+    const auto& cols = r.series.columns();
+    auto column = [&](const char* name) {
+      return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+    };
+    const std::size_t cx = column("x_m"), cy = column("y_m"), ch = column("heading_deg");
+    const bool rows = r.series.rows() > 0 && ch < cols.size();
+    auto last = [&](std::size_t c) {
+      return rows ? nlohmann::ordered_json(r.series.at(r.series.rows() - 1, c))
+                  : nlohmann::ordered_json(nullptr);
+    };
+    row["status"] = "ok";
+    row["end_reason"] = r.end_reason;
+    row["sim_time_s"] = r.sim_time_s;
+    row["mean_speed_m_s"] = r.mean_speed_m_s;
+    row["final_x_m"] = last(cx);
+    row["final_y_m"] = last(cy);
+    row["final_heading_deg"] = last(ch);
+    row["contact_s"] = r.contact_ticks / s.electric.rate_hz;
+    row["first_contact_s"] = std::isnan(r.first_contact_s) ? nlohmann::ordered_json(nullptr)
+                                                           : nlohmann::ordered_json(r.first_contact_s);
+    row["electric_solves"] = r.electric_solves;
+    row["elements"] = r.elements;
+    row["error"] = "";
+    if (plan.keep_path && rows) {  // the nose's path at 4 Hz and its last sample
+      nlohmann::ordered_json path = nlohmann::ordered_json::array();
+      const std::size_t every = std::max<std::size_t>(1, std::lround(s.electric.rate_hz / 4.0));
+      for (std::size_t i = 0; i < r.series.rows(); ++i) {
+        if (i % every == 0 || i + 1 == r.series.rows())
+          path.push_back({r.series.at(i, cx), r.series.at(i, cy)});
+      }
+      row["nose_path_m"] = path;
+    }
+  } catch (const std::exception& e) {
+    row["status"] = "error";
+    for (const char* k : {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
+                          "final_heading_deg", "contact_s", "first_contact_s", "electric_solves",
+                          "elements"})
+      row[k] = nullptr;
+    row["error"] = dynamic_cast<const InputError*>(&e) ? std::string(e.what())
+                                                        : std::string("internal error: ") + e.what();
+  }
+  omp_set_num_threads(threads);
+  row["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
+}
+
+SweepExecutor ThreadExecutor(int threads) {
+  return [threads](const std::vector<int>& pending, const SweepRunFn& run, const SweepDoneFn& done) {
+    if (threads <= 1) {
+      for (int i : pending) done(i, run(i));
+      return;
+    }
+    std::exception_ptr failure;
+    const long n = static_cast<long>(pending.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long k = 0; k < n; ++k) {
+      nlohmann::ordered_json row = run(pending[k]);
+#pragma omp critical(efish_sweep_done)
+      {
+        if (!failure) {
+          try {
+            done(pending[k], row);
+          } catch (...) {
+            failure = std::current_exception();
+          }
+        }
+      }
+    }
+    if (failure) std::rethrow_exception(failure);
+  };
+}
+
+namespace {
+
+std::string RunFile(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%05d.json", index);
+  return buf;
+}
+
+// What makes a run: a kept row is reused only for the same base and overrides.
+nlohmann::ordered_json RunKey(const SweepPlan& plan, const SweepPoint& p) {
+  std::vector<std::string> set = plan.set;
+  set.insert(set.end(), p.overrides.begin(), p.overrides.end());
+  return {{"base", plan.base.string()}, {"overrides", set}, {"keep_path", plan.keep_path}};
+}
+
+std::string CsvCell(const nlohmann::ordered_json& v) {
+  std::string text;
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    text = v.get<std::string>();
+  } else if (v.is_number_float()) {
+    text = Number(v.get<double>());
+  } else {
+    text = v.dump();
+  }
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return quoted + "\"";
+}
+
+void WriteOrderedJson(const std::filesystem::path& path, const nlohmann::ordered_json& j) {
+  WriteFileAtomic(path, j.dump(2) + "\n");
+}
+
+// sweep.csv: one row per run, no wall-clock column (the file is the same however it was run).
+std::string SweepCsv(const std::vector<nlohmann::ordered_json>& rows) {
+  std::vector<std::string> cols;
+  for (const auto& [k, v] : rows.front().items()) {
+    if (k != "wall_time_s" && k != "nose_path_m") cols.push_back(k);
+  }
+  std::string text;
+  for (std::size_t c = 0; c < cols.size(); ++c) text += (c ? "," : "") + CsvCell(cols[c]);
+  text += "\n";
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      text += (c ? "," : "") + CsvCell(row.contains(cols[c]) ? row[cols[c]] : nullptr);
+    text += "\n";
+  }
+  return text;
+}
+
+}  // namespace
+
+SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
+                      const SweepExecutor& executor, const SweepOptions& options) {
+  const std::filesystem::path runs_dir = out / "runs";
+  std::error_code ec;
+  std::filesystem::create_directories(runs_dir, ec);
+  if (ec || !std::filesystem::is_directory(runs_dir))
+    throw InputError(runs_dir.string() + ": cannot create the folder: " + ec.message());
+  const int n = static_cast<int>(plan.points.size());
+  std::vector<std::optional<nlohmann::ordered_json>> rows(n);
+  SweepOutcome outcome;
+  outcome.runs = n;
+  // Runs a previous sweep finished (the same base and overrides) are kept; other files go.
+  for (const auto& entry : std::filesystem::directory_iterator(runs_dir)) {
+    const std::string name = entry.path().filename().string();
+    int index = -1;
+    if (name.size() == 10 && name.substr(5) == ".json") {
+      try {
+        index = std::stoi(name.substr(0, 5));
+      } catch (const std::exception&) {
+      }
+    }
+    bool keep = false;
+    if (!options.fresh && index >= 0 && index < n) {
+      try {
+        const auto kept = nlohmann::ordered_json::parse(ReadTextFile(entry.path()));
+        if (kept.at("key") == RunKey(plan, plan.points[index])) {
+          rows[index] = kept.at("row");
+          keep = true;
+        }
+      } catch (const std::exception&) {  // unreadable: run it again
+      }
+    }
+    if (!keep) std::filesystem::remove(entry.path(), ec);
+  }
+  std::vector<int> pending;
+  for (int i = 0; i < n; ++i) {
+    if (rows[i]) {
+      ++outcome.reused;
+    } else {
+      pending.push_back(i);
+    }
+  }
+  if (options.progress) {
+    std::printf("[sweep] %s: %d runs (%s over %zu key%s), %d already done in %s, %zu to run\n",
+                plan.source.c_str(), n, plan.kind.c_str(), plan.parameters.size(),
+                plan.parameters.size() == 1 ? "" : "s", outcome.reused, out.c_str(),
+                pending.size());
+    std::fflush(stdout);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  executor(
+      pending, [&](int i) { return RunSweepPoint(plan, plan.points[i]); },
+      [&](int i, const nlohmann::ordered_json& row) {
+        WriteOrderedJson(runs_dir / RunFile(i),
+                         nlohmann::ordered_json{{"key", RunKey(plan, plan.points[i])}, {"row", row}});
+        rows[i] = row;
+        ++outcome.computed;
+        if (row["status"] != "ok") ++outcome.failed;
+        if (options.progress) {
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const double left = elapsed / outcome.computed * (pending.size() - outcome.computed);
+          const std::string what = row["status"] == "ok"
+                                       ? row["end_reason"].get<std::string>() + " after " +
+                                             Number(row["sim_time_s"].get<double>()) + " s"
+                                       : "error: " + row["error"].get<std::string>();
+          std::printf("[sweep] run %d: %s; %d of %zu done, about %.0f s left\n", i, what.c_str(),
+                      outcome.computed, pending.size(), left);
+          std::fflush(stdout);
+        }
+      });
+  std::vector<nlohmann::ordered_json> all;
+  for (int i = 0; i < n; ++i) {
+    if (!rows[i]) throw InternalError("sweep: run " + std::to_string(i) + " has no row");
+    all.push_back(*rows[i]);
+  }
+  int failed = 0;
+  for (const auto& r : all) failed += r["status"] == "ok" ? 0 : 1;
+  outcome.failed = failed;
+  WriteFileAtomic(out / "sweep.csv", SweepCsv(all));
+  nlohmann::ordered_json summary = {{"sweep", plan.source},
+                                    {"base", plan.base.string()},
+                                    {"set", plan.set},
+                                    {"kind", plan.kind},
+                                    {"parameters", plan.parameters},
+                                    {"runs", n},
+                                    {"failed", failed},
+                                    {"rows", all}};
+  WriteOrderedJson(out / "sweep.json", summary);
+  if (options.progress) {
+    std::printf("[sweep] %d runs (%d reused, %d computed, %d failed); %s and %s\n", n,
+                outcome.reused, outcome.computed, failed, (out / "sweep.csv").c_str(),
+                (out / "sweep.json").c_str());
+    std::fflush(stdout);
+  }
+  return outcome;
+}
+
+std::vector<nlohmann::ordered_json> SweepRows(const std::filesystem::path& out) {
+  const auto j = nlohmann::ordered_json::parse(ReadTextFile(out / "sweep.json"));
+  return j.at("rows").get<std::vector<nlohmann::ordered_json>>();
+}
+
+}  // namespace efish::studies
