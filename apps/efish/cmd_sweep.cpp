@@ -41,8 +41,9 @@ void AddSweep(CLI::App& app) {
     };
     if (!LaunchedByMpi()) {
       const studies::SweepPlan plan = studies::LoadSweep(args->sweep);
-      const int jobs = args->jobs > 0 ? args->jobs
-                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      const int jobs = args->jobs > 0
+                           ? args->jobs
+                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
       const auto outcome = studies::RunSweep(plan, out, studies::ThreadExecutor(jobs), options);
       plot(plan);
       ExitStatus() = outcome.failed > 0 ? 4 : 0;
@@ -63,7 +64,8 @@ void AddSweep(CLI::App& app) {
         return;
       }
       const int jobs = args->jobs > 0 ? args->jobs : 1;
-      if (jobs != 1) std::fprintf(stderr, "efish: --jobs %d ignored under MPI (one run per rank)\n", jobs);
+      if (jobs != 1)
+        std::fprintf(stderr, "efish: --jobs %d ignored under MPI (one run per rank)\n", jobs);
       std::printf("[sweep] MPI: %d ranks\n", mpi.size());
       const auto outcome = studies::RunSweep(plan, out, MpiExecutor(mpi), options);
       plot(plan);

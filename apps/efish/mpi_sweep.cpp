@@ -47,7 +47,9 @@ MpiSession::MpiSession() {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
-MpiSession::~MpiSession() { MPI_Finalize(); }
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
 
 void MpiSession::Abort(int status) const {
   MPI_Abort(MPI_COMM_WORLD, status);
@@ -89,7 +91,8 @@ void RunMpiWorker(const MpiSession& mpi, const studies::SweepPlan& plan) {
   for (std::size_t k = mpi.rank(); k < pending.size(); k += mpi.size()) {
     const int index = pending[k];
     const std::string text =
-        nlohmann::ordered_json{{"index", index}, {"row", studies::RunSweepPoint(plan, plan.points[index])}}
+        nlohmann::ordered_json{{"index", index},
+                               {"row", studies::RunSweepPoint(plan, plan.points[index])}}
             .dump();
     MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kRowTag, MPI_COMM_WORLD);
   }

@@ -184,16 +184,17 @@ TEST(Scenario, OverridesReachListElements) {
   const std::string two =
       "schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}, {name: B, center_m: [0.5, "
       "0.2]}]\n";
-  const Scenario s = ParseScenario(two, "s.yaml",
-                                   {"objects[1].radius_m=0.03", "objects[0].center_m[1]=-0.25"});
+  const Scenario s =
+      ParseScenario(two, "s.yaml", {"objects[1].radius_m=0.03", "objects[0].center_m[1]=-0.25"});
   EXPECT_DOUBLE_EQ(s.objects[1].radius_m, 0.03);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), -0.25);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.x(), 0.1);
   EXPECT_NE(s.objects[0].radius_m, 0.03) << "only the named element changes";
   // Each refusal names the --set argument and the rule.
   auto error = [&](const std::string& set) { return ErrorOf(two, {set}); };
-  EXPECT_NE(error("objects[2].radius_m=0.03").find("--set objects[2].radius_m=0.03: 'objects' has "
-                                                   "2 elements: there is no [2]"),
+  EXPECT_NE(error("objects[2].radius_m=0.03")
+                .find("--set objects[2].radius_m=0.03: 'objects' has "
+                      "2 elements: there is no [2]"),
             std::string::npos);
   EXPECT_NE(error("tank[0]=1").find("'tank' is not a list"), std::string::npos);
   EXPECT_NE(error("objects[x].radius_m=1").find("non-negative integer"), std::string::npos);
@@ -202,7 +203,8 @@ TEST(Scenario, OverridesReachListElements) {
   EXPECT_NE(error("robot..gait=1").find("empty key"), std::string::npos);
   EXPECT_NE(error("robot.gait.frequency_hz=").find("the value is empty"), std::string::npos);
   EXPECT_NE(error("robot.gait.frequency_hz=  ").find("the value is empty"), std::string::npos);
-  EXPECT_NE(error("objects[0].name.x=1").find("'objects[0].name' is not a map of keys"), std::string::npos);
+  EXPECT_NE(error("objects[0].name.x=1").find("'objects[0].name' is not a map of keys"),
+            std::string::npos);
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {

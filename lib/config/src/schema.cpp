@@ -35,7 +35,8 @@ std::vector<Step> ParsePath(const std::string& path, const Fail& fail) {
       if (close == std::string::npos) fail("'[' without ']' in the path");
       const std::string digits = path.substr(j + 1, close - j - 1);
       if (digits.empty() || digits.size() > 6 ||
-          !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
+          !std::all_of(digits.begin(), digits.end(),
+                       [](unsigned char c) { return std::isdigit(c); }))
         fail("a list index must be a non-negative integer, got [" + digits + "]");
       steps.push_back({"", std::stol(digits)});
       j = close + 1;

@@ -120,7 +120,8 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
   } catch (const YAML::ParserException& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (!root || !root.IsMap()) throw InputError(source + ": expected a map of keys at the top level");
+  if (!root || !root.IsMap())
+    throw InputError(source + ": expected a map of keys at the top level");
   CheckKeys(r, root, "", {"sweep_version", "base", "set", "grid", "random", "keep_path"});
   if (!root["sweep_version"]) r.Fail(root, "sweep_version", "is required but missing");
   if (r.Integer(root["sweep_version"], "sweep_version", 1, 1000) != kSweepVersion)
@@ -139,7 +140,8 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
   if (const YAML::Node set = root["set"]) {
     if (!set.IsSequence()) r.Fail(set, "set", "expected a list of key.path=value strings");
     for (std::size_t i = 0; i < set.size(); ++i) {
-      if (!set[i].IsScalar()) r.Fail(set[i], "set[" + std::to_string(i) + "]", "expected key.path=value");
+      if (!set[i].IsScalar())
+        r.Fail(set[i], "set[" + std::to_string(i) + "]", "expected key.path=value");
       plan.set.push_back(set[i].Scalar());
     }
   }
@@ -157,7 +159,8 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     }
   }
   const YAML::Node grid = root["grid"], random = root["random"];
-  if (!!grid == !!random) r.Fail(root, grid ? "random" : "grid", "give exactly one of grid and random");
+  if (!!grid == !!random)
+    r.Fail(root, grid ? "random" : "grid", "give exactly one of grid and random");
   if (grid) {
     plan.kind = "grid";
     if (!grid.IsMap() || grid.size() == 0)
@@ -203,8 +206,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     CheckKeys(r, random, "random", {"samples", "seed", "uniform"});
     if (!random["samples"]) r.Fail(random, "random.samples", "is required but missing");
     const long samples = r.Integer(random["samples"], "random.samples", 1, kMaxRuns);
-    const long seed =
-        random["seed"] ? r.Integer(random["seed"], "random.seed", 0, 4294967295L) : 1;
+    const long seed = random["seed"] ? r.Integer(random["seed"], "random.seed", 0, 4294967295L) : 1;
     const YAML::Node uniform = random["uniform"];
     if (!uniform || !uniform.IsMap() || uniform.size() == 0)
       r.Fail(uniform ? uniform : random, "random.uniform",
@@ -264,7 +266,8 @@ SweepPlan LoadSweep(const std::filesystem::path& file) {
 nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& point) {
   nlohmann::ordered_json row;
   row["index"] = point.index;
-  for (std::size_t k = 0; k < plan.parameters.size(); ++k) row[plan.parameters[k]] = point.values[k];
+  for (std::size_t k = 0; k < plan.parameters.size(); ++k)
+    row[plan.parameters[k]] = point.values[k];
   const auto start = std::chrono::steady_clock::now();
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);  // one thread per run: the rows do not depend on how runs are spread
@@ -292,8 +295,9 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     row["final_y_m"] = last(cy);
     row["final_heading_deg"] = last(ch);
     row["contact_s"] = r.contact_ticks / s.electric.rate_hz;
-    row["first_contact_s"] = std::isnan(r.first_contact_s) ? nlohmann::ordered_json(nullptr)
-                                                           : nlohmann::ordered_json(r.first_contact_s);
+    row["first_contact_s"] = std::isnan(r.first_contact_s)
+                                 ? nlohmann::ordered_json(nullptr)
+                                 : nlohmann::ordered_json(r.first_contact_s);
     row["electric_solves"] = r.electric_solves;
     row["elements"] = r.elements;
     row["error"] = "";
@@ -308,12 +312,12 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     }
   } catch (const std::exception& e) {
     row["status"] = "error";
-    for (const char* k : {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
-                          "final_heading_deg", "contact_s", "first_contact_s", "electric_solves",
-                          "elements"})
+    for (const char* k :
+         {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
+          "final_heading_deg", "contact_s", "first_contact_s", "electric_solves", "elements"})
       row[k] = nullptr;
     row["error"] = dynamic_cast<const InputError*>(&e) ? std::string(e.what())
-                                                        : std::string("internal error: ") + e.what();
+                                                       : std::string("internal error: ") + e.what();
   }
   omp_set_num_threads(threads);
   row["wall_time_s"] =
@@ -322,29 +326,30 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
 }
 
 SweepExecutor ThreadExecutor(int threads) {
-  return [threads](const std::vector<int>& pending, const SweepRunFn& run, const SweepDoneFn& done) {
-    if (threads <= 1) {
-      for (int i : pending) done(i, run(i));
-      return;
-    }
-    std::exception_ptr failure;
-    const long n = static_cast<long>(pending.size());
+  return
+      [threads](const std::vector<int>& pending, const SweepRunFn& run, const SweepDoneFn& done) {
+        if (threads <= 1) {
+          for (int i : pending) done(i, run(i));
+          return;
+        }
+        std::exception_ptr failure;
+        const long n = static_cast<long>(pending.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (long k = 0; k < n; ++k) {
-      nlohmann::ordered_json row = run(pending[k]);
+        for (long k = 0; k < n; ++k) {
+          nlohmann::ordered_json row = run(pending[k]);
 #pragma omp critical(efish_sweep_done)
-      {
-        if (!failure) {
-          try {
-            done(pending[k], row);
-          } catch (...) {
-            failure = std::current_exception();
+          {
+            if (!failure) {
+              try {
+                done(pending[k], row);
+              } catch (...) {
+                failure = std::current_exception();
+              }
+            }
           }
         }
-      }
-    }
-    if (failure) std::rethrow_exception(failure);
-  };
+        if (failure) std::rethrow_exception(failure);
+      };
 }
 
 namespace {
@@ -374,7 +379,8 @@ std::string CsvCell(const nlohmann::ordered_json& v) {
   }
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  for (char c : text)
+    quoted += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
   return quoted + "\"";
 }
 
@@ -454,8 +460,9 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
   executor(
       pending, [&](int i) { return RunSweepPoint(plan, plan.points[i]); },
       [&](int i, const nlohmann::ordered_json& row) {
-        WriteOrderedJson(runs_dir / RunFile(i),
-                         nlohmann::ordered_json{{"key", RunKey(plan, plan.points[i])}, {"row", row}});
+        WriteOrderedJson(
+            runs_dir / RunFile(i),
+            nlohmann::ordered_json{{"key", RunKey(plan, plan.points[i])}, {"row", row}});
         rows[i] = row;
         ++outcome.computed;
         if (row["status"] != "ok") ++outcome.failed;

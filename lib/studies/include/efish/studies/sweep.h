@@ -44,8 +44,8 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
 /// a time, on the calling thread, as runs finish (in any order).
 using SweepRunFn = std::function<nlohmann::ordered_json(int)>;
 using SweepDoneFn = std::function<void(int, const nlohmann::ordered_json&)>;
-using SweepExecutor =
-    std::function<void(const std::vector<int>& pending, const SweepRunFn& run, const SweepDoneFn& done)>;
+using SweepExecutor = std::function<void(const std::vector<int>& pending, const SweepRunFn& run,
+                                         const SweepDoneFn& done)>;
 
 /// The runs spread over `threads` OpenMP threads of this process (1: in order, serially).
 SweepExecutor ThreadExecutor(int threads);

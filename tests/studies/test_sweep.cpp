@@ -1,0 +1,157 @@
+// Sweeps: the plan a sweep file makes (grid product, seeded samples, refusals naming the file,
+// line and key), a failing run as a row, the rows independent of the thread count, and the
+// resume that reuses exactly the runs of the same plan.
+#include "efish/studies/sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "efish/core/error.h"
+#include "efish/core/io.h"
+
+namespace efish::studies {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small, fast base: a short open-loop run in a small tank with one object.
+fs::path Base() {
+  const fs::path dir = fs::temp_directory_path() / "efish_test_sweep";
+  fs::create_directories(dir);
+  WriteFileAtomic(dir / "base.yaml",
+                  "schema_version: 1\ntank: {size_m: [1.4, 0.8]}\nobjects: [{name: A, center_m: "
+                  "[0.5, -0.25], radius_m: 0.03}]\nrobot: {start: {position_m: [0.0, 0.0]}}\n"
+                  "electric: {element_size_m: 0.03, robot_element_size_m: 0.012}\n"
+                  "simulation: {duration_s: 0.2}\ncontrol: {mode: open_loop}\n");
+  return dir;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseSweep(text, "s.yaml", Base());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(SweepPlan, AGridIsTheProductWithTheFirstKeySlowest) {
+  const SweepPlan p = ParseSweep(
+      "sweep_version: 1\nbase: base.yaml\nset: [simulation.duration_s=0.1]\ngrid:\n"
+      "  robot.gait.frequency_hz: [0.8, 1.0, 1.2]\n  objects[0].center_m: [[0.3, -0.25], [0.4, "
+      "-0.25]]\n",
+      "s.yaml", Base());
+  ASSERT_EQ(p.points.size(), 6u);
+  EXPECT_EQ(p.parameters,
+            (std::vector<std::string>{"robot.gait.frequency_hz", "objects[0].center_m"}));
+  EXPECT_EQ(p.points[0].overrides, (std::vector<std::string>{"robot.gait.frequency_hz=0.8",
+                                                             "objects[0].center_m=[0.3, -0.25]"}));
+  EXPECT_EQ(p.points[1].values[1], "[0.4, -0.25]");
+  EXPECT_EQ(p.points[2].values[0], "1.0");
+  EXPECT_EQ(p.points[5].values, (std::vector<std::string>{"1.2", "[0.4, -0.25]"}));
+  EXPECT_EQ(p.set, (std::vector<std::string>{"simulation.duration_s=0.1"}));
+}
+
+TEST(SweepPlan, RandomSamplesFollowTheSeedAndStayInTheirRanges) {
+  const std::string text =
+      "sweep_version: 1\nbase: base.yaml\nrandom:\n  samples: 50\n  seed: 3\n  uniform:\n"
+      "    robot.start.heading_deg: [-30, 30]\n    robot.start.position_m: [[-0.3, -0.1], [-0.1, "
+      "0.1]]\n";
+  const SweepPlan a = ParseSweep(text, "s.yaml", Base()), b = ParseSweep(text, "s.yaml", Base());
+  ASSERT_EQ(a.points.size(), 50u);
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    EXPECT_EQ(a.points[i].overrides, b.points[i].overrides) << "the same seed, the same samples";
+    const double h = std::stod(a.points[i].values[0]);
+    lo = std::min(lo, h);
+    hi = std::max(hi, h);
+    EXPECT_EQ(a.points[i].values[1].front(), '[');
+  }
+  EXPECT_GE(lo, -30.0);
+  EXPECT_LE(hi, 30.0);
+  EXPECT_GT(hi - lo, 40.0) << "50 samples spread over the range";
+  std::string other = text;
+  other.replace(other.find("seed: 3"), 7, "seed: 4");
+  EXPECT_NE(ParseSweep(other, "s.yaml", Base()).points[0].overrides, a.points[0].overrides);
+}
+
+TEST(SweepPlan, BadFilesAreRefusedNamingTheLineAndKey) {
+  const std::string head = "sweep_version: 1\nbase: base.yaml\n";
+  EXPECT_EQ(ErrorOf(head), "s.yaml:1: grid: give exactly one of grid and random");
+  EXPECT_EQ(ErrorOf(head + "grid: {robot.gait.frequency_hz: []}\n"),
+            "s.yaml:3: grid.robot.gait.frequency_hz: expected a non-empty list of values");
+  EXPECT_NE(ErrorOf(head + "grid: {robot.gait.freqency_hz: [1]}\n")
+                .find("s.yaml:3: robot.gait.freqency_hz: not a key of the base scenario"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "grid:\n  objects[3].radius_m: [0.1]\n")
+                .find("s.yaml:4: objects[3].radius_m: not a key of the base scenario: --set "
+                      "objects[3].radius_m=0.1: 'objects' has 1 elements: there is no [3]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "gird: {}\n").find("s.yaml:3: gird: unknown key"), std::string::npos);
+  EXPECT_NE(ErrorOf("sweep_version: 1\nbase: nothere.yaml\ngrid: {name: [a]}\n")
+                .find("s.yaml:2: base: no such file"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("sweep_version: 2\nbase: base.yaml\n"),
+            "s.yaml:1: sweep_version: this efish reads version 1");
+  EXPECT_NE(ErrorOf(head + "set: [tank.size_m=-1]\ngrid: {name: [a]}\n")
+                .find("s.yaml:3: set: the base scenario with these overrides is refused"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 0, uniform: {robot.start.heading_deg: [0, 1]}}\n"),
+            "s.yaml:3: random.samples: expected an integer from 1 to 100000");
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 2, uniform: {robot.start.heading_deg: [1, 0]}}\n"),
+            "s.yaml:3: random.uniform.robot.start.heading_deg: expected low <= high");
+  EXPECT_EQ(
+      ErrorOf(head + "random: {samples: 2, uniform: {robot.start.position_m: [[0, 0], 1]}}\n"),
+      "s.yaml:3: random.uniform.robot.start.position_m: low and high must have the same shape");
+}
+
+TEST(SweepRun, AFailingRunIsARowWithItsError) {
+  const SweepPlan p = ParseSweep(
+      "sweep_version: 1\nbase: base.yaml\ngrid: {robot.start.position_m: [[5.0, 0.0]], "
+      "robot.gait.frequency_hz: [-1]}\n",
+      "s.yaml", Base());
+  const auto row = RunSweepPoint(p, p.points[0]);
+  EXPECT_EQ(row["status"], "error");
+  EXPECT_NE(row["error"].get<std::string>().find("robot.gait.frequency_hz"), std::string::npos)
+      << row["error"];
+  EXPECT_TRUE(row["sim_time_s"].is_null());
+}
+
+TEST(SweepRun, RowsDoNotDependOnTheThreadsAndResumeReusesOnlyTheSamePlan) {
+  const SweepPlan p = ParseSweep(
+      "sweep_version: 1\nbase: base.yaml\ngrid: {robot.gait.frequency_hz: [0.8, 1.2], "
+      "robot.start.heading_deg: [0, 10], robot.start.position_m: [[0.0, 0.0], [3.0, 0.0]]}\n",
+      "s.yaml", Base());
+  ASSERT_EQ(p.points.size(), 8u);
+  const fs::path one = Base() / "one", two = Base() / "two";
+  fs::remove_all(one);
+  fs::remove_all(two);
+  const SweepOptions quiet{false, false};
+  const SweepOutcome a = RunSweep(p, one, ThreadExecutor(1), quiet);
+  EXPECT_EQ(a.computed, 8);
+  EXPECT_EQ(a.failed, 4) << "the robot outside the tank: four rows with the error";
+  RunSweep(p, two, ThreadExecutor(2), quiet);
+  const std::string csv = ReadTextFile(one / "sweep.csv");
+  EXPECT_EQ(csv, ReadTextFile(two / "sweep.csv"));
+  EXPECT_NE(csv.find("ok,time limit"), std::string::npos);
+  // A second sweep of the same plan reuses every run and writes the same file.
+  EXPECT_EQ(RunSweep(p, one, ThreadExecutor(1), quiet).reused, 8);
+  EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+  // A run lost (an interrupted sweep) is redone; a run of another plan is not reused.
+  fs::remove(one / "runs" / "00003.json");
+  const SweepOutcome resumed = RunSweep(p, one, ThreadExecutor(1), quiet);
+  EXPECT_EQ(resumed.reused, 7);
+  EXPECT_EQ(resumed.computed, 1);
+  EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+  SweepPlan changed = p;
+  changed.set.push_back("simulation.duration_s=0.1");
+  EXPECT_EQ(RunSweep(changed, one, ThreadExecutor(2), quiet).reused, 0);
+  EXPECT_NE(ReadTextFile(one / "sweep.csv"), csv);
+  EXPECT_EQ(RunSweep(p, one, ThreadExecutor(2), {true, false}).computed, 8) << "--fresh";
+  EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+}
+
+}  // namespace
+}  // namespace efish::studies
