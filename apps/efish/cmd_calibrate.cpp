@@ -96,10 +96,9 @@ void AddCalibrate(CLI::App& app) {
       return;
     }
     const auto data = calibration::LoadLabData(args->data);
-    const auto I2D = calibration::SolveConfigurations(data, cfg);
-    const auto r = calibration::Fit(data, I2D, cfg);
-    const auto laws = cfg.compare_eta_laws ? calibration::CompareEtaLaws(data, I2D, cfg)
-                                           : std::vector<calibration::EtaLawScore>{};
+    const calibration::Calibration calibration = calibration::Calibrate(data, cfg);
+    const calibration::CalibrationResult& r = calibration.result;
+    const std::vector<calibration::EtaLawScore>& laws = calibration.laws;
     const std::filesystem::path out(args->out);
     WriteJson(out / "calibration.json", calibration::ToJson(r, data, laws));
     WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data, laws));

@@ -6,8 +6,7 @@
 #include "commands.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/validation/bem3d_convergence.h"
-#include "efish/validation/bem_convergence.h"
+#include "efish/validation/convergence_report.h"
 #include "plots.h"
 
 namespace efish::cli {
@@ -32,43 +31,14 @@ void AddConvergence(CLI::App& app) {
   cmd->add_flag("--quick", args->quick, "Fewer refinement levels (a smoke run)");
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw the PNG");
   cmd->callback([args] {
-    const bool three_d = args->what == "bem3d";
-    std::vector<validation::CaseStudy> cases;
-    if (three_d) {
-      validation::Bem3dConvergenceOptions options;
-      if (args->quick) {
-        options.rings = {6, 12, 24};
-        options.scales = {1.0, 0.7071067811865476};
-      }
-      cases = validation::RunBem3dConvergence(options);
-    } else {
-      validation::BemConvergenceOptions options;
-      if (args->quick) {
-        options.levels_constant = {16, 32, 64};
-        options.levels_quadratic = {8, 16, 32};
-        options.levels_robot = {16, 32, 64};
-      }
-      cases = validation::RunBemConvergence(options);
-    }
+    const validation::ConvergenceReport report =
+        validation::RunConvergenceReport(args->what, args->quick);
     const std::filesystem::path out(args->out);
-    const std::string stem = three_d ? "bem3d_convergence" : "bem_convergence";
-    WriteJson(out / (stem + ".json"), validation::ToJson(cases));
-    WriteFileAtomic(
-        out / (stem + ".md"),
-        three_d ? validation::ToMarkdown(
-                      cases, "3-D BEM convergence report",
-                      "`n` = latitude rings from pole to pole (spheres, spheroid) or triangles "
-                      "(manufactured cases, "
-                      "element sizes x 1, 2/3, 1/2)",
-                      "In 3-D the order is fitted on the case's current (a "
-                      "capacitance-type quantity) or, without one, on its potential. "
-                      "The pointwise errors of the others are listed with them: the "
-                      "flux's largest error over the triangles, found next to the "
-                      "poles, and the manufactured cases' pointwise potential converge more "
-                      "slowly (docs/bem3d.md).")
-                : validation::ToMarkdown(cases));
-    int failed = 0;
-    for (const auto& c : cases) failed += c.Passed() ? 0 : 1;
+    const std::string& stem = report.stem;
+    WriteJson(out / (stem + ".json"), report.json);
+    WriteFileAtomic(out / (stem + ".md"), report.markdown);
+    const std::vector<validation::CaseStudy>& cases = report.cases;
+    const int failed = report.failed;
     std::printf("%s convergence: %zu studies, %d below their expected order; report in %s\n",
                 args->what.c_str(), cases.size(), failed, (out / (stem + ".md")).c_str());
     if (!args->no_plot)

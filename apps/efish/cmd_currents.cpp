@@ -12,6 +12,7 @@
 #include "efish/core/io.h"
 #include "efish/electric/meshing.h"
 #include "efish/sim/mapping.h"
+#include "efish/studies/currents.h"
 #include "efish/studies/field_map.h"
 
 namespace efish::cli {
@@ -83,38 +84,10 @@ void AddCurrents(CLI::App& app) {
                          std::to_string(s.tank.depth_m) + " m), with electric.model 3d");
       }
     }
-    std::optional<RobotPose> pose;
-    if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
-    if (!s.robot.present && s.electric.electrodes.empty())
-      throw InputError(args->scenario + ": no electrode (no robot, no electric.electrodes)");
     const bool three_d = s.electric.model == ElectricModelKind::k3d;
-    const auto model = ElectricModelOf(s, /*dense=*/true);
-    model->Check(pose);
-    const ElectricSolution solution = model->Solve(pose);
-    const std::vector<double>& I = solution.currents_A;
-    const double gamma = s.water.conductivity_S_m, eta = s.electric.eta_m;
-    nlohmann::json j;
-    j["currents_A"] = nlohmann::json::object();
-    double largest = 0.0;
-    const int robot_electrodes = s.robot.present ? 5 : 0;
-    for (std::size_t i = 0; i < I.size(); ++i) {
-      const bool is_robot = static_cast<int>(i) < 5;
-      if (is_robot && i >= static_cast<std::size_t>(robot_electrodes)) continue;
-      const std::string name =
-          is_robot ? ElectrodeName(static_cast<int>(i)) : s.electric.electrodes[i - 5].name;
-      j["currents_A"][name] = I[i];
-      largest = std::max(largest, std::abs(I[i]));
-    }
-    j["conservation_residual_A"] = solution.conservation_residual_A;
-    j["conservation_residual_relative"] =
-        largest > 0 ? std::abs(j["conservation_residual_A"].get<double>()) / largest : 0.0;
-    j["elements"] = solution.elements;
-    if (three_d) {
-      j["model"] = "3d";  // amperes from the 3-D solve: no eta
-    } else {
-      j["eta_m"] = eta;
-    }
-    j["conductivity_S_m"] = gamma;
+    studies::CurrentsSolve solve = studies::SolveCurrents(s, args->scenario);
+    const ElectricModel* model = solve.model.get();
+    nlohmann::json& j = solve.report;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
       const double z =

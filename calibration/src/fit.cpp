@@ -784,4 +784,12 @@ void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& curre
   Draw(data, currents_A, o, false);
 }
 
+Calibration Calibrate(const LabData& data, const CalibrationConfig& config) {
+  const auto I2D = SolveConfigurations(data, config);
+  Calibration c;
+  c.result = Fit(data, I2D, config);
+  if (config.compare_eta_laws) c.laws = CompareEtaLaws(data, I2D, config);
+  return c;
+}
+
 }  // namespace efish::calibration

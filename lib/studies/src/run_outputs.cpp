@@ -39,6 +39,16 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
   // The scene's polygons, for the figures.
   WriteJson(out / "scene.json", SceneJson(BuildSceneMesh(SceneOf(s), MeshingOf(s))));
+  WriteJson(out / "summary.json", RunSummaryJson(s, r, extra));
+  std::printf(
+      "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",
+      s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.wall_time_s, r.realtime_factor,
+      r.elements, out.c_str());
+  std::fflush(stdout);
+}
+
+nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
+                              const nlohmann::json& extra) {
   nlohmann::json j = {
       {"efish_version", Version()},
       {"scenario", s.name},
@@ -57,12 +67,7 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
       {"electric_rate_hz", s.electric.rate_hz},
       {"dt_s", s.simulation.dt_s}};
   j.update(extra);
-  WriteJson(out / "summary.json", j);
-  std::printf(
-      "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",
-      s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.wall_time_s, r.realtime_factor,
-      r.elements, out.c_str());
-  std::fflush(stdout);
+  return j;
 }
 
 }  // namespace efish::studies

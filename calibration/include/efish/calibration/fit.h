@@ -126,6 +126,14 @@ std::vector<EtaLawScore> CompareEtaLaws(const LabData& data,
 /// standard error of the smallest (the one-standard-error rule of cross-validation).
 EtaLaw PreferredLaw(const std::vector<EtaLawScore>& scores);
 
+/// A whole calibration as `efish calibrate` runs it: the 2-D solves, the fit and (with
+/// config.compare_eta_laws) the laws' scores.
+struct Calibration {
+  CalibrationResult result;
+  std::vector<EtaLawScore> laws;
+};
+Calibration Calibrate(const LabData& data, const CalibrationConfig& config);
+
 nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
                       const std::vector<EtaLawScore>& laws = {});
 std::string ToMarkdown(const CalibrationResult& r, const LabData& data,

@@ -15,6 +15,10 @@ namespace efish::studies {
 /// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
 nlohmann::json SceneJson(const bem::Mesh& mesh);
 
+/// A run's summary.json: the scenario's name, how it ended, times, counts, rates, and `extra`.
+nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
+                              const nlohmann::json& extra);
+
 /// Writes a run's outputs into `out` (`extra` entries are added to summary.json) and prints its
 /// one-line summary.
 void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,

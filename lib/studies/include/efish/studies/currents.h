@@ -1,0 +1,25 @@
+// The electric problem of a scenario as `efish currents` solves it: the robot at its start pose
+// and joint angles (if present), the tank, the objects and the free-standing electrodes, with the
+// scenario's model (2-D or 3-D) on the dense reference path.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "efish/electric/electric_model.h"
+#include "efish/sim/scenario.h"
+
+namespace efish::studies {
+
+struct CurrentsSolve {
+  std::unique_ptr<ElectricModel> model;  ///< holds the solve (for the field and the mesh)
+  /// {"currents_A": {name: I}, "conservation_residual_A", "conservation_residual_relative",
+  ///  "elements", "eta_m" (2-D) or "model": "3d", "conductivity_S_m"}
+  nlohmann::json report;
+};
+
+/// Throws InputError (naming `source`) when there is no electrode or the robot does not fit.
+CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source);
+
+}  // namespace efish::studies

@@ -1,0 +1,48 @@
+#include "efish/studies/currents.h"
+
+#include <cmath>
+#include <optional>
+
+#include "efish/core/error.h"
+#include "efish/electric/meshing.h"
+#include "efish/sim/mapping.h"
+
+namespace efish::studies {
+
+CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source) {
+  std::optional<RobotPose> pose;
+  if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
+  if (!s.robot.present && s.electric.electrodes.empty())
+    throw InputError(source + ": no electrode (no robot, no electric.electrodes)");
+  const bool three_d = s.electric.model == ElectricModelKind::k3d;
+  CurrentsSolve out;
+  out.model = ElectricModelOf(s, /*dense=*/true);
+  out.model->Check(pose);
+  const ElectricSolution solution = out.model->Solve(pose);
+  const std::vector<double>& I = solution.currents_A;
+  nlohmann::json& j = out.report;
+  j["currents_A"] = nlohmann::json::object();
+  double largest = 0.0;
+  const int robot_electrodes = s.robot.present ? 5 : 0;
+  for (std::size_t i = 0; i < I.size(); ++i) {
+    const bool is_robot = static_cast<int>(i) < 5;
+    if (is_robot && i >= static_cast<std::size_t>(robot_electrodes)) continue;
+    const std::string name =
+        is_robot ? ElectrodeName(static_cast<int>(i)) : s.electric.electrodes[i - 5].name;
+    j["currents_A"][name] = I[i];
+    largest = std::max(largest, std::abs(I[i]));
+  }
+  j["conservation_residual_A"] = solution.conservation_residual_A;
+  j["conservation_residual_relative"] =
+      largest > 0 ? std::abs(j["conservation_residual_A"].get<double>()) / largest : 0.0;
+  j["elements"] = solution.elements;
+  if (three_d) {
+    j["model"] = "3d";  // amperes from the 3-D solve: no eta
+  } else {
+    j["eta_m"] = s.electric.eta_m;
+  }
+  j["conductivity_S_m"] = s.water.conductivity_S_m;
+  return out;
+}
+
+}  // namespace efish::studies
