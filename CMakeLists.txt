@@ -42,6 +42,7 @@ add_subdirectory(lib/studies)
 add_subdirectory(validation)
 add_subdirectory(calibration)
 add_subdirectory(apps/efish)
+add_subdirectory(python)
 
 # The installable package: headers, libraries and the efish tool under the prefix, the figure
 # scripts and the paper's scenarios under share/efish, and efishConfig.cmake for

@@ -20,3 +20,13 @@ add_subdirectory(calibration)
 add_subdirectory(studies)
 add_subdirectory(net)
 add_subdirectory(install)
+
+# The Python module against the efish tool; the quickstart script without a display.
+add_test(NAME python_bindings
+         COMMAND /usr/bin/python3 -m unittest -v test_bindings
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+add_test(NAME python_quickstart
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/notebook_quickstart.py
+                 --out ${CMAKE_BINARY_DIR}/python_quickstart)
+set_tests_properties(python_bindings python_quickstart PROPERTIES LABELS "python" TIMEOUT 900
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -21,4 +21,11 @@ grep -q 'example: time limit after 2.00 s' "$work/run.txt"
 # The installed tool finds its own figure scripts and the paper's scenarios under share/efish.
 "$work/prefix/bin/efish" --version
 test -f "$work/prefix/share/efish/paper/runs.yaml"
+# The Python module, from the prefix with the PYTHONPATH docs/python.md gives.
+PYTHONPATH="$work/prefix/lib/python3/site-packages" /usr/bin/python3 -c "
+import efish
+assert efish.__file__.startswith('$work/prefix/'), efish.__file__
+s = efish.load_scenario('$work/prefix/share/efish/scenarios/default.yaml')
+print('python: efish from', efish.__file__, 'loads', s.name)
+"
 echo "consumer: installed package configured, built and ran"

@@ -18,17 +18,17 @@ ConvergenceReport RunConvergenceReport(const std::string& what, bool quick) {
       options.scales = {1.0, 0.7071067811865476};
     }
     report.cases = RunBem3dConvergence(options);
-    report.markdown = ToMarkdown(
-        report.cases, "3-D BEM convergence report",
-        "`n` = latitude rings from pole to pole (spheres, spheroid) or triangles "
-        "(manufactured cases, "
-        "element sizes x 1, 2/3, 1/2)",
-        "In 3-D the order is fitted on the case's current (a "
-        "capacitance-type quantity) or, without one, on its potential. "
-        "The pointwise errors of the others are listed with them: the "
-        "flux's largest error over the triangles, found next to the "
-        "poles, and the manufactured cases' pointwise potential converge more "
-        "slowly (docs/bem3d.md).");
+    report.markdown =
+        ToMarkdown(report.cases, "3-D BEM convergence report",
+                   "`n` = latitude rings from pole to pole (spheres, spheroid) or triangles "
+                   "(manufactured cases, "
+                   "element sizes x 1, 2/3, 1/2)",
+                   "In 3-D the order is fitted on the case's current (a "
+                   "capacitance-type quantity) or, without one, on its potential. "
+                   "The pointwise errors of the others are listed with them: the "
+                   "flux's largest error over the triangles, found next to the "
+                   "poles, and the manufactured cases' pointwise potential converge more "
+                   "slowly (docs/bem3d.md).");
   } else {
     BemConvergenceOptions options;
     if (quick) {

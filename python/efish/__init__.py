@@ -1,0 +1,73 @@
+"""efish from Python: scenarios, runs, electric solves, the robot's dynamics, the convergence
+reports and the calibration (docs/python.md).
+
+    import efish
+    s = efish.load_scenario("scenarios/default.yaml", set=["simulation.duration_s=10"])
+    run = efish.run(s)                      # {"summary": dict, "timeseries": {column: array}}
+    sol = efish.currents(s)                 # {"currents_A": {...}, ..., "mesh": {...}}
+
+Bad input raises efish.InputError (a ValueError) with efish's one-line message.
+"""
+import json as _json
+
+from . import _efish
+from ._efish import Dynamics, InputError, Scenario
+
+__all__ = ["InputError", "Scenario", "Dynamics", "load_scenario", "parse_scenario", "run",
+           "currents", "convergence", "calibrate", "scenario_dict"]
+
+
+def load_scenario(path, set=()):
+    """Reads a scenario file; `set`: overrides "key.path=value" (as `efish run --set`)."""
+    return _efish.load_scenario(str(path), list(set))
+
+
+def parse_scenario(text, source="<string>", set=()):
+    """Parses scenario YAML text; `source` names it in messages."""
+    return _efish.parse_scenario(text, source, list(set))
+
+
+def _as_scenario(scenario, set=()):
+    if isinstance(scenario, Scenario):
+        if set:  # the resolved scenario with more overrides
+            return _efish.parse_scenario(scenario.yaml(), scenario.name, list(set))
+        return scenario
+    return load_scenario(scenario, set)
+
+
+def scenario_dict(scenario):
+    """The resolved scenario as nested dicts and lists (numbers as floats)."""
+    import yaml  # python3-yaml, only for this helper
+    return yaml.safe_load(_as_scenario(scenario).yaml())
+
+
+def run(scenario, set=(), progress=False):
+    """Runs the coupled simulation (as `efish run`, without files). `scenario`: a Scenario or a
+    file. Returns {"summary": the summary.json dict, "timeseries": {column: numpy array}}."""
+    r = _efish.run(_as_scenario(scenario, set), progress)
+    return {"summary": _json.loads(r["summary_json"]), "timeseries": r["timeseries"]}
+
+
+def currents(scenario, set=(), field=None, field_z=None):
+    """Solves the electric problem at the scenario's start pose (as `efish currents`): the
+    report's dict plus "mesh" (arrays of the solved boundary mesh) and, with
+    field=(x0, x1, nx, y0, y1, ny), "field" ({x_m, y_m, phi_V, ...: array}, x fastest)."""
+    args = [] if field is None else [float(v) for v in field]
+    r = _efish.currents(_as_scenario(scenario, set), args,
+                        float("nan") if field_z is None else float(field_z))
+    out = _json.loads(r["report_json"])
+    out["mesh"] = r["mesh"]
+    if "field" in r:
+        out["field"] = r["field"]
+    return out
+
+
+def convergence(what="bem", quick=False):
+    """The BEM convergence report (`efish convergence bem|bem3d`) as the dict of its JSON."""
+    return _json.loads(_efish.convergence(what, quick))
+
+
+def calibrate(data, config=None):
+    """Fits eta (and the configured sensor parameters) to a lab CSV (`efish calibrate`);
+    returns the dict of calibration.json."""
+    return _json.loads(_efish.calibrate(str(data), "" if config is None else str(config)))
