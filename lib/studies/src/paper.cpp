@@ -1,12 +1,8 @@
 #include "efish/studies/paper.h"
 
-#include <omp.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <random>
 #include <thread>
 
@@ -16,9 +12,9 @@
 #include "efish/electric/bem2d_model.h"
 #include "efish/electric/free_space.h"
 #include "efish/sim/mapping.h"
-#include "efish/sim/simulator.h"
 #include "efish/studies/field_map.h"
 #include "efish/studies/run_outputs.h"
+#include "efish/studies/sweep.h"
 
 namespace efish::studies {
 
@@ -117,6 +113,30 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     int index;
     Scenario scenario;
   };
+  // Each run is the paper's run fig16_<kind>_1 (its base and overrides), then the options'
+  // overrides, then its duration, start pose and name: a point of a sweep.
+  const PaperRuns paper_runs = LoadRuns(dir);
+  auto run_overrides = [&](const std::string& name) {
+    for (const PaperRun& run : paper_runs.runs) {
+      if (run.name != name) continue;
+      std::vector<std::string> set = run.set;
+      set.push_back("name=" + run.name);
+      set.insert(set.end(), overrides.begin(), overrides.end());
+      return set;
+    }
+    throw InputError((dir / "runs.yaml").string() + ": runs: no run named '" + name + "'");
+  };
+  auto number = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    return std::string(buf);
+  };
+  SweepPlan plan;
+  plan.source = "survival study";
+  plan.base = dir / paper_runs.base;
+  plan.kind = "random";
+  plan.parameters = {"robot.start.position_m", "robot.start.heading_deg"};
+  plan.keep_path = true;
   auto wanted = [&](const std::string& kind) { return condition == "both" || condition == kind; };
   std::vector<Job> jobs;
   constexpr double kStartClearance = 0.15;  // [m]
@@ -153,49 +173,48 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
       jobs.push_back({kind, i, s});
     }
   }
-  std::vector<nlohmann::json> results(jobs.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex print;
-  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (unsigned w = 0; w < workers; ++w) {
-    pool.emplace_back([&] {
-      omp_set_num_threads(1);  // one simulation per core
-      for (std::size_t k = next++; k < jobs.size(); k = next++) {
-        Simulator sim(jobs[k].scenario);
-        const SimulationResult r = sim.Run();
-        // The nose's path at 4 Hz (and its last sample), for the figure.
-        nlohmann::json path = nlohmann::json::array();
-        const auto& cols = r.series.columns();
-        const auto cx = std::find(cols.begin(), cols.end(), "x_m") - cols.begin();
-        const auto cy = std::find(cols.begin(), cols.end(), "y_m") - cols.begin();
-        const std::size_t every =
-            std::max<std::size_t>(1, std::lround(jobs[k].scenario.electric.rate_hz / 4.0));
-        for (std::size_t row = 0; row < r.series.rows(); ++row) {
-          if (row % every == 0 || row + 1 == r.series.rows())
-            path.push_back({r.series.at(row, cx), r.series.at(row, cy)});
-        }
-        results[k] = {
-            {"kind", jobs[k].kind},
-            {"run", jobs[k].index},
-            {"start_m",
-             {jobs[k].scenario.robot.start.position_m.x(),
-              jobs[k].scenario.robot.start.position_m.y()}},
-            {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
-            {"end_reason", r.end_reason},
-            {"sim_time_s", r.sim_time_s},
-            {"contact_s", r.contact_ticks / jobs[k].scenario.electric.rate_hz},
-            {"first_contact_s", std::isnan(r.first_contact_s) ? nlohmann::json(nullptr)
-                                                              : nlohmann::json(r.first_contact_s)},
-            {"path_m", path}};
-        std::lock_guard<std::mutex> lock(print);
-        std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
-                    r.end_reason.c_str(), r.sim_time_s);
-        std::fflush(stdout);  // progress also when stdout is a file
-      }
-    });
+  for (const Job& job : jobs) {
+    const Scenario& js = job.scenario;
+    SweepPoint p;
+    p.index = static_cast<int>(plan.points.size());
+    p.overrides = run_overrides(std::string("fig16_") + job.kind + "_1");
+    const std::string position = "[" + number(js.robot.start.position_m.x()) + ", " +
+                                 number(js.robot.start.position_m.y()) + "]";
+    const std::string heading = number(js.robot.start.heading_deg);
+    p.overrides.insert(
+        p.overrides.end(),
+        {"simulation.duration_s=" + number(duration), "robot.start.position_m=" + position,
+         "robot.start.heading_deg=" + heading, "name=" + js.name});
+    p.values = {position, heading};
+    plan.points.push_back(std::move(p));
   }
-  for (auto& t : pool) t.join();
+  // The runs spread over the cores, kept in out/survival_runs/ as they finish (an interrupted
+  // study resumes there).
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  RunSweep(plan, out / "survival_runs", ThreadExecutor(cores), {false, true});
+  const std::vector<nlohmann::ordered_json> rows = SweepRows(out / "survival_runs");
+  std::vector<nlohmann::json> results(jobs.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    const nlohmann::ordered_json& row = rows[k];
+    if (row["status"] != "ok")
+      throw InputError("survival: " + jobs[k].kind + " run " + std::to_string(jobs[k].index) +
+                       ": " + row["error"].get<std::string>());
+    results[k] = {{"kind", jobs[k].kind},
+                  {"run", jobs[k].index},
+                  {"start_m",
+                   {jobs[k].scenario.robot.start.position_m.x(),
+                    jobs[k].scenario.robot.start.position_m.y()}},
+                  {"heading_deg", jobs[k].scenario.robot.start.heading_deg},
+                  {"end_reason", row["end_reason"]},
+                  {"sim_time_s", row["sim_time_s"]},
+                  {"contact_s", row["contact_s"]},
+                  {"first_contact_s", row["first_contact_s"]},
+                  {"path_m", row.contains("nose_path_m") ? nlohmann::json(row["nose_path_m"])
+                                                         : nlohmann::json::array()}};
+    std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
+                row["end_reason"].get<std::string>().c_str(), row["sim_time_s"].get<double>());
+  }
+  std::fflush(stdout);
   nlohmann::json summary, scenes;
   for (const Job& job : jobs) {  // the tank (and object) of each condition, for the figure
     if (!scenes.contains(job.kind)) {
