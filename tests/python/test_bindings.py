@@ -45,6 +45,9 @@ class Scenarios(unittest.TestCase):
                   "--set", "objects[0].radius_m=0.04").stdout
         self.assertEqual(s.yaml(), out)
         self.assertEqual(s.name, "default")
+        d = efish.scenario_dict(s)
+        self.assertEqual(d["robot"]["gait"]["frequency_hz"], 1.1)
+        self.assertEqual(d["objects"][0]["radius_m"], 0.04)
         with open(DEFAULT) as f:
             text = f.read()
         self.assertEqual(efish.parse_scenario(text, "d.yaml").yaml(), efish.load_scenario(DEFAULT).yaml())
