@@ -37,14 +37,14 @@ void AddPaper(CLI::App& app) {
       ->check(CLI::IsMember({"survival"}));
   cmd->add_option("--seed", args->seed, "survival: seed of the random start poses")
       ->capture_default_str();
-  cmd->add_option("--runs", args->runs, "survival: start poses per condition")
+  cmd->add_option("--runs", args->runs, "survival: start poses per condition (1 to 10000)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--set", args->overrides,
                   "survival: override a scenario key of every run (repeatable)");
-  cmd->add_option("--duration", args->duration, "survival: seconds per run")
+  cmd->add_option("--duration", args->duration, "survival: seconds per run (0.05 to 36000)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(0.05, 36000.0));
   cmd->add_option("--condition", args->condition,
                   "survival: the tank without the object, with it, or both")
       ->capture_default_str()

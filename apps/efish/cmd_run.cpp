@@ -9,6 +9,7 @@
 #include "efish/core/io.h"
 #include "efish/core/progress.h"
 #include "efish/core/version.h"
+#include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
 #include "efish/studies/run_outputs.h"
 #include "plots.h"
@@ -35,6 +36,8 @@ void AddRun(CLI::App& app) {
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw the PNG figures");
   cmd->callback([args] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
+    if (!s.robot.present)
+      throw InputError(args->scenario + ": robot.present: false: " + kNoRobotToSwim);
     if (args->check_only) {
       std::fputs(ScenarioToYaml(s).c_str(), stdout);
       return;

@@ -26,8 +26,15 @@ int main(int argc, char** argv) {
       std::fputs(app.help().c_str(), stdout);
       return 0;
     }
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {  // one line, the documented exit status
+    std::fprintf(stderr, "efish: %s (see efish --help)\n", e.what());
+    return 1;
   } catch (const efish::InputError& e) {
     std::fprintf(stderr, "efish: %s\n", e.what());
     return 1;

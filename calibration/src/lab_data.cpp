@@ -45,8 +45,18 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
   auto has = [&](const char* name) {
     return std::find(d.columns.begin(), d.columns.end(), name) != d.columns.end();
   };
-  for (const char* c : {"water_depth_m", "robot_axis_height_m", "object_z_m"})
+  const char* optional[] = {"current_std", "water_depth_m", "robot_axis_height_m", "object_z_m"};
+  for (const char* c : optional)
     if (has(c)) col[c] = d.Column(c, source);
+  // A column the format does not have is a misspelling (current_sd), not something to ignore.
+  for (const std::string& c : d.columns) {
+    if (col.count(c)) continue;
+    std::string known;
+    for (const char* k : required) known += std::string(known.empty() ? "" : ", ") + k;
+    for (const char* k : optional) known += std::string(", ") + k;
+    throw InputError(source + ": column '" + c + "' is not a column of the lab format (" + known +
+                     ")");
+  }
 
   LabData out;
   std::map<std::string, int> config_index;

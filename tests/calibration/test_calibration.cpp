@@ -343,6 +343,11 @@ TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {
   EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,nan,mA\n"),
             "lab.csv:2: column current: expected a finite number, got 'nan'");
   EXPECT_EQ(ErrorOf(Header() + row + row), "lab.csv:3: duplicate row for config 'a' electrode e1");
+  // A misspelled optional column is an error, not a column silently ignored.
+  const std::string misspelled = Header().substr(0, Header().size() - 1) + ",current_sd\n";
+  EXPECT_NE(ErrorOf(misspelled + row.substr(0, row.size() - 1) + ",0.01\n")
+                .find("lab.csv: column 'current_sd' is not a column of the lab format (config, "),
+            std::string::npos);
   EXPECT_NE(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e7,-5,5,1,mA\n")
                 .find("unknown electrode 'e7'"),
             std::string::npos);

@@ -55,9 +55,40 @@ TEST(Cli, CheckPrintsResolvedScenario) {
   EXPECT_NE(r.output.find("amplitude_deg: 30"), std::string::npos) << r.output;
 }
 
-TEST(Cli, BadFlagIsAnError) {
-  const efish::testing::CliResult r = RunEfish("run --no-such-flag x.yaml");
-  EXPECT_NE(r.status, 0);
+TEST(Cli, BadFlagIsOneLineAndExit1) {
+  // CLI11's own codes (105-109) do not leak out: every argument error is one efish: line, exit 1.
+  for (const char* args : {"run --no-such-flag x.yaml", "run", "convergence fem", "sweep",
+                           "calibrate --configs abc x.csv", "no-such-command"}) {
+    const efish::testing::CliResult r = RunEfish(args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.output;
+    EXPECT_EQ(CountLines(r.output), 1) << args << ": " << r.output;
+    EXPECT_EQ(r.output.rfind("efish: ", 0), 0u) << args << ": " << r.output;
+  }
+  EXPECT_EQ(RunEfish("--help").status, 0);
+  EXPECT_EQ(RunEfish("run --help").status, 0);
+  const efish::testing::CliResult runs = RunEfish("paper --study survival --runs 0");
+  EXPECT_EQ(runs.status, 1);
+  EXPECT_NE(runs.output.find("efish: --runs: Value 0 not in range 1 to 10000 (see efish --help)"), std::string::npos)
+      << runs.output;
+  EXPECT_EQ(runs.output.find("17976931"), std::string::npos) << "no DBL_MAX in the message";
+}
+
+TEST(Cli, NonRegularFilesAndNoRobotAreRefused) {
+  efish::testing::CliResult r = RunEfish("run --check /dev/zero");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.output,
+            "efish: /dev/zero: not a regular file (a folder or a device cannot be read as text)\n");
+  r = RunEfish("run --check /tmp");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("/tmp: not a regular file"), std::string::npos) << r.output;
+  const auto ok = WriteTempFile("efish_cli_norobot.yaml", "schema_version: 1\n");
+  r = RunEfish("run --check " + ok.string() + " --set robot.present=false");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(CountLines(r.output), 1) << r.output;
+  EXPECT_NE(
+      r.output.find("efish_cli_norobot.yaml: robot.present: false: a run simulates the robot"),
+      std::string::npos)
+      << r.output;
 }
 
 }  // namespace

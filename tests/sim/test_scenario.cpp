@@ -207,6 +207,43 @@ TEST(Scenario, OverridesReachListElements) {
             std::string::npos);
 }
 
+TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_EQ(
+      ErrorOf(base, {"electric.rate_hz=5000"}),
+      "scenario.yaml: electric.rate_hz: 5000 Hz cannot be honoured with simulation.dt_s = 0.001 s: at "
+      "most one electric solve per dynamics step (rate_hz <= 1 / dt_s = 1000 Hz)");
+  EXPECT_EQ(
+      ErrorOf(base, {"electric.rate_hz=30"}),
+      "scenario.yaml: electric.rate_hz: 30 Hz is not a whole number of dynamics steps (1 / (rate_hz "
+      "dt_s) = 33.3333): the solves would run at 30.303 Hz; choose rate_hz = 1 / (k dt_s) for "
+      "a whole k");
+  EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=0.01", "simulation.duration_s=2"}),
+            "scenario.yaml: simulation.duration_s: 2 s is shorter than one electric period (1 / rate_hz = "
+            "100 s): the run would sense nothing");
+  EXPECT_NE(
+      ErrorOf(base, {"simulation.duration_s=0.0001"}).find("shorter than one electric period"),
+      std::string::npos);
+  // What divides exactly is accepted: 1000, 40, 25 and 20 Hz at 1 ms; 50 Hz at 0.5 ms.
+  for (const char* rate : {"1000", "40", "25", "20"})
+    EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {std::string("electric.rate_hz=") + rate}));
+  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.rate_hz=50", "simulation.dt_s=0.0005"}));
+}
+
+TEST(Scenario, EndpointsNeedAPortThatExists) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_EQ(ErrorOf(base, {"network.electric_endpoint=tcp://127.0.0.1:99999"}),
+            "scenario.yaml: network.electric_endpoint: expected tcp://HOST:PORT with a port from 1 to "
+            "65535, got 'tcp://127.0.0.1:99999'");
+  for (const char* bad : {"tcp://127.0.0.1:0", "tcp://127.0.0.1", "127.0.0.1:5600",
+                          "tcp://127.0.0.1:56x0", "tcp://:5600"})
+    EXPECT_NE(ErrorOf(base, {std::string("network.swim_endpoint=") + bad}).find("expected tcp://"),
+              std::string::npos)
+        << bad;
+  EXPECT_NO_THROW(
+      ParseScenario(base, "s.yaml", {"network.control_endpoint=tcp://localhost:65535"}));
+}
+
 TEST(Scenario, ResolvedYamlRoundTrips) {
   Scenario s = ParseScenario(
       "schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}]\nwater: {conductivity_S_m: "

@@ -39,6 +39,10 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
 }
 
 std::string ReadTextFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string() +
+                     ": not a regular file (a folder or a device cannot be read as text)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open file (does it exist?)");
   std::ostringstream ss;

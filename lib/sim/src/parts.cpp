@@ -103,6 +103,8 @@ struct SwimPart::Impl {
 };
 
 SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
+  if (!scenario.robot.present)
+    throw InputError(scenario.name + ": robot.present: false: " + kNoRobotToSwim);
   Impl& m = *impl_;
   m.sc = scenario;
   m.geometry = RobotGeometryOf(scenario);

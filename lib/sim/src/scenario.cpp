@@ -1,5 +1,6 @@
 #include "efish/sim/scenario.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "efish/core/io.h"
@@ -97,6 +98,54 @@ void CheckBodiesIn3d(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// The electric solves happen every round(1 / (rate_hz dt_s)) dynamics steps: a rate above one
+// solve per step, or one that is not a whole number of steps, would run at another rate than the
+// file says; a run shorter than one electric period senses nothing.
+void CheckTiming(const Scenario& s, const schema::Reader& r) {
+  const double rate = s.electric.rate_hz, dt = s.simulation.dt_s;
+  const double steps = 1.0 / (rate * dt);
+  if (steps < 1.0 - 1e-9)
+    r.Fail("electric.rate_hz",
+           Num(rate) + " Hz cannot be honoured with simulation.dt_s = " + Num(dt) +
+               " s: at most one electric solve per dynamics step (rate_hz <= 1 / dt_s = " +
+               Num(1.0 / dt) + " Hz)",
+           {});
+  if (std::abs(steps - std::round(steps)) > 1e-6 * steps)
+    r.Fail("electric.rate_hz",
+           Num(rate) + " Hz is not a whole number of dynamics steps (1 / (rate_hz dt_s) = " +
+               Num(steps) + "): the solves would run at " + Num(1.0 / (std::round(steps) * dt)) +
+               " Hz; choose rate_hz = 1 / (k dt_s) for a whole k",
+           {});
+  if (s.simulation.duration_s * rate < 1.0 - 1e-9)
+    r.Fail("simulation.duration_s",
+           Num(s.simulation.duration_s) + " s is shorter than one electric period (1 / rate_hz = " +
+               Num(1.0 / rate) + " s): the run would sense nothing",
+           {});
+}
+
+// tcp://host:port with a port from 1 to 65535 (a larger number would bind some other port).
+void CheckEndpoints(const Scenario& s, const schema::Reader& r) {
+  const std::pair<const char*, const std::string*> endpoints[] = {
+      {"network.swim_endpoint", &s.network.swim_endpoint},
+      {"network.electric_endpoint", &s.network.electric_endpoint},
+      {"network.control_endpoint", &s.network.control_endpoint}};
+  for (const auto& [key, value] : endpoints) {
+    const std::string& e = *value;
+    const auto colon = e.rfind(':');
+    bool ok = e.rfind("tcp://", 0) == 0 && colon != std::string::npos && colon > 6 &&
+              colon + 1 < e.size() && e.size() - colon - 1 <= 5;
+    long port = 0;
+    if (ok) {
+      for (std::size_t i = colon + 1; i < e.size(); ++i) {
+        if (e[i] < '0' || e[i] > '9') ok = false;
+      }
+      if (ok) port = std::stol(e.substr(colon + 1));
+    }
+    if (!ok || port < 1 || port > 65535)
+      r.Fail(key, "expected tcp://HOST:PORT with a port from 1 to 65535, got '" + e + "'", {});
+  }
+}
+
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
   if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
@@ -137,6 +186,8 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
            none);
   }
   CheckBodiesIn3d(s, r);
+  CheckTiming(s, r);
+  CheckEndpoints(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {
     if (s.tank.shape == TankShape::kPolygon)
       r.Fail("tank.shape", "electric.model 3d needs a rectangle tank (or none)", none);

@@ -58,6 +58,10 @@ struct SimulationResult {
 
 /// The swimming part. Ticks happen every round(1 / (rate_hz dt)) dynamics steps from t = 0; the
 /// run ends at `simulation.duration_s`, on leaving the tank, or on contact (if asked).
+/// Why a scene without the robot cannot be run (what to use instead).
+inline constexpr const char* kNoRobotToSwim =
+    "a run simulates the robot swimming; a scene without the robot is solved by efish currents";
+
 class SwimPart {
  public:
   explicit SwimPart(const Scenario& scenario);
