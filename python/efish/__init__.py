@@ -48,11 +48,24 @@ def run(scenario, set=(), progress=False):
     return {"summary": _json.loads(r["summary_json"]), "timeseries": r["timeseries"]}
 
 
-def currents(scenario, set=(), field=None, field_z=None):
-    """Solves the electric problem at the scenario's start pose (as `efish currents`): the
+def _pose_overrides(pose, joints_deg):
+    out = []
+    if pose is not None:
+        x, y, heading = (float(v) for v in pose)
+        out += [f"robot.start.position_m=[{x!r}, {y!r}]", f"robot.start.heading_deg={heading!r}"]
+    if joints_deg is not None:
+        q1, q2 = (float(v) for v in joints_deg)
+        out.append(f"robot.joints_deg=[{q1!r}, {q2!r}]")
+    return out
+
+
+def currents(scenario, set=(), pose=None, joints_deg=None, field=None, field_z=None):
+    """Solves the electric problem (as `efish currents`) with the robot at the scenario's start
+    pose, or at pose=(x_m, y_m, heading_deg) of the nose with joints_deg=(q1, q2). Returns the
     report's dict plus "mesh" (arrays of the solved boundary mesh) and, with
     field=(x0, x1, nx, y0, y1, ny), "field" ({x_m, y_m, phi_V, ...: array}, x fastest)."""
     args = [] if field is None else [float(v) for v in field]
+    set = list(set) + _pose_overrides(pose, joints_deg)
     r = _efish.currents(_as_scenario(scenario, set), args,
                         float("nan") if field_z is None else float(field_z))
     out = _json.loads(r["report_json"])

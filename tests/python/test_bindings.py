@@ -124,6 +124,15 @@ class Currents(unittest.TestCase):
         self.assertEqual(mesh["triangles"].shape, (py["elements"], 3))
         self.assertLess(mesh["triangles"].max(), len(mesh["vertices_m"]))
 
+    def test_a_pose_is_the_start_pose_the_cli_sets(self):
+        py = efish.currents(DEFAULT, pose=(-0.2, 0.1, 30.0), joints_deg=(10.0, -5.0))
+        report = json.loads(cli("currents", DEFAULT, "--set", "robot.start.position_m=[-0.2, 0.1]",
+                                "--set", "robot.start.heading_deg=30", "--set",
+                                "robot.joints_deg=[10, -5]").stdout)
+        py.pop("mesh")
+        self.assertEqual(py, report)
+        self.assertNotEqual(py["currents_A"], efish.currents(DEFAULT)["currents_A"])
+
     def test_bad_field_raises(self):
         with self.assertRaises(efish.InputError) as e:
             efish.currents(DEFAULT, field=(0.3, -0.3, 4, -0.2, 0.2, 3))
