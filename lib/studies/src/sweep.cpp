@@ -50,17 +50,9 @@ class SweepReader {
     throw InputError(where + ": " + key + ": " + what);
   }
   double Real(const YAML::Node& n, const std::string& key) const {
-    double x = 0.0;
-    bool ok = n.IsScalar();
-    if (ok) {
-      try {
-        x = n.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok || !std::isfinite(x)) Fail(n, key, "expected a finite number");
-    return x;
+    const std::optional<double> x = schema::FiniteNumber(n);
+    if (!x) Fail(n, key, "expected a finite number");
+    return *x;
   }
   long Integer(const YAML::Node& n, const std::string& key, long lo, long hi) const {
     const double x = Real(n, key);

@@ -32,6 +32,17 @@ struct Point {
   bool operator==(const Point&) const = default;
 };
 
+/// The node's value as a finite number; nothing for a non-scalar, a non-number, NaN or inf.
+inline std::optional<double> FiniteNumber(const YAML::Node& n) {
+  if (!n.IsScalar()) return std::nullopt;
+  try {
+    const double x = n.as<double>();
+    if (std::isfinite(x)) return x;
+  } catch (const YAML::Exception&) {
+  }
+  return std::nullopt;
+}
+
 template <class T, class V>
 concept Visitable = requires(T& t, V& v) {
   t.Visit(v);
@@ -109,18 +120,10 @@ class Reader {
   }
 
   double Number(const YAML::Node& n, const std::string& path, const Rule& rule) const {
-    double x = 0.0;
-    bool ok = n.IsScalar();
-    if (ok) {
-      try {
-        x = n.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok || !std::isfinite(x)) Fail(path, "expected " + rule.Describe() + ", got " + Show(n), n);
-    if (!rule.Check(x)) Fail(path, "expected " + rule.Describe() + ", got " + n.Scalar(), n);
-    return x;
+    const std::optional<double> x = FiniteNumber(n);
+    if (!x) Fail(path, "expected " + rule.Describe() + ", got " + Show(n), n);
+    if (!rule.Check(*x)) Fail(path, "expected " + rule.Describe() + ", got " + n.Scalar(), n);
+    return *x;
   }
 
   void Parse(const YAML::Node& n, const std::string& path, double& v, const Rule& rule) const {
