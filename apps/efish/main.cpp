@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "efish/core/error.h"
+#include "efish/core/stop_signals.h"
 #include "efish/core/version.h"
 
 int main(int argc, char** argv) {
@@ -35,6 +36,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {  // one line, the documented exit status
     std::fprintf(stderr, "efish: %s (see efish --help)\n", e.what());
     return 1;
+  } catch (const efish::Interrupted& e) {
+    std::fprintf(stderr, "efish: %s\n", e.what());
+    return 128 + e.signal();
   } catch (const efish::InputError& e) {
     std::fprintf(stderr, "efish: %s\n", e.what());
     return 1;

@@ -20,7 +20,8 @@ Simulator::Simulator(const Scenario& scenario, const std::string& free_space_out
 
 Simulator::~Simulator() = default;
 
-SimulationResult Simulator::Run(const ProgressCallback& progress) {
+SimulationResult Simulator::Run(const ProgressCallback& progress,
+                                const std::function<bool()>& stop) {
   Impl& m = *impl_;
   const auto wall0 = std::chrono::steady_clock::now();
   m.swim.Reset();
@@ -30,8 +31,11 @@ SimulationResult Simulator::Run(const ProgressCallback& progress) {
   CoupledLoop loop(m.swim, *electric, *control);
   LoopHooks hooks;
   hooks.progress = progress;
+  bool stopped = false;
+  if (stop) hooks.before_tick = [&] { return !(stopped = stop()); };
   loop.Run(hooks);
   SimulationResult res = loop.Result();
+  if (stopped) res.end_reason = "interrupted";
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.realtime_factor = res.wall_time_s > 0 ? res.sim_time_s / res.wall_time_s : 0.0;
   return res;

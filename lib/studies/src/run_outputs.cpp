@@ -3,8 +3,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "efish/core/error.h"
 #include "efish/core/io.h"
 #include "efish/core/progress.h"
+#include "efish/core/stop_signals.h"
 #include "efish/core/version.h"
 #include "efish/electric/meshing.h"
 #include "efish/sim/mapping.h"
@@ -24,12 +26,43 @@ nlohmann::json SceneJson(const bem::Mesh& mesh) {
   return scene;
 }
 
+namespace {
+
+// The files a run owns in its folder (the figures are plot_run.py's): a reused folder is cleared
+// of them first, so that no stale file of an earlier run stays beside the new ones.
+constexpr const char* kRunFiles[] = {
+    "timeseries.csv", "summary.json",   "scene.json",  "scenario.resolved.yaml",
+    "free_space.csv", "trajectory.png", "currents.png"};
+
+// Finds an unwritable folder before the run, not after it.
+void PrepareOutputFolder(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out))
+    throw InputError(out.string() + ": cannot create the output folder" +
+                     (ec ? ": " + ec.message() : std::string(": a file is in the way")));
+  WriteFileAtomic(out / ".efish_write_test", "");  // throws InputError naming the path
+  std::filesystem::remove(out / ".efish_write_test", ec);
+  for (const char* f : kRunFiles) std::filesystem::remove(out / f, ec);
+}
+
+}  // namespace
+
 SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out) {
+  PrepareOutputFolder(out);
+  const StopSignals signals;  // Ctrl-C / SIGTERM: stop at the next tick, write what was computed
   Simulator sim(s, (out / "free_space.csv").string());
   Progress progress("efish run " + s.name, s.simulation.duration_s);
-  const SimulationResult r = sim.Run([&](double t) { progress.Update(t); });
+  SimulationResult r =
+      sim.Run([&](double t) { progress.Update(t); }, [] { return StopSignals::Caught() != 0; });
   progress.Finish();
+  const int signal = StopSignals::Caught();
+  if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
   WriteRunOutputs(s, out, r, {{"pipeline_depth", s.electric.pipeline_depth}});
+  if (signal)
+    throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) +
+                                  " after " + std::to_string(r.sim_time_s) +
+                                  " s simulated; the outputs so far are in " + out.string());
   return r;
 }
 

@@ -24,7 +24,10 @@ class Simulator {
   explicit Simulator(const Scenario& scenario, const std::string& free_space_out = "");
   ~Simulator();
 
-  SimulationResult Run(const ProgressCallback& progress = {});
+  /// Runs to the end, or until `stop` (asked before each tick) says so: then the result holds
+  /// the ticks so far and end_reason "interrupted".
+  SimulationResult Run(const ProgressCallback& progress = {},
+                       const std::function<bool()>& stop = {});
 
  private:
   struct Impl;

@@ -24,7 +24,10 @@ nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
 void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
                      const nlohmann::json& extra);
 
-/// Runs one scenario with a progress line and writes its outputs into `out`.
+/// Runs one scenario with a progress line and writes its outputs into `out`. The folder is made
+/// (and checked writable) first and cleared of the files a run owns. SIGINT / SIGTERM stop the
+/// run at the next tick: the outputs so far are written (end_reason "interrupted (SIGINT)") and
+/// Interrupted is thrown (efish/core/stop_signals.h).
 SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out);
 
 }  // namespace efish::studies

@@ -1,0 +1,80 @@
+"""`efish run` outputs that survive (docs/simulator.md): SIGINT or SIGTERM mid-run writes the rows
+so far and a summary saying "interrupted"; an unwritable --out is refused before the run; a
+reused --out loses the stale files of an earlier run.
+
+Run by ctest (`run_cli`, label integration) with EFISH_BIN and EFISH_SOURCE_DIR set. The signal
+is sent once the run reports progress (readiness), not after a fixed time."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+EFISH = os.environ.get("EFISH_BIN", "efish")
+SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
+
+
+class Run(unittest.TestCase):
+    def interrupt(self, sig):
+        with tempfile.TemporaryDirectory() as out:
+            # Long enough that it is still running when its first progress line comes (10 s).
+            p = subprocess.Popen([EFISH, "run", DEFAULT, "--out", out, "--no-plot",
+                                  "--set", "simulation.duration_s=600"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            line = p.stderr.readline()  # not a terminal: a progress line every 10 s
+            self.assertIn("efish run default:", line)
+            p.send_signal(sig)
+            stdout, stderr = p.communicate(timeout=300)
+            name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
+            self.assertEqual(p.returncode, 128 + sig, stderr)
+            self.assertIn(f"efish: interrupted by {name} after", stderr)
+            with open(os.path.join(out, "summary.json")) as f:
+                summary = json.load(f)
+            with open(os.path.join(out, "timeseries.csv")) as f:
+                rows = list(csv.DictReader(f))
+            self.assertEqual(summary["end_reason"], f"interrupted ({name})")
+            self.assertGreater(summary["sim_time_s"], 0.5)
+            self.assertLess(summary["sim_time_s"], 600)
+            # The rows are every tick up to where it stopped (20 Hz from t = 0).
+            self.assertAlmostEqual(float(rows[-1]["t_s"]), summary["sim_time_s"], places=9)
+            self.assertEqual(len(rows), round(20 * summary["sim_time_s"]) + 1)
+            self.assertTrue(os.path.exists(os.path.join(out, "scenario.resolved.yaml")))
+
+    def test_sigint_writes_the_rows_so_far(self):
+        self.interrupt(signal.SIGINT)
+
+    def test_sigterm_writes_the_rows_so_far(self):
+        self.interrupt(signal.SIGTERM)
+
+    def test_an_unwritable_out_is_refused_before_the_run(self):
+        start = time.monotonic()
+        r = subprocess.run([EFISH, "run", DEFAULT, "--out", "/dev/null/run"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 1)
+        self.assertEqual(r.stderr.count("\n"), 1, r.stderr)
+        self.assertIn("efish: /dev/null/run: cannot create the output folder", r.stderr)
+        self.assertEqual(r.stdout, "")
+
+    def test_a_reused_out_loses_the_stale_files(self):
+        with tempfile.TemporaryDirectory() as out:
+            for stale in ("free_space.csv", "currents.png", "trajectory.png"):
+                with open(os.path.join(out, stale), "w") as f:
+                    f.write("stale")
+            with open(os.path.join(out, "notes.txt"), "w") as f:
+                f.write("mine")
+            subprocess.run([EFISH, "run", DEFAULT, "--out", out, "--no-plot",
+                            "--set", "simulation.duration_s=0.2"], check=True, capture_output=True)
+            left = sorted(os.listdir(out))
+            # The default scenario builds its free-space table anew; the figures are not drawn.
+            self.assertEqual(left, ["free_space.csv", "notes.txt", "scenario.resolved.yaml",
+                                    "scene.json", "summary.json", "timeseries.csv"])
+            with open(os.path.join(out, "free_space.csv")) as f:
+                self.assertIn("free-space table built for this run", f.read())
+
+
+if __name__ == "__main__":
+    unittest.main()
