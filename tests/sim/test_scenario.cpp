@@ -209,17 +209,19 @@ TEST(Scenario, OverridesReachListElements) {
 
 TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
   const std::string base = "schema_version: 1\n";
-  EXPECT_EQ(
-      ErrorOf(base, {"electric.rate_hz=5000"}),
-      "scenario.yaml: electric.rate_hz: 5000 Hz cannot be honoured with simulation.dt_s = 0.001 s: at "
-      "most one electric solve per dynamics step (rate_hz <= 1 / dt_s = 1000 Hz)");
+  EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=5000"}),
+            "scenario.yaml: --set electric.rate_hz=5000: electric.rate_hz: 5000 Hz cannot be honoured with simulation.dt_s = "
+            "0.001 s: at "
+            "most one electric solve per dynamics step (rate_hz <= 1 / dt_s = 1000 Hz)");
   EXPECT_EQ(
       ErrorOf(base, {"electric.rate_hz=30"}),
-      "scenario.yaml: electric.rate_hz: 30 Hz is not a whole number of dynamics steps (1 / (rate_hz "
+      "scenario.yaml: --set electric.rate_hz=30: electric.rate_hz: 30 Hz is not a whole number of dynamics steps (1 / "
+      "(rate_hz "
       "dt_s) = 33.3333): the solves would run at 30.303 Hz; choose rate_hz = 1 / (k dt_s) for "
       "a whole k");
   EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=0.01", "simulation.duration_s=2"}),
-            "scenario.yaml: simulation.duration_s: 2 s is shorter than one electric period (1 / rate_hz = "
+            "scenario.yaml: --set simulation.duration_s=2: simulation.duration_s: 2 s is shorter than one electric period (1 / "
+            "rate_hz = "
             "100 s): the run would sense nothing");
   EXPECT_NE(
       ErrorOf(base, {"simulation.duration_s=0.0001"}).find("shorter than one electric period"),
@@ -232,9 +234,11 @@ TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
 
 TEST(Scenario, EndpointsNeedAPortThatExists) {
   const std::string base = "schema_version: 1\n";
-  EXPECT_EQ(ErrorOf(base, {"network.electric_endpoint=tcp://127.0.0.1:99999"}),
-            "scenario.yaml: network.electric_endpoint: expected tcp://HOST:PORT with a port from 1 to "
-            "65535, got 'tcp://127.0.0.1:99999'");
+  EXPECT_EQ(
+      ErrorOf(base, {"network.electric_endpoint=tcp://127.0.0.1:99999"}),
+      "scenario.yaml: --set network.electric_endpoint=tcp://127.0.0.1:99999: "
+            "network.electric_endpoint: expected tcp://HOST:PORT with a port from 1 to "
+      "65535, got 'tcp://127.0.0.1:99999'");
   for (const char* bad : {"tcp://127.0.0.1:0", "tcp://127.0.0.1", "127.0.0.1:5600",
                           "tcp://127.0.0.1:56x0", "tcp://:5600"})
     EXPECT_NE(ErrorOf(base, {std::string("network.swim_endpoint=") + bad}).find("expected tcp://"),
@@ -242,6 +246,43 @@ TEST(Scenario, EndpointsNeedAPortThatExists) {
         << bad;
   EXPECT_NO_THROW(
       ParseScenario(base, "s.yaml", {"network.control_endpoint=tcp://localhost:65535"}));
+}
+
+TEST(Scenario, SetErrorsNameTheAssignment) {
+  EXPECT_EQ(ErrorOf("schema_version: 1\n", {"robot.gait.frequency_hz=-2"}),
+            "scenario.yaml: --set robot.gait.frequency_hz=-2: robot.gait.frequency_hz: expected a "
+            "positive number, got -2");
+  // A key inside what the assignment set; the last assignment of a key is the one named.
+  EXPECT_NE(
+      ErrorOf("schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}]\n",
+              {"objects[0].radius_m=1", "objects[0]={name: A, radius_m: -1}"})
+          .find("scenario.yaml: --set objects[0]={name: A, radius_m: -1}: objects[0].radius_m: "
+                "expected"),
+      std::string::npos);
+  // An error in the file itself still names its line, with overrides elsewhere.
+  EXPECT_EQ(ErrorOf("schema_version: 1\nrobot: {gait: {amplitude_deg: -3}}\n",
+                    {"robot.gait.frequency_hz=1"})
+                .substr(0, 17),
+            "scenario.yaml:2: ");
+  // A cross-field rule broken by an assignment names it too.
+  EXPECT_EQ(ErrorOf("schema_version: 1\n", {"electric.rate_hz=30"}).substr(0, 43),
+            "scenario.yaml: --set electric.rate_hz=30: e");
+}
+
+TEST(Scenario, DuplicateKeysAndQuotedNumbersAreRefused) {
+  EXPECT_EQ(ErrorOf("schema_version: 1\nrobot:\n  gait: {frequency_hz: 1}\nrobot: {}\n"),
+            "scenario.yaml:4: robot: duplicate key (first at line 2)");
+  EXPECT_EQ(ErrorOf("schema_version: 1\nwater: {density_kg_m3: 1000, density_kg_m3: 998}\n"),
+            "scenario.yaml:2: water.density_kg_m3: duplicate key (first at line 2)");
+  EXPECT_EQ(ErrorOf("schema_version: 1\nobjects:\n  - {name: A, name: B}\n"),
+            "scenario.yaml:3: objects[0].name: duplicate key (first at line 3)");
+  EXPECT_NE(ErrorOf("schema_version: \"1\"\n").find("schema_version: expected"), std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: \"1\"\n").find("got the quoted string '1'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("schema_version: 1\nwater: {density_kg_m3: '998'}\n")
+                .find("scenario.yaml:2: water.density_kg_m3: expected a positive number, got the "
+                      "quoted string '998'"),
+            std::string::npos);
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {

@@ -89,6 +89,9 @@ TEST(SweepPlan, BadFilesAreRefusedNamingTheLineAndKey) {
                 .find("s.yaml:4: objects[3].radius_m: not a key of the base scenario: --set "
                       "objects[3].radius_m=0.1: 'objects' has 1 elements: there is no [3]"),
             std::string::npos);
+  EXPECT_EQ(
+      ErrorOf(head + "grid:\n  robot.gait.frequency_hz: [1]\n  robot.gait.frequency_hz: [2]\n"),
+      "s.yaml:5: grid.robot.gait.frequency_hz: duplicate key (first at line 4)");
   EXPECT_NE(ErrorOf(head + "gird: {}\n").find("s.yaml:3: gird: unknown key"), std::string::npos);
   EXPECT_NE(ErrorOf("sweep_version: 1\nbase: nothere.yaml\ngrid: {name: [a]}\n")
                 .find("s.yaml:2: base: no such file"),

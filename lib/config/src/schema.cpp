@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 
 namespace efish::schema {
 
@@ -10,6 +11,20 @@ std::string EmitYaml(const YAML::Node& node) {
   out.SetDoublePrecision(17);
   out << node;
   return std::string(out.c_str()) + "\n";
+}
+
+void CheckUniqueKeys(const YAML::Node& node, const std::string& path, const std::string& source) {
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;
+    const std::string key = kv.first.Scalar();
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, fresh] = first_line.emplace(key, line);
+    if (!fresh)
+      throw InputError(source + ":" + std::to_string(line) + ": " +
+                       (path.empty() ? key : path + "." + key) + ": duplicate key (first at line " +
+                       std::to_string(it->second) + ")");
+  }
 }
 
 namespace {

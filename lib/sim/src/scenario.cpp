@@ -238,6 +238,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 
   Scenario s;
   schema::Reader reader(root, "", source);
+  reader.SetOverrides(overrides);
   s.Visit(reader);
   reader.Finish();
   CheckCrossFields(s, reader);

@@ -43,6 +43,7 @@ std::string FlowText(const YAML::Node& n) {
 class SweepReader {
  public:
   explicit SweepReader(std::string source) : source_(std::move(source)) {}
+  const std::string& source() const { return source_; }
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& key,
                          const std::string& what) const {
     std::string where = source_;
@@ -76,6 +77,7 @@ class SweepReader {
 
 void CheckKeys(const SweepReader& r, const YAML::Node& map, const std::string& where,
                const std::set<std::string>& known) {
+  schema::CheckUniqueKeys(map, where, r.source());
   for (const auto& kv : map) {
     const std::string k = kv.first.as<std::string>();
     if (known.count(k)) continue;
@@ -96,7 +98,7 @@ void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
     LoadScenario(plan.base, set);
   } catch (const InputError& e) {
     const std::string what = e.what();
-    if (what.find("unknown key") != std::string::npos || what.find("--set") != std::string::npos)
+    if (what.find("unknown key") != std::string::npos || what.rfind("--set ", 0) == 0)
       r.Fail(key_node, key, "not a key of the base scenario: " + what);
   }
 }
@@ -157,6 +159,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     plan.kind = "grid";
     if (!grid.IsMap() || grid.size() == 0)
       r.Fail(grid, "grid", "expected a map: scenario key -> list of values");
+    schema::CheckUniqueKeys(grid, "grid", source);
     std::vector<std::vector<std::string>> values;
     std::size_t total = 1;
     for (const auto& kv : grid) {
@@ -203,6 +206,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     if (!uniform || !uniform.IsMap() || uniform.size() == 0)
       r.Fail(uniform ? uniform : random, "random.uniform",
              "expected a map: scenario key -> [low, high] (numbers, or lists of one length)");
+    schema::CheckUniqueKeys(uniform, "random.uniform", source);
     struct Range {
       std::vector<double> lo, hi;
       bool scalar;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -32,9 +33,10 @@ struct Point {
   bool operator==(const Point&) const = default;
 };
 
-/// The node's value as a finite number; nothing for a non-scalar, a non-number, NaN or inf.
+/// The node's value as a finite number; nothing for a non-scalar, a quoted scalar (a string:
+/// "1" is not 1), a non-number, NaN or inf.
 inline std::optional<double> FiniteNumber(const YAML::Node& n) {
-  if (!n.IsScalar()) return std::nullopt;
+  if (!n.IsScalar() || n.Tag() == "!") return std::nullopt;
   try {
     const double x = n.as<double>();
     if (std::isfinite(x)) return x;
@@ -42,6 +44,10 @@ inline std::optional<double> FiniteNumber(const YAML::Node& n) {
   }
   return std::nullopt;
 }
+
+/// Throws InputError ("source:line: path.key: duplicate key (first at line N)") when the map
+/// `node` has a key twice; YAML parsers would otherwise keep one of them silently.
+void CheckUniqueKeys(const YAML::Node& node, const std::string& path, const std::string& source);
 
 template <class T, class V>
 concept Visitable = requires(T& t, V& v) {
@@ -54,6 +60,13 @@ class Reader {
   Reader(YAML::Node node, std::string path, std::string source)
       : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)) {
     if (node_ && !node_.IsMap() && !node_.IsNull()) Fail(path_, "expected a map of keys", node_);
+    if (node_ && node_.IsMap()) CheckUniqueKeys(node_, path_, source_);
+  }
+
+  /// The `--set` assignments applied to the document: an error at a key they set names the
+  /// assignment instead of a line of the file.
+  void SetOverrides(std::vector<std::string> overrides) {
+    overrides_ = std::make_shared<const std::vector<std::string>>(std::move(overrides));
   }
 
   template <class T>
@@ -104,7 +117,11 @@ class Reader {
   [[noreturn]] void Fail(const std::string& path, const std::string& what,
                          const YAML::Node& at) const {
     std::string where = source_;
-    if (at && at.Mark().line >= 0) where += ":" + std::to_string(at.Mark().line + 1);
+    if (const std::string* set = OverrideOf(path)) {
+      where += ": --set " + *set;
+    } else if (at && at.Mark().line >= 0) {
+      where += ":" + std::to_string(at.Mark().line + 1);
+    }
     throw InputError(where + ": " + (path.empty() ? std::string("(top level)") : path) + ": " +
                      what);
   }
@@ -112,7 +129,20 @@ class Reader {
  private:
   std::string Child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
 
+  // The last assignment that set `path` or a map or list holding it.
+  const std::string* OverrideOf(const std::string& path) const {
+    if (!overrides_) return nullptr;
+    for (auto it = overrides_->rbegin(); it != overrides_->rend(); ++it) {
+      const std::string key = it->substr(0, it->find('='));
+      if (path == key || (path.size() > key.size() && path.compare(0, key.size(), key) == 0 &&
+                          (path[key.size()] == '.' || path[key.size()] == '[')))
+        return &*it;
+    }
+    return nullptr;
+  }
+
   static std::string Show(const YAML::Node& n) {
+    if (n.IsScalar() && n.Tag() == "!") return "the quoted string '" + n.Scalar() + "'";
     if (n.IsScalar()) return "'" + n.Scalar() + "'";
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a map";
@@ -183,6 +213,7 @@ class Reader {
   template <Visitable<Reader> T>
   void Parse(const YAML::Node& n, const std::string& path, T& v, const Rule&) const {
     Reader sub(n, path, source_);
+    sub.overrides_ = overrides_;
     v.Visit(sub);
     sub.Finish();
   }
@@ -190,6 +221,7 @@ class Reader {
   YAML::Node node_;
   std::string path_, source_;
   std::set<std::string> consumed_;
+  std::shared_ptr<const std::vector<std::string>> overrides_;
 };
 
 /// Writes a struct as a YAML map (every field, defaults included).
