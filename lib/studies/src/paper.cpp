@@ -58,19 +58,27 @@ PaperRuns LoadRuns(const std::filesystem::path& dir) {
   return runs;
 }
 
-}  // namespace
-
-Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
-                      const std::vector<std::string>& overrides) {
-  const PaperRuns runs = LoadRuns(dir);
+// The overrides that make run `name` of runs.yaml from its base: the run's own, its name, then
+// `overrides`.
+std::vector<std::string> PaperRunOverrides(const PaperRuns& runs, const std::filesystem::path& dir,
+                                           const std::string& name,
+                                           const std::vector<std::string>& overrides) {
   for (const PaperRun& run : runs.runs) {
     if (run.name != name) continue;
     std::vector<std::string> set = run.set;
     set.push_back("name=" + run.name);
     set.insert(set.end(), overrides.begin(), overrides.end());
-    return LoadScenario(dir / runs.base, set);
+    return set;
   }
   throw InputError((dir / "runs.yaml").string() + ": runs: no run named '" + name + "'");
+}
+
+}  // namespace
+
+Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
+                      const std::vector<std::string>& overrides) {
+  const PaperRuns runs = LoadRuns(dir);
+  return LoadScenario(dir / runs.base, PaperRunOverrides(runs, dir, name, overrides));
 }
 
 std::vector<std::string> PaperRunNames(const std::filesystem::path& dir) {
@@ -116,21 +124,6 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   // Each run is the paper's run fig16_<kind>_1 (its base and overrides), then the options'
   // overrides, then its duration, start pose and name: a point of a sweep.
   const PaperRuns paper_runs = LoadRuns(dir);
-  auto run_overrides = [&](const std::string& name) {
-    for (const PaperRun& run : paper_runs.runs) {
-      if (run.name != name) continue;
-      std::vector<std::string> set = run.set;
-      set.push_back("name=" + run.name);
-      set.insert(set.end(), overrides.begin(), overrides.end());
-      return set;
-    }
-    throw InputError((dir / "runs.yaml").string() + ": runs: no run named '" + name + "'");
-  };
-  auto number = [](double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", x);
-    return std::string(buf);
-  };
   SweepPlan plan;
   plan.source = "survival study";
   plan.base = dir / paper_runs.base;
@@ -177,13 +170,14 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     const Scenario& js = job.scenario;
     SweepPoint p;
     p.index = static_cast<int>(plan.points.size());
-    p.overrides = run_overrides(std::string("fig16_") + job.kind + "_1");
-    const std::string position = "[" + number(js.robot.start.position_m.x()) + ", " +
-                                 number(js.robot.start.position_m.y()) + "]";
-    const std::string heading = number(js.robot.start.heading_deg);
+    p.overrides =
+        PaperRunOverrides(paper_runs, dir, std::string("fig16_") + job.kind + "_1", overrides);
+    const std::string position = "[" + SweepNumber(js.robot.start.position_m.x()) + ", " +
+                                 SweepNumber(js.robot.start.position_m.y()) + "]";
+    const std::string heading = SweepNumber(js.robot.start.heading_deg);
     p.overrides.insert(
         p.overrides.end(),
-        {"simulation.duration_s=" + number(duration), "robot.start.position_m=" + position,
+        {"simulation.duration_s=" + SweepNumber(duration), "robot.start.position_m=" + position,
          "robot.start.heading_deg=" + heading, "name=" + js.name});
     p.values = {position, heading};
     plan.points.push_back(std::move(p));

@@ -25,12 +25,6 @@ namespace {
 constexpr int kSweepVersion = 1;
 constexpr std::size_t kMaxRuns = 100000;
 
-std::string Number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
-
 // The value of a node as one line of YAML (flow style, full precision).
 std::string FlowText(const YAML::Node& n) {
   if (n.IsScalar()) return n.Scalar();
@@ -104,6 +98,12 @@ void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
 }
 
 }  // namespace
+
+std::string SweepNumber(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
 
 SweepPlan ParseSweep(const std::string& text, const std::string& source,
                      const std::filesystem::path& dir) {
@@ -236,7 +236,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
         std::string value;
         for (std::size_t c = 0; c < ranges[k].lo.size(); ++c) {
           const double x = ranges[k].lo[c] + (ranges[k].hi[c] - ranges[k].lo[c]) * unit(rng);
-          value += (c ? ", " : "") + Number(x);
+          value += (c ? ", " : "") + SweepNumber(x);
         }
         if (!ranges[k].scalar) value = "[" + value + "]";
         p.overrides.push_back(plan.parameters[k] + "=" + value);
@@ -369,7 +369,7 @@ std::string CsvCell(const nlohmann::ordered_json& v) {
   if (v.is_string()) {
     text = v.get<std::string>();
   } else if (v.is_number_float()) {
-    text = Number(v.get<double>());
+    text = SweepNumber(v.get<double>());
   } else {
     text = v.dump();
   }
@@ -461,14 +461,13 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
             nlohmann::ordered_json{{"key", RunKey(plan, plan.points[i])}, {"row", row}});
         rows[i] = row;
         ++outcome.computed;
-        if (row["status"] != "ok") ++outcome.failed;
         if (options.progress) {
           const double elapsed =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           const double left = elapsed / outcome.computed * (pending.size() - outcome.computed);
           const std::string what = row["status"] == "ok"
                                        ? row["end_reason"].get<std::string>() + " after " +
-                                             Number(row["sim_time_s"].get<double>()) + " s"
+                                             SweepNumber(row["sim_time_s"].get<double>()) + " s"
                                        : "error: " + row["error"].get<std::string>();
           std::printf("[sweep] run %d: %s; %d of %zu done, about %.0f s left\n", i, what.c_str(),
                       outcome.computed, pending.size(), left);
@@ -480,9 +479,8 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
     if (!rows[i]) throw InternalError("sweep: run " + std::to_string(i) + " has no row");
     all.push_back(*rows[i]);
   }
-  int failed = 0;
-  for (const auto& r : all) failed += r["status"] == "ok" ? 0 : 1;
-  outcome.failed = failed;
+  for (const auto& r : all) outcome.failed += r["status"] == "ok" ? 0 : 1;
+  const int failed = outcome.failed;
   WriteFileAtomic(out / "sweep.csv", SweepCsv(all));
   nlohmann::ordered_json summary = {{"sweep", plan.source},
                                     {"base", plan.base.string()},

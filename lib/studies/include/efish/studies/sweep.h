@@ -30,6 +30,10 @@ struct SweepPlan {
   bool keep_path = false;  ///< also keep each run's nose path (4 Hz) in its JSON row
 };
 
+/// A number as a sweep writes it into an override: 17 significant digits, so that it parses
+/// back to the same double.
+std::string SweepNumber(double x);
+
 /// Reads a sweep file (docs/sweep.md). Throws InputError naming the file, line and key.
 SweepPlan LoadSweep(const std::filesystem::path& file);
 /// The same from text; `dir` is the folder `base` is relative to.
