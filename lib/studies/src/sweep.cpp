@@ -350,6 +350,13 @@ SweepExecutor ThreadExecutor(int threads) {
 
 namespace {
 
+// A simulated time for the progress line ("0.6 s").
+std::string Seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g s", t);
+  return buf;
+}
+
 std::string RunFile(int index) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%05d.json", index);
@@ -467,7 +474,7 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
           const double left = elapsed / outcome.computed * (pending.size() - outcome.computed);
           const std::string what = row["status"] == "ok"
                                        ? row["end_reason"].get<std::string>() + " after " +
-                                             SweepNumber(row["sim_time_s"].get<double>()) + " s"
+                                             Seconds(row["sim_time_s"].get<double>())
                                        : "error: " + row["error"].get<std::string>();
           std::printf("[sweep] run %d: %s; %d of %zu done, about %.0f s left\n", i, what.c_str(),
                       outcome.computed, pending.size(), left);
