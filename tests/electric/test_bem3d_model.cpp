@@ -111,6 +111,67 @@ TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
   }
 }
 
+// The head and the modules have rounded top and bottom edges (robot.body.edge_radius_m), the fin
+// square ones. On the straight robot every vertex of the head's flat left side lies on its
+// profile: the vertical side up to H/2 - r, then the quarter circle of radius r to the cap; the
+// cap is the outline moved in by r; the fin's vertices keep its half thickness. With r = 0 the
+// body is the plain extrusion. Mesh-closed at straight and bent joints, at each element size.
+TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
+  RobotGeometry g;
+  const double zc = 0.15, H2 = 0.5 * g.height_m, W2 = 0.5 * g.width_m;
+  const Pose2 nose{Vec2(0.2, 0.0), 0.0};
+  for (double r : {0.0, 0.005, 0.010, 0.017}) {
+    g.edge_radius_m = r;
+    for (double h : {0.008, 0.004}) {
+      Meshing3 m = Coarse();
+      m.robot_element_m = h;
+      for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
+        const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, q, zc, m);
+        EXPECT_NO_THROW(bem3d::ValidateMesh(mesh)) << r << " " << h;
+      }
+      const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, m);
+      int on_profile = 0, on_fillet = 0, on_fin = 0;
+      double profile_error = 0.0, fin_error = 0.0, cap_width = 0.0;
+      for (const Vec3& v : mesh.vertices) {
+        const double s = nose.position.x() - v.x(), z = std::abs(v.z() - zc);  // behind the nose
+        if (s > 0.09 && s < 0.14 && v.y() > 0) {  // the head's left side, clear of e1's square
+          if (std::abs(z - H2) < 1e-12) cap_width = std::max(cap_width, v.y());
+          if (std::abs(z - H2) < 1e-12 && v.y() < W2 - r - 1e-9) continue;  // inside the cap
+          ++on_profile;
+          double error = std::abs(v.y() - W2);
+          if (z > H2 - r) {
+            ++on_fillet;
+            error = std::abs(std::hypot(v.y() - (W2 - r), z - (H2 - r)) - r);
+          }
+          profile_error = std::max(profile_error, error);
+        }
+        if (s > 0.365 && s < 0.385) {  // the fin, clear of e4 / e5's squares and of the tail end
+          ++on_fin;
+          if (z < H2 - 1e-12) fin_error = std::max(fin_error, std::abs(std::abs(v.y()) - 0.002));
+        }
+      }
+      EXPECT_GT(on_profile, 10) << r << " " << h;
+      EXPECT_EQ(on_fillet > 0, r > 0) << r << " " << h;
+      EXPECT_LT(profile_error, 1e-12) << r << " " << h;
+      EXPECT_NEAR(cap_width, W2 - r, 1e-12) << r << " " << h;
+      EXPECT_GT(on_fin, 4) << r << " " << h;
+      EXPECT_LT(fin_error, 1e-12) << r << " " << h;
+    }
+  }
+  // Too round for the hemispheres' flat squares (1.5 a = 11.25 mm above and below the axis).
+  g.edge_radius_m = 0.018;
+  try {
+    BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse());
+    ADD_FAILURE() << "a radius that leaves 10.5 mm of flat side was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.body.edge_radius_m"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("electrode e1"), std::string::npos) << e.what();
+  }
+  g.edge_radius_m = 0.02;  // the nose's radius: the cap would vanish
+  EXPECT_THROW(BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse()), InputError);
+}
+
 // Over the robot and electrode element sizes in use (the manufactured case's 15 mm robot
 // elements, where an end of the square once snapped onto the rim and left zero-area triangles)
 // no triangle of the sides and the electrodes is a sliver (measured: 4.8 degrees at worst, from

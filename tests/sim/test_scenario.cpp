@@ -167,6 +167,35 @@ TEST(Scenario, ImpossibleRobotDescriptionIsOneClearError) {
   EXPECT_NE(ErrorOf(over_joint).find("electrode e1"), std::string::npos) << ErrorOf(over_joint);
 }
 
+// The 3-D body's rounded edges: a negative radius, and in 3-D one of half the width or height or
+// one that leaves a module electrode less flat side than it stands on, are refused with the key.
+TEST(Scenario, RoundedEdgesLeaveTheElectrodesTheirFlatSide) {
+  const std::string three_d = "schema_version: 1\nelectric: {model: 3d}\n";
+  EXPECT_DOUBLE_EQ(ParseScenario(three_d, "s.yaml").robot.body.edge_radius_m, 0.01);
+  EXPECT_NE(ErrorOf(three_d, {"robot.body.edge_radius_m=0.02", "robot.body.height_m=0.1"})
+                .find("robot.body.edge_radius_m: the radius of the rounded edges must be less "
+                      "than half the width"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(three_d, {"robot.body.edge_radius_m=-0.001"}).find(">= 0"), std::string::npos)
+      << ErrorOf(three_d, {"robot.body.edge_radius_m=-0.001"});
+  // Hemispheres of 15 mm stand on 11.25 mm of flat skin above and below the axis; the body's
+  // half height 28.5 mm less 18 mm leaves 10.5 mm.
+  const std::string tight = ErrorOf(three_d, {"robot.body.edge_radius_m=0.018"});
+  EXPECT_NE(
+      tight.find("scenario.yaml: --set robot.body.edge_radius_m=0.018: robot.body.edge_radius_m: "
+                 "electrode e1 (a hemisphere of 0.015000 m) needs 0.011250 m"),
+      std::string::npos)
+      << tight;
+  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml", {"robot.body.edge_radius_m=0.017"}));
+  // A 15 mm patch needs only 7.5 mm; in 2-D the radius plays no part (a narrow 2-D body keeps the
+  // default).
+  EXPECT_NO_THROW(
+      ParseScenario(three_d, "s.yaml",
+                    {"robot.body.edge_radius_m=0.018", "electric.mesh_3d.electrode_shape=patch"}));
+  EXPECT_NO_THROW(
+      ParseScenario("schema_version: 1\n", "s.yaml", {"robot.body.edge_radius_m=0.03"}));
+}
+
 TEST(Scenario, OverridesApplyBeforeValidation) {
   const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml",
                                    {"robot.gait.frequency_hz=1.5", "tank.size_m=[3, 2]"});
@@ -210,17 +239,20 @@ TEST(Scenario, OverridesReachListElements) {
 TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
   const std::string base = "schema_version: 1\n";
   EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=5000"}),
-            "scenario.yaml: --set electric.rate_hz=5000: electric.rate_hz: 5000 Hz cannot be honoured with simulation.dt_s = "
+            "scenario.yaml: --set electric.rate_hz=5000: electric.rate_hz: 5000 Hz cannot be "
+            "honoured with simulation.dt_s = "
             "0.001 s: at "
             "most one electric solve per dynamics step (rate_hz <= 1 / dt_s = 1000 Hz)");
   EXPECT_EQ(
       ErrorOf(base, {"electric.rate_hz=30"}),
-      "scenario.yaml: --set electric.rate_hz=30: electric.rate_hz: 30 Hz is not a whole number of dynamics steps (1 / "
+      "scenario.yaml: --set electric.rate_hz=30: electric.rate_hz: 30 Hz is not a whole number of "
+      "dynamics steps (1 / "
       "(rate_hz "
       "dt_s) = 33.3333): the solves would run at 30.303 Hz; choose rate_hz = 1 / (k dt_s) for "
       "a whole k");
   EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=0.01", "simulation.duration_s=2"}),
-            "scenario.yaml: --set simulation.duration_s=2: simulation.duration_s: 2 s is shorter than one electric period (1 / "
+            "scenario.yaml: --set simulation.duration_s=2: simulation.duration_s: 2 s is shorter "
+            "than one electric period (1 / "
             "rate_hz = "
             "100 s): the run would sense nothing");
   EXPECT_NE(
@@ -234,11 +266,10 @@ TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
 
 TEST(Scenario, EndpointsNeedAPortThatExists) {
   const std::string base = "schema_version: 1\n";
-  EXPECT_EQ(
-      ErrorOf(base, {"network.electric_endpoint=tcp://127.0.0.1:99999"}),
-      "scenario.yaml: --set network.electric_endpoint=tcp://127.0.0.1:99999: "
+  EXPECT_EQ(ErrorOf(base, {"network.electric_endpoint=tcp://127.0.0.1:99999"}),
+            "scenario.yaml: --set network.electric_endpoint=tcp://127.0.0.1:99999: "
             "network.electric_endpoint: expected tcp://HOST:PORT with a port from 1 to "
-      "65535, got 'tcp://127.0.0.1:99999'");
+            "65535, got 'tcp://127.0.0.1:99999'");
   for (const char* bad : {"tcp://127.0.0.1:0", "tcp://127.0.0.1", "127.0.0.1:5600",
                           "tcp://127.0.0.1:56x0", "tcp://:5600"})
     EXPECT_NE(ErrorOf(base, {std::string("network.swim_endpoint=") + bad}).find("expected tcp://"),

@@ -103,11 +103,17 @@ std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec2>& p) {
   throw InternalError("robot cap: triangulation did not finish");
 }
 
-// Refines a planar triangulation until no edge is longer than h: the longest edge over h is
-// bisected in both triangles that share it (so the mesh stays conforming; boundary edges no
-// longer than h are never split). New vertices are appended to p.
+// Refines a planar triangulation of the polygon p[0..boundary) until no inner edge is longer
+// than h: the longest inner edge over h is bisected in both triangles that share it (so the mesh
+// stays conforming; the polygon's own edges are never split, as the sides share them). New
+// vertices are appended to p.
 void RefineToSize(std::vector<Vec2>& p, std::vector<std::array<int, 3>>& tris, double h) {
+  const int boundary = static_cast<int>(p.size());
   auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+  auto on_boundary = [boundary](int a, int b) {
+    return a < boundary && b < boundary &&
+           (std::abs(a - b) == 1 || std::abs(a - b) == boundary - 1);
+  };
   for (int guard = 0; guard < 1000000; ++guard) {
     // The longest edge of all (deterministic: the first of the longest).
     double longest = h * (1 + 1e-9);
@@ -116,7 +122,7 @@ void RefineToSize(std::vector<Vec2>& p, std::vector<std::array<int, 3>>& tris, d
       for (int k = 0; k < 3; ++k) {
         const int a = t[k], b = t[(k + 1) % 3];
         const double len = (p[a] - p[b]).norm();
-        if (len > longest) {
+        if (len > longest && !on_boundary(a, b)) {
           longest = len;
           edge = key(a, b);
         }
@@ -216,6 +222,26 @@ OnSkin ElectrodeOnSkin(const TaggedPolygon& outline, const Arclength& arc, int e
   return out;
 }
 
+// Whether the point p of the outline lies on the caudal fin (behind the step, along link 3).
+bool OnFin(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
+           const Vec2& p) {
+  auto heading = [](double t) { return Vec2(std::cos(t), std::sin(t)); };
+  const Vec2 h0 = heading(nose.theta), h1 = heading(nose.theta + q[0]),
+             h2 = heading(nose.theta + q[0] + q[1]);
+  const Vec2 joint2 = nose.position - g.joint1_m * h0 - (g.joint2_m - g.joint1_m) * h1;
+  return g.joint2_m + (joint2 - p).dot(h2) > g.fin_start_m + 1e-9 * g.length_m;
+}
+
+// Where vertex P of a counter-clockwise polygon goes when the segment before it moves inward by
+// d1 and the one after it by d2 (n1, n2: their inward unit normals): the meeting point of the two
+// moved lines, or, for (nearly) parallel segments, P moved by the mean along their mean normal.
+Vec2 Inset(const Vec2& P, const Vec2& n1, double d1, const Vec2& n2, double d2) {
+  if (d1 == 0 && d2 == 0) return P;
+  const double det = Cross(n1, n2);
+  if (std::abs(det) < 1e-9) return P + 0.5 * (d1 + d2) * (n1 + n2).normalized();
+  return P + Vec2(d1 * n2.y() - d2 * n1.y(), n1.x() * d2 - n2.x() * d1) / det;
+}
+
 }  // namespace
 
 std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& g, const Pose2& nose,
@@ -261,6 +287,13 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     if (!(b.half < 0.5 * g.height_m))
       throw InputError(name + ": a hemisphere of diameter " + std::to_string(2 * b.radius) +
                        " m needs a body taller than " + std::to_string(3 * b.radius) + " m");
+    if (!OnFin(g, nose, joints, at.point) && b.half > 0.5 * g.height_m - g.edge_radius_m + 1e-12)
+      throw InputError(name + ": a hemisphere of diameter " + std::to_string(2 * b.radius) +
+                       " m needs " + std::to_string(b.half) +
+                       " m of flat side above and below the axis, and robot.body.edge_radius_m "
+                       "= " +
+                       std::to_string(g.edge_radius_m) + " m leaves " +
+                       std::to_string(0.5 * g.height_m - g.edge_radius_m) + " m");
     // The ends, snapped to an outline vertex within h / 4 (no slivers beside them), but never
     // nearer the centre than 1.25 a (the square must stay clear of the rim).
     auto snap = [&](double s) {
@@ -296,6 +329,8 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
   // tag and its start's arc length.
   std::vector<Vec2> P;
   std::vector<int> tag;
+  std::vector<std::size_t> seg;  // the outline segment a piece starts on
+  std::vector<double> frac;      // and where on it, from 0 (its start) to 1
   std::vector<double> S;
   for (std::size_t i = 0; i < outline.size(); ++i) {
     const Vec2 a = outline.Start(i), b = outline.End(i);
@@ -319,44 +354,127 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
       const int n = std::max(1, static_cast<int>(std::ceil(len / size - 1e-9)));
       for (int k = 0; k < n; ++k) {
         if (cuts.size() == 2) {  // the segment uncut (the patch mesh's formula)
-          P.push_back(a + (b - a) * (double(k) / n));
+          frac.push_back(double(k) / n);
+          P.push_back(a + (b - a) * frac.back());
         } else {
-          P.push_back(a + (b - a) * ((cuts[c] - s0 + len * k / n) / (s1 - s0)));
+          frac.push_back((cuts[c] - s0 + len * k / n) / (s1 - s0));
+          P.push_back(a + (b - a) * frac.back());
         }
         S.push_back(cuts[c] + len * k / n);
+        seg.push_back(i);
         tag.push_back(outline.tags[i]);
       }
     }
   }
-  // Heights: the body's bottom to top, with every electrode's edges (or its square's) as levels.
-  std::set<double> breaks = {-0.5 * g.height_m, 0.5 * g.height_m};
-  for (const auto& e : g.electrodes) {
+  // Heights: the body's bottom to top, with every electrode's edges (or its square's) as levels,
+  // and the rounded edges' quarter circles (radius rr, from H/2 - rr to H/2) cut into
+  // ceil((pi/2) rr / h) equal angles. Each level j has the inset of the modules' outline there
+  // and the tilt of the skin's normal out of the horizontal (positive toward the top).
+  const double H2 = 0.5 * g.height_m, rr = g.edge_radius_m;
+  if (!(rr >= 0 && 2 * rr < g.width_m && 2 * rr < g.height_m))
+    throw InputError("robot.body.edge_radius_m: " + std::to_string(rr) +
+                     " m must be in [0, min(width, height) / 2)");
+  std::set<double> breaks = {-H2, H2};
+  if (rr > 0) {
+    breaks.insert(-(H2 - rr));
+    breaks.insert(H2 - rr);
+  }
+  for (std::size_t i = 0; i < g.electrodes.size(); ++i) {
+    const auto& e = g.electrodes[i];
     if (!(e.size_m < g.height_m))
       throw InputError("3-D robot mesh: an electrode must be smaller than the body's height");
     if (!hemispheres) {
       breaks.insert(-0.5 * e.size_m);
       breaks.insert(0.5 * e.size_m);
+      const bool on_fin = e.arclength_m > g.fin_start_m;
+      if (!on_fin && 0.5 * e.size_m > H2 - rr + 1e-12)
+        throw InputError("electrode e" + std::to_string(i + 1) + ": a patch of " +
+                         std::to_string(e.size_m) +
+                         " m needs that much flat side about the axis, and "
+                         "robot.body.edge_radius_m = " +
+                         std::to_string(rr) + " m leaves " + std::to_string(2 * (H2 - rr)) + " m");
     }
   }
   for (const Block& b : blocks) {
     breaks.insert(-b.half);
     breaks.insert(b.half);
   }
-  std::vector<double> z;
+  std::vector<double> z, inset, tilt;
   for (auto it = breaks.begin(); std::next(it) != breaks.end(); ++it) {
     const double lo = *it, hi = *std::next(it);
+    if (rr > 0 && (hi <= -(H2 - rr) + 1e-12 || lo >= H2 - rr - 1e-12)) {
+      // On a quarter circle: the angle from the flat side (top) or from the cap (bottom).
+      const bool top = lo >= H2 - rr - 1e-12;
+      auto angle_at = [&](double zz) {
+        const double c = top ? (zz - (H2 - rr)) / rr : 1 - (zz + H2) / rr;
+        return top ? std::asin(std::clamp(c, 0.0, 1.0)) : std::acos(std::clamp(c, 0.0, 1.0));
+      };
+      const double a0 = angle_at(lo), a1 = angle_at(hi);
+      const int n = std::max(1, static_cast<int>(std::ceil((a1 - a0) * rr / h - 1e-9)));
+      for (int k = 0; k < n; ++k) {
+        const double a = a0 + (a1 - a0) * k / n;
+        z.push_back(k == 0 ? lo : top ? H2 - rr + rr * std::sin(a) : -H2 + rr * (1 - std::cos(a)));
+        // The inset of the modules' outline: rr (1 - cos) of the angle from the flat side.
+        inset.push_back(top ? rr * (1 - std::cos(a)) : rr * (1 - std::sin(a)));
+        tilt.push_back(top ? a : -(0.5 * kPi - a));
+      }
+      continue;
+    }
     double size = h;
     for (const Block& b : blocks) {
       if (lo >= -b.half - 1e-12 && hi <= b.half + 1e-12) size = std::min(h, he);
     }
     const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / size - 1e-9)));
-    for (int k = 0; k < n; ++k) z.push_back(lo + (hi - lo) * k / n);
+    for (int k = 0; k < n; ++k) {
+      z.push_back(lo + (hi - lo) * k / n);
+      inset.push_back(0.0);
+      tilt.push_back(0.0);
+    }
   }
-  z.push_back(0.5 * g.height_m);
+  z.push_back(H2);
+  inset.push_back(rr);
+  tilt.push_back(0.5 * kPi);
   const int np = static_cast<int>(P.size()), nz = static_cast<int>(z.size());
+  // The outline's segments: their inward normals and which are rounded (not the fin's). A level
+  // moves the rounded segments in by its inset (their corners to where the moved lines meet) and
+  // keeps each piece point at its place along its segment, so that short pieces next to a corner
+  // do not turn over.
+  const std::size_t ns = outline.size();
+  std::vector<Vec2> normal(ns);
+  std::vector<bool> rounded(ns);
+  for (std::size_t i = 0; i < ns; ++i) {
+    const Vec2 d = outline.End(i) - outline.Start(i);
+    normal[i] = Vec2(-d.y(), d.x()).normalized();  // the polygon runs counter-clockwise
+    rounded[i] = rr > 0 && !OnFin(g, nose, joints, 0.5 * (outline.Start(i) + outline.End(i)));
+  }
+  auto level = [&](int j) {
+    std::vector<Vec2> corner(ns);
+    for (std::size_t i = 0; i < ns; ++i) {
+      const std::size_t before = (i + ns - 1) % ns;
+      corner[i] = Inset(outline.vertices[i], normal[before], rounded[before] ? inset[j] : 0.0,
+                        normal[i], rounded[i] ? inset[j] : 0.0);
+    }
+    std::vector<Vec2> out(np);
+    for (int k = 0; k < np; ++k) {
+      const std::size_t i = seg[k];
+      out[k] = inset[j] == 0 ? P[k] : corner[i] + (corner[(i + 1) % ns] - corner[i]) * frac[k];
+    }
+    return out;
+  };
+  const std::vector<Vec2> top_outline = level(nz - 1);
+  if (rr > 0) {
+    if (const auto crossing = FindSelfIntersection(top_outline);
+        crossing || SignedArea(top_outline) <= 0)
+      throw InputError("robot.body.edge_radius_m: " + std::to_string(rr) +
+                       " m is too large for the body at this pose: the outline moved in by it is "
+                       "not simple (" +
+                       (crossing ? *crossing : std::string("it turned over")) + ")");
+  }
   bem3d::Mesh mesh;
-  for (int j = 0; j < nz; ++j)
-    for (int k = 0; k < np; ++k) mesh.vertices.push_back(Vec3(P[k].x(), P[k].y(), zc + z[j]));
+  for (int j = 0; j < nz; ++j) {
+    const std::vector<Vec2> Pj = j == nz - 1 ? top_outline : level(j);
+    for (int k = 0; k < np; ++k) mesh.vertices.push_back(Vec3(Pj[k].x(), Pj[k].y(), zc + z[j]));
+  }
   auto id = [np](int k, int j) { return j * np + (k % np); };
   mesh.boundaries.push_back({"robot", bem3d::BoundaryKind::kMixed, 1.0, false, 0, 0});
   // Normals out of the water: into the body.
@@ -379,10 +497,11 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
   };
   const bem3d::ElementBc skin{bem3d::Bc::kNeumann, 0.0, -1};
   for (int k = 0; k < np; ++k) {
-    const Vec2 d = P[(k + 1) % np] - P[k];
-    const Vec3 inward(-d.y(), d.x(), 0.0);  // the polygon runs counter-clockwise
     const int t = tag[k];
     for (int j = 0; j + 1 < nz; ++j) {
+      const double up = rounded[seg[k]] ? 0.5 * (tilt[j] + tilt[j + 1]) : 0.0;
+      const Vec2 n = normal[seg[k]];
+      const Vec3 inward(std::cos(up) * n.x(), std::cos(up) * n.y(), -std::sin(up));
       bem3d::ElementBc bc = skin;
       if (hemispheres) {
         if (block_of(k, j) >= 0) continue;
@@ -496,8 +615,8 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
   }
   // The caps: the outline triangulated, then refined to the element size inside (the outline's
   // own pieces are already no longer than h); top and bottom share the triangulation.
-  std::vector<Vec2> cap = P;
-  std::vector<std::array<int, 3>> tris = Triangulate(P);
+  std::vector<Vec2> cap = top_outline;
+  std::vector<std::array<int, 3>> tris = Triangulate(top_outline);
   RefineToSize(cap, tris, h);
   std::vector<int> bottom(cap.size()), top(cap.size());
   for (std::size_t k = 0; k < cap.size(); ++k) {

@@ -23,6 +23,7 @@ RobotGeometry RobotGeometryOf(const Scenario& scenario) {
   g.joint2_m = r.body.joint2_m;
   g.fin_start_m = r.body.fin_start_m;
   g.fin_thickness_m = r.body.fin_thickness_m;
+  g.edge_radius_m = r.body.edge_radius_m;
   if (r.electrodes.size() != g.electrodes.size())
     throw InputError("robot.electrodes: expected 5 electrodes, got " +
                      std::to_string(r.electrodes.size()));

@@ -202,6 +202,32 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
                  std::to_string(s.tank.depth_m) + " m)",
              none);
     }
+    // The rounded edges must leave each module electrode its flat side about the axis: 1.5
+    // radii for a hemisphere's square of skin, half the size for a patch (docs/bem3d.md).
+    const RobotBodyOptions& body = s.robot.body;
+    if (s.robot.present &&
+        !(2 * body.edge_radius_m < body.width_m && 2 * body.edge_radius_m < body.height_m)) {
+      r.Fail("robot.body.edge_radius_m",
+             "the radius of the rounded edges must be less than half the width and half the "
+             "height",
+             none);
+    }
+    const bool hemispheres = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kHemisphere;
+    for (std::size_t i = 0; s.robot.present && i < s.robot.electrodes.size(); ++i) {
+      const RobotElectrodeOptions& e = s.robot.electrodes[i];
+      if (e.arclength_m > s.robot.body.fin_start_m) continue;  // the fin's edges stay square
+      const double needs = (hemispheres ? 0.75 : 0.5) * e.size_m;
+      const double leaves = half - s.robot.body.edge_radius_m;
+      if (needs > leaves + 1e-12) {
+        r.Fail("robot.body.edge_radius_m",
+               "electrode e" + std::to_string(i + 1) + " (" +
+                   (hemispheres ? "a hemisphere" : "a patch") + " of " + std::to_string(e.size_m) +
+                   " m) needs " + std::to_string(needs) +
+                   " m of flat side above and below the axis, and this radius leaves " +
+                   std::to_string(leaves) + " m",
+               none);
+      }
+    }
   }
   try {
     MassSegmentsOf(RobotGeometryOf(s));

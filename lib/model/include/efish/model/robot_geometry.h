@@ -28,6 +28,11 @@ struct RobotGeometry {
   double joint2_m = 0.240;
   double fin_start_m = 0.310;  ///< where the caudal fin begins
   double fin_thickness_m = 0.004;
+  /// The 3-D body only: radius of the rounded top and bottom edges of the head and the two
+  /// modules (a quarter circle joins each side to the cap); the caudal fin keeps square edges.
+  /// 0 gives square edges. Not a dimension the paper gives (docs/bem3d.md). Checked by the 3-D
+  /// mesher (and the 3-D scenario), not by Validate: the 2-D model does not use it.
+  double edge_radius_m = 0.010;
   /// e1 left, e2 nose, e3 right (measurement, -5 V), e4 left fin, e5 right fin (discharge, +5 V).
   std::array<ElectrodeSpec, 5> electrodes = {{{0.065, 0.015, +1, -5.0},
                                               {0.0, 0.015, 0, -5.0},

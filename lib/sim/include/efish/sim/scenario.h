@@ -168,6 +168,7 @@ struct RobotBodyOptions {
   double joint2_m = RobotGeometry{}.joint2_m;
   double fin_start_m = RobotGeometry{}.fin_start_m;
   double fin_thickness_m = RobotGeometry{}.fin_thickness_m;
+  double edge_radius_m = RobotGeometry{}.edge_radius_m;  ///< 3-D only: rounded module edges
 
   template <class V>
   void Visit(V& v) {
@@ -178,6 +179,7 @@ struct RobotBodyOptions {
     v("joint2_m", joint2_m, schema::Positive());
     v("fin_start_m", fin_start_m, schema::Positive());
     v("fin_thickness_m", fin_thickness_m, schema::Positive());
+    v("edge_radius_m", edge_radius_m, schema::NonNegative());
   }
 };
 
