@@ -1,6 +1,7 @@
 // The 3-D robot for the 3-D BEM (docs/bem3d.md): the 2-D outline of the Electro-AmphiBot at a
-// pose, extruded over the body's height about its axis height, closed by flat top and bottom
-// caps. Each electrode is a hemisphere of its size as diameter standing on the skin at the axis
+// pose, extruded over the body's height about its axis height, the head's and the modules' top
+// and bottom edges rounded by quarter circles of RobotGeometry::edge_radius_m (the fin's square),
+// closed by flat top and bottom caps. Each electrode is a hemisphere of its size as diameter standing on the skin at the axis
 // height (the paper's electrodes: 15 mm), its rim on mesh edges; or, for comparison, the flat
 // patch of its outline piece between -size/2 and +size/2 about the axis. The rest is insulating
 // skin.
