@@ -21,7 +21,9 @@ void AddConvergence(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "convergence",
-      "Convergence report of a solver against analytic solutions (bem: 2-D, bem3d: 3-D)");
+      "Convergence report of a solver against analytic solutions (bem: 2-D, bem3d: 3-D); bem "
+      "also measures the production mesh's error on the object signals dI/I; exits 2 naming "
+      "each case or check that misses");
   cmd->add_option("what", args->what,
                   "Which study: bem (2-D) or bem3d (3-D: spheres, a spheroid, manufactured "
                   "solutions on the robot and a column in a box tank)")
@@ -44,7 +46,21 @@ void AddConvergence(CLI::App& app) {
     if (!args->no_plot)
       RunPlotScript("plot_convergence.py",
                     {(out / (stem + ".json")).string(), (out / (stem + ".png")).string()});
-    if (failed > 0) ExitStatus() = 2;
+    for (const std::string& miss : validation::Failures(report.verdicts)) {
+      std::fprintf(stderr, "efish: convergence %s: %s\n", args->what.c_str(), miss.c_str());
+      ExitStatus() = 2;
+    }
+    if (failed > 0) {
+      for (const validation::CaseStudy& c : cases) {
+        if (!c.Passed())
+          std::fprintf(stderr,
+                       "efish: convergence %s: %s: observed order %.2f on the %s, expected %.1f "
+                       "(needs > %.1f)\n",
+                       args->what.c_str(), c.name.c_str(), c.order_fitted, c.order_quantity.c_str(),
+                       c.expected_order, c.expected_order - 0.1);
+      }
+      ExitStatus() = 2;
+    }
   });
 }
 

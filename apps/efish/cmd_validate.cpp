@@ -13,6 +13,20 @@
 
 namespace efish::cli {
 
+namespace {
+
+// A check that misses its bound: one line on stderr per check, exit status 2 (docs/errors.md).
+void ReportFailures(const std::string& what, const std::vector<validation::Verdict>& verdicts) {
+  const std::vector<std::string> failed = validation::Failures(verdicts);
+  if (failed.empty()) return;
+  std::fprintf(stderr, "efish: validate %s: %zu of %zu checks miss their bounds:\n", what.c_str(),
+               failed.size(), verdicts.size());
+  for (const std::string& f : failed) std::fprintf(stderr, "  %s\n", f.c_str());
+  ExitStatus() = 2;
+}
+
+}  // namespace
+
 void AddValidate(CLI::App& app) {
   struct Args {
     std::string what, out = "out/validate";
@@ -21,7 +35,8 @@ void AddValidate(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "validate",
       "Verification report of a model: dynamics (multibody checks) or hydro (fluid "
-      "checks, Lighthill's thrust, free-swimming speed curves)");
+      "checks, Lighthill's thrust, free-swimming speed curves); exits 2 naming the checks that "
+      "miss their bounds");
   cmd->add_option("what", args->what, "Which model: dynamics, hydro")
       ->required()
       ->check(CLI::IsMember({"dynamics", "hydro"}));
@@ -37,6 +52,7 @@ void AddValidate(CLI::App& app) {
       std::printf("hydro validation: paper gait %.4f m/s (%.3f BL/s); report in %s\n",
                   r.paper_gait.speed_m_s, r.paper_gait.speed_bl_s,
                   (out / "hydro_validation.md").c_str());
+      ReportFailures("hydro", validation::Verdicts(r));
       return;
     }
     std::mt19937 rng(3);
@@ -48,6 +64,11 @@ void AddValidate(CLI::App& app) {
     WriteJson(out / "dynamics_validation.json", {{"reports", j}});
     WriteFileAtomic(out / "dynamics_validation.md", validation::ToMarkdown(reports));
     std::printf("dynamics validation: report in %s\n", (out / "dynamics_validation.md").c_str());
+    std::vector<validation::Verdict> all;
+    for (const auto& r : reports) {
+      for (auto& v : validation::Verdicts(r)) all.push_back(std::move(v));
+    }
+    ReportFailures("dynamics", all);
   });
 }
 

@@ -2,6 +2,8 @@
 // chain.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "efish/dynamics/algorithms.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/model/amphibot.h"
@@ -22,6 +24,26 @@ const DynamicsReport& Random10() {
     return CheckDynamics("random10", RandomChain(10, rng), false);
   }();
   return r;
+}
+
+// The verdicts `efish validate dynamics` exits on: every check of both chains meets its bound, and
+// a report with one value broken (or not a number) fails that check alone, by name.
+TEST(Dynamics, VerdictsPassAndABrokenValueFailsByName) {
+  for (const auto* r : {&AmphiBot(), &Random10()}) {
+    EXPECT_TRUE(Failures(Verdicts(*r)).empty()) << r->model << ": " << Failures(Verdicts(*r))[0];
+  }
+  DynamicsReport broken = AmphiBot();
+  broken.roundtrip_error = 1e-6;
+  std::vector<std::string> failed = Failures(Verdicts(broken));
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0], "amphibot: round trip = 1e-06 (needs < 1e-10)");
+  broken = AmphiBot();
+  broken.rk4_order = std::nan("");
+  failed = Failures(Verdicts(broken));
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0], "amphibot: RK4 order = nan (needs > 3.9)");
+  EXPECT_FALSE(VerdictsJson(Verdicts(broken))["pass"].get<bool>());
+  EXPECT_NE(ToMarkdown({broken}).find("1 of 11 checks miss their bounds"), std::string::npos);
 }
 
 TEST(Dynamics, InverseThenForwardRoundTrips) {

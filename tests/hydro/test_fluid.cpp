@@ -87,6 +87,22 @@ TEST(Fluid, TailTermIsLighthillsAtTheTrailingEdge) {
   EXPECT_EQ(w[0].norm() + w[1].norm(), 0.0);
 }
 
+// The verdicts `efish validate hydro` exits on: all pass on the model; a Lighthill error that
+// grows as the amplitude shrinks, or a gait that swims faster than its wave, fails by name.
+TEST(Hydro, VerdictsPassAndBrokenValuesFailByName) {
+  const auto failed = validation::Failures(validation::Verdicts(Report()));
+  EXPECT_TRUE(failed.empty()) << failed[0];
+  validation::HydroReport broken = Report();
+  ASSERT_GE(broken.lighthill.size(), 3u);
+  broken.lighthill[2].relative_error = 2 * broken.lighthill[1].relative_error;
+  broken.paper_gait.slip = 1.2;
+  const auto missed = validation::Failures(validation::Verdicts(broken));
+  ASSERT_EQ(missed.size(), 2u);
+  EXPECT_NE(missed[0].find("relative error"), std::string::npos) << missed[0];
+  EXPECT_NE(missed[0].find("needs < the larger amplitude's"), std::string::npos) << missed[0];
+  EXPECT_EQ(missed[1], "paper gait: slip U / c = 1.2 (needs < 1)");
+}
+
 TEST(Hydro, ReactiveOnlyConservesBodyPlusAddedKineticEnergy) {
   EXPECT_LT(Report().energy_drift, 1e-8);
 }

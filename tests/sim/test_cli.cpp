@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "efish_cli.h"
 
@@ -68,7 +69,8 @@ TEST(Cli, BadFlagIsOneLineAndExit1) {
   EXPECT_EQ(RunEfish("run --help").status, 0);
   const efish::testing::CliResult runs = RunEfish("paper --study survival --runs 0");
   EXPECT_EQ(runs.status, 1);
-  EXPECT_NE(runs.output.find("efish: --runs: Value 0 not in range 1 to 10000 (see efish --help)"), std::string::npos)
+  EXPECT_NE(runs.output.find("efish: --runs: Value 0 not in range 1 to 10000 (see efish --help)"),
+            std::string::npos)
       << runs.output;
   EXPECT_EQ(runs.output.find("17976931"), std::string::npos) << "no DBL_MAX in the message";
 }
@@ -114,6 +116,22 @@ TEST(Cli, CurrentsPrintsJsonAndWritesTheField) {
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 77);
+}
+
+// `efish validate dynamics` writes its verdicts and exits 0 when every check meets its bound (a
+// miss exits 2 naming the check: Dynamics.VerdictsPassAndABrokenValueFailsByName).
+TEST(Cli, ValidateWritesItsVerdicts) {
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_validate_out";
+  std::filesystem::remove_all(out);
+  const auto r = efish::testing::RunEfish("validate dynamics --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream json(out / "dynamics_validation.json");
+  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"verdicts\""), std::string::npos);
+  EXPECT_EQ(text.find("\"pass\": false"), std::string::npos) << text.substr(0, 400);
+  std::ifstream md(out / "dynamics_validation.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("All 21 checks meet their bounds."), std::string::npos) << report;
 }
 
 TEST(Cli, CurrentsRejectsImpossibleGeometry) {

@@ -2,6 +2,7 @@
 
 #include "efish/core/error.h"
 #include "efish/validation/bem3d_convergence.h"
+#include "efish/validation/production_mesh.h"
 
 namespace efish::validation {
 
@@ -40,6 +41,12 @@ ConvergenceReport RunConvergenceReport(const std::string& what, bool quick) {
     report.markdown = ToMarkdown(report.cases);
   }
   report.json = ToJson(report.cases);
+  if (!three_d) {
+    const ProductionMeshStudy production = RunProductionMeshStudy(quick);
+    report.json["production_mesh"] = ToJson(production);
+    report.markdown += ToMarkdown(production);
+    report.verdicts = Verdicts(production);
+  }
   for (const auto& c : report.cases) report.failed += c.Passed() ? 0 : 1;
   return report;
 }

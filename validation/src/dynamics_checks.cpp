@@ -231,8 +231,27 @@ DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, b
   return r;
 }
 
+std::vector<Verdict> Verdicts(const DynamicsReport& r) {
+  const std::string m = r.model + ": ";
+  std::vector<Verdict> v = {Below(m + "round trip", r.roundtrip_error, 1e-10),
+                            Below(m + "ABA vs CRBA", r.aba_vs_crba_error, 1e-10),
+                            Below(m + "H symmetry", r.mass_symmetry_error, 1e-12),
+                            Above(m + "H min eigenvalue", r.mass_min_eigenvalue, 0.0),
+                            Below(m + "energy drift 10 s", r.energy_drift, 1e-8),
+                            Below(m + "momentum drift 10 s", r.momentum_drift, 1e-8),
+                            Above(m + "RK4 order", r.rk4_order, 3.9),
+                            Above(m + "semi-implicit Euler order", r.symplectic_order, 0.9),
+                            Below(m + "work - energy", r.work_energy_error, 1e-6),
+                            Below(m + "COM drift [m]", r.com_drift_m, 1e-10)};
+  if (r.planarity_error >= 0) v.push_back(Below(m + "planarity", r.planarity_error, 1e-12));
+  return v;
+}
+
 nlohmann::json ToJson(const DynamicsReport& r) {
+  nlohmann::json verdicts = VerdictsJson(Verdicts(r));
   return {{"model", r.model},
+          {"verdicts", verdicts["verdicts"]},
+          {"pass", verdicts["pass"]},
           {"roundtrip_error", r.roundtrip_error},
           {"aba_vs_crba_error", r.aba_vs_crba_error},
           {"mass_symmetry_error", r.mass_symmetry_error},
@@ -277,17 +296,21 @@ std::string ToMarkdown(const std::vector<DynamicsReport>& reports) {
   };
   row("round trip", "< 1e-10", [](const DynamicsReport& r) { return r.roundtrip_error; });
   row("ABA vs CRBA", "< 1e-10", [](const DynamicsReport& r) { return r.aba_vs_crba_error; });
-  row("H symmetry", "~ 0", [](const DynamicsReport& r) { return r.mass_symmetry_error; });
+  row("H symmetry", "< 1e-12", [](const DynamicsReport& r) { return r.mass_symmetry_error; });
   row("H min eigenvalue", "> 0", [](const DynamicsReport& r) { return r.mass_min_eigenvalue; });
   row("energy drift 10 s", "< 1e-8", [](const DynamicsReport& r) { return r.energy_drift; });
   row("momentum drift 10 s", "< 1e-8", [](const DynamicsReport& r) { return r.momentum_drift; });
-  row("RK4 order", ">= 3.9", [](const DynamicsReport& r) { return r.rk4_order; });
-  row("semi-implicit Euler order", ">= 0.9",
+  row("RK4 order", "> 3.9", [](const DynamicsReport& r) { return r.rk4_order; });
+  row("semi-implicit Euler order", "> 0.9",
       [](const DynamicsReport& r) { return r.symplectic_order; });
-  row("work - energy", "integration accuracy",
-      [](const DynamicsReport& r) { return r.work_energy_error; });
+  row("work - energy", "< 1e-6", [](const DynamicsReport& r) { return r.work_energy_error; });
   row("COM drift [m]", "< 1e-10", [](const DynamicsReport& r) { return r.com_drift_m; });
   row("planarity", "< 1e-12", [](const DynamicsReport& r) { return r.planarity_error; });
+  std::vector<Verdict> all;
+  for (const auto& r : reports) {
+    for (Verdict& v : Verdicts(r)) all.push_back(std::move(v));
+  }
+  os << VerdictsMarkdown(all);
   return os.str();
 }
 

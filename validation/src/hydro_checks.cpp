@@ -277,8 +277,38 @@ nlohmann::json SwimJson(const SwimPoint& p) {
 }
 }  // namespace
 
+std::vector<Verdict> Verdicts(const HydroReport& r) {
+  std::vector<Verdict> v = {
+      Below("reactive-only energy drift 10 s", r.energy_drift, 1e-8),
+      Below("d'Alembert: net force in steady translation", r.dalembert_force, 1e-12),
+      Below("Munk moment, relative", r.munk_error, 1e-8),
+      Below("mirrored gait mismatch", r.mirror_error, 1e-9)};
+  const auto& l = r.lighthill;
+  v.push_back(Above("Lighthill: tethered amplitudes", static_cast<double>(l.size()), 2.0));
+  for (std::size_t i = 0; i < l.size(); ++i) {
+    const std::string at = "Lighthill at H = " + std::to_string(l[i].amplitude_m) + " m: ";
+    v.push_back(Above(at + "thrust [N]", l[i].thrust_N, 0.0));
+    if (i > 0) {  // the error falls with the amplitude
+      v.push_back(Below(at + "relative error", l[i].relative_error, l[i - 1].relative_error));
+      v.back().bound = "< the larger amplitude's " + v.back().bound.substr(2);
+    }
+  }
+  if (!l.empty())
+    v.push_back(Below("Lighthill: smallest amplitude's error", l.back().relative_error, 0.05));
+  const SwimPoint& p = r.paper_gait;
+  v.push_back(Above("paper gait: speed [m/s]", p.speed_m_s, 0.05));
+  v.push_back(Below("paper gait: speed [m/s]", p.speed_m_s, 0.25));
+  v.push_back(Below("paper gait: slip U / c", p.slip, 1.0));
+  v.push_back(Below("paper gait: periodic change", p.periodic_change, 1e-3));
+  v.push_back(Below("paper gait: heading drift [deg / period]", p.heading_drift_deg, 0.01));
+  return v;
+}
+
 nlohmann::json ToJson(const HydroReport& r) {
   nlohmann::json j;
+  const nlohmann::json verdicts = VerdictsJson(Verdicts(r));
+  j["verdicts"] = verdicts["verdicts"];
+  j["pass"] = verdicts["pass"];
   j["energy_drift_10s"] = r.energy_drift;
   j["dalembert_force_relative"] = r.dalembert_force;
   j["munk_moment_error"] = r.munk_error;
@@ -305,7 +335,7 @@ std::string ToMarkdown(const HydroReport& r) {
      << "| check | target | measured |\n|---|---|---|\n"
      << "| reactive only, no tail term, no torques: body + added KE drift, 10 s | < 1e-8 | "
      << r.energy_drift << " |\n"
-     << "| steady translation at 20 deg: net force / (m_n L U^2) | ~ 0 | " << r.dalembert_force
+     << "| steady translation at 20 deg: net force / (m_n L U^2) | < 1e-12 | " << r.dalembert_force
      << " |\n"
      << "| same: moment vs Munk moment, relative | < 1e-8 | " << r.munk_error << " |\n"
      << "| (alpha, A) vs (-alpha, -A), 10 s: max mirror mismatch | < 1e-9 | " << r.mirror_error
@@ -336,6 +366,7 @@ std::string ToMarkdown(const HydroReport& r) {
     os << "\nSpeed vs amplitude (nu = 0.8 Hz, k = 0.5):\n\n";
     swim_table(r.speed_vs_amplitude);
   }
+  os << VerdictsMarkdown(Verdicts(r));
   return os.str();
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "efish/dynamics/chain.h"
+#include "efish/validation/verdict.h"
 
 namespace efish::validation {
 
@@ -36,6 +37,10 @@ struct DynamicsReport {
 DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, bool planar,
                              unsigned seed = 1);
 
+/// Each check against its bound (the ones the tests assert), named with the model.
+std::vector<Verdict> Verdicts(const DynamicsReport& r);
+
+/// The report's numbers with its verdicts and "pass".
 nlohmann::json ToJson(const DynamicsReport& r);
 std::string ToMarkdown(const std::vector<DynamicsReport>& reports);
 

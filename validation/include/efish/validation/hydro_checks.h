@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "efish/validation/verdict.h"
+
 namespace efish::validation {
 
 struct LighthillPoint {
@@ -46,6 +48,12 @@ HydroReport CheckHydro(const HydroOptions& options = {});
 /// Free swimming from rest with prescribed joints for `duration` seconds (RK4, dt = 1 ms).
 SwimPoint Swim(double frequency_hz, double amplitude_deg, double wave_number, double duration_s);
 
+/// Each check against its bound (the ones the tests assert): the conservation and symmetry
+/// checks, Lighthill's thrust (errors falling with the amplitude, the smallest under 5 %), the
+/// paper's gait (forward at 0.05-0.25 m/s, slower than the wave, periodic, straight).
+std::vector<Verdict> Verdicts(const HydroReport& r);
+
+/// The report's numbers with its verdicts and "pass".
 nlohmann::json ToJson(const HydroReport& r);
 std::string ToMarkdown(const HydroReport& r);
 

@@ -1,0 +1,188 @@
+#include "efish/validation/production_mesh.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "efish/electric/bem2d_model.h"
+#include "efish/model/robot_geometry.h"
+#include "efish/model/scene.h"
+
+namespace efish::validation {
+
+namespace {
+
+// The default scenario's scene (scenarios/default.yaml), with or without its column A.
+Scene DefaultScene(bool with_object) {
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  if (with_object) {
+    SceneObject a;
+    a.name = "A";
+    a.shape = Shape::Circle(Vec2(0.1, -0.12), 0.05);
+    scene.objects.push_back(a);
+  }
+  return scene;
+}
+
+// Richardson on the three finest levels (size ratio 2): order from the ratio of successive
+// differences, then the limit; a non-monotone sequence has no order (NaN) and its finest value
+// as the limit.
+void Extrapolate(Extrapolated& q, std::size_t default_level) {
+  const std::size_t n = q.values.size();
+  const double a = q.values[n - 3], b = q.values[n - 2], c = q.values[n - 1];
+  const double d1 = a - b, d2 = b - c;
+  if (d1 * d2 > 0) {
+    q.order = std::log2(d1 / d2);
+    q.limit = c - d2 / (std::pow(2.0, q.order) - 1.0);
+  } else {
+    q.order = std::numeric_limits<double>::quiet_NaN();
+    q.limit = c;
+  }
+  q.error_at_default = std::abs(q.values[default_level] - q.limit);
+}
+
+// e1..e3 with an object signal |dI/I| of at least 0.5 % at the pose.
+std::vector<int> SignalElectrodes(const ProductionPose& p) {
+  std::vector<int> out;
+  for (int e = 0; e < 3; ++e) {
+    if (std::abs(p.change[e].limit) >= 0.005) out.push_back(e);
+  }
+  return out;
+}
+
+std::string Sci(double v, const char* format = "%.3e") {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+}  // namespace
+
+ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& defaults) {
+  ProductionMeshStudy study;
+  study.defaults = defaults;
+  study.scales =
+      quick ? std::vector<double>{1.0, 0.5, 0.25} : std::vector<double>{2.0, 1.0, 0.5, 0.25};
+  struct Where {
+    const char* name;
+    Pose2 nose;
+  };
+  // Beside e3 (right side) and ahead of the nose, 5 cm of water between skin and column.
+  const std::vector<Where> where = {
+      {"column beside e3 (5 cm gap)", {Vec2(0.165, 0.0), 0.0}},
+      {"column ahead of the nose (5 cm gap)", {Vec2(0.0, -0.12), 0.0}}};
+  const Scene with = DefaultScene(true), without = DefaultScene(false);
+  std::size_t default_level = 0;
+  for (std::size_t k = 0; k < study.scales.size(); ++k) {
+    if (study.scales[k] == 1.0) default_level = k;
+  }
+  for (const Where& w : where) {
+    ProductionPose pose;
+    pose.name = w.name;
+    for (double s : study.scales) {
+      Bem2dModel::Options o;
+      o.meshing.scene_element_m = study.defaults.scene_element_m * s;
+      o.meshing.robot_element_m = study.defaults.robot_element_m * s;
+      o.method = Bem2dModel::Method::kDense;
+      Bem2dModel obj(with, RobotGeometry{}, o), free(without, RobotGeometry{}, o);
+      const RobotPose at{w.nose, {0.0, 0.0}};
+      obj.Check(at);
+      const ElectricSolution a = obj.Solve(at), b = free.Solve(at);
+      pose.elements.push_back(a.elements);
+      for (int e = 0; e < 3; ++e) {
+        pose.current[e].values.push_back(a.currents_A[e]);
+        pose.change[e].values.push_back(a.currents_A[e] / b.currents_A[e] - 1.0);
+      }
+    }
+    for (int e = 0; e < 3; ++e) {
+      Extrapolate(pose.current[e], default_level);
+      Extrapolate(pose.change[e], default_level);
+    }
+    study.poses.push_back(pose);
+  }
+  return study;
+}
+
+std::vector<Verdict> Verdicts(const ProductionMeshStudy& study) {
+  std::vector<Verdict> v;
+  for (const ProductionPose& p : study.poses) {
+    for (int e : SignalElectrodes(p)) {
+      const Extrapolated& q = p.change[e];
+      const std::string at = p.name + ", e" + std::to_string(e + 1) + ": ";
+      v.push_back(Below(at + "dI/I error at the defaults / |dI/I|",
+                        q.error_at_default / std::abs(q.limit), 0.1));
+      v.push_back(Above(at + "observed order of dI/I", q.order, 0.5));
+      v.push_back(Below(at + "observed order of dI/I", q.order, 4.0));
+    }
+  }
+  return v;
+}
+
+nlohmann::json ToJson(const ProductionMeshStudy& study) {
+  auto quantity = [](const Extrapolated& q) {
+    return nlohmann::json{
+        {"values", q.values},
+        {"order", std::isnan(q.order) ? nlohmann::json(nullptr) : nlohmann::json(q.order)},
+        {"limit", q.limit},
+        {"error_at_default", q.error_at_default}};
+  };
+  nlohmann::json poses = nlohmann::json::array();
+  for (const ProductionPose& p : study.poses) {
+    nlohmann::json j{{"name", p.name}, {"elements", p.elements}};
+    for (int e = 0; e < 3; ++e) {
+      const std::string name = "e" + std::to_string(e + 1);
+      j["current_A"][name] = quantity(p.current[e]);
+      j["relative_change"][name] = quantity(p.change[e]);
+    }
+    poses.push_back(j);
+  }
+  nlohmann::json out{{"scene_element_m", study.defaults.scene_element_m},
+                     {"robot_element_m", study.defaults.robot_element_m},
+                     {"scales", study.scales},
+                     {"poses", poses}};
+  const nlohmann::json verdicts = VerdictsJson(Verdicts(study));
+  out["verdicts"] = verdicts["verdicts"];
+  out["pass"] = verdicts["pass"];
+  return out;
+}
+
+std::string ToMarkdown(const ProductionMeshStudy& study) {
+  std::ostringstream os;
+  os << "\n## The production mesh\n\n"
+     << "The default scenario's scene (2 m x 1.5 m tank, insulating column A of 5 cm radius) "
+     << "with the robot straight, dense solves. Element sizes: the defaults (scene "
+     << study.defaults.scene_element_m * 1e3 << " mm, robot "
+     << study.defaults.robot_element_m * 1e3 << " mm) times the scale. Each quantity is "
+     << "extrapolated (Richardson) from the three finest levels; the error is that of the "
+     << "default sizes. dI/I = I(with A) / I(without A) - 1.\n";
+  for (const ProductionPose& p : study.poses) {
+    os << "\n### " << p.name << "\n\n| quantity |";
+    for (std::size_t k = 0; k < study.scales.size(); ++k)
+      os << " x" << study.scales[k] << " (" << p.elements[k] << ") |";
+    os << " order | extrapolated | error at the defaults |\n|---|";
+    for (std::size_t k = 0; k < study.scales.size(); ++k) os << "---|";
+    os << "---|---|---|\n";
+    for (int e = 0; e < 3; ++e) {
+      const Extrapolated& q = p.current[e];
+      os << "| I" << e + 1 << " [A] |";
+      for (double v : q.values) os << " " << Sci(v, "%.6e") << " |";
+      os << " " << (std::isnan(q.order) ? "-" : Sci(q.order, "%.2f")) << " | "
+         << Sci(q.limit, "%.6e") << " | " << Sci(q.error_at_default / std::abs(q.limit), "%.1e")
+         << " (relative) |\n";
+    }
+    for (int e = 0; e < 3; ++e) {
+      const Extrapolated& q = p.change[e];
+      os << "| dI" << e + 1 << "/I" << e + 1 << " [%] |";
+      for (double v : q.values) os << " " << Sci(100 * v, "%.4f") << " |";
+      os << " " << (std::isnan(q.order) ? "-" : Sci(q.order, "%.2f")) << " | "
+         << Sci(100 * q.limit, "%.4f") << " | " << Sci(100 * q.error_at_default, "%.1e")
+         << " points |\n";
+    }
+  }
+  os << VerdictsMarkdown(Verdicts(study));
+  return os.str();
+}
+
+}  // namespace efish::validation
