@@ -123,6 +123,31 @@ TEST(Hydro, TetheredThrustTendsToLighthill) {
   EXPECT_LT(l.back().relative_error, 0.05);
 }
 
+// Towed at U / c = 0.3, 0.6, 0.9: the model's mean thrust and joint power tend to Lighthill's
+// elongated-body formulas on the same tail motion as the amplitude falls (second order), and so
+// its Froude efficiency. Dropping the tail term's lateral part -m u w (invisible at U = 0) makes
+// the thrust 15-53 % off and the power 100 % (docs/hydro.md).
+TEST(Hydro, TowedWaveTendsToLighthillsThrustAndEfficiency) {
+  const auto& towed = Report().towed;
+  ASSERT_EQ(towed.size(), 9u);
+  for (double slip : {0.3, 0.6, 0.9}) {
+    std::vector<validation::TowedPoint> at;
+    for (const auto& t : towed) {
+      if (t.slip == slip) at.push_back(t);
+    }
+    ASSERT_EQ(at.size(), 3u) << slip;
+    for (std::size_t i = 1; i < at.size(); ++i) {
+      EXPECT_LT(at[i].amplitude_m, at[i - 1].amplitude_m);
+      EXPECT_LT(at[i].thrust_error, 0.35 * at[i - 1].thrust_error) << slip;  // ~1/4 per halving
+      EXPECT_LT(at[i].power_error, 0.35 * at[i - 1].power_error) << slip;
+    }
+    EXPECT_GT(at.back().thrust_N, 0.0) << slip;
+    EXPECT_LT(at.back().thrust_error, 2e-3) << slip;
+    EXPECT_LT(at.back().power_error, 5e-3) << slip;
+    EXPECT_NEAR(at.back().efficiency, at.back().lighthill_efficiency, 3e-3) << slip;
+  }
+}
+
 TEST(Hydro, MirroredGaitMirrorsTheTrajectory) {
   EXPECT_LT(Report().mirror_error, 1e-9);
 }

@@ -1,6 +1,7 @@
 #include "efish/validation/hydro_checks.h"
 
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <random>
 #include <sstream>
@@ -15,6 +16,12 @@ namespace efish::validation {
 using dyn::Vec6;
 
 namespace {
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 dyn::ForceModel FluidForces(const hydro::Fluid& fluid) {
   return [&fluid](double, const dyn::State&, const dyn::Data& data, Eigen::VectorXd&,
@@ -240,6 +247,42 @@ HydroReport CheckHydro(const HydroOptions& options) {
       const double Htail = 0.5 * (ymax - ymin);
       const double lighthill = 0.25 * fluid.LateralAddedMass(height / 2) * w * w * Htail * Htail;
       r.lighthill.push_back({Htail, thrust, lighthill, std::abs(thrust - lighthill) / lighthill});
+      // Towed at U = slip x c (c = w / k): the model's thrust and joint power against
+      // Lighthill's formulas on the tail's own motion (velocity by central differences).
+      if (Hrel > 0.05) continue;
+      const double c = w / kw, mt = fluid.LateralAddedMass(height / 2);
+      for (double slip : {0.3, 0.6, 0.9}) {
+        const double U = slip * c;
+        Vec6 v0 = Vec6::Zero();
+        v0(3) = U;
+        double T = 0, P = 0, TL = 0, PL = 0, hmin = 1e9, hmax = -1e9;
+        auto tail = [&](double t, Vec3& p, Vec3& normal) {
+          dyn::TowForces(model, nullptr, traj, t, v0, s, data);  // the kinematics at t
+          Mat3 R;
+          dyn::BodyPose(s, data, N - 1, R, p);
+          p += R * Vec3(-ell, 0, 0) + Vec3(U * t, 0, 0);  // the head moves at U along x
+          normal = R.col(1);
+        };
+        for (int j = 0; j < samples; ++j) {
+          const double t = j / (nu * samples), dt = 1e-6;
+          Vec3 pa, pb, p, n;
+          tail(t - dt, pa, n);
+          tail(t + dt, pb, n);
+          tail(t, p, n);
+          const Vec3 v = (pb - pa) / (2 * dt);
+          const double wn = v.dot(n), ht = v.y();
+          TL += mt * (wn * ht - 0.5 * wn * wn) / samples;
+          PL += mt * U * wn * ht / samples;
+          hmin = std::min(hmin, p.y());
+          hmax = std::max(hmax, p.y());
+          const Eigen::VectorXd F = dyn::TowForces(model, FluidForces(fluid), traj, t, v0, s, data);
+          T += -F(3) / samples;
+          P += F.tail(N - 1).dot(s.qd) / samples;
+        }
+        r.towed.push_back({slip, 0.5 * (hmax - hmin), T, TL, P, PL, T * U / P, TL * U / PL,
+                           0.5 * (1 + slip), std::abs(T - TL) / std::abs(TL),
+                           std::abs(P - PL) / std::abs(PL)});
+      }
     }
   }
   // 4. Mirror symmetry: (alpha, A) and (-alpha, -A) give mirror-image trajectories.
@@ -295,6 +338,30 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
   }
   if (!l.empty())
     v.push_back(Below("Lighthill: smallest amplitude's error", l.back().relative_error, 0.05));
+  // Towed at U > 0: per U / c, thrust and power errors falling with the amplitude, under 1 % at
+  // the smallest.
+  for (double slip : {0.3, 0.6, 0.9}) {
+    const TowedPoint* previous = nullptr;
+    int points = 0;
+    for (const TowedPoint& t : r.towed) {
+      if (t.slip != slip) continue;
+      ++points;
+      const std::string at =
+          "towed U/c = " + Number(slip) + ", H = " + Number(t.amplitude_m) + " m: ";
+      if (previous) {
+        v.push_back(Below(at + "thrust error", t.thrust_error, previous->thrust_error));
+        v.push_back(Below(at + "power error", t.power_error, previous->power_error));
+      }
+      previous = &t;
+    }
+    v.push_back(Above("towed U/c = " + Number(slip) + ": amplitudes", points, 2.0));
+    if (previous) {
+      v.push_back(Below("towed U/c = " + Number(slip) + ": smallest amplitude's thrust error",
+                        previous->thrust_error, 0.01));
+      v.push_back(Below("towed U/c = " + Number(slip) + ": smallest amplitude's power error",
+                        previous->power_error, 0.01));
+    }
+  }
   const SwimPoint& p = r.paper_gait;
   v.push_back(Above("paper gait: speed [m/s]", p.speed_m_s, 0.05));
   v.push_back(Below("paper gait: speed [m/s]", p.speed_m_s, 0.25));
@@ -318,6 +385,20 @@ nlohmann::json ToJson(const HydroReport& r) {
                               {"thrust_N", p.thrust_N},
                               {"lighthill_N", p.lighthill_N},
                               {"relative_error", p.relative_error}});
+  }
+  j["towed"] = nlohmann::json::array();
+  for (const auto& p : r.towed) {
+    j["towed"].push_back({{"slip", p.slip},
+                          {"amplitude_m", p.amplitude_m},
+                          {"thrust_N", p.thrust_N},
+                          {"lighthill_thrust_N", p.lighthill_thrust_N},
+                          {"power_W", p.power_W},
+                          {"lighthill_power_W", p.lighthill_power_W},
+                          {"efficiency", p.efficiency},
+                          {"lighthill_efficiency", p.lighthill_efficiency},
+                          {"wave_efficiency", p.wave_efficiency},
+                          {"thrust_error", p.thrust_error},
+                          {"power_error", p.power_error}});
   }
   j["mirror_error"] = r.mirror_error;
   j["paper_gait"] = SwimJson(r.paper_gait);
@@ -346,6 +427,18 @@ std::string ToMarkdown(const HydroReport& r) {
   for (const auto& p : r.lighthill) {
     os << "| " << p.amplitude_m << " | " << p.amplitude_m / 0.4 << " | " << p.thrust_N << " | "
        << p.lighthill_N << " | " << p.relative_error << " |\n";
+  }
+  os << "\n## Towed at U > 0 vs Lighthill's elongated-body formulas (same body, c = 0.4 m/s)\n\n"
+     << "Lighthill's thrust m <w h_t - w^2/2> and power m U <w h_t> are evaluated on the model's "
+        "own tail motion; the efficiency of a pure travelling wave is (1 + U/c) / 2.\n\n"
+     << "| U/c | tail amplitude [m] | thrust [N] | Lighthill [N] | error | power [W] | "
+        "Lighthill [W] | error | efficiency | Lighthill | (1 + U/c)/2, constant amplitude |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& p : r.towed) {
+    os << "| " << p.slip << " | " << p.amplitude_m << " | " << p.thrust_N << " | "
+       << p.lighthill_thrust_N << " | " << p.thrust_error << " | " << p.power_W << " | "
+       << p.lighthill_power_W << " | " << p.power_error << " | " << p.efficiency << " | "
+       << p.lighthill_efficiency << " | " << p.wave_efficiency << " |\n";
   }
   auto swim_table = [&](const std::vector<SwimPoint>& v) {
     os << "| nu [Hz] | A [deg] | U [m/s] | U [BL/s] | c [m/s] | U/c | St | periodic change | "

@@ -185,18 +185,24 @@ void PrescribedIntegrator::Step(double t, double dt, State& s) {
 
 Vec6 TetherWrench(const Model& model, const ForceModel& forces, const JointTrajectory& joints,
                   double t, State& s, Data& data) {
+  return TowForces(model, forces, joints, t, Vec6::Zero(), s, data).head<6>();
+}
+
+Eigen::VectorXd TowForces(const Model& model, const ForceModel& forces,
+                          const JointTrajectory& joints, double t, const Vec6& head_velocity,
+                          State& s, Data& data) {
   const int n = model.joints();
   Eigen::VectorXd q(n), qd(n), qdd(n), tau = Eigen::VectorXd::Zero(n);
   joints.at(t, q, qd, qdd);
   s.q = q;
   s.qd = qd;
-  s.v0.setZero();
+  s.v0 = head_velocity;
   Wrenches external(model.bodies.size(), Vec6::Zero());
   if (forces) {
     Kinematics(model, s, data);
     forces(t, s, data, tau, external);
   }
-  return GeneralizedForces(model, s, Vec6::Zero(), qdd, external, data).head<6>();
+  return GeneralizedForces(model, s, Vec6::Zero(), qdd, external, data);
 }
 
 }  // namespace efish::dyn

@@ -17,6 +17,23 @@ struct LighthillPoint {
   double relative_error;
 };
 
+/// A travelling wave towed at a constant speed U > 0 (the same 20-link body), against
+/// Lighthill's elongated-body formulas evaluated on the same tail motion: mean thrust
+/// m <w h_t - w^2 / 2> and mean power m U <w h_t> (w: the tail's velocity normal to it, h_t: its
+/// lateral velocity, m: the added mass per length at the tail).
+struct TowedPoint {
+  double slip;         ///< U / c
+  double amplitude_m;  ///< tail amplitude
+  double thrust_N;     ///< model: cycle-averaged forward force of the fluid
+  double lighthill_thrust_N;
+  double power_W;  ///< model: cycle-averaged joint power
+  double lighthill_power_W;
+  double efficiency;                 ///< model: thrust U / power
+  double lighthill_efficiency;       ///< of Lighthill's thrust and power on the same motion
+  double wave_efficiency;            ///< the travelling-wave closed form (1 + U / c) / 2
+  double thrust_error, power_error;  ///< relative to Lighthill's
+};
+
 struct SwimPoint {
   double frequency_hz, amplitude_deg, wave_number;
   double speed_m_s;          ///< cycle-averaged forward speed in the periodic regime
@@ -33,6 +50,7 @@ struct HydroReport {
   double dalembert_force = 0;  ///< |net force| / (m_n L U^2), steady translation at incidence
   double munk_error = 0;       ///< |moment - Munk| / |Munk|
   std::vector<LighthillPoint> lighthill;
+  std::vector<TowedPoint> towed;  ///< U / c = 0.3, 0.6, 0.9, each at falling amplitudes
   double mirror_error =
       0;                 ///< (alpha, A) vs (-alpha, -A): max |y + y'|, |theta + theta'| over 10 s
   SwimPoint paper_gait;  ///< nu = 0.8 Hz, A = 25 deg, k = 0.5

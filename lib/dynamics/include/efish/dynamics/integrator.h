@@ -96,4 +96,11 @@ class PrescribedIntegrator {
 Vec6 TetherWrench(const Model& model, const ForceModel& forces, const JointTrajectory& joints,
                   double t, State& s, Data& data);
 
+/// The generalised forces (head wrench in head coordinates, then joint torques) that keep the
+/// head at the constant spatial velocity `head_velocity` (head coordinates, angular then linear)
+/// while the joints follow `joints` at time t: a towed body. Zero velocity is the tether.
+Eigen::VectorXd TowForces(const Model& model, const ForceModel& forces,
+                          const JointTrajectory& joints, double t, const Vec6& head_velocity,
+                          State& s, Data& data);
+
 }  // namespace efish::dyn
