@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <random>
 
 #include "efish/dynamics/algorithms.h"
@@ -146,6 +147,25 @@ TEST(Hydro, TowedWaveTendsToLighthillsThrustAndEfficiency) {
     EXPECT_LT(at.back().power_error, 5e-3) << slip;
     EXPECT_NEAR(at.back().efficiency, at.back().lighthill_efficiency, 3e-3) << slip;
   }
+}
+
+// 10 s of PD-driven swimming with the whole fluid model (added mass, tail term, drag): the joints'
+// work = the change of body + added-mass kinetic energy - the work of the explicit fluid wrenches,
+// to the integration's accuracy. With the external wrenches' sign flipped in the forward
+// dynamics (a bug no other hydro check sees: they use the inverse dynamics or no explicit
+// wrench) the run diverges and the residual is NaN.
+TEST(Hydro, PowerBalanceClosesWithTheWholeFluidModel) {
+  const auto& b = Report().power_balance;
+  ASSERT_EQ(b.size(), 3u);
+  for (const auto& p : b) {
+    EXPECT_GT(p.joint_work_J, 0.0) << p.dt_s;  // the joints drive
+    EXPECT_LT(p.fluid_work_J, 0.0) << p.dt_s;  // the tail term and drag take energy out
+    std::printf("dt %.2e: joints %.6f J, fluid %.6f J, dKE %.6f J, residual %.2e\n", p.dt_s,
+                p.joint_work_J, p.fluid_work_J, p.kinetic_energy_change_J, p.residual);
+  }
+  EXPECT_LT(b[0].residual, 1e-3);
+  EXPECT_LT(b[1].residual, 0.1 * b[0].residual);
+  EXPECT_LT(b[2].residual, 1e-6);
 }
 
 TEST(Hydro, MirroredGaitMirrorsTheTrajectory) {

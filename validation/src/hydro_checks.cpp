@@ -154,6 +154,62 @@ HydroReport CheckHydro(const HydroOptions& options) {
     for (int n = 0; n < 10000; ++n) integ.Step(n * 1e-3, 1e-3, s);
     r.energy_drift = std::abs(dyn::KineticEnergy(model, s, data) - e0) / e0;
   }
+  // 1b. Power balance with the whole fluid model over 10 s of PD-driven swimming: the joints'
+  // work equals the change of the body + added-mass kinetic energy plus the work of the explicit
+  // fluid wrenches (tail term and drag, negative: dissipated); the Kirchhoff forces of the added
+  // mass do no net work. Powers integrated by the trapezoid rule at the steps; the joints start
+  // on the gait (no start-up transient). At dt = 2 ms this PD loop is unstable under RK4 (the
+  // fast joint mode), so the balance is taken at 1, 0.5 and 0.25 ms.
+  for (double dt : {1e-3, 5e-4, 2.5e-4}) {
+    dyn::Model model = AmphiBotChain(g, 1000.0);
+    const hydro::Fluid fluid(AmphiBotHydro(g), hydro::Options{});
+    fluid.FoldAddedMass(model);
+    const int n = model.joints();
+    const double w = 2 * kPi * 0.8, A = DegToRad(25.0), kp = 20.0, kd = 0.5;
+    auto torques = [&](double t, const dyn::State& st, Eigen::VectorXd& tau) {
+      for (int i = 0; i < n; ++i) {
+        const double ph = w * t - 2 * kPi * 0.5 * i / n;
+        tau(i) = kp * (A * std::sin(ph) - st.q(i)) + kd * (A * w * std::cos(ph) - st.qd(i));
+      }
+    };
+    dyn::Integrator integ(
+        model,
+        [&](double t, const dyn::State& st, const dyn::Data& data, Eigen::VectorXd& tau,
+            dyn::Wrenches& external) {
+          torques(t, st, tau);
+          fluid.AddWrenches(data, external);
+        },
+        dyn::Scheme::kRK4);
+    dyn::State s = dyn::State::Zero(model);
+    for (int i = 0; i < n; ++i) {  // on the gait at t = 0 (no start-up transient)
+      const double ph = -2 * kPi * 0.5 * i / n;
+      s.q(i) = A * std::sin(ph);
+      s.qd(i) = A * w * std::cos(ph);
+    }
+    dyn::Data data(model);
+    Eigen::VectorXd tau(n);
+    double joint_work = 0, fluid_work = 0, joint_abs = 0, p_joint = 0, p_fluid = 0;
+    auto powers = [&](double t) {
+      torques(t, s, tau);
+      dyn::Kinematics(model, s, data);
+      p_joint = tau.dot(s.qd);
+      p_fluid = fluid.Power(data);
+    };
+    const double e0 = dyn::KineticEnergy(model, s, data);
+    const int steps = static_cast<int>(std::lround(10.0 / dt));
+    powers(0.0);
+    for (int k = 0; k < steps; ++k) {
+      const double pj = p_joint, pf = p_fluid;
+      integ.Step(k * dt, dt, s);
+      powers((k + 1) * dt);
+      joint_work += 0.5 * dt * (pj + p_joint);
+      fluid_work += 0.5 * dt * (pf + p_fluid);
+      joint_abs += 0.5 * dt * (std::abs(pj) + std::abs(p_joint));
+    }
+    const double de = dyn::KineticEnergy(model, s, data) - e0;
+    r.power_balance.push_back(
+        {dt, joint_work, fluid_work, de, std::abs(joint_work + fluid_work - de) / joint_abs});
+  }
   // 2. Steady translation at incidence (rigid, straight), reactive only: d'Alembert and Munk.
   {
     ReactiveBody body(g);
@@ -326,6 +382,14 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
       Below("d'Alembert: net force in steady translation", r.dalembert_force, 1e-12),
       Below("Munk moment, relative", r.munk_error, 1e-8),
       Below("mirrored gait mismatch", r.mirror_error, 1e-9)};
+  // The power balance closes at the integration's accuracy: second order in dt (the trapezoid).
+  v.push_back(Above("power balance: runs", static_cast<double>(r.power_balance.size()), 1.0));
+  if (r.power_balance.size() == 3) {
+    v.push_back(Below("power balance residual at dt = 1 ms", r.power_balance[0].residual, 1e-3));
+    v.push_back(Below("power balance residual at dt = 0.5 ms", r.power_balance[1].residual,
+                      0.1 * r.power_balance[0].residual));
+    v.push_back(Below("power balance residual at dt = 0.25 ms", r.power_balance[2].residual, 1e-6));
+  }
   const auto& l = r.lighthill;
   v.push_back(Above("Lighthill: tethered amplitudes", static_cast<double>(l.size()), 2.0));
   for (std::size_t i = 0; i < l.size(); ++i) {
@@ -400,6 +464,14 @@ nlohmann::json ToJson(const HydroReport& r) {
                           {"thrust_error", p.thrust_error},
                           {"power_error", p.power_error}});
   }
+  j["power_balance"] = nlohmann::json::array();
+  for (const auto& p : r.power_balance) {
+    j["power_balance"].push_back({{"dt_s", p.dt_s},
+                                  {"joint_work_J", p.joint_work_J},
+                                  {"fluid_work_J", p.fluid_work_J},
+                                  {"kinetic_energy_change_J", p.kinetic_energy_change_J},
+                                  {"residual", p.residual}});
+  }
   j["mirror_error"] = r.mirror_error;
   j["paper_gait"] = SwimJson(r.paper_gait);
   j["speed_vs_frequency"] = nlohmann::json::array();
@@ -420,7 +492,17 @@ std::string ToMarkdown(const HydroReport& r) {
      << " |\n"
      << "| same: moment vs Munk moment, relative | < 1e-8 | " << r.munk_error << " |\n"
      << "| (alpha, A) vs (-alpha, -A), 10 s: max mirror mismatch | < 1e-9 | " << r.mirror_error
-     << " |\n\n"
+     << " |\n";
+  for (const auto& p : r.power_balance) {
+    os << "| full fluid, PD gait, 10 s at dt = " << p.dt_s * 1e3
+       << " ms: |joint work + fluid work - dKE| / int |P_joint| (joints " << p.joint_work_J
+       << " J, fluid " << p.fluid_work_J << " J, dKE " << p.kinetic_energy_change_J << " J) | "
+       << (p.dt_s > 0.9e-3   ? "< 1e-3"
+           : p.dt_s > 0.4e-3 ? "< 0.1 x the 1 ms one"
+                             : "< 1e-6")
+       << " | " << p.residual << " |\n";
+  }
+  os << "\n"
      << "## Tethered travelling wave vs Lighthill (20-link body, L = 0.4 m, 1 Hz, one wave)\n\n"
      << "| tail amplitude H [m] | H/L | thrust [N] | 1/4 m w^2 H^2 [N] | relative error "
         "|\n|---|---|---|---|---|\n";

@@ -34,6 +34,15 @@ struct TowedPoint {
   double thrust_error, power_error;  ///< relative to Lighthill's
 };
 
+/// The power balance of 10 s of PD-driven swimming with the whole fluid model.
+struct PowerBalance {
+  double dt_s;
+  double joint_work_J;             ///< int tau . qd dt
+  double fluid_work_J;             ///< int of the explicit fluid wrenches' power (tail, drag)
+  double kinetic_energy_change_J;  ///< body + added mass
+  double residual;                 ///< |joint + fluid - dKE| / int |tau . qd| dt
+};
+
 struct SwimPoint {
   double frequency_hz, amplitude_deg, wave_number;
   double speed_m_s;          ///< cycle-averaged forward speed in the periodic regime
@@ -50,7 +59,9 @@ struct HydroReport {
   double dalembert_force = 0;  ///< |net force| / (m_n L U^2), steady translation at incidence
   double munk_error = 0;       ///< |moment - Munk| / |Munk|
   std::vector<LighthillPoint> lighthill;
-  std::vector<TowedPoint> towed;  ///< U / c = 0.3, 0.6, 0.9, each at falling amplitudes
+  std::vector<TowedPoint> towed;
+  std::vector<PowerBalance> power_balance;  ///< at dt = 1, 0.5 and 0.25 ms  ///< U / c = 0.3, 0.6, 0.9,
+                                            ///< each at falling amplitudes
   double mirror_error =
       0;                 ///< (alpha, A) vs (-alpha, -A): max |y + y'|, |theta + theta'| over 10 s
   SwimPoint paper_gait;  ///< nu = 0.8 Hz, A = 25 deg, k = 0.5
