@@ -168,6 +168,23 @@ TEST(Hydro, PowerBalanceClosesWithTheWholeFluidModel) {
   EXPECT_LT(b[2].residual, 1e-6);
 }
 
+// Independent of the Kirchhoff closed forms: the rigid body accelerated from rest needs the
+// textbook mass + added mass (rho pi b^2 per length sideways, none forward), and in yaw the
+// strip integral rho pi b^2 L^3 / 3, reached at second order in the slice length. Flipping the
+// sign of the slices' force-moment coupling in the added inertia breaks the yaw row.
+TEST(Hydro, PrescribedAccelerationNeedsTheTextbookAddedMass) {
+  std::vector<double> yaw;
+  for (int n : {8, 16, 32}) {
+    const validation::PrescribedAccelerationErrors e = validation::PrescribedAcceleration(n);
+    EXPECT_LT(e.lateral, 1e-12) << n;
+    EXPECT_LT(e.axial, 1e-12) << n;
+    yaw.push_back(e.yaw);
+    std::printf("%d slices per module: yaw moment error %.3e\n", n, e.yaw);
+  }
+  EXPECT_LT(yaw[0], 1e-3);
+  for (std::size_t i = 0; i + 1 < yaw.size(); ++i) EXPECT_GT(std::log2(yaw[i] / yaw[i + 1]), 1.9);
+}
+
 TEST(Hydro, MirroredGaitMirrorsTheTrajectory) {
   EXPECT_LT(Report().mirror_error, 1e-9);
 }

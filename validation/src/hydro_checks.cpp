@@ -134,6 +134,38 @@ SwimPoint Swim(double nu, double A_deg, double k, double duration) {
   return p;
 }
 
+PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
+  // The straight AmphiBot held rigid (no joint acceleration), from rest, reactive fluid: the
+  // head wrench the chain needs (folded added mass, inverse dynamics) against the textbook: the
+  // boxes' mass and yaw inertia about the nose plus the strip theory's added mass rho pi b^2 per
+  // length (b: half the height) over the whole length, and none along the body.
+  const RobotGeometry g;
+  dyn::Model model = AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(AmphiBotHydro(g, slices_per_module), ReactiveBody::ReactiveOnly());
+  fluid.FoldAddedMass(model);
+  dyn::Data data(model);
+  const dyn::State s = dyn::State::Zero(model);
+  const double rho = 1000.0, b = 0.5 * g.height_m, L = g.length_m, H = g.height_m;
+  const double ma = rho * kPi * b * b;  // per length
+  const double m_box = rho * g.fin_start_m * g.width_m * H;
+  const double m_fin = rho * (L - g.fin_start_m) * g.fin_thickness_m * H;
+  const double s0 = g.fin_start_m, t = g.fin_thickness_m;
+  const double izz = m_box * (s0 * s0 / 3 + g.width_m * g.width_m / 12) +
+                     m_fin * ((L * L * L - s0 * s0 * s0) / (3 * (L - s0)) + t * t / 12);
+  auto head_wrench = [&](int axis) {
+    Vec6 a0 = Vec6::Zero();
+    a0(axis) = 1.0;  // 1 rad/s^2 or 1 m/s^2
+    return dyn::GeneralizedForces(model, s, a0, Eigen::VectorXd::Zero(model.joints()), {}, data)
+        .head<6>()
+        .eval();
+  };
+  PrescribedAccelerationErrors e;
+  e.lateral = std::abs(head_wrench(4)(4) - (m_box + m_fin + ma * L)) / (ma * L);
+  e.axial = std::abs(head_wrench(3)(3) - (m_box + m_fin)) / (ma * L);
+  e.yaw = std::abs(head_wrench(2)(2) - (izz + ma * L * L * L / 3)) / (ma * L * L * L / 3);
+  return e;
+}
+
 HydroReport CheckHydro(const HydroOptions& options) {
   HydroReport r;
   const RobotGeometry g;
@@ -227,6 +259,13 @@ HydroReport CheckHydro(const HydroOptions& options) {
     const double munk = -mn * g.length_m * U * U * std::sin(alpha) * std::cos(alpha);
     r.dalembert_force = need.segment<3>(3).norm() / (mn * g.length_m * U * U);
     r.munk_error = std::abs(-need(2) - munk) / std::abs(munk);
+  }
+  // 2b. Prescribed acceleration from rest against the textbook added mass.
+  {
+    const PrescribedAccelerationErrors e = PrescribedAcceleration();
+    r.added_lateral_error = e.lateral;
+    r.added_axial_error = e.axial;
+    r.added_yaw_error = e.yaw;
   }
   // 3. Tethered small-amplitude travelling wave on a 20-link body: Lighthill's thrust.
   {
@@ -381,7 +420,11 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
       Below("reactive-only energy drift 10 s", r.energy_drift, 1e-8),
       Below("d'Alembert: net force in steady translation", r.dalembert_force, 1e-12),
       Below("Munk moment, relative", r.munk_error, 1e-8),
-      Below("mirrored gait mismatch", r.mirror_error, 1e-9)};
+      Below("mirrored gait mismatch", r.mirror_error, 1e-9),
+      Below("prescribed lateral acceleration: force vs textbook added mass", r.added_lateral_error,
+            1e-9),
+      Below("prescribed axial acceleration: no added mass", r.added_axial_error, 1e-9),
+      Below("prescribed yaw acceleration: moment vs textbook", r.added_yaw_error, 1e-3)};
   // The power balance closes at the integration's accuracy: second order in dt (the trapezoid).
   v.push_back(Above("power balance: runs", static_cast<double>(r.power_balance.size()), 1.0));
   if (r.power_balance.size() == 3) {
@@ -472,6 +515,9 @@ nlohmann::json ToJson(const HydroReport& r) {
                                   {"kinetic_energy_change_J", p.kinetic_energy_change_J},
                                   {"residual", p.residual}});
   }
+  j["added_mass_prescribed_acceleration"] = {{"lateral_error", r.added_lateral_error},
+                                             {"axial_error", r.added_axial_error},
+                                             {"yaw_error", r.added_yaw_error}};
   j["mirror_error"] = r.mirror_error;
   j["paper_gait"] = SwimJson(r.paper_gait);
   j["speed_vs_frequency"] = nlohmann::json::array();
@@ -493,6 +539,13 @@ std::string ToMarkdown(const HydroReport& r) {
      << "| same: moment vs Munk moment, relative | < 1e-8 | " << r.munk_error << " |\n"
      << "| (alpha, A) vs (-alpha, -A), 10 s: max mirror mismatch | < 1e-9 | " << r.mirror_error
      << " |\n";
+  os << "| rigid body from rest, 1 m/s^2 sideways: force vs (M + rho pi b^2 L) a, relative to the "
+        "added part | < 1e-9 | "
+     << r.added_lateral_error << " |\n"
+     << "| same forward: force vs M a (no added mass along the body) | < 1e-9 | "
+     << r.added_axial_error << " |\n"
+     << "| same, 1 rad/s^2 about the nose: moment vs (I + rho pi b^2 L^3 / 3) alpha | < 1e-3 | "
+     << r.added_yaw_error << " |\n";
   for (const auto& p : r.power_balance) {
     os << "| full fluid, PD gait, 10 s at dt = " << p.dt_s * 1e3
        << " ms: |joint work + fluid work - dKE| / int |P_joint| (joints " << p.joint_work_J

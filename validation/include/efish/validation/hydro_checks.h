@@ -58,10 +58,13 @@ struct HydroReport {
   double energy_drift = 0;     ///< reactive only, no tail term, no torques: body + added KE, 10 s
   double dalembert_force = 0;  ///< |net force| / (m_n L U^2), steady translation at incidence
   double munk_error = 0;       ///< |moment - Munk| / |Munk|
+  /// Prescribed acceleration from rest of the rigid straight body: the chain's force / moment
+  /// against the textbook mass + added mass, relative to the added part.
+  double added_lateral_error = 0, added_axial_error = 0, added_yaw_error = 0;
   std::vector<LighthillPoint> lighthill;
   std::vector<TowedPoint> towed;
-  std::vector<PowerBalance> power_balance;  ///< at dt = 1, 0.5 and 0.25 ms  ///< U / c = 0.3, 0.6, 0.9,
-                                            ///< each at falling amplitudes
+  std::vector<PowerBalance> power_balance;  ///< at dt = 1, 0.5 and 0.25 ms  ///< U / c = 0.3, 0.6,
+                                            ///< 0.9, each at falling amplitudes
   double mirror_error =
       0;                 ///< (alpha, A) vs (-alpha, -A): max |y + y'|, |theta + theta'| over 10 s
   SwimPoint paper_gait;  ///< nu = 0.8 Hz, A = 25 deg, k = 0.5
@@ -73,6 +76,14 @@ struct HydroOptions {
 };
 
 HydroReport CheckHydro(const HydroOptions& options = {});
+
+/// The straight AmphiBot held rigid and accelerated from rest (sideways, forward, in yaw about
+/// the nose) through the chain with the fluid's added mass folded in, against the textbook mass
+/// + added mass rho pi b^2 per length: errors relative to the added part.
+struct PrescribedAccelerationErrors {
+  double lateral = 0, axial = 0, yaw = 0;
+};
+PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module = 8);
 
 /// Free swimming from rest with prescribed joints for `duration` seconds (RK4, dt = 1 ms).
 SwimPoint Swim(double frequency_hz, double amplitude_deg, double wave_number, double duration_s);
