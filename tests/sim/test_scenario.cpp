@@ -1,4 +1,3 @@
-#include "efish/sim/mapping.h"
 #include "efish/sim/scenario.h"
 
 #include <gtest/gtest.h>
@@ -6,6 +5,7 @@
 #include <algorithm>
 
 #include "efish/core/error.h"
+#include "efish/sim/mapping.h"
 
 namespace efish {
 namespace {
@@ -234,6 +234,26 @@ TEST(Scenario, OverridesReachListElements) {
   EXPECT_NE(error("robot.gait.frequency_hz=  ").find("the value is empty"), std::string::npos);
   EXPECT_NE(error("objects[0].name.x=1").find("'objects[0].name' is not a map of keys"),
             std::string::npos);
+}
+
+// RK4 follows the joints' PD loop only for dt below 2 / its fastest rate (1716 /s with the
+// default gains in water: 1.17 ms). 2 ms is refused naming the gains and the limit; a softer kd
+// moves the limit up, 1 ms passes.
+TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
+  const std::string base = "schema_version: 1\n";
+  const std::string e = ErrorOf(base, {"simulation.dt_s=0.002", "electric.rate_hz=10"});
+  EXPECT_NE(e.find("scenario.yaml: --set simulation.dt_s=0.002: simulation.dt_s: 0.002 s is too "
+                   "long for the joints' PD loop (control.kp 20, kd 0.5): its fastest mode "
+                   "decays at 1716"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("dt_s <= 2 / rate = 0.0011"), std::string::npos) << e;
+  EXPECT_NO_THROW(ParseScenario(
+      base, "s.yaml", {"simulation.dt_s=0.002", "electric.rate_hz=10", "control.kd=0.1"}));
+  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"simulation.dt_s=0.001"}));
+  // The same rule holds whatever the scenario's robot: a heavier fin (thicker) is slower.
+  EXPECT_GT(JointLoopRate(ParseScenario(base, "s.yaml")),
+            JointLoopRate(ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
 }
 
 TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "efish/core/error.h"
@@ -41,6 +43,48 @@ TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
     if (t.at(k, 0) > 4.0) qmax = std::max(qmax, std::abs(t.at(k, q1)));
   }
   EXPECT_NEAR(qmax, 25.0, 3.0);  // the PD tracks the 25 deg gait within a few degrees
+}
+
+// The time-step study of the coupled swim (docs/simulator.md): the open-loop nose path over 5 s
+// at dt = 1, 0.5, 0.25 and 0.125 ms. Successive differences fall at order 1 or more (measured
+// 3.13, then 1.12: the CPG's set points are held over each step, a first-order error), and the
+// 1 ms path is
+// within 0.5 mm of the finest. dt = 2 ms, where RK4 cannot follow the PD loop's fast mode (1716 /s)
+// and the robot swam backwards out of the tank, is refused by the scenario
+// (Scenario.TimeStepsThePdLoopCannotFollowAreRefused).
+TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
+  std::vector<std::vector<Vec2>> paths;
+  for (double dt : {1e-3, 5e-4, 2.5e-4, 1.25e-4}) {
+    Scenario s = ParseScenario(
+        "schema_version: 1\ncontrol: {mode: open_loop, correction: false}\n"
+        "simulation: {duration_s: 5.0}\nelectric: {element_size_m: 0.03, "
+        "robot_element_size_m: 0.008}\n",
+        "t.yaml", {"simulation.dt_s=" + std::to_string(dt)});
+    const SimulationResult r = Simulator(s).Run();
+    ASSERT_EQ(r.end_reason, "time limit") << dt;
+    const std::size_t x = Col(r.series, "x_m"), y = Col(r.series, "y_m");
+    std::vector<Vec2> path;
+    for (std::size_t k = 0; k < r.series.rows(); ++k)
+      path.push_back(Vec2(r.series.at(k, x), r.series.at(k, y)));
+    if (!paths.empty()) {
+      ASSERT_EQ(path.size(), paths.back().size());
+    }
+    paths.push_back(path);
+  }
+  auto distance = [](const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, (a[k] - b[k]).norm());
+    return d;
+  };
+  std::vector<double> diff;
+  for (std::size_t i = 0; i + 1 < paths.size(); ++i)
+    diff.push_back(distance(paths[i], paths[i + 1]));
+  for (std::size_t i = 0; i + 1 < diff.size(); ++i) {
+    std::printf("dt halving %zu: nose path difference %.3e m, then %.3e m (order %.2f)\n", i,
+                diff[i], diff[i + 1], std::log2(diff[i] / diff[i + 1]));
+    EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 1.0 - 0.1) << i;  // expected order 1
+  }
+  EXPECT_LT(distance(paths.front(), paths.back()), 5e-4);
 }
 
 TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {

@@ -1,9 +1,16 @@
 #include "efish/sim/mapping.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+
 #include "efish/core/error.h"
+#include "efish/dynamics/algorithms.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/electric/bem3d_model.h"
 #include "efish/electric/mesh_body.h"
+#include "efish/hydro/fluid.h"
+#include "efish/model/amphibot.h"
 
 namespace efish {
 
@@ -142,6 +149,33 @@ FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
   fo.conductivity_S_m = sc.water.conductivity_S_m;
   fo.eta_m = sc.electric.eta_m;
   return fo;
+}
+
+double JointLoopRate(const Scenario& s) {
+  const RobotGeometry g = RobotGeometryOf(s);
+  dyn::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  hydro::Options ho = s.hydro;
+  ho.density = s.water.density_kg_m3;
+  hydro::Fluid(AmphiBotHydro(g), ho).FoldAddedMass(model);
+  dyn::State st = dyn::State::Zero(model);
+  st.q << DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1]);
+  dyn::Data data(model);
+  const Eigen::MatrixXd H = dyn::MassMatrix(model, st, data);
+  const int n = model.joints();
+  // The joints' effective inertia with the head free: the Schur complement of the head block.
+  const Eigen::MatrixXd Hq0 = H.bottomLeftCorner(n, 6);
+  const Eigen::MatrixXd M =
+      H.bottomRightCorner(n, n) - Hq0 * H.topLeftCorner(6, 6).lu().solve(Hq0.transpose());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n).setIdentity();
+  const Eigen::MatrixXd Minv = M.inverse();
+  A.bottomLeftCorner(n, n) = -s.control.pd.kp * Minv;
+  A.bottomRightCorner(n, n) = -s.control.pd.kd * Minv;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(A, /*computeEigenvectors=*/false);
+  double rate = 0.0;
+  for (Eigen::Index k = 0; k < eigen.eigenvalues().size(); ++k)
+    rate = std::max(rate, std::abs(eigen.eigenvalues()(k)));
+  return rate;
 }
 
 }  // namespace efish

@@ -234,6 +234,21 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   } catch (const InputError& e) {
     r.Fail("robot", e.what(), none);  // body and electrodes together
   }
+  // The time step against the joints' PD loop: RK4 on its fast mode (kd over the joints'
+  // inertia with the added mass) is stable below dt = 2.785 / rate and accurate below about
+  // 2 / rate (docs/simulator.md: the time-step study).
+  if (s.robot.present) {
+    const double rate = JointLoopRate(s), dt = s.simulation.dt_s;
+    if (dt * rate > 2.0) {
+      r.Fail("simulation.dt_s",
+             Num(dt) + " s is too long for the joints' PD loop (control.kp " +
+                 Num(s.control.pd.kp) + ", kd " + Num(s.control.pd.kd) +
+                 "): its fastest mode decays at " + Num(rate) +
+                 " /s, and RK4 follows it only for dt_s <= 2 / rate = " + Num(2.0 / rate) +
+                 " s; lower dt_s (or kd)",
+             none);
+    }
+  }
 }
 
 }  // namespace

@@ -31,6 +31,12 @@ std::array<double, 2> StartJointsOf(const Scenario& scenario);
 
 control::GaitCommand CommandOf(const GaitOptions& gait);
 
+/// The fastest decay rate [1/s] of the joints' PD loop (control.kp, control.kd) linearised at
+/// the start joints, the head free, the fluid's added mass folded in (docs/simulator.md): the
+/// largest |eigenvalue| of the joints' effective inertia against the PD stiffness and damping.
+/// RK4 is stable for dt below 2.785 / rate; the scenario accepts dt up to 2 / rate.
+double JointLoopRate(const Scenario& scenario);
+
 /// The robot's axis height above the floor for the 3-D model [m].
 double AxisHeightOf(const Scenario& scenario);
 
