@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "efish/core/error.h"
 
@@ -38,8 +40,39 @@ TEST(Solver, AnnulusCurrentMatchesTheClosedForm) {
   EXPECT_LT(std::abs(ConservationResidual(m, s, 0.04, 1.0)), 1e-3 * exact);
 }
 
+// The degenerate scale itself: the annulus of radii 0.25 and 1 between electrodes at 0 and 1 V,
+// whose outer circle has logarithmic capacity 1 in the unit used. The exact current is
+// I = 2 pi gamma / ln 4 through both. With the plain ln(1/r) kernel the single layer of the
+// outer circle's constant density vanishes on it, so that component of the flux is
+// undetermined: the inner current stays right, the outer one is 20 % off at every mesh and the
+// currents do not conserve. With ln(ell/r) (ell = the mesh diameter) both converge at second
+// order.
+TEST(Solver, DegenerateScaleAnnulusIsSolvedWhereThePlainKernelFails) {
+  const double exact = 2 * kPi * 0.04 / std::log(4.0);
+  std::vector<double> inner, outer;
+  for (int n : {32, 64, 128}) {
+    const Mesh m = Annulus(0.25, 1.0, n);
+    const auto I = ElectrodeCurrents(m, SolveDense(m), 0.04, 1.0);
+    inner.push_back(std::abs(I[0] / exact - 1));
+    outer.push_back(std::abs(-I[1] / exact - 1));
+    SolveOptions plain;
+    plain.log_scale = 0.0;  // ln(ell) = 0: the textbook ln(1/r)
+    const Solution p = SolveDense(m, plain);
+    const auto Ip = ElectrodeCurrents(m, p, 0.04, 1.0);
+    std::printf("n %3d: outer current error %.2e with ln(ell/r), %.2e with ln(1/r)\n", n,
+                outer.back(), std::abs(-Ip[1] / exact - 1));
+    EXPECT_GT(std::abs(-Ip[1] / exact - 1), 0.1) << n;
+    EXPECT_GT(std::abs(ConservationResidual(m, p, 0.04, 1.0)), 0.1 * exact) << n;
+  }
+  for (int i = 0; i + 1 < 3; ++i) {
+    EXPECT_GT(std::log2(inner[i] / inner[i + 1]), 1.9) << i;
+    EXPECT_GT(std::log2(outer[i] / outer[i + 1]), 1.9) << i;
+  }
+}
+
 TEST(Solver, CurrentsAreIndependentOfTheLengthUnit) {
-  // Metres and millimetres; the sizes straddle the degenerate scale of the textbook kernel.
+  // Metres and millimetres: with ell = the mesh diameter they are the same discrete problem (the
+  // kernel's scaling; the degenerate scale itself is checked above).
   for (double b : {0.4, 1.7 / 2, 2.5}) {
     const Mesh m = Annulus(0.1, b, 64, 1.0), mm = Annulus(0.1, b, 64, 1000.0);
     const auto I = ElectrodeCurrents(m, SolveDense(m), 0.04, 1.0);
