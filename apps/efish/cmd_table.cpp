@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -29,7 +30,8 @@ void AddTable(CLI::App& app) {
   cmd->add_option(
       "--scenario", args->scenario,
       "Take the gait (A, nu, k), water conductivity, eta and robot mesh size from a scenario");
-  cmd->add_option("--alphas", args->alphas, "alpha grid in degrees: first:last:count")
+  cmd->add_option("--alphas", args->alphas,
+                  "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90)")
       ->capture_default_str();
   cmd->add_option("--samples", args->samples, "Samples per undulation period (even)")
       ->capture_default_str();
@@ -42,11 +44,13 @@ void AddTable(CLI::App& app) {
     int n;
     char c1, c2;
     std::istringstream in(args->alphas);
-    if (!(in >> lo >> c1 >> hi >> c2 >> n) || c1 != ':' || c2 != ':' || n < 1 ||
-        (n > 1 && !(hi > lo)) || n > 1000) {
-      throw InputError("--alphas " + args->alphas +
-                       ": expected first:last:count with last > first");
-    }
+    const std::string flag = "--alphas " + args->alphas + ": ";
+    if (!(in >> lo >> c1 >> hi >> c2 >> n) || c1 != ':' || c2 != ':' || !(in >> std::ws).eof())
+      throw InputError(flag + "expected first:last:count (degrees, degrees, a whole number)");
+    if (n < 1 || n > 1000) throw InputError(flag + "the count must be a whole number in [1, 1000]");
+    if (n > 1 && !(hi > lo)) throw InputError(flag + "last must exceed first when count > 1");
+    if (!(std::abs(lo) <= 90 && std::abs(hi) <= 90))
+      throw InputError(flag + "curvatures must lie in [-90, 90] degrees (the joints' range)");
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
     const RobotGeometry geometry = RobotGeometryOf(s);

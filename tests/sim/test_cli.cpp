@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <utility>
 
 #include "efish_cli.h"
 
@@ -132,6 +133,30 @@ TEST(Cli, ValidateWritesItsVerdicts) {
   std::ifstream md(out / "dynamics_validation.md");
   const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(report.find("All 21 checks meet their bounds."), std::string::npos) << report;
+}
+
+// `efish table free-space --alphas first:last:count`: each malformed or impossible grid is one
+// line naming the flag and the rule, exit 1, and no table is written.
+TEST(Cli, TableGridsThatCannotBeBuiltAreRefused) {
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_table.csv";
+  const std::pair<const char*, const char*> cases[] = {
+      {"10:-10:5", "last must exceed first when count > 1"},
+      {"1:2:100000", "the count must be a whole number in [1, 1000]"},
+      {"1:2:0", "the count must be a whole number in [1, 1000]"},
+      {"-95:0:3", "curvatures must lie in [-90, 90] degrees"},
+      {"1:2:3x", "expected first:last:count"},
+      {"1:2:3.5", "expected first:last:count"},
+      {"1:2", "expected first:last:count"}};
+  for (const auto& [grid, rule] : cases) {
+    std::filesystem::remove(out);
+    const auto r =
+        efish::testing::RunEfish("table free-space --out " + out.string() + " --alphas " + grid);
+    EXPECT_EQ(r.status, 1) << grid << "\n" << r.output;
+    EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find(std::string("--alphas ") + grid + ": " + rule), std::string::npos)
+        << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << grid;
+  }
 }
 
 TEST(Cli, CurrentsRejectsImpossibleGeometry) {

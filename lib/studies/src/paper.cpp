@@ -9,6 +9,7 @@
 #include "efish/config/schema.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
+#include "efish/core/statistics.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/electric/free_space.h"
 #include "efish/sim/mapping.h"
@@ -229,16 +230,20 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     }
     // The paper's criterion: a run ends when the head leaves the tank (or, here, enters the
     // object). The stricter one: the body never touched anything.
+    const Interval ci = n ? WilsonInterval(survived, n) : Interval{0.0, 1.0};
     summary[kind] = {{"runs", n},
+                     {"survived", survived},
                      {"survived_fraction", n ? double(survived) / n : 0.0},
+                     {"survived_ci95", {ci.lo, ci.hi}},
                      {"untouched_fraction", n ? double(untouched) / n : 0.0},
                      {"mean_time_s", n ? t_sum / n : 0.0},
                      {"mean_contact_s", n ? contact_sum / n : 0.0}};
     std::printf(
-        "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%), mean time "
-        "%.1f s; %d of %d never touched a wall or the object, mean contact time %.1f s\n",
-        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, n ? t_sum / n : 0.0, untouched,
-        n, n ? contact_sum / n : 0.0);
+        "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%, Wilson 95 %% "
+        "interval %.0f-%.0f %%), mean time %.1f s; %d of %d never touched a wall or the object, "
+        "mean contact time %.1f s\n",
+        kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, 100 * ci.lo, 100 * ci.hi,
+        n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
   summary["seed"] = seed;
