@@ -116,6 +116,13 @@ void AddCalibrate(CLI::App& app) {
     std::printf(", %.1f %% of %zu measurements within 10 %%; report in %s\n",
                 100 * r.within_10_percent, data.measurements.size(),
                 (out / "calibration.md").c_str());
+    for (const std::string& b : r.on_bound) {
+      std::fprintf(stderr,
+                   "efish: calibrate: %s: the fit ended on the bound, which holds it there, not "
+                   "the data (widen eta_min_m / eta_max_m in the calibration file)\n",
+                   b.c_str());
+      ExitStatus() = 2;
+    }
     if (!laws.empty()) {
       std::string line;
       for (const auto& s : laws) {

@@ -3,6 +3,7 @@
 #include "efish/electric/bem3d_model.h"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <cmath>
 #include <iomanip>
@@ -116,6 +117,21 @@ std::string WhyNotIdentifiable(const LabData& data, const CalibrationConfig& cfg
     }
   }
   return "";
+}
+
+// Why the free parameters cannot be fitted whatever the data (empty: they can).
+std::string WhyNotSeparable(const CalibrationConfig& cfg) {
+  if (!cfg.fit_eta && !cfg.fit_gains && !cfg.fit_offsets && !cfg.fit_contact)
+    return "fit_eta, fit_gains, fit_offsets and fit_contact are all false: nothing to fit";
+  if (cfg.fit_eta && cfg.fit_gains && cfg.eta_law != EtaLaw::kPerElectrode)
+    return "fit_gains with fit_eta: eta and a common factor of the five gains are not separable "
+           "(fit eta alone, or fix it with fit_eta: false and eta_initial_m and fit the gains)";
+  return "";
+}
+
+void CheckFreeParameters(const CalibrationConfig& cfg) {
+  if (const std::string why = WhyNotSeparable(cfg); !why.empty())
+    throw InputError(cfg.source + ": " + why);
 }
 
 }  // namespace
@@ -257,6 +273,7 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
 
 CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 5>>& I2D,
                       const CalibrationConfig& cfg) {
+  CheckFreeParameters(cfg);
   if (const std::string why = WhyNotIdentifiable(data, cfg); !why.empty())
     throw InputError(cfg.source + ": eta_law: " + why);
   const EtaLaw law = cfg.eta_law;
@@ -303,7 +320,11 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
       problem.SetParameterLowerBound(&contact[e], 0, 0.0);
     }
   }
+  // Ceres logs through glog: keep its warnings (rank-deficient Jacobians and the like, which
+  // the checks above refuse) off the user's terminal; errors still show.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   ceres::Solver::Options opt;
+  opt.logging_type = ceres::SILENT;
   opt.linear_solver_type = ceres::DENSE_QR;
   opt.max_num_iterations = 200;
   opt.function_tolerance = 1e-14;
@@ -313,6 +334,15 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
   ceres::Solve(opt, &problem, &summary);
 
   CalibrationResult r;
+  // A free eta that ends on its bound is held there by the bound, not by the data.
+  for (std::size_t k = 0; k < eta.size() && cfg.fit_eta; ++k) {
+    if (!problem.HasParameterBlock(&eta[k])) continue;
+    const double tol = 1e-9 * (cfg.eta_max_m - cfg.eta_min_m);
+    const std::string name = law == EtaLaw::kPerElectrode ? "eta_e" + std::to_string(k + 1) + "_m"
+                                                          : std::string("eta_m");
+    if (eta[k] <= cfg.eta_min_m + tol) r.on_bound.push_back(name + " = eta_min_m");
+    if (eta[k] >= cfg.eta_max_m - tol) r.on_bound.push_back(name + " = eta_max_m");
+  }
   r.law = law;
   r.iterations = static_cast<int>(summary.iterations.size());
   r.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -560,6 +590,7 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
                       const std::vector<EtaLawScore>& laws) {
   nlohmann::json j;
   j["converged"] = r.converged;
+  j["on_bound"] = r.on_bound;
   j["iterations"] = r.iterations;
   j["eta_law"] = ToString(r.law);
   j["eta_m"] = r.eta_m;
@@ -639,6 +670,9 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
      << 100 * r.within_10_percent
      << " % of the measurements within 10 % of the model (paper: all within 10 % with "
      << "eta = 16.5).\n\n";
+  for (const std::string& b : r.on_bound)
+    os << "**" << b << ": the fit ended on the bound, which holds it there, not the data.** "
+       << "Widen eta_min_m / eta_max_m.\n\n";
   if (r.law == EtaLaw::kPerElectrode)
     os << "eta law: per_electrode (eta above is the mean of the electrodes' etas).\n\n";
   if (r.law == EtaLaw::kLinearInDepth)
@@ -785,6 +819,7 @@ void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& curre
 }
 
 Calibration Calibrate(const LabData& data, const CalibrationConfig& config) {
+  CheckFreeParameters(config);  // before the 2-D solves
   const auto I2D = SolveConfigurations(data, config);
   Calibration c;
   c.result = Fit(data, I2D, config);

@@ -47,6 +47,50 @@ const Fixture& Data() {
   return f;
 }
 
+// A fit that cannot say anything is refused, naming the file and the keys, before any 2-D
+// solve: nothing free, or eta with the gains (a common factor of the five gains trades with
+// eta: Ceres used to return an arbitrary eta "+- 0" with a rank-deficiency warning).
+TEST(Calibration, FitsThatCannotBeMadeAreRefused) {
+  CalibrationConfig c = Coarse();
+  c.source = "calib.yaml";
+  c.fit_eta = false;
+  try {
+    Calibrate(Data().data, c);
+    ADD_FAILURE() << "nothing free was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "calib.yaml: fit_eta, fit_gains, fit_offsets and fit_contact are all false: "
+              "nothing to fit");
+  }
+  c.fit_eta = true;
+  c.fit_gains = true;
+  try {
+    Fit(Data().data, Data().I2D, c);
+    ADD_FAILURE() << "eta and the gains together were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("calib.yaml: fit_gains with fit_eta: eta and a common "
+                                         "factor of the five gains are not separable"),
+              std::string::npos)
+        << e.what();
+  }
+  c.fit_eta = false;  // the gains alone, eta fixed: a fit
+  EXPECT_NO_THROW(Fit(Data().data, Data().I2D, c));
+}
+
+// An eta held by its bound is flagged (and `efish calibrate` exits 2 naming it); a fit whose eta
+// lies inside its bounds is not.
+TEST(Calibration, AnEtaHeldByItsBoundIsFlagged) {
+  CalibrationConfig c = Coarse();
+  const CalibrationResult free = Fit(Data().data, Data().I2D, c);
+  EXPECT_TRUE(free.on_bound.empty());
+  c.eta_max_m = 0.5 * free.eta_m;
+  c.eta_initial_m = 0.25 * free.eta_m;
+  const CalibrationResult held = Fit(Data().data, Data().I2D, c);
+  ASSERT_EQ(held.on_bound.size(), 1u);
+  EXPECT_EQ(held.on_bound[0], "eta_m = eta_max_m");
+  EXPECT_DOUBLE_EQ(held.eta_m, c.eta_max_m);
+}
+
 TEST(Calibration, RecoversEtaWithinThreeStandardErrorsAndTheErrorIsRight) {
   SynthesisOptions o;
   o.configs = 16;

@@ -62,6 +62,8 @@ struct CalibrationResult {
   double reduced_chi2 = 0;
   int iterations = 0;
   bool converged = false;
+  /// Free etas that ended on a bound ("eta_m = eta_max_m"): the bound, not the data, holds them.
+  std::vector<std::string> on_bound;
   std::vector<double> model_A, residual_sigma;  ///< per measurement
   std::array<double, 5> rms_relative_error{};   ///< per electrode
   double within_10_percent = 0;                 ///< fraction of measurements within 10 %
