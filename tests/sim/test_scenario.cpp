@@ -256,6 +256,38 @@ TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
             JointLoopRate(ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
 }
 
+// A key the shape does not read is refused with its path (it would be ignored); the same key at
+// its default value passes, so that a resolved scenario, which writes every key, reads back.
+TEST(Scenario, KeysTheShapeDoesNotUseAreRefused) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_EQ(ErrorOf(base + "objects: [{shape: rectangle, radius_m: 0.07}]\n"),
+            "scenario.yaml:2: objects[0].radius_m: does not apply to a rectangle (it has "
+            "center_m, size_m and angle_deg)");
+  EXPECT_NE(ErrorOf(base, {"objects=[{size_m: [0.1, 0.2]}]"})
+                .find("objects[0].size_m: does not apply to a circle"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base, {"objects=[{conductivity_S_m: 2}]"})
+                .find("objects[0].conductivity_S_m: does not apply to this material "
+                      "(conductivity_S_m needs material: conductive)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "tank: {shape: none, size_m: [3, 2]}\n")
+                .find("tank.size_m: does not apply to tank shape none"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "tank: {vertices_m: [[0, 0], [1, 0], [0, 1]]}\n")
+                .find("tank.vertices_m: does not apply to a rectangle tank"),
+            std::string::npos);
+  EXPECT_NO_THROW(ParseScenario(
+      base + "objects: [{material: conductive, conductivity_S_m: 2, center_m: [0.1, 0.2]}]\n",
+      "s.yaml"));
+  // Every key written: the resolved form of a scenario with each object shape reads back.
+  const Scenario s = ParseScenario(
+      base +
+          "objects:\n  - {shape: rectangle, center_m: [0.3, 0.3], size_m: [0.1, 0.2]}\n"
+          "  - {shape: polygon, vertices_m: [[-0.5, -0.5], [-0.4, -0.5], [-0.4, -0.4]]}\n",
+      "s.yaml");
+  EXPECT_NO_THROW(ParseScenario(ScenarioToYaml(s), "resolved.yaml"));
+}
+
 TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
   const std::string base = "schema_version: 1\n";
   EXPECT_EQ(ErrorOf(base, {"electric.rate_hz=5000"}),

@@ -1,6 +1,8 @@
 #include "efish/sim/scenario.h"
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "efish/core/io.h"
@@ -251,6 +253,76 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// A key given for a shape that does not use it would be ignored without a word: the tank's and
+// each object's keys must be the ones its shape reads (and conductivity_S_m needs a conductive
+// material). A key that holds its default value passes, since a resolved scenario
+// (scenario.resolved.yaml, ScenarioToYaml) writes every key. Checked on the document, so the
+// error names the line or the --set.
+void CheckShapeKeys(const Scenario& s, const YAML::Node& root, const schema::Reader& r) {
+  using Keys = std::map<std::string, bool>;  // a key this shape ignores -> it holds its default
+  auto check = [&r](const YAML::Node& map, const std::string& path, const std::string& what,
+                    const Keys& ignored) {
+    if (!map || !map.IsMap()) return;
+    for (const auto& kv : map) {
+      const auto it = ignored.find(kv.first.as<std::string>());
+      if (it != ignored.end() && !it->second)
+        r.Fail(path + "." + it->first, "does not apply to " + what, kv.first);
+    }
+  };
+  const TankOptions tank0;
+  if (s.tank.shape == TankShape::kRectangle) {
+    check(root["tank"], "tank", "a rectangle tank (it has center_m and size_m)",
+          {{"vertices_m", s.tank.vertices_m.empty()}});
+  } else {
+    const bool polygon = s.tank.shape == TankShape::kPolygon;
+    check(root["tank"], "tank",
+          polygon ? "a polygon tank (it has vertices_m)" : "tank shape none (unbounded water)",
+          {{"center_m", s.tank.center_m == tank0.center_m},
+           {"size_m", s.tank.size_m == tank0.size_m},
+           {"vertices_m", polygon || s.tank.vertices_m.empty()}});
+  }
+  const ObjectOptions o0;
+  const YAML::Node objects = root["objects"];
+  for (std::size_t i = 0; objects && objects.IsSequence() && i < s.objects.size(); ++i) {
+    const ObjectOptions& o = s.objects[i];
+    Keys ignored = {
+        {"center_m", o.center_m == o0.center_m}, {"radius_m", o.radius_m == o0.radius_m},
+        {"size_m", o.size_m == o0.size_m},       {"angle_deg", o.angle_deg == o0.angle_deg},
+        {"vertices_m", o.vertices_m.empty()},    {"mesh_file", o.mesh_file.empty()},
+        {"mesh_group", o.mesh_group.empty()},    {"mesh_scale", o.mesh_scale == o0.mesh_scale}};
+    std::string what;
+    switch (o.shape) {
+      case ObjectShape::kCircle:
+      case ObjectShape::kSphere:
+        what = o.shape == ObjectShape::kCircle ? "a circle" : "a sphere";
+        what += " (it has center_m and radius_m)";
+        ignored.erase("center_m");
+        ignored.erase("radius_m");
+        break;
+      case ObjectShape::kRectangle:
+        what = "a rectangle (it has center_m, size_m and angle_deg)";
+        ignored.erase("center_m");
+        ignored.erase("size_m");
+        ignored.erase("angle_deg");
+        break;
+      case ObjectShape::kPolygon:
+        what = "a polygon (it has vertices_m)";
+        ignored.erase("vertices_m");
+        break;
+      case ObjectShape::kMesh:
+        what = "a mesh body (it has mesh_file, mesh_group, mesh_scale and center_m)";
+        for (const char* k : {"center_m", "mesh_file", "mesh_group", "mesh_scale"})
+          ignored.erase(k);
+        break;
+    }
+    const std::string path = "objects[" + std::to_string(i) + "]";
+    check(objects[i], path, what, ignored);
+    if (o.material != Material::kFiniteConductor)
+      check(objects[i], path, "this material (conductivity_S_m needs material: conductive)",
+            {{"conductivity_S_m", o.conductivity_S_m == o0.conductivity_S_m}});
+  }
+}
+
 }  // namespace
 
 std::vector<RobotElectrodeOptions> DefaultRobotElectrodes() {
@@ -282,6 +354,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
   reader.SetOverrides(overrides);
   s.Visit(reader);
   reader.Finish();
+  CheckShapeKeys(s, root, reader);
   CheckCrossFields(s, reader);
   return s;
 }
