@@ -65,6 +65,34 @@ TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
   EXPECT_NO_THROW(ControlPart{ClosedLoop("")});  // FlatTable(): no recipe line
 }
 
+// A loaded table must span the curvatures the run can command (control.max_curvature_deg):
+// beyond its ends the correction would hold the end values without a word.
+TEST(ControlPart, LoadedTableMustSpanTheCommandedCurvature) {
+  const Scenario sc = ClosedLoop("beta_h: -7000");
+  const auto path = std::filesystem::temp_directory_path() / "efish_parts_narrow_table.csv";
+  const double ten = 10.0 * 3.14159265358979323846 / 180.0;
+  control::FreeSpaceTable(std::vector<double>{-ten, ten},
+                          std::vector<control::Currents>(
+                              2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
+      .Save(path, "test\n" + FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+  auto with = [&](const std::string& extra) {
+    return ParseScenario(
+        "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + path.string() +
+            ", front_term: contrast, baseline: lagged" + extra + "}\n",
+        "parts.yaml");
+  };
+  try {
+    ControlPart part(with(""));
+    ADD_FAILURE() << "a table of +-10 deg was accepted for +-30 deg of command";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("its curvatures span [-10, 10] deg, and the run can "
+                                         "command +-30 deg (control.max_curvature_deg)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(ControlPart{with(", max_curvature_deg: 10")});
+}
+
 TEST(ElectricPart, SolvesTheScenariosElectrodes) {
   const std::string base = "schema_version: 1\ntank: {shape: none}\n";
   const BodySample body{0.0, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, 0.0};
