@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -15,7 +16,7 @@ namespace efish::cli {
 
 void AddTable(CLI::App& app) {
   struct Args {
-    std::string what, out = "out/free_space.csv", scenario, alphas = "-30:30:13";
+    std::string what, out = "out/free_space.csv", scenario, alphas;
     int samples = 40;
   };
   auto args = std::make_shared<Args>();
@@ -31,8 +32,9 @@ void AddTable(CLI::App& app) {
       "--scenario", args->scenario,
       "Take the gait (A, nu, k), water conductivity, eta and robot mesh size from a scenario");
   cmd->add_option("--alphas", args->alphas,
-                  "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90)")
-      ->capture_default_str();
+                  "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90); "
+                  "default -M:M:13 with M = max(30, the scenario's control.max_curvature_deg), "
+                  "the grid a run builds");
   cmd->add_option("--samples", args->samples, "Samples per undulation period (even)")
       ->capture_default_str();
   cmd->callback([args] {
@@ -40,6 +42,12 @@ void AddTable(CLI::App& app) {
                                         : LoadScenario(args->scenario);
     FreeSpaceOptions o = FreeSpaceOptionsOf(s);
     o.samples_per_period = args->samples;
+    if (args->alphas.empty()) {  // what a run would build: it spans the commanded curvature
+      const double m = std::max(30.0, s.control.avoidance.max_curvature_deg);
+      std::ostringstream grid;
+      grid << -m << ":" << m << ":13";
+      args->alphas = grid.str();
+    }
     double lo, hi;
     int n;
     char c1, c2;
