@@ -288,7 +288,9 @@ TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
   EXPECT_NE(text.find("\"object\""), std::string::npos);
   EXPECT_EQ(text.find("\"empty\""), std::string::npos);
   EXPECT_NE(text.find("\"seed\": 5"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"path_m\""), std::string::npos);  // the nose's path, for the figure
+  EXPECT_NE(text.find("\"path_m\""), std::string::npos);         // the nose's path, for the figure
+  EXPECT_NE(text.find("\"survived_ci95\""), std::string::npos);  // Wilson interval
+  EXPECT_NE(text.find("\"mean_reach_m\""), std::string::npos);   // how far the nose got
   EXPECT_NE(text.find("\"scenes\""), std::string::npos);
   EXPECT_GT(std::filesystem::file_size(out / "survival.png"), 1000u);
   const auto bad = efish::testing::RunEfish("paper --study survival --condition neither");

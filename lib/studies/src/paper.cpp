@@ -206,6 +206,15 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                   {"first_contact_s", row["first_contact_s"]},
                   {"path_m", row.contains("nose_path_m") ? nlohmann::json(row["nose_path_m"])
                                                          : nlohmann::json::array()}};
+    // How far the nose got from its start: a robot that only circles survives too (a law whose
+    // curvature sits at its clamp turns in a ~0.5 m circle), and this tells it apart.
+    double reach = 0.0;
+    for (const auto& q : results[k]["path_m"]) {
+      reach = std::max(reach,
+                       std::hypot(q[0].get<double>() - results[k]["path_m"][0][0].get<double>(),
+                                  q[1].get<double>() - results[k]["path_m"][0][1].get<double>()));
+    }
+    results[k]["reach_m"] = reach;
     std::printf("[survival] %s run %d: %s after %.1f s\n", jobs[k].kind.c_str(), jobs[k].index,
                 row["end_reason"].get<std::string>().c_str(), row["sim_time_s"].get<double>());
   }
@@ -219,10 +228,11 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   for (const char* kind : {"empty", "object"}) {
     if (!wanted(kind)) continue;
     int survived = 0, untouched = 0, n = 0;
-    double t_sum = 0, contact_sum = 0;
+    double t_sum = 0, contact_sum = 0, reach_sum = 0;
     for (const auto& r : results) {
       if (r["kind"] != kind) continue;
       ++n;
+      reach_sum += r["reach_m"].get<double>();
       survived += r["end_reason"] == "time limit" ? 1 : 0;
       untouched += r["end_reason"] == "time limit" && r["first_contact_s"].is_null() ? 1 : 0;
       t_sum += r["sim_time_s"].get<double>();
@@ -237,13 +247,14 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                      {"survived_ci95", {ci.lo, ci.hi}},
                      {"untouched_fraction", n ? double(untouched) / n : 0.0},
                      {"mean_time_s", n ? t_sum / n : 0.0},
-                     {"mean_contact_s", n ? contact_sum / n : 0.0}};
+                     {"mean_contact_s", n ? contact_sum / n : 0.0},
+                     {"mean_reach_m", n ? reach_sum / n : 0.0}};
     std::printf(
         "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%, Wilson 95 %% "
         "interval %.0f-%.0f %%), mean time %.1f s; %d of %d never touched a wall or the object, "
-        "mean contact time %.1f s\n",
+        "mean contact time %.1f s; the nose got %.2f m from its start on average\n",
         kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, 100 * ci.lo, 100 * ci.hi,
-        n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0);
+        n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0, n ? reach_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
   summary["seed"] = seed;
