@@ -31,13 +31,16 @@ void AddTable(CLI::App& app) {
   cmd->add_option(
       "--scenario", args->scenario,
       "Take the gait (A, nu, k), water conductivity, eta and robot mesh size from a scenario");
-  cmd->add_option("--alphas", args->alphas,
-                  "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90); "
-                  "default -M:M:13 with M = max(30, the scenario's control.max_curvature_deg), "
-                  "the grid a run builds");
+  auto* alphas =
+      cmd->add_option("--alphas", args->alphas,
+                      "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90); "
+                      "default -M:M:13 with M = max(30, the scenario's control.max_curvature_deg), "
+                      "the grid a run builds");
   cmd->add_option("--samples", args->samples, "Samples per undulation period (even)")
       ->capture_default_str();
-  cmd->callback([args] {
+  cmd->callback([args, alphas] {
+    if (alphas->count() > 0 && args->alphas.empty())
+      throw InputError("--alphas: the value is empty (give first:last:count, or leave it out)");
     Scenario s = args->scenario.empty() ? ParseScenario("schema_version: 1\n", "(defaults)")
                                         : LoadScenario(args->scenario);
     FreeSpaceOptions o = FreeSpaceOptionsOf(s);

@@ -146,15 +146,17 @@ TEST(Cli, TableGridsThatCannotBeBuiltAreRefused) {
       {"-95:0:3", "curvatures must lie in [-90, 90] degrees"},
       {"1:2:3x", "expected first:last:count"},
       {"1:2:3.5", "expected first:last:count"},
-      {"1:2", "expected first:last:count"}};
+      {"1:2", "expected first:last:count"},
+      {"''", "the value is empty"}};
   for (const auto& [grid, rule] : cases) {
     std::filesystem::remove(out);
     const auto r =
         efish::testing::RunEfish("table free-space --out " + out.string() + " --alphas " + grid);
     EXPECT_EQ(r.status, 1) << grid << "\n" << r.output;
     EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
-    EXPECT_NE(r.output.find(std::string("--alphas ") + grid + ": " + rule), std::string::npos)
-        << r.output;
+    const std::string shown =
+        std::string(grid) == "''" ? "--alphas: " : std::string("--alphas ") + grid + ": ";
+    EXPECT_NE(r.output.find(shown + rule), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out)) << grid;
   }
 }

@@ -197,12 +197,12 @@ HydroReport CheckHydro(const HydroOptions& options) {
     const hydro::Fluid fluid(AmphiBotHydro(g), hydro::Options{});
     fluid.FoldAddedMass(model);
     const int n = model.joints();
-    const double w = 2 * kPi * 0.8, A = DegToRad(25.0), kp = 20.0, kd = 0.5;
+    const double kp = 20.0, kd = 0.5;
+    const dyn::JointTrajectory gait = Gait(n, 0.8, DegToRad(25.0), 0.5, 0.0);
+    Eigen::VectorXd q_d(n), qd_d(n), qdd_d(n);
     auto torques = [&](double t, const dyn::State& st, Eigen::VectorXd& tau) {
-      for (int i = 0; i < n; ++i) {
-        const double ph = w * t - 2 * kPi * 0.5 * i / n;
-        tau(i) = kp * (A * std::sin(ph) - st.q(i)) + kd * (A * w * std::cos(ph) - st.qd(i));
-      }
+      gait.at(t, q_d, qd_d, qdd_d);
+      tau = kp * (q_d - st.q) + kd * (qd_d - st.qd);
     };
     dyn::Integrator integ(
         model,
@@ -213,11 +213,7 @@ HydroReport CheckHydro(const HydroOptions& options) {
         },
         dyn::Scheme::kRK4);
     dyn::State s = dyn::State::Zero(model);
-    for (int i = 0; i < n; ++i) {  // on the gait at t = 0 (no start-up transient)
-      const double ph = -2 * kPi * 0.5 * i / n;
-      s.q(i) = A * std::sin(ph);
-      s.qd(i) = A * w * std::cos(ph);
-    }
+    gait.at(0.0, s.q, s.qd, qdd_d);  // on the gait at t = 0 (no start-up transient)
     dyn::Data data(model);
     Eigen::VectorXd tau(n);
     double joint_work = 0, fluid_work = 0, joint_abs = 0, p_joint = 0, p_fluid = 0;
@@ -351,8 +347,10 @@ HydroReport CheckHydro(const HydroOptions& options) {
         Vec6 v0 = Vec6::Zero();
         v0(3) = U;
         double T = 0, P = 0, TL = 0, PL = 0, hmin = 1e9, hmax = -1e9;
+        Eigen::VectorXd qdd(N - 1);
         auto tail = [&](double t, Vec3& p, Vec3& normal) {
-          dyn::TowForces(model, nullptr, traj, t, v0, s, data);  // the kinematics at t
+          traj.at(t, s.q, s.qd, qdd);  // the kinematics at t
+          dyn::Kinematics(model, s, data);
           Mat3 R;
           dyn::BodyPose(s, data, N - 1, R, p);
           p += R * Vec3(-ell, 0, 0) + Vec3(U * t, 0, 0);  // the head moves at U along x

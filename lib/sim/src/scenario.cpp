@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include "efish/core/io.h"
