@@ -130,6 +130,39 @@ TEST(Pd, TracksASinusoidAsItsClosedLoopTransferFunctionPredicts) {
   EXPECT_LT(RadToDeg(A * std::abs(1.0 - G)), 3.0);
 }
 
+// The stage set points are those of the RK4 stage states: stage 0 is SetPoints() before the
+// step, stage 3 (the state moved by h along the third stage's slope) agrees with the set points
+// after the step to O(h^2), stages 1 and 2 with a half step to O(h^2), and the step itself is
+// the plain Step's, bit for bit.
+TEST(Cpg, StageSetPointsAreThoseOfTheRk4Stages) {
+  GaitCommand g;
+  g.curvature_rad = 0.2;
+  Cpg a({}, g), b({}, g), half({}, g);
+  for (int n = 0; n < 700; ++n) a.Step(1e-3), b.Step(1e-3), half.Step(1e-3);
+  Eigen::VectorXd q0, qd0, q1, qd1, qh, qdh;
+  for (double h : {1e-2, 5e-3}) {
+    StageSetPoints st;
+    a.SetPoints(q0, qd0);
+    Cpg c = a;
+    a.Step(h, st);
+    b.Step(h);
+    c.Step(0.5 * h);
+    c.SetPoints(qh, qdh);
+    a.SetPoints(q1, qd1);
+    EXPECT_EQ((st[0].q - q0).norm(), 0.0);
+    EXPECT_EQ((st[0].q_dot - qd0).norm(), 0.0);
+    EXPECT_EQ((a.phases() - b.phases()).norm(), 0.0);
+    EXPECT_EQ((a.amplitudes() - b.amplitudes()).norm(), 0.0);
+    for (int k : {1, 2}) {
+      EXPECT_LT((st[k].q - qh).norm(), 10 * h * h) << k;
+      EXPECT_LT((st[k].q_dot - qdh).norm(), 100 * h * h) << k;
+      EXPECT_GT((st[k].q - q0).norm(), 0.1 * h) << k;  // they did move
+    }
+    EXPECT_LT((st[3].q - q1).norm(), 10 * h * h);
+    EXPECT_LT((st[3].q_dot - qd1).norm(), 100 * h * h);
+  }
+}
+
 TEST(Pd, SaturatesTheTorque) {
   PdGains g;
   Eigen::VectorXd tau, z = Eigen::VectorXd::Zero(2), big(2);

@@ -16,16 +16,12 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-void* operator new(std::size_t n) {
+// Eigen takes its storage from malloc, not operator new: count malloc itself (this definition
+// interposes on glibc's; operator new comes here too).
+extern "C" void* __libc_malloc(std::size_t n);
+extern "C" void* malloc(std::size_t n) {
   ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
+  return __libc_malloc(n);
 }
 
 namespace efish {
@@ -36,6 +32,10 @@ TEST(Allocation, TheCounterSeesAllocations) {
   auto* v = new std::vector<double>(10);
   EXPECT_GE(g_allocations.load() - before, 2);  // the vector object and its storage
   delete v;
+  const long eigen_before = g_allocations.load();
+  Eigen::VectorXd x(100);
+  x.setZero();
+  EXPECT_GE(g_allocations.load() - eigen_before, 1);  // and Eigen's
 }
 
 TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
@@ -65,7 +65,9 @@ TEST(Allocation, CpgAndPdStepDoNotAllocate) {
   control::Cpg cpg;
   Eigen::VectorXd qd(2), qdot(2), q = Eigen::VectorXd::Zero(2), v = Eigen::VectorXd::Zero(2),
                                   tau(2);
+  control::StageSetPoints stages;
   cpg.Step(1e-3);
+  cpg.Step(1e-3, stages);  // sizes the stages
   cpg.SetPoints(qd, qdot);
   const long before = g_allocations.load();
   for (int n = 0; n < 100; ++n) {
@@ -73,6 +75,7 @@ TEST(Allocation, CpgAndPdStepDoNotAllocate) {
     control::PdTorques(control::PdGains{}, qd, qdot, q, v, tau);
     cpg.Step(1e-3);
   }
+  for (int n = 0; n < 100; ++n) cpg.Step(1e-3, stages);
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace efish {
@@ -11,6 +12,33 @@ namespace {
 // A small square outline centred at c, of half side h.
 std::vector<Vec2> Square(const Vec2& c, double h) {
   return {c + Vec2(-h, -h), c + Vec2(h, -h), c + Vec2(h, h), c + Vec2(-h, h)};
+}
+
+// The nearest boundary point and the normal leaving the shape, for points inside, outside and on
+// the boundary, for a polygon of either orientation and a circle.
+TEST(Shape, NearestBoundaryPointAndOutwardNormal) {
+  for (bool ccw : {true, false}) {
+    std::vector<Vec2> v = Square(Vec2(0.0, 0.0), 1.0);
+    if (!ccw) std::reverse(v.begin(), v.end());
+    const Shape sq = Shape::Polygon(v);
+    auto near = sq.NearestBoundary(Vec2(0.9, 0.2));  // inside, near the right side
+    EXPECT_NEAR((near.point - Vec2(1.0, 0.2)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((near.outward - Vec2(1.0, 0.0)).norm(), 0.0, 1e-15);
+    near = sq.NearestBoundary(Vec2(0.3, -1.2));  // outside, below
+    EXPECT_NEAR((near.point - Vec2(0.3, -1.0)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((near.outward - Vec2(0.0, -1.0)).norm(), 0.0, 1e-15);
+    near = sq.NearestBoundary(Vec2(-1.0, 0.5));  // on the left side
+    EXPECT_NEAR((near.outward - Vec2(-1.0, 0.0)).norm(), 0.0, 1e-15) << ccw;
+    near = sq.NearestBoundary(Vec2(1.3, 1.4));  // outside, nearest the corner
+    EXPECT_NEAR((near.point - Vec2(1.0, 1.0)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((near.outward - Vec2(0.3, 0.4).normalized()).norm(), 0.0, 1e-15);
+  }
+  const Shape c = Shape::Circle(Vec2(1.0, 2.0), 0.5);
+  for (const Vec2& p : {Vec2(1.0, 2.1), Vec2(1.0, 3.0), Vec2(1.0, 2.5)}) {
+    const auto near = c.NearestBoundary(p);
+    EXPECT_NEAR((near.point - Vec2(1.0, 2.5)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((near.outward - Vec2(0.0, 1.0)).norm(), 0.0, 1e-15);
+  }
 }
 
 TEST(Shape, CircleIsExact) {

@@ -256,6 +256,34 @@ TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
             JointLoopRate(ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
 }
 
+// contact: slide makes the walls solid for the run to go on: stop_on_contact: true contradicts it;
+// a time step the contact springs cannot be followed at is refused like the PD loop's; the keys
+// are checked.
+TEST(Scenario, SlidingContactIsChecked) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_NE(ErrorOf(base, {"simulation.contact=slide"})
+                .find("simulation.stop_on_contact: true ends the run at the first touch"),
+            std::string::npos);
+  const Scenario ok = ParseScenario(
+      base, "s.yaml", {"simulation.contact=slide", "simulation.stop_on_contact=false"});
+  EXPECT_EQ(ok.simulation.contact, ContactMode::kSlide);
+  EXPECT_LT(ContactRate(ok) * ok.simulation.dt_s, 2.0);
+  const std::string stiff =
+      ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false",
+                     "simulation.contact_stiffness_N_m2=1e8"});
+  EXPECT_NE(stiff.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
+            std::string::npos)
+      << stiff;
+  EXPECT_NE(ErrorOf(base, {"simulation.contact=bounce"}).find("simulation.contact"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base, {"simulation.contact_friction=-1"}).find("simulation.contact_friction"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base, {"simulation.contact_skin_m=0"}).find("simulation.contact_skin_m"),
+            std::string::npos);
+  // stop (the default) with the paper's stop_on_contact is as before.
+  EXPECT_NO_THROW(ParseScenario(base, "s.yaml"));
+}
+
 // A key the shape does not read is refused with its path (it would be ignored); the same key at
 // its default value passes, so that a resolved scenario, which writes every key, reads back.
 TEST(Scenario, KeysTheShapeDoesNotUseAreRefused) {

@@ -46,11 +46,11 @@ TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
 }
 
 // The time-step study of the coupled swim (docs/simulator.md): the open-loop nose path over 5 s
-// at dt = 1, 0.5, 0.25 and 0.125 ms. Successive differences fall at order 1 or more (measured
-// 3.13, then 1.12: the CPG's set points are held over each step, a first-order error), and the
-// 1 ms path is
-// within 0.5 mm of the finest. dt = 2 ms, where RK4 cannot follow the PD loop's fast mode (1716 /s)
-// and the robot swam backwards out of the tank, is refused by the scenario
+// at dt = 1, 0.5, 0.25 and 0.125 ms. Successive differences fall at RK4's order 4 (measured 4.11,
+// then 4.07; the 1 ms path is 1e-8 m from the finest) because the CPG hands the body its set points
+// at each RK4 stage. Held over the step, as before, they gave orders 3.1 and 1.1 and 0.5 mm.
+// dt = 2 ms, where RK4 cannot follow the PD loop's fast mode (1716 /s) and the robot swam
+// backwards out of the tank, is refused by the scenario
 // (Scenario.TimeStepsThePdLoopCannotFollowAreRefused).
 TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
   std::vector<std::vector<Vec2>> paths;
@@ -82,9 +82,11 @@ TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
   for (std::size_t i = 0; i + 1 < diff.size(); ++i) {
     std::printf("dt halving %zu: nose path difference %.3e m, then %.3e m (order %.2f)\n", i,
                 diff[i], diff[i + 1], std::log2(diff[i] / diff[i + 1]));
-    EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 1.0 - 0.1) << i;  // expected order 1
+    // Body and CPG advance as one RK4 step (the CPG's set points at the body's stages):
+    // order 4. With the set points held over the step it was 3.1, then 1.1.
+    EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 4.0 - 0.1) << i;
   }
-  EXPECT_LT(distance(paths.front(), paths.back()), 5e-4);
+  EXPECT_LT(distance(paths.front(), paths.back()), 1e-6);
 }
 
 TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
@@ -174,6 +176,43 @@ TEST(Simulator, PipelinedElectricSolveDelaysTheCurrentsByOnePeriodExactly) {
     }
   }
   EXPECT_EQ(par.electric_solves + 1, seq.electric_solves);  // the last solve is not used
+}
+
+}  // namespace
+}  // namespace efish
+
+namespace efish {
+namespace {
+
+// Solid walls (scenarios/wall_slide.yaml, docs/contact.md): started 0.1 m from the right wall and
+// heading into it, the closed-loop robot meets the wall. With contact: slide it stays whole in the
+// tank for 60 s: no tick with the outline across the wall, its distance to the walls never below
+// zero, the electric solve at every tick (touching ones too) with finite currents. With the
+// paper's contact: stop the same start leaves the tank in a few seconds (the check can fail).
+TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
+  const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/wall_slide.yaml";
+  const std::vector<std::string> coarse = {"electric.element_size_m=0.03",
+                                           "electric.robot_element_size_m=0.008"};
+  const SimulationResult r = Simulator(LoadScenario(file, coarse)).Run();
+  std::printf(
+      "slide: %s after %.1f s, %ld contact ticks (first at %.2f s), %ld crossing, "
+      "clearance >= %.2f mm, %d solves\n",
+      r.end_reason.c_str(), r.sim_time_s, r.contact_ticks, r.first_contact_s, r.crossing_ticks,
+      1e3 * r.min_clearance_m, r.electric_solves);
+  EXPECT_EQ(r.end_reason, "time limit");
+  EXPECT_DOUBLE_EQ(r.sim_time_s, 60.0);
+  EXPECT_GT(r.contact_ticks, 0);  // it did meet the wall
+  EXPECT_EQ(r.crossing_ticks, 0);
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_EQ(r.electric_solves, static_cast<int>(r.series.rows()));
+  const std::size_t i1 = Col(r.series, "I1_A");
+  for (std::size_t k = 0; k < r.series.rows(); ++k)
+    for (std::size_t j = 0; j < 5; ++j) ASSERT_TRUE(std::isfinite(r.series.at(k, i1 + j))) << k;
+  std::vector<std::string> stop = coarse;
+  stop.push_back("simulation.contact=stop");
+  const SimulationResult passes = Simulator(LoadScenario(file, stop)).Run();
+  EXPECT_EQ(passes.end_reason, "left the tank");
+  EXPECT_LT(passes.sim_time_s, 10.0);
 }
 
 }  // namespace

@@ -88,17 +88,42 @@ void Cpg::Step(double h) {
   t_ += h;
 }
 
+void Cpg::Step(double h, StageSetPoints& stages) {
+  Pack(y_);
+  Derivative(y_, k1_);
+  SetPointsOf(y_, k1_, stages[0].q, stages[0].q_dot);
+  tmp_ = y_ + 0.5 * h * k1_;
+  Derivative(tmp_, k2_);
+  SetPointsOf(tmp_, k2_, stages[1].q, stages[1].q_dot);
+  tmp_ = y_ + 0.5 * h * k2_;
+  Derivative(tmp_, k3_);
+  SetPointsOf(tmp_, k3_, stages[2].q, stages[2].q_dot);
+  tmp_ = y_ + h * k3_;
+  Derivative(tmp_, k4_);
+  SetPointsOf(tmp_, k4_, stages[3].q, stages[3].q_dot);
+  tmp_ = y_ + h / 6 * (k1_ + 2 * k2_ + 2 * k3_ + k4_);
+  Unpack(tmp_);
+  t_ += h;
+}
+
+void Cpg::SetPointsOf(const Eigen::VectorXd& y, const Eigen::VectorXd& dy, Eigen::VectorXd& q,
+                      Eigen::VectorXd& q_dot) const {
+  // q_d,i = x_i + r_i cos(theta_i); its derivative dx_i + dr_i cos(theta_i) - r_i sin(theta_i)
+  // dtheta_i/dt.
+  const int n = options_.joints;
+  q.resize(n);
+  q_dot.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double theta = y(i), r = y(n + i), dr = y(2 * n + i), x = y(3 * n + i), dx = y(4 * n + i);
+    q(i) = x + r * std::cos(theta);
+    q_dot(i) = dx + dr * std::cos(theta) - r * std::sin(theta) * dy(i);
+  }
+}
+
 void Cpg::SetPoints(Eigen::VectorXd& qd, Eigen::VectorXd& qd_dot) const {
   Pack(y_);
   Derivative(y_, d_);
-  const Eigen::VectorXd& d = d_;
-  const int n = options_.joints;
-  qd.resize(n);
-  qd_dot.resize(n);
-  for (int i = 0; i < n; ++i) {
-    qd(i) = x_(i) + r_(i) * std::cos(theta_(i));
-    qd_dot(i) = dx_(i) + dr_(i) * std::cos(theta_(i)) - r_(i) * std::sin(theta_(i)) * d(i);
-  }
+  SetPointsOf(y_, d_, qd, qd_dot);
 }
 
 }  // namespace efish::control

@@ -76,7 +76,11 @@ StateRate Integrator::Rate(double t, const State& s) {
 }
 
 void Integrator::Step(double t, double dt, State& s) {
+  auto at_stage = [this](int k) {
+    if (stage_observer_) stage_observer_(k);
+  };
   if (scheme_ == Scheme::kSymplecticEuler) {
+    at_stage(0);
     RateInto(t, s, k_[0]);
     s.v0 += dt * k_[0].a0;
     s.qd += dt * k_[0].qdd;
@@ -104,14 +108,18 @@ void Integrator::Step(double t, double dt, State& s) {
     return stage_;
   };
   StateRate &k1 = k_[0], &k2 = k_[1], &k3 = k_[2], &k4 = k_[3];
+  at_stage(0);
   RateInto(t, s, k1);
   const Vec6 K1 = dt * k1.v0;
   const Vec6 u2 = 0.5 * K1;
+  at_stage(1);
   RateInto(t + 0.5 * dt, stage(u2, 0.5, k1), k2);
   const Vec6 K2 = dt * dexpinv(u2, k2.v0);
   const Vec6 u3 = 0.5 * K2;
+  at_stage(2);
   RateInto(t + 0.5 * dt, stage(u3, 0.5, k2), k3);
   const Vec6 K3 = dt * dexpinv(u3, k3.v0);
+  at_stage(3);
   RateInto(t + dt, stage(K3, 1.0, k3), k4);
   const Vec6 K4 = dt * dexpinv(K3, k4.v0);
   sum_.v0 = (K1 + 2 * K2 + 2 * K3 + K4) / (6.0 * dt);

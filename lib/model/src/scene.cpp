@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "efish/core/polyline.h"
 
@@ -55,6 +56,35 @@ bool Shape::Crosses(const std::vector<Vec2>& outline) const {
 
 Vec2 Shape::BoundaryPoint() const {
   return kind == Kind::kCircle ? Vec2(center + Vec2(radius, 0.0)) : vertices.front();
+}
+
+Shape::Nearest Shape::NearestBoundary(const Vec2& p) const {
+  if (kind == Kind::kCircle) {
+    const Vec2 d = p - center;
+    const double r = d.norm();
+    const Vec2 n = r > 0 ? Vec2(d / r) : Vec2(1.0, 0.0);
+    return {center + radius * n, n};
+  }
+  const std::size_t n = vertices.size();
+  double best = std::numeric_limits<double>::infinity(), area2 = 0.0;
+  Vec2 point = vertices.front(), edge = Vec2::UnitX();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = vertices[i];
+    const Vec2& b = vertices[(i + 1) % n];
+    area2 += a.x() * b.y() - b.x() * a.y();
+    const Vec2 ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const Vec2 c = a + t * ab;
+    const double d2 = (p - c).squaredNorm();
+    if (d2 < best) best = d2, point = c, edge = ab;
+  }
+  const Vec2 d = p - point;
+  const double dist = std::sqrt(best);
+  const double scale = std::max(edge.norm(), 1e-300);
+  if (dist > 1e-12 * scale) return {point, Vec2(d / dist * (Contains(p) ? -1.0 : 1.0))};
+  // On the boundary: the edge's normal, to the right of a counter-clockwise edge.
+  const Vec2 right = Vec2(edge.y(), -edge.x()).normalized();
+  return {point, area2 > 0 ? right : Vec2(-right)};
 }
 
 namespace {

@@ -136,7 +136,7 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     info.body = swim_.Body();
     const auto x0 = std::chrono::steady_clock::now();
     const std::optional<ElectricSample> solved =
-        electric_.Exchange(tick.contact.empty() ? &info.body : nullptr);
+        electric_.Exchange(tick.crossing ? nullptr : &info.body);
     if (solved) {
       ++solves_;
       elements_ = std::max(elements_, solved->elements);

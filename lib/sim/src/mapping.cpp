@@ -178,4 +178,14 @@ double JointLoopRate(const Scenario& s) {
   return rate;
 }
 
+double ContactRate(const Scenario& s) {
+  const RobotGeometry g = RobotGeometryOf(s);
+  const dyn::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  double mass = 0.0;
+  for (const dyn::Body& b : model.bodies) mass += b.inertia(5, 5);
+  const contact::Options& c = s.simulation.contact_forces;
+  return std::max(std::sqrt(c.stiffness_N_m2 * g.length_m / mass),
+                  c.damping_N_s_m2 * g.length_m / mass);
+}
+
 }  // namespace efish

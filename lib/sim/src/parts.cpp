@@ -6,6 +6,7 @@
 #include <optional>
 #include <sstream>
 
+#include "efish/contact/contact.h"
 #include "efish/control/pd.h"
 #include "efish/core/error.h"
 #include "efish/dynamics/integrator.h"
@@ -67,6 +68,11 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
                path.c_str());
 }
 
+// A touch ends the run: the paper's criterion (contact: stop, with stop_on_contact).
+bool StopsAtContact(const Scenario& sc) {
+  return sc.simulation.contact == ContactMode::kStop && sc.simulation.stop_on_contact;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -83,6 +89,9 @@ struct SwimPart::Impl {
   std::optional<Shape> tank;
   std::vector<Shape> obstacles;
   std::vector<std::string> obstacle_names;
+  // contact: slide: the contact forces, and a work space to probe them at the ticks.
+  std::optional<contact::Contact> contact;
+  std::optional<dyn::Data> probe;
   control::PdGains pd;
 
   // Run state.
@@ -91,6 +100,10 @@ struct SwimPart::Impl {
   dyn::State s;
   Eigen::VectorXd q_d = Eigen::VectorXd::Zero(2), qdot_d = Eigen::VectorXd::Zero(2),
                   tau = Eigen::VectorXd::Zero(2);
+  // The CPG's set points at the RK4 stages of the current step, and the stage the
+  // integrator is at: body and CPG advance as one RK4 step of the coupled system.
+  control::StageSetPoints stages;
+  int stage = 0;
   long n = 0, total_steps = 0;
   int steps_per_tick = 1;
   double path = 0.0;
@@ -122,6 +135,11 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
     m.obstacles.push_back(std::move(body.shape));
     m.obstacle_names.push_back(std::move(body.name));
   }
+  if (scenario.simulation.contact == ContactMode::kSlide) {
+    m.contact.emplace(contact::OutlinePoints(m.geometry), m.tank, m.obstacles,
+                      scenario.simulation.contact_forces);
+    m.probe.emplace(m.model);
+  }
   m.pd = scenario.control.pd;
   m.pd.Validate();
   const double dt = scenario.simulation.dt_s;
@@ -144,12 +162,16 @@ void SwimPart::Reset() {
   m.s.q << DegToRad(sc.robot.joints_deg[0]), DegToRad(sc.robot.joints_deg[1]);
   m.tau.setZero();
   m.cpg->SetPoints(m.q_d, m.qdot_d);
+  for (control::SetPoint& p : m.stages) p = {m.q_d, m.qdot_d};
   const dyn::ForceModel forces = [&m](double, const dyn::State& st, const dyn::Data& data,
                                       Eigen::VectorXd& t, dyn::Wrenches& ext) {
-    control::PdTorques(m.pd, m.q_d, m.qdot_d, st.q, st.qd, t);
+    const control::SetPoint& p = m.stages[m.stage];
+    control::PdTorques(m.pd, p.q, p.q_dot, st.q, st.qd, t);
     m.fluid->AddWrenches(data, ext);
+    if (m.contact) m.contact->AddWrenches(st, data, ext);
   };
   m.integ = std::make_unique<dyn::Integrator>(m.model, forces, dyn::Scheme::kRK4);
+  m.integ->set_stage_observer([&m](int k) { m.stage = k; });
   m.n = 0;
   m.path = 0.0;
   m.last_nose = Vec2(m.s.position.x(), m.s.position.y());
@@ -182,10 +204,21 @@ SwimPart::Tick SwimPart::BeginTick() {
       tick.contact = m.obstacle_names[o];
     }
   }
+  tick.crossing = !tick.contact.empty();
+  if (m.contact) {  // slide: touching is pressing on a wall's skin
+    dyn::Kinematics(m.model, m.s, *m.probe);
+    const contact::Touch touch = m.contact->Probe(m.s, *m.probe);
+    if (std::isfinite(touch.clearance_m) &&
+        !(touch.clearance_m >= m.res.min_clearance_m))  // NaN until the first
+      m.res.min_clearance_m = touch.clearance_m;
+    if (tick.contact.empty() && touch.shape == 0) tick.contact = "tank";
+    if (tick.contact.empty() && touch.shape > 0) tick.contact = m.obstacle_names[touch.shape - 1];
+  }
+  if (tick.crossing) ++m.res.crossing_ticks;
   if (!tick.contact.empty()) {
     ++m.res.contact_ticks;
     if (std::isnan(m.res.first_contact_s)) m.res.first_contact_s = time();
-    if (m.sc.simulation.stop_on_contact) m.res.end_reason = "contact with " + tick.contact;
+    if (StopsAtContact(m.sc)) m.res.end_reason = "contact with " + tick.contact;
   }
   return tick;
 }
@@ -221,7 +254,7 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   for (const auto* v : {&r.I, &r.Ibar, &r.Ic}) row.insert(row.end(), v->begin(), v->end());
   row.insert(row.end(), {r.c_f, r.c_h, RadToDeg(r.command.curvature_rad)});
   m.res.series.AddRow(row);
-  return !tick.contact.empty() && m.sc.simulation.stop_on_contact;
+  return !tick.contact.empty() && StopsAtContact(m.sc);
 }
 
 bool SwimPart::Advance() {
@@ -230,12 +263,13 @@ bool SwimPart::Advance() {
   const double dt = m.sc.simulation.dt_s;
   do {
     const double t = m.n * dt;
-    // Control at the dynamics rate: set points held over the step, then the CPG
-    // advances.
-    m.cpg->SetPoints(m.q_d, m.qdot_d);
+    // The CPG steps first and hands the body its set points at each RK4 stage;
+    // the logged set points and torques are those at the step's start.
+    m.cpg->Step(dt, m.stages);
+    m.q_d = m.stages[0].q;
+    m.qdot_d = m.stages[0].q_dot;
     control::PdTorques(m.pd, m.q_d, m.qdot_d, m.s.q, m.s.qd, m.tau);
     m.integ->Step(t, dt, m.s);
-    m.cpg->Step(dt);
     if (!m.s.position.allFinite() || !m.s.q.allFinite())
       throw InternalError("simulation diverged at t = " + std::to_string(t));
     ++m.n;

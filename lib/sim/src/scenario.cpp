@@ -250,6 +250,26 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
              none);
     }
   }
+  const SimulationOptions& sim = s.simulation;
+  if (sim.contact == ContactMode::kSlide && sim.stop_on_contact) {
+    r.Fail("simulation.stop_on_contact",
+           "true ends the run at the first touch, and simulation.contact: slide makes the walls "
+           "solid for the run to go on: set simulation.stop_on_contact: false with slide",
+           none);
+  }
+  if (sim.contact == ContactMode::kSlide && s.robot.present) {
+    const double rate = ContactRate(s), dt = sim.dt_s;
+    if (dt * rate > 2.0) {
+      r.Fail("simulation.dt_s",
+             Num(dt) + " s is too long for the contact forces (simulation.contact_stiffness_N_m2 " +
+                 Num(sim.contact_forces.stiffness_N_m2) + ", contact_damping_N_s_m2 " +
+                 Num(sim.contact_forces.damping_N_s_m2) +
+                 "): with a side against a wall they act at " + Num(rate) +
+                 " /s, and RK4 follows them only for dt_s <= 2 / rate = " + Num(2.0 / rate) +
+                 " s; lower dt_s or the stiffness and damping",
+             none);
+    }
+  }
 }
 
 // A key given for a shape that does not use it would be ignored without a word: the tank's and

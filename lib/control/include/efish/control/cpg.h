@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 #include "efish/core/rules.h"
 
@@ -23,6 +24,17 @@ struct GaitCommand {
   double wave_number = 0.5;      ///< k: waves along the body
   double curvature_rad = 0.0;    ///< alpha: average curvature per joint, > 0 turns left
 };
+
+/// Joint set points q_d and their time derivatives at one instant.
+struct SetPoint {
+  Eigen::VectorXd q, q_dot;
+};
+
+/// The set points at the four stages of one RK4 step of the oscillators (t, the two estimates at
+/// t + h/2, t + h): what a body integrated by RK4 over the same step must see at its own stages,
+/// so that body and CPG form one RK4 step of the coupled system (held set points cut the
+/// coupled swim to first order in the time step).
+using StageSetPoints = std::array<SetPoint, 4>;
 
 struct CpgOptions {
   int joints = 2;
@@ -51,6 +63,9 @@ class Cpg {
 
   /// Advances the oscillators by dt (RK4).
   void Step(double dt);
+  /// Advances by dt and fills `stages` with the set points at the step's four RK4 stages
+  /// (stages[0] is SetPoints() before the step). Does not allocate once `stages` has its sizes.
+  void Step(double dt, StageSetPoints& stages);
 
   /// Joint set points q_d and their time derivatives.
   void SetPoints(Eigen::VectorXd& qd, Eigen::VectorXd& qd_dot) const;
@@ -66,6 +81,9 @@ class Cpg {
   void Derivative(const Eigen::VectorXd& y, Eigen::VectorXd& d) const;
   void Pack(Eigen::VectorXd& y) const;
   void Unpack(const Eigen::VectorXd& y);
+  // The set points of the packed state y whose derivative is dy.
+  void SetPointsOf(const Eigen::VectorXd& y, const Eigen::VectorXd& dy, Eigen::VectorXd& q,
+                   Eigen::VectorXd& q_dot) const;
 
   CpgOptions options_;
   GaitCommand command_;

@@ -32,6 +32,12 @@ class Integrator {
 
   /// Advances s from t to t + dt. Does not allocate (after construction).
   void Step(double t, double dt, State& s);
+  /// Called with the stage's index (RK4: 0 at t, 1 and 2 at t + dt/2, 3 at t + dt; symplectic
+  /// Euler: 0) before each force evaluation of Step, for force models whose inputs are stages of
+  /// another RK4 integration run in step (e.g. the CPG's set points, control::StageSetPoints).
+  void set_stage_observer(std::function<void(int stage)> observer) {
+    stage_observer_ = std::move(observer);
+  }
   /// Evaluates the dynamics at (t, s).
   StateRate Rate(double t, const State& s);
   void RateInto(double t, const State& s, StateRate& out);
@@ -42,6 +48,7 @@ class Integrator {
  private:
   const Model& model_;
   ForceModel forces_;
+  std::function<void(int)> stage_observer_;
   Scheme scheme_;
   Data data_;
   Eigen::VectorXd tau_;

@@ -36,6 +36,15 @@ struct Shape {
   bool Crosses(const std::vector<Vec2>& outline) const;
   /// A point of the boundary (to test whether an outline encloses the shape).
   Vec2 BoundaryPoint() const;
+
+  /// The boundary point nearest to p and the unit normal there that leaves the shape.
+  struct Nearest {
+    Vec2 point;
+    Vec2 outward;
+  };
+  /// For p off the boundary the normal is along p - point (signed by Contains); on it, the
+  /// nearest edge's (polygon) or the radial one (circle).
+  Nearest NearestBoundary(const Vec2& p) const;
 };
 
 /// What a fixed body is made of (docs/bem.md, boundary kinds).

@@ -43,7 +43,11 @@ struct SimulationResult {
   /// "time limit", "left the tank" (the nose), "head inside <object>", "contact with <body>"
   /// (with stop_on_contact), or a networked run's own reasons.
   std::string end_reason;
-  long contact_ticks = 0;  ///< sensor ticks with the body touching a wall or an object
+  long contact_ticks = 0;   ///< sensor ticks with the body touching a wall or an object
+  long crossing_ticks = 0;  ///< sensor ticks with the outline across a wall or an object
+  /// contact: slide: the smallest distance of the outline to a wall or an object over the ticks
+  /// (NaN: never within 5 cm, or contact: stop) [m].
+  double min_clearance_m = std::numeric_limits<double>::quiet_NaN();
   double first_contact_s = std::numeric_limits<double>::quiet_NaN();
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -74,6 +78,10 @@ class SwimPart {
     /// The nose is outside the tank or inside an object: the run ends here, no row.
     bool run_ended = false;
     std::string contact;  ///< the body touched (empty: none)
+    /// The outline crosses a wall or an object (the electric model cannot be solved there).
+    /// With contact: stop every touch is a crossing; with slide the contact forces keep the
+    /// outline out of the shapes, and touching is being in a wall's skin.
+    bool crossing = false;
   };
   /// Geometry checks at the current tick (records the end reason).
   Tick BeginTick();

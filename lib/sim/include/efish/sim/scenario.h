@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "efish/config/schema.h"
+#include "efish/contact/contact.h"
 #include "efish/control/cpg.h"
 #include "efish/control/pd.h"
 #include "efish/control/sensing.h"
@@ -281,16 +282,27 @@ struct ElectricOptions {
   }
 };
 
+/// What touching a wall or an object does (docs/contact.md): `stop` is the paper's (no contact
+/// forces: the body would pass through; `stop_on_contact` ends the run or counts the touch),
+/// `slide` makes walls and objects solid (penalty contact with friction) and the run goes on.
+enum class ContactMode { kStop, kSlide };
+inline const schema::EnumTable<ContactMode> kContactModes = {{"stop", ContactMode::kStop},
+                                                             {"slide", ContactMode::kSlide}};
+
 struct SimulationOptions {
   double duration_s = 60.0;     ///< simulated time [s]
   double dt_s = 1e-3;           ///< dynamics step [s]
-  bool stop_on_contact = true;  ///< end the run when the robot touches a wall or an object
+  bool stop_on_contact = true;  ///< contact: stop: end the run when the robot touches
+  ContactMode contact = ContactMode::kStop;
+  contact::Options contact_forces;  ///< contact: slide (keys contact_stiffness_N_m2, ...)
 
   template <class V>
   void Visit(V& v) {
     v("duration_s", duration_s, schema::Positive());
     v("dt_s", dt_s, schema::Range(1e-6, 0.1));
     v("stop_on_contact", stop_on_contact);
+    v.Enum("contact", contact, kContactModes);
+    contact_forces.Visit(v);
   }
 };
 

@@ -1,0 +1,171 @@
+// Solid walls: the outline's contact points, and what the contact forces do to a free chain
+// thrown at a wall or a cylinder (docs/contact.md).
+#include "efish/contact/contact.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "efish/core/error.h"
+#include "efish/core/polyline.h"
+#include "efish/dynamics/algorithms.h"
+#include "efish/dynamics/integrator.h"
+#include "efish/model/amphibot.h"
+
+namespace efish::contact {
+namespace {
+
+// Every vertex of the 2-D outline, straight and bent, has a contact point within the spacing,
+// and no contact point lies outside the outline by more than the sagitta of its arcs' chords
+// (the points are on the exact arcs).
+TEST(Contact, PointsCoverTheOutline) {
+  const RobotGeometry g;
+  const double spacing = 0.004;
+  const std::vector<Point> points = OutlinePoints(g, spacing);
+  const dyn::Model model = AmphiBotChain(g, 1000.0);
+  dyn::Data data(model);
+  for (const std::array<double, 2>& q :
+       {std::array<double, 2>{0.0, 0.0}, {0.5, -0.6}, {-0.7, 0.7}}) {
+    dyn::State s = dyn::State::Zero(model);
+    s.q << q[0], q[1];
+    dyn::Kinematics(model, s, data);
+    std::vector<Vec2> world;
+    for (const Point& p : points) {
+      Mat3 R;
+      Vec3 o;
+      dyn::BodyPose(s, data, p.body, R, o);
+      world.push_back((o + R * p.r).head<2>());
+    }
+    const TaggedPolygon outline = RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, q);
+    double worst = 0.0;
+    for (const Vec2& v : outline.vertices) {
+      double best = 1e9;
+      for (const Vec2& w : world) best = std::min(best, (v - w).norm());
+      worst = std::max(worst, best);
+    }
+    EXPECT_LT(worst, spacing) << q[0] << " " << q[1];
+    for (const Vec2& w : world) {
+      const double sagitta = g.arc_segment_m * g.arc_segment_m / (4 * g.width_m) + 1e-12;
+      const bool on = DistanceToPolygon(w, outline.vertices) < sagitta;
+      EXPECT_TRUE(on || PointInPolygon(w, outline.vertices))
+          << w.transpose() << " off by " << DistanceToPolygon(w, outline.vertices);
+    }
+  }
+  EXPECT_THROW(OutlinePoints(g, 0.0), InputError);
+}
+
+struct Throw {
+  double e0 = 0, e_end = 0, max_rise = 0, max_depth = 0, min_clearance = 1e9;
+  Vec3 p0 = Vec3::Zero(), p_end = Vec3::Zero();  // linear momentum (world)
+};
+
+// A free chain (no fluid, no torques) at `start` moving at `velocity` (world), integrated for
+// `duration` at dt with the contact forces alone. Energy = kinetic + springs.
+Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles,
+              const Options& o, const Vec2& start, double heading, const Vec2& velocity,
+              double duration, double dt) {
+  const RobotGeometry g;
+  const dyn::Model model = AmphiBotChain(g, 1000.0);
+  const Contact contact(OutlinePoints(g), tank, obstacles, o);
+  const dyn::ForceModel forces = [&](double, const dyn::State& s, const dyn::Data& d,
+                                     Eigen::VectorXd&,
+                                     dyn::Wrenches& ext) { contact.AddWrenches(s, d, ext); };
+  dyn::Integrator integ(model, forces, dyn::Scheme::kRK4);
+  dyn::Data data(model);
+  dyn::State s = dyn::State::Zero(model);
+  s.position = Vec3(start.x(), start.y(), 0.0);
+  s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
+  s.q << 0.2, -0.2;
+  s.v0.tail<3>() = s.R().transpose() * Vec3(velocity.x(), velocity.y(), 0.0);
+  s.v0(2) = 0.3;  // a little spin
+  s.qd << 1.0, -1.0;
+  auto energy = [&] {
+    const double ke = dyn::KineticEnergy(model, s, data);  // leaves data's kinematics at s
+    return ke + contact.Energy(s, data);
+  };
+  Throw out;
+  out.e0 = energy();
+  out.p0 = dyn::Momentum(model, s, data).tail<3>();
+  double e = out.e0;
+  const long n = std::lround(duration / dt);
+  for (long k = 0; k < n; ++k) {
+    integ.Step(k * dt, dt, s);
+    const double e1 = energy();
+    out.max_rise = std::max(out.max_rise, e1 - e);
+    e = e1;
+    const Touch t = contact.Probe(s, data);
+    out.max_depth = std::max(out.max_depth, t.depth_m);
+    out.min_clearance = std::min(out.min_clearance, t.clearance_m);
+  }
+  out.e_end = e;
+  out.p_end = dyn::Momentum(model, s, data).tail<3>();
+  return out;
+}
+
+const Shape kTank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 1.0));
+
+// Undamped and frictionless, a throw at the wall gives back its energy (to the time step's
+// error); the body bounces, never crossing the wall; the springs did work (they were pressed).
+TEST(Contact, ElasticThrowAtAWallKeepsItsEnergy) {
+  Options o;
+  o.damping_N_s_m2 = 0.0;
+  o.friction = 0.0;
+  const Throw t = ThrowAt(kTank, {}, o, Vec2(0.3, 0.0), 0.3, Vec2(0.25, 0.05), 2.0, 1e-4);
+  std::printf("elastic: E0 %.6e J, end %.6e J (%.2e), depth %.2f mm, clearance %.2f mm\n", t.e0,
+              t.e_end, (t.e_end - t.e0) / t.e0, 1e3 * t.max_depth, 1e3 * t.min_clearance);
+  EXPECT_GT(t.max_depth, 5e-4);  // it did reach the wall
+  EXPECT_GT(t.min_clearance, 0.0);
+  EXPECT_GT(t.p0.x(), 0.0);
+  EXPECT_LT(t.p_end.x(), 0.0);  // bounced back
+  EXPECT_LT(std::abs(t.e_end - t.e0), 1e-4 * t.e0);
+}
+
+// Damped, with friction: energy never rises over a step (beyond the scheme's error) and the
+// contact takes some away.
+TEST(Contact, DampingAndFrictionOnlyTakeEnergy) {
+  const Options o;  // the defaults
+  for (const Vec2& v : {Vec2(0.25, 0.05), Vec2(0.2, 0.2)}) {
+    const Throw t = ThrowAt(kTank, {}, o, Vec2(0.3, 0.0), 0.3, v, 2.0, 1e-4);
+    std::printf("damped: E0 %.6e J, end %.6e J, largest rise over a step %.2e J, depth %.2f mm\n",
+                t.e0, t.e_end, t.max_rise, 1e3 * t.max_depth);
+    EXPECT_GT(t.max_depth, 5e-4);
+    EXPECT_GT(t.min_clearance, 0.0);
+    EXPECT_LT(t.max_rise, 1e-8 * t.e0);
+    EXPECT_LT(t.e_end, 0.9 * t.e0);
+  }
+}
+
+// A cylinder is as solid as a wall: thrown sideways at it, the body is pushed back by its curved
+// surface (the passive joints take part of the momentum into bending), keeps its energy
+// (undamped) and never enters it. With springs a million times softer it goes in: the
+// clearance check can fail.
+TEST(Contact, CylinderIsSolid) {
+  Options o;
+  o.damping_N_s_m2 = 0.0;
+  o.friction = 0.0;
+  const Shape post = Shape::Circle(Vec2(0.0, 0.12), 0.05);
+  const Throw t = ThrowAt(std::nullopt, {post}, o, Vec2(0.2, 0.0), 0.0, Vec2(0.0, 0.2), 1.0, 1e-4);
+  std::printf("cylinder: depth %.2f mm, clearance %.2f mm, energy %.2e, momentum y %.4f -> %.4f\n",
+              1e3 * t.max_depth, 1e3 * t.min_clearance, (t.e_end - t.e0) / t.e0, t.p0.y(),
+              t.p_end.y());
+  EXPECT_GT(t.max_depth, 5e-4);
+  EXPECT_GT(t.min_clearance, 0.0);
+  EXPECT_LT(t.p_end.y(), 0.5 * t.p0.y());
+  EXPECT_LT(std::abs(t.e_end - t.e0), 1e-4 * t.e0);
+  o.stiffness_N_m2 = 1.0;
+  const Throw soft =
+      ThrowAt(std::nullopt, {post}, o, Vec2(0.2, 0.0), 0.0, Vec2(0.0, 0.2), 1.0, 1e-4);
+  EXPECT_LT(soft.min_clearance, 0.0);
+}
+
+TEST(Contact, RefusesImpossibleOptions) {
+  Options o;
+  o.skin_m = 0.0;
+  EXPECT_THROW(Contact({}, kTank, {}, o), InputError);
+  o = Options{};
+  o.friction = -0.1;
+  EXPECT_THROW(Contact({}, kTank, {}, o), InputError);
+}
+
+}  // namespace
+}  // namespace efish::contact
