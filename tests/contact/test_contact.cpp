@@ -117,6 +117,9 @@ TEST(Contact, ElasticThrowAtAWallKeepsItsEnergy) {
   EXPECT_GT(t.min_clearance, 0.0);
   EXPECT_GT(t.p0.x(), 0.0);
   EXPECT_LT(t.p_end.x(), 0.0);  // bounced back
+  std::printf("elastic: momentum along the wall %.5f -> %.5f kg m/s\n", t.p0.y(), t.p_end.y());
+  // Frictionless, the wall pushes along its normal only: the momentum along it is kept.
+  EXPECT_NEAR(t.p_end.y(), t.p0.y(), 1e-6);
   EXPECT_LT(std::abs(t.e_end - t.e0), 1e-4 * t.e0);
 }
 
@@ -132,6 +135,9 @@ TEST(Contact, DampingAndFrictionOnlyTakeEnergy) {
     EXPECT_GT(t.min_clearance, 0.0);
     EXPECT_LT(t.max_rise, 1e-8 * t.e0);
     EXPECT_LT(t.e_end, 0.9 * t.e0);
+    std::printf("damped: momentum along the wall %.5f -> %.5f kg m/s\n", t.p0.y(), t.p_end.y());
+    // Only friction changes it (it is kept to 1e-6 without, above).
+    EXPECT_GT(std::abs(t.p_end.y() - t.p0.y()), 1e-3);
   }
 }
 
