@@ -284,6 +284,25 @@ TEST(Scenario, SlidingContactIsChecked) {
   EXPECT_NO_THROW(ParseScenario(base, "s.yaml"));
 }
 
+// A mesh that cannot fit in memory is refused before anything is allocated (it ended in
+// bad_alloc), naming the size key that makes most of it, with the estimate and the limit.
+TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
+  const std::string base = "schema_version: 1\n";
+  const std::string scene = ErrorOf(base, {"electric.element_size_m=1e-6"});
+  EXPECT_NE(scene.find("electric.element_size_m: the electric mesh would have about 7e+06 "
+                       "elements (scene 7e+06, robot 211)"),
+            std::string::npos)
+      << scene;
+  EXPECT_NE(scene.find("GB of memory: use larger element sizes"), std::string::npos) << scene;
+  EXPECT_NE(ErrorOf(base, {"electric.robot_element_size_m=1e-7"})
+                .find("electric.robot_element_size_m: the electric mesh would have"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base, {"electric.model=3d", "electric.mesh_3d.tank_element_size_m=1e-4"})
+                .find("electric.mesh_3d.tank_element_size_m: the electric mesh would have"),
+            std::string::npos);
+  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.element_size_m=0.0025"}));
+}
+
 // A key the shape does not read is refused with its path (it would be ignored); the same key at
 // its default value passes, so that a resolved scenario, which writes every key, reads back.
 TEST(Scenario, KeysTheShapeDoesNotUseAreRefused) {

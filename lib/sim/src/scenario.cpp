@@ -4,13 +4,25 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "efish/core/io.h"
+#include "efish/core/polyline.h"
 #include "efish/model/amphibot.h"
 #include "efish/sim/mapping.h"
 
 namespace efish {
 
 namespace {
+
+double ShapePerimeter(const Shape& shape) {
+  return shape.kind == Shape::Kind::kCircle ? 2 * kPi * shape.radius : Perimeter(shape.vertices);
+}
+
+double PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
 
 std::string Num(double x) {
   std::ostringstream os;
@@ -147,6 +159,71 @@ void CheckEndpoints(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// The mesh a scenario asks for must fit in memory: estimate its elements from the shapes'
+// perimeters (2-D) or areas (3-D) over the element sizes, before anything is allocated, and
+// refuse with the estimate and the limit when the dense matrices (the influence matrix and its
+// factors, 16 bytes per pair of elements) would not fit in this machine's memory.
+void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
+  const YAML::Node none;
+  Scene scene;
+  RobotGeometry g;
+  try {
+    scene = SceneOf(s);
+    g = RobotGeometryOf(s);
+  } catch (const InputError&) {
+    return;  // an impossible shape: its own check names it
+  }
+  double scene_elements = 0.0, robot_elements = 0.0;
+  std::string scene_key, robot_key;
+  if (s.electric.model == ElectricModelKind::k2d) {
+    const double h = s.electric.meshing.scene_element_m;
+    if (scene.tank) scene_elements += ShapePerimeter(*scene.tank) / h;
+    for (const SceneObject& o : scene.objects) scene_elements += ShapePerimeter(o.shape) / h;
+    for (const SceneElectrode& e : scene.electrodes) scene_elements += 2 * kPi * e.radius_m / h;
+    if (s.robot.present)
+      robot_elements = (2 * g.length_m + kPi * g.width_m / 2) / s.electric.meshing.robot_element_m;
+    scene_key = "electric.element_size_m";
+    robot_key = "electric.robot_element_size_m";
+  } else {
+    const Mesh3dOptions& m = s.electric.mesh_3d;
+    auto triangles = [](double area, double h) { return area / (std::sqrt(3.0) / 4 * h * h); };
+    if (scene.tank) {
+      const double p = ShapePerimeter(*scene.tank), d = s.tank.depth_m;
+      double a = 0.0;  // the floor and the free surface (the tank's plan area)
+      const std::vector<Vec2>& v = scene.tank->vertices;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const Vec2& p0 = v[i];
+        const Vec2& p1 = v[(i + 1) % v.size()];
+        a += 0.5 * (p0.x() * p1.y() - p1.x() * p0.y());
+      }
+      scene_elements += triangles(p * d + 2 * std::abs(a), m.tank_element_size_m);
+    }
+    for (const SceneObject& o : scene.objects) {
+      if (o.mesh) continue;  // read from its file
+      const double area = o.sphere_z_m ? 4 * kPi * o.shape.radius * o.shape.radius
+                                       : ShapePerimeter(o.shape) * s.tank.depth_m;
+      scene_elements += triangles(area, m.object_element_size_m);
+    }
+    if (s.robot.present) {
+      robot_elements = triangles(2 * (g.width_m + g.height_m) * g.length_m, m.robot_element_size_m);
+    }
+    scene_key = "electric.mesh_3d.tank_element_size_m";
+    robot_key = "electric.mesh_3d.robot_element_size_m";
+  }
+  const double elements = scene_elements + robot_elements;
+  const double bytes = 16.0 * elements * elements;
+  const double limit = PhysicalMemoryBytes();
+  if (limit > 0 && bytes > limit) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "the electric mesh would have about " << elements << " elements (scene " << scene_elements
+       << ", robot " << robot_elements << ") and its dense matrices about " << bytes / 1e9
+       << " GB, more than this machine's " << limit / 1e9
+       << " GB of memory: use larger element sizes";
+    r.Fail(scene_elements >= robot_elements ? scene_key : robot_key, os.str(), none);
+  }
+}
+
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
   if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
@@ -188,6 +265,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   }
   CheckBodiesIn3d(s, r);
   CheckTiming(s, r);
+  CheckMeshSize(s, r);
   CheckEndpoints(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {
     if (s.tank.shape == TankShape::kPolygon)
