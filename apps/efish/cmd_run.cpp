@@ -38,6 +38,7 @@ void AddRun(CLI::App& app) {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     if (!s.robot.present)
       throw InputError(args->scenario + ": robot.present: false: " + kNoRobotToSwim);
+    CheckStartBody(s, args->scenario);
     if (args->check_only) {
       std::fputs(ScenarioToYaml(s).c_str(), stdout);
       return;

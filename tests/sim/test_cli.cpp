@@ -260,7 +260,16 @@ TEST(Cli, RunRejectsBadScenarios) {
   auto r = efish::testing::RunEfish("run " + outside.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
-  EXPECT_NE(r.output.find("robot lies outside the tank"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("efish_cli_run_outside.yaml: robot.start.position_m: the robot's body "
+                          "at its start pose is not inside the tank"),
+            std::string::npos)
+      << r.output;
+  // --check finds it too.
+  r = efish::testing::RunEfish("run " + outside.string() + " --check");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("robot.start.position_m: the robot's body at its start pose"),
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(std::filesystem::exists(out / "timeseries.csv"));
   const auto negative = efish::testing::WriteTempFile(
       "efish_cli_run_neg.yaml", "schema_version: 1\nrobot: {gait: {frequency_hz: -0.8}}\n");

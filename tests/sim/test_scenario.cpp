@@ -32,8 +32,9 @@ TEST(Scenario, ReadsNestedValuesListsAndEnums) {
 schema_version: 1
 tank: {shape: polygon, vertices_m: [[0, 0], [2, 0], [2, 1], [0, 1]]}
 objects:
-  - {name: A, shape: circle, center_m: [0.3, -0.2], radius_m: 0.04, material: conducting}
-  - {name: B, shape: rectangle, size_m: [0.1, 0.05], material: conductive, conductivity_S_m: 0.4}
+  - {name: A, shape: circle, center_m: [0.3, 0.2], radius_m: 0.04, material: conducting}
+  - {name: B, shape: rectangle, center_m: [1.0, 0.5], size_m: [0.1, 0.05], material: conductive,
+     conductivity_S_m: 0.4}
 robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
 )",
                                    "s.yaml");
@@ -42,7 +43,7 @@ robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].name, "A");
   EXPECT_EQ(s.objects[0].material, Material::kPerfectConductor);
-  EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), -0.2);
+  EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), 0.2);
   EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
   EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);
   EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.2);
@@ -282,6 +283,45 @@ TEST(Scenario, SlidingContactIsChecked) {
             std::string::npos);
   // stop (the default) with the paper's stop_on_contact is as before.
   EXPECT_NO_THROW(ParseScenario(base, "s.yaml"));
+}
+
+// The scene's geometry is checked with the scenario (so at --check), naming the key: a polygon
+// crossing itself, an object outside the tank or overlapping another (unnamed ones by index), the
+// robot's start body across a wall or an object.
+TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_EQ(ErrorOf(base + "objects:\n  - {center_m: [0.3, 0.3], radius_m: 0.1}\n"
+                           "  - {center_m: [0.35, 0.3], radius_m: 0.1}\n"),
+            "scenario.yaml: objects[1]: the object overlaps objects[0]");
+  EXPECT_EQ(ErrorOf(base + "objects:\n  - {name: A, center_m: [0.3, 0.3], radius_m: 0.1}\n"
+                           "  - {name: B, shape: rectangle, center_m: [0.3, 0.43], size_m: "
+                           "[0.1, 0.1]}\n"),
+            "scenario.yaml: objects[1]: the object ('B') overlaps objects[0] ('A')");
+  EXPECT_EQ(ErrorOf(base + "objects: [{shape: polygon, vertices_m: [[0.2, 0.2], [0.4, 0.4], "
+                           "[0.4, 0.2], [0.2, 0.4]]}]\n"),
+            "scenario.yaml: objects[0].vertices_m: the polygon crosses itself: segments 0 and 2 "
+            "intersect (near (0.2, 0.2))");
+  EXPECT_EQ(ErrorOf(base, {"objects=[{center_m: [0.97, 0.0], radius_m: 0.05}]"}),
+            "scenario.yaml: --set objects=[{center_m: [0.97, 0.0], radius_m: 0.05}]: objects[0]: "
+            "the object is not inside the tank (it crosses the wall or lies outside)");
+  // The robot's start body (efish run, at --check too).
+  auto start_error = [&](const std::vector<std::string>& sets) {
+    try {
+      CheckStartBody(ParseScenario(base, "s.yaml", sets), "s.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(start_error({"robot.start.position_m=[1.1, 0.0]"}),
+            "s.yaml: robot.start.position_m: the robot's body at its start pose is not inside the "
+            "tank (it crosses the wall or lies outside)");
+  EXPECT_EQ(start_error({"objects=[{name: A, center_m: [-0.7, 0.0], radius_m: 0.03}]"}),
+            "s.yaml: robot.start.position_m: the robot's body at its start pose overlaps "
+            "objects[0] ('A')");
+  // Touching nothing: the default scene, and a column beside the robot.
+  EXPECT_EQ(start_error({}), "(no error)");
+  EXPECT_EQ(start_error({"objects=[{center_m: [-0.7, 0.1], radius_m: 0.03}]"}), "(no error)");
 }
 
 // A mesh that cannot fit in memory is refused before anything is allocated (it ended in

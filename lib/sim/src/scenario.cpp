@@ -224,6 +224,70 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// Two of the scene's shapes share some area (their contours cross, or one holds the other).
+bool Overlap(const Shape& a, const Shape& b) {
+  if (a.kind == Shape::Kind::kCircle && b.kind == Shape::Kind::kCircle)
+    return (a.center - b.center).norm() < a.radius + b.radius;
+  if (a.kind == Shape::Kind::kCircle) return Overlap(b, a);
+  return b.Crosses(a.vertices) || b.Contains(a.vertices.front()) ||
+         PointInPolygon(b.BoundaryPoint(), a.vertices);
+}
+
+// One shape lies inside the tank, clear of its wall.
+bool InsideTank(const Shape& tank, const Shape& body) {
+  if (body.kind == Shape::Kind::kCircle)
+    return tank.Contains(body.center) && tank.DistanceToBoundary(body.center) > body.radius;
+  return !tank.Crosses(body.vertices) && tank.Contains(body.vertices.front());
+}
+
+// The scene's geometry, at --check and with the key: polygons that cross themselves, objects
+// outside the tank or overlapping one another. (The electric model checks the same at run time,
+// by the objects' names; the robot's start body is CheckStartBody's.)
+void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
+  const YAML::Node none;
+  Scene scene;
+  try {
+    scene = SceneOf(s);
+  } catch (const InputError&) {
+    return;  // an object that cannot be built: its own check names it
+  }
+  auto key = [](std::size_t i) { return "objects[" + std::to_string(i) + "]"; };
+  auto named = [&](std::size_t i) {  // " ('A')" for a named object
+    const std::string& n = s.objects[i].name;
+    return n.empty() || n == ObjectOptions{}.name ? std::string() : " ('" + n + "')";
+  };
+  auto path = [&](std::size_t i) { return key(i) + named(i); };
+  if (scene.tank && scene.tank->kind == Shape::Kind::kPolygon) {
+    if (auto why = FindSelfIntersection(scene.tank->vertices))
+      r.Fail("tank.vertices_m", "the tank's polygon crosses itself: " + *why, none);
+  }
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const Shape& shape = scene.objects[i].shape;
+    if (s.objects[i].shape == ObjectShape::kPolygon) {
+      if (auto why = FindSelfIntersection(shape.vertices))
+        r.Fail(key(i) + ".vertices_m", "the polygon crosses itself: " + *why, none);
+    }
+    if (scene.tank && !InsideTank(*scene.tank, shape)) {
+      r.Fail(key(i),
+             "the object" + named(i) +
+                 " is not inside the tank (it crosses the wall or lies "
+                 "outside)",
+             none);
+    }
+  }
+  // Prisms through the water column can overlap; spheres and Gmsh bodies are checked by the 3-D
+  // model in 3-D.
+  auto prism = [&](std::size_t i) {
+    return !scene.objects[i].sphere_z_m && !scene.objects[i].mesh;
+  };
+  for (std::size_t j = 0; j < scene.objects.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (prism(i) && prism(j) && Overlap(scene.objects[i].shape, scene.objects[j].shape))
+        r.Fail(key(j), "the object" + named(j) + " overlaps " + path(i), none);
+    }
+  }
+}
+
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
   if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
@@ -265,6 +329,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   }
   CheckBodiesIn3d(s, r);
   CheckTiming(s, r);
+  CheckSceneGeometry(s, r);
   CheckMeshSize(s, r);
   CheckEndpoints(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {
@@ -465,6 +530,47 @@ Scenario LoadScenario(const std::filesystem::path& path,
       o.mesh_file = (path.parent_path() / o.mesh_file).lexically_normal().string();
   }
   return s;
+}
+
+void CheckStartBody(const Scenario& s, const std::string& source) {
+  Scene scene;
+  try {
+    scene = SceneOf(s);
+  } catch (const InputError&) {
+    return;  // an object that cannot be built: its own check names it
+  }
+  auto fail = [&](const std::string& what) {
+    throw InputError(source + ": robot.start.position_m: " + what);
+  };
+  auto path = [&](std::size_t i) {
+    const std::string& n = s.objects[i].name;
+    return "objects[" + std::to_string(i) + "]" +
+           (n.empty() || n == ObjectOptions{}.name ? std::string() : " ('" + n + "')");
+  };
+  if (!s.robot.present) return;
+  TaggedPolygon outline;
+  RobotGeometry g;
+  try {
+    g = RobotGeometryOf(s);
+    outline = RobotOutline(g, StartPoseOf(s), StartJointsOf(s));
+  } catch (const InputError&) {
+    return;  // the robot's own checks name it
+  }
+  if (scene.tank &&
+      (scene.tank->Crosses(outline.vertices) || !scene.tank->Contains(outline.vertices.front()))) {
+    fail(
+        "the robot's body at its start pose is not inside the tank (it crosses the wall or "
+        "lies outside)");
+  }
+  const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const std::optional<Shape> section = scene.objects[i].SectionBetween(z0, z0 + g.height_m);
+    if (!section) continue;
+    if (section->Crosses(outline.vertices) || section->Contains(outline.vertices.front()) ||
+        PointInPolygon(section->BoundaryPoint(), outline.vertices)) {
+      fail("the robot's body at its start pose overlaps " + path(i));
+    }
+  }
 }
 
 std::string ScenarioToYaml(const Scenario& scenario) {

@@ -438,6 +438,11 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides = {});
 
+/// The robot's start body must lie in the tank, clear of the objects: an InputError naming
+/// `source` and robot.start.position_m otherwise (`efish run`, at --check too; the electric model
+/// checks the same when it is built, by the objects' names).
+void CheckStartBody(const Scenario& scenario, const std::string& source);
+
 /// The fully resolved scenario as YAML text (every default visible).
 std::string ScenarioToYaml(const Scenario& scenario);
 
