@@ -98,10 +98,10 @@ struct SwimPart::Impl {
   std::unique_ptr<control::Cpg> cpg;
   std::unique_ptr<dyn::Integrator> integ;
   dyn::State s;
-  Eigen::VectorXd q_d = Eigen::VectorXd::Zero(2), qdot_d = Eigen::VectorXd::Zero(2),
-                  tau = Eigen::VectorXd::Zero(2);
-  // The CPG's set points at the RK4 stages of the current step, and the stage the
-  // integrator is at: body and CPG advance as one RK4 step of the coupled system.
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
+  // The CPG's set points at the RK4 stages of the current step (stage 0: at its start, the
+  // logged ones), and the stage the integrator is at: body and CPG advance as one RK4 step of
+  // the coupled system.
   control::StageSetPoints stages;
   int stage = 0;
   long n = 0, total_steps = 0;
@@ -161,8 +161,8 @@ void SwimPart::Reset() {
       Eigen::Quaterniond(Eigen::AngleAxisd(DegToRad(sc.robot.start.heading_deg), Vec3::UnitZ()));
   m.s.q << DegToRad(sc.robot.joints_deg[0]), DegToRad(sc.robot.joints_deg[1]);
   m.tau.setZero();
-  m.cpg->SetPoints(m.q_d, m.qdot_d);
-  for (control::SetPoint& p : m.stages) p = {m.q_d, m.qdot_d};
+  m.cpg->SetPoints(m.stages[0].q, m.stages[0].q_dot);
+  for (int k = 1; k < 4; ++k) m.stages[k] = m.stages[0];
   const dyn::ForceModel forces = [&m](double, const dyn::State& st, const dyn::Data& data,
                                       Eigen::VectorXd& t, dyn::Wrenches& ext) {
     const control::SetPoint& p = m.stages[m.stage];
@@ -242,8 +242,8 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
                              RadToDeg(nose.theta),
                              RadToDeg(m.s.q(0)),
                              RadToDeg(m.s.q(1)),
-                             RadToDeg(m.q_d(0)),
-                             RadToDeg(m.q_d(1)),
+                             RadToDeg(m.stages[0].q(0)),
+                             RadToDeg(m.stages[0].q(1)),
                              m.tau(0),
                              m.tau(1),
                              RadToDeg(c.amplitude_rad),
@@ -266,9 +266,7 @@ bool SwimPart::Advance() {
     // The CPG steps first and hands the body its set points at each RK4 stage;
     // the logged set points and torques are those at the step's start.
     m.cpg->Step(dt, m.stages);
-    m.q_d = m.stages[0].q;
-    m.qdot_d = m.stages[0].q_dot;
-    control::PdTorques(m.pd, m.q_d, m.qdot_d, m.s.q, m.s.qd, m.tau);
+    control::PdTorques(m.pd, m.stages[0].q, m.stages[0].q_dot, m.s.q, m.s.qd, m.tau);
     m.integ->Step(t, dt, m.s);
     if (!m.s.position.allFinite() || !m.s.q.allFinite())
       throw InternalError("simulation diverged at t = " + std::to_string(t));

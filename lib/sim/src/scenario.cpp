@@ -189,14 +189,9 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     auto triangles = [](double area, double h) { return area / (std::sqrt(3.0) / 4 * h * h); };
     if (scene.tank) {
       const double p = ShapePerimeter(*scene.tank), d = s.tank.depth_m;
-      double a = 0.0;  // the floor and the free surface (the tank's plan area)
-      const std::vector<Vec2>& v = scene.tank->vertices;
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        const Vec2& p0 = v[i];
-        const Vec2& p1 = v[(i + 1) % v.size()];
-        a += 0.5 * (p0.x() * p1.y() - p1.x() * p0.y());
-      }
-      scene_elements += triangles(p * d + 2 * std::abs(a), m.tank_element_size_m);
+      // The walls, the floor and the free surface (twice the tank's plan area).
+      const double a = std::abs(SignedArea(scene.tank->vertices));
+      scene_elements += triangles(p * d + 2 * a, m.tank_element_size_m);
     }
     for (const SceneObject& o : scene.objects) {
       if (o.mesh) continue;  // read from its file
@@ -222,6 +217,11 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
        << " GB of memory: use larger element sizes";
     r.Fail(scene_elements >= robot_elements ? scene_key : robot_key, os.str(), none);
   }
+}
+
+// " ('A')" for an object named A; nothing for one left at the default name.
+std::string NameSuffix(const ObjectOptions& o) {
+  return o.name.empty() || o.name == ObjectOptions{}.name ? std::string() : " ('" + o.name + "')";
 }
 
 // Two of the scene's shapes share some area (their contours cross, or one holds the other).
@@ -252,10 +252,7 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
     return;  // an object that cannot be built: its own check names it
   }
   auto key = [](std::size_t i) { return "objects[" + std::to_string(i) + "]"; };
-  auto named = [&](std::size_t i) {  // " ('A')" for a named object
-    const std::string& n = s.objects[i].name;
-    return n.empty() || n == ObjectOptions{}.name ? std::string() : " ('" + n + "')";
-  };
+  auto named = [&](std::size_t i) { return NameSuffix(s.objects[i]); };
   auto path = [&](std::size_t i) { return key(i) + named(i); };
   if (scene.tank && scene.tank->kind == Shape::Kind::kPolygon) {
     if (auto why = FindSelfIntersection(scene.tank->vertices))
@@ -543,9 +540,7 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
     throw InputError(source + ": robot.start.position_m: " + what);
   };
   auto path = [&](std::size_t i) {
-    const std::string& n = s.objects[i].name;
-    return "objects[" + std::to_string(i) + "]" +
-           (n.empty() || n == ObjectOptions{}.name ? std::string() : " ('" + n + "')");
+    return "objects[" + std::to_string(i) + "]" + NameSuffix(s.objects[i]);
   };
   if (!s.robot.present) return;
   TaggedPolygon outline;
