@@ -73,6 +73,7 @@ void AddCurrents(CLI::App& app) {
       "axis)");
   cmd->callback([args, field_z] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
+    CheckStartBody(s, args->scenario);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
     if (field_z->count() > 0) {

@@ -33,6 +33,19 @@ TEST(Protocol, ParseRejectsEachKindOfBadMessage) {
   EXPECT_EQ(CodeOf(std::string(2048, ' '), 1024), "too_large");
 }
 
+// An error reply copies the seq of a message that ParseMessage refuses, when it can be read.
+TEST(Protocol, ReadableSeqOfRefusedMessages) {
+  EXPECT_EQ(
+      efish::net::ReadableSeq(R"({"protocol":"efish","version":2,"type":"hello","seq":9})", 1024),
+      9);
+  EXPECT_EQ(efish::net::ReadableSeq(R"({"version":1,"seq":"a7"})", 1024), "a7");
+  EXPECT_TRUE(efish::net::ReadableSeq(R"({"protocol":"efish","seq":[1]})", 1024).is_null());
+  EXPECT_TRUE(efish::net::ReadableSeq(R"({"protocol":"efish","seq":1.5})", 1024).is_null());
+  EXPECT_TRUE(efish::net::ReadableSeq("not json", 1024).is_null());
+  EXPECT_TRUE(efish::net::ReadableSeq(R"([{"seq":1}])", 1024).is_null());
+  EXPECT_TRUE(efish::net::ReadableSeq(R"({"seq":1})" + std::string(2048, ' '), 1024).is_null());
+}
+
 TEST(Protocol, SamplesRoundTripExactly) {
   efish::BodySample b{0.35,
                       {efish::Vec2(-0.1234567890123, 1.0 / 3.0), 2.0 / 7.0},

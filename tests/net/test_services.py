@@ -1,7 +1,10 @@
 """The networked framework as separate processes on loopback (docs/protocol.md).
 
 Run by ctest (`net_services`, label integration) with EFISH_BIN and EFISH_SOURCE_DIR set.
-Each test uses its own ports, so the file can run beside other tests. The ports (270xx) are below
+Each test uses its own ports, so the file can run beside other tests. No test waits a fixed time
+for a service: the services answer `ping` and `hello` as soon as they are bound, and the tests
+wait for `hello` to say "ready" (or for the process to end); the long bounds below only turn a
+hang into a failure. The ports (270xx) are below
 Linux's ephemeral range (32768-60999): a port inside it can be taken as the source port of an
 outgoing connection (one test's client sockets) and then fail to bind ("Address already in use").
 """
@@ -14,6 +17,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import unittest
 
@@ -23,6 +27,7 @@ EFISH = os.environ.get("EFISH_BIN", "efish")
 SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 CONTROLLER = os.path.join(SRC, "examples", "avoid_controller.py")
+HANG_S = 500  # a process or a service that takes longer is taken as hung (ctest stops at 600)
 COMPARED = ["x_m", "y_m", "heading_deg", "q1_deg", "q2_deg", "tau1_Nm", "tau2_Nm",
             "alpha_deg"] + [f"{p}{i}_A" for p in ("I", "Ibar", "Ic") for i in range(1, 6)]
 
@@ -82,7 +87,7 @@ class Services:
         with open(p.log_path) as f:
             return f.read()
 
-    def wait(self, p, timeout=120):
+    def wait(self, p, timeout=HANG_S):
         try:
             return p.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
@@ -112,13 +117,87 @@ def request(endpoint, payload, timeout_ms=5000):
         s.close()
 
 
-def wait_for(endpoint, timeout_s=60):
+def wait_for(endpoint, timeout_s=HANG_S):
+    """Waits until the service at `endpoint` answers `ping` (it is bound)."""
     t0 = time.time()
     while time.time() - t0 < timeout_s:
         r = request(endpoint, envelope("ping"), timeout_ms=500)
         if r is not None:
             return r
     raise AssertionError(f"no service answered at {endpoint} within {timeout_s} s")
+
+
+def wait_ready(endpoint, timeout_s=HANG_S):
+    """Waits until the service's `hello` says "ready": true; returns the first `hello` reply."""
+    t0 = time.time()
+    first = None
+    while time.time() - t0 < timeout_s:
+        r = request(endpoint, envelope("hello"), timeout_ms=500)
+        if r is not None:
+            first = first or r
+            if r.get("ready", True):
+                return first
+        time.sleep(0.05)
+    raise AssertionError(f"the service at {endpoint} was not ready within {timeout_s} s")
+
+
+def until(condition, process, what, timeout_s=HANG_S):
+    """Polls `condition` until true; fails if `process` ends first or after `timeout_s`."""
+    t0 = time.time()
+    while not condition():
+        if process.poll() is not None:
+            raise AssertionError(f"the process ended (exit {process.returncode}) before {what}")
+        if time.time() - t0 > timeout_s:
+            raise AssertionError(f"not {what} within {timeout_s} s")
+        time.sleep(0.05)
+
+
+def swim_time(endpoint):
+    st = request(endpoint, envelope("status"))
+    return st["t_s"] if st else -1.0
+
+
+class FakeController(threading.Thread):
+    """A sensorimotor service written from docs/protocol.md alone, with a chosen fault:
+    `mode` = ok (command and diagnostics), bare (the command only), wrong_seq (replies to each
+    sense with the seq of the one before), wrong_t (a command for another time)."""
+
+    def __init__(self, endpoint, mode):
+        super().__init__(daemon=True)
+        self.mode, self.stop, self.senses = mode, False, 0
+        self.sock = zmq.Context.instance().socket(zmq.REP)
+        self.sock.setsockopt(zmq.LINGER, 0)
+        self.sock.setsockopt(zmq.ZAP_DOMAIN, b"efish")
+        self.sock.setsockopt(zmq.RCVTIMEO, 100)
+        self.sock.bind(endpoint)
+
+    def run(self):
+        while not self.stop:
+            try:
+                msg = json.loads(self.sock.recv())
+            except zmq.Again:
+                continue
+            seq, kind = msg.get("seq"), msg["type"]
+            fields = {}
+            if kind == "hello":
+                kind, fields = "hello", {"service": "control", "scenario": "fake"}
+            elif kind == "ping":
+                kind = "pong"
+            elif kind in ("reset", "shutdown"):
+                kind = "ok"
+            elif kind == "sense":
+                self.senses += 1
+                kind = "command"
+                fields = {"t_s": msg["t_s"] + (0.5 if self.mode == "wrong_t" else 0.0),
+                          "command": msg["gait"]}
+                if self.mode == "ok":
+                    fields["diagnostics"] = {"I_A": [0.0] * 5}
+                if self.mode == "wrong_seq" and self.senses > 3:
+                    seq = seq + 7
+            self.sock.send(envelope(kind, seq=seq, **fields))
+            if kind == "ok" and msg["type"] == "shutdown":
+                break
+        self.sock.close()
 
 
 class NetworkedRun(unittest.TestCase):
@@ -200,12 +279,7 @@ class NetworkedRun(unittest.TestCase):
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
         wait_for(sv.endpoint("swim"))
-        t0 = time.time()
-        while time.time() - t0 < 60:
-            st = request(sv.endpoint("swim"), envelope("status"))
-            if st and st["t_s"] > 2.0:
-                break
-            time.sleep(0.1)
+        until(lambda: swim_time(sv.endpoint("swim")) > 2.0, sw, "2 s simulated")
         co.kill()
         self.assertEqual(sv.wait(sw), 4, sv.log(sw))  # peer lost
         self.assertIn("control service", sv.log(sw))
@@ -223,7 +297,8 @@ class NetworkedRun(unittest.TestCase):
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
         for name in ("electric", "control", "swim"):
-            ep = wait_for(sv.endpoint(name)) and sv.endpoint(name)
+            ep = sv.endpoint(name)
+            wait_ready(ep)
             cases = {
                 b"\x00\xffnot json at all": "malformed",
                 b"x" * (2 * 1048576): "too_large",
@@ -271,13 +346,16 @@ class NetworkedRun(unittest.TestCase):
         sw = sv.serve("swim", "--out", out, "--no-plot")
         swim = sv.endpoint("swim")
         wait_for(swim)
-        t0 = time.time()
-        while request(swim, envelope("status"))["state"] != "waiting":
-            self.assertLess(time.time() - t0, 60)
-            time.sleep(0.1)
+        until(lambda: request(swim, envelope("status"))["state"] == "waiting", sw, "waiting")
         self.assertEqual(request(swim, envelope("pause"))["code"], "state")  # not running yet
+        # resume is for a paused run: before start it is refused and the run does not start.
+        r = request(swim, envelope("resume", seq=41))
+        self.assertEqual((r["type"], r["code"], r["seq"]), ("error", "state", 41))
+        self.assertIn("send start", r["message"])
+        self.assertEqual(request(swim, envelope("status"))["state"], "waiting")
         self.assertEqual(request(swim, envelope("start"))["type"], "ok")
-        time.sleep(1.0)
+        until(lambda: swim_time(swim) > 0.5, sw, "0.5 s simulated")
+        self.assertEqual(request(swim, envelope("start"))["code"], "state")  # already running
         self.assertEqual(request(swim, envelope("pause"))["type"], "ok")
         t_paused = request(swim, envelope("status"))["t_s"]
         time.sleep(0.7)
@@ -285,8 +363,7 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(st["state"], "paused")
         self.assertEqual(st["t_s"], t_paused)  # simulated time stands still
         self.assertEqual(request(swim, envelope("resume"))["type"], "ok")
-        time.sleep(0.7)
-        self.assertGreater(request(swim, envelope("status"))["t_s"], t_paused)
+        until(lambda: swim_time(swim) > t_paused, sw, "running again after resume")
         self.assertEqual(request(swim, envelope("stop"))["type"], "ok")
         self.assertEqual(sv.wait(sw), 0, sv.log(sw))
         summary = read_json(os.path.join(out, "summary.json"))
@@ -298,10 +375,7 @@ class NetworkedRun(unittest.TestCase):
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
         wait_for(sv.endpoint("swim"))
-        t0 = time.time()
-        while (request(sv.endpoint("swim"), envelope("status"))["t_s"] < 1.0
-               and time.time() - t0 < 60):
-            time.sleep(0.1)
+        until(lambda: swim_time(sv.endpoint("swim")) >= 1.0, sw, "1 s simulated")
         sw.send_signal(signal.SIGTERM)
         self.assertEqual(sv.wait(sw), 128 + signal.SIGTERM, sv.log(sw))
         summary = read_json(os.path.join(out, "summary.json"))
@@ -309,6 +383,87 @@ class NetworkedRun(unittest.TestCase):
         rows = read_csv(os.path.join(out, "timeseries.csv"))
         self.assertGreaterEqual(float(rows[-1]["t_s"]), 0.9)
         self.assertEqual(summary["network"]["ticks"], len(rows))
+
+    def test_the_electric_service_answers_while_preparing_and_serves_requests_as_sent(self):
+        # A finer mesh than the default, so that the preparation (meshing, factoring the scene,
+        # the warm-up solve) takes seconds: the service answers meanwhile.
+        sv = self.services = Services(self, 27100, extra=["electric.element_size_m=0.004"])
+        el = sv.serve("electric")
+        ep = sv.endpoint("electric")
+        wait_for(ep)
+        first = request(ep, envelope("hello", seq=1))
+        self.assertEqual((first["type"], first["service"], first["seq"]), ("hello", "electric", 1))
+        self.assertFalse(first["ready"], "the preparation ended before the first hello")
+        body = {"t_s": 0.0, "nose": [-0.6, 0.0, 0.0], "q_rad": [0.0, 0.0],
+                "alpha_body_rad": 0.0}
+        early = request(ep, envelope("solve", seq=2, body=body))
+        self.assertEqual((early["type"], early["code"], early["seq"]), ("error", "not_ready", 2))
+        wait_ready(ep)
+        self.assertIn("electric: ready", sv.log(el))
+        # The same request again (a resend) gets the very same reply; the same seq with another
+        # body is another request and is solved.
+        solve = envelope("solve", seq=5, body=body)
+        a, again = request(ep, solve), request(ep, solve)
+        self.assertEqual(a["type"], "currents", a)
+        self.assertEqual(a, again)
+        moved = dict(body, nose=[-0.5, 0.05, 0.1])
+        b = request(ep, envelope("solve", seq=5, body=moved))
+        self.assertEqual(b["type"], "currents")
+        self.assertNotEqual(a["currents"]["I_A"], b["currents"]["I_A"])
+        # Error replies copy a readable seq, even from a message of another version.
+        v = request(ep, json.dumps({"protocol": "efish", "version": 2, "type": "solve",
+                                    "seq": 9}).encode())
+        self.assertEqual((v["code"], v["seq"]), ("version", 9))
+        # The bodies `efish currents` refuses.
+        out = request(ep, envelope("solve", seq=10, body=dict(body, nose=[1.5, 0.0, 0.0])))
+        self.assertEqual((out["code"], out["seq"]), ("bad_field", 10), out)
+        self.assertIn("not inside the tank", out["message"])
+        bent = request(ep, envelope("solve", seq=11, body=dict(body, q_rad=[0.0, 2.0])))
+        self.assertEqual(bent["code"], "bad_field", bent)
+        self.assertIn("q2 = 114.", bent["message"])
+        self.assertEqual(request(ep, envelope("shutdown"))["type"], "ok")
+        self.assertEqual(sv.wait(el), 0, sv.log(el))
+
+    def test_services_of_another_scenario_are_refused_unless_allowed(self):
+        sv = self.services = Services(self, 27110, duration_s=0.5)
+        el, co = sv.serve("electric"), sv.serve("control")
+        other = ["--set", "water.conductivity_S_m=0.05", "--no-plot"]
+        ok = sv.serve("swim", "--out", os.path.join(sv.tmp, "allowed"), "--keep-peers", *other,
+                      "--set", "network.allow_other_scenarios=true")
+        self.assertEqual(sv.wait(ok), 0, sv.log(ok))
+        sw = sv.serve("swim", "--out", os.path.join(sv.tmp, "refused"), *other)
+        self.assertEqual(sv.wait(sw), 5, sv.log(sw))
+        self.assertIn("runs another scenario", sv.log(sw))
+        self.assertIn("network.allow_other_scenarios", sv.log(sw))
+        self.assertEqual(sv.wait(el), 0)  # told to shut down
+        self.assertEqual(sv.wait(co), 0)
+
+    def test_controllers_written_from_the_docs(self):
+        sv = self.services = Services(self, 27120, duration_s=1.0)
+        el = sv.serve("electric")
+        results = {}
+        for mode in ("bare", "wrong_seq", "wrong_t"):
+            fake = FakeController(sv.endpoint("control"), mode)
+            fake.start()
+            out = os.path.join(sv.tmp, mode)
+            sw = sv.serve("swim", "--out", out, "--no-plot", "--keep-peers")
+            results[mode] = (sv.wait(sw), sv.log(sw), out)
+            fake.stop = True
+            fake.join()
+        code, log, out = results["bare"]
+        self.assertEqual(code, 0, log)
+        rows = read_csv(os.path.join(out, "timeseries.csv"))
+        # No diagnostics from the controller: the raw currents are still recorded.
+        self.assertTrue(all(math.isfinite(float(r["I1_A"])) for r in rows), rows[0])
+        self.assertTrue(all(math.isnan(float(r["Ibar1_A"])) for r in rows))
+        code, log, _ = results["wrong_seq"]
+        self.assertEqual(code, 5, log)
+        self.assertIn("with seq", log)
+        code, log, _ = results["wrong_t"]
+        self.assertEqual(code, 5, log)
+        self.assertIn("command.t_s must copy sense.t_s", log)
+        self.assertEqual(request(sv.endpoint("electric"), envelope("shutdown"))["type"], "ok")
+        self.assertEqual(sv.wait(el), 0)
 
     def test_remote_bind_needs_permission(self):
         r = subprocess.run([EFISH, "serve", "electric", DEFAULT, "--set",

@@ -168,11 +168,19 @@ TEST(Cli, CurrentsRejectsImpossibleGeometry) {
   auto r = efish::testing::RunEfish("currents " + scenario.string());
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(efish::testing::CountLines(r.output), 1) << r.output;
-  EXPECT_NE(r.output.find("object 'A' and robot overlap"), std::string::npos) << r.output;
+  // Named by file and key, as efish run names them (the mesher's own "object 'A' and robot
+  // overlap" named neither).
+  EXPECT_NE(r.output.find(scenario.string() + ": robot.start.position_m: the robot's body at its "
+                                              "start pose overlaps objects[0] ('A')"),
+            std::string::npos)
+      << r.output;
   r = efish::testing::RunEfish("currents " + scenario.string() +
                                " --set robot.start.position_m=[5,0]");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("robot lies outside the tank"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("robot.start.position_m: the robot's body at its start pose is not "
+                          "inside the tank"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace

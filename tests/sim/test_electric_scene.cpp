@@ -25,8 +25,8 @@ ElectricMeshing DefaultMeshing() {
 TEST(RobotOutline, StaysASimpleContourOverTheJointRange) {
   RobotGeometry g;
   g.Validate();
-  for (double q1 = -60; q1 <= 60; q1 += 7.5) {
-    for (double q2 = -60; q2 <= 60; q2 += 7.5) {
+  for (double q1 = -90; q1 <= 90; q1 += 7.5) {
+    for (double q2 = -90; q2 <= 90; q2 += 7.5) {
       const Pose2 nose{Vec2(0.1, -0.2), 0.7};
       const TaggedPolygon p = RobotOutline(g, nose, {DegToRad(q1), DegToRad(q2)});
       EXPECT_FALSE(FindSelfIntersection(p.vertices).has_value()) << q1 << " " << q2;

@@ -324,6 +324,33 @@ TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
   EXPECT_EQ(start_error({"objects=[{center_m: [-0.7, 0.1], radius_m: 0.03}]"}), "(no error)");
 }
 
+// The joints stay in the range the outline is tested for (+-90 deg): the set points reach
+// amplitude + |curvature|, from the gait, the schedule or the closed loop's saturation.
+TEST(Scenario, JointSetPointsBeyondTheOutlinesTestedRangeAreRefused) {
+  const std::string base = "schema_version: 1\n";
+  EXPECT_EQ(ErrorOf(base, {"robot.gait.amplitude_deg=50", "robot.gait.curvature_deg=-45"}),
+            "scenario.yaml: --set robot.gait.amplitude_deg=50: robot.gait.amplitude_deg: the "
+            "joints' set points reach 50 + 45 deg (with robot.gait.curvature_deg), beyond the "
+            "+-90 deg the robot's outline is tested for: lower the amplitude or the curvature");
+  const std::string closed = base + "control: {mode: closed_loop, max_curvature_deg: 70}\n";
+  EXPECT_NE(ErrorOf(closed).find("robot.gait.amplitude_deg: the joints' set points reach 25 + "
+                                 "70 deg (with control.max_curvature_deg)"),
+            std::string::npos)
+      << ErrorOf(closed);
+  const std::string schedule = base +
+                               "control:\n  schedule:\n    - {t_s: 0, amplitude_deg: 30}\n"
+                               "    - {t_s: 2, amplitude_deg: 88, curvature_deg: 5}\n";
+  EXPECT_NE(ErrorOf(schedule).find("control.schedule[1].amplitude_deg: the joints' set points "
+                                   "reach 88 + 5 deg"),
+            std::string::npos)
+      << ErrorOf(schedule);
+  EXPECT_EQ(ErrorOf(base, {"robot.gait.amplitude_deg=45", "robot.gait.curvature_deg=45"}),
+            "(no error)");
+  EXPECT_EQ(JointRangeProblem({0.0, DegToRad(-95.0)}),
+            "joint angle q2 = -95 deg is outside the +-90 deg the robot's outline is tested for");
+  EXPECT_EQ(JointRangeProblem({DegToRad(90.0), DegToRad(-90.0)}), "");
+}
+
 // A mesh that cannot fit in memory is refused before anything is allocated (it ended in
 // bad_alloc), naming the size key that makes most of it, with the estimate and the limit.
 TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {

@@ -52,7 +52,16 @@ Json Peer::Call(Json req, double timeout_s, bool last) {
       throw PeerFailed("the " + name_ + " service sent a bad reply (" + e.code() +
                        "): " + e.what());
     }
-    if (!reply.contains("seq") || reply["seq"] != seq_) continue;  // a stale reply
+    const auto seq = reply.find("seq");
+    if (seq != reply.end() && seq->is_number_integer() && seq->get<long long>() < seq_) {
+      continue;  // a late reply to an earlier request (or to a resent copy of it)
+    }
+    if (seq == reply.end() || !seq->is_number_integer() || seq->get<long long>() != seq_) {
+      throw PeerFailed("the " + name_ + " service answered request seq " + std::to_string(seq_) +
+                       " ('" + std::string(req["type"]) + "') with seq " +
+                       (seq == reply.end() ? std::string("missing") : seq->dump()) +
+                       " (a reply must copy the request's seq)");
+    }
     if (reply["type"] == "error") {
       throw PeerFailed("the " + name_ + " service answered '" + std::string(req["type"]) +
                        "' with an error (" + reply.value("code", std::string("?")) +

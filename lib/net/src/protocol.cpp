@@ -46,6 +46,15 @@ Json ParseMessage(std::string_view bytes, std::size_t max_bytes) {
   return j;
 }
 
+Json ReadableSeq(std::string_view bytes, std::size_t max_bytes) {
+  if (bytes.size() > max_bytes) return nullptr;
+  const Json j = Json::parse(bytes, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return nullptr;  // also a text that is not JSON (discarded)
+  const auto seq = j.find("seq");
+  if (seq == j.end() || !(seq->is_number_integer() || seq->is_string())) return nullptr;
+  return *seq;
+}
+
 double Number(const Json& j, const char* key, const std::string& where) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_number() || !std::isfinite(it->get<double>())) {

@@ -6,13 +6,19 @@
 
 namespace efish::net {
 
-int Server::Run(const std::function<Json(const Json&)>& handle) {
+int Server::Run(const std::function<Json(const Json&)>& handle,
+                const std::function<bool()>& ready) {
   auto last = SteadyClock::now();
-  bool in_run = false, warned = false;
+  bool in_run = false, warned = false, was_ready = false;
   for (;;) {
     if (const int sig = StopSignal()) {
-      Log(name_, std::string("stopping on ") + (sig == SIGINT ? "SIGINT" : "SIGTERM"));
+      Log(name_, std::string("stopping on ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+                     (was_ready || ready() ? "" : " (once the preparation in progress ends)"));
       return 128 + sig;
+    }
+    if (!was_ready && ready()) {
+      was_ready = true;
+      Log(name_, "ready");
     }
     auto parts = Receive(sock_, std::chrono::milliseconds(100));
     if (!parts) {
@@ -31,34 +37,46 @@ int Server::Run(const std::function<Json(const Json&)>& handle) {
     last = SteadyClock::now();
     warned = false;
     Json seq = nullptr, reply;
-    std::string type;
     bool shutdown = false;
+    const std::string_view frame =
+        parts->size() == 1 ? (*parts)[0].to_string_view() : std::string_view();
+    if (!frame.empty() && frame == last_request_) {
+      // A resent request (its reply, or the first copy, was lost): the same answer again, not
+      // a second update.
+      sock_.send(zmq::buffer(last_reply_), zmq::send_flags::none);
+      continue;
+    }
     try {
       if (parts->size() != 1) {
         throw ProtocolError("malformed",
                             "expected one frame, got " + std::to_string(parts->size()));
       }
-      const Json req = ParseMessage((*parts)[0].to_string_view(), MaxBytes(o_));
-      if (req.contains("seq")) seq = req["seq"];
-      type = req["type"];
-      if (!seq.is_null() && seq == last_seq_ && type == last_type_) {
-        // A resent request (its reply, or the first copy, was lost): the same answer again,
-        // not a second update.
-        sock_.send(zmq::buffer(last_reply_), zmq::send_flags::none);
-        continue;
-      }
+      seq = ReadableSeq(frame, MaxBytes(o_));
+      const Json req = ParseMessage(frame, MaxBytes(o_));
+      const std::string type = req["type"];
       if (type == "shutdown") {
         reply = Message("ok");
         shutdown = true;
       } else if (type == "ping") {
         reply = Message("pong");
+      } else if (type == "hello") {
+        reply = handle(req);
+      } else if (!(was_ready = was_ready || ready())) {
+        throw ProtocolError("not_ready", "the " + name_ +
+                                             " service is still preparing; ask `hello` until "
+                                             "it says \"ready\": true");
       } else {
         reply = handle(req);
-        if (type != "hello") in_run = true;
+        in_run = true;
       }
     } catch (const ProtocolError& e) {
       Log(name_, "rejected a message (" + e.code() + "): " + e.what());
       reply = ErrorMessage(e.code(), e.what(), seq);
+    } catch (const InputError& e) {
+      // A request the service cannot serve as sent (e.g. a body across the tank's wall): the
+      // sender's mistake, like a bad field.
+      Log(name_, std::string("rejected a message (bad_field): ") + e.what());
+      reply = ErrorMessage("bad_field", e.what(), seq);
     } catch (const std::exception& e) {
       Log(name_, std::string("could not serve a request: ") + e.what());
       reply = ErrorMessage("internal", e.what(), seq);
@@ -66,8 +84,7 @@ int Server::Run(const std::function<Json(const Json&)>& handle) {
     reply["seq"] = seq;
     const std::string text = reply.dump();
     if (!seq.is_null() && reply["type"] != "error") {
-      last_seq_ = seq;
-      last_type_ = type;
+      last_request_ = std::string(frame);
       last_reply_ = text;
     }
     sock_.send(zmq::buffer(text), zmq::send_flags::none);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -71,16 +72,34 @@ class RemoteControl : public ControlLink {
     sense["gait"] = ToJson(gait);
     sense["currents"] = solved ? ToJson(*solved) : Json(nullptr);
     const Json c = peer_.Call(sense, o_.timeout_s);
+    ControlReport r;
     try {
-      return ReportFromJson(c, "command");
+      r = ReportFromJson(c, "command");
     } catch (const ProtocolError& e) {
       throw PeerFailed(std::string("the control service sent a bad command: ") + e.what());
     }
+    // command.t_s is optional; when given it must be the sense request's.
+    if (c.contains("t_s") && !(c["t_s"].is_number() && c["t_s"].get<double>() == body.t_s)) {
+      throw PeerFailed("the control service answered the sense of t_s = " + Json(body.t_s).dump() +
+                       " with a command for t_s = " + c["t_s"].dump() +
+                       " (command.t_s must copy sense.t_s, or be left out)");
+    }
+    // A controller that leaves out the diagnostics: the raw currents are still the run's
+    // record (the latest solve, held between solves as the C++ controller does).
+    if (solved) last_I_ = solved->I;
+    if (std::all_of(r.I.begin(), r.I.end(), [](double x) { return std::isnan(x); })) r.I = last_I_;
+    return r;
   }
 
  private:
   Peer& peer_;
   const NetworkOptions& o_;
+  control::Currents last_I_ = NanCurrents();
+  static control::Currents NanCurrents() {
+    control::Currents c;
+    c.fill(std::numeric_limits<double>::quiet_NaN());
+    return c;
+  }
 };
 
 }  // namespace
@@ -110,19 +129,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
   bool reset_requested = false;
   const std::string digest = ScenarioDigest(s);
   auto ping_all = [&](const char* type) {
-    for (Peer* p : {&electric, &control}) {
-      const bool hello = std::string(type) == "hello";
-      const Json r = p->Call(Message(type), hello ? o.startup_timeout_s : o.timeout_s);
-      if (!hello) continue;
-      if (r.value("service", std::string(p->name())) != p->name()) {
-        throw PeerFailed("the service at the " + p->name() + " endpoint says it is '" +
-                         r.value("service", std::string()) + "'");
-      }
-      if (r.contains("scenario_digest") && r["scenario_digest"] != digest) {
-        Log("swim", "warning: the " + p->name() + " service runs a different scenario (digest " +
-                        r["scenario_digest"].dump() + " vs " + digest + ")");
-      }
-    }
+    for (Peer* p : {&electric, &control}) p->Call(Message(type), o.timeout_s);
   };
   // Serves the command socket; `wait` > 0 blocks up to that long for one command.
   auto serve_commands = [&](std::chrono::milliseconds wait) {
@@ -131,13 +138,18 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
     Json seq = nullptr, reply;
     try {
       if (parts->size() != 1) throw ProtocolError("malformed", "expected one frame");
+      seq = ReadableSeq((*parts)[0].to_string_view(), MaxBytes(o));
       const Json req = ParseMessage((*parts)[0].to_string_view(), MaxBytes(o));
-      if (req.contains("seq")) seq = req["seq"];
       const std::string type = req["type"];
       reply = Message("ok");
       if (type == "start" || type == "resume") {
-        if (state != RunState::kWaiting && state != RunState::kPaused) {
-          throw ProtocolError("state", "cannot " + type + " while " + StateName(state));
+        // start leaves `waiting` (network.autostart: false), resume leaves `paused`.
+        const RunState from = type == "start" ? RunState::kWaiting : RunState::kPaused;
+        if (state != from) {
+          throw ProtocolError("state", "cannot " + type + " while " + StateName(state) +
+                                           (type == "resume" && state == RunState::kWaiting
+                                                ? " (the run has not started: send start)"
+                                                : ""));
         }
         state = RunState::kRunning;
       } else if (type == "pause") {
@@ -168,9 +180,44 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
     commands.send(zmq::buffer(reply.dump()), zmq::send_flags::none);
   };
 
+  // The handshake: each peer answers `hello` as soon as it is bound, and says "ready": true
+  // once its part is built (a peer that does not say is taken as ready); both must run the
+  // scenario this service runs unless network.allow_other_scenarios.
+  auto handshake = [&] {
+    const auto t0 = SteadyClock::now();
+    for (Peer* p : {&electric, &control}) {
+      bool said_waiting = false;
+      for (;;) {
+        const double left = o.startup_timeout_s - Seconds(SteadyClock::now() - t0);
+        if (left <= 0) {
+          throw PeerLost("the " + p->name() + " service at the " + p->name() +
+                         " endpoint was not ready within network.startup_timeout_s = " +
+                         Json(o.startup_timeout_s).dump() + " s");
+        }
+        const Json r = p->Call(Message("hello"), left);
+        if (r.value("service", std::string(p->name())) != p->name()) {
+          throw PeerFailed("the service at the " + p->name() + " endpoint says it is '" +
+                           r.value("service", std::string()) + "'");
+        }
+        if (r.contains("scenario_digest") && r["scenario_digest"] != digest &&
+            !o.allow_other_scenarios) {
+          throw PeerFailed("the " + p->name() + " service runs another scenario (scenario_digest " +
+                           r["scenario_digest"].dump() + ", this one " + digest +
+                           "): start all three from the same file and --set options, or set "
+                           "network.allow_other_scenarios: true");
+        }
+        if (r.value("ready", true)) break;
+        if (!said_waiting) Log("swim", "waiting for the " + p->name() + " service to be ready");
+        said_waiting = true;
+        serve_commands(std::chrono::milliseconds(200));
+        if (StopSignal()) throw Interrupted{};
+      }
+    }
+  };
+
   auto run_start = SteadyClock::now();
   try {
-    ping_all("hello");
+    handshake();
     Log("swim", "electric and control services answered; " +
                     std::string(state == RunState::kWaiting ? "waiting for 'start'" : "starting"));
     auto last_ping = SteadyClock::now();

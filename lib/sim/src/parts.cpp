@@ -196,6 +196,12 @@ SwimPart::Tick SwimPart::BeginTick() {
       return tick;
     }
   }
+  // Beyond the joint range the outline is tested for, its currents would not be trusted.
+  if (const std::string why = JointRangeProblem({m.s.q(0), m.s.q(1)}); !why.empty()) {
+    m.res.end_reason = "joint range: " + why;
+    tick.run_ended = true;
+    return tick;
+  }
   const TaggedPolygon outline = RobotOutline(m.geometry, nose, {m.s.q(0), m.s.q(1)});
   if (m.tank && m.tank->Crosses(outline.vertices)) tick.contact = "tank";
   for (std::size_t o = 0; o < m.obstacles.size() && tick.contact.empty(); ++o) {

@@ -285,6 +285,56 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// The joints must stay in the range the outline is tested for (kOutlineJointRangeDeg): the
+// start angles, and the CPG's set points, which reach at most amplitude + |curvature| (the
+// CPG's amplitude and offset approach their commands critically damped, docs/control.md).
+void CheckJointRange(const Scenario& s, const schema::Reader& r) {
+  const YAML::Node none;
+  const double limit = kOutlineJointRangeDeg;
+  auto format = [](double x) {
+    std::ostringstream m;
+    m << x;
+    return m.str();
+  };
+  for (std::size_t i = 0; i < s.robot.joints_deg.size() && i < 2; ++i) {
+    if (std::abs(s.robot.joints_deg[i]) > limit) {
+      r.Fail("robot.joints_deg",
+             "joint angle q" + std::to_string(i + 1) + " = " + format(s.robot.joints_deg[i]) +
+                 " deg is outside the +-" + format(limit) +
+                 " deg the robot's outline is tested for",
+             none);
+    }
+  }
+  if (!s.robot.present) return;
+  std::string amplitude_key = "robot.gait.amplitude_deg",
+              curvature_key = "robot.gait.curvature_deg";
+  double amplitude = s.robot.gait.amplitude_deg, curvature = std::abs(s.robot.gait.curvature_deg);
+  for (std::size_t i = 0; i < s.control.schedule.size(); ++i) {
+    const ScheduleStep& st = s.control.schedule[i];
+    const std::string at = "control.schedule[" + std::to_string(i) + "].";
+    if (st.amplitude_deg && *st.amplitude_deg > amplitude) {
+      amplitude = *st.amplitude_deg;
+      amplitude_key = at + "amplitude_deg";
+    }
+    if (st.curvature_deg && std::abs(*st.curvature_deg) > curvature) {
+      curvature = std::abs(*st.curvature_deg);
+      curvature_key = at + "curvature_deg";
+    }
+  }
+  if (s.control.mode == ControlMode::kClosedLoop &&
+      s.control.avoidance.max_curvature_deg > curvature) {
+    curvature = s.control.avoidance.max_curvature_deg;
+    curvature_key = "control.max_curvature_deg";
+  }
+  if (amplitude + curvature > limit + 1e-9) {
+    r.Fail(amplitude_key,
+           "the joints' set points reach " + format(amplitude) + " + " + format(curvature) +
+               " deg (with " + curvature_key + "), beyond the +-" + format(limit) +
+               " deg the robot's outline is tested for: lower the amplitude or the curvature",
+           none);
+  }
+}
+
 void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
   if (s.tank.shape == TankShape::kPolygon && s.tank.vertices_m.size() < 3) {
@@ -318,6 +368,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
            "expected 2 joint angles (q1, q2), got " + std::to_string(s.robot.joints_deg.size()),
            none);
   }
+  CheckJointRange(s, r);
   if (s.robot.electrodes.size() != RobotGeometry{}.electrodes.size()) {
     r.Fail("robot.electrodes",
            "expected 5 electrodes (e1 left, e2 front, e3 right, e4, e5), got " +
@@ -529,33 +580,33 @@ Scenario LoadScenario(const std::filesystem::path& path,
   return s;
 }
 
-void CheckStartBody(const Scenario& s, const std::string& source) {
-  Scene scene;
-  try {
-    scene = SceneOf(s);
-  } catch (const InputError&) {
-    return;  // an object that cannot be built: its own check names it
+std::string JointRangeProblem(const std::array<double, 2>& q_rad) {
+  for (int i = 0; i < 2; ++i) {
+    if (!(std::abs(q_rad[i]) <= DegToRad(kOutlineJointRangeDeg) + 1e-12)) {
+      std::ostringstream m;
+      m << "joint angle q" << i + 1 << " = " << RadToDeg(q_rad[i]) << " deg is outside the +-"
+        << kOutlineJointRangeDeg << " deg the robot's outline is tested for";
+      return m.str();
+    }
   }
-  auto fail = [&](const std::string& what) {
-    throw InputError(source + ": robot.start.position_m: " + what);
-  };
-  auto path = [&](std::size_t i) {
-    return "objects[" + std::to_string(i) + "]" + NameSuffix(s.objects[i]);
-  };
-  if (!s.robot.present) return;
+  return "";
+}
+
+std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,
+                                 const std::array<double, 2>& q_rad) {
+  Scene scene;
   TaggedPolygon outline;
   RobotGeometry g;
   try {
+    scene = SceneOf(s);
     g = RobotGeometryOf(s);
-    outline = RobotOutline(g, StartPoseOf(s), StartJointsOf(s));
+    outline = RobotOutline(g, nose, q_rad);
   } catch (const InputError&) {
-    return;  // the robot's own checks name it
+    return "";  // an object or a robot that cannot be built: their own checks name them
   }
   if (scene.tank &&
       (scene.tank->Crosses(outline.vertices) || !scene.tank->Contains(outline.vertices.front()))) {
-    fail(
-        "the robot's body at its start pose is not inside the tank (it crosses the wall or "
-        "lies outside)");
+    return "is not inside the tank (it crosses the wall or lies outside)";
   }
   const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -563,8 +614,25 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
     if (!section) continue;
     if (section->Crosses(outline.vertices) || section->Contains(outline.vertices.front()) ||
         PointInPolygon(section->BoundaryPoint(), outline.vertices)) {
-      fail("the robot's body at its start pose overlaps " + path(i));
+      return "overlaps objects[" + std::to_string(i) + "]" + NameSuffix(s.objects[i]);
     }
+  }
+  return "";
+}
+
+void CheckStartBody(const Scenario& s, const std::string& source) {
+  if (!s.robot.present) return;
+  std::string problem;
+  try {
+    const std::array<double, 2> q = StartJointsOf(s);
+    if (!JointRangeProblem(q).empty()) return;  // robot.joints_deg's own check names it
+    problem = BodyPlacementProblem(s, StartPoseOf(s), q);
+  } catch (const InputError&) {
+    return;  // the start pose's or the joints' own check names it
+  }
+  if (!problem.empty()) {
+    throw InputError(source + ": robot.start.position_m: the robot's body at its start pose " +
+                     problem);
   }
 }
 

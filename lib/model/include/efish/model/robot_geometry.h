@@ -45,6 +45,12 @@ struct RobotGeometry {
   void Validate() const;
 };
 
+/// The joint range over which the outline is tested to stay a simple contour that meshes
+/// (tests/sim/test_electric_scene.cpp): |q1|, |q2| <= 90 deg (it folds onto itself from
+/// about 105 deg with both joints bent the same way). Outside it the outline is not
+/// known to be valid, so the scenario, `efish currents` and the electric service refuse it.
+inline constexpr double kOutlineJointRangeDeg = 90.0;
+
 /// Tag of the skin between electrodes; electrode i (0-based) has tag i + 1.
 inline constexpr int kSkinTag = 0;
 

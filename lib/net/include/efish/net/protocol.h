@@ -40,6 +40,10 @@ Json ErrorMessage(const std::string& code, const std::string& text, const Json& 
 /// Parses one received frame: at most `max_bytes`, a JSON object, protocol "efish", version 1,
 /// a string "type". Throws ProtocolError.
 Json ParseMessage(std::string_view bytes, std::size_t max_bytes);
+/// The `seq` of a frame that ParseMessage may refuse (another version, no type, ...), so that
+/// the error reply can copy it: an integer or a string when the frame is a JSON object of at
+/// most `max_bytes` that has one, null otherwise.
+Json ReadableSeq(std::string_view bytes, std::size_t max_bytes);
 
 // Field access with clear messages ("solve.body.q_rad: expected an array of 2 finite numbers").
 double Number(const Json& j, const char* key, const std::string& where);

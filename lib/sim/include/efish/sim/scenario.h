@@ -384,6 +384,9 @@ struct NetworkOptions {
   PeerLoss on_peer_loss = PeerLoss::kStop;
   std::int64_t max_message_bytes = 1048576;  ///< larger messages get a `too_large` error reply
   bool autostart = true;                     ///< false: the swimming service waits for `start`
+  /// The swimming service refuses peers whose `scenario_digest` differs from its own (services
+  /// started from different files or --set options) unless this is true.
+  bool allow_other_scenarios = false;
 
   template <class V>
   void Visit(V& v) {
@@ -397,6 +400,7 @@ struct NetworkOptions {
     v.Enum("on_peer_loss", on_peer_loss, kPeerLoss);
     v("max_message_bytes", max_message_bytes, schema::Range(1024.0, 1073741824.0));
     v("autostart", autostart);
+    v("allow_other_scenarios", allow_other_scenarios);
   }
 };
 
@@ -439,9 +443,19 @@ Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides = {});
 
 /// The robot's start body must lie in the tank, clear of the objects: an InputError naming
-/// `source` and robot.start.position_m otherwise (`efish run`, at --check too; the electric model
-/// checks the same when it is built, by the objects' names).
+/// `source` and robot.start.position_m otherwise (`efish run` and `efish currents`, at --check
+/// too; the electric model checks the same when it is built, by the objects' names).
 void CheckStartBody(const Scenario& scenario, const std::string& source);
+
+/// Joint angles outside the range the outline is tested for (kOutlineJointRangeDeg): the rule
+/// broken ("joint angle q1 = 70 deg is outside the +-60 deg ..."), empty when inside.
+std::string JointRangeProblem(const std::array<double, 2>& q_rad);
+
+/// What is wrong with the robot's body at nose pose `nose` and joint angles `q_rad` in the
+/// scenario's scene, to follow "the robot's body ": "is not inside the tank (...)" or
+/// "overlaps objects[0] ('A')"; empty when it lies in the water clear of the objects.
+std::string BodyPlacementProblem(const Scenario& scenario, const Pose2& nose,
+                                 const std::array<double, 2>& q_rad);
 
 /// The fully resolved scenario as YAML text (every default visible).
 std::string ScenarioToYaml(const Scenario& scenario);
