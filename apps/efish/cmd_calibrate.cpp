@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -7,6 +8,8 @@
 #include "efish/calibration/fit.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
+#include "efish/core/progress.h"
+#include "efish/core/stop_signals.h"
 #include "plots.h"
 
 namespace efish::cli {
@@ -16,6 +19,46 @@ std::string Format(const char* fmt, double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, x);
   return buf;
+}
+
+// The files `efish calibrate` writes in --out (a reused folder loses an earlier run's).
+void PrepareCalibrationFolder(const std::filesystem::path& out) {
+  PrepareOutputFolder(out, {"calibration.json", "calibration.md", "measured_vs_fitted.png",
+                            "residuals_vs_distance.png"});
+}
+
+// An interrupted calibration: what was computed (the 2-D solves so far, the fit if it was
+// made), marked so, then the Interrupted that makes the CLI exit 128 + signal.
+[[noreturn]] void WriteInterrupted(const std::filesystem::path& out,
+                                   const calibration::LabData& data,
+                                   const calibration::Calibration& c, int signal) {
+  const std::string reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
+  const int total = static_cast<int>(data.configurations.size());
+  nlohmann::json j = c.fitted ? calibration::ToJson(c.result, data) : nlohmann::json::object();
+  j["end_reason"] = reason;
+  j["fitted"] = c.fitted;
+  j["configurations_solved"] = c.configurations_solved;
+  j["configurations_total"] = total;
+  nlohmann::json solves = nlohmann::json::array();
+  for (int k = 0; k < total; ++k) {
+    nlohmann::json I = nullptr;
+    if (!std::isnan(c.currents_2d[k][0])) I = c.currents_2d[k];
+    solves.push_back({{"config", data.configurations[k].id}, {"currents_2d_A_per_m", I}});
+  }
+  j["solves_2d"] = solves;
+  WriteJson(out / "calibration.json", j);
+  WriteFileAtomic(out / "calibration.md",
+                  "# Calibration: " + reason + "\n\n" + std::to_string(c.configurations_solved) +
+                      " of " + std::to_string(total) + " configurations solved in 2-D; " +
+                      (c.fitted ? "the fit was made (calibration.json), the eta laws were not "
+                                  "compared.\n"
+                                : "no fit was made. The solved currents (per metre, eta = 1) "
+                                  "are in calibration.json.\n"));
+  throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) + " after " +
+                                std::to_string(c.configurations_solved) + " of " +
+                                std::to_string(total) + " 2-D solves" +
+                                (c.fitted ? " and the fit" : "") + "; the outputs so far are in " +
+                                out.string());
 }
 }  // namespace
 
@@ -96,10 +139,21 @@ void AddCalibrate(CLI::App& app) {
       return;
     }
     const auto data = calibration::LoadLabData(args->data);
-    const calibration::Calibration calibration = calibration::Calibrate(data, cfg);
+    const std::filesystem::path out(args->out);
+    PrepareCalibrationFolder(out);  // an unwritable --out is found before the solves
+    const StopSignals signals;      // Ctrl-C / SIGTERM: stop, write what was computed
+    Progress progress("efish calibrate: 2-D solves", data.configurations.size());
+    calibration::CalibrationHooks hooks;
+    hooks.stop = [] { return StopSignals::Caught() != 0; };
+    hooks.progress = [&](int done, int) { progress.Update(done); };
+    const calibration::Calibration calibration = calibration::Calibrate(data, cfg, hooks);
+    progress.Finish();
+    if (calibration.interrupted) {
+      WriteInterrupted(out, data, calibration, StopSignals::Caught());
+      return;
+    }
     const calibration::CalibrationResult& r = calibration.result;
     const std::vector<calibration::EtaLawScore>& laws = calibration.laws;
-    const std::filesystem::path out(args->out);
     WriteJson(out / "calibration.json", calibration::ToJson(r, data, laws));
     WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data, laws));
     using calibration::EtaLaw;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include "efish/bem/solver.h"
@@ -245,8 +246,13 @@ RobotGeometry RobotOfConfiguration(const Configuration& c) {
 }  // namespace
 
 std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
-                                                       const CalibrationConfig& cfg) {
-  std::vector<std::array<double, 5>> out(data.configurations.size());
+                                                       const CalibrationConfig& cfg,
+                                                       const CalibrationHooks& hooks) {
+  std::array<double, 5> nan;
+  nan.fill(std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::array<double, 5>> out(data.configurations.size(), nan);
+  const int total = static_cast<int>(data.configurations.size());
+  int done = 0;
   const ElectricMeshing meshing{cfg.scene_element_m, cfg.robot_element_m};
   for (const Configuration& c : data.configurations) {  // before the parallel loop: no throws in it
     if (c.object_z_m)
@@ -255,7 +261,11 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
                        "columns only)");
   }
 #pragma omp parallel for schedule(dynamic)
-  for (int k = 0; k < static_cast<int>(data.configurations.size()); ++k) {
+  for (int k = 0; k < total; ++k) {
+    bool stop = false;
+#pragma omp critical(efish_calibration_hooks)
+    stop = hooks.stop && hooks.stop();
+    if (stop) continue;
     const Configuration& c = data.configurations[k];
     const Scene scene = SceneOfConfiguration(c, cfg);
     const RobotGeometry g = RobotOfConfiguration(c);
@@ -267,6 +277,11 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
     bem::Append(mesh, robot);
     const auto I = bem::ElectrodeCurrents(mesh, bem::SolveDense(mesh), cfg.conductivity_S_m, 1.0);
     for (int e = 0; e < 5; ++e) out[k][e] = I[e];
+#pragma omp critical(efish_calibration_hooks)
+    {
+      ++done;
+      if (hooks.progress) hooks.progress(done, total);
+    }
   }
   return out;
 }
@@ -818,12 +833,24 @@ void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& curre
   Draw(data, currents_A, o, false);
 }
 
-Calibration Calibrate(const LabData& data, const CalibrationConfig& config) {
+Calibration Calibrate(const LabData& data, const CalibrationConfig& config,
+                      const CalibrationHooks& hooks) {
   CheckFreeParameters(config);  // before the 2-D solves
-  const auto I2D = SolveConfigurations(data, config);
   Calibration c;
-  c.result = Fit(data, I2D, config);
-  if (config.compare_eta_laws) c.laws = CompareEtaLaws(data, I2D, config);
+  c.currents_2d = SolveConfigurations(data, config, hooks);
+  for (const auto& I : c.currents_2d) c.configurations_solved += std::isnan(I[0]) ? 0 : 1;
+  auto stopped = [&] { return hooks.stop && hooks.stop(); };
+  if (stopped() || c.configurations_solved < static_cast<int>(c.currents_2d.size())) {
+    c.interrupted = true;
+    return c;
+  }
+  c.result = Fit(data, c.currents_2d, config);
+  c.fitted = true;
+  if (stopped()) {
+    c.interrupted = true;
+    return c;
+  }
+  if (config.compare_eta_laws) c.laws = CompareEtaLaws(data, c.currents_2d, config);
   return c;
 }
 

@@ -76,5 +76,44 @@ class Run(unittest.TestCase):
                 self.assertIn("free-space table built for this run", f.read())
 
 
+class Calibrate(unittest.TestCase):
+    def test_sigint_writes_the_solves_so_far(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            lab = os.path.join(tmp, "lab.csv")
+            subprocess.run([EFISH, "calibrate", "--synthesize", lab], check=True,
+                           capture_output=True)
+            # Meshes fine enough that the 24 solves take longer than the first progress line.
+            config = os.path.join(tmp, "slow.yaml")
+            with open(config, "w") as f:
+                f.write("scene_element_m: 0.0025\nrobot_element_m: 0.002\n")
+            out = os.path.join(tmp, "out")
+            os.makedirs(out)
+            with open(os.path.join(out, "measured_vs_fitted.png"), "w") as f:
+                f.write("stale")
+            p = subprocess.Popen([EFISH, "calibrate", lab, "--config", config, "--out", out,
+                                  "--no-plot"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
+            line = p.stderr.readline()  # not a terminal: a progress line every 10 s
+            self.assertIn("efish calibrate: 2-D solves:", line)
+            self.assertNotIn("(24/24)", line)
+            p.send_signal(signal.SIGINT)
+            stdout, stderr = p.communicate(timeout=300)
+            self.assertEqual(p.returncode, 128 + signal.SIGINT, stderr)
+            self.assertIn("efish: interrupted by SIGINT after", stderr)
+            with open(os.path.join(out, "calibration.json")) as f:
+                c = json.load(f)
+            self.assertEqual(c["end_reason"], "interrupted (SIGINT)")
+            self.assertFalse(c["fitted"])
+            self.assertEqual(c["configurations_total"], 24)
+            self.assertGreater(c["configurations_solved"], 0)
+            self.assertLess(c["configurations_solved"], 24)
+            solved = [s for s in c["solves_2d"] if s["currents_2d_A_per_m"] is not None]
+            self.assertEqual(len(solved), c["configurations_solved"])
+            self.assertTrue(all(len(s["currents_2d_A_per_m"]) == 5 for s in solved))
+            with open(os.path.join(out, "calibration.md")) as f:
+                self.assertIn("interrupted (SIGINT)", f.read())
+            self.assertFalse(os.path.exists(os.path.join(out, "measured_vs_fitted.png")))
+
+
 if __name__ == "__main__":
     unittest.main()

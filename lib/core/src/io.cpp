@@ -38,6 +38,18 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
   }
 }
 
+void PrepareOutputFolder(const std::filesystem::path& out,
+                         std::initializer_list<const char*> owned) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out))
+    throw InputError(out.string() + ": cannot create the output folder" +
+                     (ec ? ": " + ec.message() : std::string(": a file is in the way")));
+  WriteFileAtomic(out / ".efish_write_test", "");  // throws InputError naming the path
+  std::filesystem::remove(out / ".efish_write_test", ec);
+  for (const char* f : owned) std::filesystem::remove(out / f, ec);
+}
+
 std::string ReadTextFile(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))

@@ -30,26 +30,17 @@ namespace {
 
 // The files a run owns in its folder (the figures are plot_run.py's): a reused folder is cleared
 // of them first, so that no stale file of an earlier run stays beside the new ones.
-constexpr const char* kRunFiles[] = {
-    "timeseries.csv", "summary.json",   "scene.json",  "scenario.resolved.yaml",
-    "free_space.csv", "trajectory.png", "currents.png"};
-
-// Finds an unwritable folder before the run, not after it.
-void PrepareOutputFolder(const std::filesystem::path& out) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec || !std::filesystem::is_directory(out))
-    throw InputError(out.string() + ": cannot create the output folder" +
-                     (ec ? ": " + ec.message() : std::string(": a file is in the way")));
-  WriteFileAtomic(out / ".efish_write_test", "");  // throws InputError naming the path
-  std::filesystem::remove(out / ".efish_write_test", ec);
-  for (const char* f : kRunFiles) std::filesystem::remove(out / f, ec);
+// Finds an unwritable folder before the run, not after it; removes a previous run's files.
+void PrepareRunFolder(const std::filesystem::path& out) {
+  PrepareOutputFolder(out,
+                      {"timeseries.csv", "summary.json", "scene.json", "scenario.resolved.yaml",
+                       "free_space.csv", "trajectory.png", "currents.png"});
 }
 
 }  // namespace
 
 SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out) {
-  PrepareOutputFolder(out);
+  PrepareRunFolder(out);
   const StopSignals signals;  // Ctrl-C / SIGTERM: stop at the next tick, write what was computed
   Simulator sim(s, (out / "free_space.csv").string());
   Progress progress("efish run " + s.name, s.simulation.duration_s);

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -108,9 +109,19 @@ struct EtaLawScore {
   int folds = 0;            ///< configurations predicted (those whose training set fits the law)
 };
 
+/// Hooks of a long calibration. `stop` is asked before each configuration's solve and between
+/// the phases (true: end early, Calibration::interrupted); `progress(done, total)` after each
+/// solve (called from one thread at a time). Both may be empty.
+struct CalibrationHooks {
+  std::function<bool()> stop;
+  std::function<void(int, int)> progress;
+};
+
 /// The 2-D currents (per metre of depth, eta = 1) of every configuration: [config][electrode].
+/// With hooks.stop, the configurations not solved when it said stop are NaN.
 std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
-                                                       const CalibrationConfig& config);
+                                                       const CalibrationConfig& config,
+                                                       const CalibrationHooks& hooks = {});
 
 /// Fits config.eta_law and the free sensor parameters. A law the data cannot identify (a law in
 /// depth on one depth) or that is not separable from the free parameters (per-electrode eta with
@@ -133,8 +144,15 @@ EtaLaw PreferredLaw(const std::vector<EtaLawScore>& scores);
 struct Calibration {
   CalibrationResult result;
   std::vector<EtaLawScore> laws;
+  /// Stopped by hooks.stop: during the solves (no fit: `result` is empty) or after the fit
+  /// (no laws' scores).
+  bool interrupted = false;
+  bool fitted = false;
+  int configurations_solved = 0;
+  std::vector<std::array<double, 5>> currents_2d;  ///< per configuration, NaN if not solved
 };
-Calibration Calibrate(const LabData& data, const CalibrationConfig& config);
+Calibration Calibrate(const LabData& data, const CalibrationConfig& config,
+                      const CalibrationHooks& hooks = {});
 
 nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
                       const std::vector<EtaLawScore>& laws = {});

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -12,6 +13,12 @@ namespace efish {
 /// Writes `contents` to `path` atomically (temporary file + rename). Creates parent folders.
 /// Throws InputError naming the path when it cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents);
+
+/// Makes the output folder `out` and checks it can be written (an InputError naming it
+/// otherwise), before a long command starts rather than after; then removes the files of
+/// `owned` a previous command left there, so that no stale output stays beside new ones.
+void PrepareOutputFolder(const std::filesystem::path& out,
+                         std::initializer_list<const char*> owned);
 
 /// Reads a whole text file; throws InputError naming the path when it cannot be read.
 std::string ReadTextFile(const std::filesystem::path& path);
