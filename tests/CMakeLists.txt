@@ -20,6 +20,7 @@ add_subdirectory(control)
 add_subdirectory(calibration)
 add_subdirectory(studies)
 add_subdirectory(net)
+add_subdirectory(fuzz)
 add_subdirectory(install)
 
 # The Python module against the efish tool; the quickstart script without a display.

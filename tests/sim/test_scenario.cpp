@@ -324,6 +324,15 @@ TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
   EXPECT_EQ(start_error({"objects=[{center_m: [-0.7, 0.1], radius_m: 0.03}]"}), "(no error)");
 }
 
+// A key that is a list or a map (found by the fuzz target: it escaped as yaml-cpp's
+// TypedBadConversion, exit 3) is refused with its line.
+TEST(Scenario, KeysThatAreNotNamesAreRefused) {
+  EXPECT_EQ(ErrorOf("schema_version: 1\ntank:\n  [0.1, 0.2]: rectangle\n"),
+            "scenario.yaml:3: tank: a key must be a name, got a list");
+  EXPECT_EQ(ErrorOf("schema_version: 1\n{a: 1}: 2\n"),
+            "scenario.yaml:2: the top level: a key must be a name, got a map");
+}
+
 // The joints stay in the range the outline is tested for (+-90 deg): the set points reach
 // amplitude + |curvature|, from the gait, the schedule or the closed loop's saturation.
 TEST(Scenario, JointSetPointsBeyondTheOutlinesTestedRangeAreRefused) {

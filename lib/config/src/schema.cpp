@@ -16,9 +16,16 @@ std::string EmitYaml(const YAML::Node& node) {
 void CheckUniqueKeys(const YAML::Node& node, const std::string& path, const std::string& source) {
   std::map<std::string, int> first_line;
   for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) continue;
-    const std::string key = kv.first.Scalar();
     const int line = kv.first.Mark().line + 1;
+    if (!kv.first.IsScalar()) {  // `[0.1, 0.2]: x`, `{a: 1}: x`, `? - a`
+      throw InputError(source + ":" + std::to_string(line) + ": " +
+                       (path.empty() ? std::string("the top level") : path) +
+                       ": a key must be a name, got a " +
+                       (kv.first.IsSequence() ? "list"
+                        : kv.first.IsMap()    ? "map"
+                                              : "null"));
+    }
+    const std::string key = kv.first.Scalar();
     const auto [it, fresh] = first_line.emplace(key, line);
     if (!fresh)
       throw InputError(source + ":" + std::to_string(line) + ": " +

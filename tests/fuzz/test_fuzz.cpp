@@ -1,0 +1,244 @@
+// Fuzz targets (label fuzz): the scenario reader, the lab CSV reader and the protocol parser,
+// each fed EFISH_FUZZ_INPUTS (1e5 by default) mutated inputs. docs/errors.md has the contract.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "efish/calibration/lab_data.h"
+#include "efish/core/error.h"
+#include "efish/core/io.h"
+#include "efish/net/protocol.h"
+#include "efish/sim/scenario.h"
+#include "mutator.h"
+
+namespace {
+
+using efish::InputError;
+using efish::fuzz::Mutator;
+using efish::fuzz::Shown;
+
+struct Tally {
+  long accepted = 0, refused = 0, unexpected = 0;
+  void Print(const char* target, long n) const {
+    std::printf("%s: %ld inputs, %ld accepted, %ld refused with the reader's error, %ld other\n",
+                target, n, accepted, refused, unexpected);
+  }
+};
+
+std::vector<std::string> ScenarioCorpus() {
+  std::vector<std::string> corpus;
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(EFISH_SOURCE_DIR) + "/scenarios")) {
+    if (e.path().extension() == ".yaml") corpus.push_back(efish::ReadTextFile(e.path()));
+  }
+  corpus.push_back("schema_version: 1\n");
+  corpus.push_back(
+      "schema_version: 1\nobjects:\n  - {shape: polygon, vertices_m: [[0.2, 0.2], [0.4, 0.2], "
+      "[0.3, 0.4]]}\n  - {name: A, shape: rectangle, center_m: [-0.3, 0.4], size_m: [0.1, "
+      "0.05], angle_deg: 30}\ncontrol:\n  schedule:\n    - {t_s: 0, amplitude_deg: 30}\n");
+  return corpus;
+}
+
+TEST(Fuzz, ScenarioReader) {
+  const std::vector<std::string> corpus = ScenarioCorpus();
+  ASSERT_GE(corpus.size(), 5u);
+  Mutator m(corpus,
+            {": ",
+             "\n",
+             "  ",
+             "- ",
+             "[",
+             "]",
+             "{",
+             "}",
+             ",",
+             "'",
+             "\"",
+             "1e308",
+             "-1e308",
+             "nan",
+             ".inf",
+             "-0",
+             "0",
+             "1",
+             "-1",
+             "0.5",
+             "1e-300",
+             "null",
+             "~",
+             "true",
+             "&a ",
+             "*a",
+             "!!str ",
+             "<<: ",
+             "# c",
+             "\t",
+             "schema_version: 1\n",
+             "objects: ",
+             "robot: ",
+             "electric: ",
+             "simulation: ",
+             "tank: ",
+             "radius_m: ",
+             "vertices_m: ",
+             "shape: ",
+             "polygon",
+             "rectangle",
+             "circle",
+             "model: 3d",
+             "joints_deg: ",
+             "dt_s: ",
+             "element_size_m: ",
+             "[0.1, 0.2]",
+             "[[0, 0], [1, 0], [0, 1]]"},
+            2011);
+  const long n = efish::fuzz::InputsPerTarget();
+  Tally t;
+  for (long i = 0; i < n; ++i) {
+    const std::string text = m.Next();
+    try {
+      const efish::Scenario s = efish::ParseScenario(text, "fuzz.yaml");
+      ++t.accepted;
+      // An accepted scenario reads back as itself.
+      const std::string yaml = efish::ScenarioToYaml(s);
+      const std::string again = efish::ScenarioToYaml(efish::ParseScenario(yaml, "resolved.yaml"));
+      if (again != yaml) {
+        ++t.unexpected;
+        ADD_FAILURE() << "input " << i
+                      << ": the resolved scenario does not read back as itself: " << Shown(text);
+      }
+    } catch (const InputError&) {
+      ++t.refused;
+    } catch (const std::exception& e) {
+      ++t.unexpected;
+      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
+                    << Shown(text);
+    }
+    if (t.unexpected > 10) break;
+  }
+  t.Print("scenario reader", n);
+  EXPECT_EQ(t.unexpected, 0);
+  EXPECT_GT(t.accepted, 0);  // the mutations are not all fatal: the accepting paths are reached
+  EXPECT_GT(t.refused, n / 10);
+}
+
+TEST(Fuzz, LabCsvReader) {
+  const std::string file =
+      efish::ReadTextFile(std::string(EFISH_SOURCE_DIR) + "/tests/fuzz/corpus/lab_small.csv");
+  const std::string header = file.substr(0, file.find('\n') + 1);
+  Mutator m({file, header + "c9,2,1.5,-0.3,0.1,10,5,-5,circle,0.1,0.05,0.03,conducting,e3,-5,5,"
+                            "1.5,mA,,0.3,0.15,\n"},
+            {",",          "\n",     "\r\n", "\"",          "e1",
+             "e6",         "uA",     "mA",   "kA",          "nan",
+             "inf",        "-1",     "0",    "1e308",       "1e-320",
+             "circle",     "sphere", "none", "insulating",  "conducting",
+             "c0",         "c1",     " ",    "current_std", "water_depth_m",
+             "object_z_m", "#",      ",,",   "-5",          "5"},
+            17);
+  const long n = efish::fuzz::InputsPerTarget();
+  Tally t;
+  for (long i = 0; i < n; ++i) {
+    const std::string text = m.Next();
+    try {
+      efish::calibration::ParseLabData(text, "fuzz.csv");
+      ++t.accepted;
+    } catch (const InputError&) {
+      ++t.refused;
+    } catch (const std::exception& e) {
+      ++t.unexpected;
+      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
+                    << Shown(text);
+    }
+    if (t.unexpected > 10) break;
+  }
+  t.Print("lab CSV reader", n);
+  EXPECT_EQ(t.unexpected, 0);
+  EXPECT_GT(t.accepted, 0);
+  EXPECT_GT(t.refused, n / 10);
+}
+
+TEST(Fuzz, ProtocolParser) {
+  using efish::net::Json;
+  using efish::net::ProtocolError;
+  const std::string env = R"("protocol": "efish", "version": 1, )";
+  const std::string body =
+      R"({"t_s": 1.25, "nose": [-0.5, 0.01, 0.1], "q_rad": [0.2, -0.1], "alpha_body_rad": -0.05})";
+  const std::string currents =
+      R"({"t_s": 1.25, "alpha_body_rad": -0.05, "I_A": [1e-5, 2e-5, 1e-5, -2e-5, -2e-5], "elements": 900, "solve_s": 0.02})";
+  const std::string gait =
+      R"({"amplitude_rad": 0.4, "frequency_hz": 0.8, "wave_number": 0.5, "curvature_rad": 0.1})";
+  Mutator m(
+      {"{" + env + R"("type": "hello", "seq": 1})",
+       "{" + env + R"("type": "solve", "seq": 2, "contour": true, "body": )" + body + "}",
+       "{" + env + R"("type": "sense", "seq": 3, "t_s": 1.25, "body": )" + body + R"(, "gait": )" +
+           gait + R"(, "currents": )" + currents + "}",
+       "{" + env + R"("type": "command", "seq": 3, "t_s": 1.25, "command": )" + gait +
+           R"(, "diagnostics": {"I_A": [1, 2, 3, 4, 5], "Ibar_A": [1, 2, 3, 4, null], "c_f": 0.1, "c_h": null}})",
+       "{" + env + R"("type": "currents", "seq": 2, "currents": )" + currents + "}"},
+      {"\"",
+       ",",
+       ":",
+       "[",
+       "]",
+       "{",
+       "}",
+       "null",
+       "true",
+       "1e999",
+       "-1e308",
+       "NaN",
+       "0",
+       "-1",
+       "\"seq\": ",
+       "\"type\": ",
+       "\"version\": 2",
+       "\"t_s\": ",
+       "\\u0000",
+       "\\ud800",
+       "[1, 2]",
+       "[1, 2, 3]",
+       "{}",
+       "[]",
+       "\"x\""},
+      7);
+  const long n = efish::fuzz::InputsPerTarget();
+  Tally t;
+  for (long i = 0; i < n; ++i) {
+    const std::string text = m.Next();
+    try {
+      efish::net::ReadableSeq(text, 1 << 20);  // never throws
+      const Json j = efish::net::ParseMessage(text, 1 << 20);
+      // Every field reader a service applies to a message of this kind.
+      bool any = false;
+      auto field = [&](auto read) {
+        try {
+          read();
+          any = true;
+        } catch (const ProtocolError&) {
+        }
+      };
+      field([&] { efish::net::BodyFromJson(efish::net::Object(j, "body", "m"), "m.body"); });
+      field([&] { efish::net::ElectricFromJson(efish::net::Object(j, "currents", "m"), "m.c"); });
+      field([&] { efish::net::ReportFromJson(j, "m"); });
+      field([&] { efish::net::CommandFromJson(efish::net::Object(j, "gait", "m"), "m.gait"); });
+      field([&] { efish::net::Number(j, "t_s", "m"); });
+      const std::string type = j["type"];
+      (void)type;
+      any ? ++t.accepted : ++t.refused;
+    } catch (const ProtocolError&) {
+      ++t.refused;
+    } catch (const std::exception& e) {
+      ++t.unexpected;
+      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
+                    << Shown(text);
+    }
+    if (t.unexpected > 10) break;
+  }
+  t.Print("protocol parser", n);
+  EXPECT_EQ(t.unexpected, 0);
+  EXPECT_GT(t.accepted, 0);
+  EXPECT_GT(t.refused, n / 10);
+}
+
+}  // namespace
