@@ -159,8 +159,9 @@ def swim_time(endpoint):
 
 class FakeController(threading.Thread):
     """A sensorimotor service written from docs/protocol.md alone, with a chosen fault:
-    `mode` = ok (command and diagnostics), bare (the command only), wrong_seq (replies to each
-    sense with the seq of the one before), wrong_t (a command for another time)."""
+    `mode` = ok (command and diagnostics), bare (the command only), wrong_seq (from the fourth
+    sense on, a reply with another seq), wrong_t (a command for another time), bad_field (from
+    the fourth sense on, a command whose frequency is a string)."""
 
     def __init__(self, endpoint, mode):
         super().__init__(daemon=True)
@@ -194,6 +195,8 @@ class FakeController(threading.Thread):
                     fields["diagnostics"] = {"I_A": [0.0] * 5}
                 if self.mode == "wrong_seq" and self.senses > 3:
                     seq = seq + 7
+                if self.mode == "bad_field" and self.senses > 3:
+                    fields["command"] = dict(msg["gait"], frequency_hz="fast")
             self.sock.send(envelope(kind, seq=seq, **fields))
             if kind == "ok" and msg["type"] == "shutdown":
                 break
@@ -442,11 +445,14 @@ class NetworkedRun(unittest.TestCase):
         sv = self.services = Services(self, 27120, duration_s=1.0)
         el = sv.serve("electric")
         results = {}
-        for mode in ("bare", "wrong_seq", "wrong_t"):
-            fake = FakeController(sv.endpoint("control"), mode)
+        for k, mode in enumerate(("bare", "wrong_seq", "wrong_t", "bad_field")):
+            # A port per controller: a closed ZeroMQ socket frees its port asynchronously.
+            endpoint = f"tcp://127.0.0.1:{27130 + k}"
+            fake = FakeController(endpoint, mode)
             fake.start()
             out = os.path.join(sv.tmp, mode)
-            sw = sv.serve("swim", "--out", out, "--no-plot", "--keep-peers")
+            sw = sv.serve("swim", "--out", out, "--no-plot", "--keep-peers",
+                          "--set", f"network.control_endpoint={endpoint}")
             results[mode] = (sv.wait(sw), sv.log(sw), out)
             fake.stop = True
             fake.join()
@@ -462,6 +468,10 @@ class NetworkedRun(unittest.TestCase):
         code, log, _ = results["wrong_t"]
         self.assertEqual(code, 5, log)
         self.assertIn("command.t_s must copy sense.t_s", log)
+        code, log, out = results["bad_field"]
+        self.assertEqual(code, 5, log)
+        self.assertIn("command.frequency_hz: expected a finite number", log)
+        self.assertTrue(os.path.exists(os.path.join(out, "summary.json")))  # outputs so far
         self.assertEqual(request(sv.endpoint("electric"), envelope("shutdown"))["type"], "ok")
         self.assertEqual(sv.wait(el), 0)
 

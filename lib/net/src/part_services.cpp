@@ -58,7 +58,10 @@ int ServeElectric(const Scenario& s) {
           throw ProtocolError("bad_field", "solve.body: the robot's body " + why);
         Json reply = Message("currents");
         reply["currents"] = ToJson(prepared.get().Solve(body));
-        if (req.value("contour", false)) {
+        const auto contour = req.find("contour");
+        if (contour != req.end() && !contour->is_boolean())
+          throw ProtocolError("bad_field", "solve.contour: expected true or false");
+        if (contour != req.end() && contour->get<bool>()) {
           Json c = Json::array();
           for (const Vec2& p : RobotOutline(geometry, body.nose, body.q_rad).vertices)
             c.push_back({p.x(), p.y()});

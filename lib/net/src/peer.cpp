@@ -63,9 +63,14 @@ Json Peer::Call(Json req, double timeout_s, bool last) {
                        " (a reply must copy the request's seq)");
     }
     if (reply["type"] == "error") {
+      auto text = [&](const char* key) {  // the fields as sent, whatever their type
+        const auto it = reply.find(key);
+        return it == reply.end() ? std::string("?")
+               : it->is_string() ? it->get<std::string>()
+                                 : it->dump();
+      };
       throw PeerFailed("the " + name_ + " service answered '" + std::string(req["type"]) +
-                       "' with an error (" + reply.value("code", std::string("?")) +
-                       "): " + reply.value("message", std::string("")));
+                       "' with an error (" + text("code") + "): " + text("message"));
     }
     return reply;
   }

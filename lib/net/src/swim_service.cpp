@@ -53,7 +53,11 @@ class RemoteElectric : public ElectricLink {
     Json solve = Message("solve");
     solve["body"] = ToJson(*body);
     const Json r = peer_.Call(solve, o_.timeout_s);
-    return ElectricFromJson(Object(r, "currents", "currents"), "currents");
+    try {
+      return ElectricFromJson(Object(r, "currents", "currents"), "currents");
+    } catch (const ProtocolError& e) {
+      throw PeerFailed(std::string("the electric service sent bad currents: ") + e.what());
+    }
   }
 
  private:
@@ -195,9 +199,14 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
                          Json(o.startup_timeout_s).dump() + " s");
         }
         const Json r = p->Call(Message("hello"), left);
-        if (r.value("service", std::string(p->name())) != p->name()) {
-          throw PeerFailed("the service at the " + p->name() + " endpoint says it is '" +
-                           r.value("service", std::string()) + "'");
+        const auto service = r.find("service"), ready = r.find("ready");
+        if (service != r.end() && *service != p->name()) {
+          throw PeerFailed("the service at the " + p->name() + " endpoint says it is " +
+                           service->dump());
+        }
+        if (ready != r.end() && !ready->is_boolean()) {
+          throw PeerFailed("the " + p->name() + " service's hello has \"ready\": " + ready->dump() +
+                           " (expected true or false)");
         }
         if (r.contains("scenario_digest") && r["scenario_digest"] != digest &&
             !o.allow_other_scenarios) {
@@ -206,7 +215,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
                            "): start all three from the same file and --set options, or set "
                            "network.allow_other_scenarios: true");
         }
-        if (r.value("ready", true)) break;
+        if (ready == r.end() || ready->get<bool>()) break;
         if (!said_waiting) Log("swim", "waiting for the " + p->name() + " service to be ready");
         said_waiting = true;
         serve_commands(std::chrono::milliseconds(200));
