@@ -139,6 +139,7 @@ void AddCalibrate(CLI::App& app) {
       return;
     }
     const auto data = calibration::LoadLabData(args->data);
+    calibration::CheckCalibration(data, cfg);  // a refused fit writes nothing
     const std::filesystem::path out(args->out);
     PrepareCalibrationFolder(out);  // an unwritable --out is found before the solves
     const StopSignals signals;      // Ctrl-C / SIGTERM: stop, write what was computed

@@ -833,9 +833,15 @@ void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& curre
   Draw(data, currents_A, o, false);
 }
 
+void CheckCalibration(const LabData& data, const CalibrationConfig& config) {
+  CheckFreeParameters(config);
+  if (const std::string why = WhyNotIdentifiable(data, config); !why.empty())
+    throw InputError(config.source + ": eta_law: " + why);
+}
+
 Calibration Calibrate(const LabData& data, const CalibrationConfig& config,
                       const CalibrationHooks& hooks) {
-  CheckFreeParameters(config);  // before the 2-D solves
+  CheckCalibration(data, config);  // before the 2-D solves
   Calibration c;
   c.currents_2d = SolveConfigurations(data, config, hooks);
   for (const auto& I : c.currents_2d) c.configurations_solved += std::isnan(I[0]) ? 0 : 1;

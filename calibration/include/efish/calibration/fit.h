@@ -153,6 +153,9 @@ struct Calibration {
 };
 Calibration Calibrate(const LabData& data, const CalibrationConfig& config,
                       const CalibrationHooks& hooks = {});
+/// The refusals a calibration can make before any solve (Calibrate makes them first): nothing
+/// free, parameters that are not separable, a law the data cannot identify. InputError.
+void CheckCalibration(const LabData& data, const CalibrationConfig& config);
 
 nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
                       const std::vector<EtaLawScore>& laws = {});
