@@ -16,13 +16,25 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-// Eigen takes its storage from malloc, not operator new: count malloc itself (this definition
-// interposes on glibc's; operator new comes here too).
+// Eigen takes its storage from malloc, not operator new: count malloc itself.
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer (dev preset) malloc is ASan's: count through its allocation hook.
+#include <sanitizer/allocator_interface.h>
+namespace {
+void CountAllocation(const volatile void*, std::size_t) {
+  ++g_allocations;
+}
+void IgnoreFree(const volatile void*) {}
+const int g_hooks = __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
+}  // namespace
+#else
+// This definition interposes on glibc's (operator new comes here too).
 extern "C" void* __libc_malloc(std::size_t n);
 extern "C" void* malloc(std::size_t n) {
   ++g_allocations;
   return __libc_malloc(n);
 }
+#endif
 
 namespace efish {
 namespace {
