@@ -18,8 +18,11 @@ std::atomic<long> g_allocations{0};
 
 // Eigen takes its storage from malloc, not operator new: count malloc itself.
 #if defined(__SANITIZE_ADDRESS__)
-// Under AddressSanitizer (dev preset) malloc is ASan's: count through its allocation hook.
-#include <sanitizer/allocator_interface.h>
+// Under AddressSanitizer (dev preset) malloc is ASan's: count through its allocation hook (the
+// sanitizer runtime's interface; GCC ships no header for it).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
 void CountAllocation(const volatile void*, std::size_t) {
   ++g_allocations;
