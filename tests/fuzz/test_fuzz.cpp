@@ -18,13 +18,32 @@ using efish::InputError;
 using efish::fuzz::Mutator;
 using efish::fuzz::Shown;
 
-struct Tally {
-  long accepted = 0, refused = 0, unexpected = 0;
-  void Print(const char* target, long n) const {
-    std::printf("%s: %ld inputs, %ld accepted, %ld refused with the reader's error, %ld other\n",
-                target, n, accepted, refused, unexpected);
+// Feeds `n` inputs to `read`, which returns true when the reader accepted the input (false or a
+// `Refusal` exception: refused with the reader's own error). Any other exception fails the
+// test, naming the input. Prints the tally; the accepting and the refusing paths must both be
+// reached (the mutations are neither all harmless nor all fatal).
+template <class Refusal, class Read>
+void Feed(const char* target, Mutator& m, Read read) {
+  const long n = efish::fuzz::InputsPerTarget();
+  long accepted = 0, refused = 0, other = 0;
+  for (long i = 0; i < n && other <= 10; ++i) {
+    const std::string text = m.Next();
+    try {
+      read(i, text) ? ++accepted : ++refused;
+    } catch (const Refusal&) {
+      ++refused;
+    } catch (const std::exception& e) {
+      ++other;
+      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
+                    << Shown(text);
+    }
   }
-};
+  std::printf("%s: %ld inputs, %ld accepted, %ld refused with the reader's error, %ld other\n",
+              target, n, accepted, refused, other);
+  EXPECT_EQ(other, 0);
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(refused, n / 10);
+}
 
 std::vector<std::string> ScenarioCorpus() {
   std::vector<std::string> corpus;
@@ -93,34 +112,16 @@ TEST(Fuzz, ScenarioReader) {
              "[0.1, 0.2]",
              "[[0, 0], [1, 0], [0, 1]]"},
             2011);
-  const long n = efish::fuzz::InputsPerTarget();
-  Tally t;
-  for (long i = 0; i < n; ++i) {
-    const std::string text = m.Next();
-    try {
-      const efish::Scenario s = efish::ParseScenario(text, "fuzz.yaml");
-      ++t.accepted;
-      // An accepted scenario reads back as itself.
-      const std::string yaml = efish::ScenarioToYaml(s);
-      const std::string again = efish::ScenarioToYaml(efish::ParseScenario(yaml, "resolved.yaml"));
-      if (again != yaml) {
-        ++t.unexpected;
-        ADD_FAILURE() << "input " << i
-                      << ": the resolved scenario does not read back as itself: " << Shown(text);
-      }
-    } catch (const InputError&) {
-      ++t.refused;
-    } catch (const std::exception& e) {
-      ++t.unexpected;
-      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
-                    << Shown(text);
+  Feed<InputError>("scenario reader", m, [](long i, const std::string& text) {
+    const efish::Scenario s = efish::ParseScenario(text, "fuzz.yaml");
+    // An accepted scenario reads back as itself.
+    const std::string yaml = efish::ScenarioToYaml(s);
+    if (efish::ScenarioToYaml(efish::ParseScenario(yaml, "resolved.yaml")) != yaml) {
+      ADD_FAILURE() << "input " << i
+                    << ": the resolved scenario does not read back as itself: " << Shown(text);
     }
-    if (t.unexpected > 10) break;
-  }
-  t.Print("scenario reader", n);
-  EXPECT_EQ(t.unexpected, 0);
-  EXPECT_GT(t.accepted, 0);  // the mutations are not all fatal: the accepting paths are reached
-  EXPECT_GT(t.refused, n / 10);
+    return true;
+  });
 }
 
 TEST(Fuzz, LabCsvReader) {
@@ -136,26 +137,10 @@ TEST(Fuzz, LabCsvReader) {
              "c0",         "c1",     " ",    "current_std", "water_depth_m",
              "object_z_m", "#",      ",,",   "-5",          "5"},
             17);
-  const long n = efish::fuzz::InputsPerTarget();
-  Tally t;
-  for (long i = 0; i < n; ++i) {
-    const std::string text = m.Next();
-    try {
-      efish::calibration::ParseLabData(text, "fuzz.csv");
-      ++t.accepted;
-    } catch (const InputError&) {
-      ++t.refused;
-    } catch (const std::exception& e) {
-      ++t.unexpected;
-      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
-                    << Shown(text);
-    }
-    if (t.unexpected > 10) break;
-  }
-  t.Print("lab CSV reader", n);
-  EXPECT_EQ(t.unexpected, 0);
-  EXPECT_GT(t.accepted, 0);
-  EXPECT_GT(t.refused, n / 10);
+  Feed<InputError>("lab CSV reader", m, [](long, const std::string& text) {
+    efish::calibration::ParseLabData(text, "fuzz.csv");
+    return true;
+  });
 }
 
 TEST(Fuzz, ProtocolParser) {
@@ -202,43 +187,26 @@ TEST(Fuzz, ProtocolParser) {
        "[]",
        "\"x\""},
       7);
-  const long n = efish::fuzz::InputsPerTarget();
-  Tally t;
-  for (long i = 0; i < n; ++i) {
-    const std::string text = m.Next();
-    try {
-      efish::net::ReadableSeq(text, 1 << 20);  // never throws
-      const Json j = efish::net::ParseMessage(text, 1 << 20);
-      // Every field reader a service applies to a message of this kind.
-      bool any = false;
-      auto field = [&](auto read) {
-        try {
-          read();
-          any = true;
-        } catch (const ProtocolError&) {
-        }
-      };
-      field([&] { efish::net::BodyFromJson(efish::net::Object(j, "body", "m"), "m.body"); });
-      field([&] { efish::net::ElectricFromJson(efish::net::Object(j, "currents", "m"), "m.c"); });
-      field([&] { efish::net::ReportFromJson(j, "m"); });
-      field([&] { efish::net::CommandFromJson(efish::net::Object(j, "gait", "m"), "m.gait"); });
-      field([&] { efish::net::Number(j, "t_s", "m"); });
-      const std::string type = j["type"];
-      (void)type;
-      any ? ++t.accepted : ++t.refused;
-    } catch (const ProtocolError&) {
-      ++t.refused;
-    } catch (const std::exception& e) {
-      ++t.unexpected;
-      ADD_FAILURE() << "input " << i << ": " << typeid(e).name() << ": " << e.what() << "\n"
-                    << Shown(text);
-    }
-    if (t.unexpected > 10) break;
-  }
-  t.Print("protocol parser", n);
-  EXPECT_EQ(t.unexpected, 0);
-  EXPECT_GT(t.accepted, 0);
-  EXPECT_GT(t.refused, n / 10);
+  Feed<ProtocolError>("protocol parser", m, [](long, const std::string& text) {
+    efish::net::ReadableSeq(text, 1 << 20);  // never throws
+    const Json j = efish::net::ParseMessage(text, 1 << 20);
+    // Every field reader a service applies to a message of this kind.
+    bool any = false;
+    auto field = [&](auto read) {
+      try {
+        read();
+        any = true;
+      } catch (const ProtocolError&) {
+      }
+    };
+    field([&] { efish::net::BodyFromJson(efish::net::Object(j, "body", "m"), "m.body"); });
+    field([&] { efish::net::ElectricFromJson(efish::net::Object(j, "currents", "m"), "m.c"); });
+    field([&] { efish::net::ReportFromJson(j, "m"); });
+    field([&] { efish::net::CommandFromJson(efish::net::Object(j, "gait", "m"), "m.gait"); });
+    field([&] { efish::net::Number(j, "t_s", "m"); });
+    const std::string type = j["type"];
+    return any && !type.empty();
+  });
 }
 
 }  // namespace
