@@ -3,6 +3,18 @@ add_library(efish_testing INTERFACE)
 target_include_directories(efish_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing)
 target_link_libraries(efish_testing INTERFACE Eigen3::Eigen GTest::gtest)
 
+# Timeouts of the long process-level tests: a bound that turns a hang into a failure. Under the
+# sanitizers (dev preset) everything runs several times slower, so the bounds scale (the Python
+# tests read the same factor from EFISH_TIMEOUT_SCALE).
+if(EFISH_SANITIZE)
+  set(EFISH_TIMEOUT_SCALE 5)
+else()
+  set(EFISH_TIMEOUT_SCALE 1)
+endif()
+foreach(t 600 900 1800)
+  math(EXPR EFISH_TIMEOUT_${t} "${t} * ${EFISH_TIMEOUT_SCALE}")
+endforeach()
+
 # Where tests find the built efish tool and the source tree's data files.
 set(EFISH_TEST_DEFS EFISH_BIN="$<TARGET_FILE:efish>" EFISH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -42,5 +54,5 @@ if(EFISH_SANITIZE)
   string(REPLACE ";" ":" preload "${preload}")
   set(EFISH_PYTHON_SANITIZER_ENV ";LD_PRELOAD=${preload};ASAN_OPTIONS=detect_leaks=0")
 endif()
-set_tests_properties(python_bindings python_quickstart PROPERTIES LABELS "python" TIMEOUT 900
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}${EFISH_PYTHON_SANITIZER_ENV}")
+set_tests_properties(python_bindings python_quickstart PROPERTIES LABELS "python" TIMEOUT ${EFISH_TIMEOUT_900}
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR};EFISH_TIMEOUT_SCALE=${EFISH_TIMEOUT_SCALE}${EFISH_PYTHON_SANITIZER_ENV}")

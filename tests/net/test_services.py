@@ -24,10 +24,11 @@ import unittest
 import zmq
 
 EFISH = os.environ.get("EFISH_BIN", "efish")
+SCALE = int(os.environ.get("EFISH_TIMEOUT_SCALE", "1"))  # > 1 under the sanitizers
 SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 CONTROLLER = os.path.join(SRC, "examples", "avoid_controller.py")
-HANG_S = 500  # a process or a service that takes longer is taken as hung (ctest stops at 600)
+HANG_S = 500 * SCALE  # a process or a service taking longer is taken as hung (ctest: 600)
 COMPARED = ["x_m", "y_m", "heading_deg", "q1_deg", "q2_deg", "tau1_Nm", "tau2_Nm",
             "alpha_deg"] + [f"{p}{i}_A" for p in ("I", "Ibar", "Ic") for i in range(1, 6)]
 

@@ -16,6 +16,7 @@ import numpy as np
 import efish
 
 EFISH = os.environ.get("EFISH_BIN", "efish")
+SCALE = int(os.environ.get("EFISH_TIMEOUT_SCALE", "1"))  # > 1 under the sanitizers
 SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 CURRENTS_3D = os.path.join(SRC, "scenarios", "currents_3d.yaml")
@@ -26,7 +27,7 @@ WALL = {"wall_time_s", "realtime_factor", "electric_time_s", "electric_wait_s"}
 
 
 def cli(*args, check=True):
-    r = subprocess.run([EFISH, *args], capture_output=True, text=True, timeout=900)
+    r = subprocess.run([EFISH, *args], capture_output=True, text=True, timeout=900 * SCALE)
     if check:
         assert r.returncode == 0, (args, r.returncode, r.stderr)
     return r

@@ -6,12 +6,12 @@ add_dependencies(test_sim efish)
 add_test(NAME paper_report
          COMMAND /usr/bin/python3 -m unittest -v test_paper_report
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(paper_report PROPERTIES LABELS "validation" TIMEOUT 1800
-  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+set_tests_properties(paper_report PROPERTIES LABELS "validation" TIMEOUT ${EFISH_TIMEOUT_1800}
+  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR};EFISH_TIMEOUT_SCALE=${EFISH_TIMEOUT_SCALE}")
 
 # efish run interrupted by SIGINT / SIGTERM, an unwritable --out, a reused --out.
 add_test(NAME run_cli
          COMMAND /usr/bin/python3 -m unittest -v test_run_cli
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(run_cli PROPERTIES LABELS "integration" TIMEOUT 600
-  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+set_tests_properties(run_cli PROPERTIES LABELS "integration" TIMEOUT ${EFISH_TIMEOUT_600}
+  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR};EFISH_TIMEOUT_SCALE=${EFISH_TIMEOUT_SCALE}")

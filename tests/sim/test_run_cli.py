@@ -14,6 +14,7 @@ import time
 import unittest
 
 EFISH = os.environ.get("EFISH_BIN", "efish")
+SCALE = int(os.environ.get("EFISH_TIMEOUT_SCALE", "1"))  # > 1 under the sanitizers
 SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 
@@ -28,7 +29,7 @@ class Run(unittest.TestCase):
             line = p.stderr.readline()  # not a terminal: a progress line every 10 s
             self.assertIn("efish run default:", line)
             p.send_signal(sig)
-            stdout, stderr = p.communicate(timeout=300)
+            stdout, stderr = p.communicate(timeout=300 * SCALE)
             name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
             self.assertEqual(p.returncode, 128 + sig, stderr)
             self.assertIn(f"efish: interrupted by {name} after", stderr)
@@ -53,7 +54,7 @@ class Run(unittest.TestCase):
     def test_an_unwritable_out_is_refused_before_the_run(self):
         start = time.monotonic()
         r = subprocess.run([EFISH, "run", DEFAULT, "--out", "/dev/null/run"],
-                           capture_output=True, text=True, timeout=120)
+                           capture_output=True, text=True, timeout=120 * SCALE)
         self.assertEqual(r.returncode, 1)
         self.assertEqual(r.stderr.count("\n"), 1, r.stderr)
         self.assertIn("efish: /dev/null/run: cannot create the output folder", r.stderr)
@@ -97,7 +98,7 @@ class Calibrate(unittest.TestCase):
             self.assertIn("efish calibrate: 2-D solves:", line)
             self.assertNotIn("(24/24)", line)
             p.send_signal(signal.SIGINT)
-            stdout, stderr = p.communicate(timeout=300)
+            stdout, stderr = p.communicate(timeout=300 * SCALE)
             self.assertEqual(p.returncode, 128 + signal.SIGINT, stderr)
             self.assertIn("efish: interrupted by SIGINT after", stderr)
             with open(os.path.join(out, "calibration.json")) as f:

@@ -4,5 +4,5 @@ efish_test(studies SOURCES test_eta.cpp test_sweep.cpp DEPS efish::studies LABEL
 add_test(NAME sweep_cli
          COMMAND /usr/bin/python3 -m unittest -v test_sweep_cli
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(sweep_cli PROPERTIES LABELS "integration" TIMEOUT 900
-  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>")
+set_tests_properties(sweep_cli PROPERTIES LABELS "integration" TIMEOUT ${EFISH_TIMEOUT_900}
+  ENVIRONMENT "EFISH_BIN=$<TARGET_FILE:efish>;EFISH_TIMEOUT_SCALE=${EFISH_TIMEOUT_SCALE}")

@@ -11,6 +11,7 @@ import time
 import unittest
 
 EFISH = os.environ.get("EFISH_BIN", "efish")
+SCALE = int(os.environ.get("EFISH_TIMEOUT_SCALE", "1"))  # > 1 under the sanitizers
 # Root in a container, and more ranks than cores on a laptop: the flags docs/sweep.md gives.
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
@@ -53,7 +54,7 @@ class Sweep(unittest.TestCase):
     @classmethod
     def run_sweep(cls, args, expect=4, prefix=()):
         r = subprocess.run([*prefix, EFISH, "sweep", cls.sweep, "--no-plot", *args],
-                           capture_output=True, text=True, timeout=900)
+                           capture_output=True, text=True, timeout=900 * SCALE)
         # 4: some runs failed (the robot outside the tank, on purpose), each a row with its error.
         assert r.returncode == expect, (r.returncode, r.stdout, r.stderr)
         return r
@@ -100,7 +101,7 @@ class Sweep(unittest.TestCase):
             f.write("sweep_version: 1\nbase: base.yaml\ngrid:\n  robot.gait.freqency_hz: [1]\n")
         for prefix in ([], [*MPIRUN, "-n", "2"]):
             r = subprocess.run([*prefix, EFISH, "sweep", bad, "--out", os.path.join(self.dir, "bad")],
-                               capture_output=True, text=True, timeout=300)
+                               capture_output=True, text=True, timeout=300 * SCALE)
             self.assertNotEqual(r.returncode, 0)
             lines = [l for l in r.stderr.splitlines() if l.startswith("efish:")]
             self.assertEqual(len(lines), 1, r.stderr)
