@@ -38,7 +38,9 @@ class Run(unittest.TestCase):
             with open(os.path.join(out, "timeseries.csv")) as f:
                 rows = list(csv.DictReader(f))
             self.assertEqual(summary["end_reason"], f"interrupted ({name})")
-            self.assertGreater(summary["sim_time_s"], 0.5)
+            # It ran (the first progress line comes after 10 s of wall time: under the sanitizers
+            # that can be 0.05 s simulated), and it stopped early.
+            self.assertGreater(summary["sim_time_s"], 0.0)
             self.assertLess(summary["sim_time_s"], 600)
             # The rows are every tick up to where it stopped (20 Hz from t = 0).
             self.assertAlmostEqual(float(rows[-1]["t_s"]), summary["sim_time_s"], places=9)
