@@ -61,7 +61,7 @@ int Server::Run(const std::function<Json(const Json&)>& handle,
         reply = Message("pong");
       } else if (type == "hello") {
         reply = handle(req);
-      } else if (!(was_ready = was_ready || ready())) {
+      } else if (!ready()) {  // cheap: an atomic load
         throw ProtocolError("not_ready", "the " + name_ +
                                              " service is still preparing; ask `hello` until "
                                              "it says \"ready\": true");

@@ -296,14 +296,9 @@ void CheckJointRange(const Scenario& s, const schema::Reader& r) {
     m << x;
     return m.str();
   };
-  for (std::size_t i = 0; i < s.robot.joints_deg.size() && i < 2; ++i) {
-    if (std::abs(s.robot.joints_deg[i]) > limit) {
-      r.Fail("robot.joints_deg",
-             "joint angle q" + std::to_string(i + 1) + " = " + format(s.robot.joints_deg[i]) +
-                 " deg is outside the +-" + format(limit) +
-                 " deg the robot's outline is tested for",
-             none);
-    }
+  if (s.robot.joints_deg.size() == 2) {
+    const std::string why = JointRangeProblem(StartJointsOf(s));
+    if (!why.empty()) r.Fail("robot.joints_deg", why, none);
   }
   if (!s.robot.present) return;
   std::string amplitude_key = "robot.gait.amplitude_deg",
