@@ -73,6 +73,27 @@ void BM_ReuseSetup(benchmark::State& state) {
 }
 BENCHMARK(BM_ReuseSetup)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The element-size case (docs/bem.md, "Element sizes per kind of boundary"): two electrodes of
+// radius 5 mm, 0.3 m apart, in the 2 m x 1.5 m insulating tank, from the scene to the current,
+// with 5 cm walls and 128 chords per electrode (within 1e-4 of the converged current).
+void BM_ElectrodePair(benchmark::State& state) {
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  scene.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
+  scene.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
+  ElectricMeshing m;
+  m.scene_element_m = 0.05;
+  m.electrode_element_m = 2 * kPi * 0.005 / 128;
+  int elements = 0;
+  for (auto _ : state) {
+    const bem::Mesh mesh = BuildSceneMesh(scene, m);
+    elements = mesh.size();
+    benchmark::DoNotOptimize(bem::ElectrodeCurrents(mesh, bem::SolveDense(mesh), 1.0, 1.0)[5]);
+  }
+  state.counters["elements"] = elements;
+}
+BENCHMARK(BM_ElectrodePair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "efish/core/convergence.h"
 #include "efish/core/error.h"
 
 namespace efish {
@@ -81,6 +82,55 @@ TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
   const double expected = 2.0 * kPi * s.conductivity_S_m / std::acosh(0.2 / 0.02);
   EXPECT_NEAR(-sol.currents_A[5], expected, 5e-3 * expected);
   EXPECT_NEAR(sol.currents_A[6], expected, 5e-3 * expected);
+}
+
+// Two free-standing electrodes of radius 5 mm, 0.3 m apart, at +-1 V (docs/bem.md, "Element
+// sizes"), in unbounded water or a 2 m x 1.5 m insulating tank. Returns the current into the +1 V
+// one per metre of depth (eta = 1) with walls of `wall` m and electrode chords of `electrode` m.
+double PairCurrent(bool tank, double wall, double electrode, int* elements = nullptr) {
+  Scene s;
+  if (tank) s.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  s.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
+  s.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
+  Bem2dModel::Options o;
+  o.meshing.scene_element_m = wall;
+  o.meshing.electrode_element_m = electrode;
+  o.method = Bem2dModel::Method::kDense;
+  o.eta_m = 1.0;
+  Bem2dModel m(s, std::nullopt, o);
+  const ElectricSolution sol = m.Solve(std::nullopt);
+  if (elements) *elements = sol.elements;
+  return sol.currents_A[5];
+}
+
+// The electrodes' own element size sets their accuracy: second order against the exact
+// conductance of two cylinders, with the walls' size irrelevant.
+TEST(Bem2dModel, SmallElectrodesConvergeAtSecondOrderInTheirOwnElementSize) {
+  const double gamma = Scene{}.conductivity_S_m;
+  const double exact = -2.0 * kPi * gamma / std::acosh(0.3 / 0.01);  // into the +1 V electrode
+  ConvergenceStudy study;
+  for (int n : {16, 32, 64, 128}) {
+    const double h = 2 * kPi * 0.005 / n;
+    const double I = PairCurrent(false, 0.1, h);
+    study.Add(h, std::abs(I / exact - 1.0));
+  }
+  EXPECT_GT(study.FittedOrder(), 2.0 - 0.1);
+  EXPECT_LT(study.errors().back(), 1e-4);
+}
+
+// The target of the element-size study: the pair in the insulating tank within 1e-4 of its
+// converged current with coarse walls (5 cm) and 128 chords per electrode, the converged value
+// Richardson-extrapolated from 256 and 512 chords with 2.5 cm walls.
+TEST(Bem2dModel, PerKindElementSizesResolveSmallElectrodesInATank) {
+  const double h256 = 2 * kPi * 0.005 / 256;
+  const double fine = PairCurrent(true, 0.025, h256 / 2), mid = PairCurrent(true, 0.025, h256);
+  const double converged = fine + (fine - mid) / 3.0;  // second order in the chord length
+  int elements = 0;
+  const double target = PairCurrent(true, 0.05, 2 * h256, &elements);
+  EXPECT_LT(std::abs(target / converged - 1.0), 1e-4) << target << " vs " << converged;
+  EXPECT_LT(elements, 400);
+  // The same electrodes at the walls' size (12 chords each) are far off: the key matters.
+  EXPECT_GT(std::abs(PairCurrent(true, 0.05, 0.05) / converged - 1.0), 1e-3);
 }
 
 }  // namespace

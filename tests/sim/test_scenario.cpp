@@ -376,6 +376,14 @@ TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
   EXPECT_NE(ErrorOf(base, {"electric.model=3d", "electric.mesh_3d.tank_element_size_m=1e-4"})
                 .find("electric.mesh_3d.tank_element_size_m: the electric mesh would have"),
             std::string::npos);
+  // The key named is the one that sets the size of the largest part of the mesh.
+  EXPECT_NE(ErrorOf(base, {"objects=[{}]", "electric.object_element_size_m=1e-8"})
+                .find("electric.object_element_size_m: the electric mesh would have"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base, {"electric.electrodes=[{center_m: [0.2, 0.2], radius_m: 0.01}]",
+                           "electric.electrode_element_size_m=1e-8"})
+                .find("electric.electrode_element_size_m: the electric mesh would have"),
+            std::string::npos);
   EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.element_size_m=0.0025"}));
 }
 

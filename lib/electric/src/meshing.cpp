@@ -17,8 +17,7 @@ void AddShape(bem::Mesh& mesh, const Shape& shape, bool water_inside, const bem:
               const bem::Meshing& m, const std::string& name,
               bem::BoundaryKind kind = bem::BoundaryKind::kMixed, double ratio = 1.0) {
   if (shape.kind == Shape::Kind::kCircle) {
-    const int n =
-        std::max(12, static_cast<int>(std::ceil(2 * kPi * shape.radius / m.element_size)));
+    const int n = CircleChords(shape.radius, m.element_size);
     bem::AddCircle(
         mesh, shape.center, shape.radius, n, water_inside, [&](const Vec2&) { return bc(0); }, name,
         kind, ratio);
@@ -30,6 +29,10 @@ void AddShape(bem::Mesh& mesh, const Shape& shape, bool water_inside, const bem:
 }
 }  // namespace
 
+int CircleChords(double radius, double element_size) {
+  return std::max(12, static_cast<int>(std::ceil(2 * kPi * radius / element_size)));
+}
+
 std::string ElectrodeName(int index) {
   return "e" + std::to_string(index + 1);
 }
@@ -38,6 +41,9 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
   bem::Mesh mesh;
   bem::Meshing m;
   m.element_size = meshing.scene_element_m;
+  bem::Meshing objects = m, electrodes = m;
+  objects.element_size = meshing.ObjectElement();
+  electrodes.element_size = meshing.ElectrodeElement();
   if (s.tank) {
     AddShape(
         mesh, *s.tank, true, [](int) { return Insulating(); }, m, "tank");
@@ -57,8 +63,8 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
     const double ratio =
         o.material == Material::kFiniteConductor ? o.conductivity_S_m / s.conductivity_S_m : 1.0;
     AddShape(
-        mesh, o.shape, false, [](int) { return Insulating(); }, m, "object '" + o.name + "'", kind,
-        ratio);
+        mesh, o.shape, false, [](int) { return Insulating(); }, objects, "object '" + o.name + "'",
+        kind, ratio);
   }
   const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
   for (std::size_t i = 0; i < s.electrodes.size(); ++i) {
@@ -69,7 +75,7 @@ bem::Mesh BuildSceneMesh(const Scene& s, const ElectricMeshing& meshing) {
                        "3d); the 2-D model takes [x, y]");
     const bem::ElementBc bc{bem::Bc::kDirichlet, e.potential_V, first_id + static_cast<int>(i)};
     AddShape(
-        mesh, Shape::Circle(e.center, e.radius_m), false, [bc](int) { return bc; }, m,
+        mesh, Shape::Circle(e.center, e.radius_m), false, [bc](int) { return bc; }, electrodes,
         "electrode '" + e.name + "'");
   }
   return mesh;

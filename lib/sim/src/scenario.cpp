@@ -173,38 +173,58 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   } catch (const InputError&) {
     return;  // an impossible shape: its own check names it
   }
-  double scene_elements = 0.0, robot_elements = 0.0;
-  std::string scene_key, robot_key;
+  // Elements per kind of boundary, each with the key that sets its size (the message names the
+  // key of the largest part).
+  struct Part {
+    double elements = 0.0;
+    std::string key;
+  };
+  std::vector<Part> scene_parts;
+  Part robot;
   if (s.electric.model == ElectricModelKind::k2d) {
-    const double h = s.electric.meshing.scene_element_m;
-    if (scene.tank) scene_elements += ShapePerimeter(*scene.tank) / h;
-    for (const SceneObject& o : scene.objects) scene_elements += ShapePerimeter(o.shape) / h;
-    for (const SceneElectrode& e : scene.electrodes) scene_elements += 2 * kPi * e.radius_m / h;
+    const ElectricMeshing& m = s.electric.meshing;
+    Part walls{0.0, "electric.element_size_m"};
+    Part objects{0.0, m.object_element_m ? "electric.object_element_size_m" : walls.key};
+    Part electrodes{0.0, m.electrode_element_m ? "electric.electrode_element_size_m" : walls.key};
+    if (scene.tank) walls.elements = ShapePerimeter(*scene.tank) / m.scene_element_m;
+    for (const SceneObject& o : scene.objects)
+      objects.elements += ShapePerimeter(o.shape) / m.ObjectElement();
+    for (const SceneElectrode& e : scene.electrodes)
+      electrodes.elements += 2 * kPi * e.radius_m / m.ElectrodeElement();
+    scene_parts = {walls, objects, electrodes};
+    robot.key = "electric.robot_element_size_m";
     if (s.robot.present)
-      robot_elements = (2 * g.length_m + kPi * g.width_m / 2) / s.electric.meshing.robot_element_m;
-    scene_key = "electric.element_size_m";
-    robot_key = "electric.robot_element_size_m";
+      robot.elements = (2 * g.length_m + kPi * g.width_m / 2) / m.robot_element_m;
   } else {
     const Mesh3dOptions& m = s.electric.mesh_3d;
     auto triangles = [](double area, double h) { return area / (std::sqrt(3.0) / 4 * h * h); };
+    Part tank{0.0, "electric.mesh_3d.tank_element_size_m"};
+    Part objects{0.0, "electric.mesh_3d.object_element_size_m"};
     if (scene.tank) {
       const double p = ShapePerimeter(*scene.tank), d = s.tank.depth_m;
       // The walls, the floor and the free surface (twice the tank's plan area).
       const double a = std::abs(SignedArea(scene.tank->vertices));
-      scene_elements += triangles(p * d + 2 * a, m.tank_element_size_m);
+      tank.elements = triangles(p * d + 2 * a, m.tank_element_size_m);
     }
     for (const SceneObject& o : scene.objects) {
       if (o.mesh) continue;  // read from its file
       const double area = o.sphere_z_m ? 4 * kPi * o.shape.radius * o.shape.radius
                                        : ShapePerimeter(o.shape) * s.tank.depth_m;
-      scene_elements += triangles(area, m.object_element_size_m);
+      objects.elements += triangles(area, m.object_element_size_m);
     }
+    scene_parts = {tank, objects};
+    robot.key = "electric.mesh_3d.robot_element_size_m";
     if (s.robot.present) {
-      robot_elements = triangles(2 * (g.width_m + g.height_m) * g.length_m, m.robot_element_size_m);
+      robot.elements = triangles(2 * (g.width_m + g.height_m) * g.length_m, m.robot_element_size_m);
     }
-    scene_key = "electric.mesh_3d.tank_element_size_m";
-    robot_key = "electric.mesh_3d.robot_element_size_m";
   }
+  double scene_elements = 0.0;
+  Part largest = robot;
+  for (const Part& p : scene_parts) {
+    scene_elements += p.elements;
+    if (p.elements > largest.elements) largest = p;
+  }
+  const double robot_elements = robot.elements;
   const double elements = scene_elements + robot_elements;
   const double bytes = 16.0 * elements * elements;
   const double limit = PhysicalMemoryBytes();
@@ -215,7 +235,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
        << ", robot " << robot_elements << ") and its dense matrices about " << bytes / 1e9
        << " GB, more than this machine's " << limit / 1e9
        << " GB of memory: use larger element sizes";
-    r.Fail(scene_elements >= robot_elements ? scene_key : robot_key, os.str(), none);
+    r.Fail(largest.key, os.str(), none);
   }
 }
 

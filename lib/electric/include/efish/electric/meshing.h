@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include "efish/bem/mesh.h"
@@ -17,18 +18,28 @@ namespace efish {
 /// section 2).
 inline constexpr double kPaperEta_m = 0.0165;
 
-/// Element sizes of the 2-D electric model.
+/// Element sizes of the 2-D electric model, per kind of boundary (docs/bem.md, "Element sizes").
 struct ElectricMeshing {
-  double scene_element_m = 0.01;   ///< tank walls and objects
+  double scene_element_m = 0.01;   ///< tank walls (and objects, electrodes unless set below)
   double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
+  std::optional<double> object_element_m;     ///< objects; unset: scene_element_m
+  std::optional<double> electrode_element_m;  ///< free-standing electrodes; unset: scene_element_m
+
+  double ObjectElement() const { return object_element_m.value_or(scene_element_m); }
+  double ElectrodeElement() const { return electrode_element_m.value_or(scene_element_m); }
 
   /// The scenario keys (in `electric`, docs/scenario.md).
   template <class V>
   void Visit(V& v) {
     v("element_size_m", scene_element_m, schema::Positive());
     v("robot_element_size_m", robot_element_m, schema::Positive());
+    v("object_element_size_m", object_element_m, schema::Positive());
+    v("electrode_element_size_m", electrode_element_m, schema::Positive());
   }
 };
+
+/// Chords of a circle of radius r at element size h: ceil(2 pi r / h), at least 12.
+int CircleChords(double radius, double element_size);
 
 /// Tank + objects + free-standing electrodes (the part that never moves). The free-standing
 /// electrodes get ids after the robot's five (5, 6, ...). Throws InputError for bad geometry.
