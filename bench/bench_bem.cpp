@@ -94,28 +94,44 @@ void BM_ElectrodePair(benchmark::State& state) {
 }
 BENCHMARK(BM_ElectrodePair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
-class RatioReporter : public benchmark::ConsoleReporter {
+// Records each benchmark's time while the chosen reporter prints it (console, or the JSON of
+// --benchmark_format=json), so that the ratio can be printed at the end.
+template <class Base>
+class Recording : public Base {
  public:
-  void ReportRuns(const std::vector<Run>& runs) override {
+  void ReportRuns(const std::vector<benchmark::BenchmarkReporter::Run>& runs) override {
     for (const auto& r : runs) {
       const std::string name = r.benchmark_name();
       times[name.substr(0, name.find('/'))] = r.GetAdjustedRealTime();
     }
-    ConsoleReporter::ReportRuns(runs);
+    Base::ReportRuns(runs);
   }
   std::map<std::string, double> times;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
+template <class Reporter>
+void RunAndPrintRatio(std::FILE* ratio_out) {
+  Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const auto d = reporter.times.find("BM_DenseStep"), r = reporter.times.find("BM_ReuseStep");
   if (d != reporter.times.end() && r != reporter.times.end()) {
-    std::printf("\nper-step: dense %.2f ms, reuse %.2f ms, speed-up %.2fx; reuse rate %.1f Hz\n",
-                d->second, r->second, d->second / r->second, 1000.0 / r->second);
+    std::fprintf(ratio_out,
+                 "\nper-step: dense %.2f ms, reuse %.2f ms, speed-up %.2fx; reuse rate %.1f Hz\n",
+                 d->second, r->second, d->second / r->second, 1000.0 / r->second);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool json = false;
+  for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--benchmark_format=json";
+  benchmark::Initialize(&argc, argv);
+  // With JSON on stdout, the ratio line goes to stderr.
+  if (json) {
+    RunAndPrintRatio<Recording<benchmark::JSONReporter>>(stderr);
+  } else {
+    RunAndPrintRatio<Recording<benchmark::ConsoleReporter>>(stdout);
   }
   benchmark::Shutdown();
   return 0;

@@ -20,6 +20,10 @@ inline constexpr double kPaperEta_m = 0.0165;
 
 /// Element sizes of the 2-D electric model, per kind of boundary (docs/bem.md, "Element sizes").
 struct ElectricMeshing {
+  ElectricMeshing() = default;
+  /// The walls' (and so the objects' and electrodes') size and the robot's.
+  ElectricMeshing(double scene, double robot) : scene_element_m(scene), robot_element_m(robot) {}
+
   double scene_element_m = 0.01;   ///< tank walls (and objects, electrodes unless set below)
   double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
   std::optional<double> object_element_m;     ///< objects; unset: scene_element_m
