@@ -190,7 +190,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     for (const SceneObject& o : scene.objects)
       objects.elements += ShapePerimeter(o.shape) / m.ObjectElement();
     for (const SceneElectrode& e : scene.electrodes)
-      electrodes.elements += 2 * kPi * e.radius_m / m.ElectrodeElement();
+      electrodes.elements += CircleChords(e.radius_m, m.ElectrodeElement());
     scene_parts = {walls, objects, electrodes};
     robot.key = "electric.robot_element_size_m";
     if (s.robot.present)
