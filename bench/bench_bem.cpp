@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "efish/bem/fast_step.h"
 #include "efish/bem/solver.h"
 #include "efish/bem/step_solver.h"
 #include "efish/electric/meshing.h"
@@ -64,6 +65,25 @@ void BM_ReuseStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ReuseStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The fast step (docs/bem.md, "The fast step"): the same poses; the centres they need are
+// prepared before the timing starts (a run reuses them for many steps).
+void BM_FastStep(benchmark::State& state) {
+  const Setup& s = GetSetup();
+  static bem::FastStepSolver solver(s.scene);
+  static const bool warm = [&] {
+    for (const auto& r : s.robots) solver.Solve(r);
+    return true;
+  }();
+  benchmark::DoNotOptimize(warm);
+  std::size_t k = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(solver.Solve(s.robots[k++ % s.robots.size()]).q.data());
+  state.counters["near"] = solver.stats().near_elements;
+  state.counters["terms"] = solver.stats().terms;
+  state.counters["fallbacks"] = static_cast<double>(solver.stats().fallbacks);
+}
+BENCHMARK(BM_FastStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 void BM_ReuseSetup(benchmark::State& state) {
   const Setup& s = GetSetup();
   for (auto _ : state) {
@@ -114,10 +134,15 @@ void RunAndPrintRatio(std::FILE* ratio_out) {
   Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const auto d = reporter.times.find("BM_DenseStep"), r = reporter.times.find("BM_ReuseStep");
+  const auto f = reporter.times.find("BM_FastStep");
   if (d != reporter.times.end() && r != reporter.times.end()) {
     std::fprintf(ratio_out,
                  "\nper-step: dense %.2f ms, reuse %.2f ms, speed-up %.2fx; reuse rate %.1f Hz\n",
                  d->second, r->second, d->second / r->second, 1000.0 / r->second);
+  }
+  if (d != reporter.times.end() && f != reporter.times.end()) {
+    std::fprintf(ratio_out, "per-step: fast %.3f ms, dense / fast %.1fx; fast rate %.0f Hz\n",
+                 f->second, d->second / f->second, 1000.0 / f->second);
   }
 }
 

@@ -1,3 +1,3 @@
 efish_module(bem
-  SOURCES src/kernels.cpp src/mesh.cpp src/solver.cpp src/quadratic.cpp src/step_solver.cpp
+  SOURCES src/kernels.cpp src/mesh.cpp src/solver.cpp src/quadratic.cpp src/step_solver.cpp src/fast_step.cpp
   DEPS efish::core OpenMP::OpenMP_CXX)

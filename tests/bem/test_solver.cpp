@@ -183,21 +183,27 @@ TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
       m, body, false, [](int) { return ElementBc{}; }, Meshing{0.004, Grading::kAlgebraic}, "b");
   std::vector<double> Gf(m.size()), Hf(m.size()), Gr(m.size()), Hr(m.size());
   const double ls = LogScaleOf(m);
-  double worst = 0.0;
-  for (int l = 0; l < m.size(); l += 7) {
-    KernelRow(m, l, 0, m.size(), ls, Gf.data(), Hf.data(), KernelPath::kFast);
-    KernelRow(m, l, 0, m.size(), ls, Gr.data(), Hr.data(), KernelPath::kReference);
-    for (int k = 0; k < m.size(); ++k) {
-      worst = std::max(
-          {worst, std::abs(Gf[k] - Gr[k]) / m.elements[k].Length(), std::abs(Hf[k] - Hr[k])});
+  for (KernelPath path : {KernelPath::kFast, KernelPath::kAngleSeries}) {
+    SCOPED_TRACE(static_cast<int>(path));
+    double worst = 0.0, worst_h = 0.0;
+    for (int l = 0; l < m.size(); l += 7) {
+      KernelRow(m, l, 0, m.size(), ls, Gf.data(), Hf.data(), path);
+      KernelRow(m, l, 0, m.size(), ls, Gr.data(), Hr.data(), KernelPath::kReference);
+      for (int k = 0; k < m.size(); ++k) {
+        worst = std::max(
+            {worst, std::abs(Gf[k] - Gr[k]) / m.elements[k].Length(), std::abs(Hf[k] - Hr[k])});
+        worst_h = std::max(worst_h, std::abs(Hf[k] - Hr[k]));
+      }
+      // A sub-range (the block path) must give the same values.
+      const int b = m.boundaries[1].first, e = b + m.boundaries[1].count;
+      KernelRow(m, l, b, e, ls, Gf.data(), Hf.data(), path);
+      for (int k = b; k < e; ++k) EXPECT_NEAR(Gf[k - b], Gr[k], 1e-14);
     }
-    // A sub-range (the block path) must give the same values.
-    const int b = m.boundaries[1].first, e = b + m.boundaries[1].count;
-    KernelRow(m, l, b, e, ls, Gf.data(), Hf.data(), KernelPath::kFast);
-    for (int k = b; k < e; ++k) EXPECT_NEAR(Gf[k - b], Gr[k], 1e-14);
+    // Both closed forms cancel ~ eps * distance / length for far elements (d/L ~ 1000 here).
+    EXPECT_LT(worst, 1e-11);
+    // The angles (H) need no such allowance: the series and atan2 agree to round-off.
+    EXPECT_LT(worst_h, 1e-15);
   }
-  // Both closed forms cancel ~ eps * distance / length for far elements (d/L ~ 1000 here).
-  EXPECT_LT(worst, 1e-11);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "efish/bem/step_solver.h"
 
+#include "efish/bem/fast_step.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,17 +60,26 @@ Mesh Scene(bool tank, int objects) {
   return m;
 }
 
-void ExpectMatchesDense(StepSolver& solver, const Mesh& robot) {
+// Solves with `solver` and with the dense reference on the same combined mesh and kernel scale;
+// returns the largest relative difference of the electrode currents (and checks q and phi).
+template <class Solver>
+double ExpectMatchesDense(Solver& solver, const Mesh& robot, double tol = 1e-10) {
   const Solution fast = solver.Solve(robot);
   SolveOptions opt;
   opt.log_scale = solver.log_scale();
   const Solution ref = SolveDense(solver.combined(), opt);
   const auto If = ElectrodeCurrents(solver.combined(), fast, 0.04, 0.0165);
   const auto Ir = ElectrodeCurrents(solver.combined(), ref, 0.04, 0.0165);
-  ASSERT_EQ(If.size(), 2u);
-  for (int i = 0; i < 2; ++i) EXPECT_NEAR(If[i] / Ir[i], 1.0, 1e-10) << i;
-  EXPECT_LT((fast.q - ref.q).cwiseAbs().maxCoeff(), 1e-10 * ref.q.cwiseAbs().maxCoeff());
-  EXPECT_LT((fast.phi - ref.phi).cwiseAbs().maxCoeff(), 1e-10 * ref.phi.cwiseAbs().maxCoeff());
+  EXPECT_EQ(If.size(), Ir.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < If.size(); ++i) {
+    if (Ir[i] == 0.0) continue;
+    worst = std::max(worst, std::abs(If[i] / Ir[i] - 1.0));
+    EXPECT_NEAR(If[i] / Ir[i], 1.0, tol) << i;
+  }
+  EXPECT_LT((fast.q - ref.q).cwiseAbs().maxCoeff(), tol * ref.q.cwiseAbs().maxCoeff());
+  EXPECT_LT((fast.phi - ref.phi).cwiseAbs().maxCoeff(), tol * ref.phi.cwiseAbs().maxCoeff());
+  return worst;
 }
 
 TEST(StepSolver, MatchesDenseInAnInsulatingTankWithObjects) {
@@ -94,6 +105,100 @@ TEST(StepSolver, RobotSizeMayChange) {
   Mesh bigger = Body(Pose2{Vec2(0.1, 0.0), 0.2});
   Append(bigger, Body(Pose2{Vec2(-0.3, 0.3), 0.0}));  // two bodies: more elements
   ExpectMatchesDense(solver, bigger);
+}
+
+// ---- the fast step: the same contract, through the expansions -------------------------------
+
+// A body that swims past the right wall (its nose 2 cm from it at the closest) and past object
+// A (2 cm from its skin), with a few shapes on the way; the poses include the centre of the tank.
+std::vector<Pose2> PassPoses() {
+  return {Pose2{Vec2(0.0, 0.0), 0.0},   Pose2{Vec2(0.6, 0.1), 0.3}, Pose2{Vec2(0.83, 0.0), 0.0},
+          Pose2{Vec2(0.8, -0.4), -1.2}, Pose2{Vec2(0.3, 0.1), 0.0}, Pose2{Vec2(0.07, 0.25), 0.0},
+          Pose2{Vec2(-0.8, -0.6), 0.2}};
+}
+
+TEST(FastStepSolver, MatchesDenseInAnInsulatingTankWithObjectsNearWallsAndObjects) {
+  for (int objects : {0, 1, 3}) {
+    SCOPED_TRACE(objects);
+    FastStepSolver solver(Scene(true, objects));
+    int near = 0;
+    for (const Pose2& pose : PassPoses()) {
+      ExpectMatchesDense(solver, Body(pose), 1e-9);
+      near = std::max(near, solver.stats().near_elements);
+    }
+    EXPECT_EQ(solver.stats().fallbacks, 0);
+    EXPECT_EQ(solver.stats().steps, static_cast<long>(PassPoses().size()));
+    EXPECT_GT(near, 0);  // some poses had scene elements coupled exactly
+    EXPECT_GT(solver.stats().centres, 1);
+  }
+}
+
+TEST(FastStepSolver, MatchesDenseInUnboundedWater) {
+  // Unbounded water with electrodes: the potential at infinity is an unknown (a global row).
+  FastStepSolver with_objects(Scene(false, 3));
+  ExpectMatchesDense(with_objects, Body(Pose2{Vec2(0.0, 0.0), 0.3}), 1e-9);
+  ExpectMatchesDense(with_objects, Body(Pose2{Vec2(0.3, 0.1), 0.0}), 1e-9);
+  EXPECT_EQ(with_objects.stats().fallbacks, 0);
+}
+
+TEST(FastStepSolver, MatchesDenseWithAGaugedTank) {
+  // No Dirichlet element anywhere: the tank's mean potential is gauged (another global row).
+  TaggedPolygon p;
+  for (int i = 0; i < 24; ++i) {
+    const double t = 2 * kPi * i / 24;
+    p.vertices.push_back(Vec2(0.2 + 0.15 * std::cos(t), -0.1 + 0.02 * std::sin(t)));
+    p.tags.push_back(i == 0 ? 1 : i == 12 ? 2 : 0);
+  }
+  Mesh robot;
+  AddPolygon(
+      robot, p, false,
+      [](int tag) {
+        if (tag == 1) return ElementBc{Bc::kNeumann, 2.0, 0};
+        if (tag == 2) return ElementBc{Bc::kNeumann, -2.0, 1};
+        return Insulating();
+      },
+      Meshing{0.008}, "robot");
+  FastStepSolver solver(Scene(true, 1));
+  const Solution fast = solver.Solve(robot);
+  SolveOptions opt;
+  opt.log_scale = solver.log_scale();
+  const Solution ref = SolveDense(solver.combined(), opt);
+  EXPECT_EQ(solver.stats().steps, 1);
+  EXPECT_LT((fast.phi - ref.phi).cwiseAbs().maxCoeff(), 1e-9 * ref.phi.cwiseAbs().maxCoeff());
+}
+
+TEST(FastStepSolver, ARobotOutsideItsDiscGoesToTheReusePath) {
+  FastStepSolver solver(Scene(true, 1));
+  ExpectMatchesDense(solver, Body(Pose2{Vec2(0.0, 0.0), 0.0}));
+  Mesh bigger = Body(Pose2{Vec2(0.1, 0.0), 0.2});
+  Append(bigger, Body(Pose2{Vec2(-0.3, 0.3), 0.0}));  // two bodies: wider than the disc
+  ExpectMatchesDense(solver, bigger);
+  EXPECT_EQ(solver.stats().steps, 1);
+  EXPECT_EQ(solver.stats().fallbacks, 1);
+}
+
+TEST(FastStepSolver, CoarseExpansionsAreVisiblyOff) {
+  // The expansions are really used: truncated early, the currents move well past round-off.
+  FastStepOptions coarse;
+  coarse.tolerance = 1e-2;
+  FastStepSolver solver(Scene(true, 1), {}, coarse);
+  const Solution fast = solver.Solve(Body(Pose2{Vec2(0.6, 0.1), 0.3}));
+  SolveOptions opt;
+  opt.log_scale = solver.log_scale();
+  const Solution ref = SolveDense(solver.combined(), opt);
+  const auto If = ElectrodeCurrents(solver.combined(), fast, 0.04, 0.0165);
+  const auto Ir = ElectrodeCurrents(solver.combined(), ref, 0.04, 0.0165);
+  EXPECT_GT(std::abs(If[0] / Ir[0] - 1.0), 1e-7);
+  EXPECT_EQ(solver.stats().steps, 1);
+}
+
+TEST(FastStepSolver, RefusesOptionsOutsideTheirRange) {
+  FastStepOptions o;
+  o.ratio = 1.0;
+  EXPECT_THROW(FastStepSolver(Scene(true, 0), {}, o), InputError);
+  o = {};
+  o.tolerance = 0.0;
+  EXPECT_THROW(FastStepSolver(Scene(true, 0), {}, o), InputError);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
+#include "pair_scatter.h"
 
 namespace efish::bem {
 
@@ -32,15 +33,31 @@ int OuterBoundary(const Mesh& mesh) {
 // Puts a value into a block if (row, col) falls inside it.
 struct Writer {
   Block& blk;
+  int Row(int row) const { return blk.row_map ? blk.row_map[row] : row - blk.row0; }
+  int Col(int col) const { return blk.col_map ? blk.col_map[col] : col - blk.col0; }
   void Add(int row, int col, double v) {
-    const int r = row - blk.row0, c = col - blk.col0;
+    const int r = Row(row), c = Col(col);
     if (r >= 0 && r < blk.A.rows() && c >= 0 && c < blk.A.cols()) blk.A(r, c) += v;
   }
   void Rhs(int row, double v) {
-    const int r = row - blk.row0;
+    const int r = Row(row);
     if (r >= 0 && r < blk.b.size()) blk.b(r) += v;
   }
 };
+
+// atan2(cross(ra, rb), ra . rb): for |t| = |cross / dot| < 1/8 (an element seen from more than
+// ~8 of its lengths) the odd series of atan(t) to t^15, whose remainder t^17 / 17 < 2e-16 t, else
+// atan2 itself.
+double SubtendedAngleSeries(const Vec2& ra, const Vec2& rb) {
+  const double cr = Cross2(ra, rb), dt = ra.dot(rb);
+  if (dt > 0.0 && 8.0 * std::abs(cr) < dt) {
+    const double t = cr / dt, t2 = t * t;
+    const double p = 1.0 / 13 - t2 / 15;
+    const double q = 1.0 / 9 - t2 * (1.0 / 11 - t2 * p);
+    return t * (1.0 - t2 * (1.0 / 3 - t2 * (1.0 / 5 - t2 * (1.0 / 7 - t2 * q))));
+  }
+  return std::atan2(cr, dt);
+}
 
 }  // namespace
 
@@ -90,6 +107,8 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
   // Fast path: the distance logarithm and the polar angle of each end point seen from x are
   // shared by the two elements that meet there (boundaries are closed chains), so a row costs
   // one log and one atan2 per vertex instead of two logs and three atan2 per element.
+  // kAngleSeries: no vertex angles; each element's angle from its own end points instead.
+  const bool element_angles = path == KernelPath::kAngleSeries;
   thread_local std::vector<double> lr2, ang;
   const int n = m1 - m0;
   lr2.resize(n + 1);
@@ -97,7 +116,7 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
   for (int m = m0; m < m1; ++m) {
     const Vec2 d = mesh.elements[m].a - x;
     lr2[m - m0] = std::log(d.squaredNorm());
-    ang[m - m0] = std::atan2(d.y(), d.x());
+    if (!element_angles) ang[m - m0] = std::atan2(d.y(), d.x());
   }
   constexpr double kInv2Pi = 0.5 / kPi;
   for (int m = m0; m < m1; ++m) {
@@ -105,18 +124,18 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
     const Boundary& b = mesh.boundaries[e.boundary];
     // The element starting where this one ends: the next one on its closed boundary.
     const int next = m + 1 < b.first + b.count ? m + 1 : b.first;
-    double lr2_b, ang_b;
-    if (next >= m0 && next < m1 && mesh.elements[next].a == e.b) {
-      lr2_b = lr2[next - m0];
-      ang_b = ang[next - m0];
+    double lr2_b, theta;  // theta: the signed angle subtended, in (-pi, pi]
+    const bool shared = next >= m0 && next < m1 && mesh.elements[next].a == e.b;
+    lr2_b = shared ? lr2[next - m0] : std::log((e.b - x).squaredNorm());
+    if (element_angles) {
+      theta = SubtendedAngleSeries(e.a - x, e.b - x);
     } else {
       const Vec2 d = e.b - x;
-      lr2_b = std::log(d.squaredNorm());
-      ang_b = std::atan2(d.y(), d.x());
+      const double ang_b = shared ? ang[next - m0] : std::atan2(d.y(), d.x());
+      theta = ang_b - ang[m - m0];
+      if (theta > kPi) theta -= 2 * kPi;
+      if (theta <= -kPi) theta += 2 * kPi;
     }
-    double theta = ang_b - ang[m - m0];  // signed angle subtended, wrapped to (-pi, pi]
-    if (theta > kPi) theta -= 2 * kPi;
-    if (theta <= -kPi) theta += 2 * kPi;
     const Vec2 ab = e.b - e.a;
     const double len = ab.norm();
     const Vec2 t = ab / len;
@@ -151,29 +170,13 @@ void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, i
         const double G = Grow[m - m0];
         const double jump = l == m ? 0.5 : 0.0;
         const double H = Hrow[m - m0] + jump;
-        switch (bm.kind) {
-          case BoundaryKind::kMixed:
-            if (em.bc.type == Bc::kDirichlet) {
-              w.Add(row, layout.primary[m], -G);
-              w.Rhs(row, -H * em.bc.value);
-            } else {
-              w.Add(row, layout.primary[m], H);
-              w.Rhs(row, G * em.bc.value);
-            }
-            break;
-          case BoundaryKind::kFloating:
-            w.Add(row, layout.primary[m], -G);
-            w.Add(row, layout.floating[em.boundary], H);
-            break;
-          case BoundaryKind::kTransmission:
-            w.Add(row, layout.primary[m], H);
-            w.Add(row, layout.transmission[m], -G);
-            if (row_in >= 0 && el.boundary == em.boundary) {
-              // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
-              w.Add(row_in, layout.primary[m], jump - Hrow[m - m0]);
-              w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
-            }
-            break;
+        ScatterPair(
+            mesh, layout, m, G, H, [&](int col, double v) { w.Add(row, col, v); },
+            [&](double v) { w.Rhs(row, v); });
+        if (bm.kind == BoundaryKind::kTransmission && row_in >= 0 && el.boundary == em.boundary) {
+          // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
+          w.Add(row_in, layout.primary[m], jump - Hrow[m - m0]);
+          w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
         }
       }
     }

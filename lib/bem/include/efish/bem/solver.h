@@ -83,15 +83,23 @@ double LogScaleOf(const Mesh& mesh);
 
 /// A view of the system matrix: the rows [row0, row0 + A.rows()) and columns
 /// [col0, col0 + A.cols()) of the global system; b is the right-hand side of those rows.
+/// A row (column) map, when given, replaces the offset: global index -> local index, or -1 for
+/// an index outside the block (it covers every global index). It gathers scattered rows or
+/// columns (the scene elements near the robot) into a compact block.
 struct Block {
   Eigen::Ref<Eigen::MatrixXd> A;
   Eigen::Ref<Eigen::VectorXd> b;
   int row0, col0;
+  const int* row_map = nullptr;
+  const int* col_map = nullptr;
 };
 
 /// Which kernel code fills the matrix: the fast row-wise path (default) or the per-pair
 /// closed forms of kernels.h (the slow, obviously correct reference it is tested against).
-enum class KernelPath { kFast, kReference };
+/// kAngleSeries: the row-wise path with each element's subtended angle from atan2(cross, dot),
+/// by its odd series when |cross/dot| < 1/8 (most pairs): the fast step's kernels (same values
+/// to round-off; the dense and reuse paths keep kFast so that their results do not move).
+enum class KernelPath { kFast, kReference, kAngleSeries };
 
 /// G and H (without the 1/2 jump) of the elements [m0, m1) seen from the midpoint of element l.
 void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double* G, double* H,

@@ -32,6 +32,11 @@ class StepSolver {
   /// The kernel scale every step uses (pass it to SolveDense to compare).
   double log_scale() const { return log_scale_; }
   int static_unknowns() const { return n_static_; }
+  /// The factored scene: (A_SS + u v^T)^-1 when augmented() (an all-Neumann tank), else A_SS^-1;
+  /// and the static rows' right-hand side from the scene's own data.
+  const Eigen::MatrixXd& scene_inverse() const { return inverse_; }
+  const Eigen::VectorXd& static_rhs() const { return b_static_; }
+  bool augmented() const { return augmented_; }
 
  private:
   Mesh scene_, combined_;

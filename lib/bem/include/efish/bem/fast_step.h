@@ -1,0 +1,77 @@
+// The fast electric step (docs/bem.md, "The fast step"): the reuse path's Schur complement on
+// the robot's unknowns, with the robot-scene blocks replaced by expansions about a fixed centre
+// near the robot. The robot lies in a disc of radius rho about the centre; the scene elements
+// farther than R = rho / ratio see the robot through a multipole expansion of its sources, and
+// the robot sees them through a local expansion of theirs, both truncated where ratio^(p+1) is
+// below the tolerance. Everything that couples the scene's far elements through the factored
+// scene (A_SS^-1 between the two expansions) depends on the centre only: it is computed once per
+// centre and kept. Scene elements within R of the centre are coupled exactly, and the robot's
+// own block is assembled exactly, as in the reuse path.
+//
+// Centres sit on a square grid; each step takes the node nearest the robot. A robot that does
+// not fit in its centre's disc (a robot that grew) is solved by the reuse path instead, and
+// counted. The result agrees with the reuse and dense paths to the tolerance of the expansions.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <utility>
+
+#include "efish/bem/step_solver.h"
+
+namespace efish::bem {
+
+struct FastStepOptions {
+  /// rho / R: the expansions converge like ratio^p. Smaller = fewer terms, more exact near pairs.
+  double ratio = 0.5;
+  /// Truncation: the number of terms p is the smallest with ratio^(p+1) <= tolerance.
+  double tolerance = 1e-13;
+  /// Grid of centres [m]; 0 = half the first robot's radius.
+  double spacing_m = 0.0;
+  /// rho = margin x (the first robot's radius about its box centre) + the grid's half diagonal.
+  double margin = 1.15;
+  /// Centres kept; the cache is emptied when it would grow past this.
+  int max_centres = 48;
+};
+
+struct FastStepStats {
+  long steps = 0;         ///< solves by the expansions
+  long fallbacks = 0;     ///< solves handed to the reuse path (robot outside its centre's disc)
+  long centres = 0;       ///< centres prepared (each costs about one reuse step's products)
+  int terms = 0;          ///< p
+  int near_elements = 0;  ///< scene elements coupled exactly at the last step
+  double rho_m = 0.0;     ///< the disc the robot must lie in
+};
+
+class FastStepSolver {
+ public:
+  explicit FastStepSolver(Mesh scene, SolveOptions options = {}, FastStepOptions fast = {});
+  ~FastStepSolver();
+
+  /// Same contract as StepSolver::Solve: the solution indexes combined() (scene, then robot).
+  Solution Solve(const Mesh& robot);
+
+  const Mesh& combined() const { return combined_; }
+  double log_scale() const { return reuse_.log_scale(); }
+  const FastStepStats& stats() const { return stats_; }
+  /// The reuse path it falls back on (and is tested against).
+  StepSolver& reuse() { return reuse_; }
+
+ private:
+  struct Centre;
+  const Centre& CentreAt(std::pair<long, long> node, const Layout& layout);
+  Solution SolveExpanded(const Centre& c, const Layout& layout);
+
+  StepSolver reuse_;
+  SolveOptions options_;
+  FastStepOptions fast_;
+  FastStepStats stats_;
+  Mesh combined_;
+  double spacing_ = 0.0;
+  Eigen::VectorXd xb_;  // A^-1 b_static: the scene's response to its own data
+  std::map<std::pair<long, long>, std::unique_ptr<Centre>> centres_;
+  // The combined layout's global rows the centres were built for (constant row and gauge).
+  int global_key_ = -1;
+};
+
+}  // namespace efish::bem

@@ -1,0 +1,422 @@
+#include "efish/bem/fast_step.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "efish/bem/kernels.h"
+#include "efish/core/error.h"
+#include "pair_scatter.h"
+
+namespace efish::bem {
+
+// The expansions (docs/bem.md, "The fast step"), in complex coordinates z = x + iy, for a
+// straight element [a, b] with unit tangent tau = (b - a) / L and a centre c; rho scales the
+// coordinates so that every power stays bounded: W = (w - c) / rho.
+//
+// Robot element (|W| <= 1) seen from a far scene point z (zeta = rho / (z - c), |zeta| <= ratio):
+//   G = (1/2pi) [L ln(ell) - L ln|z - c| + Re sum_{j=1..p} alpha_j zeta^j],
+//   H = (1/2pi) Im sum_{j=1..p} beta_j zeta^j,
+//   nu_k = (B^(k+1) - A^(k+1)) / (k + 1),  alpha_j = rho conj(tau) nu_j / j,  beta_j = nu_(j-1).
+// Far scene element (|W| >= 1 / ratio) seen from a robot point z (xi = (z - c) / rho, |xi| <= 1):
+//   G = G(c) + (1/2pi) Re sum_{k=1..p} alpha'_k xi^k,   H = -(1/2pi) Im sum_{k=0..p} kappa_k xi^k,
+//   kappa_0 = ln(B / A), kappa_k = (A^-k - B^-k) / k,  alpha'_k = rho conj(tau) kappa_(k-1) / k.
+// Real bases: [1, ln|z - c|, Re zeta, Im zeta, ...] (scene rows), [1, Re xi, Im xi, ...] (robot
+// rows); coefficient vectors of G and H on them enter the system through ScatterPair, the same
+// rule as the exact entries.
+
+namespace {
+
+using cd = std::complex<double>;
+constexpr double kInv2Pi = 0.5 / kPi;
+// The exact blocks' kernels: per-element angles by series (solver.h).
+constexpr KernelPath kKernels = KernelPath::kAngleSeries;
+
+cd Z(const Vec2& v) {
+  return {v.x(), v.y()};
+}
+
+double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+// Terms of the robot-row basis (1 + 2p) and of the scene-row basis (2 + 2p).
+int RobotBasis(int p) {
+  return 1 + 2 * p;
+}
+int SceneBasis(int p) {
+  return 2 + 2 * p;
+}
+
+// [1, Re xi, Im xi, Re xi^2, ...] at a robot point.
+void RobotRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
+  const cd xi = (Z(z) - Z(c)) / rho;
+  cd pw = 1.0;
+  out[0] = 1.0;
+  for (int k = 1; k <= p; ++k) {
+    pw *= xi;
+    out[2 * k - 1] = pw.real();
+    out[2 * k] = pw.imag();
+  }
+}
+
+// [1, ln|z - c|, Re zeta, Im zeta, ...] at a far scene point.
+void SceneRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
+  const cd d = Z(z) - Z(c);
+  const cd zeta = rho / d;
+  cd pw = 1.0;
+  out[0] = 1.0;
+  out[1] = std::log(std::abs(d));
+  for (int j = 1; j <= p; ++j) {
+    pw *= zeta;
+    out[2 * j] = pw.real();
+    out[2 * j + 1] = pw.imag();
+  }
+}
+
+// Multipole coefficients (on the scene-row basis) of a robot element's G and H.
+void RobotElementMoments(const Element& e, const Vec2& c, double rho, double log_scale, int p,
+                         Eigen::VectorXd& g, Eigen::VectorXd& h) {
+  const double L = e.Length();
+  const cd tau_c = std::conj((Z(e.b) - Z(e.a)) / L);
+  const cd A = (Z(e.a) - Z(c)) / rho, B = (Z(e.b) - Z(c)) / rho;
+  g.setZero(SceneBasis(p));
+  h.setZero(SceneBasis(p));
+  g(0) = kInv2Pi * L * log_scale;
+  g(1) = -kInv2Pi * L;
+  cd Ak = A, Bk = B;   // A^(k+1), B^(k+1)
+  cd nu_prev = B - A;  // nu_0
+  for (int j = 1; j <= p; ++j) {
+    Ak *= A;
+    Bk *= B;
+    const cd nu_j = (Bk - Ak) / static_cast<double>(j + 1);
+    const cd alpha = rho * tau_c * nu_j / static_cast<double>(j);
+    const cd beta = nu_prev;
+    g(2 * j) = kInv2Pi * alpha.real();
+    g(2 * j + 1) = -kInv2Pi * alpha.imag();
+    h(2 * j) = kInv2Pi * beta.imag();
+    h(2 * j + 1) = kInv2Pi * beta.real();
+    nu_prev = nu_j;
+  }
+}
+
+// Local-expansion coefficients (on the robot-row basis) of a far scene element's G and H.
+void SceneElementLocal(const Element& e, const Vec2& c, double rho, double log_scale, int p,
+                       Eigen::VectorXd& g, Eigen::VectorXd& h) {
+  const double L = e.Length();
+  const cd tau_c = std::conj((Z(e.b) - Z(e.a)) / L);
+  const cd A = (Z(e.a) - Z(c)) / rho, B = (Z(e.b) - Z(c)) / rho;
+  const cd iA = 1.0 / A, iB = 1.0 / B;
+  g.setZero(RobotBasis(p));
+  h.setZero(RobotBasis(p));
+  const Layers at_c = StraightLayers(c, e.a, e.b, log_scale, false);
+  g(0) = at_c.single;
+  h(0) = at_c.dbl;
+  cd kappa_prev = std::log(B / A);  // kappa_0
+  cd iAk = 1.0, iBk = 1.0;
+  for (int k = 1; k <= p; ++k) {
+    iAk *= iA;
+    iBk *= iB;
+    const cd kappa_k = (iAk - iBk) / static_cast<double>(k);
+    const cd alpha = rho * tau_c * kappa_prev / static_cast<double>(k);
+    g(2 * k - 1) = kInv2Pi * alpha.real();
+    g(2 * k) = -kInv2Pi * alpha.imag();
+    h(2 * k - 1) = -kInv2Pi * kappa_k.imag();
+    h(2 * k) = -kInv2Pi * kappa_k.real();
+    kappa_prev = kappa_k;
+  }
+}
+
+int Terms(const FastStepOptions& o) {
+  return std::max(1, static_cast<int>(std::ceil(std::log(o.tolerance) / std::log(o.ratio))) - 1);
+}
+
+}  // namespace
+
+// What a centre keeps: the scene split into near (exact) and far (expanded) elements, and the
+// products through the factored scene that do not depend on where the robot is in the disc.
+struct FastStepSolver::Centre {
+  Vec2 c;
+  std::vector<std::pair<int, int>> runs;  // near scene elements, as index ranges
+  int near = 0;
+  std::vector<int> I, J;              // near rows (primary rows), near columns (all they touch)
+  std::vector<int> row_map, col_map;  // static index -> position in I / J, else -1
+  Eigen::MatrixXd K;                  // Gamma' A^-1 Phi'          (rC' x rB')
+  Eigen::VectorXd tb;                 // Gamma' A^-1 b_static       (rC')
+  Eigen::VectorXd gamma;   // far scene data into the robot rows, on the robot basis (rC')
+  Eigen::MatrixXd V1;      // A^-1 Phi'                  (nS x rB')
+  Eigen::MatrixXd T1_I;    // (Gamma' A^-1)(:, I)        (rC' x nI)
+  Eigen::MatrixXd V1_J;    // (A^-1 Phi')(J, :)          (nJ x rB')
+  Eigen::MatrixXd inv_I;   // A^-1(:, I)                 (nS x nI)
+  Eigen::MatrixXd inv_JI;  // A^-1(J, I)
+  Eigen::VectorXd xb_J;    // (A^-1 b_static)(J)
+};
+
+FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions fast)
+    : reuse_(std::move(scene), options), options_(std::move(options)), fast_(fast) {
+  if (!(fast_.ratio > 0.0 && fast_.ratio < 1.0)) {
+    throw InputError("FastStepSolver: ratio must lie in (0, 1)");
+  }
+  if (!(fast_.tolerance > 0.0 && fast_.tolerance < 1.0)) {
+    throw InputError("FastStepSolver: tolerance must lie in (0, 1)");
+  }
+  if (!(fast_.margin >= 1.0) || !(fast_.spacing_m >= 0.0) || fast_.max_centres < 1) {
+    throw InputError("FastStepSolver: margin >= 1, spacing_m >= 0 and max_centres >= 1");
+  }
+  stats_.terms = Terms(fast_);
+  if (reuse_.static_unknowns() > 0) xb_ = reuse_.scene_inverse() * reuse_.static_rhs();
+}
+
+FastStepSolver::~FastStepSolver() = default;
+
+const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> node,
+                                                       const Layout& layout) {
+  auto it = centres_.find(node);
+  if (it != centres_.end()) return *it->second;
+  if (static_cast<int>(centres_.size()) >= fast_.max_centres) centres_.clear();
+  auto centre = std::make_unique<Centre>();
+  Centre& C = *centre;
+  const Mesh& scene = reuse_.scene();
+  const Eigen::MatrixXd& inv = reuse_.scene_inverse();
+  const int nS = reuse_.static_unknowns(), e0 = scene.size(), e1 = combined_.size();
+  const int p = stats_.terms, rC = RobotBasis(p), rB = SceneBasis(p);
+  const double rho = stats_.rho_m, R = rho / fast_.ratio, ls = reuse_.log_scale();
+  C.c =
+      Vec2(spacing_ * static_cast<double>(node.first), spacing_ * static_cast<double>(node.second));
+
+  // Near elements: any point within R of the centre.
+  std::vector<char> near(e0, 0);
+  for (int m = 0; m < e0; ++m) {
+    const Element& e = scene.elements[m];
+    near[m] = SegmentDistance(C.c, e.a, e.b) < R;
+  }
+  C.row_map.assign(nS, -1);
+  C.col_map.assign(nS, -1);
+  auto touch = [&](int col) {
+    if (col >= 0 && col < nS && C.col_map[col] < 0) {
+      C.col_map[col] = static_cast<int>(C.J.size());
+      C.J.push_back(col);
+    }
+  };
+  for (int m = 0; m < e0; ++m) {
+    if (!near[m]) continue;
+    if (C.runs.empty() || C.runs.back().second != m) C.runs.push_back({m, m});
+    C.runs.back().second = m + 1;
+    ++C.near;
+    const int row = layout.primary[m];
+    if (row < nS && C.row_map[row] < 0) {
+      C.row_map[row] = static_cast<int>(C.I.size());
+      C.I.push_back(row);
+    }
+    touch(layout.primary[m]);
+    touch(layout.transmission[m]);
+    touch(layout.floating[scene.elements[m].boundary]);
+  }
+
+  // The global rows and columns (the combined constant, the augmentation) on top of the bases.
+  const int c = layout.constant;
+  const int gc = c >= 0 ? 1 : 0, ga = reuse_.augmented() ? 1 : 0;
+  const int rCg = rC + gc + ga, rBg = rB + gc + ga;
+  Eigen::MatrixXd Gam = Eigen::MatrixXd::Zero(rCg, nS);
+  C.gamma = Eigen::VectorXd::Zero(rCg);
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Zero(nS, rBg);
+  Eigen::VectorXd g, h;
+  std::vector<double> row(rB);
+  for (int m = 0; m < e0; ++m) {
+    if (near[m]) continue;
+    const Element& e = scene.elements[m];
+    SceneElementLocal(e, C.c, rho, ls, p, g, h);
+    ScatterPair(
+        scene, layout, m, g, h,
+        [&](int col, const Eigen::VectorXd& v) { Gam.col(col).head(rC) += v; },
+        [&](const Eigen::VectorXd& v) { C.gamma.head(rC) += v; });
+    SceneRow(e.Midpoint(), C.c, rho, p, row.data());
+    Phi.row(layout.primary[m]).head(rB) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), rB);
+  }
+  if (gc) {
+    // The constant's row over the scene's columns and its column over the scene's rows.
+    Eigen::MatrixXd crow = Eigen::MatrixXd::Zero(1, nS), ccol = Eigen::MatrixXd::Zero(nS, 1);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(1), unused = Eigen::VectorXd::Zero(nS);
+    Block row_blk{crow, rhs, c, 0};
+    AddGlobalEntries(combined_, layout, e0, e1, 0, e0, row_blk);
+    Gam.row(rC) = crow.row(0);
+    C.gamma(rC) = rhs(0);
+    Block col_blk{ccol, unused, 0, c};
+    AddGlobalEntries(combined_, layout, 0, e0, e0, e1, col_blk);
+    Phi.col(rB) = ccol.col(0);
+  }
+  if (ga) {
+    const double u = 1.0 / std::sqrt(static_cast<double>(nS));
+    Gam.row(rC + gc).setConstant(u);
+    Phi.col(rB + gc).setConstant(-u);
+  }
+
+  // The products through the factored scene.
+  C.V1.noalias() = inv * Phi;
+  C.K.noalias() = Gam * C.V1;
+  const Eigen::VectorXd& xb = xb_;
+  C.tb.noalias() = Gam * xb;
+  const int nI = static_cast<int>(C.I.size()), nJ = static_cast<int>(C.J.size());
+  C.inv_I.resize(nS, nI);
+  for (int k = 0; k < nI; ++k) C.inv_I.col(k) = inv.col(C.I[k]);
+  C.T1_I.noalias() = Gam * C.inv_I;
+  C.V1_J.resize(nJ, rBg);
+  C.inv_JI.resize(nJ, nI);
+  C.xb_J.resize(nJ);
+  for (int k = 0; k < nJ; ++k) {
+    C.V1_J.row(k) = C.V1.row(C.J[k]);
+    C.inv_JI.row(k) = C.inv_I.row(C.J[k]);
+    C.xb_J(k) = xb(C.J[k]);
+  }
+  ++stats_.centres;
+  return *(centres_[node] = std::move(centre));
+}
+
+Solution FastStepSolver::Solve(const Mesh& robot) {
+  for (const auto& b : robot.boundaries) {
+    if (b.outer || b.kind != BoundaryKind::kMixed) {
+      throw InputError("FastStepSolver: the moving body must be a mixed (electrode/skin) boundary");
+    }
+  }
+  const int nS = reuse_.static_unknowns();
+  if (nS == 0 || robot.elements.empty()) {  // nothing to expand against
+    ++stats_.fallbacks;
+    Solution s = reuse_.Solve(robot);
+    combined_ = reuse_.combined();
+    return s;
+  }
+  // The robot's box centre and radius; the first robot fixes the disc and the grid.
+  Vec2 lo = robot.elements[0].a, hi = lo;
+  for (const auto& e : robot.elements) {
+    lo = lo.cwiseMin(e.a).cwiseMin(e.b);
+    hi = hi.cwiseMax(e.a).cwiseMax(e.b);
+  }
+  const Vec2 mid = 0.5 * (lo + hi);
+  if (stats_.rho_m == 0.0) {
+    double radius = 0.0;
+    for (const auto& e : robot.elements) radius = std::max(radius, (e.a - mid).norm());
+    spacing_ = fast_.spacing_m > 0.0 ? fast_.spacing_m : 0.5 * radius;
+    stats_.rho_m = fast_.margin * radius + spacing_ / std::sqrt(2.0);
+  }
+  const std::pair<long, long> node{std::lround(mid.x() / spacing_),
+                                   std::lround(mid.y() / spacing_)};
+  const Vec2 c(spacing_ * static_cast<double>(node.first),
+               spacing_ * static_cast<double>(node.second));
+  for (const auto& e : robot.elements) {
+    if ((e.a - c).norm() > stats_.rho_m || (e.b - c).norm() > stats_.rho_m) {
+      ++stats_.fallbacks;
+      Solution s = reuse_.Solve(robot);
+      combined_ = reuse_.combined();
+      return s;
+    }
+  }
+  combined_ = reuse_.scene();
+  Append(combined_, robot);
+  const Layout layout = Layout::Of(combined_);
+  const int key = (layout.constant >= 0 ? 1 : 0) + (layout.gauge ? 2 : 0);
+  if (key != global_key_) {
+    centres_.clear();
+    global_key_ = key;
+  }
+  const Centre& C = CentreAt(node, layout);
+  ++stats_.steps;
+  stats_.near_elements = C.near;
+  return SolveExpanded(C, layout);
+}
+
+Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout) {
+  const int nS = reuse_.static_unknowns(), N = layout.size;
+  const int e0 = reuse_.scene().size(), e1 = combined_.size();
+  const bool aug = reuse_.augmented();
+  const int nd = N - nS + (aug ? 1 : 0);
+  const int p = stats_.terms, rC = RobotBasis(p), rB = SceneBasis(p);
+  const int c = layout.constant, gc = c >= 0 ? 1 : 0;
+  const int rCg = static_cast<int>(C.K.rows()), rBg = static_cast<int>(C.K.cols());
+  const double rho = stats_.rho_m, ls = reuse_.log_scale();
+  const int nI = static_cast<int>(C.I.size()), nJ = static_cast<int>(C.J.size());
+
+  // Robot rows on the local basis (P) and robot columns on the multipole basis (Mom).
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nd, rCg);
+  Eigen::MatrixXd Mom = Eigen::MatrixXd::Zero(rBg, nd);
+  Eigen::VectorXd mrhs = Eigen::VectorXd::Zero(rBg);
+  Eigen::VectorXd g, h;
+  std::vector<double> row(rC);
+  for (int l = e0; l < e1; ++l) {
+    const Element& e = combined_.elements[l];
+    RobotRow(e.Midpoint(), C.c, rho, p, row.data());
+    P.row(layout.primary[l] - nS).head(rC) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), rC);
+    RobotElementMoments(e, C.c, rho, ls, p, g, h);
+    ScatterPair(
+        combined_, layout, l, g, h,
+        [&](int col, const Eigen::VectorXd& v) { Mom.col(col - nS).head(rB) += v; },
+        [&](const Eigen::VectorXd& v) { mrhs.head(rB) += v; });
+  }
+  if (gc) {
+    P(c - nS, rC) = 1.0;
+    Mom(rB, c - nS) = 1.0;
+  }
+  if (aug) {
+    P(nd - 1, rC + gc) = 1.0;
+    Mom(rB + gc, nd - 1) = 1.0;
+  }
+
+  // Exact blocks: the robot's own, and its couplings with the near scene elements.
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nd, nd);
+  Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
+  {
+    Block blk{D.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS};
+    AddElementPairs(combined_, layout, ls, e0, e1, e0, e1, blk, kKernels);
+    AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
+    AddIncident(combined_, layout, e0, e1, options_.incident, blk);
+  }
+  if (aug) D(nd - 1, nd - 1) = -1.0;
+  Eigen::MatrixXd Bn = Eigen::MatrixXd::Zero(nI, nd), Cn = Eigen::MatrixXd::Zero(nd, nJ);
+  Eigen::VectorXd bn = Eigen::VectorXd::Zero(nI);
+  for (const auto& [m0, m1] : C.runs) {
+    Block brows{Bn.leftCols(N - nS), bn, 0, nS, C.row_map.data(), nullptr};
+    AddElementPairs(combined_, layout, ls, m0, m1, e0, e1, brows, kKernels);
+    Block ccols{Cn.topRows(N - nS), bd.head(N - nS), nS, 0, nullptr, C.col_map.data()};
+    AddElementPairs(combined_, layout, ls, e0, e1, m0, m1, ccols, kKernels);
+  }
+  bd.noalias() += P * C.gamma;
+
+  // Schur complement: C A^-1 B = P (K Mom + T1_I Bn) + Cn (V1_J Mom + inv_JI Bn), and the same
+  // with the static right-hand side b_static + Phi' mrhs + (bn on the near rows).
+  Eigen::MatrixXd Y1 = C.K * Mom, Y2 = C.V1_J * Mom;
+  Eigen::VectorXd z1 = C.tb + C.K * mrhs, z2 = C.xb_J + C.V1_J * mrhs;
+  if (nI > 0) {
+    Y1.noalias() += C.T1_I * Bn;
+    Y2.noalias() += C.inv_JI * Bn;
+    z1.noalias() += C.T1_I * bn;
+    z2.noalias() += C.inv_JI * bn;
+  }
+  Eigen::MatrixXd S = std::move(D);
+  S.noalias() -= P * Y1;
+  bd.noalias() -= P * z1;
+  if (nJ > 0) {
+    S.noalias() -= Cn * Y2;
+    bd.noalias() -= Cn * z2;
+  }
+  const Eigen::VectorXd y = S.partialPivLu().solve(bd);
+
+  // Back to the scene: x_S = A^-1 (b_static + Phi' (mrhs - Mom y) + [bn - Bn y on the near rows]).
+  Eigen::VectorXd x(N);
+  Eigen::VectorXd mr = mrhs;
+  mr.noalias() -= Mom * y;
+  x.head(nS) = xb_;
+  x.head(nS).noalias() += C.V1 * mr;
+  if (nI > 0) {
+    Eigen::VectorXd r = bn;
+    r.noalias() -= Bn * y;
+    x.head(nS).noalias() += C.inv_I * r;
+  }
+  x.tail(N - nS) = y.head(N - nS);
+  if (!x.allFinite()) throw InternalError("FastStepSolver: non-finite solution");
+  return Unpack(combined_, layout, x, ls);
+}
+
+}  // namespace efish::bem
