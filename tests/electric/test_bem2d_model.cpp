@@ -44,6 +44,42 @@ TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
   }
 }
 
+// The fast step (bem::FastStepSolver) against the dense reference in the default scene (the
+// 2 m x 1.5 m tank, the cylinder of radius 5 cm, the default element sizes: M ~ 1000), along a
+// swim that passes the cylinder 2 cm off, noses up to the right wall (2 cm) and runs along the
+// top wall (1.5-5 cm, as the tail swings), the joints swinging as in the gait.
+TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  scene.objects.push_back(
+      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
+  Bem2dModel::Options o;
+  o.method = Bem2dModel::Method::kDense;
+  Bem2dModel dense(scene, RobotGeometry{}, o);
+  o.method = Bem2dModel::Method::kFast;
+  Bem2dModel fast(scene, RobotGeometry{}, o);
+  std::vector<Pose2> noses;
+  for (int k = 0; k < 6; ++k) noses.push_back({Vec2(-0.2 + 0.1 * k, -0.03), 0.0});  // the object
+  for (double x : {0.6, 0.8, 0.95, 0.98}) noses.push_back({Vec2(x, 0.35), 0.0});    // the wall
+  for (double x : {0.6, 0.3, 0.0}) noses.push_back({Vec2(x, 0.68), kPi});  // along the top wall
+  int near = 0;
+  for (std::size_t k = 0; k < noses.size(); ++k) {
+    const double phase = 1.3 * static_cast<double>(k);
+    const RobotPose pose{noses[k], {0.15 * std::sin(phase), 0.15 * std::sin(phase - 1.5)}};
+    dense.Check(pose);  // a real pose: in the water, clear of the cylinder
+    const ElectricSolution a = dense.Solve(pose), b = fast.Solve(pose);
+    ASSERT_EQ(a.elements, b.elements);
+    for (int i = 0; i < 5; ++i)
+      EXPECT_NEAR(b.currents_A[i], a.currents_A[i], 1e-8 * std::abs(a.currents_A[i]))
+          << "pose " << k << " electrode " << i;
+    near = std::max(near, fast.fast_stats()->near_elements);
+  }
+  EXPECT_GT(fast.last_mesh().size(), 900);     // M ~ 1000
+  EXPECT_EQ(fast.fast_stats()->fallbacks, 0);  // every step through the expansions
+  EXPECT_EQ(fast.fast_stats()->steps, static_cast<long>(noses.size()));
+  EXPECT_GT(near, 20);  // and the walls and the cylinder within the exact near field
+}
+
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
   Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
   Bem2dModel a(TankWithCylinder(), RobotGeometry{}, o);

@@ -168,6 +168,23 @@ TEST(Scenario, ImpossibleRobotDescriptionIsOneClearError) {
   EXPECT_NE(ErrorOf(over_joint).find("electrode e1"), std::string::npos) << ErrorOf(over_joint);
 }
 
+// electric.step: auto (the default) is the fast step in 2-D and the 3-D model's own step in 3-D;
+// fast with the 3-D model is refused with the key, an unknown step with the choices.
+TEST(Scenario, TheElectricStepFitsTheModel) {
+  const std::string two_d = "schema_version: 1\n", three_d = two_d + "electric: {model: 3d}\n";
+  EXPECT_EQ(ParseScenario(two_d, "s.yaml").electric.step, ElectricStep::kAuto);
+  EXPECT_EQ(ParseScenario(two_d, "s.yaml", {"electric.step=reuse"}).electric.step,
+            ElectricStep::kReuse);
+  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml", {"electric.step=reuse"}));
+  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml"));
+  const std::string fast3d = ErrorOf(three_d, {"electric.step=fast"});
+  EXPECT_NE(fast3d.find("electric.step: fast is the 2-D model's step"), std::string::npos)
+      << fast3d;
+  const std::string bogus = ErrorOf(two_d, {"electric.step=quick"});
+  EXPECT_NE(bogus.find("electric.step"), std::string::npos) << bogus;
+  EXPECT_NE(bogus.find("reuse"), std::string::npos) << bogus;
+}
+
 // The 3-D body's rounded edges: a negative radius, and in 3-D one of half the width or height or
 // one that leaves a module electrode less flat side than it stands on, are refused with the key.
 TEST(Scenario, RoundedEdgesLeaveTheElectrodesTheirFlatSide) {

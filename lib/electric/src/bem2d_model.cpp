@@ -1,7 +1,6 @@
 #include "efish/electric/bem2d_model.h"
 
 #include "efish/bem/solver.h"
-#include "efish/bem/step_solver.h"
 #include "efish/core/error.h"
 
 namespace efish {
@@ -11,8 +10,9 @@ struct Bem2dModel::Impl {
   std::optional<RobotGeometry> robot;
   Options options;
   bem::Mesh scene;
-  std::unique_ptr<bem::StepSolver> step;  // kStep
-  bem::Mesh dense_mesh;                   // kDense: the last solve's mesh
+  std::unique_ptr<bem::StepSolver> step;      // kStep
+  std::unique_ptr<bem::FastStepSolver> fast;  // kFast
+  bem::Mesh dense_mesh;                       // kDense: the last solve's mesh
   bem::Solution last;
 
   bem::Mesh RobotMesh(const std::optional<RobotPose>& pose) const {
@@ -20,7 +20,9 @@ struct Bem2dModel::Impl {
     if (!robot) throw InternalError("Bem2dModel: a robot pose for a scene without the robot");
     return BuildRobotMesh(*robot, pose->nose, pose->joints_rad, options.meshing);
   }
-  const bem::Mesh& Last() const { return step ? step->combined() : dense_mesh; }
+  const bem::Mesh& Last() const {
+    return fast ? fast->combined() : step ? step->combined() : dense_mesh;
+  }
   // (Before the first solve both are empty: Field then has nothing to evaluate.)
 };
 
@@ -46,7 +48,11 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
   // The step solver factors the scene at the first solve (after a Check has had its say).
   if (m.options.method == Method::kStep && !m.step)
     m.step = std::make_unique<bem::StepSolver>(m.scene);
-  if (m.step) {
+  if (m.options.method == Method::kFast && !m.fast)
+    m.fast = std::make_unique<bem::FastStepSolver>(m.scene);
+  if (m.fast) {
+    m.last = m.fast->Solve(robot);
+  } else if (m.step) {
     m.last = m.step->Solve(robot);
   } else {
     m.dense_mesh = m.scene;
@@ -78,6 +84,9 @@ const bem::Mesh& Bem2dModel::scene_mesh() const {
 }
 const bem::Mesh& Bem2dModel::last_mesh() const {
   return impl_->Last();
+}
+const bem::FastStepStats* Bem2dModel::fast_stats() const {
+  return impl_->fast ? &impl_->fast->stats() : nullptr;
 }
 
 }  // namespace efish

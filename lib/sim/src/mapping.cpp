@@ -138,7 +138,9 @@ std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
   return std::make_unique<Bem2dModel>(
       SceneOf(s), robot,
       Bem2dModel::Options{MeshingOf(s), s.electric.eta_m,
-                          dense ? Bem2dModel::Method::kDense : Bem2dModel::Method::kStep});
+                          dense                                     ? Bem2dModel::Method::kDense
+                          : s.electric.step == ElectricStep::kReuse ? Bem2dModel::Method::kStep
+                                                                    : Bem2dModel::Method::kFast});
 }
 
 FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {

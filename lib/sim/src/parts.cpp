@@ -379,7 +379,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       const double max_deg = std::max(30.0, c.avoidance.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);
       fo.samples_per_period = 20;
-      table = BuildFreeSpaceTable(geometry, fo);
+      table = SharedFreeSpaceTable(geometry, fo);
       if (!free_space_out.empty())
         table.Save(free_space_out, "free-space table built for this run\n" + recipe);
     }

@@ -396,6 +396,11 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   CheckMeshSize(s, r);
   CheckEndpoints(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {
+    if (s.electric.step == ElectricStep::kFast)
+      r.Fail("electric.step",
+             "fast is the 2-D model's step: electric.model 3d takes reuse or auto (its own step "
+             "solver)",
+             none);
     if (s.tank.shape == TankShape::kPolygon)
       r.Fail("tank.shape", "electric.model 3d needs a rectangle tank (or none)", none);
     const double axis = s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);

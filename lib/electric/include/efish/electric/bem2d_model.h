@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 
+#include "efish/bem/fast_step.h"
 #include "efish/bem/mesh.h"
 #include "efish/electric/electric_model.h"
 #include "efish/electric/meshing.h"
@@ -18,7 +19,9 @@ class Bem2dModel : public ElectricModel {
   /// kDense: scene + robot assembled and factored at every solve (the reference path).
   /// kStep: the scene factored once, a Schur complement on the robot at every solve (agrees with
   /// kDense to round-off; the path of a moving robot).
-  enum class Method { kDense, kStep };
+  /// kFast: kStep with the robot-scene blocks by expansions about a centre near the robot
+  /// (bem::FastStepSolver, docs/bem.md "The fast step"); agrees with kDense to ~1e-13.
+  enum class Method { kDense, kStep, kFast };
 
   struct Options {
     ElectricMeshing meshing;
@@ -37,6 +40,8 @@ class Bem2dModel : public ElectricModel {
   /// The scene's mesh, and the mesh of the last solve (scene then robot).
   const bem::Mesh& scene_mesh() const;
   const bem::Mesh& last_mesh() const;
+  /// kFast: how its steps went (expanded or handed to the reuse path); nullptr otherwise.
+  const bem::FastStepStats* fast_stats() const;
 
  private:
   struct Impl;

@@ -230,6 +230,14 @@ enum class ElectricModelKind { k2d, k3d };
 inline const schema::EnumTable<ElectricModelKind> kElectricModels = {
     {"2d", ElectricModelKind::k2d}, {"3d", ElectricModelKind::k3d}};
 
+/// How each electric step is solved (docs/bem.md): `reuse`, the scene factored once and a Schur
+/// complement on the robot (the reference the fast step is tested against); `fast` (2-D only),
+/// the same with the robot-scene blocks by expansions about a centre near the robot (~1e-14
+/// apart); `auto`, fast in 2-D and the 3-D model's own reuse step in 3-D.
+enum class ElectricStep { kAuto, kReuse, kFast };
+inline const schema::EnumTable<ElectricStep> kElectricSteps = {
+    {"auto", ElectricStep::kAuto}, {"reuse", ElectricStep::kReuse}, {"fast", ElectricStep::kFast}};
+
 /// The 3-D robot's electrodes: hemispheres of their size as diameter (the Electro-AmphiBot's),
 /// or flat square patches of the skin (for comparison with earlier results).
 enum class Electrode3dShape { kHemisphere, kPatch };
@@ -269,6 +277,7 @@ struct ElectricOptions {
   /// in parallel with the swimming integration and its currents reach the controller one
   /// electric period (1 / rate_hz) later.
   int pipeline_depth = 0;
+  ElectricStep step = ElectricStep::kAuto;
 
   template <class V>
   void Visit(V& v) {
@@ -278,6 +287,7 @@ struct ElectricOptions {
     v("electrodes", electrodes);
     v("pipeline_depth", pipeline_depth, schema::Range(0, 1));
     v.Enum("model", model, kElectricModels);
+    v.Enum("step", step, kElectricSteps);
     v("mesh_3d", mesh_3d);
   }
 };
