@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "efish/core/error.h"
 #include "efish/core/types.h"
@@ -139,6 +140,30 @@ TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
   }
   EXPECT_GT(m[4][0], m[2][0]);  // bending left (alpha > 0) raises the left current
   EXPECT_LT(m[4][2], m[2][2]);
+}
+
+// The table a study's runs share: built once for the same inputs (threads asking at once wait for
+// it), bit for bit the table BuildFreeSpaceTable makes, and a new one when any input differs.
+TEST(FreeSpaceTable, SharedTablesAreTheBuiltOnesPerInput) {
+  FreeSpaceOptions o;
+  o.alphas_deg = {-20, 0, 20};
+  o.samples_per_period = 4;
+  o.meshing.robot_element_m = 0.007;
+  const FreeSpaceTable built = BuildFreeSpaceTable(RobotGeometry{}, o);
+  std::vector<FreeSpaceTable> shared(4, FreeSpaceTable({0.0}, {Constant(0.0)}));
+  std::vector<std::thread> threads;
+  for (auto& t : shared)
+    threads.emplace_back([&] { t = SharedFreeSpaceTable(RobotGeometry{}, o); });
+  for (auto& t : threads) t.join();
+  for (const auto& t : shared) {
+    ASSERT_EQ(t.alphas(), built.alphas());
+    for (std::size_t k = 0; k < built.means().size(); ++k)
+      for (int i = 0; i < kElectrodes; ++i) EXPECT_EQ(t.means()[k][i], built.means()[k][i]);
+  }
+  FreeSpaceOptions other = o;
+  other.eta_m *= 2.0;  // currents scale with eta: a different table, not the cached one
+  const FreeSpaceTable doubled = SharedFreeSpaceTable(RobotGeometry{}, other);
+  EXPECT_DOUBLE_EQ(doubled.means()[1][0], 2.0 * built.means()[1][0]);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 #include "efish/electric/free_space.h"
 
 #include <cmath>
+#include <future>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "efish/bem/solver.h"
@@ -14,11 +17,10 @@ std::array<double, 2> SteadyJoints(const control::GaitCommand& g, double phi) {
           -g.curvature_rad + g.amplitude_rad * std::cos(phi - lag)};
 }
 
-std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
-  // Ten significant digits: the same value always prints the same, and round trips through
-  // degrees and radians do not show.
+namespace {
+std::string Recipe(const RobotGeometry& g, const FreeSpaceOptions& o, int digits) {
   std::ostringstream s;
-  s.precision(10);
+  s.precision(digits);
   s << kRecipePrefix << "robot length " << g.length_m << " width " << g.width_m << " joints "
     << g.joint1_m << " " << g.joint2_m << " fin " << g.fin_start_m << " " << g.fin_thickness_m
     << " arcs " << g.arc_segment_m << "; electrodes";
@@ -29,6 +31,48 @@ std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
     << " Hz k " << o.gait.wave_number << "; robot elements " << o.meshing.robot_element_m
     << " m; gamma " << o.conductivity_S_m << " S/m; eta " << o.eta_m << " m";
   return s.str();
+}
+}  // namespace
+
+std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
+  // Ten significant digits: the same value always prints the same, and round trips through
+  // degrees and radians do not show.
+  return Recipe(g, o, 10);
+}
+
+control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
+                                             const FreeSpaceOptions& o) {
+  // Every input the table depends on, to the last bit: the recipe at 17 digits and the grid.
+  std::ostringstream key;
+  key.precision(17);
+  key << Recipe(geometry, o, 17) << "; samples " << o.samples_per_period << "; alphas";
+  for (double a : o.alphas_deg) key << " " << a;
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_future<control::FreeSpaceTable>> tables;
+  std::promise<control::FreeSpaceTable> promise;
+  std::shared_future<control::FreeSpaceTable> table;
+  bool mine = false;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto it = tables.find(key.str());
+    if (it == tables.end()) {
+      it = tables.emplace(key.str(), promise.get_future().share()).first;
+      mine = true;
+    }
+    table = it->second;
+  }
+  if (mine) {
+    try {
+      promise.set_value(BuildFreeSpaceTable(geometry, o));
+    } catch (...) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        tables.erase(key.str());  // a later call tries again
+      }
+      promise.set_exception(std::current_exception());
+    }
+  }
+  return table.get();  // the builder's exception, if it failed
 }
 
 control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
