@@ -80,6 +80,8 @@ void BM_FastStep(benchmark::State& state) {
     benchmark::DoNotOptimize(solver.Solve(s.robots[k++ % s.robots.size()]).q.data());
   state.counters["near"] = solver.stats().near_elements;
   state.counters["terms"] = solver.stats().terms;
+  state.counters["rho_mm"] = 1e3 * solver.stats().rho_m;
+  state.counters["centres"] = static_cast<double>(solver.stats().centres);
   state.counters["fallbacks"] = static_cast<double>(solver.stats().fallbacks);
 }
 BENCHMARK(BM_FastStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
