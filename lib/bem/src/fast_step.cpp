@@ -151,7 +151,6 @@ struct FastStepSolver::Centre {
   Eigen::MatrixXd V1;      // A^-1 Phi'                  (nS x rB')
   Eigen::MatrixXd T1_I;    // (Gamma' A^-1)(:, I)        (rC' x nI)
   Eigen::MatrixXd V1_J;    // (A^-1 Phi')(J, :)          (nJ x rB')
-  Eigen::MatrixXd inv_I;   // A^-1(:, I)                 (nS x nI)
   Eigen::MatrixXd inv_JI;  // A^-1(J, I)
   Eigen::VectorXd xb_J;    // (A^-1 b_static)(J)
 };
@@ -260,18 +259,12 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
   C.K.noalias() = Gam * C.V1;
   const Eigen::VectorXd& xb = xb_;
   C.tb.noalias() = Gam * xb;
-  const int nI = static_cast<int>(C.I.size()), nJ = static_cast<int>(C.J.size());
-  C.inv_I.resize(nS, nI);
-  for (int k = 0; k < nI; ++k) C.inv_I.col(k) = inv.col(C.I[k]);
-  C.T1_I.noalias() = Gam * C.inv_I;
-  C.V1_J.resize(nJ, rBg);
-  C.inv_JI.resize(nJ, nI);
-  C.xb_J.resize(nJ);
-  for (int k = 0; k < nJ; ++k) {
-    C.V1_J.row(k) = C.V1.row(C.J[k]);
-    C.inv_JI.row(k) = C.inv_I.row(C.J[k]);
-    C.xb_J(k) = xb(C.J[k]);
-  }
+  // A^-1's columns at the near rows are read in place at each step: a centre keeps only the
+  // small slices, so that its memory stays ~ n_S x the expansion terms however many are near.
+  C.T1_I.noalias() = Gam * inv(Eigen::all, C.I);
+  C.inv_JI = inv(C.J, C.I);
+  C.V1_J = C.V1(C.J, Eigen::all);
+  C.xb_J = xb(C.J);
   ++stats_.centres;
   return *(centres_[node] = std::move(centre));
 }
@@ -412,7 +405,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout) {
   if (nI > 0) {
     Eigen::VectorXd r = bn;
     r.noalias() -= Bn * y;
-    x.head(nS).noalias() += C.inv_I * r;
+    x.head(nS).noalias() += reuse_.scene_inverse()(Eigen::all, C.I) * r;
   }
   x.tail(N - nS) = y.head(N - nS);
   if (!x.allFinite()) throw InternalError("FastStepSolver: non-finite solution");
