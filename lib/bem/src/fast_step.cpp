@@ -230,9 +230,8 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
     const Element& e = scene.elements[m];
     SceneElementLocal(e, C.c, rho, ls, p, g, h);
     ScatterPair(
-        scene, layout, m, g, h,
-        [&](int col, const Eigen::VectorXd& v) { Gam.col(col).head(rC) += v; },
-        [&](const Eigen::VectorXd& v) { C.gamma.head(rC) += v; });
+        scene, layout, m, g, h, [&](int col, const auto& v) { Gam.col(col).head(rC) += v; },
+        [&](const auto& v) { C.gamma.head(rC) += v; });
     SceneRow(e.Midpoint(), C.c, rho, p, row.data());
     Phi.row(layout.primary[m]).head(rB) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), rB);
   }
@@ -257,14 +256,13 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
   // The products through the factored scene.
   C.V1.noalias() = inv * Phi;
   C.K.noalias() = Gam * C.V1;
-  const Eigen::VectorXd& xb = xb_;
-  C.tb.noalias() = Gam * xb;
+  C.tb.noalias() = Gam * xb_;
   // A^-1's columns at the near rows are read in place at each step: a centre keeps only the
   // small slices, so that its memory stays ~ n_S x the expansion terms however many are near.
   C.T1_I.noalias() = Gam * inv(Eigen::all, C.I);
   C.inv_JI = inv(C.J, C.I);
   C.V1_J = C.V1(C.J, Eigen::all);
-  C.xb_J = xb(C.J);
+  C.xb_J = xb_(C.J);
   ++stats_.centres;
   return *(centres_[node] = std::move(centre));
 }
@@ -275,13 +273,13 @@ Solution FastStepSolver::Solve(const Mesh& robot) {
       throw InputError("FastStepSolver: the moving body must be a mixed (electrode/skin) boundary");
     }
   }
-  const int nS = reuse_.static_unknowns();
-  if (nS == 0 || robot.elements.empty()) {  // nothing to expand against
+  auto by_reuse = [&] {  // the reuse path, counted
     ++stats_.fallbacks;
     Solution s = reuse_.Solve(robot);
     combined_ = reuse_.combined();
     return s;
-  }
+  };
+  if (reuse_.static_unknowns() == 0 || robot.elements.empty()) return by_reuse();  // no scene
   // The robot's box centre and radius; the first robot fixes the disc and the grid.
   Vec2 lo = robot.elements[0].a, hi = lo;
   for (const auto& e : robot.elements) {
@@ -300,12 +298,7 @@ Solution FastStepSolver::Solve(const Mesh& robot) {
   const Vec2 c(spacing_ * static_cast<double>(node.first),
                spacing_ * static_cast<double>(node.second));
   for (const auto& e : robot.elements) {
-    if ((e.a - c).norm() > stats_.rho_m || (e.b - c).norm() > stats_.rho_m) {
-      ++stats_.fallbacks;
-      Solution s = reuse_.Solve(robot);
-      combined_ = reuse_.combined();
-      return s;
-    }
+    if ((e.a - c).norm() > stats_.rho_m || (e.b - c).norm() > stats_.rho_m) return by_reuse();
   }
   combined_ = reuse_.scene();
   Append(combined_, robot);
@@ -345,8 +338,8 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout) {
     RobotElementMoments(e, C.c, rho, ls, p, g, h);
     ScatterPair(
         combined_, layout, l, g, h,
-        [&](int col, const Eigen::VectorXd& v) { Mom.col(col - nS).head(rB) += v; },
-        [&](const Eigen::VectorXd& v) { mrhs.head(rB) += v; });
+        [&](int col, const auto& v) { Mom.col(col - nS).head(rB) += v; },
+        [&](const auto& v) { mrhs.head(rB) += v; });
   }
   if (gc) {
     P(c - nS, rC) = 1.0;
