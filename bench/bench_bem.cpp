@@ -3,6 +3,7 @@
 // by side in one process; the ratio is printed at the end.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -11,6 +12,7 @@
 #include "efish/bem/solver.h"
 #include "efish/bem/step_solver.h"
 #include "efish/electric/meshing.h"
+#include "efish/model/robot_geometry.h"
 
 namespace {
 
@@ -18,7 +20,8 @@ using namespace efish;
 
 struct Setup {
   bem::Mesh scene;
-  std::vector<bem::Mesh> robots;  // a few poses, cycled through
+  std::vector<bem::Mesh> robots;                // a swim at 20 Hz, cycled through
+  std::vector<std::vector<bem::BodyKey>> keys;  // where each robot element sits on the body
 };
 
 const Setup& GetSetup() {
@@ -32,11 +35,19 @@ const Setup& GetSetup() {
     m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
     m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges
     s.scene = BuildSceneMesh(scene, m);
+    // The default gait (25 deg at 0.8 Hz) sampled at the electric rate, 20 Hz, for 3.2 s of a
+    // swim at 0.13 m/s on a gentle curve, past the cylinder; the cycle then jumps back.
     RobotGeometry g;
-    for (int k = 0; k < 8; ++k) {
-      const double t = 0.1 * k;
-      s.robots.push_back(BuildRobotMesh(g, Pose2{Vec2(-0.3 + 0.02 * k, 0.01 * k), 0.05 * k},
-                                        {0.4 * std::sin(5 * t), 0.4 * std::sin(5 * t - 1.5)}, m));
+    for (int k = 0; k < 64; ++k) {
+      const double t = 0.05 * k, w = 2 * kPi * 0.8, a = 25.0 * kPi / 180;
+      const Pose2 nose{Vec2(-0.3 + 0.13 * t, 0.02 * std::sin(0.5 * t)), 0.01 * std::cos(0.5 * t)};
+      const std::array<double, 2> q = {a * std::sin(w * t), a * std::sin(w * t - 1.0)};
+      s.robots.push_back(BuildRobotMesh(g, nose, q, m));
+      std::vector<bem::BodyKey>& keys = s.keys.emplace_back();
+      for (const bem::Element& e : s.robots.back().elements) {
+        const BodyPoint b = ToBody(g, nose, q, e.Midpoint());
+        keys.push_back({b.link, b.local});
+      }
     }
     std::fprintf(stderr, "scene %d elements, robot %d elements, M = %d\n", s.scene.size(),
                  s.robots[0].size(), s.scene.size() + s.robots[0].size());
@@ -65,26 +76,41 @@ void BM_ReuseStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ReuseStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// The fast step (docs/bem.md, "The fast step"): the same poses; the centres they need are
-// prepared before the timing starts (a run reuses them for many steps).
-void BM_FastStep(benchmark::State& state) {
+// The fast step (docs/bem.md, "The fast step"): the same poses in the same order, each step
+// reusing an earlier one's factors as a run does (BM_FastStep), or forming and factoring its
+// own system (BM_FastStepFactored); the centres they need are prepared before the timing
+// starts (a run reuses them for many steps).
+void FastStep(benchmark::State& state, bool iterative) {
   const Setup& s = GetSetup();
-  static bem::FastStepSolver solver(s.scene);
-  static const bool warm = [&] {
-    for (const auto& r : s.robots) solver.Solve(r);
-    return true;
-  }();
-  benchmark::DoNotOptimize(warm);
+  bem::FastStepOptions o;
+  o.iterative = iterative;
+  bem::FastStepSolver solver(s.scene, {}, o);
+  for (std::size_t k = 0; k < s.robots.size(); ++k) solver.Solve(s.robots[k], s.keys[k]);
+  const bem::FastStepStats before = solver.stats();
   std::size_t k = 0;
-  for (auto _ : state)
-    benchmark::DoNotOptimize(solver.Solve(s.robots[k++ % s.robots.size()]).q.data());
-  state.counters["near"] = solver.stats().near_elements;
-  state.counters["terms"] = solver.stats().terms;
-  state.counters["rho_mm"] = 1e3 * solver.stats().rho_m;
-  state.counters["centres"] = static_cast<double>(solver.stats().centres);
-  state.counters["fallbacks"] = static_cast<double>(solver.stats().fallbacks);
+  for (auto _ : state) {
+    const std::size_t i = k++ % s.robots.size();
+    benchmark::DoNotOptimize(solver.Solve(s.robots[i], s.keys[i]).q.data());
+  }
+  const bem::FastStepStats& st = solver.stats();
+  const double steps = static_cast<double>(st.steps - before.steps);
+  state.counters["near"] = st.near_elements;
+  state.counters["terms"] = st.terms;
+  state.counters["rho_mm"] = 1e3 * st.rho_m;
+  state.counters["centres"] = static_cast<double>(st.centres);
+  state.counters["fallbacks"] = static_cast<double>(st.fallbacks);
+  state.counters["factored"] = static_cast<double>(st.factored - before.factored) / steps;
+  state.counters["iterations"] =
+      static_cast<double>(st.iterations - before.iterations) / std::max(1.0, steps);
+}
+void BM_FastStep(benchmark::State& state) {
+  FastStep(state, true);
 }
 BENCHMARK(BM_FastStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+void BM_FastStepFactored(benchmark::State& state) {
+  FastStep(state, false);
+}
+BENCHMARK(BM_FastStepFactored)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_ReuseSetup(benchmark::State& state) {
   const Setup& s = GetSetup();
@@ -137,6 +163,11 @@ void RunAndPrintRatio(std::FILE* ratio_out) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const auto d = reporter.times.find("BM_DenseStep"), r = reporter.times.find("BM_ReuseStep");
   const auto f = reporter.times.find("BM_FastStep");
+  const auto ff = reporter.times.find("BM_FastStepFactored");
+  if (f != reporter.times.end() && ff != reporter.times.end()) {
+    std::fprintf(ratio_out, "per-step: fast %.3f ms, factoring every step %.3f ms (%.2fx)\n",
+                 f->second, ff->second, ff->second / f->second);
+  }
   if (d != reporter.times.end() && r != reporter.times.end()) {
     std::fprintf(ratio_out,
                  "\nper-step: dense %.2f ms, reuse %.2f ms, speed-up %.2fx; reuse rate %.1f Hz\n",

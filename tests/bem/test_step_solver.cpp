@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include "efish/core/error.h"
 
@@ -63,8 +65,7 @@ Mesh Scene(bool tank, int objects) {
 // Solves with `solver` and with the dense reference on the same combined mesh and kernel scale;
 // returns the largest relative difference of the electrode currents (and checks q and phi).
 template <class Solver>
-double ExpectMatchesDense(Solver& solver, const Mesh& robot, double tol = 1e-10) {
-  const Solution fast = solver.Solve(robot);
+double ExpectSolvedMatchesDense(Solver& solver, const Solution& fast, double tol) {
   SolveOptions opt;
   opt.log_scale = solver.log_scale();
   const Solution ref = SolveDense(solver.combined(), opt);
@@ -80,6 +81,10 @@ double ExpectMatchesDense(Solver& solver, const Mesh& robot, double tol = 1e-10)
   EXPECT_LT((fast.q - ref.q).cwiseAbs().maxCoeff(), tol * ref.q.cwiseAbs().maxCoeff());
   EXPECT_LT((fast.phi - ref.phi).cwiseAbs().maxCoeff(), tol * ref.phi.cwiseAbs().maxCoeff());
   return worst;
+}
+template <class Solver>
+double ExpectMatchesDense(Solver& solver, const Mesh& robot, double tol = 1e-10) {
+  return ExpectSolvedMatchesDense(solver, solver.Solve(robot), tol);
 }
 
 TEST(StepSolver, MatchesDenseInAnInsulatingTankWithObjects) {
@@ -199,6 +204,67 @@ TEST(FastStepSolver, RefusesOptionsOutsideTheirRange) {
   o = {};
   o.tolerance = 0.0;
   EXPECT_THROW(FastStepSolver(Scene(true, 0), {}, o), InputError);
+  o = {};
+  o.gmres_tolerance = 0.0;
+  EXPECT_THROW(FastStepSolver(Scene(true, 0), {}, o), InputError);
+  o = {};
+  o.gmres_max_iterations = 0;
+  EXPECT_THROW(FastStepSolver(Scene(true, 0), {}, o), InputError);
+}
+
+// ---- later steps on an earlier step's factors (GMRES) ---------------------------------------
+
+// The rigid body swimming in 1.5 cm steps past object A and toward the right wall (its nose
+// 4 cm from it at the end), turning slowly; keys: each element's midpoint in the body frame.
+struct Swim {
+  std::vector<Mesh> robots;
+  std::vector<std::vector<BodyKey>> keys;
+};
+Swim SwimToTheWall() {
+  Swim s;
+  for (int k = 0; k < 40; ++k) {
+    const Pose2 pose{Vec2(0.21 + 0.015 * k, 0.1 + 0.002 * k), 0.004 * k};
+    s.robots.push_back(Body(pose));
+    std::vector<BodyKey>& keys = s.keys.emplace_back();
+    const Mat2 back = pose.Rotation().transpose();
+    for (const Element& e : s.robots.back().elements)
+      keys.push_back({0, back * (e.Midpoint() - pose.position)});
+  }
+  return s;
+}
+
+TEST(FastStepSolver, LaterStepsReuseEarlierFactorsAndMatchDense) {
+  const Swim swim = SwimToTheWall();
+  for (int objects : {1, 3}) {
+    SCOPED_TRACE(objects);
+    FastStepSolver solver(Scene(true, objects));
+    for (std::size_t k = 0; k < swim.robots.size(); ++k) {
+      SCOPED_TRACE(k);
+      ExpectSolvedMatchesDense(solver, solver.Solve(swim.robots[k], swim.keys[k]), 1e-9);
+    }
+    const FastStepStats& st = solver.stats();
+    EXPECT_EQ(st.fallbacks, 0);
+    EXPECT_EQ(st.factored + st.iterated, 40);
+    EXPECT_GE(st.iterated, 30);  // most steps on an earlier step's factors
+    EXPECT_LE(st.iterations, st.iterated * FastStepOptions{}.refactor_after);
+  }
+}
+
+TEST(FastStepSolver, WithoutKeysOrWithAToleranceOutOfReachEveryStepIsFactored) {
+  const Swim swim = SwimToTheWall();
+  FastStepSolver plain(Scene(true, 1));
+  FastStepOptions o;
+  o.gmres_tolerance = 1e-20;  // below round-off: every GMRES attempt misses
+  FastStepSolver strict(Scene(true, 1), {}, o);
+  for (std::size_t k = 0; k < 6; ++k) {
+    ExpectSolvedMatchesDense(plain, plain.Solve(swim.robots[k]), 1e-9);
+    ExpectSolvedMatchesDense(strict, strict.Solve(swim.robots[k], swim.keys[k]), 1e-9);
+  }
+  EXPECT_EQ(plain.stats().factored, 6);
+  EXPECT_EQ(plain.stats().iterated, 0);
+  EXPECT_EQ(strict.stats().factored, 6);
+  EXPECT_EQ(strict.stats().gmres_misses, 5);  // all but the first, which had no factors yet
+  EXPECT_THROW(plain.Solve(swim.robots[0], std::span(swim.keys[0]).first(3)), InternalError);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 
 #include "efish/core/convergence.h"
@@ -78,6 +80,53 @@ TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
   EXPECT_EQ(fast.fast_stats()->fallbacks, 0);  // every step through the expansions
   EXPECT_EQ(fast.fast_stats()->steps, static_cast<long>(noses.size()));
   EXPECT_GT(near, 20);  // and the walls and the cylinder within the exact near field
+}
+
+// The AmphiBot swimming at the electric rate (20 Hz) with the default gait, past the cylinder
+// (2 cm from it) and then up to the right wall (nose 2 cm from it): after the first step the
+// fast step reuses earlier factors (its mesh changes near the joints from step to step), and
+// every step's currents stay within 1e-8 of the dense solve.
+TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  scene.objects.push_back(
+      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
+  Bem2dModel::Options o;
+  o.method = Bem2dModel::Method::kDense;
+  Bem2dModel dense(scene, RobotGeometry{}, o);
+  o.method = Bem2dModel::Method::kFast;
+  Bem2dModel fast(scene, RobotGeometry{}, o);
+  const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
+  std::vector<RobotPose> poses;
+  for (int k = 0; k < 12; ++k) {  // past the cylinder
+    const double t = 0.05 * k;
+    poses.push_back({Pose2{Vec2(0.05 + 0.0065 * k, -0.03), 0.0},
+                     {a * std::sin(w * t), a * std::sin(w * t - 1.0)}});
+  }
+  for (int k = 0; k < 12; ++k) {  // up to the right wall
+    const double t = 0.05 * k;
+    poses.push_back({Pose2{Vec2(0.908 + 0.0065 * k, 0.3), 0.0},
+                     {a * std::sin(w * t + 2.0), a * std::sin(w * t + 1.0)}});
+  }
+  std::set<int> sizes;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    dense.Check(poses[k]);  // a real pose: in the water, clear of the cylinder and the wall
+    const ElectricSolution ref = dense.Solve(poses[k]), got = fast.Solve(poses[k]);
+    ASSERT_EQ(ref.elements, got.elements);
+    sizes.insert(got.elements);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_NEAR(got.currents_A[i], ref.currents_A[i], 1e-8 * std::abs(ref.currents_A[i]))
+          << "step " << k << " electrode " << i;
+      worst = std::max(worst, std::abs(got.currents_A[i] / ref.currents_A[i] - 1.0));
+    }
+  }
+  std::printf("worst relative difference from dense: %.2e\n", worst);
+  const bem::FastStepStats& st = *fast.fast_stats();
+  EXPECT_EQ(st.fallbacks, 0);
+  EXPECT_GT(sizes.size(), 2u);  // the robot's mesh changed size along the way
+  EXPECT_GE(st.iterated, 18);   // most steps on earlier factors, the jump to the wall included
+  EXPECT_EQ(st.iterated + st.factored, static_cast<long>(poses.size()));
 }
 
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {

@@ -1,1 +1,1 @@
-efish_test(model SOURCES test_scene.cpp DEPS efish::model LABELS unit)
+efish_test(model SOURCES test_scene.cpp test_robot_geometry.cpp DEPS efish::model LABELS unit)

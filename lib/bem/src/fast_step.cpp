@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
@@ -155,6 +157,133 @@ struct FastStepSolver::Centre {
   Eigen::VectorXd xb_J;    // (A^-1 b_static)(J)
 };
 
+// A step's robot unknowns as the next steps need them: per robot element its key, half
+// length, boundary condition and unknown; and what was kept of that step (its solution, and the
+// LU factors of its system when they were formed).
+struct StepRecord {
+  std::vector<BodyKey> keys;
+  std::vector<double> half;
+  std::vector<std::pair<int, int>> kind;  // (bc type, electrode)
+  std::vector<int> unknown;               // robot-local unknown of each robot element
+  int constant = -1;                      // robot-local unknown of C, or -1
+  int size = 0;                           // robot-local unknowns (with the augmentation row)
+  Eigen::VectorXd y;                      // the step's robot-local solution
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
+namespace {
+
+// The unknowns of this step's robot system paired with those of `f`: out[i] is the earlier
+// unknown of this step's unknown i, or -1. Elements are paired by BodyKey (same part, same
+// boundary condition, midpoints within half an element), each earlier one at most once; the
+// search runs along the outline from the previous pair, as both meshes follow it in order.
+std::vector<int> PairUnknowns(const StepRecord& f, const Mesh& combined, int e0, int nS,
+                              const Layout& layout, std::span<const BodyKey> keys, int size,
+                              bool aug) {
+  std::vector<int> out(size, -1);
+  std::vector<char> used(f.keys.size(), 0);
+  const int n_old = static_cast<int>(f.keys.size()), window = 16;
+  int predicted = 0;
+  for (int i = 0; i < static_cast<int>(keys.size()); ++i) {
+    const Element& e = combined.elements[e0 + i];
+    const std::pair<int, int> kind{static_cast<int>(e.bc.type), e.bc.electrode};
+    const double half = 0.5 * e.Length();
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int j = std::max(0, predicted - window); j < std::min(n_old, predicted + window + 1);
+         ++j) {
+      if (used[j] || f.keys[j].part != keys[i].part || f.kind[j] != kind) continue;
+      const double d = (f.keys[j].local - keys[i].local).norm();
+      if (d < std::min(half, f.half[j]) && d < best_d) {
+        best = j;
+        best_d = d;
+      }
+    }
+    if (best >= 0) {
+      used[best] = 1;
+      out[layout.primary[e0 + i] - nS] = f.unknown[best];
+      predicted = best + 1;
+    } else {
+      predicted = std::min(n_old - 1, predicted + 1);
+    }
+  }
+  if (layout.constant >= nS && f.constant >= 0) out[layout.constant - nS] = f.constant;
+  if (aug) out[size - 1] = f.size - 1;
+  return out;
+}
+
+StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, int nS, int size,
+                  std::span<const BodyKey> keys, const Eigen::VectorXd& y) {
+  StepRecord r;
+  r.keys.assign(keys.begin(), keys.end());
+  for (int l = e0; l < e1; ++l) {
+    const Element& e = combined.elements[l];
+    r.half.push_back(0.5 * e.Length());
+    r.kind.emplace_back(static_cast<int>(e.bc.type), e.bc.electrode);
+    r.unknown.push_back(layout.primary[l] - nS);
+  }
+  r.constant = layout.constant >= nS ? layout.constant - nS : -1;
+  r.size = size;
+  r.y = y;
+  return r;
+}
+
+// GMRES for S y = b from the guess y, with right preconditioning (S M^-1 u = r0, y += M^-1 u),
+// modified Gram-Schmidt Arnoldi and Givens rotations. Returns the iterations, or -1 when
+// |b - S y| > tol |b| after max_it of them (the true residual is checked at the end).
+template <class Apply, class Precondition>
+int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::VectorXd& b,
+          double tol, int max_it, Eigen::VectorXd& y) {
+  const int n = static_cast<int>(b.size());
+  const double bnorm = b.norm();
+  Eigen::MatrixXd V(n, max_it + 1), H = Eigen::MatrixXd::Zero(max_it + 1, max_it);
+  Eigen::VectorXd cs(max_it), sn(max_it), g = Eigen::VectorXd::Zero(max_it + 1);
+  Eigen::VectorXd z(n), w(n);
+  apply(y, w);
+  const Eigen::VectorXd r0 = b - w;
+  const double r0norm = r0.norm();
+  if (r0norm <= tol * bnorm) return 0;
+  V.col(0) = r0 / r0norm;
+  g(0) = r0norm;
+  int k = 0;
+  while (k < max_it) {
+    z = V.col(k);
+    precondition(z);
+    apply(z, w);
+    for (int i = 0; i <= k; ++i) {
+      H(i, k) = V.col(i).dot(w);
+      w.noalias() -= H(i, k) * V.col(i);
+    }
+    H(k + 1, k) = w.norm();
+    const bool breakdown = H(k + 1, k) == 0.0;  // the Krylov space holds the solution
+    if (!breakdown) V.col(k + 1) = w / H(k + 1, k);
+    for (int i = 0; i < k; ++i) {
+      const double t = cs(i) * H(i, k) + sn(i) * H(i + 1, k);
+      H(i + 1, k) = -sn(i) * H(i, k) + cs(i) * H(i + 1, k);
+      H(i, k) = t;
+    }
+    const double r = std::hypot(H(k, k), H(k + 1, k));
+    if (r == 0.0) break;
+    cs(k) = H(k, k) / r;
+    sn(k) = H(k + 1, k) / r;
+    H(k, k) = r;
+    H(k + 1, k) = 0.0;
+    g(k + 1) = -sn(k) * g(k);
+    g(k) = cs(k) * g(k);
+    ++k;
+    if (std::abs(g(k)) <= tol * bnorm || breakdown) break;
+  }
+  if (k == 0) return -1;
+  const Eigen::VectorXd c = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
+  z.noalias() = V.leftCols(k) * c;
+  precondition(z);
+  y += z;
+  apply(y, w);
+  return (b - w).norm() <= tol * bnorm && y.allFinite() ? k : -1;
+}
+
+}  // namespace
+
 FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions fast)
     : reuse_(std::move(scene), options), options_(std::move(options)), fast_(fast) {
   if (!(fast_.ratio > 0.0 && fast_.ratio < 1.0)) {
@@ -165,6 +294,10 @@ FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions
   }
   if (!(fast_.margin >= 1.0) || !(fast_.spacing_m >= 0.0) || fast_.max_centres < 1) {
     throw InputError("FastStepSolver: margin >= 1, spacing_m >= 0 and max_centres >= 1");
+  }
+  if (!(fast_.gmres_tolerance > 0.0 && fast_.gmres_tolerance < 1.0) ||
+      fast_.gmres_max_iterations < 1) {
+    throw InputError("FastStepSolver: gmres_tolerance in (0, 1), gmres_max_iterations >= 1");
   }
   stats_.terms = Terms(fast_);
   if (reuse_.static_unknowns() > 0) xb_ = reuse_.scene_inverse() * reuse_.static_rhs();
@@ -267,7 +400,10 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
   return *(centres_[node] = std::move(centre));
 }
 
-Solution FastStepSolver::Solve(const Mesh& robot) {
+Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys) {
+  if (!keys.empty() && static_cast<int>(keys.size()) != robot.size()) {
+    throw InternalError("FastStepSolver: one body key per robot element, or none");
+  }
   for (const auto& b : robot.boundaries) {
     if (b.outer || b.kind != BoundaryKind::kMixed) {
       throw InputError("FastStepSolver: the moving body must be a mixed (electrode/skin) boundary");
@@ -275,6 +411,8 @@ Solution FastStepSolver::Solve(const Mesh& robot) {
   }
   auto by_reuse = [&] {  // the reuse path, counted
     ++stats_.fallbacks;
+    factors_.reset();
+    previous_.reset();
     Solution s = reuse_.Solve(robot);
     combined_ = reuse_.combined();
     return s;
@@ -306,15 +444,18 @@ Solution FastStepSolver::Solve(const Mesh& robot) {
   const int key = (layout.constant >= 0 ? 1 : 0) + (layout.gauge ? 2 : 0);
   if (key != global_key_) {
     centres_.clear();
+    factors_.reset();
+    previous_.reset();
     global_key_ = key;
   }
   const Centre& C = CentreAt(node, layout);
   ++stats_.steps;
   stats_.near_elements = C.near;
-  return SolveExpanded(C, layout);
+  return SolveExpanded(C, layout, keys);
 }
 
-Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout) {
+Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
+                                       std::span<const BodyKey> keys) {
   const int nS = reuse_.static_unknowns(), N = layout.size;
   const int e0 = reuse_.scene().size(), e1 = combined_.size();
   const bool aug = reuse_.augmented();
@@ -372,22 +513,91 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout) {
 
   // Schur complement: C A^-1 B = P (K Mom + T1_I Bn) + Cn (V1_J Mom + inv_JI Bn), and the same
   // with the static right-hand side b_static + Phi' mrhs + (bn on the near rows).
-  Eigen::MatrixXd Y1 = C.K * Mom, Y2 = C.V1_J * Mom;
-  Eigen::VectorXd z1 = C.tb + C.K * mrhs, z2 = C.xb_J + C.V1_J * mrhs;
-  if (nI > 0) {
-    Y1.noalias() += C.T1_I * Bn;
-    Y2.noalias() += C.inv_JI * Bn;
-    z1.noalias() += C.T1_I * bn;
-    z2.noalias() += C.inv_JI * bn;
+  {
+    Eigen::VectorXd z1 = C.tb + C.K * mrhs, z2 = C.xb_J + C.V1_J * mrhs;
+    if (nI > 0) {
+      z1.noalias() += C.T1_I * bn;
+      z2.noalias() += C.inv_JI * bn;
+    }
+    bd.noalias() -= P * z1;
+    if (nJ > 0) bd.noalias() -= Cn * z2;
   }
-  Eigen::MatrixXd S = std::move(D);
-  S.noalias() -= P * Y1;
-  bd.noalias() -= P * z1;
-  if (nJ > 0) {
-    S.noalias() -= Cn * Y2;
-    bd.noalias() -= Cn * z2;
+  // The robot's unknowns are its elements' (in mesh order), C, and the augmentation row.
+  const bool keyed = fast_.iterative && static_cast<int>(keys.size()) == e1 - e0 &&
+                     N - nS == (e1 - e0) + (c >= nS ? 1 : 0);
+  Eigen::VectorXd y;
+  bool solved = false;
+  if (keyed && factors_ && !refactor_) {
+    // S y = D y - P (K Mom y + T1_I Bn y) - Cn (V1_J Mom y + inv_JI Bn y), never formed.
+    Eigen::VectorXd m(rBg), n1(nI), t1(rCg), t2(nJ);
+    auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+      m.noalias() = Mom * v;
+      t1.noalias() = C.K * m;
+      if (nI > 0) {
+        n1.noalias() = Bn * v;
+        t1.noalias() += C.T1_I * n1;
+      }
+      out.noalias() = D * v;
+      out.noalias() -= P * t1;
+      if (nJ > 0) {
+        t2.noalias() = C.V1_J * m;
+        if (nI > 0) t2.noalias() += C.inv_JI * n1;
+        out.noalias() -= Cn * t2;
+      }
+    };
+    // M^-1: the factored step's LU on the unknowns it shares with this one, the diagonal on
+    // the rest (elements new near the joints).
+    const std::vector<int> pair = PairUnknowns(*factors_, combined_, e0, nS, layout, keys, nd, aug);
+    Eigen::VectorXd old(factors_->size), sol(factors_->size);
+    auto precondition = [&](Eigen::VectorXd& v) {
+      old.setZero();
+      for (int i = 0; i < nd; ++i)
+        if (pair[i] >= 0) old(pair[i]) = v(i);
+      sol = factors_->lu.solve(old);
+      for (int i = 0; i < nd; ++i) {
+        v(i) = pair[i] >= 0 ? sol(pair[i]) : D(i, i) != 0.0 ? v(i) / D(i, i) : v(i);
+      }
+    };
+    // From the previous step's solution, on the unknowns it shares with this one.
+    y = Eigen::VectorXd::Zero(nd);
+    const StepRecord& last = previous_ ? *previous_ : *factors_;
+    const std::vector<int> guess =
+        &last == factors_.get() ? pair
+                                : PairUnknowns(last, combined_, e0, nS, layout, keys, nd, aug);
+    for (int i = 0; i < nd; ++i)
+      if (guess[i] >= 0) y(i) = last.y(guess[i]);
+    const int it =
+        Gmres(apply, precondition, bd, fast_.gmres_tolerance, fast_.gmres_max_iterations, y);
+    if (it >= 0) {
+      solved = true;
+      ++stats_.iterated;
+      stats_.iterations += it;
+      refactor_ = it > fast_.refactor_after;  // the factors have aged: form them afresh next
+    } else {
+      ++stats_.gmres_misses;
+    }
   }
-  const Eigen::VectorXd y = S.partialPivLu().solve(bd);
+  if (!solved) {
+    Eigen::MatrixXd Y1 = C.K * Mom, Y2 = C.V1_J * Mom;
+    if (nI > 0) {
+      Y1.noalias() += C.T1_I * Bn;
+      Y2.noalias() += C.inv_JI * Bn;
+    }
+    Eigen::MatrixXd S = std::move(D);
+    S.noalias() -= P * Y1;
+    if (nJ > 0) S.noalias() -= Cn * Y2;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
+    y = lu.solve(bd);
+    ++stats_.factored;
+    refactor_ = false;
+    factors_.reset();
+    if (keyed)
+      factors_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
+    if (factors_) factors_->lu = std::move(lu);
+    previous_.reset();
+  } else {
+    previous_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
+  }
 
   // Back to the scene: x_S = A^-1 (b_static + Phi' (mrhs - Mom y) + [bn - Bn y on the near rows]).
   Eigen::VectorXd x(N);

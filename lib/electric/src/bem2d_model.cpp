@@ -51,7 +51,16 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
   if (m.options.method == Method::kFast && !m.fast)
     m.fast = std::make_unique<bem::FastStepSolver>(m.scene);
   if (m.fast) {
-    m.last = m.fast->Solve(robot);
+    // Where each element sits on the body, so that the next steps can reuse this one's factors.
+    std::vector<bem::BodyKey> keys;
+    if (pose) {
+      keys.reserve(robot.elements.size());
+      for (const bem::Element& e : robot.elements) {
+        const BodyPoint b = ToBody(*m.robot, pose->nose, pose->joints_rad, e.Midpoint());
+        keys.push_back({b.link, b.local});
+      }
+    }
+    m.last = m.fast->Solve(robot, keys);
   } else if (m.step) {
     m.last = m.step->Solve(robot);
   } else {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "efish/core/error.h"
@@ -49,6 +50,36 @@ struct Mark {
 };
 
 }  // namespace
+
+BodyPoint ToBody(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
+                 const Vec2& point) {
+  // The link frames of RobotOutline: link i's backbone point origin_i at arclength s0_i, and
+  // its heading; a point at arclength s beside link i lies at origin_i - (s - s0_i) heading_i.
+  // The point belongs to the first link whose box (its stretch of arclength, half the width to
+  // either side) holds it, else to the link whose box is nearest: the nose cap goes with the
+  // head, a joint's arc with one of its two links, and a bent tail stays with the tail.
+  const double r = g.width_m / 2;
+  const std::array<double, 3> theta = {nose.theta, nose.theta + q[0], nose.theta + q[0] + q[1]};
+  const std::array<double, 3> s0 = {r, g.joint1_m, g.joint2_m};
+  const std::array<double, 4> bounds = {0.0, g.joint1_m, g.joint2_m, g.length_m};
+  Vec2 origin = nose.position - r * Vec2(std::cos(theta[0]), std::sin(theta[0]));
+  BodyPoint best;
+  double best_out = std::numeric_limits<double>::infinity();
+  for (int link = 0; link < 3; ++link) {
+    const Vec2 heading(std::cos(theta[link]), std::sin(theta[link]));
+    const Vec2 d = point - origin;
+    const Vec2 local(s0[link] - d.dot(heading), d.dot(Perp(heading)));
+    const double ds = std::max({bounds[link] - local.x(), local.x() - bounds[link + 1], 0.0});
+    const double dl = std::max(std::abs(local.y()) - r, 0.0);
+    const double out = std::hypot(ds, dl);
+    if (out < best_out - 1e-12) {
+      best = {link, local};
+      best_out = out;
+    }
+    if (link < 2) origin -= (bounds[link + 1] - s0[link]) * heading;  // the next joint
+  }
+  return best;
+}
 
 TaggedPolygon RobotOutline(const RobotGeometry& g, const Pose2& nose,
                            const std::array<double, 2>& q) {

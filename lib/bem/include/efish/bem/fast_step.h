@@ -11,11 +11,20 @@
 // Centres sit on a square grid; each step takes the node nearest the robot. A robot that does
 // not fit in its centre's disc (a robot that grew) is solved by the reuse path instead, and
 // counted. The result agrees with the reuse and dense paths to the tolerance of the expansions.
+//
+// The robot's system (its unknowns, after the scene is eliminated) changes little from one step
+// to the next. Given where each robot element sits on the body (BodyKey), a step is solved by
+// GMRES preconditioned with the LU factors of an earlier step, the unknowns of the two steps
+// paired by their keys, from the previous step's solution; the system is formed and factored
+// afresh when GMRES misses its tolerance within gmres_max_iterations, and at the step after one
+// that needed more than refactor_after (docs/bem.md, "The fast step").
 #pragma once
 
 #include <map>
 #include <memory>
+#include <span>
 #include <utility>
+#include <vector>
 
 #include "efish/bem/step_solver.h"
 
@@ -32,6 +41,22 @@ struct FastStepOptions {
   double margin = 1.15;
   /// Centres kept; the cache is emptied when it would grow past this.
   int max_centres = 48;
+  /// Reuse an earlier step's factors through GMRES (needs the robot's BodyKeys).
+  bool iterative = true;
+  /// GMRES stops when |b - S y| <= tolerance |b| (checked on the true residual).
+  double gmres_tolerance = 1e-12;
+  /// Past this many iterations the step's system is formed and factored instead.
+  int gmres_max_iterations = 20;
+  /// A step that took more iterations has the next one form and factor its system afresh.
+  int refactor_after = 14;
+};
+
+/// Where a robot element sits on the body: the rigid piece (module) it belongs to and its
+/// midpoint in that piece's frame. Two elements with the same part and nearby local midpoints
+/// (within half an element) at two steps are taken as the same piece of skin.
+struct BodyKey {
+  int part = 0;
+  Vec2 local = Vec2::Zero();
 };
 
 struct FastStepStats {
@@ -41,7 +66,13 @@ struct FastStepStats {
   int terms = 0;          ///< p
   int near_elements = 0;  ///< scene elements coupled exactly at the last step
   double rho_m = 0.0;     ///< the disc the robot must lie in
+  long factored = 0;      ///< steps whose robot system was formed and LU-factored
+  long iterated = 0;      ///< steps solved by GMRES on an earlier step's factors
+  long iterations = 0;    ///< GMRES iterations of those steps
+  long gmres_misses = 0;  ///< GMRES attempts that missed the tolerance (then factored)
 };
+
+struct StepRecord;  // what a step keeps for the next ones (fast_step.cpp)
 
 class FastStepSolver {
  public:
@@ -49,7 +80,8 @@ class FastStepSolver {
   ~FastStepSolver();
 
   /// Same contract as StepSolver::Solve: the solution indexes combined() (scene, then robot).
-  Solution Solve(const Mesh& robot);
+  /// `keys`, one per robot element (or none), let later steps reuse this one's factors.
+  Solution Solve(const Mesh& robot, std::span<const BodyKey> keys = {});
 
   const Mesh& combined() const { return combined_; }
   double log_scale() const { return reuse_.log_scale(); }
@@ -60,7 +92,7 @@ class FastStepSolver {
  private:
   struct Centre;
   const Centre& CentreAt(std::pair<long, long> node, const Layout& layout);
-  Solution SolveExpanded(const Centre& c, const Layout& layout);
+  Solution SolveExpanded(const Centre& c, const Layout& layout, std::span<const BodyKey> keys);
 
   StepSolver reuse_;
   SolveOptions options_;
@@ -72,6 +104,9 @@ class FastStepSolver {
   std::map<std::pair<long, long>, std::unique_ptr<Centre>> centres_;
   // The combined layout's global rows the centres were built for (constant row and gauge).
   int global_key_ = -1;
+  std::unique_ptr<StepRecord> factors_;   // the last step whose system was factored
+  std::unique_ptr<StepRecord> previous_;  // the last step, when solved by GMRES since
+  bool refactor_ = false;                 // the last GMRES took more than refactor_after
 };
 
 }  // namespace efish::bem

@@ -61,4 +61,16 @@ inline constexpr int kSkinTag = 0;
 TaggedPolygon RobotOutline(const RobotGeometry& geometry, const Pose2& nose,
                            const std::array<double, 2>& joints);
 
+/// Where a point of the outline sits on the body: its link (0 head, 1 middle module, 2 tail
+/// module; the one whose stretch of the backbone it lies beside) and its coordinates in that
+/// link's frame (arclength s behind the nose tip along the straight robot, and the signed
+/// distance to the left of the backbone). A point rigid with its link keeps these as the robot
+/// moves; the fast electric step uses them to recognise the same piece of skin at two steps.
+struct BodyPoint {
+  int link = 0;
+  Vec2 local = Vec2::Zero();  ///< (s, lateral) [m]
+};
+BodyPoint ToBody(const RobotGeometry& geometry, const Pose2& nose,
+                 const std::array<double, 2>& joints, const Vec2& point);
+
 }  // namespace efish
