@@ -11,6 +11,13 @@ function(efish_target_defaults target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined
                            -fno-omit-frame-pointer)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+    # Under ASan Eigen stops trusting malloc's 16-byte alignment and frees through its own
+    # offset header, but Debian's static Ceres (not sanitized) instantiates the same inline
+    # Eigen functions with plain malloc/free; when the linker keeps Ceres's copy of one, a
+    # matrix allocated one way is freed the other (a heap-buffer-overflow in
+    # handmade_aligned_free). One convention for the whole binary: plain malloc, as in release
+    # (glibc's and ASan's malloc align to 16 on x86-64; Eigen asserts it in this build).
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endfunction()
 
