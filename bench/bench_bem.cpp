@@ -100,7 +100,7 @@ void FastStep(benchmark::State& state, bool iterative) {
   state.counters["centres"] = static_cast<double>(st.centres);
   state.counters["fallbacks"] = static_cast<double>(st.fallbacks);
   state.counters["factored"] = static_cast<double>(st.factored - before.factored) / steps;
-  state.counters["iterations"] =
+  state.counters["gmres_iterations"] =
       static_cast<double>(st.iterations - before.iterations) / std::max(1.0, steps);
 }
 void BM_FastStep(benchmark::State& state) {
