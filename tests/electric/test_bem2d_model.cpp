@@ -46,20 +46,29 @@ TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
   }
 }
 
+// The default scenario's scene: the 2 m x 1.5 m tank and the cylinder of radius 5 cm.
+Scene DefaultScene() {
+  Scene scene;
+  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  scene.objects.push_back(
+      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
+  return scene;
+}
+// The default element sizes, solved by `method`.
+Bem2dModel::Options Defaults(Bem2dModel::Method method) {
+  Bem2dModel::Options o;
+  o.method = method;
+  return o;
+}
+
 // The fast step (bem::FastStepSolver) against the dense reference in the default scene (the
 // 2 m x 1.5 m tank, the cylinder of radius 5 cm, the default element sizes: M ~ 1000), along a
 // swim that passes the cylinder 2 cm off, noses up to the right wall (2 cm) and runs along the
 // top wall (1.5-5 cm, as the tail swings), the joints swinging as in the gait.
 TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-  scene.objects.push_back(
-      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
-  Bem2dModel::Options o;
-  o.method = Bem2dModel::Method::kDense;
-  Bem2dModel dense(scene, RobotGeometry{}, o);
-  o.method = Bem2dModel::Method::kFast;
-  Bem2dModel fast(scene, RobotGeometry{}, o);
+  const Scene scene = DefaultScene();
+  Bem2dModel dense(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
+  Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
   std::vector<Pose2> noses;
   for (int k = 0; k < 6; ++k) noses.push_back({Vec2(-0.2 + 0.1 * k, -0.03), 0.0});  // the object
   for (double x : {0.6, 0.8, 0.95, 0.98}) noses.push_back({Vec2(x, 0.35), 0.0});    // the wall
@@ -87,15 +96,9 @@ TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
 // fast step reuses earlier factors (its mesh changes near the joints from step to step), and
 // every step's currents stay within 1e-8 of the dense solve.
 TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-  scene.objects.push_back(
-      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
-  Bem2dModel::Options o;
-  o.method = Bem2dModel::Method::kDense;
-  Bem2dModel dense(scene, RobotGeometry{}, o);
-  o.method = Bem2dModel::Method::kFast;
-  Bem2dModel fast(scene, RobotGeometry{}, o);
+  const Scene scene = DefaultScene();
+  Bem2dModel dense(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
+  Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
   const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
   std::vector<RobotPose> poses;
   for (int k = 0; k < 12; ++k) {  // past the cylinder
