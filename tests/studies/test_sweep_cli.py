@@ -53,8 +53,15 @@ class Sweep(unittest.TestCase):
 
     @classmethod
     def run_sweep(cls, args, expect=4, prefix=()):
+        env = dict(os.environ)
+        if prefix and SCALE > 1:
+            # Sanitized build under mpirun: OpenMPI keeps allocations of its own (and of the
+            # components it loads, whose frames LeakSanitizer cannot name) until exit, and the
+            # leak report would fail the ranks. Leak checking is off for them only; the address
+            # and UB checks stay, and the serial and threaded sweeps keep leak checking.
+            env["ASAN_OPTIONS"] = ":".join(filter(None, [env.get("ASAN_OPTIONS"), "detect_leaks=0"]))
         r = subprocess.run([*prefix, EFISH, "sweep", cls.sweep, "--no-plot", *args],
-                           capture_output=True, text=True, timeout=900 * SCALE)
+                           capture_output=True, text=True, timeout=900 * SCALE, env=env)
         # 4: some runs failed (the robot outside the tank, on purpose), each a row with its error.
         assert r.returncode == expect, (r.returncode, r.stdout, r.stderr)
         return r
