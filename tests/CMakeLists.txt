@@ -18,6 +18,21 @@ endforeach()
 # Where tests find the built efish tool and the source tree's data files.
 set(EFISH_TEST_DEFS EFISH_BIN="$<TARGET_FILE:efish>" EFISH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Under the sanitizers (dev preset) the Python interpreter is not instrumented: the module's
+# runtime must be loaded first, and the interpreter's own allocations are not ours to report.
+set(EFISH_PYTHON_SANITIZER_ENV "")
+set(EFISH_PYTHON_PRELOAD "")
+if(EFISH_SANITIZE)
+  foreach(lib libasan.so libubsan.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
+                    OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND preload ${path})
+  endforeach()
+  string(REPLACE ";" ":" preload "${preload}")
+  set(EFISH_PYTHON_PRELOAD "${preload}")  # for a script that starts the interpreter itself
+  set(EFISH_PYTHON_SANITIZER_ENV ";LD_PRELOAD=${preload};ASAN_OPTIONS=detect_leaks=0")
+endif()
+
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(bem)
@@ -42,17 +57,5 @@ add_test(NAME python_bindings
 add_test(NAME python_quickstart
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/notebook_quickstart.py
                  --out ${CMAKE_BINARY_DIR}/python_quickstart)
-# Under the sanitizers (dev preset) the Python interpreter is not instrumented: the module's
-# runtime must be loaded first, and the interpreter's own allocations are not ours to report.
-set(EFISH_PYTHON_SANITIZER_ENV "")
-if(EFISH_SANITIZE)
-  foreach(lib libasan.so libubsan.so)
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
-                    OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND preload ${path})
-  endforeach()
-  string(REPLACE ";" ":" preload "${preload}")
-  set(EFISH_PYTHON_SANITIZER_ENV ";LD_PRELOAD=${preload};ASAN_OPTIONS=detect_leaks=0")
-endif()
 set_tests_properties(python_bindings python_quickstart PROPERTIES LABELS "python" TIMEOUT ${EFISH_TIMEOUT_900}
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;EFISH_BIN=$<TARGET_FILE:efish>;EFISH_SOURCE_DIR=${PROJECT_SOURCE_DIR};EFISH_TIMEOUT_SCALE=${EFISH_TIMEOUT_SCALE}${EFISH_PYTHON_SANITIZER_ENV}")

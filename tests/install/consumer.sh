@@ -22,7 +22,12 @@ grep -q 'example: time limit after 2.00 s' "$work/run.txt"
 "$work/prefix/bin/efish" --version
 test -f "$work/prefix/share/efish/paper/runs.yaml"
 # The Python module, from the prefix with the PYTHONPATH docs/python.md gives.
-PYTHONPATH="$work/prefix/lib/python3/site-packages" /usr/bin/python3 -c "
+# (Under the sanitizers the uninstrumented interpreter needs their runtimes loaded first.)
+preload=()
+if [[ -n "${EFISH_PYTHON_PRELOAD:-}" ]]; then
+  preload=(env "LD_PRELOAD=$EFISH_PYTHON_PRELOAD" ASAN_OPTIONS=detect_leaks=0)
+fi
+PYTHONPATH="$work/prefix/lib/python3/site-packages" "${preload[@]}" /usr/bin/python3 -c "
 import efish
 assert efish.__file__.startswith('$work/prefix/'), efish.__file__
 s = efish.load_scenario('$work/prefix/share/efish/scenarios/default.yaml')
