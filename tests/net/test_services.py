@@ -296,7 +296,8 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(el), 0)  # told to shut down
 
     def test_garbage_oversized_and_wrong_version_get_error_replies(self):
-        sv = self.services = Services(self, 27040, extra=["network.autostart=false"])
+        sv = self.services = Services(self, 27040, duration_s=60,
+                                      extra=["network.autostart=false"])
         el, co = sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
@@ -330,15 +331,26 @@ class NetworkedRun(unittest.TestCase):
         self.assertIn("solve.body.nose", bad_body["message"])
         self.assertIn("rejected a message (too_large)", sv.log(el))
         # The run still works after all that, and garbage sent during the run does not break it.
-        self.assertEqual(request(sv.endpoint("swim"), envelope("start"))["type"], "ok")
+        # The run is long (60 s simulated) and is stopped by command once the garbage is sent:
+        # a run that ended first would close the services under the test's connections (the
+        # electric step grew fast enough for a 10 s run to end within the garbage rounds).
+        swim = sv.endpoint("swim")
+        self.assertEqual(request(swim, envelope("start"))["type"], "ok")
         for k in range(6):
             for name in ("electric", "control"):
                 with socket.create_connection(("127.0.0.1", sv.ports[name])) as raw:
                     raw.sendall(os.urandom(4096))
             time.sleep(0.3)
+        t_before = swim_time(swim)
+        until(lambda: swim_time(swim) > t_before + 0.1, sw, "the run advancing after garbage")
+        self.assertEqual(request(swim, envelope("status"))["state"], "running")
+        self.assertEqual(request(swim, envelope("stop"))["type"], "ok")
         self.assertEqual(sv.wait(sw), 0, sv.log(sw))
         self.assertEqual(read_json(os.path.join(out, "summary.json"))["end_reason"],
-                         "time limit")
+                         "stopped by command")
+        rows = read_csv(os.path.join(out, "timeseries.csv"))
+        self.assertGreater(float(rows[-1]["t_s"]), t_before)
+        self.assertTrue(all(len(r) == len(rows[0]) for r in rows))
         self.assertEqual(sv.wait(el), 0)
         self.assertEqual(sv.wait(co), 0)
 
