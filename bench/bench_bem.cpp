@@ -43,11 +43,7 @@ const Setup& GetSetup() {
       const Pose2 nose{Vec2(-0.3 + 0.13 * t, 0.02 * std::sin(0.5 * t)), 0.01 * std::cos(0.5 * t)};
       const std::array<double, 2> q = {a * std::sin(w * t), a * std::sin(w * t - 1.0)};
       s.robots.push_back(BuildRobotMesh(g, nose, q, m));
-      std::vector<bem::BodyKey>& keys = s.keys.emplace_back();
-      for (const bem::Element& e : s.robots.back().elements) {
-        const BodyPoint b = ToBody(g, nose, q, e.Midpoint());
-        keys.push_back({b.link, b.local});
-      }
+      s.keys.push_back(RobotBodyKeys(g, nose, q, s.robots.back()));
     }
     std::fprintf(stderr, "scene %d elements, robot %d elements, M = %d\n", s.scene.size(),
                  s.robots[0].size(), s.scene.size() + s.robots[0].size());

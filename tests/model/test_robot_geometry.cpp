@@ -35,11 +35,15 @@ TEST(ToBody, APointBesideALinkKeepsItsLinkAndItsCoordinates) {
         c.nose.position - local[0].x() * h(0) + local[0].y() * Perp(h(0)),
         j1 - (local[1].x() - g.joint1_m) * h(1) + local[1].y() * Perp(h(1)),
         j2 - (local[2].x() - g.joint2_m) * h(2) + local[2].y() * Perp(h(2))};
+    const std::vector<BodyPoint> all = ToBody(g, c.nose, c.q, p);  // the frames once
+    ASSERT_EQ(all.size(), 3u);
     for (int i = 0; i < 3; ++i) {
       const BodyPoint b = ToBody(g, c.nose, c.q, p[i]);
       EXPECT_EQ(b.link, i);
       EXPECT_NEAR(b.local.x(), local[i].x(), 1e-12) << i;
       EXPECT_NEAR(b.local.y(), local[i].y(), 1e-12) << i;
+      EXPECT_EQ(all[i].link, b.link);
+      EXPECT_EQ(all[i].local, b.local);
     }
   }
 }

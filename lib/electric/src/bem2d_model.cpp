@@ -53,13 +53,7 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
   if (m.fast) {
     // Where each element sits on the body, so that the next steps can reuse this one's factors.
     std::vector<bem::BodyKey> keys;
-    if (pose) {
-      keys.reserve(robot.elements.size());
-      for (const bem::Element& e : robot.elements) {
-        const BodyPoint b = ToBody(*m.robot, pose->nose, pose->joints_rad, e.Midpoint());
-        keys.push_back({b.link, b.local});
-      }
-    }
+    if (pose) keys = RobotBodyKeys(*m.robot, pose->nose, pose->joints_rad, robot);
     m.last = m.fast->Solve(robot, keys);
   } else if (m.step) {
     m.last = m.step->Solve(robot);

@@ -101,6 +101,18 @@ bem::Mesh BuildRobotMesh(const RobotGeometry& g, const Pose2& nose,
   return mesh;
 }
 
+std::vector<bem::BodyKey> RobotBodyKeys(const RobotGeometry& geometry, const Pose2& nose,
+                                        const std::array<double, 2>& joints,
+                                        const bem::Mesh& robot) {
+  std::vector<Vec2> mid;
+  mid.reserve(robot.elements.size());
+  for (const bem::Element& e : robot.elements) mid.push_back(e.Midpoint());
+  std::vector<bem::BodyKey> keys;
+  keys.reserve(mid.size());
+  for (const BodyPoint& b : ToBody(geometry, nose, joints, mid)) keys.push_back({b.link, b.local});
+  return keys;
+}
+
 void ValidateElectricScene(const bem::Mesh& scene, const bem::Mesh& robot) {
   bem::Mesh all = scene;
   bem::Append(all, robot);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 
 #include "efish/core/error.h"
@@ -49,26 +50,39 @@ struct Mark {
   bool corner = false;
 };
 
-}  // namespace
+// The links' frames: link i's heading and its backbone point origin_i at arclength s0_i (the
+// nose cap's centre for the head, the joint axes for the two modules); a point at arclength s
+// beside link i lies at origin_i - (s - s0_i) heading_i + lateral Perp(heading_i).
+struct LinkFrames {
+  std::array<double, 3> theta;
+  std::array<Vec2, 3> heading;
+  std::array<Vec2, 3> origin;
+  std::array<double, 3> s0;
+};
 
-BodyPoint ToBody(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
-                 const Vec2& point) {
-  // The link frames of RobotOutline: link i's backbone point origin_i at arclength s0_i, and
-  // its heading; a point at arclength s beside link i lies at origin_i - (s - s0_i) heading_i.
-  // The point belongs to the first link whose box (its stretch of arclength, half the width to
-  // either side) holds it, else to the link whose box is nearest: the nose cap goes with the
-  // head, a joint's arc with one of its two links, and a bent tail stays with the tail.
+LinkFrames Frames(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q) {
   const double r = g.width_m / 2;
-  const std::array<double, 3> theta = {nose.theta, nose.theta + q[0], nose.theta + q[0] + q[1]};
-  const std::array<double, 3> s0 = {r, g.joint1_m, g.joint2_m};
+  LinkFrames f;
+  f.theta = {nose.theta, nose.theta + q[0], nose.theta + q[0] + q[1]};
+  for (int i = 0; i < 3; ++i) f.heading[i] = Vec2(std::cos(f.theta[i]), std::sin(f.theta[i]));
+  f.origin[0] = nose.position - r * f.heading[0];
+  f.origin[1] = nose.position - g.joint1_m * f.heading[0];
+  f.origin[2] = f.origin[1] - (g.joint2_m - g.joint1_m) * f.heading[1];
+  f.s0 = {r, g.joint1_m, g.joint2_m};
+  return f;
+}
+
+// The point belongs to the first link whose box (its stretch of arclength, half the width to
+// either side) holds it, else to the link whose box is nearest: the nose cap goes with the
+// head, a joint's arc with one of its two links, and a bent tail stays with the tail.
+BodyPoint OnLink(const RobotGeometry& g, const LinkFrames& f, const Vec2& point) {
+  const double r = g.width_m / 2;
   const std::array<double, 4> bounds = {0.0, g.joint1_m, g.joint2_m, g.length_m};
-  Vec2 origin = nose.position - r * Vec2(std::cos(theta[0]), std::sin(theta[0]));
   BodyPoint best;
   double best_out = std::numeric_limits<double>::infinity();
   for (int link = 0; link < 3; ++link) {
-    const Vec2 heading(std::cos(theta[link]), std::sin(theta[link]));
-    const Vec2 d = point - origin;
-    const Vec2 local(s0[link] - d.dot(heading), d.dot(Perp(heading)));
+    const Vec2 d = point - f.origin[link];
+    const Vec2 local(f.s0[link] - d.dot(f.heading[link]), d.dot(Perp(f.heading[link])));
     const double ds = std::max({bounds[link] - local.x(), local.x() - bounds[link + 1], 0.0});
     const double dl = std::max(std::abs(local.y()) - r, 0.0);
     const double out = std::hypot(ds, dl);
@@ -76,21 +90,34 @@ BodyPoint ToBody(const RobotGeometry& g, const Pose2& nose, const std::array<dou
       best = {link, local};
       best_out = out;
     }
-    if (link < 2) origin -= (bounds[link + 1] - s0[link]) * heading;  // the next joint
   }
   return best;
+}
+
+}  // namespace
+
+BodyPoint ToBody(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
+                 const Vec2& point) {
+  return OnLink(g, Frames(g, nose, q), point);
+}
+
+std::vector<BodyPoint> ToBody(const RobotGeometry& g, const Pose2& nose,
+                              const std::array<double, 2>& q, std::span<const Vec2> points) {
+  const LinkFrames f = Frames(g, nose, q);
+  std::vector<BodyPoint> out;
+  out.reserve(points.size());
+  for (const Vec2& p : points) out.push_back(OnLink(g, f, p));
+  return out;
 }
 
 TaggedPolygon RobotOutline(const RobotGeometry& g, const Pose2& nose,
                            const std::array<double, 2>& q) {
   const double r = g.width_m / 2;
-  const std::array<double, 3> theta = {nose.theta, nose.theta + q[0], nose.theta + q[0] + q[1]};
-  auto heading = [&](int i) { return Vec2(std::cos(theta[i]), std::sin(theta[i])); };
+  const LinkFrames frames = Frames(g, nose, q);
+  const std::array<double, 3>& theta = frames.theta;
+  auto heading = [&](int i) { return frames.heading[i]; };
   const std::array<double, 4> bounds = {r, g.joint1_m, g.joint2_m, g.length_m};  // link ranges
-  std::array<Vec2, 3> origin;  // backbone point of link i at arclength bounds[i] (joint / nose)
-  origin[0] = nose.position - r * heading(0);
-  origin[1] = nose.position - g.joint1_m * heading(0);
-  origin[2] = origin[1] - (g.joint2_m - g.joint1_m) * heading(1);
+  const std::array<Vec2, 3>& origin = frames.origin;  // at arclength bounds[i] (nose / joint)
   auto side_point = [&](int link, double s, double half_width, int side) {
     const double s0 = link == 0 ? r : bounds[link];
     return Vec2(origin[link] - (s - s0) * heading(link) + side * half_width * Perp(heading(link)));

@@ -6,7 +6,9 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "efish/bem/fast_step.h"
 #include "efish/bem/mesh.h"
 #include "efish/core/rules.h"
 #include "efish/model/robot_geometry.h"
@@ -52,6 +54,12 @@ bem::Mesh BuildSceneMesh(const Scene& scene, const ElectricMeshing& meshing);
 /// The robot's contour: skin Neumann (insulating), electrode i Dirichlet at its potential.
 bem::Mesh BuildRobotMesh(const RobotGeometry& geometry, const Pose2& nose,
                          const std::array<double, 2>& joints, const ElectricMeshing& meshing);
+
+/// Where each element of `robot` (BuildRobotMesh at this pose) sits on the body: ToBody of its
+/// midpoint. The fast step pairs the elements of two steps by these keys.
+std::vector<bem::BodyKey> RobotBodyKeys(const RobotGeometry& geometry, const Pose2& nose,
+                                        const std::array<double, 2>& joints,
+                                        const bem::Mesh& robot);
 
 /// Checks scene + robot together (closed, simple, inside the tank, not overlapping): throws
 /// InputError naming the offending bodies.

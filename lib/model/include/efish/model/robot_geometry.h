@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <vector>
 
 #include "efish/core/polyline.h"
@@ -72,5 +73,8 @@ struct BodyPoint {
 };
 BodyPoint ToBody(const RobotGeometry& geometry, const Pose2& nose,
                  const std::array<double, 2>& joints, const Vec2& point);
+/// The same for many points of one pose (the link frames computed once).
+std::vector<BodyPoint> ToBody(const RobotGeometry& geometry, const Pose2& nose,
+                              const std::array<double, 2>& joints, std::span<const Vec2> points);
 
 }  // namespace efish
