@@ -215,7 +215,8 @@ TEST(FastStepSolver, RefusesOptionsOutsideTheirRange) {
 // ---- later steps on an earlier step's factors (GMRES) ---------------------------------------
 
 // The rigid body swimming in 1.5 cm steps past object A and toward the right wall (its nose
-// 4 cm from it at the end), turning slowly; keys: each element's midpoint in the body frame.
+// 4 cm from it at the end), turning slowly; keys: each element's midpoint and ends in the body
+// frame.
 struct Swim {
   std::vector<Mesh> robots;
   std::vector<std::vector<BodyKey>> keys;
@@ -227,8 +228,10 @@ Swim SwimToTheWall() {
     s.robots.push_back(Body(pose));
     std::vector<BodyKey>& keys = s.keys.emplace_back();
     const Mat2 back = pose.Rotation().transpose();
-    for (const Element& e : s.robots.back().elements)
-      keys.push_back({0, back * (e.Midpoint() - pose.position)});
+    for (const Element& e : s.robots.back().elements) {
+      keys.push_back({0, back * (e.Midpoint() - pose.position), true, back * (e.a - pose.position),
+                      back * (e.b - pose.position)});
+    }
   }
   return s;
 }
@@ -247,6 +250,8 @@ TEST(FastStepSolver, LaterStepsReuseEarlierFactorsAndMatchDense) {
     EXPECT_EQ(st.factored + st.iterated, 40);
     EXPECT_GE(st.iterated, 30);  // most steps on an earlier step's factors
     EXPECT_LE(st.iterations, st.iterated * FastStepOptions{}.refactor_after);
+    // The body is rigid: after the first step every self-block pair keeps its kernel values.
+    EXPECT_EQ(st.kept_pairs, st.self_pairs / 40 * 39);
   }
 }
 

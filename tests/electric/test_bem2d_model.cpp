@@ -124,9 +124,12 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
       worst = std::max(worst, std::abs(got.currents_A[i] / ref.currents_A[i] - 1.0));
     }
   }
-  std::printf("worst relative difference from dense: %.2e\n", worst);
   const bem::FastStepStats& st = *fast.fast_stats();
+  std::printf("worst relative difference from dense: %.2e; self-block pairs kept %.1f %%\n", worst,
+              100.0 * st.kept_pairs / st.self_pairs);
   EXPECT_EQ(st.fallbacks, 0);
+  // The pairs of elements that moved rigidly with one module keep their kernel values.
+  EXPECT_GT(st.kept_pairs, st.self_pairs / 10);
   EXPECT_GT(sizes.size(), 2u);  // the robot's mesh changed size along the way
   EXPECT_GE(st.iterated, 18);   // most steps on earlier factors, the jump to the wall included
   EXPECT_EQ(st.iterated + st.factored, static_cast<long>(poses.size()));

@@ -171,7 +171,94 @@ struct StepRecord {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
 };
 
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The robot's own kernel values (KernelRow's, without the jump) at a step, for the next step:
+// per robot element its key, and G, H over (collocation element, source element). Two buffers,
+// swapped at each step, so that a step allocates nothing.
+struct SelfKernels {
+  struct Entry {
+    std::vector<BodyKey> keys;
+    RowMatrix G, H;
+  };
+  Entry last, next;
+  bool has_last = false;
+};
+
 namespace {
+
+// Ends closer than this (in a part's frame) are the same point moved rigidly: the outline is
+// built from the link frames, so a rigid point's body coordinates differ by round-off only.
+constexpr double kSameEnd_m = 1e-13;
+
+// exact[i]: the element of the last step that this step's element i is, moved rigidly with its
+// part (both ends within kSameEnd_m), else -1. Searched along the outline from the previous
+// match, as both meshes follow it in order.
+std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const BodyKey> keys) {
+  const int n = static_cast<int>(keys.size()), n_old = static_cast<int>(last.size());
+  const int window = 16;
+  std::vector<int> out(n, -1);
+  int predicted = 0;
+  for (int i = 0; i < n; ++i) {
+    const BodyKey& k = keys[i];
+    for (int j = std::max(0, predicted - window);
+         k.ends && j < std::min(n_old, predicted + window + 1); ++j) {
+      const BodyKey& o = last[j];
+      if (o.ends && o.part == k.part && (o.a - k.a).norm() <= kSameEnd_m &&
+          (o.b - k.b).norm() <= kSameEnd_m) {
+        out[i] = j;
+        break;
+      }
+    }
+    predicted = out[i] >= 0 ? out[i] + 1 : std::min(n_old - 1, predicted + 1);
+  }
+  return out;
+}
+
+// The robot's own block [e0, e1)^2 into `blk`: a pair of elements that are both the last
+// step's elements moved rigidly with one part keeps the last step's kernel values; the others
+// are computed (KernelRow on the runs of columns between kept ones, which gives the values a
+// whole row would). The values used are left in self.next for the next step.
+void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int e1,
+                  std::span<const BodyKey> keys, SelfKernels& self, Block& blk,
+                  FastStepStats& stats) {
+  const int n = e1 - e0;
+  const bool keep = self.has_last && static_cast<int>(keys.size()) == n;
+  const std::vector<int> exact = keep ? ExactMatches(self.last.keys, keys) : std::vector<int>();
+  SelfKernels::Entry& next = self.next;
+  next.keys.assign(keys.begin(), keys.end());
+  next.G.resize(n, n);
+  next.H.resize(n, n);
+  const SelfKernels::Entry& last = self.last;
+  long kept = 0;
+#pragma omp parallel for schedule(static) reduction(+ : kept)
+  for (int i = 0; i < n; ++i) {
+    double* G = next.G.row(i).data();
+    double* H = next.H.row(i).data();
+    const int oi = keep ? exact[i] : -1;
+    auto kept_col = [&](int m) { return oi >= 0 && exact[m] >= 0 && keys[m].part == keys[i].part; };
+    for (int m = 0; m < n;) {
+      const bool k = kept_col(m);
+      int m1 = m + 1;
+      while (m1 < n && kept_col(m1) == k) ++m1;
+      if (k) {
+        for (int j = m; j < m1; ++j) {
+          G[j] = last.G(oi, exact[j]);
+          H[j] = last.H(oi, exact[j]);
+        }
+        kept += m1 - m;
+      } else {
+        KernelRow(mesh, e0 + i, e0 + m, e0 + m1, ls, G + m, H + m, kKernels);
+      }
+      m = m1;
+    }
+    AddKernelPairs(mesh, layout, e0 + i, e0 + i + 1, e0, e1, G, H, n, blk);
+  }
+  std::swap(self.last, self.next);
+  self.has_last = !keys.empty();
+  stats.self_pairs += static_cast<long>(n) * n;
+  stats.kept_pairs += kept;
+}
 
 // The unknowns of this step's robot system paired with those of `f`: out[i] is the earlier
 // unknown of this step's unknown i, or -1. Elements are paired by BodyKey (same part, same
@@ -413,6 +500,7 @@ Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys)
     ++stats_.fallbacks;
     factors_.reset();
     previous_.reset();
+    if (self_) self_->has_last = false;
     Solution s = reuse_.Solve(robot);
     combined_ = reuse_.combined();
     return s;
@@ -496,7 +584,8 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
   {
     Block blk{D.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS};
-    AddElementPairs(combined_, layout, ls, e0, e1, e0, e1, blk, kKernels);
+    if (!self_) self_ = std::make_unique<SelfKernels>();
+    AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
     AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
     AddIncident(combined_, layout, e0, e1, options_.incident, blk);
   }

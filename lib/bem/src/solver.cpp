@@ -152,6 +152,33 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
   }
 }
 
+namespace {
+
+// Row l of the pairs (l, m), m in [m0, m1), from its kernel values G[m - m0], H[m - m0].
+void ScatterRow(const Mesh& mesh, const Layout& layout, int l, int m0, int m1, const double* Grow,
+                const double* Hrow, Writer& w) {
+  const Element& el = mesh.elements[l];
+  const int row = layout.primary[l];
+  const int row_in = layout.transmission[l];  // inside BIE, if any
+  for (int m = m0; m < m1; ++m) {
+    const Element& em = mesh.elements[m];
+    const Boundary& bm = mesh.boundaries[em.boundary];
+    const double G = Grow[m - m0];
+    const double jump = l == m ? 0.5 : 0.0;
+    const double H = Hrow[m - m0] + jump;
+    ScatterPair(
+        mesh, layout, m, G, H, [&](int col, double v) { w.Add(row, col, v); },
+        [&](double v) { w.Rhs(row, v); });
+    if (bm.kind == BoundaryKind::kTransmission && row_in >= 0 && el.boundary == em.boundary) {
+      // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
+      w.Add(row_in, layout.primary[m], jump - Hrow[m - m0]);
+      w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
+    }
+  }
+}
+
+}  // namespace
+
 void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
                      int m0, int m1, Block& block, KernelPath path) {
 #pragma omp parallel
@@ -160,26 +187,17 @@ void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, i
 #pragma omp for schedule(static)
     for (int l = l0; l < l1; ++l) {
       Writer w{block};
-      const Element& el = mesh.elements[l];
-      const int row = layout.primary[l];
-      const int row_in = layout.transmission[l];  // inside BIE, if any
       KernelRow(mesh, l, m0, m1, log_scale, Grow.data(), Hrow.data(), path);
-      for (int m = m0; m < m1; ++m) {
-        const Element& em = mesh.elements[m];
-        const Boundary& bm = mesh.boundaries[em.boundary];
-        const double G = Grow[m - m0];
-        const double jump = l == m ? 0.5 : 0.0;
-        const double H = Hrow[m - m0] + jump;
-        ScatterPair(
-            mesh, layout, m, G, H, [&](int col, double v) { w.Add(row, col, v); },
-            [&](double v) { w.Rhs(row, v); });
-        if (bm.kind == BoundaryKind::kTransmission && row_in >= 0 && el.boundary == em.boundary) {
-          // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
-          w.Add(row_in, layout.primary[m], jump - Hrow[m - m0]);
-          w.Add(row_in, layout.transmission[m], G / bm.conductivity_ratio);
-        }
-      }
+      ScatterRow(mesh, layout, l, m0, m1, Grow.data(), Hrow.data(), w);
     }
+  }
+}
+
+void AddKernelPairs(const Mesh& mesh, const Layout& layout, int l0, int l1, int m0, int m1,
+                    const double* G, const double* H, std::ptrdiff_t stride, Block& block) {
+  for (int l = l0; l < l1; ++l) {
+    Writer w{block};
+    ScatterRow(mesh, layout, l, m0, m1, G + (l - l0) * stride, H + (l - l0) * stride, w);
   }
 }
 

@@ -104,12 +104,20 @@ bem::Mesh BuildRobotMesh(const RobotGeometry& g, const Pose2& nose,
 std::vector<bem::BodyKey> RobotBodyKeys(const RobotGeometry& geometry, const Pose2& nose,
                                         const std::array<double, 2>& joints,
                                         const bem::Mesh& robot) {
-  std::vector<Vec2> mid;
-  mid.reserve(robot.elements.size());
-  for (const bem::Element& e : robot.elements) mid.push_back(e.Midpoint());
-  std::vector<bem::BodyKey> keys;
-  keys.reserve(mid.size());
-  for (const BodyPoint& b : ToBody(geometry, nose, joints, mid)) keys.push_back({b.link, b.local});
+  std::vector<Vec2> points;  // per element: midpoint, a, b
+  points.reserve(3 * robot.elements.size());
+  for (const bem::Element& e : robot.elements) {
+    points.push_back(e.Midpoint());
+    points.push_back(e.a);
+    points.push_back(e.b);
+  }
+  const std::vector<BodyPoint> body = ToBody(geometry, nose, joints, points);
+  std::vector<bem::BodyKey> keys(robot.elements.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const BodyPoint &mid = body[3 * i], &a = body[3 * i + 1], &b = body[3 * i + 2];
+    // The ends count only when the whole element lies beside one link.
+    keys[i] = {mid.link, mid.local, a.link == mid.link && b.link == mid.link, a.local, b.local};
+  }
   return keys;
 }
 

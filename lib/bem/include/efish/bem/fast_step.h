@@ -54,9 +54,14 @@ struct FastStepOptions {
 /// Where a robot element sits on the body: the rigid piece (module) it belongs to and its
 /// midpoint in that piece's frame. Two elements with the same part and nearby local midpoints
 /// (within half an element) at two steps are taken as the same piece of skin.
+/// With `ends` (both end points in the same frame), an element whose ends match one of the
+/// last step's to 1e-13 m is that element moved rigidly: its kernel values with the other such
+/// elements of its part are the last step's (the self block of a rigid piece does not change).
 struct BodyKey {
   int part = 0;
   Vec2 local = Vec2::Zero();
+  bool ends = false;
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();
 };
 
 struct FastStepStats {
@@ -70,9 +75,12 @@ struct FastStepStats {
   long iterated = 0;      ///< steps solved by GMRES on an earlier step's factors
   long iterations = 0;    ///< GMRES iterations of those steps
   long gmres_misses = 0;  ///< GMRES attempts that missed the tolerance (then factored)
+  long self_pairs = 0;    ///< robot element pairs of the exact self blocks
+  long kept_pairs = 0;    ///< of those, kernel values kept from the last step (rigid pieces)
 };
 
-struct StepRecord;  // what a step keeps for the next ones (fast_step.cpp)
+struct StepRecord;   // what a step keeps for the next ones (fast_step.cpp)
+struct SelfKernels;  // the robot's own kernel values at the last step (fast_step.cpp)
 
 class FastStepSolver {
  public:
@@ -107,6 +115,7 @@ class FastStepSolver {
   std::unique_ptr<StepRecord> factors_;   // the last step whose system was factored
   std::unique_ptr<StepRecord> previous_;  // the last step, when solved by GMRES since
   bool refactor_ = false;                 // the last GMRES took more than refactor_after
+  std::unique_ptr<SelfKernels> self_;     // the last step's robot self block, before scatter
 };
 
 }  // namespace efish::bem

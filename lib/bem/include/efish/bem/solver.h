@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -111,6 +112,12 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
 /// Rows are filled in parallel (OpenMP) when built with it.
 void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
                      int m0, int m1, Block& block, KernelPath path = KernelPath::kFast);
+
+/// The same from kernel values computed elsewhere (KernelRow's, without the jump): pair (l, m)
+/// reads G[(l - l0) * stride + m - m0] and H likewise. Serial: a caller filling rows in
+/// parallel calls it per row (rows do not share entries).
+void AddKernelPairs(const Mesh& mesh, const Layout& layout, int l0, int l1, int m0, int m1,
+                    const double* G, const double* H, std::ptrdiff_t stride, Block& block);
 
 /// Adds the entries that do not come from element pairs: C's column in the rows of elements
 /// [l0, l1), and the entries of the C row and the floating rows in the columns of elements

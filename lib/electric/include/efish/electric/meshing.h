@@ -56,7 +56,8 @@ bem::Mesh BuildRobotMesh(const RobotGeometry& geometry, const Pose2& nose,
                          const std::array<double, 2>& joints, const ElectricMeshing& meshing);
 
 /// Where each element of `robot` (BuildRobotMesh at this pose) sits on the body: ToBody of its
-/// midpoint. The fast step pairs the elements of two steps by these keys.
+/// midpoint, and of its ends when all three lie beside the same link. The fast step pairs the
+/// elements of two steps by these keys.
 std::vector<bem::BodyKey> RobotBodyKeys(const RobotGeometry& geometry, const Pose2& nose,
                                         const std::array<double, 2>& joints,
                                         const bem::Mesh& robot);
