@@ -174,8 +174,9 @@ struct StepRecord {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // The robot's own kernel values (KernelRow's, without the jump) at a step, for the next step:
-// per robot element its key, and G, H over (collocation element, source element). Two buffers,
-// swapped at each step, so that a step allocates nothing.
+// per robot element its key, and G, H over (collocation element, source element), in the
+// top-left n x n of matrices that only grow. Two buffers, swapped at each step, so that a step
+// allocates nothing once they have grown.
 struct SelfKernels {
   struct Entry {
     std::vector<BodyKey> keys;
@@ -191,28 +192,50 @@ namespace {
 // built from the link frames, so a rigid point's body coordinates differ by round-off only.
 constexpr double kSameEnd_m = 1e-13;
 
-// exact[i]: the element of the last step that this step's element i is, moved rigidly with its
-// part (both ends within kSameEnd_m), else -1. Searched along the outline from the previous
-// match, as both meshes follow it in order.
-std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const BodyKey> keys) {
-  const int n = static_cast<int>(keys.size()), n_old = static_cast<int>(last.size());
-  const int window = 16;
+// Matches this step's robot elements i < n with the last ones j < n_old, both meshes following
+// the outline in order: for each i, among the j within a window about the predicted position
+// (one past the previous match) and not matched yet, the one with the least distance(i, j)
+// (infinity: not a candidate); -1 where there is none.
+template <class Distance>
+std::vector<int> MatchAlongOutline(int n, int n_old, const Distance& distance) {
+  constexpr int kWindow = 16;
   std::vector<int> out(n, -1);
+  std::vector<char> used(n_old, 0);
   int predicted = 0;
   for (int i = 0; i < n; ++i) {
-    const BodyKey& k = keys[i];
-    for (int j = std::max(0, predicted - window);
-         k.ends && j < std::min(n_old, predicted + window + 1); ++j) {
-      const BodyKey& o = last[j];
-      if (o.ends && o.part == k.part && (o.a - k.a).norm() <= kSameEnd_m &&
-          (o.b - k.b).norm() <= kSameEnd_m) {
-        out[i] = j;
-        break;
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int j = std::max(0, predicted - kWindow); j < std::min(n_old, predicted + kWindow + 1);
+         ++j) {
+      if (used[j]) continue;
+      const double d = distance(i, j);
+      if (d < best_d) {
+        best = j;
+        best_d = d;
       }
     }
-    predicted = out[i] >= 0 ? out[i] + 1 : std::min(n_old - 1, predicted + 1);
+    if (best >= 0) {
+      used[best] = 1;
+      out[i] = best;
+      predicted = best + 1;
+    } else {
+      predicted = std::min(n_old - 1, predicted + 1);
+    }
   }
   return out;
+}
+
+// exact[i]: the element of the last step that this step's element i is, moved rigidly with its
+// part (both ends within kSameEnd_m), else -1.
+std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const BodyKey> keys) {
+  return MatchAlongOutline(static_cast<int>(keys.size()), static_cast<int>(last.size()),
+                           [&](int i, int j) {
+                             const BodyKey &k = keys[i], &o = last[j];
+                             if (!k.ends || !o.ends || o.part != k.part)
+                               return std::numeric_limits<double>::infinity();
+                             const double d = std::max((o.a - k.a).norm(), (o.b - k.b).norm());
+                             return d <= kSameEnd_m ? d : std::numeric_limits<double>::infinity();
+                           });
 }
 
 // The robot's own block [e0, e1)^2 into `blk`: a pair of elements that are both the last
@@ -227,8 +250,11 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   const std::vector<int> exact = keep ? ExactMatches(self.last.keys, keys) : std::vector<int>();
   SelfKernels::Entry& next = self.next;
   next.keys.assign(keys.begin(), keys.end());
-  next.G.resize(n, n);
-  next.H.resize(n, n);
+  if (next.G.rows() < n) {  // grown with headroom: the robot's element count varies a little
+    next.G.resize(n + 16, n + 16);
+    next.H.resize(n + 16, n + 16);
+  }
+  const std::ptrdiff_t stride = next.G.cols();
   const SelfKernels::Entry& last = self.last;
   long kept = 0;
 #pragma omp parallel for schedule(static) reduction(+ : kept)
@@ -252,7 +278,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       }
       m = m1;
     }
-    AddKernelPairs(mesh, layout, e0 + i, e0 + i + 1, e0, e1, G, H, n, blk);
+    AddKernelPairs(mesh, layout, e0 + i, e0 + i + 1, e0, e1, G, H, stride, blk);
   }
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -267,33 +293,19 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
 std::vector<int> PairUnknowns(const StepRecord& f, const Mesh& combined, int e0, int nS,
                               const Layout& layout, std::span<const BodyKey> keys, int size,
                               bool aug) {
+  const std::vector<int> match = MatchAlongOutline(
+      static_cast<int>(keys.size()), static_cast<int>(f.keys.size()), [&](int i, int j) {
+        const Element& e = combined.elements[e0 + i];
+        const std::pair<int, int> kind{static_cast<int>(e.bc.type), e.bc.electrode};
+        if (f.keys[j].part != keys[i].part || f.kind[j] != kind)
+          return std::numeric_limits<double>::infinity();
+        const double d = (f.keys[j].local - keys[i].local).norm();
+        return d < std::min(0.5 * e.Length(), f.half[j]) ? d
+                                                         : std::numeric_limits<double>::infinity();
+      });
   std::vector<int> out(size, -1);
-  std::vector<char> used(f.keys.size(), 0);
-  const int n_old = static_cast<int>(f.keys.size()), window = 16;
-  int predicted = 0;
-  for (int i = 0; i < static_cast<int>(keys.size()); ++i) {
-    const Element& e = combined.elements[e0 + i];
-    const std::pair<int, int> kind{static_cast<int>(e.bc.type), e.bc.electrode};
-    const double half = 0.5 * e.Length();
-    int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (int j = std::max(0, predicted - window); j < std::min(n_old, predicted + window + 1);
-         ++j) {
-      if (used[j] || f.keys[j].part != keys[i].part || f.kind[j] != kind) continue;
-      const double d = (f.keys[j].local - keys[i].local).norm();
-      if (d < std::min(half, f.half[j]) && d < best_d) {
-        best = j;
-        best_d = d;
-      }
-    }
-    if (best >= 0) {
-      used[best] = 1;
-      out[layout.primary[e0 + i] - nS] = f.unknown[best];
-      predicted = best + 1;
-    } else {
-      predicted = std::min(n_old - 1, predicted + 1);
-    }
-  }
+  for (int i = 0; i < static_cast<int>(keys.size()); ++i)
+    if (match[i] >= 0) out[layout.primary[e0 + i] - nS] = f.unknown[match[i]];
   if (layout.constant >= nS && f.constant >= 0) out[layout.constant - nS] = f.constant;
   if (aug) out[size - 1] = f.size - 1;
   return out;

@@ -51,7 +51,8 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
   if (m.options.method == Method::kFast && !m.fast)
     m.fast = std::make_unique<bem::FastStepSolver>(m.scene);
   if (m.fast) {
-    // Where each element sits on the body, so that the next steps can reuse this one's factors.
+    // Where each element sits on the body, so that the next steps can reuse this one's factors
+    // and its rigid modules' kernel values.
     std::vector<bem::BodyKey> keys;
     if (pose) keys = RobotBodyKeys(*m.robot, pose->nose, pose->joints_rad, robot);
     m.last = m.fast->Solve(robot, keys);
