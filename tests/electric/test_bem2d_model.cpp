@@ -3,6 +3,7 @@
 #include "efish/electric/bem2d_model.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <set>
 
@@ -133,6 +134,38 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
   EXPECT_GT(sizes.size(), 2u);  // the robot's mesh changed size along the way
   EXPECT_GE(st.iterated, 18);   // most steps on earlier factors, the jump to the wall included
   EXPECT_EQ(st.iterated + st.factored, static_cast<long>(poses.size()));
+}
+
+// The fast step's numbers do not depend on the thread count (bem/threads.h): the same swim on
+// one and on two OpenMP threads gives the same currents to the last bit, so a closed-loop run,
+// which carries every bit along, is the same run on any machine's number of cores.
+TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
+  const Scene scene = DefaultScene();
+  const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
+  std::vector<RobotPose> poses;
+  for (int k = 0; k < 6; ++k) {  // past the cylinder, then by the right wall
+    const double t = 0.05 * k;
+    const Vec2 nose = k < 3 ? Vec2(0.05 + 0.0065 * k, -0.03) : Vec2(0.908 + 0.0065 * k, 0.3);
+    poses.push_back({Pose2{nose, 0.0}, {a * std::sin(w * t), a * std::sin(w * t - 1.0)}});
+  }
+  const int team = omp_get_max_threads();
+  std::vector<std::vector<ElectricSolution>> runs;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+    std::vector<ElectricSolution> run;
+    for (const RobotPose& pose : poses) run.push_back(fast.Solve(pose));
+    EXPECT_GE(fast.fast_stats()->iterated, 3);  // GMRES steps as well as factored ones
+    runs.push_back(std::move(run));
+  }
+  omp_set_num_threads(team);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_EQ(runs[1][k].currents_A[i], runs[0][k].currents_A[i])
+          << "step " << k << " electrode " << i << ": relative difference "
+          << runs[1][k].currents_A[i] / runs[0][k].currents_A[i] - 1.0;
+    }
+  }
 }
 
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "efish/bem/kernels.h"
+#include "efish/bem/threads.h"
 #include "efish/core/error.h"
 #include "pair_scatter.h"
 
@@ -257,7 +258,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   const std::ptrdiff_t stride = next.G.cols();
   const SelfKernels::Entry& last = self.last;
   long kept = 0;
-#pragma omp parallel for schedule(static) reduction(+ : kept)
+#pragma omp parallel for schedule(static) reduction(+ : kept) num_threads(AssemblyThreads())
   for (int i = 0; i < n; ++i) {
     double* G = next.G.row(i).data();
     double* H = next.H.row(i).data();
@@ -383,8 +384,16 @@ int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::Vec
 
 }  // namespace
 
+// The scene's factorisation, like every product of the fast step, on the caller's thread alone
+// (threads.h): the step's numbers do not depend on the thread count.
 FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions fast)
-    : reuse_(std::move(scene), options), options_(std::move(options)), fast_(fast) {
+    : reuse_([&] {
+        const SerialProducts serial;
+        return StepSolver(std::move(scene), options);
+      }()),
+      options_(std::move(options)),
+      fast_(fast) {
+  const SerialProducts serial;
   if (!(fast_.ratio > 0.0 && fast_.ratio < 1.0)) {
     throw InputError("FastStepSolver: ratio must lie in (0, 1)");
   }
@@ -500,6 +509,7 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
 }
 
 Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys) {
+  const SerialProducts serial;
   if (!keys.empty() && static_cast<int>(keys.size()) != robot.size()) {
     throw InternalError("FastStepSolver: one body key per robot element, or none");
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "efish/bem/kernels.h"
+#include "efish/bem/threads.h"
 #include "efish/core/error.h"
 #include "pair_scatter.h"
 
@@ -181,7 +182,7 @@ void ScatterRow(const Mesh& mesh, const Layout& layout, int l, int m0, int m1, c
 
 void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
                      int m0, int m1, Block& block, KernelPath path) {
-#pragma omp parallel
+#pragma omp parallel num_threads(AssemblyThreads())
   {
     std::vector<double> Grow(std::max(0, m1 - m0)), Hrow(std::max(0, m1 - m0));
 #pragma omp for schedule(static)

@@ -1,0 +1,26 @@
+// Threads and reproducible numbers (docs/bem.md, "Threads"). Eigen's matrix products split
+// their sums into blocks whose size depends on the number of threads, so the same product on one
+// and on two threads differs in the last bits, and a closed-loop run carries that difference
+// along. Within a SerialProducts scope Eigen multiplies on the calling thread alone, while the
+// assembly loops (AddElementPairs, the fast step's robot block), which give the same bits
+// however their rows are shared, keep the caller's team: a solve made in such a scope gives
+// the same numbers on any number of threads.
+#pragma once
+
+namespace efish::bem {
+
+class SerialProducts {
+ public:
+  SerialProducts();
+  ~SerialProducts();
+  SerialProducts(const SerialProducts&) = delete;
+  SerialProducts& operator=(const SerialProducts&) = delete;
+
+ private:
+  int saved_ = 0;  // the caller's team, restored at the end of the outermost scope
+};
+
+/// Threads for the assembly loops: the caller's team (as it was outside any SerialProducts).
+int AssemblyThreads();
+
+}  // namespace efish::bem

@@ -1,0 +1,31 @@
+#include "efish/bem/threads.h"
+
+#include <omp.h>
+
+namespace efish::bem {
+
+namespace {
+// The team of the outermost SerialProducts on this thread, 0 outside one.
+thread_local int t_team = 0;
+}  // namespace
+
+// Eigen asks omp_get_max_threads() for its products' threads (when no Eigen::setNbThreads was
+// made, and efish makes none), so setting this thread's team to one serialises them.
+SerialProducts::SerialProducts() {
+  if (t_team > 0) return;  // nested: the outer scope holds the caller's team
+  saved_ = omp_get_max_threads();
+  t_team = saved_;
+  omp_set_num_threads(1);
+}
+
+SerialProducts::~SerialProducts() {
+  if (saved_ == 0) return;
+  omp_set_num_threads(saved_);
+  t_team = 0;
+}
+
+int AssemblyThreads() {
+  return t_team > 0 ? t_team : omp_get_max_threads();
+}
+
+}  // namespace efish::bem
