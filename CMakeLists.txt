@@ -22,6 +22,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(EfishSuiteSparse REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(TBB REQUIRED)  # the 2-D assembly rows (lib/bem/src/rows.h)
 find_package(cppzmq 4.7 REQUIRED)
 find_package(MPI 3.0 REQUIRED COMPONENTS CXX)  # efish sweep under mpirun (docs/sweep.md)
 

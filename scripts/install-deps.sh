@@ -10,6 +10,7 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libzmq3-dev cppzmq-dev
   libopenmpi-dev openmpi-bin
+  libtbb-dev
   pybind11-dev python3-dev python3-yaml
   python3 python3-numpy python3-matplotlib python3-zmq
 )

@@ -1,4 +1,5 @@
 efish_module(bem
   SOURCES src/kernels.cpp src/mesh.cpp src/solver.cpp src/quadratic.cpp src/step_solver.cpp src/fast_step.cpp
           src/threads.cpp
-  DEPS efish::core OpenMP::OpenMP_CXX)
+  DEPS efish::core OpenMP::OpenMP_CXX
+  PRIVATE_DEPS TBB::tbb)

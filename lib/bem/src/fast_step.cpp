@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -9,9 +10,9 @@
 #include <vector>
 
 #include "efish/bem/kernels.h"
-#include "efish/bem/threads.h"
 #include "efish/core/error.h"
 #include "pair_scatter.h"
+#include "rows.h"
 
 namespace efish::bem {
 
@@ -257,9 +258,8 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   }
   const std::ptrdiff_t stride = next.G.cols();
   const SelfKernels::Entry& last = self.last;
-  long kept = 0;
-#pragma omp parallel for schedule(static) reduction(+ : kept) num_threads(AssemblyThreads())
-  for (int i = 0; i < n; ++i) {
+  std::atomic<long> kept{0};
+  ForEachRow(0, n, [&](int i) {
     double* G = next.G.row(i).data();
     double* H = next.H.row(i).data();
     const int oi = keep ? exact[i] : -1;
@@ -273,18 +273,18 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
           G[j] = last.G(oi, exact[j]);
           H[j] = last.H(oi, exact[j]);
         }
-        kept += m1 - m;
+        kept.fetch_add(m1 - m, std::memory_order_relaxed);
       } else {
         KernelRow(mesh, e0 + i, e0 + m, e0 + m1, ls, G + m, H + m, kKernels);
       }
       m = m1;
     }
     AddKernelPairs(mesh, layout, e0 + i, e0 + i + 1, e0, e1, G, H, stride, blk);
-  }
+  });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
   stats.self_pairs += static_cast<long>(n) * n;
-  stats.kept_pairs += kept;
+  stats.kept_pairs += kept.load();
 }
 
 // The unknowns of this step's robot system paired with those of `f`: out[i] is the earlier

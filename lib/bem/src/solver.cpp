@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "efish/bem/kernels.h"
-#include "efish/bem/threads.h"
 #include "efish/core/error.h"
 #include "pair_scatter.h"
+#include "rows.h"
 
 namespace efish::bem {
 
@@ -182,16 +182,14 @@ void ScatterRow(const Mesh& mesh, const Layout& layout, int l, int m0, int m1, c
 
 void AddElementPairs(const Mesh& mesh, const Layout& layout, double log_scale, int l0, int l1,
                      int m0, int m1, Block& block, KernelPath path) {
-#pragma omp parallel num_threads(AssemblyThreads())
-  {
-    std::vector<double> Grow(std::max(0, m1 - m0)), Hrow(std::max(0, m1 - m0));
-#pragma omp for schedule(static)
-    for (int l = l0; l < l1; ++l) {
-      Writer w{block};
-      KernelRow(mesh, l, m0, m1, log_scale, Grow.data(), Hrow.data(), path);
-      ScatterRow(mesh, layout, l, m0, m1, Grow.data(), Hrow.data(), w);
-    }
-  }
+  ForEachRow(l0, l1, [&](int l) {
+    thread_local std::vector<double> Grow, Hrow;
+    Grow.resize(std::max(0, m1 - m0));
+    Hrow.resize(std::max(0, m1 - m0));
+    Writer w{block};
+    KernelRow(mesh, l, m0, m1, log_scale, Grow.data(), Hrow.data(), path);
+    ScatterRow(mesh, layout, l, m0, m1, Grow.data(), Hrow.data(), w);
+  });
 }
 
 void AddKernelPairs(const Mesh& mesh, const Layout& layout, int l0, int l1, int m0, int m1,

@@ -25,6 +25,9 @@ SerialProducts::~SerialProducts() {
 }
 
 int AssemblyThreads() {
+  // Inside an OpenMP loop (a calibration's configurations, a study's runs) each of its threads
+  // assembles alone, as a nested OpenMP region would have.
+  if (omp_in_parallel()) return 1;
   return t_team > 0 ? t_team : omp_get_max_threads();
 }
 

@@ -20,7 +20,8 @@ class SerialProducts {
   int saved_ = 0;  // the caller's team, restored at the end of the outermost scope
 };
 
-/// Threads for the assembly loops: the caller's team (as it was outside any SerialProducts).
+/// Threads for the assembly loops: the caller's team (as it was outside any SerialProducts);
+/// one inside an OpenMP parallel region.
 int AssemblyThreads();
 
 }  // namespace efish::bem

@@ -1,0 +1,34 @@
+// Rows of a block shared among the assembly team (efish/bem/threads.h) by oneTBB. The calling
+// thread works through the rows too, and at the end waits only for rows another thread has
+// taken, never for a thread that has not been scheduled yet: on a loaded machine a step does
+// not stall behind a descheduled helper, as an OpenMP team's closing barrier does, and an idle
+// helper sleeps instead of spinning between steps. Each row must write only its own entries.
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <memory>
+
+#include "efish/bem/threads.h"
+
+namespace efish::bem {
+
+template <class Row>
+void ForEachRow(int begin, int end, const Row& row) {
+  const int team = AssemblyThreads();
+  if (team <= 1 || end - begin < 2) {
+    for (int i = begin; i < end; ++i) row(i);
+    return;
+  }
+  thread_local std::unique_ptr<tbb::task_arena> arena;
+  if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
+  arena->execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(begin, end), [&](const tbb::blocked_range<int>& r) {
+      for (int i = r.begin(); i != r.end(); ++i) row(i);
+    });
+  });
+}
+
+}  // namespace efish::bem
