@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "efish/core/error.h"
+#include "element_table.h"
 
 namespace efish::bem {
 namespace {
@@ -204,6 +205,51 @@ TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
     // The angles (H) need no such allowance: the series and atan2 agree to round-off.
     EXPECT_LT(worst_h, 1e-15);
   }
+}
+
+// The fast step's rows (element_table.h) must be KernelRow(kAngleSeries)'s numbers to the bit,
+// so that its exact blocks did not move when they were moved onto the tables: every row, on the
+// whole mesh, on one boundary, and on ranges that cut a boundary (an end not chained to the
+// next element's) or hold no self pair.
+TEST(Solver, TableRowsGiveTheAngleSeriesKernelRowsBitForBit) {
+  Mesh m;
+  TaggedPolygon tank{{{-1, -0.7}, {1, -0.7}, {1, 0.7}, {-1, 0.7}}, {0, 0, 0, 0}, {}};
+  AddPolygon(
+      m, tank, true, [](int) { return ElementBc{}; }, Meshing{0.05, Grading::kAlgebraic}, "t");
+  AddCircle(
+      m, Vec2(0.3, 0.2), 0.05, 40, false, [](const Vec2&) { return ElementBc{}; }, "c");
+  TaggedPolygon body{{{-0.2, 0.0}, {0.1, -0.02}, {0.1, 0.02}}, {1, 0, 0}, {}};
+  AddPolygon(
+      m, body, false, [](int) { return ElementBc{}; }, Meshing{0.004, Grading::kAlgebraic}, "b");
+  const double ls = LogScaleOf(m);
+  const int n = m.size(), c0 = m.boundaries[1].first, c1 = c0 + m.boundaries[1].count;
+  ElementTable whole, circle;
+  whole.Assign(m, 0, n, ls);
+  circle.Assign(m, c0, c1, ls);
+  const std::vector<std::pair<int, int>> ranges = {{0, n},           {c0, c1},    {c0 - 5, c0 + 7},
+                                                   {c0 + 3, c1 - 4}, {c1 - 2, n}, {n - 1, n}};
+  std::vector<double> Gk(n), Hk(n), Gt(n), Ht(n);
+  long compared = 0, differ = 0;
+  for (int l = 0; l < n; ++l) {
+    for (const auto& [m0, m1] : ranges) {
+      KernelRow(m, l, m0, m1, ls, Gk.data(), Hk.data(), KernelPath::kAngleSeries);
+      SeriesRow(whole, whole.mx[l], whole.my[l], l, m0, m1, Gt.data(), Ht.data());
+      for (int k = 0; k < m1 - m0; ++k) {
+        differ += Gk[k] != Gt[k] || Hk[k] != Ht[k];
+        ++compared;
+      }
+    }
+    // A table of one boundary, its index shifted; rows from elsewhere have no self pair.
+    KernelRow(m, l, c0, c1, ls, Gk.data(), Hk.data(), KernelPath::kAngleSeries);
+    const int self = l >= c0 && l < c1 ? l - c0 : -1;
+    SeriesRow(circle, whole.mx[l], whole.my[l], self, 0, c1 - c0, Gt.data(), Ht.data());
+    for (int k = 0; k < c1 - c0; ++k) {
+      differ += Gk[k] != Gt[k] || Hk[k] != Ht[k];
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100000);
+  EXPECT_EQ(differ, 0) << "of " << compared << " pairs";
 }
 
 }  // namespace

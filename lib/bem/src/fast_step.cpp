@@ -11,6 +11,7 @@
 
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
+#include "element_table.h"
 #include "pair_scatter.h"
 #include "rows.h"
 
@@ -35,8 +36,8 @@ namespace {
 
 using cd = std::complex<double>;
 constexpr double kInv2Pi = 0.5 / kPi;
-// The exact blocks' kernels: per-element angles by series (solver.h).
-constexpr KernelPath kKernels = KernelPath::kAngleSeries;
+// The exact blocks' kernels are KernelRow(KernelPath::kAngleSeries)'s, computed on element
+// tables (SeriesRow, element_table.h): the same numbers, fewer operations per pair.
 
 cd Z(const Vec2& v) {
   return {v.x(), v.y()};
@@ -186,6 +187,11 @@ struct SelfKernels {
   };
   Entry last, next;
   bool has_last = false;
+  ElementTable table;  // this step's robot elements
+  // Per robot element: its unknown's column in the block, its condition and datum.
+  std::vector<int> col;
+  std::vector<char> dirichlet;
+  std::vector<double> value;
 };
 
 namespace {
@@ -242,7 +248,7 @@ std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const 
 
 // The robot's own block [e0, e1)^2 into `blk`: a pair of elements that are both the last
 // step's elements moved rigidly with one part keeps the last step's kernel values; the others
-// are computed (KernelRow on the runs of columns between kept ones, which gives the values a
+// are computed (SeriesRow on the runs of columns between kept ones, which gives the values a
 // whole row would). The values used are left in self.next for the next step.
 void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int e1,
                   std::span<const BodyKey> keys, SelfKernels& self, Block& blk,
@@ -256,8 +262,29 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
     next.G.resize(n + 16, n + 16);
     next.H.resize(n + 16, n + 16);
   }
-  const std::ptrdiff_t stride = next.G.cols();
   const SelfKernels::Entry& last = self.last;
+  // The robot's boundaries are mixed (FastStepSolver::Solve): one unknown per element, and a
+  // pair goes in as ScatterRow puts it (-G or H + jump in the column, the datum's term in the
+  // right-hand side, in column order).
+  self.table.Assign(mesh, e0, e1, ls);
+  const ElementTable& table = self.table;
+  self.col.resize(n);
+  self.dirichlet.resize(n);
+  self.value.resize(n);
+  for (int m = 0; m < n; ++m) {
+    const Element& e = mesh.elements[e0 + m];
+    self.col[m] = layout.primary[e0 + m] - blk.col0;
+    self.dirichlet[m] = e.bc.type == Bc::kDirichlet;
+    self.value[m] = e.bc.value;
+    const int r = layout.primary[e0 + m] - blk.row0;
+    if (self.col[m] < 0 || self.col[m] >= blk.A.cols() || r < 0 || r >= blk.A.rows() ||
+        mesh.boundaries[e.boundary].kind != BoundaryKind::kMixed) {
+      throw InternalError("FastStepSolver: a robot element outside the robot's block");
+    }
+  }
+  const int* col = self.col.data();
+  const char* dirichlet = self.dirichlet.data();
+  const double* value = self.value.data();
   std::atomic<long> kept{0};
   ForEachRow(0, n, [&](int i) {
     double* G = next.G.row(i).data();
@@ -275,11 +302,23 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
         }
         kept.fetch_add(m1 - m, std::memory_order_relaxed);
       } else {
-        KernelRow(mesh, e0 + i, e0 + m, e0 + m1, ls, G + m, H + m, kKernels);
+        SeriesRow(table, table.mx[i], table.my[i], i, m, m1, G + m, H + m);
       }
       m = m1;
     }
-    AddKernelPairs(mesh, layout, e0 + i, e0 + i + 1, e0, e1, G, H, stride, blk);
+    const int r = layout.primary[e0 + i] - blk.row0;
+    double rhs = blk.b(r);
+    for (int m = 0; m < n; ++m) {
+      const double Hm = H[m] + (i == m ? 0.5 : 0.0);
+      if (dirichlet[m]) {
+        blk.A(r, col[m]) += -G[m];
+        rhs += -Hm * value[m];
+      } else {
+        blk.A(r, col[m]) += Hm;
+        rhs += G[m] * value[m];
+      }
+    }
+    blk.b(r) = rhs;
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -408,6 +447,8 @@ FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions
     throw InputError("FastStepSolver: gmres_tolerance in (0, 1), gmres_max_iterations >= 1");
   }
   stats_.terms = Terms(fast_);
+  scene_table_ = std::make_unique<ElementTable>();
+  scene_table_->Assign(reuse_.scene(), 0, reuse_.scene().size(), reuse_.log_scale());
   if (reuse_.static_unknowns() > 0) xb_ = reuse_.scene_inverse() * reuse_.static_rhs();
 }
 
@@ -614,11 +655,33 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   if (aug) D(nd - 1, nd - 1) = -1.0;
   Eigen::MatrixXd Bn = Eigen::MatrixXd::Zero(nI, nd), Cn = Eigen::MatrixXd::Zero(nd, nJ);
   Eigen::VectorXd bn = Eigen::VectorXd::Zero(nI);
-  for (const auto& [m0, m1] : C.runs) {
+  {
+    // AddElementPairs(kAngleSeries) both ways on the element tables: the near scene rows over the
+    // robot's columns, and the robot's rows over the near runs (in the runs' order, so that
+    // each row's right-hand side sums in the same order).
+    const ElementTable &robot = self_->table, &scene = *scene_table_;
+    const int n = e1 - e0;
     Block brows{Bn.leftCols(N - nS), bn, 0, nS, C.row_map.data(), nullptr};
-    AddElementPairs(combined_, layout, ls, m0, m1, e0, e1, brows, kKernels);
+    for (const auto& [m0, m1] : C.runs) {
+      ForEachRow(m0, m1, [&](int l) {
+        thread_local std::vector<double> Gr, Hr;
+        Gr.resize(n);
+        Hr.resize(n);
+        SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
+        AddKernelPairs(combined_, layout, l, l + 1, e0, e1, Gr.data(), Hr.data(), n, brows);
+      });
+    }
     Block ccols{Cn.topRows(N - nS), bd.head(N - nS), nS, 0, nullptr, C.col_map.data()};
-    AddElementPairs(combined_, layout, ls, e0, e1, m0, m1, ccols, kKernels);
+    ForEachRow(0, n, [&](int i) {
+      thread_local std::vector<double> Gr, Hr;
+      for (const auto& [m0, m1] : C.runs) {
+        Gr.resize(m1 - m0);
+        Hr.resize(m1 - m0);
+        SeriesRow(scene, robot.mx[i], robot.my[i], -1, m0, m1, Gr.data(), Hr.data());
+        AddKernelPairs(combined_, layout, e0 + i, e0 + i + 1, m0, m1, Gr.data(), Hr.data(), m1 - m0,
+                       ccols);
+      }
+    });
   }
   bd.noalias() += P * C.gamma;
 

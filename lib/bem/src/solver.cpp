@@ -8,6 +8,7 @@
 
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
+#include "element_table.h"
 #include "pair_scatter.h"
 #include "rows.h"
 
@@ -150,6 +151,100 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
                         (self ? 0.0 : eta * std::abs(theta));
     G[m - m0] = -kInv2Pi * prim;
     H[m - m0] = self ? 0.0 : -kInv2Pi * theta;
+  }
+}
+
+void ElementTable::Assign(const Mesh& mesh, int e0, int e1, double log_scale) {
+  const int n = e1 - e0;
+  first = e0;
+  for (std::vector<double>* v : {&ax, &ay, &bx, &by, &mx, &my, &tx, &ty, &len, &len_ls}) {
+    v->resize(n);
+  }
+  chained.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const Element& e = mesh.elements[e0 + k];
+    const Vec2 mid = e.Midpoint(), ab = e.b - e.a;
+    const double L = ab.norm();
+    const Vec2 t = ab / L;  // as KernelRow computes them
+    ax[k] = e.a.x();
+    ay[k] = e.a.y();
+    bx[k] = e.b.x();
+    by[k] = e.b.y();
+    mx[k] = mid.x();
+    my[k] = mid.y();
+    tx[k] = t.x();
+    ty[k] = t.y();
+    len[k] = L;
+    len_ls[k] = L * (log_scale + 1.0);
+    chained[k] = k + 1 < n && mesh.elements[e0 + k + 1].a == e.b;
+  }
+}
+
+// KernelRow's kAngleSeries loop on the table, in three passes so that the compiler can run
+// the second on vectors: the ends' logarithms (a shared end's is the same number whichever
+// element computes it, so element m reads its end b from element m + 1's end a); then every
+// pair with the angle by its series and the end b's logarithm from the next element; then,
+// one by one, the pairs where either does not hold (a near element, an end not chained, the
+// element itself), recomputed as KernelRow does.
+void SeriesRow(const ElementTable& t, double x, double y, int self, int m0, int m1, double* G,
+               double* H) {
+  if (m1 <= m0) return;
+  const int n = m1 - m0;
+  thread_local std::vector<double> lr2;
+  lr2.resize(n + 1);
+  const double* ax = t.ax.data() + m0;
+  const double* ay = t.ay.data() + m0;
+  const double* bx = t.bx.data() + m0;
+  const double* by = t.by.data() + m0;
+  const double* tx = t.tx.data() + m0;
+  const double* ty = t.ty.data() + m0;
+  const double* len = t.len.data() + m0;
+  const double* len_ls = t.len_ls.data() + m0;
+  double* lr = lr2.data();
+  for (int k = 0; k < n; ++k) {
+    const double dx = ax[k] - x, dy = ay[k] - y;
+    lr[k] = std::log(dx * dx + dy * dy);
+  }
+  {
+    const double dx = bx[n - 1] - x, dy = by[n - 1] - y;
+    lr[n] = std::log(dx * dx + dy * dy);
+  }
+  constexpr double kInv2Pi = 0.5 / kPi;
+#pragma omp simd
+  for (int k = 0; k < n; ++k) {
+    const double rax = ax[k] - x, ray = ay[k] - y;
+    const double rbx = bx[k] - x, rby = by[k] - y;
+    const double cr = rax * rby - ray * rbx, dt = rax * rbx + ray * rby;
+    const double q = cr / dt, q2 = q * q;  // SubtendedAngleSeries' series
+    const double p7 = 1.0 / 13 - q2 / 15;
+    const double p5 = 1.0 / 9 - q2 * (1.0 / 11 - q2 * p7);
+    const double theta = q * (1.0 - q2 * (1.0 / 3 - q2 * (1.0 / 5 - q2 * (1.0 / 7 - q2 * p5))));
+    const double relx = x - ax[k], rely = y - ay[k];
+    const double u = relx * tx[k] + rely * ty[k];
+    const double eta = std::abs(tx[k] * rely - ty[k] * relx);
+    const double prim =
+        0.5 * ((len[k] - u) * lr[k + 1] + u * lr[k]) - len_ls[k] + eta * std::abs(theta);
+    G[k] = -kInv2Pi * prim;
+    H[k] = -kInv2Pi * theta;
+  }
+  for (int k = 0; k < n; ++k) {
+    const int m = m0 + k;
+    const double rax = ax[k] - x, ray = ay[k] - y;
+    const double rbx = bx[k] - x, rby = by[k] - y;
+    const double cr = rax * rby - ray * rbx, dt = rax * rbx + ray * rby;
+    const bool series = dt > 0.0 && 8.0 * std::abs(cr) < dt;
+    const bool chained = k + 1 == n || t.chained[m];
+    if (series && chained && m != self) continue;
+    const double lr2_b = k + 1 < n && chained ? lr[k + 1] : std::log(rbx * rbx + rby * rby);
+    const double theta = SubtendedAngleSeries(Vec2(rax, ray), Vec2(rbx, rby));
+    const double relx = x - ax[k], rely = y - ay[k];
+    const double u = relx * tx[k] + rely * ty[k];
+    const double eta = std::abs(tx[k] * rely - ty[k] * relx);
+    const bool is_self = m == self;
+    const double prim = 0.5 * ((len[k] - u) * lr2_b + u * lr[k]) - len_ls[k] +
+                        (is_self ? 0.0 : eta * std::abs(theta));
+    G[k] = -kInv2Pi * prim;
+    H[k] = is_self ? 0.0 : -kInv2Pi * theta;
   }
 }
 

@@ -79,8 +79,9 @@ struct FastStepStats {
   long kept_pairs = 0;    ///< of those, kernel values kept from the last step (rigid pieces)
 };
 
-struct StepRecord;   // what a step keeps for the next ones (fast_step.cpp)
-struct SelfKernels;  // the robot's own kernel values at the last step (fast_step.cpp)
+struct StepRecord;    // what a step keeps for the next ones (fast_step.cpp)
+struct SelfKernels;   // the robot's own kernel values at the last step (fast_step.cpp)
+struct ElementTable;  // a mesh's elements as arrays (src/element_table.h)
 
 class FastStepSolver {
  public:
@@ -112,10 +113,11 @@ class FastStepSolver {
   std::map<std::pair<long, long>, std::unique_ptr<Centre>> centres_;
   // The combined layout's global rows the centres were built for (constant row and gauge).
   int global_key_ = -1;
-  std::unique_ptr<StepRecord> factors_;   // the last step whose system was factored
-  std::unique_ptr<StepRecord> previous_;  // the last step, when solved by GMRES since
-  bool refactor_ = false;                 // the last GMRES took more than refactor_after
-  std::unique_ptr<SelfKernels> self_;     // the last step's robot self block, before scatter
+  std::unique_ptr<StepRecord> factors_;        // the last step whose system was factored
+  std::unique_ptr<StepRecord> previous_;       // the last step, when solved by GMRES since
+  bool refactor_ = false;                      // the last GMRES took more than refactor_after
+  std::unique_ptr<SelfKernels> self_;          // the last step's robot self block, before scatter
+  std::unique_ptr<ElementTable> scene_table_;  // the scene's elements, for the near pairs
 };
 
 }  // namespace efish::bem
