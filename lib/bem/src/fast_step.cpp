@@ -147,6 +147,15 @@ int Terms(const FastStepOptions& o) {
 struct FastStepSolver::Centre {
   Vec2 c;
   std::vector<std::pair<int, int>> runs;  // near scene elements, as index ranges
+  // Per near element, in the runs' order: its row in Bn (or -1), and how a robot row's pair
+  // with it enters Cn and the right-hand side (ScatterPair's rule, its columns through col_map).
+  struct NearColumns {
+    enum Kind { kDirichlet, kNeumann, kFloating, kTransmission } kind;
+    int a = -1, b = -1;  // the columns of -G or H (primary), and of the second unknown
+    double value = 0.0;
+  };
+  std::vector<int> near_rows;
+  std::vector<NearColumns> near_cols;
   int near = 0;
   std::vector<int> I, J;              // near rows (primary rows), near columns (all they touch)
   std::vector<int> row_map, col_map;  // static index -> position in I / J, else -1
@@ -497,6 +506,31 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
     touch(layout.transmission[m]);
     touch(layout.floating[scene.elements[m].boundary]);
   }
+  auto mapped = [&](int col) { return col >= 0 && col < nS ? C.col_map[col] : -1; };
+  for (const auto& [m0, m1] : C.runs) {
+    for (int m = m0; m < m1; ++m) {
+      const Element& e = scene.elements[m];
+      const int row = layout.primary[m];
+      C.near_rows.push_back(row < nS ? C.row_map[row] : -1);
+      Centre::NearColumns nc;
+      nc.a = mapped(layout.primary[m]);
+      nc.value = e.bc.value;
+      switch (scene.boundaries[e.boundary].kind) {
+        case BoundaryKind::kMixed:
+          nc.kind = e.bc.type == Bc::kDirichlet ? nc.kDirichlet : nc.kNeumann;
+          break;
+        case BoundaryKind::kFloating:
+          nc.kind = nc.kFloating;
+          nc.b = mapped(layout.floating[e.boundary]);
+          break;
+        case BoundaryKind::kTransmission:
+          nc.kind = nc.kTransmission;
+          nc.b = mapped(layout.transmission[m]);
+          break;
+      }
+      C.near_cols.push_back(nc);
+    }
+  }
 
   // The global rows and columns (the combined constant, the augmentation) on top of the bases.
   const int c = layout.constant;
@@ -656,31 +690,75 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   Eigen::MatrixXd Bn = Eigen::MatrixXd::Zero(nI, nd), Cn = Eigen::MatrixXd::Zero(nd, nJ);
   Eigen::VectorXd bn = Eigen::VectorXd::Zero(nI);
   {
-    // AddElementPairs(kAngleSeries) both ways on the element tables: the near scene rows over the
-    // robot's columns, and the robot's rows over the near runs (in the runs' order, so that
-    // each row's right-hand side sums in the same order).
+    // AddElementPairs(kAngleSeries) both ways on the element tables, scattered as ScatterRow
+    // would (no pair here is an element with itself, so no jump; no robot element shares a
+    // boundary with a scene element, so no inside rows): the near scene rows over the robot's
+    // columns, and the robot's rows over the near elements in the runs' order (each row's
+    // right-hand side sums in the same order).
     const ElementTable &robot = self_->table, &scene = *scene_table_;
+    const SelfKernels& rc = *self_;  // the robot's columns and data
     const int n = e1 - e0;
-    Block brows{Bn.leftCols(N - nS), bn, 0, nS, C.row_map.data(), nullptr};
-    for (const auto& [m0, m1] : C.runs) {
-      ForEachRow(m0, m1, [&](int l) {
-        thread_local std::vector<double> Gr, Hr;
-        Gr.resize(n);
-        Hr.resize(n);
-        SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
-        AddKernelPairs(combined_, layout, l, l + 1, e0, e1, Gr.data(), Hr.data(), n, brows);
-      });
-    }
-    Block ccols{Cn.topRows(N - nS), bd.head(N - nS), nS, 0, nullptr, C.col_map.data()};
+    std::vector<int> near_elements;
+    near_elements.reserve(C.near);
+    for (const auto& [m0, m1] : C.runs)
+      for (int m = m0; m < m1; ++m) near_elements.push_back(m);
+    ForEachRow(0, C.near, [&](int k) {
+      const int r = C.near_rows[k];
+      if (r < 0) return;
+      thread_local std::vector<double> Gr, Hr;
+      Gr.resize(n);
+      Hr.resize(n);
+      const int l = near_elements[k];
+      SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
+      double rhs = bn(r);
+      for (int m = 0; m < n; ++m) {
+        const double Hm = Hr[m] + 0.0;
+        if (rc.dirichlet[m]) {
+          Bn(r, rc.col[m]) += -Gr[m];
+          rhs += -Hm * rc.value[m];
+        } else {
+          Bn(r, rc.col[m]) += Hm;
+          rhs += Gr[m] * rc.value[m];
+        }
+      }
+      bn(r) = rhs;
+    });
     ForEachRow(0, n, [&](int i) {
       thread_local std::vector<double> Gr, Hr;
-      for (const auto& [m0, m1] : C.runs) {
-        Gr.resize(m1 - m0);
-        Hr.resize(m1 - m0);
-        SeriesRow(scene, robot.mx[i], robot.my[i], -1, m0, m1, Gr.data(), Hr.data());
-        AddKernelPairs(combined_, layout, e0 + i, e0 + i + 1, m0, m1, Gr.data(), Hr.data(), m1 - m0,
-                       ccols);
+      Gr.resize(C.near);
+      Hr.resize(C.near);
+      for (int k = 0; const auto& [m0, m1] : C.runs) {
+        SeriesRow(scene, robot.mx[i], robot.my[i], -1, m0, m1, Gr.data() + k, Hr.data() + k);
+        k += m1 - m0;
       }
+      const int r = rc.col[i];  // the robot's rows are its columns (Solve: square layout)
+      double rhs = bd(r);
+      auto add = [&](int col, double v) {
+        if (col >= 0) Cn(r, col) += v;
+      };
+      for (int k = 0; k < C.near; ++k) {
+        const Centre::NearColumns& nc = C.near_cols[k];
+        const double G = Gr[k], H = Hr[k] + 0.0;
+        switch (nc.kind) {
+          case nc.kDirichlet:
+            add(nc.a, -G);
+            rhs += -H * nc.value;
+            break;
+          case nc.kNeumann:
+            add(nc.a, H);
+            rhs += G * nc.value;
+            break;
+          case nc.kFloating:
+            add(nc.a, -G);
+            add(nc.b, H);
+            break;
+          case nc.kTransmission:
+            add(nc.a, H);
+            add(nc.b, -G);
+            break;
+        }
+      }
+      bd(r) = rhs;
     });
   }
   bd.noalias() += P * C.gamma;
