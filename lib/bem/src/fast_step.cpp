@@ -180,7 +180,7 @@ struct StepRecord {
   int constant = -1;                      // robot-local unknown of C, or -1
   int size = 0;                           // robot-local unknowns (with the augmentation row)
   Eigen::VectorXd y;                      // the step's robot-local solution
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::MatrixXf inverse;  // its system's inverse, in single precision (the preconditioner)
 };
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -376,15 +376,17 @@ StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, in
   return r;
 }
 
-// GMRES for S y = b from the guess y, with right preconditioning (S M^-1 u = r0, y += M^-1 u),
-// modified Gram-Schmidt Arnoldi and Givens rotations. Returns the iterations, or -1 when
-// |b - S y| > tol |b| after max_it of them (the true residual is checked at the end).
+// Flexible GMRES for S y = b from the guess y: right preconditioning with the preconditioned
+// vectors kept (z_k = M^-1 v_k, y += Z c), so that M^-1 need not be the same linear map at
+// every iteration (a single-precision one is not, to its round-off); modified Gram-Schmidt
+// Arnoldi and Givens rotations. Returns the iterations, or -1 when |b - S y| > tol |b| after
+// max_it of them (the true residual is checked at the end).
 template <class Apply, class Precondition>
 int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::VectorXd& b,
           double tol, int max_it, Eigen::VectorXd& y) {
   const int n = static_cast<int>(b.size());
   const double bnorm = b.norm();
-  Eigen::MatrixXd V(n, max_it + 1), H = Eigen::MatrixXd::Zero(max_it + 1, max_it);
+  Eigen::MatrixXd V(n, max_it + 1), Z(n, max_it), H = Eigen::MatrixXd::Zero(max_it + 1, max_it);
   Eigen::VectorXd cs(max_it), sn(max_it), g = Eigen::VectorXd::Zero(max_it + 1);
   Eigen::VectorXd z(n), w(n);
   apply(y, w);
@@ -397,6 +399,7 @@ int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::Vec
   while (k < max_it) {
     z = V.col(k);
     precondition(z);
+    Z.col(k) = z;
     apply(z, w);
     for (int i = 0; i <= k; ++i) {
       H(i, k) = V.col(i).dot(w);
@@ -423,9 +426,7 @@ int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::Vec
   }
   if (k == 0) return -1;
   const Eigen::VectorXd c = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
-  z.noalias() = V.leftCols(k) * c;
-  precondition(z);
-  y += z;
+  y.noalias() += Z.leftCols(k) * c;
   apply(y, w);
   return (b - w).norm() <= tol * bnorm && y.allFinite() ? k : -1;
 }
@@ -797,15 +798,15 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         out.noalias() -= Cn * t2;
       }
     };
-    // M^-1: the factored step's LU on the unknowns it shares with this one, the diagonal on
+    // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
     // the rest (elements new near the joints).
     const std::vector<int> pair = PairUnknowns(*factors_, combined_, e0, nS, layout, keys, nd, aug);
-    Eigen::VectorXd old(factors_->size), sol(factors_->size);
+    Eigen::VectorXf old(factors_->size), sol(factors_->size);
     auto precondition = [&](Eigen::VectorXd& v) {
       old.setZero();
       for (int i = 0; i < nd; ++i)
-        if (pair[i] >= 0) old(pair[i]) = v(i);
-      sol = factors_->lu.solve(old);
+        if (pair[i] >= 0) old(pair[i]) = static_cast<float>(v(i));
+      sol.noalias() = factors_->inverse * old;
       for (int i = 0; i < nd; ++i) {
         v(i) = pair[i] >= 0 ? sol(pair[i]) : D(i, i) != 0.0 ? v(i) / D(i, i) : v(i);
       }
@@ -845,7 +846,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     factors_.reset();
     if (keyed)
       factors_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
-    if (factors_) factors_->lu = std::move(lu);
+    if (factors_) factors_->inverse = lu.inverse().cast<float>();
     previous_.reset();
   } else {
     previous_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
