@@ -136,6 +136,21 @@ void SceneElementLocal(const Element& e, const Vec2& c, double rho, double log_s
   }
 }
 
+// out = A B with B's columns in fixed blocks shared among the assembly team (rows.h), each
+// block a serial product: a centre's products use both cores and give the same bits on any
+// number of threads (the blocks do not depend on it).
+template <class MatA, class MatB>
+void ColumnBlockedProduct(const MatA& A, const MatB& B, Eigen::MatrixXd& out) {
+  constexpr int kBlock = 24;
+  const int cols = static_cast<int>(B.cols());
+  out.resize(A.rows(), cols);
+  ForEachRow(0, (cols + kBlock - 1) / kBlock, [&](int j) {
+    const SerialProducts serial;  // a helper thread's own team is the process's
+    const int c0 = j * kBlock, w = std::min(kBlock, cols - c0);
+    out.middleCols(c0, w).noalias() = A * B.middleCols(c0, w);
+  });
+}
+
 int Terms(const FastStepOptions& o) {
   return std::max(1, static_cast<int>(std::ceil(std::log(o.tolerance) / std::log(o.ratio))) - 1);
 }
@@ -571,12 +586,12 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
   }
 
   // The products through the factored scene.
-  C.V1.noalias() = inv * Phi;
-  C.K.noalias() = Gam * C.V1;
+  ColumnBlockedProduct(inv, Phi, C.V1);
+  ColumnBlockedProduct(Gam, C.V1, C.K);
   C.tb.noalias() = Gam * xb_;
   // A^-1's columns at the near rows are read in place at each step: a centre keeps only the
   // small slices, so that its memory stays ~ n_S x the expansion terms however many are near.
-  C.T1_I.noalias() = Gam * inv(Eigen::all, C.I);
+  ColumnBlockedProduct(Gam, Eigen::MatrixXd(inv(Eigen::all, C.I)), C.T1_I);
   C.inv_JI = inv(C.J, C.I);
   C.V1_J = C.V1(C.J, Eigen::all);
   C.xb_J = xb_(C.J);

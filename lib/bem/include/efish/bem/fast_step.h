@@ -39,8 +39,9 @@ struct FastStepOptions {
   double spacing_m = 0.0;
   /// rho = margin x (the first robot's radius about its box centre) + the grid's half diagonal.
   double margin = 1.15;
-  /// Centres kept; the cache is emptied when it would grow past this.
-  int max_centres = 48;
+  /// Centres kept (each ~ n_S x 2 x terms doubles: 0.8 MB at M ~ 1000); the cache is emptied
+  /// when it would grow past this. The default run visits 67 grid nodes in 60 s.
+  int max_centres = 128;
   /// Reuse an earlier step's factors through GMRES (needs the robot's BodyKeys).
   bool iterative = true;
   /// GMRES stops when |b - S y| <= tolerance |b| (checked on the true residual).
