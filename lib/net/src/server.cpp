@@ -10,16 +10,21 @@ int Server::Run(const std::function<Json(const Json&)>& handle,
                 const std::function<bool()>& ready) {
   auto last = SteadyClock::now();
   bool in_run = false, warned = false, was_ready = false;
+  // "ready" is logged before any reply that could say so: checked again once a request is in,
+  // since the preparation may have ended while the loop waited for it.
+  auto log_ready = [&] {
+    if (!was_ready && ready()) {
+      was_ready = true;
+      Log(name_, "ready");
+    }
+  };
   for (;;) {
     if (const int sig = StopSignal()) {
       Log(name_, std::string("stopping on ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
                      (was_ready || ready() ? "" : " (once the preparation in progress ends)"));
       return 128 + sig;
     }
-    if (!was_ready && ready()) {
-      was_ready = true;
-      Log(name_, "ready");
-    }
+    log_ready();
     auto parts = Receive(sock_, std::chrono::milliseconds(100));
     if (!parts) {
       const double idle = Seconds(SteadyClock::now() - last);
@@ -34,6 +39,7 @@ int Server::Run(const std::function<Json(const Json&)>& handle,
       }
       continue;
     }
+    log_ready();
     last = SteadyClock::now();
     warned = false;
     Json seq = nullptr, reply;
