@@ -12,6 +12,7 @@
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
 #include "element_table.h"
+#include "gemv.h"
 #include "pair_scatter.h"
 #include "rows.h"
 
@@ -798,19 +799,20 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   if (keyed && factors_ && !refactor_) {
     // S y = D y - P (K Mom y + T1_I Bn y) - Cn (V1_J Mom y + inv_JI Bn y), never formed.
     Eigen::VectorXd m(rBg), n1(nI), t1(rCg), t2(nJ);
+    // (gemv.h: Eigen's products, on four-wide vectors where the processor has them)
     auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-      m.noalias() = Mom * v;
-      t1.noalias() = C.K * m;
+      Gemv(Mom, v, 1.0, m, false);
+      Gemv(C.K, m, 1.0, t1, false);
       if (nI > 0) {
-        n1.noalias() = Bn * v;
-        t1.noalias() += C.T1_I * n1;
+        Gemv(Bn, v, 1.0, n1, false);
+        Gemv(C.T1_I, n1, 1.0, t1, true);
       }
-      out.noalias() = D * v;
-      out.noalias() -= P * t1;
+      Gemv(D, v, 1.0, out, false);
+      Gemv(P, t1, -1.0, out, true);
       if (nJ > 0) {
-        t2.noalias() = C.V1_J * m;
-        if (nI > 0) t2.noalias() += C.inv_JI * n1;
-        out.noalias() -= Cn * t2;
+        Gemv(C.V1_J, m, 1.0, t2, false);
+        if (nI > 0) Gemv(C.inv_JI, n1, 1.0, t2, true);
+        Gemv(Cn, t2, -1.0, out, true);
       }
     };
     // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
@@ -821,7 +823,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       old.setZero();
       for (int i = 0; i < nd; ++i)
         if (pair[i] >= 0) old(pair[i]) = static_cast<float>(v(i));
-      sol.noalias() = factors_->inverse * old;
+      Gemv(factors_->inverse, old, 1.0f, sol, false);
       for (int i = 0; i < nd; ++i) {
         v(i) = pair[i] >= 0 ? sol(pair[i]) : D(i, i) != 0.0 ? v(i) / D(i, i) : v(i);
       }
