@@ -172,7 +172,8 @@ TEST(Solver, RejectsBadGeometry) {
 namespace efish::bem {
 namespace {
 
-TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
+// A tank, a circle and a small body: far pairs (d / L ~ 1000), near ones, and three boundaries.
+Mesh KernelTestMesh() {
   Mesh m;
   TaggedPolygon tank{{{-1, -0.7}, {1, -0.7}, {1, 0.7}, {-1, 0.7}}, {0, 0, 0, 0}, {}};
   AddPolygon(
@@ -182,6 +183,11 @@ TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
   TaggedPolygon body{{{-0.2, 0.0}, {0.1, -0.02}, {0.1, 0.02}}, {1, 0, 0}, {}};
   AddPolygon(
       m, body, false, [](int) { return ElementBc{}; }, Meshing{0.004, Grading::kAlgebraic}, "b");
+  return m;
+}
+
+TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
+  const Mesh m = KernelTestMesh();
   std::vector<double> Gf(m.size()), Hf(m.size()), Gr(m.size()), Hr(m.size());
   const double ls = LogScaleOf(m);
   for (KernelPath path : {KernelPath::kFast, KernelPath::kAngleSeries}) {
@@ -212,15 +218,7 @@ TEST(Solver, FastKernelRowsMatchThePerPairClosedForms) {
 // whole mesh, on one boundary, and on ranges that cut a boundary (an end not chained to the
 // next element's) or hold no self pair.
 TEST(Solver, TableRowsGiveTheAngleSeriesKernelRowsBitForBit) {
-  Mesh m;
-  TaggedPolygon tank{{{-1, -0.7}, {1, -0.7}, {1, 0.7}, {-1, 0.7}}, {0, 0, 0, 0}, {}};
-  AddPolygon(
-      m, tank, true, [](int) { return ElementBc{}; }, Meshing{0.05, Grading::kAlgebraic}, "t");
-  AddCircle(
-      m, Vec2(0.3, 0.2), 0.05, 40, false, [](const Vec2&) { return ElementBc{}; }, "c");
-  TaggedPolygon body{{{-0.2, 0.0}, {0.1, -0.02}, {0.1, 0.02}}, {1, 0, 0}, {}};
-  AddPolygon(
-      m, body, false, [](int) { return ElementBc{}; }, Meshing{0.004, Grading::kAlgebraic}, "b");
+  const Mesh m = KernelTestMesh();
   const double ls = LogScaleOf(m);
   const int n = m.size(), c0 = m.boundaries[1].first, c1 = c0 + m.boundaries[1].count;
   ElementTable whole, circle;
