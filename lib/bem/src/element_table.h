@@ -13,14 +13,12 @@
 namespace efish::bem {
 
 struct ElementTable {
-  // Per element k (mesh element first + k): ends, midpoint, unit tangent, length,
+  // Per element k (mesh element e0 + k of Assign): ends, midpoint, unit tangent, length,
   // length * (log_scale + 1), and whether its end b is exactly the next element's end a.
   std::vector<double> ax, ay, bx, by, mx, my, tx, ty, len, len_ls;
   std::vector<char> chained;
-  int first = 0;
 
   void Assign(const Mesh& mesh, int e0, int e1, double log_scale);
-  int size() const { return static_cast<int>(ax.size()); }
 };
 
 /// G and H (without the 1/2 jump) of the table's elements [m0, m1) seen from (x, y); `self` is

@@ -170,6 +170,7 @@ struct FastStepSolver::Centre {
     int a = -1, b = -1;  // the columns of -G or H (primary), and of the second unknown
     double value = 0.0;
   };
+  std::vector<int> near_elements;  // the near elements themselves
   std::vector<int> near_rows;
   std::vector<NearColumns> near_cols;
   int near = 0;
@@ -271,6 +272,27 @@ std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const 
                            });
 }
 
+// One row's pairs with the robot's elements (kernel values G, H without the jump; `self`: the
+// robot element whose row it is, or -1) into the row's entries of the robot's columns, as
+// ScatterRow puts them for a mixed boundary: -G or H + jump in the column, the datum's term
+// added to `rhs` in column order. Returns the row's right-hand side.
+template <class Row>
+double ScatterOnRobotColumns(const SelfKernels& rc, const double* G, const double* H, int self,
+                             Row&& row, double rhs) {
+  const int n = static_cast<int>(rc.col.size());
+  for (int m = 0; m < n; ++m) {
+    const double Hm = H[m] + (m == self ? 0.5 : 0.0);
+    if (rc.dirichlet[m]) {
+      row(rc.col[m]) += -G[m];
+      rhs += -Hm * rc.value[m];
+    } else {
+      row(rc.col[m]) += Hm;
+      rhs += G[m] * rc.value[m];
+    }
+  }
+  return rhs;
+}
+
 // The robot's own block [e0, e1)^2 into `blk`: a pair of elements that are both the last
 // step's elements moved rigidly with one part keeps the last step's kernel values; the others
 // are computed (SeriesRow on the runs of columns between kept ones, which gives the values a
@@ -307,9 +329,6 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       throw InternalError("FastStepSolver: a robot element outside the robot's block");
     }
   }
-  const int* col = self.col.data();
-  const char* dirichlet = self.dirichlet.data();
-  const double* value = self.value.data();
   std::atomic<long> kept{0};
   ForEachRow(0, n, [&](int i) {
     double* G = next.G.row(i).data();
@@ -332,18 +351,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       m = m1;
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    double rhs = blk.b(r);
-    for (int m = 0; m < n; ++m) {
-      const double Hm = H[m] + (i == m ? 0.5 : 0.0);
-      if (dirichlet[m]) {
-        blk.A(r, col[m]) += -G[m];
-        rhs += -Hm * value[m];
-      } else {
-        blk.A(r, col[m]) += Hm;
-        rhs += G[m] * value[m];
-      }
-    }
-    blk.b(r) = rhs;
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.row(r), blk.b(r));
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -528,6 +536,7 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
     for (int m = m0; m < m1; ++m) {
       const Element& e = scene.elements[m];
       const int row = layout.primary[m];
+      C.near_elements.push_back(m);
       C.near_rows.push_back(row < nS ? C.row_map[row] : -1);
       Centre::NearColumns nc;
       nc.a = mapped(layout.primary[m]);
@@ -715,30 +724,15 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     const ElementTable &robot = self_->table, &scene = *scene_table_;
     const SelfKernels& rc = *self_;  // the robot's columns and data
     const int n = e1 - e0;
-    std::vector<int> near_elements;
-    near_elements.reserve(C.near);
-    for (const auto& [m0, m1] : C.runs)
-      for (int m = m0; m < m1; ++m) near_elements.push_back(m);
     ForEachRow(0, C.near, [&](int k) {
       const int r = C.near_rows[k];
       if (r < 0) return;
       thread_local std::vector<double> Gr, Hr;
       Gr.resize(n);
       Hr.resize(n);
-      const int l = near_elements[k];
+      const int l = C.near_elements[k];
       SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
-      double rhs = bn(r);
-      for (int m = 0; m < n; ++m) {
-        const double Hm = Hr[m] + 0.0;
-        if (rc.dirichlet[m]) {
-          Bn(r, rc.col[m]) += -Gr[m];
-          rhs += -Hm * rc.value[m];
-        } else {
-          Bn(r, rc.col[m]) += Hm;
-          rhs += Gr[m] * rc.value[m];
-        }
-      }
-      bn(r) = rhs;
+      bn(r) = ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, Bn.row(r), bn(r));
     });
     ForEachRow(0, n, [&](int i) {
       thread_local std::vector<double> Gr, Hr;
@@ -799,7 +793,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   if (keyed && factors_ && !refactor_) {
     // S y = D y - P (K Mom y + T1_I Bn y) - Cn (V1_J Mom y + inv_JI Bn y), never formed.
     Eigen::VectorXd m(rBg), n1(nI), t1(rCg), t2(nJ);
-    // (gemv.h: Eigen's products, on four-wide vectors where the processor has them)
+    // The products by Gemv (gemv.h), not Eigen: four-wide vectors where the processor has them.
     auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
       Gemv(Mom, v, 1.0, m, false);
       Gemv(C.K, m, 1.0, t1, false);

@@ -156,7 +156,6 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
 
 void ElementTable::Assign(const Mesh& mesh, int e0, int e1, double log_scale) {
   const int n = e1 - e0;
-  first = e0;
   for (std::vector<double>* v : {&ax, &ay, &bx, &by, &mx, &my, &tx, &ty, &len, &len_ls}) {
     v->resize(n);
   }
