@@ -166,6 +166,50 @@ TEST(Solver, RejectsBadGeometry) {
   EXPECT_THROW(ValidateMesh(open), InputError);
 }
 
+// Meshing::size_of_tag: a segment of a coarse tag is cut at its size between the graded zones at
+// its singular ends, which stay as element_size cuts them; a size <= 0 is element_size's.
+TEST(Mesh, ATagOfItsOwnSizeIsCoarseOnlyBetweenItsGradedZones) {
+  // A 0.2 m x 0.1 m box: tag 1 on the bottom side, tag 0 elsewhere.
+  const TaggedPolygon box{{{0, 0}, {0.2, 0}, {0.2, 0.1}, {0, 0.1}}, {1, 0, 0, 0}, {}};
+  Meshing fine{0.004, Grading::kAlgebraic};
+  fine.graded_zone = 0.012;
+  Meshing coarse = fine;
+  coarse.size_of_tag = [](int tag) { return tag == 0 ? 0.01 : 0.0; };
+  Mesh a, b;
+  AddPolygon(
+      a, box, true, [](int) { return ElementBc{}; }, fine, "a");
+  AddPolygon(
+      b, box, true, [](int) { return ElementBc{}; }, coarse, "b");
+  // Elements of the bottom side (tag 1, y = 0) and of the graded zones (within 12 mm of a
+  // corner) are the same; the rest of tag 0 is cut at 10 mm.
+  auto graded_or_bottom = [](const Element& e) {
+    const Vec2 m = e.Midpoint();
+    const bool corner = (m.x() < 0.012 || m.x() > 0.188) && (m.y() < 0.012 || m.y() > 0.088);
+    return m.y() == 0.0 || corner;
+  };
+  std::vector<Element> ka, kb;
+  for (const Element& e : a.elements)
+    if (graded_or_bottom(e)) ka.push_back(e);
+  for (const Element& e : b.elements)
+    if (graded_or_bottom(e)) kb.push_back(e);
+  ASSERT_EQ(ka.size(), kb.size());
+  for (std::size_t i = 0; i < ka.size(); ++i) {
+    EXPECT_EQ(ka[i].a, kb[i].a) << i;
+    EXPECT_EQ(ka[i].b, kb[i].b) << i;
+  }
+  double longest = 0.0;
+  for (const Element& e : b.elements) longest = std::max(longest, e.Length());
+  EXPECT_GT(longest, 0.008);  // the middle of the top side: (0.2 - 0.024) / 18
+  EXPECT_LE(longest, 0.01 + 1e-12);
+  EXPECT_LT(b.size(), a.size());
+  coarse.size_of_tag = [](int) { return 0.0; };  // no size of its own: the same mesh
+  Mesh c;
+  AddPolygon(
+      c, box, true, [](int) { return ElementBc{}; }, coarse, "c");
+  ASSERT_EQ(c.size(), a.size());
+  for (int i = 0; i < a.size(); ++i) EXPECT_EQ(c.elements[i].a, a.elements[i].a) << i;
+}
+
 }  // namespace
 }  // namespace efish::bem
 

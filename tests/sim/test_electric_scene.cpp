@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "efish/bem/solver.h"
@@ -65,6 +66,60 @@ TEST(RobotOutline, ElectrodesHaveTheirSizeAndPlace) {
   const TaggedPolygon fine = RobotOutline(g, Pose2{}, {0.0, 0.0});
   const double area = 0.04 * (0.310 - 0.020) + 0.5 * kPi * 0.02 * 0.02 + 0.004 * 0.080;
   EXPECT_NEAR(SignedArea(fine.vertices), area, 1e-7);
+}
+
+// A coarser skin (electric.robot_skin_element_size_m) coarsens only the skin between the graded
+// zones: the electrodes and the elements within the graded zones at their edges are those of
+// the uniform mesh, element for element, and the skin between them is cut at the coarser size.
+TEST(RobotMesh, ACoarserSkinKeepsTheElectrodesAndTheGradedZones) {
+  RobotGeometry g;
+  const Pose2 nose{Vec2(0.1, -0.2), 0.7};
+  const std::array<double, 2> q = {DegToRad(20.0), DegToRad(-15.0)};
+  const ElectricMeshing uniform = DefaultMeshing();
+  ElectricMeshing coarse = uniform;
+  coarse.robot_skin_element_m = 0.008;
+  const bem::Mesh a = BuildRobotMesh(g, nose, q, uniform), b = BuildRobotMesh(g, nose, q, coarse);
+  EXPECT_NO_THROW(bem::ValidateMesh(b));
+  // The electrodes' edges; the graded zones reach 3 x 4 mm from them.
+  std::vector<Vec2> edges;
+  for (int i = 0; i < a.size(); ++i) {
+    const bem::Element &e = a.elements[i], &next = a.elements[(i + 1) % a.size()];
+    if (e.bc.electrode != next.bc.electrode) edges.push_back(e.b);
+  }
+  ASSERT_EQ(edges.size(), 10u);
+  auto fine_part = [&](const bem::Mesh& m) {  // the electrodes and the elements at their edges
+    std::vector<std::pair<Vec2, Vec2>> out;
+    for (const bem::Element& e : m.elements) {
+      double d = 1.0;
+      for (const Vec2& p : edges) d = std::min({d, (e.a - p).norm(), (e.b - p).norm()});
+      if (e.bc.type == bem::Bc::kDirichlet || d < 0.0119) out.emplace_back(e.a, e.b);
+    }
+    return out;
+  };
+  const auto fa = fine_part(a), fb = fine_part(b);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    EXPECT_EQ((fa[i].first - fb[i].first).norm(), 0.0) << i;
+    EXPECT_EQ((fa[i].second - fb[i].second).norm(), 0.0) << i;
+  }
+  double longest = 0.0, total_a = 0.0, total_b = 0.0;
+  for (const bem::Element& e : a.elements) total_a += e.Length();
+  for (const bem::Element& e : b.elements) {
+    longest = std::max(longest, e.Length());
+    total_b += e.Length();
+  }
+  EXPECT_NEAR(total_b, total_a, 1e-12);  // the same outline
+  EXPECT_LE(longest, 0.008 + 1e-12);
+  EXPECT_GT(longest, 0.006);             // the skin is coarser...
+  EXPECT_LT(b.size(), 0.85 * a.size());  // ...with fewer elements
+  EXPECT_EQ(b.ElectrodeCount(), a.ElectrodeCount());
+  coarse.robot_skin_element_m = uniform.robot_element_m;  // the same size: the same mesh
+  const bem::Mesh c = BuildRobotMesh(g, nose, q, coarse);
+  ASSERT_EQ(c.size(), a.size());
+  for (int i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(c.elements[i].a, a.elements[i].a);
+    EXPECT_EQ(c.elements[i].b, a.elements[i].b);
+  }
 }
 
 double Largest(const std::vector<double>& I) {

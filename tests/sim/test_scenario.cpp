@@ -390,6 +390,17 @@ TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
   EXPECT_NE(ErrorOf(base, {"electric.robot_element_size_m=1e-7"})
                 .find("electric.robot_element_size_m: the electric mesh would have"),
             std::string::npos);
+  // A skin of its own size is most of the robot: the estimate and the key are the skin's.
+  EXPECT_NE(ErrorOf(base, {"electric.robot_element_size_m=1e-7",
+                           "electric.robot_skin_element_size_m=1e-7"})
+                .find("electric.robot_skin_element_size_m: the electric mesh would have"),
+            std::string::npos);
+  // The electrodes and the nose stay at robot_element_size_m: a fine one is still counted.
+  EXPECT_NE(ErrorOf(base, {"electric.robot_element_size_m=1e-7",
+                           "electric.robot_skin_element_size_m=0.004"})
+                .find("electric.robot_element_size_m: the electric mesh would have"),
+            std::string::npos);
+  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.robot_skin_element_size_m=0.008"}));
   EXPECT_NE(ErrorOf(base, {"electric.model=3d", "electric.mesh_3d.tank_element_size_m=1e-4"})
                 .find("electric.mesh_3d.tank_element_size_m: the electric mesh would have"),
             std::string::npos);

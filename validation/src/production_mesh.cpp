@@ -78,22 +78,39 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
   for (std::size_t k = 0; k < study.scales.size(); ++k) {
     if (study.scales[k] == 1.0) default_level = k;
   }
+  // I1..I3 with the object, dI/I of e1..e3, and the element count, at one pose and meshing.
+  struct Solved {
+    int elements = 0;
+    std::array<double, 3> current{}, change{};
+  };
+  auto solve = [&](const Pose2& nose, const ElectricMeshing& meshing) {
+    Bem2dModel::Options o;
+    o.meshing = meshing;
+    o.method = Bem2dModel::Method::kDense;
+    Bem2dModel obj(with, RobotGeometry{}, o), free(without, RobotGeometry{}, o);
+    const RobotPose at{nose, {0.0, 0.0}};
+    obj.Check(at);
+    const ElectricSolution a = obj.Solve(at), b = free.Solve(at);
+    Solved out;
+    out.elements = a.elements;
+    for (int e = 0; e < 3; ++e) {
+      out.current[e] = a.currents_A[e];
+      out.change[e] = a.currents_A[e] / b.currents_A[e] - 1.0;
+    }
+    return out;
+  };
   for (const Where& w : where) {
     ProductionPose pose;
     pose.name = w.name;
     for (double s : study.scales) {
-      Bem2dModel::Options o;
-      o.meshing.scene_element_m = study.defaults.scene_element_m * s;
-      o.meshing.robot_element_m = study.defaults.robot_element_m * s;
-      o.method = Bem2dModel::Method::kDense;
-      Bem2dModel obj(with, RobotGeometry{}, o), free(without, RobotGeometry{}, o);
-      const RobotPose at{w.nose, {0.0, 0.0}};
-      obj.Check(at);
-      const ElectricSolution a = obj.Solve(at), b = free.Solve(at);
-      pose.elements.push_back(a.elements);
+      ElectricMeshing m;
+      m.scene_element_m = study.defaults.scene_element_m * s;
+      m.robot_element_m = study.defaults.robot_element_m * s;
+      const Solved got = solve(w.nose, m);
+      pose.elements.push_back(got.elements);
       for (int e = 0; e < 3; ++e) {
-        pose.current[e].values.push_back(a.currents_A[e]);
-        pose.change[e].values.push_back(a.currents_A[e] / b.currents_A[e] - 1.0);
+        pose.current[e].values.push_back(got.current[e]);
+        pose.change[e].values.push_back(got.change[e]);
       }
     }
     for (int e = 0; e < 3; ++e) {
@@ -101,6 +118,28 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
       Extrapolate(pose.change[e], default_level);
     }
     study.poses.push_back(pose);
+  }
+  if (!quick) {
+    for (double factor : {1.5, 2.0, 3.0}) {
+      SkinVariant v;
+      ElectricMeshing m;
+      m.scene_element_m = study.defaults.scene_element_m;
+      m.robot_element_m = study.defaults.robot_element_m;
+      m.robot_skin_element_m = v.skin_m = factor * study.defaults.robot_element_m;
+      for (std::size_t k = 0; k < where.size(); ++k) {
+        const Solved got = solve(where[k].nose, m);
+        const ProductionPose& ref = study.poses[k];
+        v.elements.push_back(got.elements);
+        std::array<double, 3> current{}, change{};
+        for (int e = 0; e < 3; ++e) {
+          current[e] = std::abs(got.current[e] / ref.current[e].limit - 1.0);
+          change[e] = std::abs(got.change[e] - ref.change[e].limit);
+        }
+        v.current.push_back(current);
+        v.change.push_back(change);
+      }
+      study.skins.push_back(v);
+    }
   }
   return study;
 }
@@ -138,10 +177,18 @@ nlohmann::json ToJson(const ProductionMeshStudy& study) {
     }
     poses.push_back(j);
   }
+  nlohmann::json skins = nlohmann::json::array();
+  for (const SkinVariant& v : study.skins) {
+    skins.push_back({{"robot_skin_element_m", v.skin_m},
+                     {"elements", v.elements},
+                     {"current_relative_error", v.current},
+                     {"relative_change_error", v.change}});
+  }
   nlohmann::json out{{"scene_element_m", study.defaults.scene_element_m},
                      {"robot_element_m", study.defaults.robot_element_m},
                      {"scales", study.scales},
-                     {"poses", poses}};
+                     {"poses", poses},
+                     {"skins", skins}};
   const nlohmann::json verdicts = VerdictsJson(Verdicts(study));
   out["verdicts"] = verdicts["verdicts"];
   out["pass"] = verdicts["pass"];
@@ -179,6 +226,36 @@ std::string ToMarkdown(const ProductionMeshStudy& study) {
       os << " " << (std::isnan(q.order) ? "-" : Sci(q.order, "%.2f")) << " | "
          << Sci(100 * q.limit, "%.4f") << " | " << Sci(100 * q.error_at_default, "%.1e")
          << " points |\n";
+    }
+  }
+  if (!study.skins.empty()) {
+    os << "\n### A coarser skin (`electric.robot_skin_element_size_m`)\n\n"
+       << "The default sizes with the robot's skin coarser between the graded zones at its "
+       << "electrodes' edges and corners, against the extrapolated values above (the first row: "
+       << "the defaults). Errors of I1..I3 relative, of dI/I in points; per pose.\n\n"
+       << "| skin [mm] | pose | elements | I1 | I2 | I3 | dI1/I1 | dI2/I2 | dI3/I3 |\n"
+       << "|---|---|---|---|---|---|---|---|---|\n";
+    std::size_t default_level = 0;
+    for (std::size_t k = 0; k < study.scales.size(); ++k)
+      if (study.scales[k] == 1.0) default_level = k;
+    for (std::size_t k = 0; k < study.poses.size(); ++k) {
+      const ProductionPose& p = study.poses[k];
+      os << "| " << study.defaults.robot_element_m * 1e3 << " | " << k + 1 << " | "
+         << p.elements[default_level] << " |";
+      for (int e = 0; e < 3; ++e)
+        os << " " << Sci(p.current[e].error_at_default / std::abs(p.current[e].limit), "%.1e")
+           << " |";
+      for (int e = 0; e < 3; ++e)
+        os << " " << Sci(100 * p.change[e].error_at_default, "%.1e") << " |";
+      os << "\n";
+    }
+    for (const SkinVariant& v : study.skins) {
+      for (std::size_t k = 0; k < v.elements.size(); ++k) {
+        os << "| " << v.skin_m * 1e3 << " | " << k + 1 << " | " << v.elements[k] << " |";
+        for (int e = 0; e < 3; ++e) os << " " << Sci(v.current[k][e], "%.1e") << " |";
+        for (int e = 0; e < 3; ++e) os << " " << Sci(100 * v.change[k][e], "%.1e") << " |";
+        os << "\n";
+      }
     }
   }
   os << VerdictsMarkdown(Verdicts(study));

@@ -39,10 +39,13 @@ std::vector<Vec2> Mesh::BoundaryVertices(int i) const {
 
 namespace {
 
-// Cuts [0, len] into pieces of about h, graded toward each end flagged singular. Returns the
-// interior break points as fractions of len, ascending.
-std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, const Meshing& m) {
-  const double h = m.element_size;
+// Cuts [0, len] into pieces of about h (uniform_size when positive, else m.element_size), graded
+// toward each end flagged singular; graded zones, and a graded segment too short for a uniform
+// middle, are cut at m.element_size. Returns the interior break points as fractions of len,
+// ascending.
+std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, const Meshing& m,
+                               double uniform_size = 0.0) {
+  const double h = uniform_size > 0.0 ? uniform_size : m.element_size;
   std::vector<double> breaks;
   const bool graded = grade_start || grade_end;
   if (m.grading == Grading::kAlgebraic && graded && m.graded_zone > 0.0) {
@@ -74,7 +77,7 @@ std::vector<double> CutSegment(double len, bool grade_start, bool grade_end, con
     // u uniform on [0, 1]; x = g(u), g = u^beta from a graded end (mirrored for the other end;
     // both ends: each half maps from its end). The largest element is ~ beta * len / n.
     const double beta = std::max(1.0, m.beta);
-    const int n = std::max(2, static_cast<int>(std::ceil(beta * len / h - 1e-9)));
+    const int n = std::max(2, static_cast<int>(std::ceil(beta * len / m.element_size - 1e-9)));
     auto g = [&](double u) {
       if (grade_start && grade_end) {
         return u < 0.5 ? 0.5 * std::pow(2 * u, beta) : 1.0 - 0.5 * std::pow(2 * (1 - u), beta);
@@ -148,7 +151,8 @@ int AddPolygon(Mesh& mesh, const TaggedPolygon& polygon_in, bool water_inside, c
     const bool corner_end = flagged ? polygon.corners[(i + 1) % n] : t.dot(t_next) < cos_corner;
     const bool grade_start = prev_tag != tag || corner_start;
     const bool grade_end = next_tag != tag || corner_end;
-    const auto breaks = CutSegment(len, grade_start, grade_end, meshing);
+    const auto breaks = CutSegment(len, grade_start, grade_end, meshing,
+                                   meshing.size_of_tag ? meshing.size_of_tag(tag) : 0.0);
     const ElementBc ebc = bc(tag);
     Vec2 start = a;
     for (std::size_t k = 0; k <= breaks.size(); ++k) {

@@ -90,6 +90,10 @@ bem::Mesh BuildRobotMesh(const RobotGeometry& g, const Pose2& nose,
   m.element_size = meshing.robot_element_m;
   m.grading = bem::Grading::kAlgebraic;
   m.graded_zone = 3.0 * meshing.robot_element_m;
+  if (meshing.robot_skin_element_m) {
+    const double skin = *meshing.robot_skin_element_m, fine = meshing.robot_element_m;
+    m.size_of_tag = [skin, fine](int tag) { return tag == kSkinTag ? skin : fine; };
+  }
   bem::Mesh mesh;
   bem::AddPolygon(
       mesh, outline, false,

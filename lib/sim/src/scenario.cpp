@@ -193,8 +193,16 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
       electrodes.elements += CircleChords(e.radius_m, m.ElectrodeElement());
     scene_parts = {walls, objects, electrodes};
     robot.key = "electric.robot_element_size_m";
-    if (s.robot.present)
+    if (s.robot.present && !m.robot_skin_element_m) {
       robot.elements = (2 * g.length_m + kPi * g.width_m / 2) / m.robot_element_m;
+    } else if (s.robot.present) {
+      // The electrodes and the nose arc at robot_element_size_m, the sides at the skin's size.
+      double fine = kPi * g.width_m / 2;
+      for (const ElectrodeSpec& e : g.electrodes) fine += e.size_m;
+      const double coarse = 2 * g.length_m / *m.robot_skin_element_m;
+      robot.elements = fine / m.robot_element_m + coarse;
+      if (coarse > fine / m.robot_element_m) robot.key = "electric.robot_skin_element_size_m";
+    }
   } else {
     const Mesh3dOptions& m = s.electric.mesh_3d;
     auto triangles = [](double area, double h) { return area / (std::sqrt(3.0) / 4 * h * h); };

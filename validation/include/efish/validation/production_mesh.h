@@ -31,13 +31,23 @@ struct ProductionPose {
   std::array<Extrapolated, 3> change;   ///< dI/I of I1..I3
 };
 
+/// The default sizes with a coarser robot skin (electric.robot_skin_element_size_m), against the
+/// same extrapolated values: what the skin's size costs in accuracy (reported, not judged).
+struct SkinVariant {
+  double skin_m = 0.0;
+  std::vector<int> elements;                   ///< per pose, with the object
+  std::vector<std::array<double, 3>> current;  ///< per pose: |I - limit| / |limit| of I1..I3
+  std::vector<std::array<double, 3>> change;   ///< per pose: |dI/I - limit| of e1..e3
+};
+
 struct ProductionMeshStudy {
   ElectricMeshing defaults;    ///< the scenario's default element sizes
   std::vector<double> scales;  ///< element sizes / the defaults, coarse to fine (1 is the default)
   std::vector<ProductionPose> poses;
+  std::vector<SkinVariant> skins;  ///< skin 1.5, 2 and 3 times robot_element_m (not in quick)
 };
 
-/// Scales {2, 1, 1/2, 1/4} of `defaults` (quick: {1, 1/2, 1/4}); dense solves.
+/// Scales {2, 1, 1/2, 1/4} of `defaults` (quick: {1, 1/2, 1/4}, no skin variants); dense solves.
 ProductionMeshStudy RunProductionMeshStudy(bool quick = false,
                                            const ElectricMeshing& defaults = {});
 

@@ -90,6 +90,10 @@ struct Meshing {
   /// zone that shrinks with h would only give O(h) at corners).
   double graded_zone = 0.0;
   double corner_angle_deg = 1.0;
+  /// Optional: the size of a segment's elements by its tag, outside its graded zones (unset, or
+  /// a size <= 0: element_size). The graded zones are cut at element_size as before, so a
+  /// coarser tag keeps the fine grading at its singular ends and is coarse only between them.
+  std::function<double(int tag)> size_of_tag = nullptr;
 };
 
 /// Appends a closed polygon as a boundary. `water_inside` = this is the tank. The polygon may be

@@ -27,9 +27,13 @@ struct ElectricMeshing {
   ElectricMeshing(double scene, double robot) : scene_element_m(scene), robot_element_m(robot) {}
 
   double scene_element_m = 0.01;   ///< tank walls (and objects, electrodes unless set below)
-  double robot_element_m = 0.004;  ///< robot skin (electrodes graded at their edges)
+  double robot_element_m = 0.004;  ///< robot electrodes and skin (graded at electrode edges)
   std::optional<double> object_element_m;     ///< objects; unset: scene_element_m
   std::optional<double> electrode_element_m;  ///< free-standing electrodes; unset: scene_element_m
+  /// The robot's insulating skin between the graded zones at its electrodes' edges and corners
+  /// (those, the electrodes and the nose and joint arcs stay at robot_element_m); unset:
+  /// robot_element_m.
+  std::optional<double> robot_skin_element_m;
 
   double ObjectElement() const { return object_element_m.value_or(scene_element_m); }
   double ElectrodeElement() const { return electrode_element_m.value_or(scene_element_m); }
@@ -41,6 +45,7 @@ struct ElectricMeshing {
     v("robot_element_size_m", robot_element_m, schema::Positive());
     v("object_element_size_m", object_element_m, schema::Positive());
     v("electrode_element_size_m", electrode_element_m, schema::Positive());
+    v("robot_skin_element_size_m", robot_skin_element_m, schema::Positive());
   }
 };
 
