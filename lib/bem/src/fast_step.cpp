@@ -218,6 +218,7 @@ struct SelfKernels {
   std::vector<int> col;
   std::vector<char> dirichlet;
   std::vector<double> value;
+  std::vector<int> kept_part;  // AddRobotSelf's, per element
 };
 
 namespace {
@@ -329,12 +330,21 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       throw InternalError("FastStepSolver: a robot element outside the robot's block");
     }
   }
+  // Per element, its part when it is one of the last step's moved rigidly, else a value no part
+  // has: a pair is kept when both are and the parts agree.
+  constexpr int kNotKept = std::numeric_limits<int>::min();
+  self.kept_part.assign(n, kNotKept);
+  if (keep)
+    for (int m = 0; m < n; ++m)
+      if (exact[m] >= 0) self.kept_part[m] = keys[m].part;
+  const int* kept_part = self.kept_part.data();
   std::atomic<long> kept{0};
   ForEachRow(0, n, [&](int i) {
     double* G = next.G.row(i).data();
     double* H = next.H.row(i).data();
     const int oi = keep ? exact[i] : -1;
-    auto kept_col = [&](int m) { return oi >= 0 && exact[m] >= 0 && keys[m].part == keys[i].part; };
+    const int part = oi >= 0 ? kept_part[i] : kNotKept;
+    auto kept_col = [&](int m) { return part != kNotKept && kept_part[m] == part; };
     for (int m = 0; m < n;) {
       const bool k = kept_col(m);
       int m1 = m + 1;

@@ -191,7 +191,11 @@ __attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTa
   if (m1 <= m0) return;
   const int n = m1 - m0;
   thread_local std::vector<double> lr2;
+  // 1 for the pairs the angle's series does not cover (a double, so that the loop stays on vectors)
+  thread_local std::vector<double> redo_buffer;
   lr2.resize(n + 1);
+  redo_buffer.resize(n);
+  double* redo = redo_buffer.data();
   const double* ax = t.ax.data() + m0;
   const double* ay = t.ay.data() + m0;
   const double* bx = t.bx.data() + m0;
@@ -215,6 +219,8 @@ __attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTa
     const double rax = ax[k] - x, ray = ay[k] - y;
     const double rbx = bx[k] - x, rby = by[k] - y;
     const double cr = rax * rby - ray * rbx, dt = rax * rbx + ray * rby;
+    const bool covered = (dt > 0.0) & (8.0 * std::abs(cr) < dt);  // no branch: vectors
+    redo[k] = covered ? 0.0 : 1.0;
     const double q = cr / dt, q2 = q * q;  // SubtendedAngleSeries' series
     const double p7 = 1.0 / 13 - q2 / 15;
     const double p5 = 1.0 / 9 - q2 * (1.0 / 11 - q2 * p7);
@@ -229,12 +235,10 @@ __attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTa
   }
   for (int k = 0; k < n; ++k) {
     const int m = m0 + k;
+    const bool chained = k + 1 == n || t.chained[m];
+    if (redo[k] == 0.0 && chained && m != self) continue;
     const double rax = ax[k] - x, ray = ay[k] - y;
     const double rbx = bx[k] - x, rby = by[k] - y;
-    const double cr = rax * rby - ray * rbx, dt = rax * rbx + ray * rby;
-    const bool series = dt > 0.0 && 8.0 * std::abs(cr) < dt;
-    const bool chained = k + 1 == n || t.chained[m];
-    if (series && chained && m != self) continue;
     const double lr2_b = k + 1 < n && chained ? lr[k + 1] : std::log(rbx * rbx + rby * rby);
     const double theta = SubtendedAngleSeries(Vec2(rax, ray), Vec2(rbx, rby));
     const double relx = x - ax[k], rely = y - ay[k];
