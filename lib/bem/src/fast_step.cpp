@@ -874,16 +874,20 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   }
 
   // Back to the scene: x_S = A^-1 (b_static + Phi' (mrhs - Mom y) + [bn - Bn y on the near rows]).
-  Eigen::VectorXd x(N);
-  Eigen::VectorXd mr = mrhs;
-  mr.noalias() -= Mom * y;
-  x.head(nS) = xb_;
-  x.head(nS).noalias() += C.V1 * mr;
+  // The products by Gemv, A^-1's near columns read in place (the scene's values only: the
+  // robot's, and so its currents, are y).
+  Eigen::VectorXd mr = mrhs, xs = xb_;
+  Gemv(Mom, y, -1.0, mr, true);
+  Gemv(C.V1, mr, 1.0, xs, true);
   if (nI > 0) {
     Eigen::VectorXd r = bn;
-    r.noalias() -= Bn * y;
-    x.head(nS).noalias() += reuse_.scene_inverse()(Eigen::all, C.I) * r;
+    Gemv(Bn, y, -1.0, r, true);
+    const Eigen::MatrixXd& inv = reuse_.scene_inverse();
+    for (int k = 0; k < nI; ++k)
+      Gemv(inv.col(C.I[k]).data(), nS, 1, nS, &r(k), 1.0, xs.data(), true);
   }
+  Eigen::VectorXd x(N);
+  x.head(nS) = xs;
   x.tail(N - nS) = y.head(N - nS);
   if (!x.allFinite()) throw InternalError("FastStepSolver: non-finite solution");
   return Unpack(combined_, layout, x, ls);
