@@ -376,18 +376,24 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
 std::vector<int> PairUnknowns(const StepRecord& f, const Mesh& combined, int e0, int nS,
                               const Layout& layout, std::span<const BodyKey> keys, int size,
                               bool aug) {
-  const std::vector<int> match = MatchAlongOutline(
-      static_cast<int>(keys.size()), static_cast<int>(f.keys.size()), [&](int i, int j) {
-        const Element& e = combined.elements[e0 + i];
-        const std::pair<int, int> kind{static_cast<int>(e.bc.type), e.bc.electrode};
-        if (f.keys[j].part != keys[i].part || f.kind[j] != kind)
+  // This step's half lengths and conditions, once per element rather than per candidate.
+  const int n = static_cast<int>(keys.size());
+  std::vector<double> half(n);
+  std::vector<std::pair<int, int>> kind(n);
+  for (int i = 0; i < n; ++i) {
+    const Element& e = combined.elements[e0 + i];
+    half[i] = 0.5 * e.Length();
+    kind[i] = {static_cast<int>(e.bc.type), e.bc.electrode};
+  }
+  const std::vector<int> match =
+      MatchAlongOutline(n, static_cast<int>(f.keys.size()), [&](int i, int j) {
+        if (f.keys[j].part != keys[i].part || f.kind[j] != kind[i])
           return std::numeric_limits<double>::infinity();
         const double d = (f.keys[j].local - keys[i].local).norm();
-        return d < std::min(0.5 * e.Length(), f.half[j]) ? d
-                                                         : std::numeric_limits<double>::infinity();
+        return d < std::min(half[i], f.half[j]) ? d : std::numeric_limits<double>::infinity();
       });
   std::vector<int> out(size, -1);
-  for (int i = 0; i < static_cast<int>(keys.size()); ++i)
+  for (int i = 0; i < n; ++i)
     if (match[i] >= 0) out[layout.primary[e0 + i] - nS] = f.unknown[match[i]];
   if (layout.constant >= nS && f.constant >= 0) out[layout.constant - nS] = f.constant;
   if (aug) out[size - 1] = f.size - 1;
