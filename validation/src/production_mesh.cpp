@@ -43,6 +43,15 @@ void Extrapolate(Extrapolated& q, std::size_t default_level) {
   q.error_at_default = std::abs(q.values[default_level] - q.limit);
 }
 
+// The level of the default sizes (scale 1).
+std::size_t DefaultLevel(const std::vector<double>& scales) {
+  std::size_t level = 0;
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    if (scales[k] == 1.0) level = k;
+  }
+  return level;
+}
+
 // e1..e3 with an object signal |dI/I| of at least 0.5 % at the pose.
 std::vector<int> SignalElectrodes(const ProductionPose& p) {
   std::vector<int> out;
@@ -74,10 +83,7 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
       {"column beside e3 (5 cm gap)", {Vec2(0.165, 0.0), 0.0}},
       {"column ahead of the nose (5 cm gap)", {Vec2(0.0, -0.12), 0.0}}};
   const Scene with = DefaultScene(true), without = DefaultScene(false);
-  std::size_t default_level = 0;
-  for (std::size_t k = 0; k < study.scales.size(); ++k) {
-    if (study.scales[k] == 1.0) default_level = k;
-  }
+  const std::size_t default_level = DefaultLevel(study.scales);
   // I1..I3 with the object, dI/I of e1..e3, and the element count, at one pose and meshing.
   struct Solved {
     int elements = 0;
@@ -235,9 +241,7 @@ std::string ToMarkdown(const ProductionMeshStudy& study) {
        << "the defaults). Errors of I1..I3 relative, of dI/I in points; per pose.\n\n"
        << "| skin [mm] | pose | elements | I1 | I2 | I3 | dI1/I1 | dI2/I2 | dI3/I3 |\n"
        << "|---|---|---|---|---|---|---|---|---|\n";
-    std::size_t default_level = 0;
-    for (std::size_t k = 0; k < study.scales.size(); ++k)
-      if (study.scales[k] == 1.0) default_level = k;
+    const std::size_t default_level = DefaultLevel(study.scales);
     for (std::size_t k = 0; k < study.poses.size(); ++k) {
       const ProductionPose& p = study.poses[k];
       os << "| " << study.defaults.robot_element_m * 1e3 << " | " << k + 1 << " | "

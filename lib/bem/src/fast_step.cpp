@@ -373,35 +373,27 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
 // unknown of this step's unknown i, or -1. Elements are paired by BodyKey (same part, same
 // boundary condition, midpoints within half an element), each earlier one at most once; the
 // search runs along the outline from the previous pair, as both meshes follow it in order.
-std::vector<int> PairUnknowns(const StepRecord& f, const Mesh& combined, int e0, int nS,
-                              const Layout& layout, std::span<const BodyKey> keys, int size,
-                              bool aug) {
-  // This step's half lengths and conditions, once per element rather than per candidate.
-  const int n = static_cast<int>(keys.size());
-  std::vector<double> half(n);
-  std::vector<std::pair<int, int>> kind(n);
-  for (int i = 0; i < n; ++i) {
-    const Element& e = combined.elements[e0 + i];
-    half[i] = 0.5 * e.Length();
-    kind[i] = {static_cast<int>(e.bc.type), e.bc.electrode};
-  }
+std::vector<int> PairUnknowns(const StepRecord& f, const StepRecord& now, int size, bool aug) {
+  const int n = static_cast<int>(now.keys.size());
   const std::vector<int> match =
       MatchAlongOutline(n, static_cast<int>(f.keys.size()), [&](int i, int j) {
-        if (f.keys[j].part != keys[i].part || f.kind[j] != kind[i])
+        if (f.keys[j].part != now.keys[i].part || f.kind[j] != now.kind[i])
           return std::numeric_limits<double>::infinity();
-        const double d = (f.keys[j].local - keys[i].local).norm();
-        return d < std::min(half[i], f.half[j]) ? d : std::numeric_limits<double>::infinity();
+        const double d = (f.keys[j].local - now.keys[i].local).norm();
+        return d < std::min(now.half[i], f.half[j]) ? d : std::numeric_limits<double>::infinity();
       });
   std::vector<int> out(size, -1);
   for (int i = 0; i < n; ++i)
-    if (match[i] >= 0) out[layout.primary[e0 + i] - nS] = f.unknown[match[i]];
-  if (layout.constant >= nS && f.constant >= 0) out[layout.constant - nS] = f.constant;
+    if (match[i] >= 0) out[now.unknown[i]] = f.unknown[match[i]];
+  if (now.constant >= 0 && f.constant >= 0) out[now.constant] = f.constant;
   if (aug) out[size - 1] = f.size - 1;
   return out;
 }
 
+// This step's robot elements as a StepRecord (without its solution): built once a step, paired
+// with the earlier records and then kept.
 StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, int nS, int size,
-                  std::span<const BodyKey> keys, const Eigen::VectorXd& y) {
+                  std::span<const BodyKey> keys) {
   StepRecord r;
   r.keys.assign(keys.begin(), keys.end());
   for (int l = e0; l < e1; ++l) {
@@ -412,7 +404,6 @@ StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, in
   }
   r.constant = layout.constant >= nS ? layout.constant - nS : -1;
   r.size = size;
-  r.y = y;
   return r;
 }
 
@@ -804,6 +795,8 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   // The robot's unknowns are its elements' (in mesh order), C, and the augmentation row.
   const bool keyed = fast_.iterative && static_cast<int>(keys.size()) == e1 - e0 &&
                      N - nS == (e1 - e0) + (c >= nS ? 1 : 0);
+  // This step's record (with a body key per element): paired with the earlier ones, then kept.
+  StepRecord now = keyed ? Record(combined_, layout, e0, e1, nS, nd, keys) : StepRecord{};
   Eigen::VectorXd y;
   bool solved = false;
   if (keyed && factors_ && !refactor_) {
@@ -827,7 +820,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     };
     // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
     // the rest (elements new near the joints).
-    const std::vector<int> pair = PairUnknowns(*factors_, combined_, e0, nS, layout, keys, nd, aug);
+    const std::vector<int> pair = PairUnknowns(*factors_, now, nd, aug);
     Eigen::VectorXf old(factors_->size), sol(factors_->size);
     auto precondition = [&](Eigen::VectorXd& v) {
       old.setZero();
@@ -842,8 +835,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     y = Eigen::VectorXd::Zero(nd);
     const StepRecord& last = previous_ ? *previous_ : *factors_;
     const std::vector<int> guess =
-        &last == factors_.get() ? pair
-                                : PairUnknowns(last, combined_, e0, nS, layout, keys, nd, aug);
+        &last == factors_.get() ? pair : PairUnknowns(last, now, nd, aug);
     for (int i = 0; i < nd; ++i)
       if (guess[i] >= 0) y(i) = last.y(guess[i]);
     const int it =
@@ -871,12 +863,15 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     ++stats_.factored;
     refactor_ = false;
     factors_.reset();
-    if (keyed)
-      factors_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
-    if (factors_) factors_->inverse = lu.inverse().cast<float>();
+    if (keyed) {
+      now.y = y;
+      factors_ = std::make_unique<StepRecord>(std::move(now));
+      factors_->inverse = lu.inverse().cast<float>();
+    }
     previous_.reset();
   } else {
-    previous_ = std::make_unique<StepRecord>(Record(combined_, layout, e0, e1, nS, nd, keys, y));
+    now.y = y;
+    previous_ = std::make_unique<StepRecord>(std::move(now));
   }
 
   // Back to the scene: x_S = A^-1 (b_static + Phi' (mrhs - Mom y) + [bn - Bn y on the near rows]).
