@@ -9,6 +9,7 @@
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
 #include "element_table.h"
+#include "kernel_log.h"
 #include "pair_scatter.h"
 #include "rows.h"
 
@@ -117,7 +118,7 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
   ang.resize(n + 1);
   for (int m = m0; m < m1; ++m) {
     const Vec2 d = mesh.elements[m].a - x;
-    lr2[m - m0] = std::log(d.squaredNorm());
+    lr2[m - m0] = element_angles ? KernelLog(d.squaredNorm()) : std::log(d.squaredNorm());
     if (!element_angles) ang[m - m0] = std::atan2(d.y(), d.x());
   }
   constexpr double kInv2Pi = 0.5 / kPi;
@@ -128,7 +129,8 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
     const int next = m + 1 < b.first + b.count ? m + 1 : b.first;
     double lr2_b, theta;  // theta: the signed angle subtended, in (-pi, pi]
     const bool shared = next >= m0 && next < m1 && mesh.elements[next].a == e.b;
-    lr2_b = shared ? lr2[next - m0] : std::log((e.b - x).squaredNorm());
+    const double rb2 = (e.b - x).squaredNorm();
+    lr2_b = shared ? lr2[next - m0] : element_angles ? KernelLog(rb2) : std::log(rb2);
     if (element_angles) {
       theta = SubtendedAngleSeries(e.a - x, e.b - x);
     } else {
@@ -205,13 +207,22 @@ __attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTa
   const double* len = t.len.data() + m0;
   const double* len_ls = t.len_ls.data() + m0;
   double* lr = lr2.data();
+  int uncovered = 0;  // squared distances KernelLogNormal does not cover (zero, say)
+#pragma omp simd reduction(+ : uncovered)
   for (int k = 0; k < n; ++k) {
-    const double dx = ax[k] - x, dy = ay[k] - y;
-    lr[k] = std::log(dx * dx + dy * dy);
+    const double dx = ax[k] - x, dy = ay[k] - y, r2 = dx * dx + dy * dy;
+    lr[k] = KernelLogNormal(r2);
+    uncovered += !IsLogNormal(r2);
+  }
+  if (uncovered) {
+    for (int k = 0; k < n; ++k) {
+      const double dx = ax[k] - x, dy = ay[k] - y;
+      lr[k] = KernelLog(dx * dx + dy * dy);
+    }
   }
   {
     const double dx = bx[n - 1] - x, dy = by[n - 1] - y;
-    lr[n] = std::log(dx * dx + dy * dy);
+    lr[n] = KernelLog(dx * dx + dy * dy);
   }
   constexpr double kInv2Pi = 0.5 / kPi;
 #pragma omp simd
@@ -239,7 +250,7 @@ __attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTa
     if (redo[k] == 0.0 && chained && m != self) continue;
     const double rax = ax[k] - x, ray = ay[k] - y;
     const double rbx = bx[k] - x, rby = by[k] - y;
-    const double lr2_b = k + 1 < n && chained ? lr[k + 1] : std::log(rbx * rbx + rby * rby);
+    const double lr2_b = k + 1 < n && chained ? lr[k + 1] : KernelLog(rbx * rbx + rby * rby);
     const double theta = SubtendedAngleSeries(Vec2(rax, ray), Vec2(rbx, rby));
     const double relx = x - ax[k], rely = y - ay[k];
     const double u = relx * tx[k] + rely * ty[k];
