@@ -49,6 +49,53 @@ TEST(Gemv, EqualsThePlainColumnOrderLoopBitForBit) {
     }
 }
 
+// GemvTransposed against its rule written out: four partial sums by row modulo 4, then the
+// last rows, then alpha.
+void CheckGemvTransposed(int rows, int cols, int lda, double alpha, bool add) {
+  std::mt19937 rng(rows * 17 + cols * 5 + lda);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> A(static_cast<std::size_t>(lda) * cols), x(rows), y0(cols);
+  for (auto& v : A) v = u(rng) * std::exp(3 * u(rng));
+  for (auto& v : x) v = u(rng);
+  for (auto& v : y0) v = u(rng);
+  std::vector<double> y = y0;
+  GemvTransposed(A.data(), rows, cols, lda, x.data(), alpha, y.data(), add);
+  long differ = 0;
+  double worst = 0.0;
+  for (int j = 0; j < cols; ++j) {
+    const double* a = A.data() + static_cast<std::size_t>(j) * lda;
+    double s[4] = {0.0, 0.0, 0.0, 0.0}, scale = 0.0;
+    long double exact = 0.0L;
+    const int body = rows - rows % 4;
+    for (int i = 0; i < body; ++i) s[i % 4] += a[i] * x[i];
+    double t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (int i = body; i < rows; ++i) t += a[i] * x[i];
+    for (int i = 0; i < rows; ++i) {
+      exact += static_cast<long double>(a[i]) * x[i];
+      scale += std::abs(a[i] * x[i]);
+    }
+    const double expected = add ? y0[j] + alpha * t : alpha * t;
+    differ += expected != y[j];
+    const double truth = static_cast<double>((add ? y0[j] : 0.0L) + alpha * exact);
+    worst = std::max(worst, std::abs(y[j] - truth) / (scale + std::abs(add ? y0[j] : 0.0)));
+  }
+  EXPECT_EQ(differ, 0) << rows << " x " << cols << " (lda " << lda << ")";
+  EXPECT_LT(worst, 4 * rows * std::numeric_limits<double>::epsilon());
+}
+
+TEST(Gemv, TransposedEqualsItsFourPartialSumsBitForBit) {
+  for (int rows : {1, 3, 4, 8, 37, 311})
+    for (int cols : {1, 3, 4, 5, 23, 90}) {
+      CheckGemvTransposed(rows, cols, rows, 1.0, false);
+      CheckGemvTransposed(rows, cols, rows + 3, -1.0, true);
+    }
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(131, 77);
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(131);
+  Eigen::VectorXd y(77);
+  GemvTransposed(A, x, 1.0, y, false);
+  EXPECT_LT((y - A.transpose() * x).norm(), 1e-13 * (A.transpose() * x).norm());
+}
+
 TEST(Gemv, AgreesWithEigensProduct) {
   const Eigen::MatrixXd A = Eigen::MatrixXd::Random(131, 77);
   const Eigen::VectorXd x = Eigen::VectorXd::Random(77);

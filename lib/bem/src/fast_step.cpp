@@ -294,7 +294,8 @@ double ScatterOnRobotColumns(const SelfKernels& rc, const double* G, const doubl
   return rhs;
 }
 
-// The robot's own block [e0, e1)^2 into `blk`: a pair of elements that are both the last
+// The robot's own block [e0, e1)^2 into `blk`, which holds the block's transpose (so that each
+// row is written into a contiguous column): a pair of elements that are both the last
 // step's elements moved rigidly with one part keeps the last step's kernel values; the others
 // are computed (SeriesRow on the runs of columns between kept ones, which gives the values a
 // whole row would). The values used are left in self.next for the next step.
@@ -325,8 +326,8 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
     self.dirichlet[m] = e.bc.type == Bc::kDirichlet;
     self.value[m] = e.bc.value;
     const int r = layout.primary[e0 + m] - blk.row0;
-    if (self.col[m] < 0 || self.col[m] >= blk.A.cols() || r < 0 || r >= blk.A.rows() ||
-        mesh.boundaries[e.boundary].kind != BoundaryKind::kMixed) {
+    if (!blk.transposed || self.col[m] < 0 || self.col[m] >= blk.A.rows() || r < 0 ||
+        r >= blk.A.cols() || mesh.boundaries[e.boundary].kind != BoundaryKind::kMixed) {
       throw InternalError("FastStepSolver: a robot element outside the robot's block");
     }
   }
@@ -361,7 +362,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       m = m1;
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.row(r), blk.b(r));
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r), blk.b(r));
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -710,16 +711,18 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   }
 
   // Exact blocks: the robot's own, and its couplings with the near scene elements.
-  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nd, nd);
+  // D's transpose (Dt(c, r) = D(r, c)): the robot's own rows, filled one by one, are its
+  // contiguous columns; GMRES multiplies by D with GemvTransposed.
+  Eigen::MatrixXd Dt = Eigen::MatrixXd::Zero(nd, nd);
   Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
   {
-    Block blk{D.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS};
+    Block blk{Dt.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS, nullptr, nullptr, true};
     if (!self_) self_ = std::make_unique<SelfKernels>();
     AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
     AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
     AddIncident(combined_, layout, e0, e1, options_.incident, blk);
   }
-  if (aug) D(nd - 1, nd - 1) = -1.0;
+  if (aug) Dt(nd - 1, nd - 1) = -1.0;
   Eigen::MatrixXd Bn = Eigen::MatrixXd::Zero(nI, nd), Cn = Eigen::MatrixXd::Zero(nd, nJ);
   Eigen::VectorXd bn = Eigen::VectorXd::Zero(nI);
   {
@@ -810,7 +813,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         Gemv(Bn, v, 1.0, n1, false);
         Gemv(C.T1_I, n1, 1.0, t1, true);
       }
-      Gemv(D, v, 1.0, out, false);
+      GemvTransposed(Dt, v, 1.0, out, false);
       Gemv(P, t1, -1.0, out, true);
       if (nJ > 0) {
         Gemv(C.V1_J, m, 1.0, t2, false);
@@ -828,7 +831,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         if (pair[i] >= 0) old(pair[i]) = static_cast<float>(v(i));
       Gemv(factors_->inverse, old, 1.0f, sol, false);
       for (int i = 0; i < nd; ++i) {
-        v(i) = pair[i] >= 0 ? sol(pair[i]) : D(i, i) != 0.0 ? v(i) / D(i, i) : v(i);
+        v(i) = pair[i] >= 0 ? sol(pair[i]) : Dt(i, i) != 0.0 ? v(i) / Dt(i, i) : v(i);
       }
     };
     // From the previous step's solution, on the unknowns it shares with this one.
@@ -855,7 +858,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       Y1.noalias() += C.T1_I * Bn;
       Y2.noalias() += C.inv_JI * Bn;
     }
-    Eigen::MatrixXd S = std::move(D);
+    Eigen::MatrixXd S = Dt.transpose();
     S.noalias() -= P * Y1;
     if (nJ > 0) S.noalias() -= Cn * Y2;
     Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);

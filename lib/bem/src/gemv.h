@@ -16,6 +16,14 @@ void Gemv(const double* A, int rows, int cols, int lda, const double* x, double 
 void Gemv(const float* A, int rows, int cols, int lda, const float* x, float alpha, float* y,
           bool add);
 
+/// y = alpha A^T x (add = false) or y += alpha A^T x: y_j = [y_j +] alpha s_j, where s_j, the
+/// dot product of column j with x, is summed in four partial sums (rows i = k mod 4 in sum k,
+/// in order), added as (s_0 + s_1) + (s_2 + s_3), then the last rows % 4 terms in order. A
+/// matrix stored as its transpose (the fast step's robot block, written row by row) multiplies
+/// a vector this way on contiguous columns.
+void GemvTransposed(const double* A, int rows, int cols, int lda, const double* x, double alpha,
+                    double* y, bool add);
+
 /// The same on Eigen matrices (sizes checked by the caller).
 inline void Gemv(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, double alpha,
                  Eigen::VectorXd& y, bool add) {
@@ -26,6 +34,13 @@ inline void Gemv(const Eigen::MatrixXf& A, const Eigen::VectorXf& x, float alpha
                  Eigen::VectorXf& y, bool add) {
   Gemv(A.data(), static_cast<int>(A.rows()), static_cast<int>(A.cols()),
        static_cast<int>(A.outerStride()), x.data(), alpha, y.data(), add);
+}
+
+/// y (+)= alpha A^T x on an Eigen matrix.
+inline void GemvTransposed(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, double alpha,
+                           Eigen::VectorXd& y, bool add) {
+  GemvTransposed(A.data(), static_cast<int>(A.rows()), static_cast<int>(A.cols()),
+                 static_cast<int>(A.outerStride()), x.data(), alpha, y.data(), add);
 }
 
 }  // namespace efish::bem

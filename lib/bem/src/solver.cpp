@@ -40,7 +40,11 @@ struct Writer {
   int Col(int col) const { return blk.col_map ? blk.col_map[col] : col - blk.col0; }
   void Add(int row, int col, double v) {
     const int r = Row(row), c = Col(col);
-    if (r >= 0 && r < blk.A.rows() && c >= 0 && c < blk.A.cols()) blk.A(r, c) += v;
+    if (blk.transposed) {
+      if (r >= 0 && r < blk.A.cols() && c >= 0 && c < blk.A.rows()) blk.A(c, r) += v;
+    } else if (r >= 0 && r < blk.A.rows() && c >= 0 && c < blk.A.cols()) {
+      blk.A(r, c) += v;
+    }
   }
   void Rhs(int row, double v) {
     const int r = Row(row);

@@ -93,6 +93,7 @@ struct Block {
   int row0, col0;
   const int* row_map = nullptr;
   const int* col_map = nullptr;
+  bool transposed = false;  ///< A holds the block's transpose: entry (r, c) is A(c, r)
 };
 
 /// Which kernel code fills the matrix: the fast row-wise path (default) or the per-pair
