@@ -58,18 +58,6 @@ int SceneBasis(int p) {
   return 2 + 2 * p;
 }
 
-// [1, Re xi, Im xi, Re xi^2, ...] at a robot point.
-void RobotRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
-  const cd xi = (Z(z) - Z(c)) / rho;
-  cd pw = 1.0;
-  out[0] = 1.0;
-  for (int k = 1; k <= p; ++k) {
-    pw *= xi;
-    out[2 * k - 1] = pw.real();
-    out[2 * k] = pw.imag();
-  }
-}
-
 // [1, ln|z - c|, Re zeta, Im zeta, ...] at a far scene point.
 void SceneRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
   const cd d = Z(z) - Z(c);
@@ -84,29 +72,99 @@ void SceneRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
   }
 }
 
-// Multipole coefficients (on the scene-row basis) of a robot element's G and H.
-void RobotElementMoments(const Element& e, const Vec2& c, double rho, double log_scale, int p,
-                         Eigen::VectorXd& g, Eigen::VectorXd& h) {
-  const double L = e.Length();
-  const cd tau_c = std::conj((Z(e.b) - Z(e.a)) / L);
-  const cd A = (Z(e.a) - Z(c)) / rho, B = (Z(e.b) - Z(c)) / rho;
-  g.setZero(SceneBasis(p));
-  h.setZero(SceneBasis(p));
-  g(0) = kInv2Pi * L * log_scale;
-  g(1) = -kInv2Pi * L;
-  cd Ak = A, Bk = B;   // A^(k+1), B^(k+1)
-  cd nu_prev = B - A;  // nu_0
+// The robot's rows on the local basis, [1, Re xi, Im xi, Re xi^2, ...] at each element's
+// midpoint, into P's rows, and the multipole coefficients of each robot element's G and H (on
+// the scene-row basis) into Mom's columns and mrhs as ScatterPair puts them. Every element's
+// terms are a chain of complex products (xi^k, A^(k+1), B^(k+1)); the chains are independent,
+// so the terms are computed term by term across the elements, a loop that runs on vectors
+// instead of waiting on one chain at a time. The complex products are written out in real
+// arithmetic as the compiler forms them ((a c - b d) + i (a d + b c); no fused multiply-add),
+// for finite values the same bits as std::complex's; built for AVX2 and for the baseline, as
+// SeriesRow is (neither fuses the multiply-adds: the same bits on either).
+__attribute__((target_clones("avx2", "default"))) void RobotExpansions(
+    const Mesh& mesh, const Layout& layout, int e0, int e1, int nS, const Vec2& c, double rho,
+    double log_scale, int p, Eigen::MatrixXd& P, Eigen::MatrixXd& Mom, Eigen::VectorXd& mrhs) {
+  const int n = e1 - e0, rB = SceneBasis(p);
+  struct Scratch {
+    std::vector<double> xr, xi, pr, pi, Ar, Ai, Br, Bi, Akr, Aki, Bkr, Bki, nr, ni, tr, ti, G, H;
+    std::vector<int> row;
+  };
+  thread_local Scratch w;
+  for (std::vector<double>* v : {&w.xr, &w.xi, &w.pr, &w.pi, &w.Ar, &w.Ai, &w.Br, &w.Bi, &w.Akr,
+                                 &w.Aki, &w.Bkr, &w.Bki, &w.nr, &w.ni, &w.tr, &w.ti})
+    v->resize(n);
+  w.G.assign(static_cast<std::size_t>(rB) * n, 0.0);  // term k of element e at k n + e
+  w.H.assign(static_cast<std::size_t>(rB) * n, 0.0);
+  w.row.resize(n);
+  double* G = w.G.data();
+  double* H = w.H.data();
+  for (int e = 0; e < n; ++e) {
+    const Element& el = mesh.elements[e0 + e];
+    w.row[e] = layout.primary[e0 + e] - nS;
+    const cd xi = (Z(el.Midpoint()) - Z(c)) / rho;
+    w.xr[e] = xi.real();
+    w.xi[e] = xi.imag();
+    w.pr[e] = 1.0;
+    w.pi[e] = 0.0;
+    const double L = el.Length();
+    const cd tau_c = std::conj((Z(el.b) - Z(el.a)) / L);
+    const cd t = rho * tau_c;
+    w.tr[e] = t.real();
+    w.ti[e] = t.imag();
+    const cd A = (Z(el.a) - Z(c)) / rho, B = (Z(el.b) - Z(c)) / rho;
+    w.Ar[e] = w.Akr[e] = A.real();  // A^(k+1), B^(k+1) start at k = 0
+    w.Ai[e] = w.Aki[e] = A.imag();
+    w.Br[e] = w.Bkr[e] = B.real();
+    w.Bi[e] = w.Bki[e] = B.imag();
+    const cd nu0 = B - A;
+    w.nr[e] = nu0.real();
+    w.ni[e] = nu0.imag();
+    G[e] = kInv2Pi * L * log_scale;
+    G[n + e] = -kInv2Pi * L;
+    P(w.row[e], 0) = 1.0;
+  }
   for (int j = 1; j <= p; ++j) {
-    Ak *= A;
-    Bk *= B;
-    const cd nu_j = (Bk - Ak) / static_cast<double>(j + 1);
-    const cd alpha = rho * tau_c * nu_j / static_cast<double>(j);
-    const cd beta = nu_prev;
-    g(2 * j) = kInv2Pi * alpha.real();
-    g(2 * j + 1) = -kInv2Pi * alpha.imag();
-    h(2 * j) = kInv2Pi * beta.imag();
-    h(2 * j + 1) = kInv2Pi * beta.real();
-    nu_prev = nu_j;
+    const double up = static_cast<double>(j + 1), down = static_cast<double>(j);
+    double* Pr = P.col(2 * j - 1).data();
+    double* Pi = P.col(2 * j).data();
+    double *G0 = G + 2 * j * n, *G1 = G0 + n, *H0 = H + 2 * j * n, *H1 = H0 + n;
+    const int* row = w.row.data();
+#pragma omp simd
+    for (int e = 0; e < n; ++e) {
+      const double pr = w.pr[e] * w.xr[e] - w.pi[e] * w.xi[e];
+      const double pi = w.pr[e] * w.xi[e] + w.pi[e] * w.xr[e];
+      w.pr[e] = pr;
+      w.pi[e] = pi;
+      const double akr = w.Akr[e] * w.Ar[e] - w.Aki[e] * w.Ai[e];
+      const double aki = w.Akr[e] * w.Ai[e] + w.Aki[e] * w.Ar[e];
+      const double bkr = w.Bkr[e] * w.Br[e] - w.Bki[e] * w.Bi[e];
+      const double bki = w.Bkr[e] * w.Bi[e] + w.Bki[e] * w.Br[e];
+      w.Akr[e] = akr;
+      w.Aki[e] = aki;
+      w.Bkr[e] = bkr;
+      w.Bki[e] = bki;
+      const double nur = (bkr - akr) / up, nui = (bki - aki) / up;  // nu_j
+      const double alr = (w.tr[e] * nur - w.ti[e] * nui) / down;    // alpha_j = t nu_j / j
+      const double ali = (w.tr[e] * nui + w.ti[e] * nur) / down;
+      G0[e] = kInv2Pi * alr;
+      G1[e] = -kInv2Pi * ali;
+      H0[e] = kInv2Pi * w.ni[e];  // beta_j = nu_(j-1)
+      H1[e] = kInv2Pi * w.nr[e];
+      w.nr[e] = nur;
+      w.ni[e] = nui;
+    }
+    for (int e = 0; e < n; ++e) {  // P's rows are the robot's unknowns, in any order
+      Pr[row[e]] = w.pr[e];
+      Pi[row[e]] = w.pi[e];
+    }
+  }
+  using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
+  for (int e = 0; e < n; ++e) {
+    const Strided g(G + e, rB, Eigen::InnerStride<>(n)), h(H + e, rB, Eigen::InnerStride<>(n));
+    ScatterPair(
+        mesh, layout, e0 + e, g, h,
+        [&](int col, const auto& v) { Mom.col(col - nS).head(rB) += v; },
+        [&](const auto& v) { mrhs.head(rB) += v; });
   }
 }
 
@@ -689,18 +747,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nd, rCg);
   Eigen::MatrixXd Mom = Eigen::MatrixXd::Zero(rBg, nd);
   Eigen::VectorXd mrhs = Eigen::VectorXd::Zero(rBg);
-  Eigen::VectorXd g, h;
-  std::vector<double> row(rC);
-  for (int l = e0; l < e1; ++l) {
-    const Element& e = combined_.elements[l];
-    RobotRow(e.Midpoint(), C.c, rho, p, row.data());
-    P.row(layout.primary[l] - nS).head(rC) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), rC);
-    RobotElementMoments(e, C.c, rho, ls, p, g, h);
-    ScatterPair(
-        combined_, layout, l, g, h,
-        [&](int col, const auto& v) { Mom.col(col - nS).head(rB) += v; },
-        [&](const auto& v) { mrhs.head(rB) += v; });
-  }
+  RobotExpansions(combined_, layout, e0, e1, nS, C.c, rho, ls, p, P, Mom, mrhs);
   if (gc) {
     P(c - nS, rC) = 1.0;
     Mom(rB, c - nS) = 1.0;
