@@ -3,8 +3,10 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -276,7 +278,10 @@ struct SelfKernels {
   std::vector<int> col;
   std::vector<char> dirichlet;
   std::vector<double> value;
-  std::vector<int> kept_part;  // AddRobotSelf's, per element
+  std::vector<int> kept_part;         // AddRobotSelf's, per element
+  bool consecutive = false;           // col[m] = col[0] + m
+  std::vector<std::uint64_t> take_g;  // all ones where dirichlet (the column takes -G), else 0
+  std::vector<int> with_data;         // the elements whose datum is not zero
 };
 
 namespace {
@@ -319,35 +324,51 @@ std::vector<int> MatchAlongOutline(int n, int n_old, const Distance& distance) {
 }
 
 // exact[i]: the element of the last step that this step's element i is, moved rigidly with its
-// part (both ends within kSameEnd_m), else -1.
+// part (both ends within kSameEnd_m: compared squared), else -1.
 std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const BodyKey> keys) {
-  return MatchAlongOutline(static_cast<int>(keys.size()), static_cast<int>(last.size()),
-                           [&](int i, int j) {
-                             const BodyKey &k = keys[i], &o = last[j];
-                             if (!k.ends || !o.ends || o.part != k.part)
-                               return std::numeric_limits<double>::infinity();
-                             const double d = std::max((o.a - k.a).norm(), (o.b - k.b).norm());
-                             return d <= kSameEnd_m ? d : std::numeric_limits<double>::infinity();
-                           });
+  return MatchAlongOutline(
+      static_cast<int>(keys.size()), static_cast<int>(last.size()), [&](int i, int j) {
+        const BodyKey &k = keys[i], &o = last[j];
+        if (!k.ends || !o.ends || o.part != k.part) return std::numeric_limits<double>::infinity();
+        // squared: the same order and test, without two square roots
+        // for each of the window's candidates
+        const double d2 = std::max((o.a - k.a).squaredNorm(), (o.b - k.b).squaredNorm());
+        return d2 <= kSameEnd_m * kSameEnd_m ? d2 : std::numeric_limits<double>::infinity();
+      });
 }
 
 // One row's pairs with the robot's elements (kernel values G, H without the jump; `self`: the
-// robot element whose row it is, or -1) into the row's entries of the robot's columns, as
-// ScatterRow puts them for a mixed boundary: -G or H + jump in the column, the datum's term
-// added to `rhs` in column order. Returns the row's right-hand side.
-template <class Row>
-double ScatterOnRobotColumns(const SelfKernels& rc, const double* G, const double* H, int self,
-                             Row&& row, double rhs) {
+// robot element whose row it is, or -1) into the row's entries of the robot's columns
+// (out[col * stride]), as ScatterRow puts them for a mixed boundary: -G or H + jump in the
+// column, the datum's term added to `rhs` in column order. Returns the row's right-hand side.
+// The data's terms are added only for the elements with a nonzero datum: a term G * 0 is a
+// zero, and adding a zero to a sum that started at +0 leaves its bits as they are. When the
+// robot's columns are consecutive and the row contiguous, the column loop runs on vectors.
+__attribute__((target_clones("avx2", "default"))) double ScatterOnRobotColumns(
+    const SelfKernels& rc, const double* G, const double* H, int self, double* out,
+    std::ptrdiff_t stride, double rhs) {
   const int n = static_cast<int>(rc.col.size());
-  for (int m = 0; m < n; ++m) {
-    const double Hm = H[m] + (m == self ? 0.5 : 0.0);
-    if (rc.dirichlet[m]) {
-      row(rc.col[m]) += -G[m];
-      rhs += -Hm * rc.value[m];
-    } else {
-      row(rc.col[m]) += Hm;
-      rhs += G[m] * rc.value[m];
+  const char* dirichlet = rc.dirichlet.data();
+  if (stride == 1 && rc.consecutive) {
+    double* o = out + rc.col[0];
+#pragma omp simd
+    for (int m = 0; m < n; ++m) {
+      // Both values formed, one kept by a bit mask: GCC does not turn a choice between two
+      // computed doubles into a vector blend (the arithmetic could trap), a mask it does.
+      const double g = -G[m], Hm = H[m] + (m == self ? 0.5 : 0.0);
+      const std::uint64_t take_g = rc.take_g[m];
+      o[m] += std::bit_cast<double>((std::bit_cast<std::uint64_t>(g) & take_g) |
+                                    (std::bit_cast<std::uint64_t>(Hm) & ~take_g));
     }
+  } else {
+    for (int m = 0; m < n; ++m) {
+      const double Hm = H[m] + (m == self ? 0.5 : 0.0);
+      out[rc.col[m] * stride] += dirichlet[m] ? -G[m] : Hm;
+    }
+  }
+  for (const int m : rc.with_data) {
+    const double Hm = H[m] + (m == self ? 0.5 : 0.0);
+    rhs += dirichlet[m] ? -Hm * rc.value[m] : G[m] * rc.value[m];
   }
   return rhs;
 }
@@ -389,6 +410,14 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       throw InternalError("FastStepSolver: a robot element outside the robot's block");
     }
   }
+  self.consecutive = true;
+  self.with_data.clear();
+  self.take_g.resize(n);
+  for (int m = 0; m < n; ++m) {
+    self.take_g[m] = self.dirichlet[m] ? ~std::uint64_t{0} : 0;
+    self.consecutive = self.consecutive && self.col[m] == self.col[0] + m;
+    if (self.value[m] != 0.0) self.with_data.push_back(m);
+  }
   // Per element, its part when it is one of the last step's moved rigidly, else a value no part
   // has: a pair is kept when both are and the parts agree.
   constexpr int kNotKept = std::numeric_limits<int>::min();
@@ -420,7 +449,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       m = m1;
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r), blk.b(r));
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), 1, blk.b(r));
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -789,7 +818,8 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       Hr.resize(n);
       const int l = C.near_elements[k];
       SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
-      bn(r) = ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, Bn.row(r), bn(r));
+      bn(r) =
+          ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, &Bn(r, 0), Bn.outerStride(), bn(r));
     });
     ForEachRow(0, n, [&](int i) {
       thread_local std::vector<double> Gr, Hr;
