@@ -160,13 +160,37 @@ __attribute__((target_clones("avx2", "default"))) void RobotExpansions(
       Pi[row[e]] = w.pi[e];
     }
   }
-  using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<>>;
-  for (int e = 0; e < n; ++e) {
-    const Strided g(G + e, rB, Eigen::InnerStride<>(n)), h(H + e, rB, Eigen::InnerStride<>(n));
-    ScatterPair(
-        mesh, layout, e0 + e, g, h,
-        [&](int col, const auto& v) { Mom.col(col - nS).head(rB) += v; },
-        [&](const auto& v) { mrhs.head(rB) += v; });
+  // Into Mom's columns and mrhs as ScatterPair puts a mixed boundary's pairs (-G into a
+  // Dirichlet element's column and -H x datum into the right-hand side, else H and G x datum),
+  // eight elements at a time so that both the terms (rows of G and H) and the columns are read
+  // and written a cache line at a time; each right-hand side term sums the elements in order,
+  // those with a nonzero datum only (a zero added to a sum from +0 leaves its bits).
+  constexpr int kTile = 8;
+  for (int t0 = 0; t0 < n; t0 += kTile) {
+    const int t1 = std::min(n, t0 + kTile);
+    double* cols[kTile];
+    bool dirichlet[kTile];
+    double datum[kTile];
+    bool any_data = false;
+    for (int e = t0; e < t1; ++e) {
+      const Element& el = mesh.elements[e0 + e];
+      cols[e - t0] = Mom.col(layout.primary[e0 + e] - nS).data();
+      dirichlet[e - t0] = el.bc.type == Bc::kDirichlet;
+      datum[e - t0] = el.bc.value;
+      any_data = any_data || el.bc.value != 0.0;
+    }
+    for (int k = 0; k < rB; ++k) {
+      const double *g = G + static_cast<std::ptrdiff_t>(k) * n,
+                   *h = H + static_cast<std::ptrdiff_t>(k) * n;
+      for (int e = t0; e < t1; ++e) cols[e - t0][k] += dirichlet[e - t0] ? -g[e] : h[e];
+      if (!any_data) continue;
+      double r = mrhs(k);
+      for (int e = t0; e < t1; ++e) {
+        if (datum[e - t0] == 0.0) continue;
+        r += dirichlet[e - t0] ? -h[e] * datum[e - t0] : g[e] * datum[e - t0];
+      }
+      mrhs(k) = r;
+    }
   }
 }
 
@@ -467,8 +491,10 @@ std::vector<int> PairUnknowns(const StepRecord& f, const StepRecord& now, int si
       MatchAlongOutline(n, static_cast<int>(f.keys.size()), [&](int i, int j) {
         if (f.keys[j].part != now.keys[i].part || f.kind[j] != now.kind[i])
           return std::numeric_limits<double>::infinity();
-        const double d = (f.keys[j].local - now.keys[i].local).norm();
-        return d < std::min(now.half[i], f.half[j]) ? d : std::numeric_limits<double>::infinity();
+        // squared: the same order, without a square root for each of the window's candidates
+        const double d2 = (f.keys[j].local - now.keys[i].local).squaredNorm();
+        const double h = std::min(now.half[i], f.half[j]);
+        return d2 < h * h ? d2 : std::numeric_limits<double>::infinity();
       });
   std::vector<int> out(size, -1);
   for (int i = 0; i < n; ++i)
