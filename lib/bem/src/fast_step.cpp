@@ -825,7 +825,10 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     AddIncident(combined_, layout, e0, e1, options_.incident, blk);
   }
   if (aug) Dt(nd - 1, nd - 1) = -1.0;
-  Eigen::MatrixXd Bn = Eigen::MatrixXd::Zero(nI, nd), Cn = Eigen::MatrixXd::Zero(nd, nJ);
+  // Bn and Cn, like D, kept as their transposes (Bnt = Bn^T, Cnt = Cn^T): each is filled one row
+  // at a time (a near scene row over the robot's columns, a robot row over the near columns),
+  // which is then a contiguous column; their products are GemvTransposed's.
+  Eigen::MatrixXd Bnt = Eigen::MatrixXd::Zero(nd, nI), Cnt = Eigen::MatrixXd::Zero(nJ, nd);
   Eigen::VectorXd bn = Eigen::VectorXd::Zero(nI);
   {
     // AddElementPairs(kAngleSeries) both ways on the element tables, scattered as ScatterRow
@@ -844,8 +847,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       Hr.resize(n);
       const int l = C.near_elements[k];
       SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
-      bn(r) =
-          ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, &Bn(r, 0), Bn.outerStride(), bn(r));
+      bn(r) = ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, Bnt.col(r).data(), 1, bn(r));
     });
     ForEachRow(0, n, [&](int i) {
       thread_local std::vector<double> Gr, Hr;
@@ -858,7 +860,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       const int r = rc.col[i];  // the robot's rows are its columns (Solve: square layout)
       double rhs = bd(r);
       auto add = [&](int col, double v) {
-        if (col >= 0) Cn(r, col) += v;
+        if (col >= 0) Cnt(col, r) += v;
       };
       for (int k = 0; k < C.near; ++k) {
         const Centre::NearColumns& nc = C.near_cols[k];
@@ -896,7 +898,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       z2.noalias() += C.inv_JI * bn;
     }
     bd.noalias() -= P * z1;
-    if (nJ > 0) bd.noalias() -= Cn * z2;
+    if (nJ > 0) bd.noalias() -= Cnt.transpose() * z2;
   }
   // The robot's unknowns are its elements' (in mesh order), C, and the augmentation row.
   const bool keyed = fast_.iterative && static_cast<int>(keys.size()) == e1 - e0 &&
@@ -913,7 +915,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       Gemv(Mom, v, 1.0, m, false);
       Gemv(C.K, m, 1.0, t1, false);
       if (nI > 0) {
-        Gemv(Bn, v, 1.0, n1, false);
+        GemvTransposed(Bnt, v, 1.0, n1, false);
         Gemv(C.T1_I, n1, 1.0, t1, true);
       }
       GemvTransposed(Dt, v, 1.0, out, false);
@@ -921,7 +923,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       if (nJ > 0) {
         Gemv(C.V1_J, m, 1.0, t2, false);
         if (nI > 0) Gemv(C.inv_JI, n1, 1.0, t2, true);
-        Gemv(Cn, t2, -1.0, out, true);
+        GemvTransposed(Cnt, t2, -1.0, out, true);
       }
     };
     // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
@@ -958,12 +960,12 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   if (!solved) {
     Eigen::MatrixXd Y1 = C.K * Mom, Y2 = C.V1_J * Mom;
     if (nI > 0) {
-      Y1.noalias() += C.T1_I * Bn;
-      Y2.noalias() += C.inv_JI * Bn;
+      Y1.noalias() += C.T1_I * Bnt.transpose();
+      Y2.noalias() += C.inv_JI * Bnt.transpose();
     }
     Eigen::MatrixXd S = Dt.transpose();
     S.noalias() -= P * Y1;
-    if (nJ > 0) S.noalias() -= Cn * Y2;
+    if (nJ > 0) S.noalias() -= Cnt.transpose() * Y2;
     Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
     y = lu.solve(bd);
     ++stats_.factored;
@@ -988,7 +990,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   Gemv(C.V1, mr, 1.0, xs, true);
   if (nI > 0) {
     Eigen::VectorXd r = bn;
-    Gemv(Bn, y, -1.0, r, true);
+    GemvTransposed(Bnt, y, -1.0, r, true);
     const Eigen::MatrixXd& inv = reuse_.scene_inverse();
     for (int k = 0; k < nI; ++k)
       Gemv(inv.col(C.I[k]).data(), nS, 1, nS, &r(k), 1.0, xs.data(), true);
