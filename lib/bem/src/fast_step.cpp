@@ -174,7 +174,7 @@ __attribute__((target_clones("avx2", "default"))) void RobotExpansions(
     bool any_data = false;
     for (int e = t0; e < t1; ++e) {
       const Element& el = mesh.elements[e0 + e];
-      cols[e - t0] = Mom.col(layout.primary[e0 + e] - nS).data();
+      cols[e - t0] = Mom.col(w.row[e]).data();
       dirichlet[e - t0] = el.bc.type == Bc::kDirichlet;
       datum[e - t0] = el.bc.value;
       any_data = any_data || el.bc.value != 0.0;
@@ -303,7 +303,6 @@ struct SelfKernels {
   std::vector<char> dirichlet;
   std::vector<double> value;
   std::vector<int> kept_part;         // AddRobotSelf's, per element
-  bool consecutive = false;           // col[m] = col[0] + m
   std::vector<std::uint64_t> take_g;  // all ones where dirichlet (the column takes -G), else 0
   std::vector<int> with_data;         // the elements whose datum is not zero
 };
@@ -362,33 +361,25 @@ std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const 
 }
 
 // One row's pairs with the robot's elements (kernel values G, H without the jump; `self`: the
-// robot element whose row it is, or -1) into the row's entries of the robot's columns
-// (out[col * stride]), as ScatterRow puts them for a mixed boundary: -G or H + jump in the
-// column, the datum's term added to `rhs` in column order. Returns the row's right-hand side.
-// The data's terms are added only for the elements with a nonzero datum: a term G * 0 is a
-// zero, and adding a zero to a sum that started at +0 leaves its bits as they are. When the
-// robot's columns are consecutive and the row contiguous, the column loop runs on vectors.
+// robot element whose row it is, or -1) into the row's entries of the robot's columns (a
+// contiguous row `out`, the robot's columns consecutive from rc.col[0]: AddRobotSelf checks
+// it), as ScatterRow puts them for a mixed boundary: -G or H + jump in the column, the datum's
+// term added to `rhs` in column order. Returns the row's right-hand side. The data's terms are
+// added only for the elements with a nonzero datum: a term G * 0 is a zero, and adding a zero
+// to a sum that started at +0 leaves its bits as they are.
 __attribute__((target_clones("avx2", "default"))) double ScatterOnRobotColumns(
-    const SelfKernels& rc, const double* G, const double* H, int self, double* out,
-    std::ptrdiff_t stride, double rhs) {
+    const SelfKernels& rc, const double* G, const double* H, int self, double* out, double rhs) {
   const int n = static_cast<int>(rc.col.size());
   const char* dirichlet = rc.dirichlet.data();
-  if (stride == 1 && rc.consecutive) {
-    double* o = out + rc.col[0];
+  double* o = out + rc.col[0];
 #pragma omp simd
-    for (int m = 0; m < n; ++m) {
-      // Both values formed, one kept by a bit mask: GCC does not turn a choice between two
-      // computed doubles into a vector blend (the arithmetic could trap), a mask it does.
-      const double g = -G[m], Hm = H[m] + (m == self ? 0.5 : 0.0);
-      const std::uint64_t take_g = rc.take_g[m];
-      o[m] += std::bit_cast<double>((std::bit_cast<std::uint64_t>(g) & take_g) |
-                                    (std::bit_cast<std::uint64_t>(Hm) & ~take_g));
-    }
-  } else {
-    for (int m = 0; m < n; ++m) {
-      const double Hm = H[m] + (m == self ? 0.5 : 0.0);
-      out[rc.col[m] * stride] += dirichlet[m] ? -G[m] : Hm;
-    }
+  for (int m = 0; m < n; ++m) {
+    // Both values formed, one kept by a bit mask: GCC does not turn a choice between two
+    // computed doubles into a vector blend (the arithmetic could trap), a mask it does.
+    const double g = -G[m], Hm = H[m] + (m == self ? 0.5 : 0.0);
+    const std::uint64_t take_g = rc.take_g[m];
+    o[m] += std::bit_cast<double>((std::bit_cast<std::uint64_t>(g) & take_g) |
+                                  (std::bit_cast<std::uint64_t>(Hm) & ~take_g));
   }
   for (const int m : rc.with_data) {
     const double Hm = H[m] + (m == self ? 0.5 : 0.0);
@@ -429,17 +420,17 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
     self.dirichlet[m] = e.bc.type == Bc::kDirichlet;
     self.value[m] = e.bc.value;
     const int r = layout.primary[e0 + m] - blk.row0;
-    if (!blk.transposed || self.col[m] < 0 || self.col[m] >= blk.A.rows() || r < 0 ||
-        r >= blk.A.cols() || mesh.boundaries[e.boundary].kind != BoundaryKind::kMixed) {
+    // One unknown per element, consecutive (the robot's boundaries are mixed), in the block.
+    if (!blk.transposed || self.col[m] != self.col[0] + m || self.col[m] < 0 ||
+        self.col[m] >= blk.A.rows() || r < 0 || r >= blk.A.cols() ||
+        mesh.boundaries[e.boundary].kind != BoundaryKind::kMixed) {
       throw InternalError("FastStepSolver: a robot element outside the robot's block");
     }
   }
-  self.consecutive = true;
   self.with_data.clear();
   self.take_g.resize(n);
   for (int m = 0; m < n; ++m) {
     self.take_g[m] = self.dirichlet[m] ? ~std::uint64_t{0} : 0;
-    self.consecutive = self.consecutive && self.col[m] == self.col[0] + m;
     if (self.value[m] != 0.0) self.with_data.push_back(m);
   }
   // Per element, its part when it is one of the last step's moved rigidly, else a value no part
@@ -473,7 +464,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       m = m1;
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), 1, blk.b(r));
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r));
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -847,7 +838,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       Hr.resize(n);
       const int l = C.near_elements[k];
       SeriesRow(robot, scene.mx[l], scene.my[l], -1, 0, n, Gr.data(), Hr.data());
-      bn(r) = ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, Bnt.col(r).data(), 1, bn(r));
+      bn(r) = ScatterOnRobotColumns(rc, Gr.data(), Hr.data(), -1, Bnt.col(r).data(), bn(r));
     });
     ForEachRow(0, n, [&](int i) {
       thread_local std::vector<double> Gr, Hr;

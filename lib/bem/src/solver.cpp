@@ -133,8 +133,12 @@ void KernelRow(const Mesh& mesh, int l, int m0, int m1, double log_scale, double
     const int next = m + 1 < b.first + b.count ? m + 1 : b.first;
     double lr2_b, theta;  // theta: the signed angle subtended, in (-pi, pi]
     const bool shared = next >= m0 && next < m1 && mesh.elements[next].a == e.b;
-    const double rb2 = (e.b - x).squaredNorm();
-    lr2_b = shared ? lr2[next - m0] : element_angles ? KernelLog(rb2) : std::log(rb2);
+    if (shared) {
+      lr2_b = lr2[next - m0];
+    } else {
+      const double rb2 = (e.b - x).squaredNorm();
+      lr2_b = element_angles ? KernelLog(rb2) : std::log(rb2);
+    }
     if (element_angles) {
       theta = SubtendedAngleSeries(e.a - x, e.b - x);
     } else {
