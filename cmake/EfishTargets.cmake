@@ -1,12 +1,15 @@
 # Helpers shared by every efish target: language level, warnings, sanitizers, installation.
 include(GNUInstallDirs)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+# No fused multiply-add contraction: the AVX-512 clones of the vector loops (target_clones) would
+# otherwise round differently from their AVX2 and baseline builds (docs/bem.md, "Element tables").
+set(EFISH_FP -ffp-contract=off)
 set(EFISH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-restrict)
 
 function(efish_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
-  target_compile_options(${target} PRIVATE ${EFISH_WARNINGS})
+  target_compile_options(${target} PRIVATE ${EFISH_WARNINGS} ${EFISH_FP})
   if(EFISH_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined
                            -fno-omit-frame-pointer)

@@ -83,7 +83,7 @@ void SceneRow(const Vec2& z, const Vec2& c, double rho, int p, double* out) {
 // arithmetic as the compiler forms them ((a c - b d) + i (a d + b c); no fused multiply-add),
 // for finite values the same bits as std::complex's; built for AVX2 and for the baseline, as
 // SeriesRow is (neither fuses the multiply-adds: the same bits on either).
-__attribute__((target_clones("avx2", "default"))) void RobotExpansions(
+__attribute__((target_clones("avx512f", "avx2", "default"))) void RobotExpansions(
     const Mesh& mesh, const Layout& layout, int e0, int e1, int nS, const Vec2& c, double rho,
     double log_scale, int p, Eigen::MatrixXd& P, Eigen::MatrixXd& Mom, Eigen::VectorXd& mrhs) {
   const int n = e1 - e0, rB = SceneBasis(p);
@@ -367,7 +367,7 @@ std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const 
 // term added to `rhs` in column order. Returns the row's right-hand side. The data's terms are
 // added only for the elements with a nonzero datum: a term G * 0 is a zero, and adding a zero
 // to a sum that started at +0 leaves its bits as they are.
-__attribute__((target_clones("avx2", "default"))) double ScatterOnRobotColumns(
+__attribute__((target_clones("avx512f", "avx2", "default"))) double ScatterOnRobotColumns(
     const SelfKernels& rc, const double* G, const double* H, int self, double* out, double rhs) {
   const int n = static_cast<int>(rc.col.size());
   const char* dirichlet = rc.dirichlet.data();

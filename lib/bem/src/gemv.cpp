@@ -92,22 +92,24 @@ __attribute__((always_inline)) inline void GemvTransposedImpl(const double* A, i
 
 }  // namespace
 
-__attribute__((target_clones("avx2", "default"))) void GemvTransposed(const double* A, int rows,
-                                                                      int cols, int lda,
-                                                                      const double* x, double alpha,
-                                                                      double* y, bool add) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void GemvTransposed(
+    const double* A, int rows, int cols, int lda, const double* x, double alpha, double* y,
+    bool add) {
   GemvTransposedImpl(A, rows, cols, lda, x, alpha, y, add);
 }
 
-__attribute__((target_clones("avx2", "default"))) void Gemv(const double* A, int rows, int cols,
-                                                            int lda, const double* x, double alpha,
-                                                            double* y, bool add) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void Gemv(const double* A, int rows,
+                                                                       int cols, int lda,
+                                                                       const double* x,
+                                                                       double alpha, double* y,
+                                                                       bool add) {
   GemvImpl(A, rows, cols, lda, x, alpha, y, add);
 }
 
-__attribute__((target_clones("avx2", "default"))) void Gemv(const float* A, int rows, int cols,
-                                                            int lda, const float* x, float alpha,
-                                                            float* y, bool add) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void Gemv(const float* A, int rows,
+                                                                       int cols, int lda,
+                                                                       const float* x, float alpha,
+                                                                       float* y, bool add) {
   GemvImpl(A, rows, cols, lda, x, alpha, y, add);
 }
 

@@ -1,4 +1,4 @@
-// y (+)= alpha A x for a column-major matrix, built for AVX2 and for the x86-64 baseline
+// y (+)= alpha A x for a column-major matrix, built for AVX-512, AVX2 and the x86-64 baseline
 // (target_clones; the loader picks the one the processor has). Eigen is built for the baseline
 // here, so its products run on two-wide vectors; GMRES's products in the fast step are most of
 // its iterations' work and gain from four-wide ones. Each y_i sums its terms in column order,

@@ -195,9 +195,8 @@ void ElementTable::Assign(const Mesh& mesh, int e0, int e1, double log_scale) {
 // pair with the angle by its series and the end b's logarithm from the next element; then,
 // one by one, the pairs where either does not hold (a near element, an end not chained, the
 // element itself), recomputed as KernelRow does.
-__attribute__((target_clones("avx2", "default"))) void SeriesRow(const ElementTable& t, double x,
-                                                                 double y, int self, int m0, int m1,
-                                                                 double* G, double* H) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void SeriesRow(
+    const ElementTable& t, double x, double y, int self, int m0, int m1, double* G, double* H) {
   if (m1 <= m0) return;
   const int n = m1 - m0;
   thread_local std::vector<double> lr2;
