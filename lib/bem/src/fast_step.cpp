@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "dense.h"
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
 #include "element_table.h"
@@ -222,17 +223,18 @@ void SceneElementLocal(const Element& e, const Vec2& c, double rho, double log_s
 }
 
 // out = A B with B's columns in fixed blocks shared among the assembly team (rows.h), each
-// block a serial product: a centre's products use both cores and give the same bits on any
-// number of threads (the blocks do not depend on it).
-template <class MatA, class MatB>
-void ColumnBlockedProduct(const MatA& A, const MatB& B, Eigen::MatrixXd& out) {
+// block a serial product (dense.h): a centre's products use both cores and give the same bits on
+// any number of threads (the blocks do not depend on it).
+void ColumnBlockedProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                          Eigen::MatrixXd& out) {
   constexpr int kBlock = 24;
-  const int cols = static_cast<int>(B.cols());
-  out.resize(A.rows(), cols);
+  const int cols = static_cast<int>(B.cols()), rows = static_cast<int>(A.rows());
+  const int inner = static_cast<int>(A.cols());
+  out.resize(rows, cols);
   ForEachRow(0, (cols + kBlock - 1) / kBlock, [&](int j) {
-    const SerialProducts serial;  // a helper thread's own team is the process's
     const int c0 = j * kBlock, w = std::min(kBlock, cols - c0);
-    out.middleCols(c0, w).noalias() = A * B.middleCols(c0, w);
+    dense::Gemm(rows, w, inner, 1.0, A.data(), rows, false, B.col(c0).data(), inner, false,
+                out.col(c0).data(), rows, false);
   });
 }
 
@@ -949,23 +951,33 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     }
   }
   if (!solved) {
-    Eigen::MatrixXd Y1 = C.K * Mom, Y2 = C.V1_J * Mom;
+    // S = D - P (K Mom + T1_I Bn) - Cn (V1_J Mom + inv_JI Bn), then its LU (dense.h).
+    Eigen::MatrixXd Y1(rCg, nd), Y2(nJ, nd);
+    dense::Gemm(rCg, nd, rBg, 1.0, C.K.data(), rCg, false, Mom.data(), rBg, false, Y1.data(), rCg,
+                false);
+    dense::Gemm(nJ, nd, rBg, 1.0, C.V1_J.data(), nJ, false, Mom.data(), rBg, false, Y2.data(), nJ,
+                false);
     if (nI > 0) {
-      Y1.noalias() += C.T1_I * Bnt.transpose();
-      Y2.noalias() += C.inv_JI * Bnt.transpose();
+      dense::Gemm(rCg, nd, nI, 1.0, C.T1_I.data(), rCg, false, Bnt.data(), nd, true, Y1.data(), rCg,
+                  true);
+      dense::Gemm(nJ, nd, nI, 1.0, C.inv_JI.data(), nJ, false, Bnt.data(), nd, true, Y2.data(), nJ,
+                  true);
     }
     Eigen::MatrixXd S = Dt.transpose();
-    S.noalias() -= P * Y1;
-    if (nJ > 0) S.noalias() -= Cnt.transpose() * Y2;
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
-    y = lu.solve(bd);
+    dense::Gemm(nd, nd, rCg, -1.0, P.data(), nd, false, Y1.data(), rCg, false, S.data(), nd, true);
+    if (nJ > 0) {
+      dense::Gemm(nd, nd, nJ, -1.0, Cnt.data(), nJ, true, Y2.data(), nJ, false, S.data(), nd, true);
+    }
+    y.resize(nd);
+    Eigen::MatrixXf inverse(keyed ? nd : 0, keyed ? nd : 0);
+    dense::LuSolve(nd, S.data(), bd.data(), y.data(), keyed ? inverse.data() : nullptr);
     ++stats_.factored;
     refactor_ = false;
     factors_.reset();
     if (keyed) {
       now.y = y;
       factors_ = std::make_unique<StepRecord>(std::move(now));
-      factors_->inverse = lu.inverse().cast<float>();
+      factors_->inverse = std::move(inverse);
     }
     previous_.reset();
   } else {

@@ -1,0 +1,43 @@
+# Checks that dense_avx2.cpp's object (lib/bem/src/dense_avx2.cpp: Eigen renamed and built for
+# AVX2 + FMA) defines no global symbol another object could also define: every one must be its
+# own functions or the renamed Eigen's, else the linker may keep this build's copy for the
+# baseline's callers (an illegal instruction on a processor without AVX2).
+# cmake -DOBJECTS=<objects joined by |> -DNM=<nm> -P check_dense_symbols.cmake
+string(REPLACE "|" ";" objects "${OBJECTS}")
+set(object "")
+foreach(o IN LISTS objects)
+  if(o MATCHES "dense_avx2\\.cpp\\.o$")
+    set(object "${o}")
+  endif()
+endforeach()
+if(NOT object)
+  message(FATAL_ERROR "check_dense_symbols: no dense_avx2.cpp object among ${OBJECTS}")
+endif()
+execute_process(COMMAND ${NM} -C --defined-only ${object} OUTPUT_VARIABLE symbols
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "check_dense_symbols: ${NM} failed on ${object}")
+endif()
+string(REPLACE "\n" ";" lines "${symbols}")
+set(shared "")
+set(own 0)
+foreach(line IN LISTS lines)
+  # "address type name": upper-case types (and u) are global; lower-case ones are local.
+  if(NOT line MATCHES "^[0-9a-f]+ ([A-Zu]) (.*)$")
+    continue()
+  endif()
+  set(name "${CMAKE_MATCH_2}")
+  if(name MATCHES "EigenAvx2::|^efish::bem::dense_avx2::|^DW\\.ref\\.__gxx_personality_v0$")
+    math(EXPR own "${own} + 1")
+  else()
+    list(APPEND shared "${name}")
+  endif()
+endforeach()
+if(shared)
+  list(JOIN shared "\n  " text)
+  message(FATAL_ERROR "dense_avx2.cpp defines symbols other files may define too:\n  ${text}")
+endif()
+if(own LESS 2)
+  message(FATAL_ERROR "check_dense_symbols: dense_avx2's own functions not found in ${object}")
+endif()
+message(STATUS "dense_avx2.cpp: ${own} global symbols, all its own")
