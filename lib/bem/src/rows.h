@@ -9,11 +9,15 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <memory>
-
 #include "efish/bem/threads.h"
 
 namespace efish::bem {
+
+/// The calling thread's arena for a team of `team` threads: one for every loop of the thread,
+/// so that a helper stays in it from one loop to the next (an arena per loop, as a
+/// thread_local inside this template was, made the helper leave one arena and join another
+/// between the near couplings' two loops, which then ran no faster on two threads than on one).
+tbb::task_arena& AssemblyArena(int team);
 
 template <class Row>
 void ForEachRow(int begin, int end, const Row& row) {
@@ -22,9 +26,7 @@ void ForEachRow(int begin, int end, const Row& row) {
     for (int i = begin; i < end; ++i) row(i);
     return;
   }
-  thread_local std::unique_ptr<tbb::task_arena> arena;
-  if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
-  arena->execute([&] {
+  AssemblyArena(team).execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(begin, end), [&](const tbb::blocked_range<int>& r) {
       for (int i = r.begin(); i != r.end(); ++i) row(i);
     });

@@ -2,6 +2,10 @@
 
 #include <omp.h>
 
+#include <memory>
+
+#include "rows.h"
+
 namespace efish::bem {
 
 namespace {
@@ -29,6 +33,12 @@ int AssemblyThreads() {
   // assembles alone, as a nested OpenMP region would have.
   if (omp_in_parallel()) return 1;
   return t_team > 0 ? t_team : omp_get_max_threads();
+}
+
+tbb::task_arena& AssemblyArena(int team) {
+  thread_local std::unique_ptr<tbb::task_arena> arena;
+  if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
+  return *arena;
 }
 
 }  // namespace efish::bem
