@@ -795,7 +795,22 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nd, rCg);
   Eigen::MatrixXd Mom = Eigen::MatrixXd::Zero(rBg, nd);
   Eigen::VectorXd mrhs = Eigen::VectorXd::Zero(rBg);
-  RobotExpansions(combined_, layout, e0, e1, nS, C.c, rho, ls, p, P, Mom, mrhs);
+  // Exact blocks: the robot's own, and its couplings with the near scene elements.
+  // D's transpose (Dt(c, r) = D(r, c)): the robot's own rows, filled one by one, are its
+  // contiguous columns; GMRES multiplies by D with GemvTransposed. The expansions, which do not
+  // depend on it, are made meanwhile by the helper thread where there is one.
+  Eigen::MatrixXd Dt = Eigen::MatrixXd::Zero(nd, nd);
+  Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
+  if (!self_) self_ = std::make_unique<SelfKernels>();
+  Concurrently(
+      [&] { RobotExpansions(combined_, layout, e0, e1, nS, C.c, rho, ls, p, P, Mom, mrhs); },
+      [&] {
+        Block blk{
+            Dt.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS, nullptr, nullptr, true};
+        AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
+        AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
+        AddIncident(combined_, layout, e0, e1, options_.incident, blk);
+      });
   if (gc) {
     P(c - nS, rC) = 1.0;
     Mom(rB, c - nS) = 1.0;
@@ -803,19 +818,6 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   if (aug) {
     P(nd - 1, rC + gc) = 1.0;
     Mom(rB + gc, nd - 1) = 1.0;
-  }
-
-  // Exact blocks: the robot's own, and its couplings with the near scene elements.
-  // D's transpose (Dt(c, r) = D(r, c)): the robot's own rows, filled one by one, are its
-  // contiguous columns; GMRES multiplies by D with GemvTransposed.
-  Eigen::MatrixXd Dt = Eigen::MatrixXd::Zero(nd, nd);
-  Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
-  {
-    Block blk{Dt.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS, nullptr, nullptr, true};
-    if (!self_) self_ = std::make_unique<SelfKernels>();
-    AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
-    AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
-    AddIncident(combined_, layout, e0, e1, options_.incident, blk);
   }
   if (aug) Dt(nd - 1, nd - 1) = -1.0;
   // Bn and Cn, like D, kept as their transposes (Bnt = Bn^T, Cnt = Cn^T): each is filled one row

@@ -8,6 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "efish/bem/threads.h"
 
@@ -30,6 +31,30 @@ void ForEachRow(int begin, int end, const Row& row) {
     tbb::parallel_for(tbb::blocked_range<int>(begin, end), [&](const tbb::blocked_range<int>& r) {
       for (int i = r.begin(); i != r.end(); ++i) row(i);
     });
+  });
+}
+
+/// Runs `side` as a task a helper may take while the caller runs `main` (which may share its own
+/// rows by ForEachRow, the helper joining them once `side` is done); returns when both have.
+/// One thread: side, then main. The two must write disjoint data.
+template <class Side, class Main>
+void Concurrently(const Side& side, const Main& main) {
+  const int team = AssemblyThreads();
+  if (team <= 1) {
+    side();
+    main();
+    return;
+  }
+  AssemblyArena(team).execute([&] {
+    tbb::task_group g;
+    g.run([&] { side(); });
+    try {
+      main();
+    } catch (...) {
+      g.wait();
+      throw;
+    }
+    g.wait();
   });
 }
 
