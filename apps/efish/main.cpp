@@ -1,4 +1,6 @@
 // efish: command-line front end of the efish library. See `efish --help` and README.md.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +10,13 @@
 #include "efish/core/version.h"
 
 int main(int argc, char** argv) {
+  // Large blocks from the heap, kept when freed: a fast electric step allocates ~2 MB of
+  // matrices and frees them 20 times a simulated second, and glibc's defaults (an mmap for a
+  // block over its adaptive threshold, the heap's top returned to the system past twice it)
+  // made every step fault its pages in afresh (126 000 minor faults in the default run against
+  // 19 000; docs/simulator.md, "One run").
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"efish: multi-physics simulator of an electric fish-like robot (Porez et al. 2011)"};
   app.set_version_flag("--version", std::string("efish ") + efish::Version());
   app.require_subcommand(0, 1);
