@@ -906,9 +906,6 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     // S y = D y - P (K Mom y + T1_I Bn y) - Cn (V1_J Mom y + inv_JI Bn y), never formed.
     Eigen::VectorXd m(rBg), n1(nI), t1(rCg), t2(nJ);
     // The products by Gemv (gemv.h), not Eigen: four-wide vectors where the processor has them.
-    // The robot's rows of D y - P t1 - Cn t2 in two fixed halves, one per thread where there
-    // are two (each entry is summed the same way whichever thread makes it: the same bits).
-    const int half = (nd + 1) / 2;
     auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
       Gemv(Mom, v, 1.0, m, false);
       Gemv(C.K, m, 1.0, t1, false);
@@ -916,32 +913,23 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         GemvTransposed(Bnt, v, 1.0, n1, false);
         Gemv(C.T1_I, n1, 1.0, t1, true);
       }
+      GemvTransposed(Dt, v, 1.0, out, false);
+      Gemv(P, t1, -1.0, out, true);
       if (nJ > 0) {
         Gemv(C.V1_J, m, 1.0, t2, false);
         if (nI > 0) Gemv(C.inv_JI, n1, 1.0, t2, true);
+        GemvTransposed(Cnt, t2, -1.0, out, true);
       }
-      ForEachRow(0, 2, [&](int h) {
-        const int r0 = h * half, r = std::min(nd, r0 + half) - r0;
-        GemvTransposed(Dt.col(r0).data(), nd, r, nd, v.data(), 1.0, out.data() + r0, false);
-        Gemv(P.data() + r0, r, rCg, nd, t1.data(), -1.0, out.data() + r0, true);
-        if (nJ > 0) {
-          GemvTransposed(Cnt.col(r0).data(), nJ, r, nJ, t2.data(), -1.0, out.data() + r0, true);
-        }
-      });
     };
     // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
     // the rest (elements new near the joints).
     const std::vector<int> pair = PairUnknowns(*factors_, now, nd, aug);
     Eigen::VectorXf old(factors_->size), sol(factors_->size);
-    const int fn = factors_->size, fhalf = (fn + 1) / 2;
     auto precondition = [&](Eigen::VectorXd& v) {
       old.setZero();
       for (int i = 0; i < nd; ++i)
         if (pair[i] >= 0) old(pair[i]) = static_cast<float>(v(i));
-      ForEachRow(0, 2, [&](int h) {
-        const int r0 = h * fhalf, r = std::min(fn, r0 + fhalf) - r0;
-        Gemv(factors_->inverse.data() + r0, r, fn, fn, old.data(), 1.0f, sol.data() + r0, false);
-      });
+      Gemv(factors_->inverse, old, 1.0f, sol, false);
       for (int i = 0; i < nd; ++i) {
         v(i) = pair[i] >= 0 ? sol(pair[i]) : Dt(i, i) != 0.0 ? v(i) / Dt(i, i) : v(i);
       }
