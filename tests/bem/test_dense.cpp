@@ -95,19 +95,25 @@ TEST(Dense, LuSolvesAndInverts) {
   }
 }
 
-TEST(Dense, TheAcceleratedBuildRunsWhereTheProcessorHasIt) {
-  if (!dense::Accelerated()) GTEST_SKIP() << "no AVX2 + FMA here";
-  // The dispatched product is the AVX2 build's, to the bit (FMA rounds differently from the
-  // baseline's separate multiply and add, so on these sizes the two builds differ somewhere).
+TEST(Dense, TheDispatchRunsTheBuildTheProcessorHas) {
+  // The dispatched product is, to the bit, the AVX2 build's where the processor has AVX2 + FMA
+  // and the baseline's elsewhere. On these sizes the two builds differ somewhere (FMA rounds
+  // once where the baseline rounds the product and the sum), so the first check can fail.
   std::mt19937 rng(3);
   const int m = 64, n = 24, k = 300;
   const Eigen::MatrixXd A = Random(m, k, rng), B = Random(k, n, rng);
-  Eigen::MatrixXd c1(m, n), c2(m, n), c3(m, n);
-  dense::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, c1.data(), m, false);
-  dense_avx2::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, c2.data(), m, false);
-  dense_baseline::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, c3.data(), m, false);
-  EXPECT_EQ(c1, c2);
-  EXPECT_NE(c2, c3);
+  Eigen::MatrixXd dispatched(m, n), baseline(m, n);
+  dense::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, dispatched.data(), m, false);
+  dense_baseline::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, baseline.data(), m,
+                       false);
+  if (dense::Accelerated()) {
+    Eigen::MatrixXd avx2(m, n);
+    dense_avx2::Gemm(m, n, k, 1.0, A.data(), m, false, B.data(), k, false, avx2.data(), m, false);
+    EXPECT_NE(avx2, baseline);
+    EXPECT_EQ(dispatched, avx2);
+  } else {
+    EXPECT_EQ(dispatched, baseline);
+  }
 }
 
 }  // namespace

@@ -14,10 +14,8 @@
 
 namespace efish::bem {
 
-/// The calling thread's arena for a team of `team` threads: one for every loop of the thread,
-/// so that a helper stays in it from one loop to the next (an arena per loop, as a
-/// thread_local inside this template was, made the helper leave one arena and join another
-/// between the near couplings' two loops, which then ran no faster on two threads than on one).
+/// The calling thread's arena for a team of `team` threads, one for all of the thread's loops,
+/// so that a helper stays in it from one loop to the next (docs/bem.md, "Threads").
 tbb::task_arena& AssemblyArena(int team);
 
 template <class Row>
