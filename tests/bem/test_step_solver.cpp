@@ -3,8 +3,10 @@
 #include "efish/bem/fast_step.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <span>
 #include <vector>
 
@@ -270,6 +272,41 @@ TEST(FastStepSolver, WithoutKeysOrWithAToleranceOutOfReachEveryStepIsFactored) {
   EXPECT_EQ(strict.stats().factored, 6);
   EXPECT_EQ(strict.stats().gmres_misses, 5);  // all but the first, which had no factors yet
   EXPECT_THROW(plain.Solve(swim.robots[0], std::span(swim.keys[0]).first(3)), InternalError);
+}
+
+// With a team of two, the centres the body swims into are prepared ahead by a background thread;
+// they are the centres a step would have made on arriving: the same solutions to the last bit
+// as a team of one (which prepares none ahead), whether each step waits for the background
+// thread (FinishAhead: every centre it started is taken) or not (the steps take what is ready
+// and make the rest themselves).
+TEST(FastStepSolver, CentresPreparedAheadGiveTheSameBits) {
+  const Swim swim = SwimToTheWall();
+  const int team = omp_get_max_threads();
+  std::vector<std::vector<Solution>> runs;
+  std::vector<FastStepStats> stats;
+  for (const auto& [threads, wait] : {std::pair{1, false}, {2, true}, {2, false}}) {
+    omp_set_num_threads(threads);
+    FastStepSolver solver(Scene(true, 1));
+    std::vector<Solution>& run = runs.emplace_back();
+    for (std::size_t k = 0; k < swim.robots.size(); ++k) {
+      run.push_back(solver.Solve(swim.robots[k], swim.keys[k]));
+      if (wait) solver.FinishAhead();
+    }
+    stats.push_back(solver.stats());
+  }
+  omp_set_num_threads(team);
+  EXPECT_EQ(stats[0].centres_ahead, 0);
+  EXPECT_GE(stats[0].centres, 4);        // the swim crosses several cells of the grid
+  EXPECT_GE(stats[1].centres_ahead, 3);  // of which most were prepared ahead
+  std::printf("centres %ld / %ld / %ld, prepared ahead %ld / %ld\n", stats[0].centres,
+              stats[1].centres, stats[2].centres, stats[1].centres_ahead, stats[2].centres_ahead);
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    for (std::size_t k = 0; k < swim.robots.size(); ++k) {
+      ASSERT_EQ(runs[r][k].q.size(), runs[0][k].q.size());
+      EXPECT_TRUE(runs[r][k].q == runs[0][k].q && runs[r][k].phi == runs[0][k].phi)
+          << "run " << r << " step " << k;
+    }
+  }
 }
 
 }  // namespace

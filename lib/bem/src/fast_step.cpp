@@ -1,14 +1,23 @@
 #include "efish/bem/fast_step.h"
 
+#include <omp.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <future>
 #include <limits>
+#include <optional>
 #include <span>
+#include <system_error>
 #include <vector>
 
 #include "dense.h"
@@ -224,19 +233,39 @@ void SceneElementLocal(const Element& e, const Vec2& c, double rho, double log_s
 
 // out = A B with B's columns in fixed blocks shared among the assembly team (rows.h), each
 // block a serial product (dense.h): a centre's products use both cores and give the same bits on
-// any number of threads (the blocks do not depend on it).
-void ColumnBlockedProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                          Eigen::MatrixXd& out) {
+// any number of threads (the blocks do not depend on it). Once `cancel` is set, the blocks not
+// begun are skipped (the product is then incomplete, and dropped by the caller).
+void ColumnBlockedProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::MatrixXd& out,
+                          const std::atomic<bool>* cancel = nullptr) {
   constexpr int kBlock = 24;
   const int cols = static_cast<int>(B.cols()), rows = static_cast<int>(A.rows());
   const int inner = static_cast<int>(A.cols());
   out.resize(rows, cols);
   ForEachRow(0, (cols + kBlock - 1) / kBlock, [&](int j) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) return;
     const int c0 = j * kBlock, w = std::min(kBlock, cols - c0);
     dense::Gemm(rows, w, inner, 1.0, A.data(), rows, false, B.col(c0).data(), inner, false,
                 out.col(c0).data(), rows, false);
   });
 }
+
+// A background thread's settings: the idle scheduling class (it takes a core only when nothing
+// else would run there, and gives it up as soon as something would; where the class is refused,
+// the lowest nice value), and a team of one for its products and loops, whose blocks are the
+// same as on any team: what it computes has the bits the step's own threads would give.
+void BecomeBackgroundThread() {
+  bool idle = false;
+#ifdef SCHED_IDLE
+  sched_param param{};
+  param.sched_priority = 0;
+  idle = pthread_setschedparam(pthread_self(), SCHED_IDLE, &param) == 0;
+#endif
+  if (!idle) (void)setpriority(PRIO_PROCESS, 0, 19);  // Linux: 0 is the calling thread
+  omp_set_num_threads(1);
+}
+
+// Where the robot is heading: its box centre this many steps on at the last step's pace.
+constexpr double kStepsAhead = 20.0;
 
 int Terms(const FastStepOptions& o) {
   return std::max(1, static_cast<int>(std::ceil(std::log(o.tolerance) / std::log(o.ratio))) - 1);
@@ -270,6 +299,22 @@ struct FastStepSolver::Centre {
   Eigen::MatrixXd V1_J;    // (A^-1 Phi')(J, :)          (nJ x rB')
   Eigen::MatrixXd inv_JI;  // A^-1(J, I)
   Eigen::VectorXd xb_J;    // (A^-1 b_static)(J)
+};
+
+// A centre prepared by a background thread: its node, the global rows it is for, the combined
+// mesh and layout it reads (copies: the step's change under it), and the thread's result. The
+// future is the last member: it is waited for before the copies go.
+struct FastStepSolver::Ahead {
+  Node node;
+  int key = -1;
+  Mesh combined;
+  Layout layout;
+  std::atomic<bool> cancel{false};  // set when the centre is no longer wanted: the thread stops
+  std::future<std::unique_ptr<Centre>> centre;
+  ~Ahead() {
+    cancel = true;
+    if (centre.valid()) centre.wait();
+  }
 };
 
 // A step's robot unknowns as the next steps need them: per robot element its key, half
@@ -602,16 +647,92 @@ FastStepSolver::FastStepSolver(Mesh scene, SolveOptions options, FastStepOptions
 
 FastStepSolver::~FastStepSolver() = default;
 
-const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> node,
-                                                       const Layout& layout) {
+const FastStepSolver::Centre& FastStepSolver::CentreAt(Node node, const Layout& layout) {
   auto it = centres_.find(node);
   if (it != centres_.end()) return *it->second;
+  Keep(node, MakeCentre(node, combined_, layout));
+  return *centres_.at(node);
+}
+
+void FastStepSolver::AdoptAhead(Node node) {
+  if (!ahead_) return;
+  if (ahead_->centre.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+    // Not done: a step does not wait for a thread that runs only on idle cores (on a busy
+    // machine it may hardly run); when it is this step's centre, the step makes it itself.
+    if (ahead_->node == node) ahead_->cancel = true;
+    return;
+  }
+  const std::unique_ptr<Ahead> a = std::move(ahead_);
+  std::unique_ptr<Centre> centre = a->centre.get();  // null when cancelled
+  if (centre && a->key == global_key_ && !centres_.contains(a->node)) {
+    Keep(a->node, std::move(centre));
+    ++stats_.centres_ahead;
+  }
+}
+
+void FastStepSolver::FinishAhead() {
+  if (!ahead_) return;
+  ahead_->centre.wait();
+  AdoptAhead(ahead_->node);
+}
+
+void FastStepSolver::PrepareAhead(Node node, const Vec2& mid, const Layout& layout) {
+  const Vec2 pace = has_last_mid_ ? Vec2(mid - last_mid_) : Vec2::Zero();
+  last_mid_ = mid;
+  has_last_mid_ = true;
+  if (ahead_ || AssemblyThreads() <= 1) return;
+  // The neighbour nearest the point ahead, if that point is nearer to it than to this node.
+  auto point = [&](Node n) {
+    return Vec2(spacing_ * static_cast<double>(n.first), spacing_ * static_cast<double>(n.second));
+  };
+  const Vec2 target = mid + kStepsAhead * pace;
+  double best_d = (target - point(node)).norm();
+  std::optional<Node> best;
+  for (long dx = -1; dx <= 1; ++dx) {
+    for (long dy = -1; dy <= 1; ++dy) {
+      const Node n{node.first + dx, node.second + dy};
+      if (n == node || centres_.contains(n)) continue;
+      const double d = (target - point(n)).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = n;
+      }
+    }
+  }
+  if (!best) return;
+  auto a = std::make_unique<Ahead>();
+  a->node = *best;
+  a->key = global_key_;
+  a->combined = combined_;
+  a->layout = layout;
+  try {
+    a->centre = std::async(std::launch::async, [this, a = a.get()] {
+      BecomeBackgroundThread();
+      const SerialProducts serial;
+      return MakeCentre(a->node, a->combined, a->layout, &a->cancel);
+    });
+  } catch (const std::system_error&) {
+    return;  // no thread to be had: the steps make their centres themselves
+  }
+  ahead_ = std::move(a);
+}
+
+void FastStepSolver::Keep(Node node, std::unique_ptr<Centre> centre) {
   if (static_cast<int>(centres_.size()) >= fast_.max_centres) centres_.clear();
+  centres_[node] = std::move(centre);
+  ++stats_.centres;
+}
+
+// Reads only what is fixed once the first step is made (the scene, its factors, the options, p,
+// rho and the grid) and its arguments: it may run on a background thread beside a step. Null
+// when `cancel` was set before it was done.
+std::unique_ptr<FastStepSolver::Centre> FastStepSolver::MakeCentre(
+    Node node, const Mesh& combined, const Layout& layout, const std::atomic<bool>* cancel) const {
   auto centre = std::make_unique<Centre>();
   Centre& C = *centre;
   const Mesh& scene = reuse_.scene();
   const Eigen::MatrixXd& inv = reuse_.scene_inverse();
-  const int nS = reuse_.static_unknowns(), e0 = scene.size(), e1 = combined_.size();
+  const int nS = reuse_.static_unknowns(), e0 = scene.size(), e1 = combined.size();
   const int p = stats_.terms, rC = RobotBasis(p), rB = SceneBasis(p);
   const double rho = stats_.rho_m, R = rho / fast_.ratio, ls = reuse_.log_scale();
   C.c =
@@ -696,11 +817,11 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
     Eigen::MatrixXd crow = Eigen::MatrixXd::Zero(1, nS), ccol = Eigen::MatrixXd::Zero(nS, 1);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(1), unused = Eigen::VectorXd::Zero(nS);
     Block row_blk{crow, rhs, c, 0};
-    AddGlobalEntries(combined_, layout, e0, e1, 0, e0, row_blk);
+    AddGlobalEntries(combined, layout, e0, e1, 0, e0, row_blk);
     Gam.row(rC) = crow.row(0);
     C.gamma(rC) = rhs(0);
     Block col_blk{ccol, unused, 0, c};
-    AddGlobalEntries(combined_, layout, 0, e0, e0, e1, col_blk);
+    AddGlobalEntries(combined, layout, 0, e0, e0, e1, col_blk);
     Phi.col(rB) = ccol.col(0);
   }
   if (ga) {
@@ -710,17 +831,17 @@ const FastStepSolver::Centre& FastStepSolver::CentreAt(std::pair<long, long> nod
   }
 
   // The products through the factored scene.
-  ColumnBlockedProduct(inv, Phi, C.V1);
-  ColumnBlockedProduct(Gam, C.V1, C.K);
+  ColumnBlockedProduct(inv, Phi, C.V1, cancel);
+  ColumnBlockedProduct(Gam, C.V1, C.K, cancel);
   C.tb.noalias() = Gam * xb_;
   // A^-1's columns at the near rows are read in place at each step: a centre keeps only the
   // small slices, so that its memory stays ~ n_S x the expansion terms however many are near.
-  ColumnBlockedProduct(Gam, Eigen::MatrixXd(inv(Eigen::all, C.I)), C.T1_I);
+  ColumnBlockedProduct(Gam, Eigen::MatrixXd(inv(Eigen::all, C.I)), C.T1_I, cancel);
+  if (cancel && cancel->load()) return nullptr;
   C.inv_JI = inv(C.J, C.I);
   C.V1_J = C.V1(C.J, Eigen::all);
   C.xb_J = xb_(C.J);
-  ++stats_.centres;
-  return *(centres_[node] = std::move(centre));
+  return centre;
 }
 
 Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys) {
@@ -756,8 +877,7 @@ Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys)
     spacing_ = fast_.spacing_m > 0.0 ? fast_.spacing_m : 0.5 * radius;
     stats_.rho_m = fast_.margin * radius + spacing_ / std::sqrt(2.0);
   }
-  const std::pair<long, long> node{std::lround(mid.x() / spacing_),
-                                   std::lround(mid.y() / spacing_)};
+  const Node node{std::lround(mid.x() / spacing_), std::lround(mid.y() / spacing_)};
   const Vec2 c(spacing_ * static_cast<double>(node.first),
                spacing_ * static_cast<double>(node.second));
   for (const auto& e : robot.elements) {
@@ -773,10 +893,13 @@ Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys)
     previous_.reset();
     global_key_ = key;
   }
+  AdoptAhead(node);
   const Centre& C = CentreAt(node, layout);
   ++stats_.steps;
   stats_.near_elements = C.near;
-  return SolveExpanded(C, layout, keys);
+  Solution s = SolveExpanded(C, layout, keys);
+  PrepareAhead(node, mid, layout);
+  return s;
 }
 
 Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,

@@ -18,8 +18,13 @@
 // paired by their keys, from the previous step's solution; the system is formed and factored
 // afresh when GMRES misses its tolerance within gmres_max_iterations, and at the step after one
 // that needed more than refactor_after (docs/bem.md, "The fast step").
+//
+// Where the caller has a team of threads, the centre the robot is heading for is prepared ahead
+// by a background thread at the lowest priority (it runs on a core that would otherwise be
+// idle), the same numbers a step would have computed on arriving (docs/bem.md, "Threads").
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <span>
@@ -66,18 +71,19 @@ struct BodyKey {
 };
 
 struct FastStepStats {
-  long steps = 0;         ///< solves by the expansions
-  long fallbacks = 0;     ///< solves handed to the reuse path (robot outside its centre's disc)
-  long centres = 0;       ///< centres prepared (each costs about one reuse step's products)
-  int terms = 0;          ///< p
-  int near_elements = 0;  ///< scene elements coupled exactly at the last step
-  double rho_m = 0.0;     ///< the disc the robot must lie in
-  long factored = 0;      ///< steps whose robot system was formed and LU-factored
-  long iterated = 0;      ///< steps solved by GMRES on an earlier step's factors
-  long iterations = 0;    ///< GMRES iterations of those steps
-  long gmres_misses = 0;  ///< GMRES attempts that missed the tolerance (then factored)
-  long self_pairs = 0;    ///< robot element pairs of the exact self blocks
-  long kept_pairs = 0;    ///< of those, kernel values kept from the last step (rigid pieces)
+  long steps = 0;          ///< solves by the expansions
+  long fallbacks = 0;      ///< solves handed to the reuse path (robot outside its centre's disc)
+  long centres = 0;        ///< centres prepared (each costs about one reuse step's products)
+  long centres_ahead = 0;  ///< of those, prepared ahead in the background
+  int terms = 0;           ///< p
+  int near_elements = 0;   ///< scene elements coupled exactly at the last step
+  double rho_m = 0.0;      ///< the disc the robot must lie in
+  long factored = 0;       ///< steps whose robot system was formed and LU-factored
+  long iterated = 0;       ///< steps solved by GMRES on an earlier step's factors
+  long iterations = 0;     ///< GMRES iterations of those steps
+  long gmres_misses = 0;   ///< GMRES attempts that missed the tolerance (then factored)
+  long self_pairs = 0;     ///< robot element pairs of the exact self blocks
+  long kept_pairs = 0;     ///< of those, kernel values kept from the last step (rigid pieces)
 };
 
 struct StepRecord;    // what a step keeps for the next ones (fast_step.cpp)
@@ -93,6 +99,10 @@ class FastStepSolver {
   /// `keys`, one per robot element (or none), let later steps reuse this one's factors.
   Solution Solve(const Mesh& robot, std::span<const BodyKey> keys = {});
 
+  /// Waits for the centre being prepared ahead, if any, and keeps it: a sequence of steps with
+  /// this between them prepares the same centres ahead however fast the background thread ran.
+  void FinishAhead();
+
   const Mesh& combined() const { return combined_; }
   double log_scale() const { return reuse_.log_scale(); }
   const FastStepStats& stats() const { return stats_; }
@@ -101,7 +111,16 @@ class FastStepSolver {
 
  private:
   struct Centre;
-  const Centre& CentreAt(std::pair<long, long> node, const Layout& layout);
+  struct Ahead;  // a centre being prepared in the background (fast_step.cpp)
+  using Node = std::pair<long, long>;
+  const Centre& CentreAt(Node node, const Layout& layout);
+  std::unique_ptr<Centre> MakeCentre(Node node, const Mesh& combined, const Layout& layout,
+                                     const std::atomic<bool>* cancel = nullptr) const;
+  void Keep(Node node, std::unique_ptr<Centre> centre);
+  // Takes the background's centre when it is done (or waits for it when it is `node`'s).
+  void AdoptAhead(Node node);
+  // Starts preparing the uncached neighbour of `node` nearest where the robot is heading.
+  void PrepareAhead(Node node, const Vec2& mid, const Layout& layout);
   Solution SolveExpanded(const Centre& c, const Layout& layout, std::span<const BodyKey> keys);
 
   StepSolver reuse_;
@@ -111,7 +130,7 @@ class FastStepSolver {
   Mesh combined_;
   double spacing_ = 0.0;
   Eigen::VectorXd xb_;  // A^-1 b_static: the scene's response to its own data
-  std::map<std::pair<long, long>, std::unique_ptr<Centre>> centres_;
+  std::map<Node, std::unique_ptr<Centre>> centres_;
   // The combined layout's global rows the centres were built for (constant row and gauge).
   int global_key_ = -1;
   std::unique_ptr<StepRecord> factors_;        // the last step whose system was factored
@@ -119,6 +138,9 @@ class FastStepSolver {
   bool refactor_ = false;                      // the last GMRES took more than refactor_after
   std::unique_ptr<SelfKernels> self_;          // the last step's robot self block, before scatter
   std::unique_ptr<ElementTable> scene_table_;  // the scene's elements, for the near pairs
+  Vec2 last_mid_ = Vec2::Zero();               // the robot's box centre at the last step
+  bool has_last_mid_ = false;
+  std::unique_ptr<Ahead> ahead_;  // last: joined before the rest is destroyed (~FastStepSolver)
 };
 
 }  // namespace efish::bem
