@@ -80,12 +80,13 @@ BodyPoint OnLink(const RobotGeometry& g, const LinkFrames& f, const Vec2& point)
   const std::array<double, 4> bounds = {0.0, g.joint1_m, g.joint2_m, g.length_m};
   BodyPoint best;
   double best_out = std::numeric_limits<double>::infinity();
-  for (int link = 0; link < 3; ++link) {
+  for (int link = 0; link < 3 && best_out > 0.0; ++link) {  // none is nearer than inside a box
     const Vec2 d = point - f.origin[link];
     const Vec2 local(f.s0[link] - d.dot(f.heading[link]), d.dot(Perp(f.heading[link])));
     const double ds = std::max({bounds[link] - local.x(), local.x() - bounds[link + 1], 0.0});
     const double dl = std::max(std::abs(local.y()) - r, 0.0);
-    const double out = std::hypot(ds, dl);
+    // hypot(ds, 0) is ds and hypot(0, dl) is dl exactly: the call only where both are out.
+    const double out = ds == 0.0 ? dl : dl == 0.0 ? ds : std::hypot(ds, dl);
     if (out < best_out - 1e-12) {
       best = {link, local};
       best_out = out;
