@@ -168,6 +168,24 @@ TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
   }
 }
 
+// Prepare factors the scene before the first solve (the coupled loop's first tick then costs
+// what the others do) and changes no number: the same currents, bit for bit, as a model that
+// factors at its first solve.
+TEST(Bem2dModel, PrepareFactorsTheSceneBeforeTheFirstSolveAndChangesNoNumber) {
+  const Scene scene = DefaultScene();
+  Bem2dModel prepared(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  Bem2dModel lazy(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  prepared.Prepare();
+  ASSERT_NE(prepared.fast_stats(), nullptr);  // the fast step's solver, its scene factored
+  EXPECT_EQ(prepared.fast_stats()->steps, 0);
+  EXPECT_EQ(lazy.fast_stats(), nullptr);
+  const RobotPose pose{Pose2{Vec2(0.05, -0.03), 0.0}, {0.2, -0.1}};
+  const ElectricSolution a = prepared.Solve(pose), b = lazy.Solve(pose);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(a.currents_A[i], b.currents_A[i]) << i;
+  prepared.Prepare();  // again: keeps what it made
+  EXPECT_EQ(prepared.fast_stats()->steps, 1);
+}
+
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
   Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
   Bem2dModel a(TankWithCylinder(), RobotGeometry{}, o);

@@ -42,14 +42,20 @@ void Bem2dModel::Check(const std::optional<RobotPose>& pose) const {
   ValidateElectricScene(impl_->scene, impl_->RobotMesh(pose));
 }
 
-ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
+void Bem2dModel::Prepare() {
   Impl& m = *impl_;
-  const bem::Mesh robot = m.RobotMesh(pose);
-  // The step solver factors the scene at the first solve (after a Check has had its say).
   if (m.options.method == Method::kStep && !m.step)
     m.step = std::make_unique<bem::StepSolver>(m.scene);
   if (m.options.method == Method::kFast && !m.fast)
     m.fast = std::make_unique<bem::FastStepSolver>(m.scene);
+}
+
+ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
+  Impl& m = *impl_;
+  const bem::Mesh robot = m.RobotMesh(pose);
+  // The step solvers factor the scene at the first solve unless Prepare did (after a Check has
+  // had its say).
+  Prepare();
   if (m.fast) {
     // Where each element sits on the body, so that the next steps can reuse this one's factors
     // and its rigid modules' kernel values.

@@ -309,6 +309,7 @@ struct ElectricPart::Impl {
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   impl_->model = ElectricModelOf(sc, /*dense=*/false);
   impl_->model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+  impl_->model->Prepare();  // the scene factored here, not at the loop's first tick
 }
 
 ElectricPart::~ElectricPart() = default;

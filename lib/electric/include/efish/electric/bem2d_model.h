@@ -34,6 +34,7 @@ class Bem2dModel : public ElectricModel {
   ~Bem2dModel() override;
 
   void Check(const std::optional<RobotPose>& pose) const override;
+  void Prepare() override;
   ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
   std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
 

@@ -41,6 +41,10 @@ class ElectricModel {
 
   /// Throws InputError naming the bodies when the robot at `pose` crosses the scene.
   virtual void Check(const std::optional<RobotPose>& pose) const = 0;
+  /// Makes now what every solve needs and that depends on the scene alone (the 2-D step paths'
+  /// factored scene), instead of at the first solve: in a real-time loop the first tick then
+  /// costs what the others do. Optional; after Check, so that a bad scene fails by its name.
+  virtual void Prepare() {}
   /// Solves with the robot at `pose` (nothing: a scene without the robot).
   virtual ElectricSolution Solve(const std::optional<RobotPose>& pose) = 0;
   /// The potential and the field of the last solve at `points` [m].
