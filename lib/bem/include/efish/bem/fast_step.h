@@ -117,7 +117,8 @@ class FastStepSolver {
   std::unique_ptr<Centre> MakeCentre(Node node, const Mesh& combined, const Layout& layout,
                                      const std::atomic<bool>* cancel = nullptr) const;
   void Keep(Node node, std::unique_ptr<Centre> centre);
-  // Takes the background's centre when it is done (or waits for it when it is `node`'s).
+  // Takes the background's centre when it is done; when it is `node`'s and not done, cancels it
+  // (the step makes that centre itself).
   void AdoptAhead(Node node);
   // Starts preparing the uncached neighbour of `node` nearest where the robot is heading.
   void PrepareAhead(Node node, const Vec2& mid, const Layout& layout);
