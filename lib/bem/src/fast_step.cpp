@@ -677,22 +677,18 @@ void FastStepSolver::FinishAhead() {
 }
 
 void FastStepSolver::PrepareAhead(Node node, const Vec2& mid, const Layout& layout) {
-  const Vec2 pace = has_last_mid_ ? Vec2(mid - last_mid_) : Vec2::Zero();
+  const Vec2 pace = last_mid_ ? Vec2(mid - *last_mid_) : Vec2::Zero();
   last_mid_ = mid;
-  has_last_mid_ = true;
   if (ahead_ || AssemblyThreads() <= 1) return;
   // The neighbour nearest the point ahead, if that point is nearer to it than to this node.
-  auto point = [&](Node n) {
-    return Vec2(spacing_ * static_cast<double>(n.first), spacing_ * static_cast<double>(n.second));
-  };
   const Vec2 target = mid + kStepsAhead * pace;
-  double best_d = (target - point(node)).norm();
+  double best_d = (target - NodePoint(node)).norm();
   std::optional<Node> best;
   for (long dx = -1; dx <= 1; ++dx) {
     for (long dy = -1; dy <= 1; ++dy) {
       const Node n{node.first + dx, node.second + dy};
       if (n == node || centres_.contains(n)) continue;
-      const double d = (target - point(n)).norm();
+      const double d = (target - NodePoint(n)).norm();
       if (d < best_d) {
         best_d = d;
         best = n;
@@ -717,6 +713,11 @@ void FastStepSolver::PrepareAhead(Node node, const Vec2& mid, const Layout& layo
   ahead_ = std::move(a);
 }
 
+Vec2 FastStepSolver::NodePoint(Node node) const {
+  return Vec2(spacing_ * static_cast<double>(node.first),
+              spacing_ * static_cast<double>(node.second));
+}
+
 void FastStepSolver::Keep(Node node, std::unique_ptr<Centre> centre) {
   if (static_cast<int>(centres_.size()) >= fast_.max_centres) centres_.clear();
   centres_[node] = std::move(centre);
@@ -735,8 +736,7 @@ std::unique_ptr<FastStepSolver::Centre> FastStepSolver::MakeCentre(
   const int nS = reuse_.static_unknowns(), e0 = scene.size(), e1 = combined.size();
   const int p = stats_.terms, rC = RobotBasis(p), rB = SceneBasis(p);
   const double rho = stats_.rho_m, R = rho / fast_.ratio, ls = reuse_.log_scale();
-  C.c =
-      Vec2(spacing_ * static_cast<double>(node.first), spacing_ * static_cast<double>(node.second));
+  C.c = NodePoint(node);
 
   // Near elements: any point within R of the centre.
   std::vector<char> near(e0, 0);
@@ -878,8 +878,7 @@ Solution FastStepSolver::Solve(const Mesh& robot, std::span<const BodyKey> keys)
     stats_.rho_m = fast_.margin * radius + spacing_ / std::sqrt(2.0);
   }
   const Node node{std::lround(mid.x() / spacing_), std::lround(mid.y() / spacing_)};
-  const Vec2 c(spacing_ * static_cast<double>(node.first),
-               spacing_ * static_cast<double>(node.second));
+  const Vec2 c = NodePoint(node);
   for (const auto& e : robot.elements) {
     if ((e.a - c).norm() > stats_.rho_m || (e.b - c).norm() > stats_.rho_m) return by_reuse();
   }

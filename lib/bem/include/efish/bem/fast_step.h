@@ -27,6 +27,7 @@
 #include <atomic>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -116,6 +117,7 @@ class FastStepSolver {
   const Centre& CentreAt(Node node, const Layout& layout);
   std::unique_ptr<Centre> MakeCentre(Node node, const Mesh& combined, const Layout& layout,
                                      const std::atomic<bool>* cancel = nullptr) const;
+  Vec2 NodePoint(Node node) const;  // the grid node's place
   void Keep(Node node, std::unique_ptr<Centre> centre);
   // Takes the background's centre when it is done; when it is `node`'s and not done, cancels it
   // (the step makes that centre itself).
@@ -139,8 +141,7 @@ class FastStepSolver {
   bool refactor_ = false;                      // the last GMRES took more than refactor_after
   std::unique_ptr<SelfKernels> self_;          // the last step's robot self block, before scatter
   std::unique_ptr<ElementTable> scene_table_;  // the scene's elements, for the near pairs
-  Vec2 last_mid_ = Vec2::Zero();               // the robot's box centre at the last step
-  bool has_last_mid_ = false;
+  std::optional<Vec2> last_mid_;               // the robot's box centre at the last step
   std::unique_ptr<Ahead> ahead_;  // last: joined before the rest is destroyed (~FastStepSolver)
 };
 
