@@ -86,15 +86,18 @@ class Sweep(unittest.TestCase):
         runs = os.path.join(out, "runs")
         p = subprocess.Popen([EFISH, "sweep", self.sweep, "--out", out, "--jobs", "1", "--no-plot"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # Finished runs only: a run being written is a .tmp file beside them (WriteFileAtomic).
+        def finished():
+            return len([f for f in os.listdir(runs) if f.endswith(".json")]) if os.path.isdir(runs) else 0
         deadline = time.monotonic() + 600
         while time.monotonic() < deadline and p.poll() is None:
-            if os.path.isdir(runs) and len(os.listdir(runs)) >= 3:
+            if finished() >= 3:
                 break
             time.sleep(0.02)
         self.assertIsNone(p.poll(), "the sweep ended before it could be killed")
         p.send_signal(signal.SIGKILL)
         p.wait()
-        done = len([f for f in os.listdir(runs) if f.endswith(".json")])
+        done = finished()
         self.assertGreaterEqual(done, 3)
         self.assertLess(done, 16)
         self.assertFalse(os.path.exists(os.path.join(out, "sweep.csv")))
