@@ -296,8 +296,10 @@ class NetworkedRun(unittest.TestCase):
         self.assertEqual(sv.wait(el), 0)  # told to shut down
 
     def test_garbage_oversized_and_wrong_version_get_error_replies(self):
+        # The reuse step (~2x real time, against ~50x for the fast one) keeps the 60 s run
+        # going for tens of seconds, past the garbage rounds below, however fast the machine.
         sv = self.services = Services(self, 27040, duration_s=60,
-                                      extra=["network.autostart=false"])
+                                      extra=["network.autostart=false", "electric.step=reuse"])
         el, co = sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")
@@ -331,9 +333,9 @@ class NetworkedRun(unittest.TestCase):
         self.assertIn("solve.body.nose", bad_body["message"])
         self.assertIn("rejected a message (too_large)", sv.log(el))
         # The run still works after all that, and garbage sent during the run does not break it.
-        # The run is long (60 s simulated) and is stopped by command once the garbage is sent:
-        # a run that ended first would close the services under the test's connections (the
-        # electric step grew fast enough for a 10 s run to end within the garbage rounds).
+        # The run is long (60 s simulated on the reuse step) and is stopped by command once the
+        # garbage is sent: a run that ended first would close the services under the test's
+        # connections (the fast step grew fast enough for a 60 s run to end within the rounds).
         swim = sv.endpoint("swim")
         self.assertEqual(request(swim, envelope("start"))["type"], "ok")
         for k in range(6):

@@ -38,20 +38,23 @@ namespace efish::bem {
 
 struct FastStepOptions {
   /// rho / R: the expansions converge like ratio^p. Smaller = fewer terms, more exact near pairs.
-  double ratio = 0.5;
-  /// Truncation: the number of terms p is the smallest with ratio^(p+1) <= tolerance.
-  double tolerance = 1e-13;
+  double ratio = 0.6;
+  /// Truncation: the number of terms p is the smallest with ratio^(p+1) <= tolerance (p = 27).
+  /// The bound is the worst pair's (a robot point at rho, a scene point at R); the currents
+  /// come out within ~1e-11 of the dense solve (docs/bem.md, "The expansions' accuracy").
+  double tolerance = 1e-6;
   /// Grid of centres [m]; 0 = half the first robot's radius.
   double spacing_m = 0.0;
   /// rho = margin x (the first robot's radius about its box centre) + the grid's half diagonal.
   double margin = 1.15;
-  /// Centres kept (each ~ n_S x 2 x terms doubles: 0.8 MB at M ~ 1000); the cache is emptied
+  /// Centres kept (each ~ n_S x 2 x terms doubles: 0.35 MB at M ~ 1000); the cache is emptied
   /// when it would grow past this. The default run visits 67 grid nodes in 60 s.
   int max_centres = 128;
   /// Reuse an earlier step's factors through GMRES (needs the robot's BodyKeys).
   bool iterative = true;
-  /// GMRES stops when |b - S y| <= tolerance |b| (checked on the true residual).
-  double gmres_tolerance = 1e-12;
+  /// GMRES stops when |b - S y| <= tolerance |b| (checked on the true residual); the currents
+  /// then lie within ~1.5e-10 of the dense solve's, for the 1e-8 they are asked within.
+  double gmres_tolerance = 1e-10;
   /// Past this many iterations the step's system is formed and factored instead.
   int gmres_max_iterations = 20;
   /// A step that took more iterations has the next one form and factor its system afresh.
