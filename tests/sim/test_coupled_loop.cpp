@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
+#include "efish/bem/threads.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
@@ -83,6 +86,70 @@ TEST(CoupledLoop, BeforeTickCanStopTheRun) {
   loop.Run(hooks);
   EXPECT_EQ(control.ticks.size(), 3u);
   EXPECT_EQ(loop.Result().series.rows(), 3u);
+}
+
+// Frees the cores partway through each solve, as the fast step does before GMRES, except at
+// every third tick (a solve that never says so, like a tick without a solve).
+class CoresFreeingElectric : public FakeElectric {
+ public:
+  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+    if (++n % 3 != 0) {
+      bem::CoresFree();
+      freed.push_back(n);
+    }
+    return FakeElectric::Exchange(body);
+  }
+  int n = 0;
+  std::vector<int> freed;
+};
+
+// Turns one way or the other by a fixed pattern: the command stays at some ticks, changes at
+// others, and comes back to an earlier one.
+class TurningControl : public ControlLink {
+ public:
+  ControlReport Update(const BodySample&, const control::GaitCommand& gait,
+                       const ElectricSample*) override {
+    ControlReport r;
+    r.command = gait;
+    r.command.curvature_rad = (++n / 4 * 7) % 5 < 2 ? 0.2 : -0.1;  // in runs of four ticks
+    changed.push_back(r.command.curvature_rad != gait.curvature_rad);
+    return r;
+  }
+  int n = 0;
+  std::vector<bool> changed;
+};
+
+// The periods integrated ahead on a shadow are the loop's own to the last bit, in every column
+// of the series; the loop takes them exactly at the ticks whose solve freed the cores and whose
+// command stayed.
+TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
+  const Scenario sc =
+      ParseScenario("schema_version: 1\nsimulation: {duration_s: 3.0}\n", "loop.yaml");
+  std::vector<SimulationResult> runs;
+  for (const bool with_shadow : {false, true}) {
+    SwimPart swim(sc), shadow(sc);
+    CoresFreeingElectric electric;
+    TurningControl control;
+    CoupledLoop loop(swim, electric, control, with_shadow ? &shadow : nullptr);
+    loop.Run();
+    runs.push_back(loop.Result());
+    long expected = 0;
+    for (const int n : electric.freed) expected += control.changed[n - 1] ? 0 : 1;
+    EXPECT_EQ(loop.periods_ahead(), with_shadow ? expected : 0);
+    if (with_shadow) {
+      EXPECT_GT(expected, 10);  // both kinds of tick, many times
+      EXPECT_LT(expected, 50);
+    }
+  }
+  const CsvTable &a = runs[0].series, &b = runs[1].series;
+  ASSERT_EQ(a.rows(), 61u);
+  ASSERT_EQ(b.rows(), a.rows());
+  for (std::size_t i = 0; i < a.rows(); ++i) {
+    for (std::size_t j = 0; j < a.columns().size(); ++j) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a.at(i, j)), std::bit_cast<std::uint64_t>(b.at(i, j)))
+          << "row " << i << " column " << a.columns()[j];
+    }
+  }
 }
 
 // Contacts use the exact circle, not the chords of its mesh: a robot whose side enters the

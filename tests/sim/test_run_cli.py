@@ -1,6 +1,6 @@
 """`efish run` outputs that survive (docs/simulator.md): SIGINT or SIGTERM mid-run writes the rows
 so far and a summary saying "interrupted"; an unwritable --out is refused before the run; a
-reused --out loses the stale files of an earlier run.
+reused --out loses the stale files of an earlier run; one and two threads give the same run.
 
 Run by ctest (`run_cli`, label integration) with EFISH_BIN and EFISH_SOURCE_DIR set. The signal
 is sent once the run reports progress (readiness), not after a fixed time."""
@@ -22,9 +22,11 @@ DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 class Run(unittest.TestCase):
     def interrupt(self, sig):
         with tempfile.TemporaryDirectory() as out:
-            # Long enough that it is still running when its first progress line comes (10 s).
+            # Long enough that it is still running when its first progress line comes (10 s):
+            # 600 s on the reuse step (~2x real time; the fast step swims it in ~12 s).
             p = subprocess.Popen([EFISH, "run", DEFAULT, "--out", out, "--no-plot",
-                                  "--set", "simulation.duration_s=600"],
+                                  "--set", "simulation.duration_s=600",
+                                  "--set", "electric.step=reuse"],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             line = p.stderr.readline()  # not a terminal: a progress line every 10 s
             self.assertIn("efish run default:", line)
@@ -61,6 +63,22 @@ class Run(unittest.TestCase):
         self.assertEqual(r.stderr.count("\n"), 1, r.stderr)
         self.assertIn("efish: /dev/null/run: cannot create the output folder", r.stderr)
         self.assertEqual(r.stdout, "")
+
+    def test_one_and_two_threads_give_the_same_run(self):
+        # On two threads the fast step shares its blocks, prepares centres ahead and the loop
+        # integrates periods ahead beside the solve (docs/simulator.md); on one, none of that.
+        # The closed loop carries every bit along: the two series must be the same bytes.
+        series = []
+        for threads in ("1", "2"):
+            with tempfile.TemporaryDirectory() as out:
+                env = dict(os.environ, OMP_NUM_THREADS=threads)
+                subprocess.run([EFISH, "run", DEFAULT, "--out", out, "--no-plot",
+                                "--set", "simulation.duration_s=15"], check=True,
+                               capture_output=True, env=env, timeout=600 * SCALE)
+                with open(os.path.join(out, "timeseries.csv"), "rb") as f:
+                    series.append(f.read())
+        self.assertGreater(series[0].count(b"\n"), 300)
+        self.assertEqual(series[0], series[1])
 
     def test_a_reused_out_loses_the_stale_files(self):
         with tempfile.TemporaryDirectory() as out:

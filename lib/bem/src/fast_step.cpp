@@ -1004,6 +1004,9 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       bd(r) = rhs;
     });
   }
+  // What follows (GMRES or the factorization, and the way back to the scene) runs on this
+  // thread alone: the caller may use the other cores meanwhile (threads.h).
+  CoresFree();
   bd.noalias() += P * C.gamma;
 
   // Schur complement: C A^-1 B = P (K Mom + T1_I Bn) + Cn (V1_J Mom + inv_JI Bn), and the same

@@ -11,6 +11,8 @@ namespace efish::bem {
 namespace {
 // The team of the outermost SerialProducts on this thread, 0 outside one.
 thread_local int t_team = 0;
+// The innermost WhenCoresFree's function on this thread.
+thread_local std::function<void()>* t_cores_free = nullptr;
 }  // namespace
 
 // Eigen asks omp_get_max_threads() for its products' threads (when no Eigen::setNbThreads was
@@ -39,6 +41,21 @@ tbb::task_arena& AssemblyArena(int team) {
   thread_local std::unique_ptr<tbb::task_arena> arena;
   if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
   return *arena;
+}
+
+WhenCoresFree::WhenCoresFree(std::function<void()> f) : f_(std::move(f)), outer_(t_cores_free) {
+  t_cores_free = &f_;
+}
+
+WhenCoresFree::~WhenCoresFree() {
+  t_cores_free = outer_;
+}
+
+void CoresFree() {
+  if (!t_cores_free || !*t_cores_free) return;
+  const std::function<void()> f = std::move(*t_cores_free);
+  *t_cores_free = nullptr;
+  f();
 }
 
 }  // namespace efish::bem

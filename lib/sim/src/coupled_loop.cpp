@@ -1,10 +1,16 @@
 #include "efish/sim/coupled_loop.h"
 
+#include "efish/bem/threads.h"
+
+#include <array>
+#include <bit>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <future>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 namespace efish {
 
@@ -113,7 +119,56 @@ class LocalControl : public ControlLink {
   ControlPart& part_;
 };
 
+// The same gait command to the last bit (0.0 and -0.0 differ).
+bool SameBits(const control::GaitCommand& a, const control::GaitCommand& b) {
+  auto bits = [](const control::GaitCommand& c) {
+    return std::array{
+        std::bit_cast<std::uint64_t>(c.amplitude_rad), std::bit_cast<std::uint64_t>(c.frequency_hz),
+        std::bit_cast<std::uint64_t>(c.wave_number), std::bit_cast<std::uint64_t>(c.curvature_rad)};
+  };
+  return bits(a) == bits(b);
+}
+
 }  // namespace
+
+// The tick's period integrated on the shadow in a worker thread, from the tick's state and the
+// command the CPG follows, once the electric solve goes on alone.
+class CoupledLoop::MotionAhead {
+ public:
+  explicit MotionAhead(SwimPart& shadow) : shadow_(shadow) {}
+  ~MotionAhead() {
+    if (job_.valid()) job_.wait();
+  }
+  /// Starts the tick's period (a last one not taken is finished first: the shadow is free).
+  void Start(const SwimPart& swim) {
+    if (job_.valid()) job_.wait();
+    shadow_.CopyMotionFrom(swim);
+    command_ = swim.command();
+    job_ = worker_.Submit([this] { return shadow_.Advance(); });
+    started_ = true;
+  }
+  /// After the tick's command is set, if the run goes on (`wanted`): the shadow's period if one
+  /// was started at this tick on that command (`swim` then takes its motion); nothing
+  /// otherwise, or if it threw (`swim` integrates the period itself, and meets the same error).
+  std::optional<bool> Take(SwimPart& swim, bool wanted) {
+    const bool started = std::exchange(started_, false);  // a period of an earlier tick: stale
+    if (!wanted || !started || !SameBits(command_, swim.command())) return std::nullopt;
+    try {
+      const bool more = job_.get();
+      swim.CopyMotionFrom(shadow_);
+      return more;
+    } catch (...) {
+      return std::nullopt;
+    }
+  }
+
+ private:
+  SwimPart& shadow_;
+  bool started_ = false;
+  control::GaitCommand command_;
+  std::future<bool> job_;
+  Worker worker_;  // last: its thread ends before the shadow's job state goes
+};
 
 std::unique_ptr<ElectricLink> LocalElectricLink(ElectricPart& part, int pipeline_depth) {
   if (pipeline_depth > 0) return std::make_unique<PipelinedElectric>(part);
@@ -124,8 +179,14 @@ std::unique_ptr<ControlLink> LocalControlLink(ControlPart& part) {
   return std::make_unique<LocalControl>(part);
 }
 
-CoupledLoop::CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control)
-    : swim_(swim), electric_(electric), control_(control) {}
+CoupledLoop::CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control,
+                         SwimPart* shadow)
+    : swim_(swim),
+      electric_(electric),
+      control_(control),
+      ahead_(shadow ? std::make_unique<MotionAhead>(*shadow) : nullptr) {}
+
+CoupledLoop::~CoupledLoop() = default;
 
 void CoupledLoop::Run(const LoopHooks& hooks) {
   for (;;) {
@@ -135,8 +196,14 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     TickInfo info;
     info.body = swim_.Body();
     const auto x0 = std::chrono::steady_clock::now();
-    const std::optional<ElectricSample> solved =
-        electric_.Exchange(tick.crossing ? nullptr : &info.body);
+    std::optional<ElectricSample> solved;
+    {
+      // The period is integrated ahead while the solve goes on alone (a solve that never says
+      // so, or no solve: the loop integrates the period itself, below).
+      const bem::WhenCoresFree when(ahead_ ? std::function<void()>([this] { ahead_->Start(swim_); })
+                                           : nullptr);
+      solved = electric_.Exchange(tick.crossing ? nullptr : &info.body);
+    }
     if (solved) {
       ++solves_;
       elements_ = std::max(elements_, solved->elements);
@@ -148,7 +215,9 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     info.exchange_s = SecondsSince(x0);
     const bool stop = swim_.EndTick(tick, report);
     if (hooks.progress) hooks.progress(info.body.t_s);
-    info.more = !stop && swim_.Advance();
+    const std::optional<bool> ahead = ahead_ ? ahead_->Take(swim_, !stop) : std::nullopt;
+    if (ahead) ++periods_ahead_;
+    info.more = !stop && (ahead ? *ahead : swim_.Advance());
     if (hooks.after_tick) hooks.after_tick(info);
     if (!info.more) break;
   }

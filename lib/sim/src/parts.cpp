@@ -281,6 +281,17 @@ bool SwimPart::Advance() {
   return m.n % m.steps_per_tick == 0;
 }
 
+void SwimPart::CopyMotionFrom(const SwimPart& other) {
+  Impl& m = *impl_;
+  const Impl& o = *other.impl_;
+  *m.cpg = *o.cpg;
+  m.s = o.s;
+  m.stages = o.stages;
+  m.stage = o.stage;
+  m.tau = o.tau;
+  m.n = o.n;
+}
+
 double SwimPart::time() const {
   return impl_->n * impl_->sc.simulation.dt_s;
 }

@@ -1,7 +1,9 @@
 #include "efish/sim/simulator.h"
 
 #include <chrono>
+#include <optional>
 
+#include "efish/bem/threads.h"
 #include "efish/sim/coupled_loop.h"
 
 namespace efish {
@@ -13,6 +15,7 @@ struct Simulator::Impl {
   SwimPart swim;
   ElectricPart electric;
   ControlPart control;
+  std::optional<SwimPart> shadow;  // the motion ahead's, made at the first run that uses it
 };
 
 Simulator::Simulator(const Scenario& scenario, const std::string& free_space_out)
@@ -28,7 +31,12 @@ SimulationResult Simulator::Run(const ProgressCallback& progress,
   m.control.Reset();
   const auto electric = LocalElectricLink(m.electric, m.scenario.electric.pipeline_depth);
   const auto control = LocalControlLink(m.control);
-  CoupledLoop loop(m.swim, *electric, *control);
+  // With a second core and the solve in the loop's thread, the periods are integrated ahead
+  // beside the solve's serial part (CoupledLoop); not inside a study's parallel runs, whose
+  // threads fill the cores, nor beside a pipelined solve, which has the second core.
+  const bool ahead = m.scenario.electric.pipeline_depth == 0 && bem::AssemblyThreads() > 1;
+  if (ahead && !m.shadow) m.shadow.emplace(m.scenario);
+  CoupledLoop loop(m.swim, *electric, *control, ahead ? &*m.shadow : nullptr);
   LoopHooks hooks;
   hooks.progress = progress;
   bool stopped = false;

@@ -7,6 +7,8 @@
 // the same numbers on any number of threads.
 #pragma once
 
+#include <functional>
+
 namespace efish::bem {
 
 class SerialProducts {
@@ -23,5 +25,22 @@ class SerialProducts {
 /// Threads for the assembly loops: the caller's team (as it was outside any SerialProducts);
 /// one inside an OpenMP parallel region.
 int AssemblyThreads();
+
+/// While in scope, `f` is what this thread calls (once) when the solve it is running has done
+/// the work it shares among threads and goes on alone (the fast step, before GMRES): the other
+/// cores are free from there on, for the caller's own work (CoupledLoop's motion ahead).
+class WhenCoresFree {
+ public:
+  explicit WhenCoresFree(std::function<void()> f);
+  ~WhenCoresFree();
+  WhenCoresFree(const WhenCoresFree&) = delete;
+  WhenCoresFree& operator=(const WhenCoresFree&) = delete;
+
+ private:
+  std::function<void()> f_;
+  std::function<void()>* outer_;
+};
+/// Calls (and clears) this thread's WhenCoresFree function, if any.
+void CoresFree();
 
 }  // namespace efish::bem

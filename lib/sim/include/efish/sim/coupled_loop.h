@@ -61,7 +61,15 @@ struct LoopHooks {
 
 class CoupledLoop {
  public:
-  CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control);
+  /// `shadow`: a second SwimPart of the same scenario, or none. With one, each tick's period is
+  /// integrated ahead in a worker thread, on the gait command the CPG already follows, from the
+  /// moment the electric solve goes on alone (bem::WhenCoresFree) while it and the control
+  /// finish; when the tick's command is that command to the last bit, the loop takes the
+  /// shadow's motion instead of integrating the period again (the same code on the same state:
+  /// the same numbers), otherwise it integrates the period itself.
+  CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control,
+              SwimPart* shadow = nullptr);
+  ~CoupledLoop();
 
   /// Ticks until the swimming part ends the run (time limit, the head out of the tank, contact
   /// with stop_on_contact) or `before_tick` says stop. Exceptions of the links propagate; the
@@ -71,12 +79,17 @@ class CoupledLoop {
   /// The run so far: the swimming part's result with the electric counters (the wall-clock
   /// fields are the caller's).
   SimulationResult Result() const;
+  /// Periods integrated ahead by the shadow and taken (the others the loop integrated).
+  long periods_ahead() const { return periods_ahead_; }
 
  private:
+  class MotionAhead;
   SwimPart& swim_;
   ElectricLink& electric_;
   ControlLink& control_;
+  std::unique_ptr<MotionAhead> ahead_;
   int solves_ = 0, elements_ = 0;
+  long periods_ahead_ = 0;
   double electric_time_s_ = 0.0;
 };
 

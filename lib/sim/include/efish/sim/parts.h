@@ -91,6 +91,10 @@ class SwimPart {
   bool EndTick(const Tick& tick, const ControlReport& report);
   /// Integrates to the next tick; false when the run ends before another tick.
   bool Advance();
+  /// Takes the state Advance integrates (body, CPG with its command, set points, torques, step
+  /// count) from another SwimPart of the same scenario: a copy advanced elsewhere then carries
+  /// on this run exactly as if this one had advanced (CoupledLoop's motion ahead).
+  void CopyMotionFrom(const SwimPart& other);
 
   double time() const;
   int steps_per_tick() const;
