@@ -103,25 +103,32 @@ class CoresFreeingElectric : public FakeElectric {
   std::vector<int> freed;
 };
 
-// Turns one way or the other by a fixed pattern: the command stays at some ticks, changes at
-// others, and comes back to an earlier one.
+// Turns one way and the other in runs of 4, 1, 3, 1, 1, 5, 2 ticks: the command stays at some
+// ticks, changes at others, and comes back to the one before at the next.
 class TurningControl : public ControlLink {
  public:
   ControlReport Update(const BodySample&, const control::GaitCommand& gait,
                        const ElectricSample*) override {
+    static constexpr int kRuns[] = {4, 1, 3, 1, 1, 5, 2};
+    if (left == 0) {
+      left = kRuns[run++ % 7];
+      left_turn = !left_turn;
+    }
+    --left;
     ControlReport r;
     r.command = gait;
-    r.command.curvature_rad = (++n / 4 * 7) % 5 < 2 ? 0.2 : -0.1;  // in runs of four ticks
+    r.command.curvature_rad = left_turn ? 0.2 : -0.1;
     changed.push_back(r.command.curvature_rad != gait.curvature_rad);
     return r;
   }
-  int n = 0;
+  int run = 0, left = 0;
+  bool left_turn = false;
   std::vector<bool> changed;
 };
 
 // The periods integrated ahead on a shadow are the loop's own to the last bit, in every column
-// of the series; the loop takes them exactly at the ticks whose solve freed the cores and whose
-// command stayed.
+// of the series; waiting for them, the loop takes them exactly at the ticks whose solve freed the
+// cores and whose command stayed. Then, as a run does, without waiting: the same series.
 TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
   const Scenario sc =
       ParseScenario("schema_version: 1\nsimulation: {duration_s: 3.0}\n", "loop.yaml");
@@ -130,7 +137,8 @@ TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
     SwimPart swim(sc), shadow(sc);
     CoresFreeingElectric electric;
     TurningControl control;
-    CoupledLoop loop(swim, electric, control, with_shadow ? &shadow : nullptr);
+    CoupledLoop loop(swim, electric, control, with_shadow ? &shadow : nullptr,
+                     /*wait_for_shadow=*/true);
     loop.Run();
     runs.push_back(loop.Result());
     long expected = 0;
@@ -141,13 +149,25 @@ TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
       EXPECT_LT(expected, 50);
     }
   }
-  const CsvTable &a = runs[0].series, &b = runs[1].series;
+  {
+    SwimPart swim(sc), shadow(sc);
+    CoresFreeingElectric electric;
+    TurningControl control;
+    CoupledLoop loop(swim, electric, control, &shadow);
+    loop.Run();
+    runs.push_back(loop.Result());
+  }
+  const CsvTable& a = runs[0].series;
   ASSERT_EQ(a.rows(), 61u);
-  ASSERT_EQ(b.rows(), a.rows());
-  for (std::size_t i = 0; i < a.rows(); ++i) {
-    for (std::size_t j = 0; j < a.columns().size(); ++j) {
-      ASSERT_EQ(std::bit_cast<std::uint64_t>(a.at(i, j)), std::bit_cast<std::uint64_t>(b.at(i, j)))
-          << "row " << i << " column " << a.columns()[j];
+  for (const std::size_t k : {1, 2}) {
+    const CsvTable& b = runs[k].series;
+    ASSERT_EQ(b.rows(), a.rows());
+    for (std::size_t i = 0; i < a.rows(); ++i) {
+      for (std::size_t j = 0; j < a.columns().size(); ++j) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(a.at(i, j)),
+                  std::bit_cast<std::uint64_t>(b.at(i, j)))
+            << "run " << k << " row " << i << " column " << a.columns()[j];
+      }
     }
   }
 }

@@ -1,9 +1,6 @@
 #include "efish/bem/fast_step.h"
 
 #include <omp.h>
-#include <pthread.h>
-#include <sched.h>
-#include <sys/resource.h>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -247,21 +244,6 @@ void ColumnBlockedProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Ei
     dense::Gemm(rows, w, inner, 1.0, A.data(), rows, false, B.col(c0).data(), inner, false,
                 out.col(c0).data(), rows, false);
   });
-}
-
-// A background thread's settings: the idle scheduling class (it takes a core only when nothing
-// else would run there, and gives it up as soon as something would; where the class is refused,
-// the lowest nice value), and a team of one for its products and loops, whose blocks are the
-// same as on any team: what it computes has the bits the step's own threads would give.
-void BecomeBackgroundThread() {
-  bool idle = false;
-#ifdef SCHED_IDLE
-  sched_param param{};
-  param.sched_priority = 0;
-  idle = pthread_setschedparam(pthread_self(), SCHED_IDLE, &param) == 0;
-#endif
-  if (!idle) (void)setpriority(PRIO_PROCESS, 0, 19);  // Linux: 0 is the calling thread
-  omp_set_num_threads(1);
 }
 
 // Where the robot is heading: its box centre this many steps on at the last step's pace.

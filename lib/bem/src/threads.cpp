@@ -1,6 +1,9 @@
 #include "efish/bem/threads.h"
 
 #include <omp.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
 
 #include <memory>
 
@@ -41,6 +44,17 @@ tbb::task_arena& AssemblyArena(int team) {
   thread_local std::unique_ptr<tbb::task_arena> arena;
   if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
   return *arena;
+}
+
+void BecomeBackgroundThread() {
+  bool idle = false;
+#ifdef SCHED_IDLE
+  sched_param param{};
+  param.sched_priority = 0;
+  idle = pthread_setschedparam(pthread_self(), SCHED_IDLE, &param) == 0;
+#endif
+  if (!idle) (void)setpriority(PRIO_PROCESS, 0, 19);  // Linux: 0 is the calling thread
+  omp_set_num_threads(1);
 }
 
 WhenCoresFree::WhenCoresFree(std::function<void()> f) : f_(std::move(f)), outer_(t_cores_free) {

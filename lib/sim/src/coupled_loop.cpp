@@ -132,15 +132,21 @@ bool SameBits(const control::GaitCommand& a, const control::GaitCommand& b) {
 }  // namespace
 
 // The tick's period integrated on the shadow in a worker thread, from the tick's state and the
-// command the CPG follows, once the electric solve goes on alone.
+// command the CPG follows, once the electric solve goes on alone. The worker is a background
+// thread (bem::BecomeBackgroundThread): it runs where a core would idle, and the loop never
+// waits for it; on a busy machine it may not run at all, and the loop integrates every period.
 class CoupledLoop::MotionAhead {
  public:
-  explicit MotionAhead(SwimPart& shadow) : shadow_(shadow) {}
+  MotionAhead(SwimPart& shadow, bool wait) : wait_(wait), shadow_(shadow) {
+    worker_.Submit([] { bem::BecomeBackgroundThread(); }).wait();
+  }
   ~MotionAhead() {
     if (job_.valid()) job_.wait();
   }
-  /// Starts the tick's period (a last one not taken is finished first: the shadow is free).
+  /// Starts the tick's period, unless the worker is still on an earlier one (not taken) and
+  /// the loop does not wait.
   void Start(const SwimPart& swim) {
+    if (job_.valid() && !wait_ && !Ready()) return;
     if (job_.valid()) job_.wait();
     shadow_.CopyMotionFrom(swim);
     command_ = swim.command();
@@ -148,11 +154,14 @@ class CoupledLoop::MotionAhead {
     started_ = true;
   }
   /// After the tick's command is set, if the run goes on (`wanted`): the shadow's period if one
-  /// was started at this tick on that command (`swim` then takes its motion); nothing
-  /// otherwise, or if it threw (`swim` integrates the period itself, and meets the same error).
+  /// was started at this tick on that command and is done (`swim` then takes its motion);
+  /// nothing otherwise, or if it threw (`swim` integrates the period itself, and meets the same
+  /// error).
   std::optional<bool> Take(SwimPart& swim, bool wanted) {
     const bool started = std::exchange(started_, false);  // a period of an earlier tick: stale
-    if (!wanted || !started || !SameBits(command_, swim.command())) return std::nullopt;
+    if (!wanted || !started || !SameBits(command_, swim.command()) || !(wait_ || Ready())) {
+      return std::nullopt;
+    }
     try {
       const bool more = job_.get();
       swim.CopyMotionFrom(shadow_);
@@ -163,6 +172,8 @@ class CoupledLoop::MotionAhead {
   }
 
  private:
+  bool Ready() const { return job_.wait_for(std::chrono::seconds(0)) == std::future_status::ready; }
+  const bool wait_;
   SwimPart& shadow_;
   bool started_ = false;
   control::GaitCommand command_;
@@ -180,11 +191,11 @@ std::unique_ptr<ControlLink> LocalControlLink(ControlPart& part) {
 }
 
 CoupledLoop::CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control,
-                         SwimPart* shadow)
+                         SwimPart* shadow, bool wait_for_shadow)
     : swim_(swim),
       electric_(electric),
       control_(control),
-      ahead_(shadow ? std::make_unique<MotionAhead>(*shadow) : nullptr) {}
+      ahead_(shadow ? std::make_unique<MotionAhead>(*shadow, wait_for_shadow) : nullptr) {}
 
 CoupledLoop::~CoupledLoop() = default;
 

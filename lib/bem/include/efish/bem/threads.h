@@ -26,6 +26,12 @@ class SerialProducts {
 /// one inside an OpenMP parallel region.
 int AssemblyThreads();
 
+/// Makes the calling thread a background one: the idle scheduling class (it takes a core only
+/// when nothing else would run there, and gives it up as soon as something would; where the
+/// class is refused, the lowest nice value), and a team of one for its products and loops, whose
+/// blocks are the same as on any team: what it computes has the bits the caller's would.
+void BecomeBackgroundThread();
+
 /// While in scope, `f` is what this thread calls (once) when the solve it is running has done
 /// the work it shares among threads and goes on alone (the fast step, before GMRES): the other
 /// cores are free from there on, for the caller's own work (CoupledLoop's motion ahead).

@@ -67,8 +67,11 @@ class CoupledLoop {
   /// finish; when the tick's command is that command to the last bit, the loop takes the
   /// shadow's motion instead of integrating the period again (the same code on the same state:
   /// the same numbers), otherwise it integrates the period itself.
+  /// The shadow's worker runs in the background (where a core would idle) and the loop does not
+  /// wait for it: a period not done by the time the command is known is integrated again by the
+  /// loop. `wait_for_shadow` (tests: counts that do not depend on timing) waits for it instead.
   CoupledLoop(SwimPart& swim, ElectricLink& electric, ControlLink& control,
-              SwimPart* shadow = nullptr);
+              SwimPart* shadow = nullptr, bool wait_for_shadow = false);
   ~CoupledLoop();
 
   /// Ticks until the swimming part ends the run (time limit, the head out of the tank, contact
