@@ -1,7 +1,5 @@
 #include "efish/sim/coupled_loop.h"
 
-#include "efish/bem/threads.h"
-
 #include <array>
 #include <bit>
 #include <chrono>
@@ -11,6 +9,8 @@
 #include <mutex>
 #include <thread>
 #include <utility>
+
+#include "efish/bem/threads.h"
 
 namespace efish {
 

@@ -40,8 +40,8 @@ struct FastStepOptions {
   /// rho / R: the expansions converge like ratio^p. Smaller = fewer terms, more exact near pairs.
   double ratio = 0.6;
   /// Truncation: the number of terms p is the smallest with ratio^(p+1) <= tolerance (p = 27).
-  /// The bound is the worst pair's (a robot point at rho, a scene point at R); the currents
-  /// come out within ~1e-11 of the dense solve (docs/bem.md, "The expansions' accuracy").
+  /// The bound is the worst pair's (a robot point at rho, a scene point at R); the expansions
+  /// move the currents by ~1e-11 of the dense solve (docs/bem.md, "The expansions' accuracy").
   double tolerance = 1e-6;
   /// Grid of centres [m]; 0 = half the first robot's radius.
   double spacing_m = 0.0;
