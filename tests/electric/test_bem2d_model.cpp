@@ -126,14 +126,21 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
     }
   }
   const bem::FastStepStats& st = *fast.fast_stats();
-  std::printf("worst relative difference from dense: %.2e; self-block pairs kept %.1f %%\n", worst,
-              100.0 * st.kept_pairs / st.self_pairs);
+  std::printf(
+      "worst relative difference from dense: %.2e; self-block pairs kept %.1f %%; %.2f GMRES "
+      "iterations a step\n",
+      worst, 100.0 * st.kept_pairs / st.self_pairs,
+      static_cast<double>(st.iterations) / static_cast<double>(st.iterated));
   EXPECT_EQ(st.fallbacks, 0);
   // The pairs of elements that moved rigidly with one module keep their kernel values.
   EXPECT_GT(st.kept_pairs, st.self_pairs / 10);
   EXPECT_GT(sizes.size(), 2u);  // the robot's mesh changed size along the way
   EXPECT_GE(st.iterated, 18);   // most steps on earlier factors, the jump to the wall included
   EXPECT_EQ(st.iterated + st.factored, static_cast<long>(poses.size()));
+  // The preconditioner's block for the elements new near the joints (fast_step.h): 7.5
+  // iterations a step; with the diagonal of D there instead 10.1, with its coupling to the
+  // shared unknowns taken with the wrong sign 10.8.
+  EXPECT_LT(static_cast<double>(st.iterations) / static_cast<double>(st.iterated), 8.5);
 }
 
 // The fast step's numbers do not depend on the thread count (bem/threads.h): the same swim on

@@ -331,7 +331,17 @@ struct SelfKernels {
   std::vector<int> col;
   std::vector<char> dirichlet;
   std::vector<double> value;
-  std::vector<int> kept_part;         // AddRobotSelf's, per element
+  std::vector<int> kept_part;  // AddRobotSelf's, per element
+  // A row's columns as runs: [m0, m1) computed (src < 0), or copied from the last step's
+  // columns src, src + 1, ... Per part, for its rows that are kept (`parts` holds the parts,
+  // `runs` their runs, in the same order), and for the rows that are not (`fresh`).
+  struct Run {
+    int m0, m1, src;
+  };
+  std::vector<int> parts;
+  std::vector<std::vector<Run>> runs;
+  std::vector<Run> fresh;
+  std::vector<const std::vector<Run>*> row_runs;  // per row: its part's runs, or fresh
   std::vector<std::uint64_t> take_g;  // all ones where dirichlet (the column takes -G), else 0
   std::vector<int> with_data;         // the elements whose datum is not zero
 };
@@ -469,28 +479,54 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   if (keep)
     for (int m = 0; m < n; ++m)
       if (exact[m] >= 0) self.kept_part[m] = keys[m].part;
-  const int* kept_part = self.kept_part.data();
-  std::atomic<long> kept{0};
+  // The runs of the columns kept with a row of each part: the columns of that part that are
+  // kept (a run cut where the last step's columns are not consecutive), the others computed
+  // between them (the same runs for every row of the part).
+  self.fresh.assign(1, {0, n, -1});
+  self.parts.clear();
+  self.runs.resize(n);  // at most one part per element
+  for (int m = 0; m < n; ++m) {
+    const int part = self.kept_part[m];
+    if (part == kNotKept ||
+        std::find(self.parts.begin(), self.parts.end(), part) != self.parts.end()) {
+      continue;
+    }
+    std::vector<SelfKernels::Run>& runs = self.runs[self.parts.size()];
+    self.parts.push_back(part);
+    runs.clear();
+    for (int j = 0; j < n;) {
+      const bool k = self.kept_part[j] == part;
+      int j1 = j + 1;
+      if (k) {
+        while (j1 < n && self.kept_part[j1] == part && exact[j1] == exact[j1 - 1] + 1) ++j1;
+      } else {
+        while (j1 < n && self.kept_part[j1] != part) ++j1;
+      }
+      runs.push_back({j, j1, k ? exact[j] : -1});
+      j = j1;
+    }
+  }
+  // The runs of each row (in self.runs, or self.fresh), and the pairs kept.
+  self.row_runs.resize(n);
+  long kept = 0;
+  for (int i = 0; i < n; ++i) {
+    const int part = keep && exact[i] >= 0 ? self.kept_part[i] : kNotKept;
+    const auto at = std::find(self.parts.begin(), self.parts.end(), part);
+    self.row_runs[i] = part == kNotKept ? &self.fresh : &self.runs[at - self.parts.begin()];
+    for (const auto& run : *self.row_runs[i])
+      if (run.src >= 0) kept += run.m1 - run.m0;
+  }
   ForEachRow(0, n, [&](int i) {
     double* G = next.G.row(i).data();
     double* H = next.H.row(i).data();
     const int oi = keep ? exact[i] : -1;
-    const int part = oi >= 0 ? kept_part[i] : kNotKept;
-    auto kept_col = [&](int m) { return part != kNotKept && kept_part[m] == part; };
-    for (int m = 0; m < n;) {
-      const bool k = kept_col(m);
-      int m1 = m + 1;
-      while (m1 < n && kept_col(m1) == k) ++m1;
-      if (k) {
-        for (int j = m; j < m1; ++j) {
-          G[j] = last.G(oi, exact[j]);
-          H[j] = last.H(oi, exact[j]);
-        }
-        kept.fetch_add(m1 - m, std::memory_order_relaxed);
+    for (const auto& [m0, m1, src] : *self.row_runs[i]) {
+      if (src >= 0) {
+        std::copy_n(&last.G(oi, src), m1 - m0, G + m0);
+        std::copy_n(&last.H(oi, src), m1 - m0, H + m0);
       } else {
-        SeriesRow(table, table.mx[i], table.my[i], i, m, m1, G + m, H + m);
+        SeriesRow(table, table.mx[i], table.my[i], i, m0, m1, G + m0, H + m0);
       }
-      m = m1;
     }
     const int r = layout.primary[e0 + i] - blk.row0;
     blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r));
@@ -498,7 +534,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
   stats.self_pairs += static_cast<long>(n) * n;
-  stats.kept_pairs += kept.load();
+  stats.kept_pairs += kept;
 }
 
 // The unknowns of this step's robot system paired with those of `f`: out[i] is the earlier
@@ -545,13 +581,17 @@ StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, in
 // vectors kept (z_k = M^-1 v_k, y += Z c), so that M^-1 need not be the same linear map at
 // every iteration (a single-precision one is not, to its round-off); modified Gram-Schmidt
 // Arnoldi and Givens rotations. Returns the iterations, or -1 when |b - S y| > tol |b| after
-// max_it of them (the true residual is checked at the end).
+// max_it of them. The residual checked at the end is b - S y formed from the Arnoldi relation
+// S Z = V Hbar (r0 - V Hbar c, with the Hessenberg matrix before its rotations): the products
+// S z_k are the ones the iterations made, so the check needs no further product by S, and it
+// does not trust the rotated recurrence's |g_k| nor the orthogonality of V.
 template <class Apply, class Precondition>
 int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::VectorXd& b,
           double tol, int max_it, Eigen::VectorXd& y) {
   const int n = static_cast<int>(b.size());
   const double bnorm = b.norm();
   Eigen::MatrixXd V(n, max_it + 1), Z(n, max_it), H = Eigen::MatrixXd::Zero(max_it + 1, max_it);
+  Eigen::MatrixXd Hbar = Eigen::MatrixXd::Zero(max_it + 1, max_it);  // H before the rotations
   Eigen::VectorXd cs(max_it), sn(max_it), g = Eigen::VectorXd::Zero(max_it + 1);
   Eigen::VectorXd z(n), w(n);
   apply(y, w);
@@ -571,8 +611,13 @@ int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::Vec
       w.noalias() -= H(i, k) * V.col(i);
     }
     H(k + 1, k) = w.norm();
+    Hbar.col(k).head(k + 2) = H.col(k).head(k + 2);
     const bool breakdown = H(k + 1, k) == 0.0;  // the Krylov space holds the solution
-    if (!breakdown) V.col(k + 1) = w / H(k + 1, k);
+    if (breakdown) {
+      V.col(k + 1).setZero();
+    } else {
+      V.col(k + 1) = w / H(k + 1, k);
+    }
     for (int i = 0; i < k; ++i) {
       const double t = cs(i) * H(i, k) + sn(i) * H(i + 1, k);
       H(i + 1, k) = -sn(i) * H(i, k) + cs(i) * H(i + 1, k);
@@ -592,8 +637,9 @@ int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::Vec
   if (k == 0) return -1;
   const Eigen::VectorXd c = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
   y.noalias() += Z.leftCols(k) * c;
-  apply(y, w);
-  return (b - w).norm() <= tol * bnorm && y.allFinite() ? k : -1;
+  const Eigen::VectorXd hc = Hbar.topLeftCorner(k + 1, k) * c;
+  const Eigen::VectorXd r = r0 - V.leftCols(k + 1) * hc;
+  return r.norm() <= tol * bnorm && y.allFinite() ? k : -1;
 }
 
 }  // namespace
@@ -1028,18 +1074,39 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         GemvTransposed(Cnt, t2, -1.0, out, true);
       }
     };
-    // M^-1: the factored step's inverse on the unknowns it shares with this one, the diagonal on
-    // the rest (elements new near the joints).
+    // M^-1, block triangular on the unknowns this step shares with the factored one (s) and
+    // those it does not (f: elements new near the joints, ~18 in the default run): the new
+    // ones first by their own block of D, z_f = D_ff^-1 v_f, then the factored step's inverse
+    // on the shared ones with z_f's coupling taken out, z_s = S_old^-1 (v_s - D_sf z_f).
+    // (The diagonal of D alone on the new ones took 11.1 iterations a step in the default run,
+    // this 8.3: docs/bem.md, "The fast step".)
     const std::vector<int> pair = PairUnknowns(*factors_, now, nd, aug);
+    std::vector<int> fresh;
+    for (int i = 0; i < nd; ++i)
+      if (pair[i] < 0) fresh.push_back(i);
+    const int nf = static_cast<int>(fresh.size());
+    Eigen::MatrixXd Dff(nf, nf), Dsf(nd, nf);  // D(f, f) and D(:, f), from D's transpose
+    for (int a = 0; a < nf; ++a) {
+      for (int b = 0; b < nf; ++b) Dff(a, b) = Dt(fresh[b], fresh[a]);
+      Dsf.col(a) = Dt.row(fresh[a]).transpose();
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu_fresh =
+        nf > 0 ? Eigen::PartialPivLU<Eigen::MatrixXd>(Dff) : Eigen::PartialPivLU<Eigen::MatrixXd>();
     Eigen::VectorXf old(factors_->size), sol(factors_->size);
+    Eigen::VectorXd vf(nf), zf(nf);
     auto precondition = [&](Eigen::VectorXd& v) {
+      if (nf > 0) {
+        for (int a = 0; a < nf; ++a) vf(a) = v(fresh[a]);
+        zf = lu_fresh.solve(vf);
+        v.noalias() -= Dsf * zf;  // (its entries on f are not read below)
+      }
       old.setZero();
       for (int i = 0; i < nd; ++i)
         if (pair[i] >= 0) old(pair[i]) = static_cast<float>(v(i));
       Gemv(factors_->inverse, old, 1.0f, sol, false);
-      for (int i = 0; i < nd; ++i) {
-        v(i) = pair[i] >= 0 ? sol(pair[i]) : Dt(i, i) != 0.0 ? v(i) / Dt(i, i) : v(i);
-      }
+      for (int i = 0; i < nd; ++i)
+        if (pair[i] >= 0) v(i) = sol(pair[i]);
+      for (int a = 0; a < nf; ++a) v(fresh[a]) = zf(a);
     };
     // From the previous step's solution, on the unknowns it shares with this one.
     y = Eigen::VectorXd::Zero(nd);

@@ -15,9 +15,11 @@
 // The robot's system (its unknowns, after the scene is eliminated) changes little from one step
 // to the next. Given where each robot element sits on the body (BodyKey), a step is solved by
 // GMRES preconditioned with the LU factors of an earlier step, the unknowns of the two steps
-// paired by their keys, from the previous step's solution; the system is formed and factored
-// afresh when GMRES misses its tolerance within gmres_max_iterations, and at the step after one
-// that needed more than refactor_after (docs/bem.md, "The fast step").
+// paired by their keys (and the unknowns without a pair, elements new near the joints, by
+// their own block of the robot's self matrix, taken out first), from the previous step's
+// solution; the system is formed and factored afresh when GMRES misses its tolerance within
+// gmres_max_iterations, and at the step after one that needed more than refactor_after
+// (docs/bem.md, "The fast step").
 //
 // Where the caller has a team of threads, the centre the robot is heading for is prepared ahead
 // by a background thread at the lowest priority (it runs on a core that would otherwise be
@@ -52,8 +54,9 @@ struct FastStepOptions {
   int max_centres = 128;
   /// Reuse an earlier step's factors through GMRES (needs the robot's BodyKeys).
   bool iterative = true;
-  /// GMRES stops when |b - S y| <= tolerance |b| (checked on the true residual); the currents
-  /// then lie within ~1.5e-10 of the dense solve's, for the 1e-8 they are asked within.
+  /// GMRES stops when |b - S y| <= tolerance |b| (the residual checked at the end is formed
+  /// from the iterations' own products); the currents then lie within ~2e-10 (4e-10 over the
+  /// default run) of the dense solve's, for the 1e-8 they are asked within.
   double gmres_tolerance = 1e-10;
   /// Past this many iterations the step's system is formed and factored instead.
   int gmres_max_iterations = 20;
