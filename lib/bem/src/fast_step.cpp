@@ -303,14 +303,17 @@ struct FastStepSolver::Ahead {
 // length, boundary condition and unknown; and what was kept of that step (its solution, and the
 // LU factors of its system when they were formed).
 struct StepRecord {
-  std::vector<BodyKey> keys;
+  // Per robot element: its key's part and local midpoint, its boundary condition's type and
+  // electrode as one number, and its half length (arrays, for PairUnknowns's search).
+  std::vector<int> part;
+  std::vector<double> lx, ly;
+  std::vector<std::int64_t> kind;
   std::vector<double> half;
-  std::vector<std::pair<int, int>> kind;  // (bc type, electrode)
-  std::vector<int> unknown;               // robot-local unknown of each robot element
-  int constant = -1;                      // robot-local unknown of C, or -1
-  int size = 0;                           // robot-local unknowns (with the augmentation row)
-  Eigen::VectorXd y;                      // the step's robot-local solution
-  Eigen::MatrixXf inverse;  // its system's inverse, in single precision (the preconditioner)
+  std::vector<int> unknown;  // robot-local unknown of each robot element
+  int constant = -1;         // robot-local unknown of C, or -1
+  int size = 0;              // robot-local unknowns (with the augmentation row)
+  Eigen::VectorXd y;         // the step's robot-local solution
+  Eigen::MatrixXf inverse;   // its system's inverse, in single precision (the preconditioner)
 };
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -405,20 +408,28 @@ std::vector<int> ExactMatches(const std::vector<BodyKey>& last, std::span<const 
 // it), as ScatterRow puts them for a mixed boundary: -G or H + jump in the column, the datum's
 // term added to `rhs` in column order. Returns the row's right-hand side. The data's terms are
 // added only for the elements with a nonzero datum: a term G * 0 is a zero, and adding a zero
-// to a sum that started at +0 leaves its bits as they are.
+// to a sum that started at +0 leaves its bits as they are. With `assign`, the entries are
+// written as 0 + value (the bits of a value added to a zeroed entry) over whatever was there.
 __attribute__((target_clones("avx512f", "avx2", "default"))) double ScatterOnRobotColumns(
-    const SelfKernels& rc, const double* G, const double* H, int self, double* out, double rhs) {
+    const SelfKernels& rc, const double* G, const double* H, int self, double* out, double rhs,
+    bool assign = false) {
   const int n = static_cast<int>(rc.col.size());
   const char* dirichlet = rc.dirichlet.data();
   double* o = out + rc.col[0];
-#pragma omp simd
-  for (int m = 0; m < n; ++m) {
-    // Both values formed, one kept by a bit mask: GCC does not turn a choice between two
-    // computed doubles into a vector blend (the arithmetic could trap), a mask it does.
+  // Both values formed, one kept by a bit mask: GCC does not turn a choice between two
+  // computed doubles into a vector blend (the arithmetic could trap), a mask it does.
+  auto entry = [&](int m) {
     const double g = -G[m], Hm = H[m] + (m == self ? 0.5 : 0.0);
     const std::uint64_t take_g = rc.take_g[m];
-    o[m] += std::bit_cast<double>((std::bit_cast<std::uint64_t>(g) & take_g) |
-                                  (std::bit_cast<std::uint64_t>(Hm) & ~take_g));
+    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(g) & take_g) |
+                                 (std::bit_cast<std::uint64_t>(Hm) & ~take_g));
+  };
+  if (assign) {
+#pragma omp simd
+    for (int m = 0; m < n; ++m) o[m] = 0.0 + entry(m);
+  } else {
+#pragma omp simd
+    for (int m = 0; m < n; ++m) o[m] += entry(m);
   }
   for (const int m : rc.with_data) {
     const double Hm = H[m] + (m == self ? 0.5 : 0.0);
@@ -431,10 +442,12 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double ScatterOnRob
 // row is written into a contiguous column): a pair of elements that are both the last
 // step's elements moved rigidly with one part keeps the last step's kernel values; the others
 // are computed (SeriesRow on the runs of columns between kept ones, which gives the values a
-// whole row would). The values used are left in self.next for the next step.
+// whole row would). The values used are left in self.next for the next step. With `assign`,
+// the block's entries of the pairs are written, not added (their earlier values are not read:
+// the caller need not zero them).
 void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int e1,
                   std::span<const BodyKey> keys, SelfKernels& self, Block& blk,
-                  FastStepStats& stats) {
+                  FastStepStats& stats, bool assign) {
   const int n = e1 - e0;
   const bool keep = self.has_last && static_cast<int>(keys.size()) == n;
   const std::vector<int> exact = keep ? ExactMatches(self.last.keys, keys) : std::vector<int>();
@@ -529,7 +542,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       }
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r));
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r), assign);
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -542,13 +555,14 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
 // boundary condition, midpoints within half an element), each earlier one at most once; the
 // search runs along the outline from the previous pair, as both meshes follow it in order.
 std::vector<int> PairUnknowns(const StepRecord& f, const StepRecord& now, int size, bool aug) {
-  const int n = static_cast<int>(now.keys.size());
+  const int n = static_cast<int>(now.part.size());
   const std::vector<int> match =
-      MatchAlongOutline(n, static_cast<int>(f.keys.size()), [&](int i, int j) {
-        if (f.keys[j].part != now.keys[i].part || f.kind[j] != now.kind[i])
+      MatchAlongOutline(n, static_cast<int>(f.part.size()), [&](int i, int j) {
+        if (f.part[j] != now.part[i] || f.kind[j] != now.kind[i])
           return std::numeric_limits<double>::infinity();
         // squared: the same order, without a square root for each of the window's candidates
-        const double d2 = (f.keys[j].local - now.keys[i].local).squaredNorm();
+        const double dx = f.lx[j] - now.lx[i], dy = f.ly[j] - now.ly[i];
+        const double d2 = dx * dx + dy * dy;
         const double h = std::min(now.half[i], f.half[j]);
         return d2 < h * h ? d2 : std::numeric_limits<double>::infinity();
       });
@@ -565,12 +579,16 @@ std::vector<int> PairUnknowns(const StepRecord& f, const StepRecord& now, int si
 StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, int nS, int size,
                   std::span<const BodyKey> keys) {
   StepRecord r;
-  r.keys.assign(keys.begin(), keys.end());
   for (int l = e0; l < e1; ++l) {
     const Element& e = combined.elements[l];
+    const BodyKey& key = keys[l - e0];
     r.half.push_back(0.5 * e.Length());
-    r.kind.emplace_back(static_cast<int>(e.bc.type), e.bc.electrode);
     r.unknown.push_back(layout.primary[l] - nS);
+    r.part.push_back(key.part);
+    r.lx.push_back(key.local.x());
+    r.ly.push_back(key.local.y());
+    r.kind.push_back(static_cast<std::int64_t>(static_cast<std::uint64_t>(e.bc.type) << 32 |
+                                               static_cast<std::uint32_t>(e.bc.electrode)));
   }
   r.constant = layout.constant >= nS ? layout.constant - nS : -1;
   r.size = size;
@@ -949,7 +967,17 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
   // D's transpose (Dt(c, r) = D(r, c)): the robot's own rows, filled one by one, are its
   // contiguous columns; GMRES multiplies by D with GemvTransposed. The expansions, which do not
   // depend on it, are made meanwhile by the helper thread where there is one.
-  Eigen::MatrixXd Dt = Eigen::MatrixXd::Zero(nd, nd);
+  // AddRobotSelf writes every entry of the elements' rows and columns (their unknowns are
+  // consecutive from `first`: it checks), so only the rest starts at zero.
+  Eigen::MatrixXd Dt(nd, nd);
+  {
+    const int first = layout.primary[e0] - nS, n = e1 - e0, after = nd - first - n;
+    if (first < 0 || after < 0) throw InternalError("FastStepSolver: the robot's unknowns");
+    Dt.topRows(first).setZero();
+    Dt.bottomRows(after).setZero();
+    Dt.middleRows(first, n).leftCols(first).setZero();
+    Dt.middleRows(first, n).rightCols(after).setZero();
+  }
   Eigen::VectorXd bd = Eigen::VectorXd::Zero(nd);
   if (!self_) self_ = std::make_unique<SelfKernels>();
   Concurrently(
@@ -957,7 +985,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       [&] {
         Block blk{
             Dt.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS, nullptr, nullptr, true};
-        AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
+        AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_, true);
         AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
         AddIncident(combined_, layout, e0, e1, options_.incident, blk);
       });
@@ -1098,7 +1126,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       if (nf > 0) {
         for (int a = 0; a < nf; ++a) vf(a) = v(fresh[a]);
         zf = lu_fresh.solve(vf);
-        v.noalias() -= Dsf * zf;  // (its entries on f are not read below)
+        Gemv(Dsf, zf, -1.0, v, true);  // (its entries on f are not read below)
       }
       old.setZero();
       for (int i = 0; i < nd; ++i)
