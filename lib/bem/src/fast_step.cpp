@@ -574,6 +574,33 @@ std::vector<int> PairUnknowns(const StepRecord& f, const StepRecord& now, int si
   return out;
 }
 
+// The unknowns of the elements without an earlier value in y (guess[unknown] < 0: elements new
+// near the joints) start from the mean of the nearest elements before and after them along the
+// outline (within 8) that have one and the same part and condition, or the one of the two there
+// is. (From zero, their residual was ~96 % of the first one's in the default run, and the
+// iterations 8.3 a step instead of 8.0.)
+void FillFromNeighbours(const StepRecord& now, const std::vector<int>& guess, Eigen::VectorXd& y) {
+  constexpr int kReach = 8;
+  const int n = static_cast<int>(now.part.size());
+  auto valued = [&](int j, int of) {
+    return j >= 0 && j < n && guess[now.unknown[j]] >= 0 && now.part[j] == now.part[of] &&
+           now.kind[j] == now.kind[of];
+  };
+  for (int i = 0; i < n; ++i) {
+    if (guess[now.unknown[i]] >= 0) continue;
+    int before = i - 1, after = i + 1;
+    while (before >= 0 && before > i - kReach && !valued(before, i)) --before;
+    while (after < n && after < i + kReach && !valued(after, i)) ++after;
+    const bool b = valued(before, i), a = valued(after, i);
+    double& v = y(now.unknown[i]);
+    if (b && a) {
+      v = 0.5 * (y(now.unknown[before]) + y(now.unknown[after]));
+    } else if (b || a) {
+      v = y(now.unknown[b ? before : after]);
+    }
+  }
+}
+
 // This step's robot elements as a StepRecord (without its solution): built once a step, paired
 // with the earlier records and then kept.
 StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, int nS, int size,
@@ -1136,13 +1163,15 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
         if (pair[i] >= 0) v(i) = sol(pair[i]);
       for (int a = 0; a < nf; ++a) v(fresh[a]) = zf(a);
     };
-    // From the previous step's solution, on the unknowns it shares with this one.
+    // From the previous step's solution, on the unknowns it shares with this one; the others
+    // from their neighbours'.
     y = Eigen::VectorXd::Zero(nd);
     const StepRecord& last = previous_ ? *previous_ : *factors_;
     const std::vector<int> guess =
         &last == factors_.get() ? pair : PairUnknowns(last, now, nd, aug);
     for (int i = 0; i < nd; ++i)
       if (guess[i] >= 0) y(i) = last.y(guess[i]);
+    FillFromNeighbours(now, guess, y);
     const int it =
         Gmres(apply, precondition, bd, fast_.gmres_tolerance, fast_.gmres_max_iterations, y);
     if (it >= 0) {
