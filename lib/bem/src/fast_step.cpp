@@ -442,12 +442,12 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double ScatterOnRob
 // row is written into a contiguous column): a pair of elements that are both the last
 // step's elements moved rigidly with one part keeps the last step's kernel values; the others
 // are computed (SeriesRow on the runs of columns between kept ones, which gives the values a
-// whole row would). The values used are left in self.next for the next step. With `assign`,
-// the block's entries of the pairs are written, not added (their earlier values are not read:
-// the caller need not zero them).
+// whole row would). The values used are left in self.next for the next step. The block's
+// entries of the pairs are written, not added (their earlier values are not read: the caller
+// need not zero them).
 void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int e1,
                   std::span<const BodyKey> keys, SelfKernels& self, Block& blk,
-                  FastStepStats& stats, bool assign) {
+                  FastStepStats& stats) {
   const int n = e1 - e0;
   const bool keep = self.has_last && static_cast<int>(keys.size()) == n;
   const std::vector<int> exact = keep ? ExactMatches(self.last.keys, keys) : std::vector<int>();
@@ -497,13 +497,13 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   // between them (the same runs for every row of the part).
   self.fresh.assign(1, {0, n, -1});
   self.parts.clear();
-  self.runs.resize(n);  // at most one part per element
   for (int m = 0; m < n; ++m) {
     const int part = self.kept_part[m];
     if (part == kNotKept ||
         std::find(self.parts.begin(), self.parts.end(), part) != self.parts.end()) {
       continue;
     }
+    if (self.runs.size() <= self.parts.size()) self.runs.emplace_back();
     std::vector<SelfKernels::Run>& runs = self.runs[self.parts.size()];
     self.parts.push_back(part);
     runs.clear();
@@ -523,7 +523,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
   self.row_runs.resize(n);
   long kept = 0;
   for (int i = 0; i < n; ++i) {
-    const int part = keep && exact[i] >= 0 ? self.kept_part[i] : kNotKept;
+    const int part = self.kept_part[i];  // kNotKept unless kept
     const auto at = std::find(self.parts.begin(), self.parts.end(), part);
     self.row_runs[i] = part == kNotKept ? &self.fresh : &self.runs[at - self.parts.begin()];
     for (const auto& run : *self.row_runs[i])
@@ -542,7 +542,7 @@ void AddRobotSelf(const Mesh& mesh, const Layout& layout, double ls, int e0, int
       }
     }
     const int r = layout.primary[e0 + i] - blk.row0;
-    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r), assign);
+    blk.b(r) = ScatterOnRobotColumns(self, G, H, i, blk.A.col(r).data(), blk.b(r), true);
   });
   std::swap(self.last, self.next);
   self.has_last = !keys.empty();
@@ -1012,7 +1012,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
       [&] {
         Block blk{
             Dt.topLeftCorner(N - nS, N - nS), bd.head(N - nS), nS, nS, nullptr, nullptr, true};
-        AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_, true);
+        AddRobotSelf(combined_, layout, ls, e0, e1, keys, *self_, blk, stats_);
         AddGlobalEntries(combined_, layout, e0, e1, e0, e1, blk);
         AddIncident(combined_, layout, e0, e1, options_.incident, blk);
       });
@@ -1134,7 +1134,7 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     // ones first by their own block of D, z_f = D_ff^-1 v_f, then the factored step's inverse
     // on the shared ones with z_f's coupling taken out, z_s = S_old^-1 (v_s - D_sf z_f).
     // (The diagonal of D alone on the new ones took 11.1 iterations a step in the default run,
-    // this 8.3: docs/bem.md, "The fast step".)
+    // this 8.3: docs/bem.md, "Later steps on an earlier step's factors".)
     const std::vector<int> pair = PairUnknowns(*factors_, now, nd, aug);
     std::vector<int> fresh;
     for (int i = 0; i < nd; ++i)
