@@ -30,6 +30,7 @@ include(EfishTargets)
 
 add_subdirectory(lib/core)
 add_subdirectory(lib/bem)
+add_subdirectory(lib/hmatrix)
 add_subdirectory(lib/bem3d)
 add_subdirectory(lib/dynamics)
 add_subdirectory(lib/hydro)

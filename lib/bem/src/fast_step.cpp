@@ -20,6 +20,7 @@
 #include "dense.h"
 #include "efish/bem/kernels.h"
 #include "efish/core/error.h"
+#include "efish/core/gmres.h"
 #include "element_table.h"
 #include "gemv.h"
 #include "pair_scatter.h"
@@ -622,71 +623,6 @@ StepRecord Record(const Mesh& combined, const Layout& layout, int e0, int e1, in
   return r;
 }
 
-// Flexible GMRES for S y = b from the guess y: right preconditioning with the preconditioned
-// vectors kept (z_k = M^-1 v_k, y += Z c), so that M^-1 need not be the same linear map at
-// every iteration (a single-precision one is not, to its round-off); modified Gram-Schmidt
-// Arnoldi and Givens rotations. Returns the iterations, or -1 when |b - S y| > tol |b| after
-// max_it of them. The residual checked at the end is b - S y formed from the Arnoldi relation
-// S Z = V Hbar (r0 - V Hbar c, with the Hessenberg matrix before its rotations): the products
-// S z_k are the ones the iterations made, so the check needs no further product by S, and it
-// does not trust the rotated recurrence's |g_k| nor the orthogonality of V.
-template <class Apply, class Precondition>
-int Gmres(const Apply& apply, const Precondition& precondition, const Eigen::VectorXd& b,
-          double tol, int max_it, Eigen::VectorXd& y) {
-  const int n = static_cast<int>(b.size());
-  const double bnorm = b.norm();
-  Eigen::MatrixXd V(n, max_it + 1), Z(n, max_it), H = Eigen::MatrixXd::Zero(max_it + 1, max_it);
-  Eigen::MatrixXd Hbar = Eigen::MatrixXd::Zero(max_it + 1, max_it);  // H before the rotations
-  Eigen::VectorXd cs(max_it), sn(max_it), g = Eigen::VectorXd::Zero(max_it + 1);
-  Eigen::VectorXd z(n), w(n);
-  apply(y, w);
-  const Eigen::VectorXd r0 = b - w;
-  const double r0norm = r0.norm();
-  if (r0norm <= tol * bnorm) return 0;
-  V.col(0) = r0 / r0norm;
-  g(0) = r0norm;
-  int k = 0;
-  while (k < max_it) {
-    z = V.col(k);
-    precondition(z);
-    Z.col(k) = z;
-    apply(z, w);
-    for (int i = 0; i <= k; ++i) {
-      H(i, k) = V.col(i).dot(w);
-      w.noalias() -= H(i, k) * V.col(i);
-    }
-    H(k + 1, k) = w.norm();
-    Hbar.col(k).head(k + 2) = H.col(k).head(k + 2);
-    const bool breakdown = H(k + 1, k) == 0.0;  // the Krylov space holds the solution
-    if (breakdown) {
-      V.col(k + 1).setZero();
-    } else {
-      V.col(k + 1) = w / H(k + 1, k);
-    }
-    for (int i = 0; i < k; ++i) {
-      const double t = cs(i) * H(i, k) + sn(i) * H(i + 1, k);
-      H(i + 1, k) = -sn(i) * H(i, k) + cs(i) * H(i + 1, k);
-      H(i, k) = t;
-    }
-    const double r = std::hypot(H(k, k), H(k + 1, k));
-    if (r == 0.0) break;
-    cs(k) = H(k, k) / r;
-    sn(k) = H(k + 1, k) / r;
-    H(k, k) = r;
-    H(k + 1, k) = 0.0;
-    g(k + 1) = -sn(k) * g(k);
-    g(k) = cs(k) * g(k);
-    ++k;
-    if (std::abs(g(k)) <= tol * bnorm || breakdown) break;
-  }
-  if (k == 0) return -1;
-  const Eigen::VectorXd c = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
-  y.noalias() += Z.leftCols(k) * c;
-  const Eigen::VectorXd hc = Hbar.topLeftCorner(k + 1, k) * c;
-  const Eigen::VectorXd r = r0 - V.leftCols(k + 1) * hc;
-  return r.norm() <= tol * bnorm && y.allFinite() ? k : -1;
-}
-
 }  // namespace
 
 // The scene's factorisation, like every product of the fast step, on the caller's thread alone
@@ -1172,8 +1108,10 @@ Solution FastStepSolver::SolveExpanded(const Centre& C, const Layout& layout,
     for (int i = 0; i < nd; ++i)
       if (guess[i] >= 0) y(i) = last.y(guess[i]);
     FillFromNeighbours(now, guess, y);
-    const int it =
-        Gmres(apply, precondition, bd, fast_.gmres_tolerance, fast_.gmres_max_iterations, y);
+    // One cycle of the shared GMRES (efish/core/gmres.h), no restart.
+    const GmresResult gmres =
+        GmresCycle(apply, precondition, bd, fast_.gmres_tolerance, fast_.gmres_max_iterations, y);
+    const int it = gmres.converged ? gmres.iterations : -1;
     if (it >= 0) {
       solved = true;
       ++stats_.iterated;

@@ -5,6 +5,7 @@
 
 #include "efish/bem3d/kernels.h"
 #include "efish/core/error.h"
+#include "pair_entries.h"
 
 namespace efish::bem3d {
 
@@ -16,12 +17,6 @@ bool HasDirichlet(const Mesh& mesh) {
       return true;
   }
   return false;
-}
-
-int OuterBoundary(const Mesh& mesh) {
-  for (std::size_t i = 0; i < mesh.boundaries.size(); ++i)
-    if (mesh.boundaries[i].outer) return static_cast<int>(i);
-  return -1;
 }
 
 }  // namespace
@@ -57,12 +52,9 @@ Layout3 Layout3::Of(const Mesh& mesh, const SolveOptions3& options) {
 
 void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets,
                       const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block) {
-  const auto in = [&](int row, int col) {
-    const int r = row - block.row0, c = col - block.col0;
-    return r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols();
-  };
   const auto add = [&](int row, int col, double v) {
-    if (in(row, col)) block.A(row - block.row0, col - block.col0) += v;
+    const int r = row - block.row0, c = col - block.col0;
+    if (r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols()) block.A(r, c) += v;
   };
   const auto rhs = [&](int row, double v) {
     const int r = row - block.row0;
@@ -73,41 +65,12 @@ void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Face
 #pragma omp parallel for schedule(dynamic, 8)
   for (int l = l0; l < l1; ++l) {
     const Vec3 x = facets[l].centroid;
-    const int row = L.primary[l], row_in = L.transmission[l];
     for (int m = m0; m < m1; ++m) {
-      const Triangle& tm = mesh.triangles[m];
-      const Boundary& bm = mesh.boundaries[tm.boundary];
       const Layers3 k = TriangleLayers(x, facets[m].p);
-      const double G = k.single;
-      const double jump = l == m ? 0.5 : 0.0;
-      const double Hk = l == m ? 0.0 : k.dbl;  // flat: no self double layer
-      const double H = Hk + jump;
-      switch (bm.kind) {
-        case BoundaryKind::kMixed:
-          if (tm.bc.type == Bc::kDirichlet) {
-            add(row, L.primary[m], -G);
-            rhs(row, -H * tm.bc.value);
-          } else {
-            add(row, L.primary[m], H);
-            rhs(row, G * tm.bc.value);
-          }
-          break;
-        case BoundaryKind::kFloating:
-          add(row, L.primary[m], -G);
-          add(row, L.floating[tm.boundary], H);
-          break;
-        case BoundaryKind::kTransmission:
-          add(row, L.primary[m], H);
-          add(row, L.transmission[m], -G);
-          if (row_in >= 0 && mesh.triangles[l].boundary == tm.boundary) {
-            // Inside: 1/2 phi - sum H phi + (gamma / gamma_in) sum G q = 0.
-            add(row_in, L.primary[m], jump - Hk);
-            add(row_in, L.transmission[m], G / bm.conductivity_ratio);
-          }
-          break;
-      }
+      // Flat triangles: no self double layer, the jump 1/2 on the diagonal.
+      PairEntries(mesh, L, l, m, k.single, l == m ? 0.0 : k.dbl, l == m ? 0.5 : 0.0, add, rhs);
     }
-    if (options.incident && m0 == 0) rhs(row, options.incident(x));  // once per row
+    if (options.incident && m0 == 0) rhs(L.primary[l], options.incident(x));  // once per row
   }
 }
 
@@ -121,37 +84,7 @@ void AddGlobalEntries3(const Mesh& mesh, const Layout3& L, const std::vector<Fac
     const int r = row - block.row0;
     if (r >= 0 && r < block.b.size()) block.b(r) += v;
   };
-  const int c = L.constant;
-  if (c >= 0)
-    for (int l = l0; l < l1; ++l) add(L.primary[l], c, -1.0);
-  // The rows that are not BIEs: zero net current of each floating body, and C's row.
-  const int outer = OuterBoundary(mesh);
-  for (int m = m0; m < m1; ++m) {
-    const Triangle& tm = mesh.triangles[m];
-    const Boundary& bm = mesh.boundaries[tm.boundary];
-    const double area = facets[m].area;
-    if (bm.kind == BoundaryKind::kFloating) add(L.floating[tm.boundary], L.primary[m], area);
-    if (c < 0) continue;
-    if (L.gauge) {
-      if (tm.boundary == outer) add(c, L.primary[m], area);  // mean phi on the tank = 0
-      continue;
-    }
-    switch (bm.kind) {  // zero total current
-      case BoundaryKind::kMixed:
-        if (tm.bc.type == Bc::kDirichlet) {
-          add(c, L.primary[m], area);
-        } else {
-          rhs(c, -area * tm.bc.value);
-        }
-        break;
-      case BoundaryKind::kFloating:
-        add(c, L.primary[m], area);
-        break;
-      case BoundaryKind::kTransmission:
-        add(c, L.transmission[m], area);
-        break;
-    }
-  }
+  GlobalEntries(mesh, L, facets, l0, l1, m0, m1, add, rhs);
 }
 
 std::vector<Facet> FacetsOf(const Mesh& mesh) {

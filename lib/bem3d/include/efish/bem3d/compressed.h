@@ -1,0 +1,73 @@
+// The compressed solve of the 3-D BEM (docs/bem3d.md "The compressed solve"): the single and
+// double layers as hierarchical matrices (efish/hmatrix), the system of efish/bem3d/solver.h
+// applied through them, restarted GMRES (efish/core/gmres.h) preconditioned by the near field
+// on clusters of the triangle tree (a block-diagonal LU with the global unknowns bordered).
+// Memory and work O(N log N) instead of the dense path's 8 N^2 bytes and N^3 / 3 flops.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "efish/bem3d/solver.h"
+#include "efish/hmatrix/hmatrix.h"
+
+namespace efish::bem3d {
+
+struct CompressOptions3 {
+  /// Tolerance, admissibility, leaf size. At 1e-5 the currents are within ~1e-7 of the dense
+  /// solve's (docs/bem3d.md).
+  hmatrix::Options hmatrix{.tolerance = 1e-5, .admissibility = 1.5, .leaf_size = 32};
+  int precondition_size = 256;     ///< triangles per block of the preconditioner (>= leaf size)
+  double gmres_tolerance = 1e-10;  ///< relative residual
+  int gmres_restart = 80;
+  int gmres_max_iterations = 800;
+};
+
+struct CompressedStats3 {
+  int triangles = 0, unknowns = 0;
+  int iterations = 0, cycles = 0;
+  double residual = 0.0;  ///< |b - A x| / |b| (of the compressed operator)
+  bool converged = false;
+  std::size_t bytes = 0;                 ///< both layers' blocks
+  std::size_t dense_bytes = 0;           ///< the dense path's matrix: 8 n^2
+  std::size_t preconditioner_bytes = 0;  ///< its blocks' LU factors
+  int max_rank = 0;
+  double mean_rank = 0.0;
+  double compress_s = 0.0, precondition_s = 0.0, solve_s = 0.0;
+};
+
+/// Checks the options; throws InputError naming the option and the rule.
+void CheckCompressOptions(const CompressOptions3& options);
+
+/// The system of one mesh, compressed: its product, right-hand side and preconditioner.
+class CompressedSystem3 {
+ public:
+  CompressedSystem3(const Mesh& mesh, const SolveOptions3& options,
+                    const CompressOptions3& compress);
+  ~CompressedSystem3();
+
+  const Layout3& layout() const;
+  const Eigen::VectorXd& rhs() const;
+  /// y = A x, A the matrix SolveDense assembles (to the compression's tolerance).
+  void Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  /// v <- M^-1 v.
+  void Precondition(Eigen::VectorXd& v) const;
+  const hmatrix::HMatrix& single_layer() const;
+  const hmatrix::HMatrix& double_layer() const;  ///< with the jump 1/2 on the diagonal
+
+  /// GMRES from `guess` (zero when empty). Throws InputError when it does not converge in
+  /// gmres_max_iterations.
+  Eigen::VectorXd Solve(const Eigen::VectorXd& guess, CompressedStats3* stats) const;
+  /// The statistics of the compression and the preconditioner (no solve).
+  CompressedStats3 Stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The compressed counterpart of SolveDense.
+Solution3 SolveCompressed(const Mesh& mesh, const SolveOptions3& options = {},
+                          const CompressOptions3& compress = {}, CompressedStats3* stats = nullptr);
+
+}  // namespace efish::bem3d

@@ -1,0 +1,171 @@
+// The compressed solve (docs/bem3d.md "The compressed solve") against the dense one it
+// approximates: the product by the system matrix, the currents, the boundary kinds, the options.
+#include "efish/bem3d/compressed.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "efish/bem3d/meshes.h"
+#include "efish/core/error.h"
+
+namespace efish::bem3d {
+namespace {
+
+constexpr double kGamma = 0.04;
+
+// A closed insulating tank graded toward a two-electrode "robot", with a floating conductor and
+// a body of three times the water's conductivity; or the same bodies in unbounded water.
+Mesh Scene(bool tank, double scale) {
+  Mesh mesh;
+  if (tank) {
+    BoxSurface box;
+    box.lo = Vec3(-0.4, -0.3, 0.0);
+    box.hi = Vec3(0.4, 0.3, 0.2);
+    box.element_m = 0.06 * scale;
+    box.focus = Vec3(0.0, 0.0, 0.1);
+    box.focus_element_m = 0.02 * scale;
+    AddBox(mesh, box);
+  }
+  RingSurface conductor = Sphere(Vec3(0.12, 0.08, 0.1), 0.03, static_cast<int>(10 / scale));
+  conductor.kind = BoundaryKind::kFloating;
+  AddRingSurface(mesh, conductor);
+  RingSurface body = Sphere(Vec3(-0.12, -0.07, 0.1), 0.025, static_cast<int>(10 / scale));
+  body.kind = BoundaryKind::kTransmission;
+  body.conductivity_ratio = 3.0;
+  AddRingSurface(mesh, body);
+  for (int i = 0; i < 2; ++i) {
+    RingSurface s = Sphere(Vec3(i ? 0.04 : -0.04, 0.0, 0.1), 0.01, static_cast<int>(8 / scale));
+    const double v = i ? 5.0 : -5.0;
+    s.bc = [v, i](const Vec3&, double) { return ElementBc{Bc::kDirichlet, v, i}; };
+    AddRingSurface(mesh, s);
+  }
+  return mesh;
+}
+
+Eigen::MatrixXd DenseMatrix(const Mesh& mesh, const SolveOptions3& options, Eigen::VectorXd& b) {
+  const Layout3 L = Layout3::Of(mesh, options);
+  const std::vector<Facet> facets = FacetsOf(mesh);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
+  b = Eigen::VectorXd::Zero(L.size);
+  Block3 block{A, b, 0, 0};
+  AddElementPairs3(mesh, L, facets, options, 0, mesh.size(), 0, mesh.size(), block);
+  AddGlobalEntries3(mesh, L, facets, 0, mesh.size(), 0, mesh.size(), block);
+  return A;
+}
+
+double MaxCurrentError(const Mesh& mesh, const Solution3& a, const Solution3& b) {
+  const auto Ia = ElectrodeCurrents(mesh, a, kGamma), Ib = ElectrodeCurrents(mesh, b, kGamma);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < Ia.size(); ++i)
+    worst = std::max(worst, std::abs(Ia[i] - Ib[i]) / std::abs(Ib[i]));
+  return worst;
+}
+
+TEST(CompressedSystem3, ProductAndRightHandSideMatchTheDenseAssembly) {
+  for (const bool tank : {true, false}) {
+    const Mesh mesh = Scene(tank, 1.0);
+    const SolveOptions3 options;
+    Eigen::VectorXd b;
+    const Eigen::MatrixXd A = DenseMatrix(mesh, options, b);
+    CompressOptions3 c;
+    c.hmatrix.tolerance = 1e-8;
+    const CompressedSystem3 system(mesh, options, c);
+    ASSERT_EQ(system.layout().size, A.rows());
+    std::mt19937 rng(11);
+    std::normal_distribution<double> g;
+    Eigen::VectorXd x(A.rows()), y;
+    for (int i = 0; i < x.size(); ++i) x(i) = g(rng);
+    system.Apply(x, y);
+    const double err = (y - A * x).norm() / (A * x).norm();
+    const double rhs_err = (system.rhs() - b).norm() / b.norm();
+    const CompressedStats3 st = system.Stats();
+    std::printf("%s: %d triangles, product error %.2e, rhs error %.2e, %.1f of %.1f MB\n",
+                tank ? "tank" : "unbounded", mesh.size(), err, rhs_err, st.bytes / 1e6,
+                2.0 * st.dense_bytes / 1e6);
+    EXPECT_LT(err, 1e-8);
+    EXPECT_LT(rhs_err, 1e-8);
+    if (tank) {
+      EXPECT_LT(st.bytes, 2 * st.dense_bytes * 7 / 10);  // of the two dense layers
+    }
+  }
+}
+
+// The currents to 1e-6 of the dense solve at the default tolerance; loosened 100x, the test's
+// bound is missed (so it can fail).
+TEST(SolveCompressed3, CurrentsMatchTheDenseSolve) {
+  const Mesh mesh = Scene(true, 0.8);
+  const Solution3 dense = SolveDense(mesh);
+  CompressedStats3 st;
+  const Solution3 fast = SolveCompressed(mesh, {}, {}, &st);
+  const double err = MaxCurrentError(mesh, fast, dense);
+  std::printf("%d triangles: current error %.2e, %d iterations, residual %.1e, ranks <= %d\n",
+              mesh.size(), err, st.iterations, st.residual, st.max_rank);
+  EXPECT_LT(err, 1e-6);
+  EXPECT_TRUE(st.converged);
+  EXPECT_LT(st.iterations, 60);
+  EXPECT_NEAR(fast.floating_potential[1], dense.floating_potential[1],
+              1e-5 * std::abs(dense.floating_potential[1]));
+  CompressOptions3 loose;
+  loose.hmatrix.tolerance = 100 * CompressOptions3{}.hmatrix.tolerance;
+  const double loose_err = MaxCurrentError(mesh, SolveCompressed(mesh, {}, loose), dense);
+  std::printf("tolerance x100: current error %.2e\n", loose_err);
+  EXPECT_GT(loose_err, 1e-6);
+}
+
+TEST(SolveCompressed3, UnboundedWaterAndAGaugedTank) {
+  // Unbounded: both conditions at infinity.
+  for (const Infinity inf : {Infinity::kZeroCurrent, Infinity::kGrounded}) {
+    const Mesh mesh = Scene(false, 1.0);
+    SolveOptions3 o;
+    o.infinity = inf;
+    const double err = MaxCurrentError(mesh, SolveCompressed(mesh, o), SolveDense(mesh, o));
+    EXPECT_LT(err, 1e-6) << static_cast<int>(inf);
+  }
+  // A closed tank of insulating walls with a flux through two patches of the floor and no
+  // Dirichlet data: the gauge row.
+  Mesh mesh;
+  BoxSurface box;
+  box.lo = Vec3(-0.2, -0.15, 0.0);
+  box.hi = Vec3(0.2, 0.15, 0.15);
+  box.element_m = 0.02;
+  AddBox(mesh, box);
+  for (int m = 0; m < mesh.size(); ++m) {
+    Triangle& t = mesh.triangles[m];
+    const Vec3 c = mesh.FacetOf(m).centroid;
+    if (c.z() < 1e-9 && std::abs(c.y()) < 0.05) {
+      t.bc = ElementBc{Bc::kNeumann, c.x() > 0.1 ? 1.0 : (c.x() < -0.1 ? -1.0 : 0.0), -1};
+    }
+  }
+  const Solution3 dense = SolveDense(mesh), fast = SolveCompressed(mesh);
+  const double scale = dense.phi.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT((fast.phi - dense.phi).cwiseAbs().maxCoeff(), 1e-6 * scale);
+}
+
+TEST(SolveCompressed3, BadOptionsAndAnUnconvergedSolveAreOneClearError) {
+  const Mesh mesh = Scene(true, 1.0);
+  const auto message = [&](const CompressOptions3& c) -> std::string {
+    try {
+      SolveCompressed(mesh, {}, c);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  CompressOptions3 c;
+  c.hmatrix.tolerance = 0.0;
+  EXPECT_NE(message(c).find("tolerance must lie in (0, 1)"), std::string::npos);
+  c.hmatrix.tolerance = 1.0;
+  EXPECT_NE(message(c).find("tolerance must lie in (0, 1)"), std::string::npos);
+  c = {};
+  c.precondition_size = 4;
+  EXPECT_NE(message(c).find("precondition_size"), std::string::npos);
+  c = {};
+  c.gmres_max_iterations = 2;
+  EXPECT_NE(message(c).find("did not reach"), std::string::npos) << message(c);
+}
+
+}  // namespace
+}  // namespace efish::bem3d
