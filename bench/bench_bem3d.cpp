@@ -1,11 +1,16 @@
-// The 3-D BEM's costs at ~5k and ~10k triangles (docs/bem3d.md): dense assembly, the dense solve
-// (the reference path), the step solver's one-off setup (scene assembled and factored) and one
-// step with a moving two-electrode robot, side by side in one process.
+// The 3-D BEM's costs (docs/bem3d.md), side by side in one process: at ~5k and ~10k triangles
+// dense assembly, the dense solve (the reference path), the step solver's one-off setup (scene
+// assembled and factored) and one step with a moving two-electrode robot; from ~2k to ~1e5
+// triangles the compressed solve (BM_Compressed3Solve), its product by the system matrix
+// (BM_Compressed3Matvec) and the dense solve where it fits (BM_Dense3), with counters for memory,
+// GMRES iterations and the currents' error against dense.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 
+#include "efish/bem3d/compressed.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/bem3d/step_solver.h"
@@ -94,6 +99,97 @@ void BM_Step(benchmark::State& state) {
   state.counters["robot_triangles"] = Robot(0).size();
 }
 
+// The same scene and robot at about `thousands` thousand triangles: the element sizes scaled
+// by bisection on the count.
+const Mesh& Sized(int thousands) {
+  static std::map<int, Mesh> cache;
+  auto it = cache.find(thousands);
+  if (it != cache.end()) return it->second;
+  double lo = 0.05, hi = 3.0;
+  Mesh m;
+  for (int k = 0; k < 30; ++k) {
+    const double mid = std::sqrt(lo * hi);
+    m = Scene(mid);
+    Append(m, Robot(0));
+    if (m.size() > 1000 * thousands) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+    if (std::abs(m.size() - 1000.0 * thousands) < 20.0 * thousands) break;
+  }
+  std::fprintf(stderr, "~%dk case: %d triangles\n", thousands, m.size());
+  return cache.emplace(thousands, std::move(m)).first->second;
+}
+
+// The dense currents of a sized case (computed once; empty above 12k triangles).
+const std::vector<double>& DenseCurrents(int thousands) {
+  static std::map<int, std::vector<double>> cache;
+  auto it = cache.find(thousands);
+  if (it != cache.end()) return it->second;
+  const Mesh& mesh = Sized(thousands);
+  std::vector<double> I;
+  if (mesh.size() <= 12000) I = ElectrodeCurrents(mesh, SolveDense(mesh), 0.04);
+  return cache.emplace(thousands, I).first->second;
+}
+
+void BM_Dense3(benchmark::State& state) {
+  const Mesh& mesh = Sized(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(SolveDense(mesh).q.data());
+  state.counters["triangles"] = mesh.size();
+  state.counters["bytes"] = 8.0 * mesh.size() * mesh.size();
+}
+
+void BM_Compressed3Solve(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const Mesh& mesh = Sized(k);
+  const std::vector<double>& dense = DenseCurrents(k);
+  CompressedStats3 st;
+  std::vector<double> I;
+  for (auto _ : state) I = ElectrodeCurrents(mesh, SolveCompressed(mesh, {}, {}, &st), 0.04);
+  state.counters["triangles"] = mesh.size();
+  state.counters["bytes"] = static_cast<double>(st.bytes + st.preconditioner_bytes);
+  state.counters["iterations"] = st.iterations;
+  state.counters["max_rank"] = st.max_rank;
+  state.counters["compress_s"] = st.compress_s;
+  state.counters["gmres_s"] = st.solve_s;
+  if (!dense.empty()) {
+    double err = 0.0;
+    for (std::size_t i = 0; i < I.size(); ++i)
+      err = std::max(err, std::abs(I[i] - dense[i]) / std::abs(dense[i]));
+    state.counters["error_vs_dense"] = err;
+  }
+}
+
+void BM_Compressed3Matvec(benchmark::State& state) {
+  const Mesh& mesh = Sized(static_cast<int>(state.range(0)));
+  const CompressedSystem3 system(mesh, {}, {});
+  const Eigen::VectorXd x = Eigen::VectorXd::Ones(system.layout().size);
+  Eigen::VectorXd y;
+  for (auto _ : state) {
+    system.Apply(x, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["triangles"] = mesh.size();
+}
+
+BENCHMARK(BM_Dense3)->Arg(2)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Compressed3Solve)
+    ->Arg(2)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(15)
+    ->Arg(30)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_Compressed3Matvec)
+    ->Arg(2)
+    ->Arg(10)
+    ->Arg(30)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 BENCHMARK(BM_DenseAssembly)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_DenseSolve)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_StepSetup)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);

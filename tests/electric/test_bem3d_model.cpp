@@ -227,7 +227,7 @@ TEST(Bem3dModel, UnboundedRobotConservesAndHasThePapersSigns) {
   EXPECT_NEAR(s.currents_A[3] / s.currents_A[4], 1.0, 0.02);
 }
 
-TEST(Bem3dModel, StepMatchesDenseInTheTank) {
+TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
   Scene scene;
   scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   Bem3dModel::Options o;
@@ -238,13 +238,22 @@ TEST(Bem3dModel, StepMatchesDenseInTheTank) {
   Bem3dModel dense(scene, RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kStep;
   Bem3dModel step(scene, RobotGeometry{}, o);
+  o.method = Bem3dModel::Method::kCompressed;
+  // At the default 1e-6 this coarse robot's currents are 1.6-2.3e-6 from dense (docs/bem3d.md).
+  o.compress.hmatrix.tolerance = 1e-7;
+  Bem3dModel compressed(scene, RobotGeometry{}, o);
   for (int k = 0; k < 2; ++k) {
     const RobotPose pose{Pose2{Vec2(0.1 + 0.05 * k, 0.02 * k), 0.2 * k}, {0.2 * k, -0.1}};
-    const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose);
+    const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose), c = compressed.Solve(pose);
     ASSERT_EQ(a.elements, b.elements);
-    for (int i = 0; i < 5; ++i)
+    ASSERT_EQ(a.elements, c.elements);
+    for (int i = 0; i < 5; ++i) {
       EXPECT_NEAR(b.currents_A[i], a.currents_A[i], 1e-10 * std::abs(a.currents_A[i]));
+      EXPECT_NEAR(c.currents_A[i], a.currents_A[i], 1e-6 * std::abs(a.currents_A[i]));
+    }
     EXPECT_LT(std::abs(a.conservation_residual_A), 1e-10 * std::abs(a.currents_A[1]));
+    EXPECT_TRUE(compressed.last_compressed_stats().converged);
+    EXPECT_GT(compressed.last_compressed_stats().iterations, 0);
   }
 }
 

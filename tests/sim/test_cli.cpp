@@ -212,7 +212,10 @@ TEST(Cli, CurrentsInThreeDimensions) {
         {"'objects=[{name: A, center_m: [0.2, 0.1, 0.1]}]'", "objects[0].center_m"},
         {"'electric.electrodes=[{name: a, center_m: [0.2, 0.1], radius_m: 0.01}]'",
          "electric.electrodes[0].center_m"},
-        {"tank.shape=polygon --set 'tank.vertices_m=[[-1,-1],[1,-1],[0,1]]'", "tank.shape"}}) {
+        {"tank.shape=polygon --set 'tank.vertices_m=[[-1,-1],[1,-1],[0,1]]'", "tank.shape"},
+        {"electric.mesh_3d.tolerance=0", "electric.mesh_3d.tolerance"},
+        {"electric.mesh_3d.tolerance=1", "electric.mesh_3d.tolerance"},
+        {"electric.mesh_3d.solver=lu", "electric.mesh_3d.solver"}}) {
     const efish::testing::CliResult bad = RunEfish("currents " + scenario + " --set " + set);
     EXPECT_EQ(bad.status, 1) << set << ": " << bad.output;
     EXPECT_EQ(CountLines(bad.output), 1) << bad.output;

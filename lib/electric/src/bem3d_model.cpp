@@ -23,6 +23,8 @@ struct Bem3dModel::Impl {
   bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (kStep: the step solver's)
   const bem3d::Mesh& Last() const { return step ? step->combined() : dense_mesh; }
   bem3d::Solution3 solution;
+  Eigen::VectorXd unknowns;  // kCompressed: the last solution vector (GMRES's next start)
+  bem3d::CompressedStats3 compressed_stats;
 };
 
 Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
@@ -210,7 +212,13 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {
   } else {
     m.dense_mesh = m.scene;
     bem3d::Append(m.dense_mesh, robot);
-    m.solution = bem3d::SolveDense(m.dense_mesh);
+    if (m.options.method == Method::kCompressed) {
+      const bem3d::CompressedSystem3 system(m.dense_mesh, {}, m.options.compress);
+      m.unknowns = system.Solve(m.unknowns, &m.compressed_stats);
+      m.solution = bem3d::Unpack(m.dense_mesh, system.layout(), m.unknowns);
+    } else {
+      m.solution = bem3d::SolveDense(m.dense_mesh);
+    }
   }
   ElectricSolution out;
   const bem3d::Mesh& mesh = m.Last();
@@ -241,6 +249,10 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
 
 const bem3d::Mesh& Bem3dModel::last_mesh() const {
   return impl_->Last();
+}
+
+const bem3d::CompressedStats3& Bem3dModel::last_compressed_stats() const {
+  return impl_->compressed_stats;
 }
 
 }  // namespace efish

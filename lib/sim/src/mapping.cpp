@@ -132,7 +132,12 @@ std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
     o.meshing.object_element_m = s.electric.mesh_3d.object_element_size_m;
     o.depth_m = s.tank.depth_m;
     o.axis_height_m = AxisHeightOf(s);
-    o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
+    if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {
+      o.method = Bem3dModel::Method::kCompressed;
+      o.compress.hmatrix.tolerance = s.electric.mesh_3d.tolerance;
+    } else {
+      o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
+    }
     return std::make_unique<Bem3dModel>(SceneOf(s), robot, o);
   }
   return std::make_unique<Bem2dModel>(

@@ -1,5 +1,6 @@
 #include "efish/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -234,14 +235,21 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   }
   const double robot_elements = robot.elements;
   const double elements = scene_elements + robot_elements;
-  const double bytes = 16.0 * elements * elements;
+  // Dense: the matrix and its LU. Compressed (3-D): both layers' blocks and the preconditioner,
+  // about 38 kB a triangle at 3e4 triangles and the default tolerance, growing as log N
+  // (bench_bem3d BM_Compressed3Solve, docs/bem3d.md).
+  const bool compressed = s.electric.model == ElectricModelKind::k3d &&
+                          s.electric.mesh_3d.solver == Solver3d::kCompressed;
+  const double bytes = compressed
+                           ? 38e3 * elements * std::max(1.0, std::log2(elements) / std::log2(3e4))
+                           : 16.0 * elements * elements;
   const double limit = PhysicalMemoryBytes();
   if (limit > 0 && bytes > limit) {
     std::ostringstream os;
     os.precision(3);
     os << "the electric mesh would have about " << elements << " elements (scene " << scene_elements
-       << ", robot " << robot_elements << ") and its dense matrices about " << bytes / 1e9
-       << " GB, more than this machine's " << limit / 1e9
+       << ", robot " << robot_elements << ") and its " << (compressed ? "compressed" : "dense")
+       << " matrices about " << bytes / 1e9 << " GB, more than this machine's " << limit / 1e9
        << " GB of memory: use larger element sizes";
     r.Fail(largest.key, os.str(), none);
   }

@@ -14,9 +14,9 @@
 namespace efish::bem3d {
 
 struct CompressOptions3 {
-  /// Tolerance, admissibility, leaf size. At 1e-5 the currents are within ~1e-7 of the dense
-  /// solve's (docs/bem3d.md).
-  hmatrix::Options hmatrix{.tolerance = 1e-5, .admissibility = 1.5, .leaf_size = 32};
+  /// Tolerance, admissibility, leaf size. At 1e-6 the default robot's currents in its tank are
+  /// within 4e-7 of the dense solve's (docs/bem3d.md "The compressed solve").
+  hmatrix::Options hmatrix{.tolerance = 1e-6, .admissibility = 1.5, .leaf_size = 32};
   int precondition_size = 256;     ///< triangles per block of the preconditioner (>= leaf size)
   double gmres_tolerance = 1e-10;  ///< relative residual
   int gmres_restart = 80;

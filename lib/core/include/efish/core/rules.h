@@ -14,7 +14,7 @@ namespace efish::schema {
 
 /// A numeric rule on a field; Describe() completes "expected ...".
 struct Rule {
-  enum class Kind { kAny, kPositive, kNonNegative, kRange };
+  enum class Kind { kAny, kPositive, kNonNegative, kRange, kOpenRange };
   Kind kind = Kind::kAny;
   double lo = 0.0, hi = 0.0;
   bool required = false;
@@ -29,6 +29,8 @@ struct Rule {
         return x >= 0.0;
       case Kind::kRange:
         return x >= lo && x <= hi;
+      case Kind::kOpenRange:
+        return x > lo && x < hi;
     }
     return false;
   }
@@ -46,6 +48,9 @@ struct Rule {
         break;
       case Kind::kRange:
         os << "a number in [" << lo << ", " << hi << "]";
+        break;
+      case Kind::kOpenRange:
+        os << "a number in (" << lo << ", " << hi << ")";
         break;
     }
     return os.str();
@@ -68,6 +73,10 @@ inline Rule NonNegative() {
 }
 inline Rule Range(double lo, double hi) {
   return {Rule::Kind::kRange, lo, hi};
+}
+/// lo < x < hi.
+inline Rule OpenRange(double lo, double hi) {
+  return {Rule::Kind::kOpenRange, lo, hi};
 }
 
 /// Name <-> value table of an enumeration.

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 
+#include "efish/bem3d/compressed.h"
 #include "efish/electric/electric_model.h"
 #include "efish/electric/robot3d.h"
 #include "efish/model/robot_geometry.h"
@@ -17,12 +18,16 @@ namespace efish {
 
 class Bem3dModel : public ElectricModel {
  public:
-  enum class Method { kDense, kStep };
+  /// kDense: SolveDense of the whole mesh; kStep: the scene factored once (StepSolver3);
+  /// kCompressed: SolveCompressed of the whole mesh, from the last solution when the unknowns
+  /// are as many.
+  enum class Method { kDense, kStep, kCompressed };
   struct Options {
     Meshing3 meshing;
     double depth_m = 0.3;         ///< water depth: the box spans z in [0, depth]
     double axis_height_m = 0.15;  ///< the robot's axis above the floor
     Method method = Method::kStep;
+    bem3d::CompressOptions3 compress;  ///< kCompressed
   };
 
   /// Throws InputError for what the 3-D model does not hold: a tank that is not an axis-aligned
@@ -39,6 +44,8 @@ class Bem3dModel : public ElectricModel {
 
   /// The last solve's mesh (tank first).
   const bem3d::Mesh& last_mesh() const;
+  /// kCompressed: the last solve's statistics (iterations, residual, memory).
+  const bem3d::CompressedStats3& last_compressed_stats() const;
 
  private:
   struct Impl;

@@ -244,7 +244,14 @@ enum class Electrode3dShape { kHemisphere, kPatch };
 inline const schema::EnumTable<Electrode3dShape> kElectrode3dShapes = {
     {"hemisphere", Electrode3dShape::kHemisphere}, {"patch", Electrode3dShape::kPatch}};
 
-/// Element sizes of the 3-D model (`electric.mesh_3d`).
+/// How the 3-D model solves (docs/bem3d.md): `compressed`, hierarchical matrices and GMRES at
+/// every solve; `dense`, the dense LU (`efish currents`) or the step solver with the scene
+/// factored once (a run): the reference paths.
+enum class Solver3d { kCompressed, kDense };
+inline const schema::EnumTable<Solver3d> kSolvers3d = {{"compressed", Solver3d::kCompressed},
+                                                       {"dense", Solver3d::kDense}};
+
+/// Element sizes and the solver of the 3-D model (`electric.mesh_3d`).
 struct Mesh3dOptions {
   Electrode3dShape electrode_shape = Electrode3dShape::kHemisphere;
   double robot_element_size_m = 0.008;
@@ -252,10 +259,14 @@ struct Mesh3dOptions {
   double tank_element_size_m = 0.12;
   double tank_focus_element_size_m = 0.03;  ///< the tank nearest the robot
   double object_element_size_m = 0.01;      ///< spheres, columns, free-standing electrodes
+  Solver3d solver = Solver3d::kCompressed;
+  double tolerance = 1e-6;  ///< the compressed solver's relative tolerance (ACA, recompression)
 
   template <class V>
   void Visit(V& v) {
     v.Enum("electrode_shape", electrode_shape, kElectrode3dShapes);
+    v.Enum("solver", solver, kSolvers3d);
+    v("tolerance", tolerance, schema::OpenRange(0.0, 1.0));
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
     v("electrode_element_size_m", electrode_element_size_m, schema::Positive());
     v("tank_element_size_m", tank_element_size_m, schema::Positive());
