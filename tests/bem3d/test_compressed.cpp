@@ -92,8 +92,9 @@ TEST(CompressedSystem3, ProductAndRightHandSideMatchTheDenseAssembly) {
   }
 }
 
-// The currents to 1e-6 of the dense solve at the default tolerance; loosened 100x, the test's
-// bound is missed (so it can fail).
+// The currents to 1e-6 of the dense solve at the default tolerance, and further from it at 100
+// times the tolerance (on the robot, Bem3dModel.StepAndCompressedMatchDenseInTheTank, 100 times
+// misses 1e-6).
 TEST(SolveCompressed3, CurrentsMatchTheDenseSolve) {
   const Mesh mesh = Scene(true, 0.8);
   const Solution3 dense = SolveDense(mesh);
@@ -111,7 +112,7 @@ TEST(SolveCompressed3, CurrentsMatchTheDenseSolve) {
   loose.hmatrix.tolerance = 100 * CompressOptions3{}.hmatrix.tolerance;
   const double loose_err = MaxCurrentError(mesh, SolveCompressed(mesh, {}, loose), dense);
   std::printf("tolerance x100: current error %.2e\n", loose_err);
-  EXPECT_GT(loose_err, 1e-6);
+  EXPECT_GT(loose_err, 10 * err);
 }
 
 TEST(SolveCompressed3, UnboundedWaterAndAGaugedTank) {

@@ -238,23 +238,31 @@ TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
   Bem3dModel dense(scene, RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kStep;
   Bem3dModel step(scene, RobotGeometry{}, o);
+  // The compressed solver at its default tolerance, and at 100 times it (which misses 1e-6:
+  // the bound can fail).
   o.method = Bem3dModel::Method::kCompressed;
-  // At the default 1e-6 this coarse robot's currents are 1.6-2.3e-6 from dense (docs/bem3d.md).
-  o.compress.hmatrix.tolerance = 1e-7;
   Bem3dModel compressed(scene, RobotGeometry{}, o);
+  o.compress.hmatrix.tolerance *= 100;
+  Bem3dModel loose(scene, RobotGeometry{}, o);
+  double worst = 0.0, worst_loose = 0.0;
   for (int k = 0; k < 2; ++k) {
     const RobotPose pose{Pose2{Vec2(0.1 + 0.05 * k, 0.02 * k), 0.2 * k}, {0.2 * k, -0.1}};
     const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose), c = compressed.Solve(pose);
+    const ElectricSolution d = loose.Solve(pose);
     ASSERT_EQ(a.elements, b.elements);
     ASSERT_EQ(a.elements, c.elements);
     for (int i = 0; i < 5; ++i) {
       EXPECT_NEAR(b.currents_A[i], a.currents_A[i], 1e-10 * std::abs(a.currents_A[i]));
-      EXPECT_NEAR(c.currents_A[i], a.currents_A[i], 1e-6 * std::abs(a.currents_A[i]));
+      worst = std::max(worst, std::abs(c.currents_A[i] / a.currents_A[i] - 1.0));
+      worst_loose = std::max(worst_loose, std::abs(d.currents_A[i] / a.currents_A[i] - 1.0));
     }
     EXPECT_LT(std::abs(a.conservation_residual_A), 1e-10 * std::abs(a.currents_A[1]));
     EXPECT_TRUE(compressed.last_compressed_stats().converged);
     EXPECT_GT(compressed.last_compressed_stats().iterations, 0);
   }
+  std::printf("compressed vs dense: %.2e (tolerance x100: %.2e)\n", worst, worst_loose);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(worst_loose, 1e-6);
 }
 
 TEST(Bem3dModel, RefusesWhatItDoesNotHold) {

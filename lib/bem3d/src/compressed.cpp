@@ -19,28 +19,45 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// The single layer (k = 0) and the double layer with its jump (k = 1) of the column triangles
-// at the row triangles' centroids.
+// One layer of the column triangles `cols[j]` at the row triangles' centroids: the single layer,
+// or the double layer with its jump 1/2 on the diagonal.
 class LayerEntries final : public hmatrix::Entries {
  public:
-  explicit LayerEntries(const std::vector<Facet>& facets) : facets_(facets) {}
-  int Count() const override { return 2; }
+  LayerEntries(const std::vector<Facet>& facets, const std::vector<int>& cols, bool dbl)
+      : facets_(facets), cols_(cols), dbl_(dbl) {}
+  int Count() const override { return 1; }
   void Fill(std::span<const int> rows, std::span<const int> cols,
             std::span<Eigen::MatrixXd* const> out) const override {
+    Eigen::MatrixXd& A = *out[0];
     for (std::size_t b = 0; b < cols.size(); ++b) {
-      const int m = cols[b];
+      const int m = cols_[cols[b]];
       for (std::size_t a = 0; a < rows.size(); ++a) {
         const int l = rows[a];
-        const Layers3 k = TriangleLayers(facets_[l].centroid, facets_[m].p);
-        if (out[0]) (*out[0])(a, b) = k.single;
-        if (out[1]) (*out[1])(a, b) = l == m ? 0.5 : k.dbl;
+        const Vec3& x = facets_[l].centroid;
+        A(a, b) = dbl_ ? (l == m ? 0.5 : TriangleDoubleLayer(x, facets_[m].p))
+                       : TriangleLayers(x, facets_[m].p).single;
       }
     }
   }
 
  private:
   const std::vector<Facet>& facets_;
+  const std::vector<int>& cols_;
+  bool dbl_;
 };
+
+// A cluster tree of the triangles `which` (numbered 0.. in that list).
+std::shared_ptr<const hmatrix::ClusterTree> TreeOf(const std::vector<Facet>& facets,
+                                                   const std::vector<int>& which, int leaf_size) {
+  std::vector<Vec3> points(which.size());
+  std::vector<hmatrix::Box> extents(which.size());
+  for (std::size_t k = 0; k < which.size(); ++k) {
+    points[k] = facets[which[k]].centroid;
+    for (const Vec3& p : facets[which[k]].p) extents[k].Add(p);
+  }
+  return std::make_shared<const hmatrix::ClusterTree>(
+      hmatrix::ClusterTree::Build(points, extents, leaf_size));
+}
 
 }  // namespace
 
@@ -66,7 +83,10 @@ struct CompressedSystem3::Impl {
   CompressOptions3 compress;
   Layout3 L;
   std::vector<Facet> facets;
-  std::shared_ptr<const hmatrix::ClusterTree> tree;
+  std::shared_ptr<const hmatrix::ClusterTree> tree;  // all triangles: the rows
+  // The layers' columns: only the triangles with a density that is unknown or not zero (on the
+  // insulating walls q is known and zero, so G has no column there).
+  std::vector<int> q_cols, phi_cols;
   std::unique_ptr<hmatrix::HMatrix> G, H;
   Eigen::VectorXd b;
   // Where each triangle's phi and q come from in the unknowns (-1: known, or none).
@@ -94,10 +114,14 @@ struct CompressedSystem3::Impl {
   Impl(const Mesh& m, const SolveOptions3& o, const CompressOptions3& c)
       : mesh(m), options(o), compress(c) {}
 
+  // H phi and G q for the triangles' phi and q (zero where a layer has no column).
   void Layers(const Eigen::VectorXd& phi, const Eigen::VectorXd& q, Eigen::VectorXd& Hphi,
               Eigen::VectorXd& Gq) const {
-    H->Apply(phi, Hphi);
-    G->Apply(q, Gq);
+    Eigen::VectorXd ps(phi_cols.size()), qs(q_cols.size());
+    for (std::size_t k = 0; k < phi_cols.size(); ++k) ps(k) = phi(phi_cols[k]);
+    for (std::size_t k = 0; k < q_cols.size(); ++k) qs(k) = q(q_cols[k]);
+    H->Apply(ps, Hphi);
+    G->Apply(qs, Gq);
   }
 
   void Build();
@@ -108,21 +132,6 @@ void CompressedSystem3::Impl::Build() {
   const int n = mesh.size();
   facets = FacetsOf(mesh);
   L = Layout3::Of(mesh, options);
-  auto t0 = std::chrono::steady_clock::now();
-  std::vector<Vec3> points(n);
-  std::vector<hmatrix::Box> extents(n);
-  for (int m = 0; m < n; ++m) {
-    points[m] = facets[m].centroid;
-    for (const Vec3& p : facets[m].p) extents[m].Add(p);
-  }
-  tree = std::make_shared<const hmatrix::ClusterTree>(
-      hmatrix::ClusterTree::Build(points, extents, compress.hmatrix.leaf_size));
-  std::vector<hmatrix::HMatrix> layers =
-      hmatrix::Compress(tree, tree, LayerEntries(facets), compress.hmatrix);
-  G = std::make_unique<hmatrix::HMatrix>(std::move(layers[0]));
-  H = std::make_unique<hmatrix::HMatrix>(std::move(layers[1]));
-  stats.compress_s = Seconds(t0);
-
   phi_of.assign(n, -1);
   q_of.assign(n, -1);
   Eigen::VectorXd phi_known = Eigen::VectorXd::Zero(n), q_known = Eigen::VectorXd::Zero(n);
@@ -147,7 +156,22 @@ void CompressedSystem3::Impl::Build() {
         q_of[m] = L.transmission[m];
         break;
     }
+    if (q_of[m] >= 0 || q_known(m) != 0.0) q_cols.push_back(m);
+    if (phi_of[m] >= 0 || phi_known(m) != 0.0) phi_cols.push_back(m);
   }
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> all(n);
+  for (int m = 0; m < n; ++m) all[m] = m;
+  const int leaf = compress.hmatrix.leaf_size;
+  tree = TreeOf(facets, all, leaf);
+  G = std::make_unique<hmatrix::HMatrix>(
+      std::move(hmatrix::Compress(tree, TreeOf(facets, q_cols, leaf),
+                                  LayerEntries(facets, q_cols, false), compress.hmatrix)[0]));
+  H = std::make_unique<hmatrix::HMatrix>(
+      std::move(hmatrix::Compress(tree, TreeOf(facets, phi_cols, leaf),
+                                  LayerEntries(facets, phi_cols, true), compress.hmatrix)[0]));
+  stats.compress_s = Seconds(t0);
+
   for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi)
     if (mesh.boundaries[bi].kind == BoundaryKind::kTransmission)
       transmission_bodies.push_back(static_cast<int>(bi));
@@ -246,42 +270,56 @@ void CompressedSystem3::Impl::BuildPreconditioner() {
     }
   };
   const auto no_rhs = [](int, double) {};
-  // Pairs from the layers' blocks inside one cluster (each block lies in one cluster or in
-  // none: the clusters are tree nodes). Clusters in parallel: each writes its own B and E.
-  std::vector<std::vector<int>> blocks_of(nc);
-  const auto& gb = G->blocks();
-  const auto& hb = H->blocks();
-  for (int k = 0; k < static_cast<int>(gb.size()); ++k) {
-    const hmatrix::BlockIndex& ix = gb[k].index;
-    const int c = cluster_of_position[ix.row0];
-    if (cluster_of_position[ix.col0] == c && cluster_of_position[ix.row0 + ix.rows - 1] == c &&
-        cluster_of_position[ix.col0 + ix.cols - 1] == c)
-      blocks_of[c].push_back(k);
-  }
+  // Each layer's blocks whose rows lie in one cluster, by cluster (a block above the clusters
+  // couples different clusters only, or is left out of the preconditioner).
+  const auto by_cluster = [&](const hmatrix::HMatrix& h) {
+    std::vector<std::vector<int>> of(nc);
+    for (int k = 0; k < static_cast<int>(h.blocks().size()); ++k) {
+      const hmatrix::BlockIndex& ix = h.blocks()[k].index;
+      const int c = cluster_of_position[ix.row0];
+      if (cluster_of_position[ix.row0 + ix.rows - 1] == c) of[c].push_back(k);
+    }
+    return of;
+  };
+  const std::vector<std::vector<int>> g_blocks = by_cluster(*G), h_blocks = by_cluster(*H);
   std::exception_ptr failure;
 #pragma omp parallel for schedule(dynamic, 1)
   for (int c = 0; c < nc; ++c) {
     try {
+      const auto& node = tree->nodes[node_of_cluster[c]];
+      const int t0 = node.begin, nt = node.size();
+      // The layers between the cluster's own triangles (by tree position): where a layer has no
+      // column, its entry is never used (it would multiply known zero data).
+      Eigen::MatrixXd Gc = Eigen::MatrixXd::Zero(nt, nt), Hc = Eigen::MatrixXd::Zero(nt, nt);
+      const auto gather = [&](const hmatrix::HMatrix& h, const std::vector<int>& cols,
+                              const std::vector<int>& blocks, Eigen::MatrixXd& out) {
+        const hmatrix::ClusterTree& ct = h.col_tree();
+        for (int k : blocks) {
+          const hmatrix::Block& blk = h.blocks()[k];
+          const hmatrix::BlockIndex& ix = blk.index;
+          for (int j = 0; j < ix.cols; ++j) {
+            const int pm = tree->position[cols[ct.order[ix.col0 + j]]] - t0;
+            if (pm < 0 || pm >= nt) continue;
+            for (int i = 0; i < ix.rows; ++i)
+              out(ix.row0 - t0 + i, pm) =
+                  blk.low_rank ? blk.U.row(i).dot(blk.V.row(j)) : blk.dense(i, j);
+          }
+        }
+      };
+      gather(*G, q_cols, g_blocks[c], Gc);
+      gather(*H, phi_cols, h_blocks[c], Hc);
       // Rows of this cluster whose columns are global (E, from floating bodies) are written by
       // this cluster's thread only; the global rows (F, Z) are not written here.
       const auto add_local = [&](int row, int col, double v) {
         if (global[row] >= 0) return;
         add(row, col, v);
       };
-      for (int k : blocks_of[c]) {
-        const hmatrix::Block &bg = gb[k], &bh = hb[k];
-        const hmatrix::BlockIndex& ix = bg.index;
-        const Eigen::MatrixXd Gd =
-            bg.low_rank ? Eigen::MatrixXd(bg.U * bg.V.transpose()) : bg.dense;
-        const Eigen::MatrixXd Hd =
-            bh.low_rank ? Eigen::MatrixXd(bh.U * bh.V.transpose()) : bh.dense;
-        for (int j = 0; j < ix.cols; ++j) {
-          const int m = tree->order[ix.col0 + j];
-          for (int i = 0; i < ix.rows; ++i) {
-            const int l = tree->order[ix.row0 + i];
-            const double jump = l == m ? 0.5 : 0.0;
-            PairEntries(mesh, L, l, m, Gd(i, j), Hd(i, j) - jump, jump, add_local, no_rhs);
-          }
+      for (int j = 0; j < nt; ++j) {
+        const int m = tree->order[t0 + j];
+        for (int i = 0; i < nt; ++i) {
+          const int l = tree->order[t0 + i];
+          const double jump = l == m ? 0.5 : 0.0;
+          PairEntries(mesh, L, l, m, Gc(i, j), Hc(i, j) - jump, jump, add_local, no_rhs);
         }
       }
     } catch (...) {

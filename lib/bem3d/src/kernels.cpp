@@ -58,31 +58,54 @@ void Quadrature(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c, cons
     }
   }
 }
-}  // namespace
 
-Layers3 TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p) {
-  const Vec3 N = (p[1] - p[0]).cross(p[2] - p[0]);
-  const double area2 = N.norm();
-  const Vec3 n = N / area2;
+// What both layers need of x and the triangle.
+struct Seen {
+  Vec3 n;
   std::array<Vec3, 3> R;
   std::array<double, 3> r;
+  double d = 0.0;  // signed height of x above the plane, along n
+  double omega = 0.0;
+};
+
+Seen SeenFrom(const Vec3& x, const std::array<Vec3, 3>& p) {
+  Seen g;
+  const Vec3 N = (p[1] - p[0]).cross(p[2] - p[0]);
+  const double area2 = N.norm();
+  g.n = N / area2;
   for (int i = 0; i < 3; ++i) {
-    R[i] = p[i] - x;
-    r[i] = R[i].norm();
+    g.R[i] = p[i] - x;
+    g.r[i] = g.R[i].norm();
   }
-  const double d = -R[0].dot(n);  // signed height of x above the plane, along n
+  g.d = -g.R[0].dot(g.n);
   const double scale = std::sqrt(area2);
-  const bool on_plane = std::abs(d) <= 1e-14 * scale;
+  const bool on_plane = std::abs(g.d) <= 1e-14 * scale;
   // The solid angle (van Oosterom and Strackee): its numerator is R0 . (R1 x R2) = -2 A d, so
   // Omega has the sign of -d, and the double layer, the integral of d / R^3 over 4 pi, is
   // -Omega / 4 pi. On the plane its principal value is zero.
-  double omega = 0.0;
   if (!on_plane) {
+    const auto& R = g.R;
+    const auto& r = g.r;
     const double num = R[0].dot(R[1].cross(R[2]));
     const double den =
         r[0] * r[1] * r[2] + R[0].dot(R[1]) * r[2] + R[0].dot(R[2]) * r[1] + R[1].dot(R[2]) * r[0];
-    omega = 2.0 * std::atan2(num, den);
+    g.omega = 2.0 * std::atan2(num, den);
   }
+  return g;
+}
+
+}  // namespace
+
+double TriangleDoubleLayer(const Vec3& x, const std::array<Vec3, 3>& p) {
+  return -kInv4Pi * SeenFrom(x, p).omega;
+}
+
+Layers3 TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p) {
+  const Seen g = SeenFrom(x, p);
+  const Vec3& n = g.n;
+  const auto& R = g.R;
+  const auto& r = g.r;
+  const double d = g.d, omega = g.omega;
   // The single layer: sum over the edges of t0 times the integral of 1/R along the edge, minus
   // |d| times the solid angle's magnitude.
   double edges = 0.0;
