@@ -118,6 +118,16 @@ TEST(TriangleLayers, DoubleLayerIsTheNormalDerivativeOfTheSingleLayer) {
 
 // Over a closed surface with normals out of its volume, the double layer sums to -1 inside and
 // to 0 outside (Gauss); the cube's 12 triangles.
+// The double layer alone (the compressed solve's) is the same number as the pair's, on and off
+// the plane.
+TEST(TriangleLayers, DoubleLayerAloneHasTheSameBits) {
+  const std::array<Vec3, 3> p = {Vec3(0, 0, 0), Vec3(1.0, 0.1, 0), Vec3(0.3, 0.8, 0.05)};
+  for (const Vec3& x : {Vec3(0.3, 0.2, 0.4), Vec3(-1.0, 2.0, -0.3), Vec3(0.4, 0.3, 0.0),
+                        Vec3(5.0, 5.0, 1e-3), Vec3((p[0] + p[1] + p[2]) / 3.0)}) {
+    EXPECT_EQ(TriangleDoubleLayer(x, p), TriangleLayers(x, p).dbl) << x.transpose();
+  }
+}
+
 TEST(TriangleLayers, DoubleLayersOfAClosedSurfaceSumToMinusOneInside) {
   std::vector<std::array<Vec3, 3>> cube;
   const Vec3 corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},

@@ -39,7 +39,8 @@ struct CompressedStats3 {
 /// Checks the options; throws InputError naming the option and the rule.
 void CheckCompressOptions(const CompressOptions3& options);
 
-/// The system of one mesh, compressed: its product, right-hand side and preconditioner.
+/// The system of one mesh, compressed: its product, right-hand side and preconditioner. It keeps
+/// a reference to `mesh`, which must outlive it.
 class CompressedSystem3 {
  public:
   CompressedSystem3(const Mesh& mesh, const SolveOptions3& options,
