@@ -404,6 +404,15 @@ TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
   EXPECT_NE(ErrorOf(base, {"electric.model=3d", "electric.mesh_3d.tank_element_size_m=1e-4"})
                 .find("electric.mesh_3d.tank_element_size_m: the electric mesh would have"),
             std::string::npos);
+  // About 2e5 triangles: the compressed 3-D solver's ~5 GB fit, the dense solver's 6e11 do not.
+  const std::vector<std::string> fine = {"electric.model=3d",
+                                         "electric.mesh_3d.tank_element_size_m=0.01"};
+  EXPECT_EQ(ErrorOf(base, fine).find("the electric mesh would have"), std::string::npos)
+      << ErrorOf(base, fine);
+  std::vector<std::string> fine_dense = fine;
+  fine_dense.push_back("electric.mesh_3d.solver=dense");
+  EXPECT_NE(ErrorOf(base, fine_dense).find("and its dense matrices about"), std::string::npos)
+      << ErrorOf(base, fine_dense);
   // The key named is the one that sets the size of the largest part of the mesh.
   EXPECT_NE(ErrorOf(base, {"objects=[{}]", "electric.object_element_size_m=1e-8"})
                 .find("electric.object_element_size_m: the electric mesh would have"),

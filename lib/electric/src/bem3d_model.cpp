@@ -225,6 +225,11 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {
   out.currents_A = bem3d::ElectrodeCurrents(mesh, m.solution, m.gamma);
   out.conservation_residual_A = bem3d::ConservationResidual(mesh, m.solution, m.gamma);
   out.elements = mesh.size();
+  if (m.options.method == Method::kCompressed) {
+    const bem3d::CompressedStats3& st = m.compressed_stats;
+    out.iterative = ElectricSolution::Iterative{
+        st.iterations, st.residual, static_cast<double>(st.bytes + st.preconditioner_bytes)};
+  }
   return out;
 }
 

@@ -236,12 +236,12 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   const double robot_elements = robot.elements;
   const double elements = scene_elements + robot_elements;
   // Dense: the matrix and its LU. Compressed (3-D): both layers' blocks and the preconditioner,
-  // about 38 kB a triangle at 3e4 triangles and the default tolerance, growing as log N
+  // about 27 kB a triangle (peak) at 1e5 triangles and the default tolerance, growing as log N
   // (bench_bem3d BM_Compressed3Solve, docs/bem3d.md).
   const bool compressed = s.electric.model == ElectricModelKind::k3d &&
                           s.electric.mesh_3d.solver == Solver3d::kCompressed;
   const double bytes = compressed
-                           ? 38e3 * elements * std::max(1.0, std::log2(elements) / std::log2(3e4))
+                           ? 27e3 * elements * std::max(1.0, std::log2(elements) / std::log2(1e5))
                            : 16.0 * elements * elements;
   const double limit = PhysicalMemoryBytes();
   if (limit > 0 && bytes > limit) {

@@ -36,6 +36,12 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source) {
   j["conservation_residual_relative"] =
       largest > 0 ? std::abs(j["conservation_residual_A"].get<double>()) / largest : 0.0;
   j["elements"] = solution.elements;
+  if (solution.iterative) {
+    j["solver"] = {{"name", "compressed"},
+                   {"gmres_iterations", solution.iterative->iterations},
+                   {"gmres_residual", solution.iterative->residual},
+                   {"memory_bytes", solution.iterative->memory_bytes}};
+  }
   if (three_d) {
     j["model"] = "3d";  // amperes from the 3-D solve: no eta
   } else {

@@ -26,6 +26,13 @@ struct ElectricSolution {
   /// Sum of the currents through every boundary [A] (zero for exact conservation).
   double conservation_residual_A = 0.0;
   int elements = 0;  ///< boundary elements of the solve
+  /// An iterative solve's account (the 3-D compressed solver); absent for direct solves.
+  struct Iterative {
+    int iterations = 0;         ///< GMRES's products
+    double residual = 0.0;      ///< |b - A x| / |b| at the end
+    double memory_bytes = 0.0;  ///< the compressed operators and the preconditioner
+  };
+  std::optional<Iterative> iterative;
 };
 
 /// The potential and the field E = -grad phi at a point (NaN inside an insulator or outside the
