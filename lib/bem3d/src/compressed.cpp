@@ -336,6 +336,8 @@ void CompressedSystem3::Impl::BuildPreconditioner() {
     clusters[c].lu.compute(B[c]);
     if (ng > 0) clusters[c].W = clusters[c].lu.solve(E[c]);
     bytes += sizeof(double) * (B[c].size() + clusters[c].W.size());
+    B[c] = Eigen::MatrixXd();  // its LU holds a copy
+    E[c] = Eigen::MatrixXd();
   }
   if (ng > 0) {
     for (int c = 0; c < nc; ++c) {
