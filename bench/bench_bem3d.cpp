@@ -3,7 +3,9 @@
 // assembled and factored) and one step with a moving two-electrode robot; from ~2k to ~1e5
 // triangles the compressed solve (BM_Compressed3Solve), its product by the system matrix
 // (BM_Compressed3Matvec) and the dense solve where it fits (BM_Dense3), with counters for memory,
-// GMRES iterations and the currents' error against dense.
+// GMRES iterations and the currents' error against dense; a step of the default Electro-AmphiBot
+// swimming in the default tank by the compressed step (BM_Compressed3Step) and by the dense step
+// solver (BM_DenseStep3), the element sizes scaled by range(0) / 100.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -11,9 +13,12 @@
 #include <map>
 
 #include "efish/bem3d/compressed.h"
+#include "efish/bem3d/compressed_step.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/bem3d/step_solver.h"
+#include "efish/electric/robot3d.h"
+#include "efish/model/robot_geometry.h"
 
 namespace efish::bem3d {
 namespace {
@@ -173,6 +178,76 @@ void BM_Compressed3Matvec(benchmark::State& state) {
   state.counters["triangles"] = mesh.size();
 }
 
+// The default robot and tank (docs/scenario.md's mesh_3d defaults), element sizes times `scale`.
+Meshing3 DefaultMeshing(double scale) {
+  Meshing3 m;
+  m.robot_element_m *= scale;
+  m.electrode_element_m *= scale;
+  m.tank_element_m *= scale;
+  m.tank_focus_element_m *= scale;
+  return m;
+}
+
+Mesh DefaultTank(const Meshing3& m) {
+  Mesh scene;
+  BoxSurface box;
+  box.lo = Vec3(-1.0, -0.75, 0.0);
+  box.hi = Vec3(1.0, 0.75, 0.3);
+  box.element_m = m.tank_element_m;
+  box.focus_element_m = m.tank_focus_element_m;
+  box.focus = Vec3(0.0, 0.0, 0.15);
+  AddBox(scene, box);
+  return scene;
+}
+
+// Step k of a swim sampled at 20 Hz: the nose advancing 4 mm a step, the joints at 0.8 Hz.
+Mesh SwimmingRobot(int k, const Meshing3& m) {
+  const double t = 0.05 * k, w = 2 * 3.141592653589793 * 0.8;
+  const Pose2 nose{Vec2(-0.6 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)};
+  return BuildRobotMesh3(RobotGeometry{}, nose,
+                         {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}, 0.15, m);
+}
+
+void BM_Compressed3Step(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  CompressedStep3 step(DefaultTank(m));
+  int k = 0;
+  StepStats3 st;
+  double iterations = 0, fell_back = 0, compress = 0, gmres = 0;
+  step.Solve(SwimmingRobot(k++, m));  // the first step starts from zero
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(step.Solve(SwimmingRobot(k++, m), &st).q.data());
+    iterations += st.solve.iterations;
+    fell_back += st.fell_back;
+    compress += st.compress_s;
+    gmres += st.gmres_s;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["triangles"] = step.combined().size();
+  state.counters["iterations"] = iterations / n;
+  state.counters["fell_back"] = fell_back;
+  state.counters["compress_s"] = compress / n;
+  state.counters["gmres_s"] = gmres / n;
+  state.counters["scene_bytes"] = st.scene_bytes;
+  state.counters["step_bytes"] = st.robot_bytes;
+  // The last step against a dense solve of its mesh.
+  const std::vector<double> I =
+      ElectrodeCurrents(step.combined(), step.Solve(SwimmingRobot(k - 1, m)), 0.04);
+  const std::vector<double> J =
+      ElectrodeCurrents(step.combined(), SolveDense(step.combined()), 0.04);
+  double err = 0.0;
+  for (std::size_t i = 0; i < I.size(); ++i) err = std::max(err, std::abs(I[i] / J[i] - 1.0));
+  state.counters["error_vs_dense"] = err;
+}
+
+void BM_DenseStep3(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  StepSolver3 step(DefaultTank(m));
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(step.Solve(SwimmingRobot(k++, m)).q.data());
+  state.counters["triangles"] = step.combined().size();
+}
+
 BENCHMARK(BM_Dense3)->Arg(2)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Compressed3Solve)
     ->Arg(2)
@@ -194,6 +269,8 @@ BENCHMARK(BM_DenseAssembly)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Ite
 BENCHMARK(BM_DenseSolve)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_StepSetup)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Step)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Compressed3Step)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(8);
+BENCHMARK(BM_DenseStep3)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 }  // namespace efish::bem3d

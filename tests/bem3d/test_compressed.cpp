@@ -1,6 +1,8 @@
 // The compressed solve (docs/bem3d.md "The compressed solve") against the dense one it
-// approximates: the product by the system matrix, the currents, the boundary kinds, the options.
+// approximates: the product by the system matrix, the currents, the boundary kinds, the options;
+// the compressed step of a moving robot against a fresh dense solve at every step.
 #include "efish/bem3d/compressed.h"
+#include "efish/bem3d/compressed_step.h"
 
 #include <gtest/gtest.h>
 
@@ -166,6 +168,82 @@ TEST(SolveCompressed3, BadOptionsAndAnUnconvergedSolveAreOneClearError) {
   c = {};
   c.gmres_max_iterations = 2;
   EXPECT_NE(message(c).find("did not reach"), std::string::npos) << message(c);
+}
+
+// The scene of Scene() without its electrodes, and a "robot": the two electrode spheres and an
+// insulating sphere between them, moved along x and turned about z by step k.
+Mesh StillScene(bool tank, double scale) {
+  Mesh all = Scene(tank, scale), scene;
+  Mesh only;
+  only.vertices = all.vertices;
+  for (const Boundary& b : all.boundaries) {
+    if (b.kind == BoundaryKind::kMixed && !b.outer) continue;  // the electrodes
+    Boundary nb = b;
+    nb.first = only.size();
+    for (int m = b.first; m < b.first + b.count; ++m) only.triangles.push_back(all.triangles[m]);
+    for (int m = nb.first; m < nb.first + nb.count; ++m)
+      only.triangles[m].boundary = static_cast<int>(only.boundaries.size());
+    only.boundaries.push_back(nb);
+  }
+  return only;
+}
+
+Mesh MovingRobot(int k, double scale) {
+  Mesh robot;
+  const double a = 0.05 * k, x0 = -0.05 + 0.004 * k;
+  const Vec3 c(x0, 0.01 * std::sin(a), 0.1), axis(std::cos(a), std::sin(a), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    const double r = i == 1 ? 0.012 : 0.01;
+    RingSurface s = Sphere(c + (i - 1) * 0.04 * axis, r, static_cast<int>(8 / scale));
+    if (i != 1) {
+      const double v = i ? 5.0 : -5.0;
+      const int id = i / 2;
+      s.bc = [v, id](const Vec3&, double) { return ElementBc{Bc::kDirichlet, v, id}; };
+    }
+    AddRingSurface(robot, s);
+  }
+  return robot;
+}
+
+TEST(CompressedStep3, MatchesAFreshDenseSolveAlongASwim) {
+  for (const bool tank : {true, false}) {
+    CompressedStep3 step(StillScene(tank, 1.0));
+    std::vector<int> iterations;
+    double worst = 0.0;
+    for (int k = 0; k < 12; ++k) {
+      StepStats3 st;
+      const Solution3 fast = step.Solve(MovingRobot(k, 1.0), &st);
+      const Mesh& mesh = step.combined();
+      const double err = MaxCurrentError(mesh, fast, SolveDense(mesh));
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-6) << "step " << k << (tank ? " in the tank" : " unbounded");
+      EXPECT_FALSE(st.fell_back) << k;
+      EXPECT_LT(st.check_residual, 10 * CompressOptions3{}.gmres_tolerance) << k;
+      iterations.push_back(st.solve.iterations);
+      // The first step starts from zero, the others from the last step's unknowns.
+      if (k == 0) {
+        EXPECT_EQ(st.solve.initial_residual, 1.0);
+      } else {
+        EXPECT_LT(st.solve.initial_residual, 0.1) << k;
+      }
+      std::printf("step %d: %d iterations from a residual %.1e\n", k, st.solve.iterations,
+                  st.solve.initial_residual);
+    }
+    std::printf("%s: worst current error %.2e\n", tank ? "tank" : "unbounded", worst);
+  }
+}
+
+TEST(CompressedStep3, FallsBackToAFreshSolveWhenItsBudgetIsMissed) {
+  CompressedStep3 step(StillScene(true, 1.0), {}, {}, /*step_iterations=*/1);
+  StepStats3 st;
+  const Solution3 x = step.Solve(MovingRobot(0, 1.0), &st);
+  EXPECT_TRUE(st.fell_back);
+  EXPECT_LT(MaxCurrentError(step.combined(), x, SolveDense(step.combined())), 1e-6);
+  // A robot with a floating body is not a step's robot.
+  Mesh robot = MovingRobot(1, 1.0);
+  robot.boundaries[1].kind = BoundaryKind::kFloating;
+  EXPECT_THROW(step.Solve(robot), InputError);
+  EXPECT_THROW(CompressedStep3(StillScene(true, 1.0), {}, {}, 0), InputError);
 }
 
 }  // namespace

@@ -132,6 +132,7 @@ Eigen::VectorXd CompressedSystem3::Solve(const Eigen::VectorXd& guess,
   st.iterations = r.iterations;
   st.cycles = r.cycles;
   st.residual = r.residual;
+  st.initial_residual = r.initial_residual;
   st.converged = r.converged;
   st.solve_s = Seconds(t0);
   if (stats) *stats = st;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "efish/bem3d/compressed_step.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/bem3d/step_solver.h"
@@ -20,10 +21,12 @@ struct Bem3dModel::Impl {
   std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
   bem3d::Mesh scene;
   std::unique_ptr<bem3d::StepSolver3> step;
-  bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (kStep: the step solver's)
-  const bem3d::Mesh& Last() const { return step ? step->combined() : dense_mesh; }
+  std::unique_ptr<bem3d::CompressedStep3> compressed;
+  bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (else the step solver's)
+  const bem3d::Mesh& Last() const {
+    return step ? step->combined() : compressed ? compressed->combined() : dense_mesh;
+  }
   bem3d::Solution3 solution;
-  Eigen::VectorXd unknowns;  // kCompressed: the last solution vector (GMRES's next start)
   bem3d::CompressedStats3 compressed_stats;
 };
 
@@ -209,16 +212,17 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {
   if (m.options.method == Method::kStep) {
     if (!m.step) m.step = std::make_unique<bem3d::StepSolver3>(m.scene);
     m.solution = m.step->Solve(robot);
+  } else if (m.options.method == Method::kCompressed) {
+    if (!m.compressed)
+      m.compressed = std::make_unique<bem3d::CompressedStep3>(m.scene, bem3d::SolveOptions3{},
+                                                              m.options.compress);
+    bem3d::StepStats3 st;
+    m.solution = m.compressed->Solve(robot, &st);
+    m.compressed_stats = st.solve;
   } else {
     m.dense_mesh = m.scene;
     bem3d::Append(m.dense_mesh, robot);
-    if (m.options.method == Method::kCompressed) {
-      const bem3d::CompressedSystem3 system(m.dense_mesh, {}, m.options.compress);
-      m.unknowns = system.Solve(m.unknowns, &m.compressed_stats);
-      m.solution = bem3d::Unpack(m.dense_mesh, system.layout(), m.unknowns);
-    } else {
-      m.solution = bem3d::SolveDense(m.dense_mesh);
-    }
+    m.solution = bem3d::SolveDense(m.dense_mesh);
   }
   ElectricSolution out;
   const bem3d::Mesh& mesh = m.Last();

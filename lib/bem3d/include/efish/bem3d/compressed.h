@@ -27,6 +27,7 @@ struct CompressedStats3 {
   int triangles = 0, unknowns = 0;
   int iterations = 0, cycles = 0;
   double residual = 0.0;  ///< |b - A x| / |b| (of the compressed operator)
+  double initial_residual = 0.0;  ///< of the guess
   bool converged = false;
   std::size_t bytes = 0;                 ///< both layers' blocks
   std::size_t dense_bytes = 0;           ///< the dense path's matrix: 8 n^2

@@ -21,6 +21,7 @@ struct GmresResult {
   int cycles = 0;         ///< restarts + 1
   double residual = 0.0;  ///< |b - A y| / |b| at the end (from the last cycle's Arnoldi relation)
   bool converged = false;
+  double initial_residual = 0.0;  ///< |b - A y0| / |b| of the guess y0
 };
 
 /// One GMRES cycle of at most `max_it` iterations for A y = b from the guess y (updated in
@@ -40,6 +41,7 @@ GmresResult GmresCycle(const Apply& apply, const Precondition& precondition,
   apply(y, w);
   const Eigen::VectorXd r0 = b - w;
   const double r0norm = r0.norm();
+  result.initial_residual = bnorm > 0.0 ? r0norm / bnorm : 0.0;
   if (r0norm <= tol * bnorm) {
     result.residual = bnorm > 0.0 ? r0norm / bnorm : 0.0;
     result.converged = true;
@@ -110,6 +112,7 @@ GmresResult Gmres(const Apply& apply, const Precondition& precondition, const Ei
     total.cycles += 1;
     total.residual = cycle.residual;
     total.converged = cycle.converged;
+    if (total.cycles == 1) total.initial_residual = cycle.initial_residual;
     if (cycle.converged || cycle.iterations == 0 || !y.allFinite()) break;
   }
   return total;

@@ -19,8 +19,8 @@ namespace efish {
 class Bem3dModel : public ElectricModel {
  public:
   /// kDense: SolveDense of the whole mesh; kStep: the scene factored once (StepSolver3);
-  /// kCompressed: SolveCompressed of the whole mesh, from the last solution when the unknowns
-  /// are as many.
+  /// kCompressed: the scene compressed once, each pose's robot layers compressed and GMRES run
+  /// from the last solution (CompressedStep3).
   enum class Method { kDense, kStep, kCompressed };
   struct Options {
     Meshing3 meshing;
