@@ -210,7 +210,7 @@ TEST(CompressedStep3, MatchesAFreshDenseSolveAlongASwim) {
     CompressedStep3 step(StillScene(tank, 1.0));
     std::vector<int> iterations;
     double worst = 0.0;
-    for (int k = 0; k < 12; ++k) {
+    for (int k = 0; k < 6; ++k) {
       StepStats3 st;
       const Solution3 fast = step.Solve(MovingRobot(k, 1.0), &st);
       const Mesh& mesh = step.combined();

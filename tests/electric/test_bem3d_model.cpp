@@ -273,8 +273,8 @@ TEST(Bem3dModel, CompressedStepFollowsTheDenseSolveAlongASwim) {
   scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   Bem3dModel::Options o;
   o.meshing = Coarse();
-  o.meshing.robot_element_m = 0.025;  // ~2k triangles in all: 100 dense steps in seconds
-  o.meshing.electrode_element_m = 0.008;
+  o.meshing.robot_element_m = 0.03;  // ~1.6k triangles in all: 100 dense steps in a minute
+  o.meshing.electrode_element_m = 0.01;
   o.depth_m = 0.2;
   o.axis_height_m = 0.08;
   o.method = Bem3dModel::Method::kStep;

@@ -197,6 +197,11 @@ TEST(Cli, CurrentsInThreeDimensions) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("\"model\": \"3d\""), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("eta_m"), std::string::npos) << r.output;
+  // The error estimate from the mesh at twice the accuracy: a few per cent at these sizes.
+  const auto est = r.output.find("\"current_error_estimate_relative\": ");
+  ASSERT_NE(est, std::string::npos) << r.output;
+  EXPECT_GT(std::stod(r.output.substr(est + 35)), 1e-4) << r.output;
+  EXPECT_LT(std::stod(r.output.substr(est + 35)), 0.1) << r.output;
   const auto at = r.output.find("\"conservation_residual_relative\": ");
   ASSERT_NE(at, std::string::npos);
   EXPECT_LT(std::stod(r.output.substr(at + 34)), 1e-10) << r.output;
@@ -215,7 +220,9 @@ TEST(Cli, CurrentsInThreeDimensions) {
         {"tank.shape=polygon --set 'tank.vertices_m=[[-1,-1],[1,-1],[0,1]]'", "tank.shape"},
         {"electric.mesh_3d.tolerance=0", "electric.mesh_3d.tolerance"},
         {"electric.mesh_3d.tolerance=1", "electric.mesh_3d.tolerance"},
-        {"electric.mesh_3d.solver=lu", "electric.mesh_3d.solver"}}) {
+        {"electric.mesh_3d.solver=lu", "electric.mesh_3d.solver"},
+        {"electric.mesh_3d.accuracy=0", "electric.mesh_3d.accuracy"},
+        {"electric.mesh_3d.accuracy=1", "electric.mesh_3d.accuracy"}}) {
     const efish::testing::CliResult bad = RunEfish("currents " + scenario + " --set " + set);
     EXPECT_EQ(bad.status, 1) << set << ": " << bad.output;
     EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
@@ -234,6 +241,29 @@ TEST(Cli, CurrentsInThreeDimensions) {
       RunEfish("run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("electric.model 3d"), std::string::npos) << run.output;
+}
+
+// A short open-loop run on the 3-D model: its summary names the model and the currents' error
+// estimate at the start pose.
+TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
+  const std::string scenario = std::string(EFISH_SOURCE_DIR) + "/scenarios/currents_3d.yaml";
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_run3d_open";
+  std::filesystem::remove_all(out);
+  const efish::testing::CliResult r = RunEfish(
+      "run " + scenario +
+      " --set electric.mesh_3d.robot_element_size_m=0.02 --set "
+      "electric.mesh_3d.electrode_element_size_m=0.008 --set electric.mesh_3d.accuracy=0.04 "
+      "--set electric.mesh_3d.tank_element_size_m=0.3 --set simulation.duration_s=0.1 "
+      "--set electric.rate_hz=20 --no-plot --out " +
+      out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream summary(out / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(summary)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"model\": \"3d\""), std::string::npos) << text;
+  const auto est = text.find("\"current_error_estimate_relative\": ");
+  ASSERT_NE(est, std::string::npos) << text;
+  EXPECT_GT(std::stod(text.substr(est + 35)), 0.0) << text;
 }
 
 TEST(Cli, RunWritesItsOutputs) {

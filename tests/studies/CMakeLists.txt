@@ -1,4 +1,5 @@
-efish_test(studies SOURCES test_eta.cpp test_sweep.cpp DEPS efish::studies LABELS unit)
+efish_test(studies SOURCES test_eta.cpp test_sweep.cpp test_currents.cpp DEPS efish::studies
+  efish::validation LABELS unit)
 
 # `efish sweep` serially, on two threads and under mpirun -n 2; killed and resumed.
 add_test(NAME sweep_cli

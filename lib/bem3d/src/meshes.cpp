@@ -436,6 +436,12 @@ int AddBox(Mesh& mesh, const BoxSurface& box) {
   return index;
 }
 
+int RingsForAccuracy(double accuracy) {
+  if (!(accuracy > 0.0 && accuracy < 1.0))
+    throw InputError("3-D mesh: the accuracy must lie in (0, 1)");
+  return static_cast<int>(std::ceil(std::sqrt(2.8 / accuracy) - 1e-9));
+}
+
 RingSurface Sphere(const Vec3& center, double radius, int rings) {
   RingSurface s;
   s.center = center;

@@ -54,7 +54,10 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     }
     if (m.tank && !m.tank->Contains(c))
       throw InputError(name + ": the sphere's centre is not inside the tank");
-    const int rings = std::max(4, static_cast<int>(std::ceil(kPi * r / h_object - 1e-9)));
+    // Rings from the element size, and enough for the curvature at the accuracy.
+    const int least =
+        options.meshing.accuracy > 0 ? bem3d::RingsForAccuracy(options.meshing.accuracy) : 4;
+    const int rings = std::max(least, static_cast<int>(std::ceil(kPi * r / h_object - 1e-9)));
     bem3d::RingSurface s = bem3d::Sphere(Vec3(c.x(), c.y(), z), r, rings);
     s.name = name;
     return s;

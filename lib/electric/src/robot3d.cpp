@@ -263,11 +263,18 @@ std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& g, cons
 
 bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
                             const std::array<double, 2>& joints, double zc, const Meshing3& m) {
-  const double h = m.robot_element_m, he = m.electrode_element_m;
+  const double h = m.robot_element_m;
   if (!(h > 0)) throw InputError("3-D robot mesh: the element size must be positive");
   const bool hemispheres = m.electrodes == ElectrodeShape3::kHemisphere;
-  if (hemispheres && !(he > 0))
+  if (hemispheres && !(m.electrode_element_m > 0))
     throw InputError("3-D robot mesh: the electrodes' element size must be positive");
+  // The domes' element size: at most the electrodes' size, and fine enough for the accuracy's
+  // rings from rim to pole on the smallest dome.
+  double he = m.electrode_element_m;
+  if (hemispheres && m.accuracy > 0) {
+    const int rings = (bem3d::RingsForAccuracy(m.accuracy) + 1) / 2;
+    for (const auto& e : g.electrodes) he = std::min(he, 0.5 * kPi * 0.5 * e.size_m / rings);
+  }
   RobotGeometry geometry = g;
   geometry.arc_segment_m = std::min(g.arc_segment_m, h);
   const TaggedPolygon outline = RobotOutline(geometry, nose, joints);

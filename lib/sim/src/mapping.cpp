@@ -125,11 +125,14 @@ std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
     o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch
                                ? ElectrodeShape3::kPatch
                                : ElectrodeShape3::kHemisphere;
-    o.meshing.robot_element_m = s.electric.mesh_3d.robot_element_size_m;
-    o.meshing.electrode_element_m = s.electric.mesh_3d.electrode_element_size_m;
-    o.meshing.tank_element_m = s.electric.mesh_3d.tank_element_size_m;
-    o.meshing.tank_focus_element_m = s.electric.mesh_3d.tank_focus_element_size_m;
-    o.meshing.object_element_m = s.electric.mesh_3d.object_element_size_m;
+    const Mesh3dOptions& m = s.electric.mesh_3d;
+    const double scale = m.SizeScale();
+    o.meshing.robot_element_m = scale * m.robot_element_size_m;
+    o.meshing.electrode_element_m = scale * m.electrode_element_size_m;
+    o.meshing.tank_element_m = scale * m.tank_element_size_m;
+    o.meshing.tank_focus_element_m = scale * m.tank_focus_element_size_m;
+    o.meshing.object_element_m = scale * m.object_element_size_m;
+    o.meshing.accuracy = m.accuracy;
     o.depth_m = s.tank.depth_m;
     o.axis_height_m = AxisHeightOf(s);
     if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include "efish/bem3d/meshes.h"
 #include "efish/core/io.h"
 #include "efish/core/polyline.h"
 #include "efish/model/amphibot.h"
@@ -206,7 +207,13 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     }
   } else {
     const Mesh3dOptions& m = s.electric.mesh_3d;
-    auto triangles = [](double area, double h) { return area / (std::sqrt(3.0) / 4 * h * h); };
+    const double scale = m.SizeScale();
+    auto triangles = [scale](double area, double h) {
+      return area / (std::sqrt(3.0) / 4 * h * h * scale * scale);
+    };
+    // A sphere of n rings has about 2.5 n^2 triangles (8 rings: 160; 32 rings: 2604).
+    const double accuracy = m.accuracy > 0 && m.accuracy < 1 ? m.accuracy : 0.01;  // else refused
+    const double rings = bem3d::RingsForAccuracy(accuracy), sphere_min = 2.5 * rings * rings;
     Part tank{0.0, "electric.mesh_3d.tank_element_size_m"};
     Part objects{0.0, "electric.mesh_3d.object_element_size_m"};
     if (scene.tank) {
@@ -219,7 +226,9 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
       if (o.mesh) continue;  // read from its file
       const double area = o.sphere_z_m ? 4 * kPi * o.shape.radius * o.shape.radius
                                        : ShapePerimeter(o.shape) * s.tank.depth_m;
-      objects.elements += triangles(area, m.object_element_size_m);
+      objects.elements += o.sphere_z_m
+                              ? std::max(sphere_min, triangles(area, m.object_element_size_m))
+                              : triangles(area, m.object_element_size_m);
     }
     scene_parts = {tank, objects};
     robot.key = "electric.mesh_3d.robot_element_size_m";

@@ -43,6 +43,18 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source) {
                    {"memory_bytes", solution.iterative->memory_bytes}};
   }
   if (three_d) {
+    // The currents' error from a second solve on the mesh of twice the accuracy (element sizes
+    // sqrt(2) larger): Richardson at the currents' order 2, |I_h - I_H| / ((H / h)^2 - 1).
+    Scenario coarse = s;
+    const double a = s.electric.mesh_3d.accuracy, A = std::min(2.0 * a, 0.5 * (1.0 + a));
+    coarse.electric.mesh_3d.accuracy = A;
+    const std::unique_ptr<ElectricModel> model = ElectricModelOf(coarse, /*dense=*/true);
+    const ElectricSolution c = model->Solve(pose);
+    double diff = 0.0;
+    for (std::size_t i = 0; i < I.size() && i < c.currents_A.size(); ++i)
+      diff = std::max(diff, std::abs(I[i] - c.currents_A[i]));
+    j["current_error_estimate_relative"] = largest > 0 ? diff / largest * a / (A - a) : 0.0;
+    j["current_error_estimate_elements"] = c.elements;
     j["model"] = "3d";  // amperes from the 3-D solve: no eta
   } else {
     j["eta_m"] = s.electric.eta_m;

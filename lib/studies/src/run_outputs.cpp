@@ -11,6 +11,7 @@
 #include "efish/electric/meshing.h"
 #include "efish/sim/mapping.h"
 #include "efish/sim/simulator.h"
+#include "efish/studies/currents.h"
 
 namespace efish::studies {
 
@@ -49,7 +50,15 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
   progress.Finish();
   const int signal = StopSignals::Caught();
   if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
-  WriteRunOutputs(s, out, r, {{"pipeline_depth", s.electric.pipeline_depth}});
+  nlohmann::json extra = {{"pipeline_depth", s.electric.pipeline_depth}};
+  if (!signal && s.electric.model == ElectricModelKind::k3d) {
+    // The 3-D currents' error estimate at the start pose (as `efish currents` gives it).
+    const nlohmann::json c = SolveCurrents(s, s.name).report;
+    extra["model"] = "3d";
+    for (const char* key : {"current_error_estimate_relative", "current_error_estimate_elements"})
+      extra[key] = c.at(key);
+  }
+  WriteRunOutputs(s, out, r, extra);
   if (signal)
     throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) +
                                   " after " + std::to_string(r.sim_time_s) +

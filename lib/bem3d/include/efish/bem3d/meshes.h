@@ -38,6 +38,13 @@ int AddRingSurface(Mesh& mesh, const RingSurface& surface);
 
 /// A sphere of radius a: r = a sin t, z = a cos t (t the polar angle).
 RingSurface Sphere(const Vec3& center, double radius, int rings);
+
+/// The rings a sphere needs for its currents to be within `accuracy` (relative) of the converged
+/// ones: the currents of the sphere suite converge as C / rings^2 with C from 1.4 to 2.8 (the
+/// floating conducting sphere's 2.7e-3 at 32 rings the largest; docs/bem3d.md "Verification"),
+/// so ceil(sqrt(2.8 / accuracy)) (17 at 1 %). A hemispherical electrode (half a sphere) gets half
+/// as many, rounded up, from rim to pole.
+int RingsForAccuracy(double accuracy);
 /// A prolate spheroid with semi-axis a along z and b < a across: r = b sin t, z = a cos t.
 RingSurface Spheroid(const Vec3& center, double a, double b, int rings);
 

@@ -1,10 +1,10 @@
 // The 3-D robot for the 3-D BEM (docs/bem3d.md): the 2-D outline of the Electro-AmphiBot at a
 // pose, extruded over the body's height about its axis height, the head's and the modules' top
 // and bottom edges rounded by quarter circles of RobotGeometry::edge_radius_m (the fin's square),
-// closed by flat top and bottom caps. Each electrode is a hemisphere of its size as diameter standing on the skin at the axis
-// height (the paper's electrodes: 15 mm), its rim on mesh edges; or, for comparison, the flat
-// patch of its outline piece between -size/2 and +size/2 about the axis. The rest is insulating
-// skin.
+// closed by flat top and bottom caps. Each electrode is a hemisphere of its size as diameter
+// standing on the skin at the axis height (the paper's electrodes: 15 mm), its rim on mesh edges;
+// or, for comparison, the flat patch of its outline piece between -size/2 and +size/2 about the
+// axis. The rest is insulating skin.
 #pragma once
 
 #include <array>
@@ -30,6 +30,11 @@ struct Meshing3 {
   double tank_element_m = 0.12;        ///< the tank far from the robot
   double tank_focus_element_m = 0.03;  ///< the tank nearest the robot (grading toward it)
   double object_element_m = 0.01;      ///< on the objects and free-standing electrodes
+  /// The currents' relative accuracy that curved surfaces are meshed for: a sphere gets at least
+  /// bem3d::RingsForAccuracy rings, a hemispherical electrode's dome half as many (rounded up)
+  /// whatever the element sizes (docs/bem3d.md "Meshes for an accuracy"). 0: the sizes alone (a
+  /// sphere at least 4 rings). Scenarios set it (electric.mesh_3d.accuracy, default 0.01).
+  double accuracy = 0.0;
 };
 
 /// The robot's closed surface: electrode i Dirichlet at its potential with id i, skin Neumann.

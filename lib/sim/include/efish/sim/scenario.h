@@ -3,6 +3,8 @@
 // scenario (all defaults visible) beside its outputs.
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -261,10 +263,17 @@ struct Mesh3dOptions {
   double object_element_size_m = 0.01;      ///< spheres, columns, free-standing electrodes
   Solver3d solver = Solver3d::kCompressed;
   double tolerance = 1e-6;  ///< the compressed solver's relative tolerance (ACA, recompression)
+  /// The currents' relative accuracy the mesh is made for: every element size above is scaled by
+  /// sqrt(accuracy / 0.01) (the currents converge as h^2), and curved surfaces get the rings
+  /// this accuracy needs (docs/bem3d.md "Meshes").
+  double accuracy = 0.01;
+  /// The element sizes' scale for the accuracy.
+  double SizeScale() const { return std::sqrt(accuracy / 0.01); }
 
   template <class V>
   void Visit(V& v) {
     v.Enum("electrode_shape", electrode_shape, kElectrode3dShapes);
+    v("accuracy", accuracy, schema::OpenRange(0.0, 1.0));
     v.Enum("solver", solver, kSolvers3d);
     v("tolerance", tolerance, schema::OpenRange(0.0, 1.0));
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
