@@ -21,9 +21,33 @@ std::vector<CaseStudy> Studies(bool manufactured) {
   return RunBem3dConvergence(o);
 }
 
+// A case on the compressed solve has the dense path's errors to well within their size: its
+// currents agree with the dense ones to about 1e-7 (docs/bem3d.md), the errors are 1e-3 or more.
+void ExpectCompressedLikeDense(const std::vector<CaseStudy>& studies) {
+  int pairs = 0;
+  for (const auto& c : studies) {
+    const std::string suffix = "_compressed";
+    if (c.name.size() <= suffix.size() || c.name.substr(c.name.size() - suffix.size()) != suffix)
+      continue;
+    for (const auto& d : studies) {
+      if (d.name != c.name.substr(0, c.name.size() - suffix.size())) continue;
+      ++pairs;
+      ASSERT_EQ(c.error_current.size(), d.error_current.size()) << c.name;
+      for (std::size_t k = 0; k < d.error_current.size(); ++k)
+        EXPECT_NEAR(c.error_current[k], d.error_current[k], 1e-3 * d.error_current[k]) << c.name;
+      ASSERT_EQ(c.error_potential.size(), d.error_potential.size()) << c.name;
+      for (std::size_t k = 0; k < d.error_potential.size(); ++k)
+        EXPECT_NEAR(c.error_potential[k], d.error_potential[k], 1e-2 * d.error_potential[k])
+            << c.name;
+    }
+  }
+  EXPECT_EQ(2 * pairs, static_cast<int>(studies.size()));
+}
+
 TEST(Bem3dConvergence, CurrentsAndPotentialsConvergeAtSecondOrder) {
   const std::vector<CaseStudy> studies = Studies(false);
-  ASSERT_EQ(studies.size(), 6u);
+  ASSERT_EQ(studies.size(), 12u);  // six cases, dense and compressed
+  ExpectCompressedLikeDense(studies);
   for (const auto& s : studies) {
     EXPECT_FALSE(s.exact) << s.name;
     EXPECT_GE(s.order_fitted, 1.9) << s.name << " fitted on " << s.order_quantity;
@@ -44,7 +68,9 @@ TEST(Bem3dConvergence, CurrentsAndPotentialsConvergeAtSecondOrder) {
 // with edges; the pointwise potential decreases too.
 TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
   int found = 0;
-  for (const auto& s : Studies(true)) {
+  const std::vector<CaseStudy> studies = Studies(true);
+  ExpectCompressedLikeDense(studies);
+  for (const auto& s : studies) {
     ++found;
     std::printf("%s: fitted order %.2f, current errors", s.name.c_str(), s.order_fitted);
     for (double e : s.error_current) std::printf(" %.3g", e);
@@ -52,11 +78,12 @@ TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
     EXPECT_EQ(s.order_quantity, "current") << s.name;
     EXPECT_GE(s.order_fitted, s.expected_order - 0.1) << s.name;
     EXPECT_GE(s.order_fitted, 1.5) << s.name;
-    EXPECT_LT(s.error_current.back(), s.name == "manufactured_robot_in_tank" ? 1e-2 : 2e-3)
+    EXPECT_LT(s.error_current.back(),
+              s.name.rfind("manufactured_robot_in_tank", 0) == 0 ? 1e-2 : 2e-3)
         << s.name;
     EXPECT_LT(s.error_potential.back(), 0.7 * s.error_potential.front()) << s.name;
   }
-  EXPECT_EQ(found, 2);
+  EXPECT_EQ(found, 4);  // robot and column, dense and compressed
 }
 
 TEST(Bem3dConvergence, ReferenceFormulas) {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <tuple>
 
+#include "efish/bem3d/compressed.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/core/error.h"
@@ -26,6 +28,11 @@ struct Errors {
   double phi = 0, q = 0, current = 0;
   int triangles = 0;
 };
+
+// The dense reference path, or the compressed solve (docs/bem3d.md "The compressed solve").
+bem3d::Solution3 Solve(const bem3d::Mesh& mesh, const bem3d::SolveOptions3& o, bool compressed) {
+  return compressed ? bem3d::SolveCompressed(mesh, o) : bem3d::SolveDense(mesh, o);
+}
 
 struct Case3 {
   std::string name, description;
@@ -75,14 +82,14 @@ struct PointSources {
 // Solves a mesh whose triangles are Dirichlet (electrodes, id >= 0) or Neumann with the exact
 // data, and compares: the electrodes' currents with the exact fluxes through their triangles
 // (relative to the largest), the potential where it is unknown (relative to its largest).
-Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src) {
+Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src, bool compressed) {
   for (int t = 0; t < mesh.size(); ++t) {
     const bem3d::Facet f = mesh.FacetOf(t);
     bem3d::ElementBc& bc = mesh.triangles[t].bc;
     bc.value = bc.type == Bc::kDirichlet ? src.Phi(f.centroid) : src.Grad(f.centroid).dot(f.normal);
   }
   bem3d::ValidateMesh(mesh);
-  const bem3d::Solution3 sol = bem3d::SolveDense(mesh);
+  const bem3d::Solution3 sol = Solve(mesh, {}, compressed);
   const std::vector<double> I = bem3d::ElectrodeCurrents(mesh, sol, kGamma);
   std::vector<double> exact(I.size(), 0.0);
   double phi_scale = 0.0, phi_error = 0.0;
@@ -109,11 +116,11 @@ Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src) {
   return out;
 }
 
-std::vector<Manufactured3> ManufacturedCases() {
+std::vector<Manufactured3> ManufacturedCases(bool compressed) {
   std::vector<Manufactured3> cases;
   // The robot in a close box: 30 mm patches (each cut into 2, 3 and 4 pieces) or the paper's
   // 15 mm hemispheres.
-  auto robot_in_tank = [](double scale, bool hemispheres) {
+  auto robot_in_tank = [compressed](double scale, bool hemispheres) {
     RobotGeometry g;
     Meshing3 m;
     m.robot_element_m = 0.015 * scale;
@@ -143,7 +150,7 @@ std::vector<Manufactured3> ManufacturedCases() {
       if (!PointInPolygon(src.at[k].head<2>(), outline.vertices))
         throw InternalError("manufactured_robot_in_tank: a source is not inside the body");
     }
-    return ManufacturedErrors(mesh, src);
+    return ManufacturedErrors(mesh, src, compressed);
   };
   cases.push_back(
       {"manufactured_robot_in_tank",
@@ -162,7 +169,7 @@ std::vector<Manufactured3> ManufacturedCases() {
        "an electrode column (r = 5 cm) from the floor to the free surface of a 0.5 x 0.35 x 0.2 "
        "m box: phi of a source on its axis inside it and one above the tank; phi on the column, "
        "dphi/dn on the tank; tank elements 40 mm x scale, column 20 mm x scale",
-       [](double scale) {
+       [compressed](double scale) {
          bem3d::BoxSurface box;
          box.lo = Vec3(-0.2, -0.15, 0.0);
          box.hi = Vec3(0.3, 0.2, 0.2);
@@ -181,7 +188,7 @@ std::vector<Manufactured3> ManufacturedCases() {
          PointSources src;
          src.at = {Vec3(0.1, 0.05, 0.07), Vec3(0.1, 0.05, 0.32)};
          src.q = {2e-3, -5e-3};
-         return ManufacturedErrors(mesh, src);
+         return ManufacturedErrors(mesh, src, compressed);
        }});
   return cases;
 }
@@ -208,9 +215,9 @@ bem3d::SolveOptions3 UniformField() {
 }
 
 // phi and q on a sphere in a uniform field: outside phi = -E0 cos t (r - K a^3 / r^2).
-Errors SphereFieldErrors(int rings, BoundaryKind kind, double k) {
+Errors SphereFieldErrors(int rings, BoundaryKind kind, double k, bool compressed) {
   const bem3d::Mesh mesh = SphereInField(rings, kind, k);
-  const bem3d::Solution3 s = bem3d::SolveDense(mesh, UniformField());
+  const bem3d::Solution3 s = Solve(mesh, UniformField(), compressed);
   const double K = kind == BoundaryKind::kFloating ? 1.0
                    : kind == BoundaryKind::kMixed  ? -0.5
                                                    : (k - 1) / (k + 2);
@@ -230,19 +237,19 @@ Errors SphereFieldErrors(int rings, BoundaryKind kind, double k) {
   return e;
 }
 
-std::vector<Case3> Cases() {
+std::vector<Case3> Cases(bool compressed) {
   std::vector<Case3> cases;
   cases.push_back({"sphere_electrode_unbounded",
                    "sphere electrode (a = 5 cm) at 1 V, unbounded water grounded at infinity: "
                    "I = 4 pi gamma a V",
-                   [](int rings) {
+                   [compressed](int rings) {
                      bem3d::Mesh mesh;
                      bem3d::RingSurface s = bem3d::Sphere(Vec3::Zero(), kA, rings);
                      s.bc = [](const Vec3&, double) { return ElementBc{Bc::kDirichlet, 1.0, 0}; };
                      bem3d::AddRingSurface(mesh, s);
                      bem3d::SolveOptions3 o;
                      o.infinity = bem3d::Infinity::kGrounded;
-                     const bem3d::Solution3 sol = bem3d::SolveDense(mesh, o);
+                     const bem3d::Solution3 sol = Solve(mesh, o, compressed);
                      const double I = -bem3d::ElectrodeCurrents(mesh, sol, kGamma)[0];
                      Errors e;
                      e.current = std::abs(I / (4 * kPi * kGamma * kA) - 1);
@@ -251,8 +258,8 @@ std::vector<Case3> Cases() {
                    false, false, true});
   cases.push_back({"sphere_insulating_field",
                    "insulating sphere in a uniform field: surface phi = -(3/2) E0 a cos t",
-                   [](int rings) {
-                     Errors e = SphereFieldErrors(rings, BoundaryKind::kMixed, 0.0);
+                   [compressed](int rings) {
+                     Errors e = SphereFieldErrors(rings, BoundaryKind::kMixed, 0.0, compressed);
                      e.q = e.current = 0;
                      return e;
                    },
@@ -260,23 +267,24 @@ std::vector<Case3> Cases() {
   cases.push_back({"sphere_conducting_field",
                    "perfectly conducting floating sphere in a uniform field: q = 3 E0 cos t, "
                    "each hemisphere carries 3 pi a^2 gamma E0",
-                   [](int rings) {
-                     Errors e = SphereFieldErrors(rings, BoundaryKind::kFloating, 1.0);
+                   [compressed](int rings) {
+                     Errors e = SphereFieldErrors(rings, BoundaryKind::kFloating, 1.0, compressed);
                      e.phi = 0;
                      return e;
                    },
                    false, true, true});
-  cases.push_back(
-      {"sphere_conductive_field",
-       "sphere of 4x the water's conductivity in a uniform field (transmission): "
-       "K = (k - 1)/(k + 2), each hemisphere carries (1 + 2K) pi a^2 gamma E0",
-       [](int rings) { return SphereFieldErrors(rings, BoundaryKind::kTransmission, 4.0); }, true,
-       true, true});
+  cases.push_back({"sphere_conductive_field",
+                   "sphere of 4x the water's conductivity in a uniform field (transmission): "
+                   "K = (k - 1)/(k + 2), each hemisphere carries (1 + 2K) pi a^2 gamma E0",
+                   [compressed](int rings) {
+                     return SphereFieldErrors(rings, BoundaryKind::kTransmission, 4.0, compressed);
+                   },
+                   true, true, true});
   cases.push_back(
       {"two_sphere_electrodes",
        "two sphere electrodes (a = 5 cm, centres 4a apart) at +-1 V, zero total "
        "current: the bispherical series",
-       [](int rings) {
+       [compressed](int rings) {
          bem3d::Mesh mesh;
          for (int i = 0; i < 2; ++i) {
            bem3d::RingSurface s = bem3d::Sphere(Vec3((i ? 2.0 : -2.0) * kA, 0, 0), kA, rings);
@@ -284,7 +292,7 @@ std::vector<Case3> Cases() {
            s.bc = [v, i](const Vec3&, double) { return ElementBc{Bc::kDirichlet, v, i}; };
            bem3d::AddRingSurface(mesh, s);
          }
-         const bem3d::Solution3 sol = bem3d::SolveDense(mesh);
+         const bem3d::Solution3 sol = Solve(mesh, {}, compressed);
          const double I = bem3d::ElectrodeCurrents(mesh, sol, kGamma)[1];
          Errors e;
          e.current = std::abs(I / TwoSpheresCurrent(kA, 4 * kA, 1.0, kGamma) - 1);
@@ -294,11 +302,11 @@ std::vector<Case3> Cases() {
   cases.push_back({"prolate_spheroid_insulating_field",
                    "insulating prolate spheroid (a = 10 cm along the field, b = 5 cm): "
                    "surface phi = -E0 z / (1 - L)",
-                   [](int rings) {
+                   [compressed](int rings) {
                      const double a = 2 * kA, b = kA;
                      bem3d::Mesh mesh;
                      bem3d::AddRingSurface(mesh, bem3d::Spheroid(Vec3::Zero(), a, b, rings));
-                     const bem3d::Solution3 sol = bem3d::SolveDense(mesh, UniformField());
+                     const bem3d::Solution3 sol = Solve(mesh, UniformField(), compressed);
                      const double Ein = kE0 / (1 - ProlateDepolarisation(a, b));
                      Errors e;
                      for (int m = 0; m < mesh.size(); ++m) {
@@ -336,50 +344,59 @@ double ProlateDepolarisation(double a, double b) {
 
 std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& options) {
   std::vector<CaseStudy> out;
-  for (const Case3& c : options.include_analytic ? Cases() : std::vector<Case3>{}) {
-    CaseStudy s;
-    s.name = c.name;
-    s.description = c.description;
-    s.element = ElementType::kConstant;
-    s.expected_order = 2.0;
-    std::vector<double> h;
-    for (int rings : options.rings) {
-      const Errors e = c.solve(rings);
-      s.n.push_back(rings);
-      h.push_back(1.0 / rings);
-      if (c.potential) s.error_potential.push_back(e.phi);
-      if (c.flux) s.error_flux.push_back(e.q);
-      if (c.current) s.error_current.push_back(e.current);
+  std::vector<bool> solvers = {false};
+  if (options.include_compressed) solvers.push_back(true);
+  // Each case on the dense path, then (named *_compressed) on the compressed solve.
+  const auto named = [](const std::string& name, const std::string& description, bool c) {
+    return std::pair{
+        c ? name + "_compressed" : name,
+        c ? description + "; the compressed solve (hierarchical matrices, GMRES)" : description};
+  };
+  for (const bool compressed : solvers) {
+    for (const Case3& c : options.include_analytic ? Cases(compressed) : std::vector<Case3>{}) {
+      CaseStudy s;
+      std::tie(s.name, s.description) = named(c.name, c.description, compressed);
+      s.element = ElementType::kConstant;
+      s.expected_order = 2.0;
+      std::vector<double> h;
+      for (int rings : options.rings) {
+        const Errors e = c.solve(rings);
+        s.n.push_back(rings);
+        h.push_back(1.0 / rings);
+        if (c.potential) s.error_potential.push_back(e.phi);
+        if (c.flux) s.error_flux.push_back(e.q);
+        if (c.current) s.error_current.push_back(e.current);
+      }
+      // The order is fitted on the case's current (a capacitance-type quantity) or, without one,
+      // its potential; the pointwise errors are reported beside it (docs/bem3d.md).
+      FinishStudy(
+          s, h,
+          c.current ? std::vector<std::string>{"current"} : std::vector<std::string>{"potential"});
+      out.push_back(std::move(s));
     }
-    // The order is fitted on the case's current (a capacitance-type quantity) or, without one,
-    // its potential; the pointwise errors are reported beside it (docs/bem3d.md).
-    FinishStudy(
-        s, h,
-        c.current ? std::vector<std::string>{"current"} : std::vector<std::string>{"potential"});
-    out.push_back(std::move(s));
-  }
-  for (const Manufactured3& c : ManufacturedCases()) {
-    if (c.hemisphere_robot ? !options.include_hemisphere_robot : !options.include_manufactured)
-      continue;
-    CaseStudy s;
-    s.name = c.name;
-    s.description = c.description;
-    s.element = ElementType::kConstant;
-    // First order: on a polyhedral surface with edges (the robot's caps, the column's foot)
-    // and triangles cut from a grid, centroid collocation loses the superconvergence that gives
-    // the spheres' currents their second order, and the guaranteed order of constant elements
-    // is 1 (docs/bem3d.md). What the cases reach beyond it is reported, not assumed.
-    s.expected_order = 1.0;
-    std::vector<double> h;
-    for (double scale : options.scales) {
-      const Errors e = c.solve(scale);
-      s.n.push_back(e.triangles);
-      h.push_back(scale);
-      s.error_potential.push_back(e.phi);
-      s.error_current.push_back(e.current);
+    for (const Manufactured3& c : ManufacturedCases(compressed)) {
+      if (c.hemisphere_robot ? !options.include_hemisphere_robot : !options.include_manufactured)
+        continue;
+      if (compressed && c.hemisphere_robot) continue;  // the dense path's long case only
+      CaseStudy s;
+      std::tie(s.name, s.description) = named(c.name, c.description, compressed);
+      s.element = ElementType::kConstant;
+      // First order: on a polyhedral surface with edges (the robot's caps, the column's foot)
+      // and triangles cut from a grid, centroid collocation loses the superconvergence that gives
+      // the spheres' currents their second order, and the guaranteed order of constant elements
+      // is 1 (docs/bem3d.md). What the cases reach beyond it is reported, not assumed.
+      s.expected_order = 1.0;
+      std::vector<double> h;
+      for (double scale : options.scales) {
+        const Errors e = c.solve(scale);
+        s.n.push_back(e.triangles);
+        h.push_back(scale);
+        s.error_potential.push_back(e.phi);
+        s.error_current.push_back(e.current);
+      }
+      FinishStudy(s, h, {"current"});
+      out.push_back(std::move(s));
     }
-    FinishStudy(s, h, {"current"});
-    out.push_back(std::move(s));
   }
   return out;
 }

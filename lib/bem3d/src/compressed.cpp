@@ -77,10 +77,17 @@ void CompressedSystem3::Impl::Build() {
   stats.precondition_s = Seconds(t0);
   stats.triangles = n;
   stats.unknowns = L.size;
-  stats.bytes = G.h->Bytes() + H.h->Bytes();
+  // A layer without columns (no flux or no potential to carry) is absent.
+  int layers = 0;
+  for (const detail::Layer* l : {&G, &H}) {
+    if (!l->h) continue;
+    stats.bytes += l->h->Bytes();
+    stats.max_rank = std::max(stats.max_rank, l->h->MaxRank());
+    stats.mean_rank += l->h->MeanRank();
+    ++layers;
+  }
+  if (layers > 0) stats.mean_rank /= layers;
   stats.dense_bytes = sizeof(double) * static_cast<std::size_t>(L.size) * L.size;
-  stats.max_rank = std::max(G.h->MaxRank(), H.h->MaxRank());
-  stats.mean_rank = 0.5 * (G.h->MeanRank() + H.h->MeanRank());
 }
 
 CompressedSystem3::CompressedSystem3(const Mesh& mesh, const SolveOptions3& options,
@@ -102,9 +109,11 @@ const Eigen::VectorXd& CompressedSystem3::rhs() const {
   return impl_->system.b;
 }
 const hmatrix::HMatrix& CompressedSystem3::single_layer() const {
+  if (!impl_->G.h) throw InternalError("CompressedSystem3: no triangle carries a flux");
   return *impl_->G.h;
 }
 const hmatrix::HMatrix& CompressedSystem3::double_layer() const {
+  if (!impl_->H.h) throw InternalError("CompressedSystem3: no triangle carries a potential");
   return *impl_->H.h;
 }
 CompressedStats3 CompressedSystem3::Stats() const {

@@ -18,6 +18,9 @@ struct Bem3dConvergenceOptions {
   /// The robot with hemispherical electrodes, manufactured too (long: ~2 min).
   bool include_hemisphere_robot = true;
   bool include_analytic = true;  ///< the sphere and spheroid cases
+  /// Each selected case also on the compressed solve (named *_compressed; the hemisphere robot
+  /// on the dense path only).
+  bool include_compressed = true;
 };
 
 std::vector<CaseStudy> RunBem3dConvergence(const Bem3dConvergenceOptions& options = {});

@@ -54,6 +54,7 @@ class CompressedSystem3 {
   void Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// v <- M^-1 v.
   void Precondition(Eigen::VectorXd& v) const;
+  /// The layers (InternalError when a layer has no column: no triangle carries its density).
   const hmatrix::HMatrix& single_layer() const;
   const hmatrix::HMatrix& double_layer() const;  ///< with the jump 1/2 on the diagonal
 
