@@ -243,8 +243,9 @@ TEST(Cli, CurrentsInThreeDimensions) {
   EXPECT_NE(run.output.find("electric.model 3d"), std::string::npos) << run.output;
 }
 
-// A short open-loop run on the 3-D model: its summary names the model and the currents' error
-// estimate at the start pose.
+// A short open-loop run on the 3-D model with a sphere: its summary names the model and the
+// currents' error estimate at the start pose; scene.json has the sphere in plan view (it was drawn
+// through the 2-D mesher, which refuses a sphere: the run ended with no outputs).
 TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
   const std::string scenario = std::string(EFISH_SOURCE_DIR) + "/scenarios/currents_3d.yaml";
   const auto out = std::filesystem::temp_directory_path() / "efish_cli_run3d_open";
@@ -254,9 +255,15 @@ TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
       " --set electric.mesh_3d.robot_element_size_m=0.02 --set "
       "electric.mesh_3d.electrode_element_size_m=0.008 --set electric.mesh_3d.accuracy=0.04 "
       "--set electric.mesh_3d.tank_element_size_m=0.3 --set simulation.duration_s=0.1 "
-      "--set electric.rate_hz=20 --no-plot --out " +
+      "--set electric.rate_hz=20 --set 'objects=[{name: S, shape: sphere, center_m: [-0.3, "
+      "0.2, 0.15], radius_m: 0.04}]' --no-plot --out " +
       out.string());
   ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream scene(out / "scene.json");
+  const std::string drawn((std::istreambuf_iterator<char>(scene)),
+                          std::istreambuf_iterator<char>());
+  EXPECT_NE(drawn.find("object 'S'"), std::string::npos) << drawn;
+  EXPECT_NE(drawn.find("\"tank\": true"), std::string::npos) << drawn;
   std::ifstream summary(out / "summary.json");
   const std::string text((std::istreambuf_iterator<char>(summary)),
                          std::istreambuf_iterator<char>());

@@ -89,6 +89,14 @@ std::vector<FieldValue> Bem2dModel::Field(const std::vector<Vec3>& points) const
   return out;
 }
 
+std::vector<SceneOutline> Bem2dModel::Outlines() const {
+  const bem::Mesh& mesh = impl_->scene;
+  std::vector<SceneOutline> out;
+  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b)
+    out.push_back({mesh.boundaries[b].name, mesh.boundaries[b].outer, mesh.BoundaryVertices(b)});
+  return out;
+}
+
 const bem::Mesh& Bem2dModel::scene_mesh() const {
   return impl_->scene;
 }

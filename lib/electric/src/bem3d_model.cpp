@@ -15,6 +15,7 @@ namespace efish {
 
 struct Bem3dModel::Impl {
   double gamma = 0.0;
+  std::vector<SceneOutline> outlines;
   std::optional<RobotGeometry> robot;
   Options options;
   std::optional<Shape> tank;
@@ -38,6 +39,21 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   m.robot = std::move(robot);
   m.options = options;
   m.tank = scene.tank;
+  // The plan view for figures: circles as 64-gons.
+  const auto polygon = [](const Shape& shape) {
+    if (shape.kind != Shape::Kind::kCircle) return shape.vertices;
+    std::vector<Vec2> v;
+    for (int k = 0; k < 64; ++k)
+      v.push_back(shape.center +
+                  shape.radius * Vec2(std::cos(2 * kPi * k / 64), std::sin(2 * kPi * k / 64)));
+    return v;
+  };
+  if (scene.tank) m.outlines.push_back({"tank", true, polygon(*scene.tank)});
+  for (const SceneObject& o : scene.objects)
+    m.outlines.push_back({"object '" + o.name + "'", false, polygon(o.shape)});
+  for (const SceneElectrode& e : scene.electrodes)
+    m.outlines.push_back(
+        {"electrode '" + e.name + "'", false, polygon(Shape::Circle(e.center, e.radius_m))});
   if (!(options.depth_m > 0)) throw InputError("tank.depth_m: expected a positive number");
   const double h_object = options.meshing.object_element_m;
   if (!(h_object > 0))
@@ -257,6 +273,10 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
     out[k] = {phi(x), e};
   }
   return out;
+}
+
+std::vector<SceneOutline> Bem3dModel::Outlines() const {
+  return impl_->outlines;
 }
 
 const bem3d::Mesh& Bem3dModel::last_mesh() const {

@@ -222,7 +222,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   nlohmann::json summary, scenes;
   for (const Job& job : jobs) {  // the tank (and object) of each condition, for the figure
     if (!scenes.contains(job.kind)) {
-      scenes[job.kind] = SceneJson(BuildSceneMesh(SceneOf(job.scenario), MeshingOf(job.scenario)));
+      scenes[job.kind] = SceneJson(ElectricModelOf(job.scenario, /*dense=*/true)->Outlines());
     }
   }
   for (const char* kind : {"empty", "object"}) {

@@ -16,13 +16,20 @@
 namespace efish::studies {
 
 nlohmann::json SceneJson(const bem::Mesh& mesh) {
+  std::vector<SceneOutline> outlines;
+  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b)
+    outlines.push_back(
+        {mesh.boundaries[b].name, mesh.boundaries[b].outer, mesh.BoundaryVertices(b)});
+  return SceneJson(outlines);
+}
+
+nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines) {
   nlohmann::json scene;
   scene["boundaries"] = nlohmann::json::array();
-  for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b) {
+  for (const SceneOutline& o : outlines) {
     nlohmann::json v = nlohmann::json::array();
-    for (const Vec2& p : mesh.BoundaryVertices(b)) v.push_back({p.x(), p.y()});
-    scene["boundaries"].push_back(
-        {{"name", mesh.boundaries[b].name}, {"tank", mesh.boundaries[b].outer}, {"vertices_m", v}});
+    for (const Vec2& p : o.vertices_m) v.push_back({p.x(), p.y()});
+    scene["boundaries"].push_back({{"name", o.name}, {"tank", o.tank}, {"vertices_m", v}});
   }
   return scene;
 }
@@ -70,8 +77,8 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
                      const nlohmann::json& extra) {
   r.series.Save(out / "timeseries.csv");
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
-  // The scene's polygons, for the figures.
-  WriteJson(out / "scene.json", SceneJson(BuildSceneMesh(SceneOf(s), MeshingOf(s))));
+  // The scene's polygons, for the figures, as the scenario's electric model draws them.
+  WriteJson(out / "scene.json", SceneJson(ElectricModelOf(s, /*dense=*/true)->Outlines()));
   WriteJson(out / "summary.json", RunSummaryJson(s, r, extra));
   std::printf(
       "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",

@@ -41,6 +41,9 @@ class Bem3dModel : public ElectricModel {
   ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
   /// phi in the water from the last solve; E by central differences of phi (1e-4 m).
   std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
+  /// The tank, and each object and free-standing electrode in plan view (a sphere or a column its
+  /// circle, a Gmsh body its hull).
+  std::vector<SceneOutline> Outlines() const override;
 
   /// The last solve's mesh (tank first).
   const bem3d::Mesh& last_mesh() const;

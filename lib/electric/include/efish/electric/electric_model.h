@@ -7,6 +7,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "efish/core/types.h"
@@ -42,6 +43,14 @@ struct FieldValue {
   Vec3 e_V_m = Vec3::Zero();
 };
 
+/// A body of the scene as drawn in the tank's plane (for figures): the tank's wall, or an
+/// object's or a free-standing electrode's outline (a 3-D body's plan view).
+struct SceneOutline {
+  std::string name;
+  bool tank = false;
+  std::vector<Vec2> vertices_m;  ///< a closed polygon (the last vertex joins the first)
+};
+
 class ElectricModel {
  public:
   virtual ~ElectricModel() = default;
@@ -56,6 +65,8 @@ class ElectricModel {
   virtual ElectricSolution Solve(const std::optional<RobotPose>& pose) = 0;
   /// The potential and the field of the last solve at `points` [m].
   virtual std::vector<FieldValue> Field(const std::vector<Vec3>& points) const = 0;
+  /// The scene's bodies in the plane, as this model holds them.
+  virtual std::vector<SceneOutline> Outlines() const = 0;
 };
 
 }  // namespace efish

@@ -5,14 +5,18 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "efish/bem/mesh.h"
+#include "efish/electric/electric_model.h"
 #include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
 
 namespace efish::studies {
 
-/// The polygons of a BEM mesh's boundaries as JSON (`scene.json`, read by the figure scripts).
+/// The scene's outlines as JSON (`scene.json`, read by the figure scripts).
+nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines);
+/// The polygons of a 2-D BEM mesh's boundaries (the robot's too, if it holds it).
 nlohmann::json SceneJson(const bem::Mesh& mesh);
 
 /// A run's summary.json: the scenario's name, how it ended, times, counts, rates, and `extra`.
