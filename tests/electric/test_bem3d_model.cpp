@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "bem3d_swim.h"
 #include "efish/bem3d/meshes.h"
 #include "efish/bem3d/solver.h"
 #include "efish/core/error.h"
@@ -18,14 +19,6 @@
 
 namespace efish {
 namespace {
-
-Meshing3 Coarse() {
-  Meshing3 m;
-  m.robot_element_m = 0.012;
-  m.tank_element_m = 0.25;
-  m.tank_focus_element_m = 0.06;
-  return m;
-}
 
 TEST(RobotMesh3, IsClosedWithFifteenMillimetrePatches) {
   const RobotGeometry g;
@@ -228,12 +221,8 @@ TEST(Bem3dModel, UnboundedRobotConservesAndHasThePapersSigns) {
 }
 
 TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel::Options o;
-  o.meshing = Coarse();
-  o.depth_m = 0.2;
-  o.axis_height_m = 0.08;
+  const Scene scene = SmallTank();
+  Bem3dModel::Options o = SmallTankOptions();
   o.method = Bem3dModel::Method::kDense;
   Bem3dModel dense(scene, RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kStep;
@@ -265,45 +254,10 @@ TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
   EXPECT_GT(worst_loose, 1e-6);
 }
 
-// The compressed step along a swim of 100 steps at 20 Hz (the nose advancing, the body
-// undulating): every step within 1e-6 of the dense step solver (itself the dense solve to
-// round-off), none falling back, each from the last step's unknowns.
+// The compressed step along the first 20 steps of the swim (the 100 steps: label validation,
+// test_bem3d_swim.cpp).
 TEST(Bem3dModel, CompressedStepFollowsTheDenseSolveAlongASwim) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel::Options o;
-  o.meshing = Coarse();
-  o.meshing.robot_element_m = 0.03;  // ~1.6k triangles in all: 100 dense steps in a minute
-  o.meshing.electrode_element_m = 0.01;
-  o.depth_m = 0.2;
-  o.axis_height_m = 0.08;
-  o.method = Bem3dModel::Method::kStep;
-  Bem3dModel dense(scene, RobotGeometry{}, o);
-  o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, RobotGeometry{}, o);
-  double worst = 0.0;
-  int elements_min = 1 << 30, elements_max = 0;
-  for (int k = 0; k < 100; ++k) {
-    const double t = 0.05 * k, w = 2 * kPi * 0.8;
-    const RobotPose pose{
-        Pose2{Vec2(-0.25 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)},
-        {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}};
-    const ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
-    ASSERT_EQ(a.elements, c.elements);
-    elements_min = std::min(elements_min, a.elements);
-    elements_max = std::max(elements_max, a.elements);
-    double err = 0.0;
-    for (int i = 0; i < 5; ++i)
-      err = std::max(err, std::abs(c.currents_A[i] / a.currents_A[i] - 1.0));
-    worst = std::max(worst, err);
-    ASSERT_LT(err, 1e-6) << "step " << k;
-    ASSERT_TRUE(compressed.last_compressed_stats().converged) << k;
-    if (k > 0) {
-      EXPECT_LT(compressed.last_compressed_stats().initial_residual, 0.5) << k;  // zero: 1
-    }
-  }
-  std::printf("100 steps, %d..%d triangles: worst current error %.2e\n", elements_min, elements_max,
-              worst);
+  SwimAgainstTheDenseStep(20);
 }
 
 TEST(Bem3dModel, RefusesWhatItDoesNotHold) {

@@ -138,11 +138,7 @@ Eigen::VectorXd CompressedSystem3::Solve(const Eigen::VectorXd& guess,
   const GmresResult r = Gmres(apply, precondition, s.system.b, s.compress.gmres_tolerance,
                               s.compress.gmres_restart, s.compress.gmres_max_iterations, x);
   CompressedStats3 st = s.stats;
-  st.iterations = r.iterations;
-  st.cycles = r.cycles;
-  st.residual = r.residual;
-  st.initial_residual = r.initial_residual;
-  st.converged = r.converged;
+  detail::Record(r, st);
   st.solve_s = Seconds(t0);
   if (stats) *stats = st;
   if (!r.converged) {

@@ -10,13 +10,24 @@
 #include <span>
 #include <vector>
 
+#include "efish/bem3d/compressed.h"
 #include "efish/bem3d/solver.h"
+#include "efish/core/gmres.h"
 #include "efish/hmatrix/hmatrix.h"
 
 namespace efish::bem3d::detail {
 
 inline double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// GMRES's account of a solve into its statistics.
+inline void Record(const GmresResult& r, CompressedStats3& st) {
+  st.iterations = r.iterations;
+  st.cycles = r.cycles;
+  st.residual = r.residual;
+  st.initial_residual = r.initial_residual;
+  st.converged = r.converged;
 }
 
 // One layer at the centroids of the row triangles `rows[i]` from the column triangles

@@ -254,11 +254,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
   st.gmres_s = Seconds(t0);
   cs.triangles = n;
   cs.unknowns = L.size;
-  cs.iterations = r.iterations;
-  cs.cycles = r.cycles;
-  cs.residual = r.residual;
-  cs.initial_residual = r.initial_residual;
-  cs.converged = r.converged;
+  detail::Record(r, cs);
   cs.dense_bytes = sizeof(double) * static_cast<std::size_t>(L.size) * L.size;
   cs.compress_s = st.compress_s;
   cs.precondition_s = st.precondition_s;
