@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -15,7 +16,7 @@ namespace efish::cli {
 void AddSweep(CLI::App& app) {
   struct Args {
     std::string sweep, out = "out/sweep";
-    int jobs = 0;
+    std::optional<int> jobs;  ///< absent: the cores
     bool fresh = false, no_plot = false;
   };
   auto args = std::make_shared<Args>();
@@ -31,8 +32,8 @@ void AddSweep(CLI::App& app) {
   cmd->add_flag("--fresh", args->fresh, "Redo every run, ignoring the finished runs in OUT");
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw sweep.png");
   cmd->callback([args] {
-    if (args->jobs < 0 || args->jobs > 1024)
-      throw InputError("--jobs " + std::to_string(args->jobs) + ": expected 1 to 1024");
+    if (args->jobs && (*args->jobs < 1 || *args->jobs > 1024))
+      throw InputError("--jobs " + std::to_string(*args->jobs) + ": expected 1 to 1024");
     const std::filesystem::path out(args->out);
     const studies::SweepOptions options{args->fresh, true};
     auto plot = [&](const studies::SweepPlan& plan) {
@@ -41,8 +42,8 @@ void AddSweep(CLI::App& app) {
     };
     if (!LaunchedByMpi()) {
       const studies::SweepPlan plan = studies::LoadSweep(args->sweep);
-      const int jobs = args->jobs > 0
-                           ? args->jobs
+      const int jobs = args->jobs
+                           ? *args->jobs
                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
       const auto outcome = studies::RunSweep(plan, out, studies::ThreadExecutor(jobs), options);
       plot(plan);
@@ -63,7 +64,7 @@ void AddSweep(CLI::App& app) {
         RunMpiWorker(mpi, plan);
         return;
       }
-      const int jobs = args->jobs > 0 ? args->jobs : 1;
+      const int jobs = args->jobs.value_or(1);
       if (jobs != 1)
         std::fprintf(stderr, "efish: --jobs %d ignored under MPI (one run per rank)\n", jobs);
       std::printf("[sweep] MPI: %d ranks\n", mpi.size());

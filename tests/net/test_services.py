@@ -162,7 +162,8 @@ class FakeController(threading.Thread):
     """A sensorimotor service written from docs/protocol.md alone, with a chosen fault:
     `mode` = ok (command and diagnostics), bare (the command only), wrong_seq (from the fourth
     sense on, a reply with another seq), wrong_t (a command for another time), bad_field (from
-    the fourth sense on, a command whose frequency is a string)."""
+    the fourth sense on, a command whose frequency is a string), empty_digest (the command only,
+    and a hello with "scenario_digest": "" as clients of the earlier protocol sent it)."""
 
     def __init__(self, endpoint, mode):
         super().__init__(daemon=True)
@@ -183,6 +184,8 @@ class FakeController(threading.Thread):
             fields = {}
             if kind == "hello":
                 kind, fields = "hello", {"service": "control", "scenario": "fake"}
+                if self.mode == "empty_digest":
+                    fields["scenario_digest"] = ""
             elif kind == "ping":
                 kind = "pong"
             elif kind in ("reset", "shutdown"):
@@ -460,7 +463,7 @@ class NetworkedRun(unittest.TestCase):
         sv = self.services = Services(self, 27120, duration_s=1.0)
         el = sv.serve("electric")
         results = {}
-        for k, mode in enumerate(("bare", "wrong_seq", "wrong_t", "bad_field")):
+        for k, mode in enumerate(("bare", "wrong_seq", "wrong_t", "bad_field", "empty_digest")):
             # A port per controller: a closed ZeroMQ socket frees its port asynchronously.
             endpoint = f"tcp://127.0.0.1:{27130 + k}"
             fake = FakeController(endpoint, mode)
@@ -477,6 +480,9 @@ class NetworkedRun(unittest.TestCase):
         # No diagnostics from the controller: the raw currents are still recorded.
         self.assertTrue(all(math.isfinite(float(r["I1_A"])) for r in rows), rows[0])
         self.assertTrue(all(math.isnan(float(r["Ibar1_A"])) for r in rows))
+        # An empty digest is an absent one (docs/protocol.md), not another scenario.
+        code, log, _ = results["empty_digest"]
+        self.assertEqual(code, 0, log)
         code, log, _ = results["wrong_seq"]
         self.assertEqual(code, 5, log)
         self.assertIn("with seq", log)

@@ -273,6 +273,20 @@ TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
   EXPECT_GT(std::stod(text.substr(est + 35)), 0.0) << text;
 }
 
+// --jobs takes 1 to 1024 runs at a time; 0 and negative counts are refused alike (0 was taken as
+// "the cores", its default).
+TEST(Cli, SweepJobsOutOfRangeAreRefused) {
+  for (const char* jobs : {"0", "-1", "1025"}) {
+    const efish::testing::CliResult r =
+        RunEfish(std::string("sweep no_such_sweep.yaml --jobs ") + jobs + " --out /tmp/efish_jobs");
+    EXPECT_EQ(r.status, 1) << jobs << ": " << r.output;
+    EXPECT_EQ(CountLines(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find(std::string("--jobs ") + jobs + ": expected 1 to 1024"),
+              std::string::npos)
+        << r.output;
+  }
+}
+
 TEST(Cli, RunWritesItsOutputs) {
   const auto scenario = efish::testing::WriteTempFile(
       "efish_cli_run.yaml",

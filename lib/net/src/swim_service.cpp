@@ -208,8 +208,11 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
           throw PeerFailed("the " + p->name() + " service's hello has \"ready\": " + ready->dump() +
                            " (expected true or false)");
         }
-        if (r.contains("scenario_digest") && r["scenario_digest"] != digest &&
-            !o.allow_other_scenarios) {
+        // An empty digest is an absent one: clients of the earlier protocol sent it so.
+        const auto peer_digest = r.find("scenario_digest");
+        const bool checked = peer_digest != r.end() &&
+                             !(peer_digest->is_string() && peer_digest->get<std::string>().empty());
+        if (checked && *peer_digest != digest && !o.allow_other_scenarios) {
           throw PeerFailed("the " + p->name() + " service runs another scenario (scenario_digest " +
                            r["scenario_digest"].dump() + ", this one " + digest +
                            "): start all three from the same file and --set options, or set "
