@@ -76,6 +76,8 @@ void AddCurrents(CLI::App& app) {
     CheckStartBody(s, args->scenario);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
+    if (field_z->count() > 0 && s.electric.model != ElectricModelKind::k3d)
+      throw InputError("--field-z: needs electric.model 3d (the 2-D field has no height)");
     if (field_z->count() > 0) {
       const bool in_water = s.electric.model == ElectricModelKind::k3d && args->field_z > 0.0 &&
                             args->field_z < s.tank.depth_m;

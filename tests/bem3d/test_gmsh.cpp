@@ -72,7 +72,8 @@ TEST(Gmsh, RefusesBadInputWithTheReason) {
   flipped.replace(flipped.find("1 1 3 5"), 7, "1 3 1 5");
   has(ErrorOf(Octahedron(flipped)), "same direction");
   // A group without a spec, a spec without a group.
-  has(ErrorOf(Octahedron(kFaces), {{"tank", {}}}), "physical group 'ball' has no boundary");
+  has(ErrorOf(Octahedron(kFaces), {{"tank", {}}}),
+      "no physical surface group named 'tank' in the file (its surface groups: 'ball')");
   std::map<std::string, GroupSpec> both = kBall;
   both["tank"] = GroupSpec{};
   has(ErrorOf(Octahedron(kFaces), both), "no physical surface group named 'tank'");
@@ -92,6 +93,12 @@ TEST(Gmsh, RefusesBadInputWithTheReason) {
     ADD_FAILURE() << "a folder was read";
   } catch (const InputError& e) {
     has(e.what(), "not a regular file");
+  }
+  try {
+    ReadGmsh(std::filesystem::temp_directory_path() / "efish_no_such.msh", kBall);
+    ADD_FAILURE() << "a missing file was read";
+  } catch (const InputError& e) {
+    has(e.what(), "efish_no_such.msh: no such file");
   }
 }
 

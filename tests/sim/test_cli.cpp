@@ -275,6 +275,21 @@ TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
 
 // --jobs takes 1 to 1024 runs at a time; 0 and negative counts are refused alike (0 was taken as
 // "the cores", its default).
+// --field-z in 2-D names the rule (it needs the 3-D model), and an empty --out is refused.
+TEST(Cli, FieldHeightIn2dAndAnEmptyOutputFolderAreRefused) {
+  const std::string scenario = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const efish::testing::CliResult z =
+      RunEfish("currents " + scenario + " --field -0.1:0.1:2,-0.1:0.1:2 --field-z 0.1");
+  EXPECT_EQ(z.status, 1) << z.output;
+  EXPECT_EQ(CountLines(z.output), 1) << z.output;
+  EXPECT_NE(z.output.find("--field-z: needs electric.model 3d"), std::string::npos) << z.output;
+  const efish::testing::CliResult out =
+      RunEfish("run " + scenario + " --set simulation.duration_s=0.1 --no-plot --out ''");
+  EXPECT_EQ(out.status, 1) << out.output;
+  EXPECT_EQ(CountLines(out.output), 1) << out.output;
+  EXPECT_NE(out.output.find("the output folder is an empty path"), std::string::npos) << out.output;
+}
+
 TEST(Cli, SweepJobsOutOfRangeAreRefused) {
   for (const char* jobs : {"0", "-1", "1025"}) {
     const efish::testing::CliResult r =
@@ -417,7 +432,8 @@ TEST(Cli, CurrentsWithAGmshBodyInThreeDimensions) {
   for (const auto& [msh, why] :
        {std::pair{OctahedronMsh(faces.substr(0, faces.rfind("8 ")), 7), "open"},
         {OctahedronMsh(flipped), "same direction"},
-        {OctahedronMsh(faces, 8, "stone"), "physical group 'stone' has no boundary"}}) {
+        {OctahedronMsh(faces, 8, "stone"),
+         "no physical surface group named 'rock' in the file (its surface groups: 'stone')"}}) {
     write("rock.msh", msh);
     const auto bad_out = dir / "bad_out";
     const efish::testing::CliResult bad =

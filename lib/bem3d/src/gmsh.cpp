@@ -218,9 +218,19 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
   for (const auto& [tag, tris] : by_group) {
     if (!names.count(tag)) names[tag] = std::to_string(tag);  // unnamed groups go by their tag
   }
+  // Every group asked for must be in the file (a misspelt name is named with the file's own).
+  std::set<std::string> in_file;
+  for (const auto& [tag, tris] : by_group) in_file.insert(names[tag]);
+  for (const auto& [name, s] : groups) {
+    if (in_file.count(name)) continue;
+    std::string listed;
+    for (const std::string& n : in_file) listed += (listed.empty() ? "'" : ", '") + n + "'";
+    throw InputError(source + ": no physical surface group named '" + name +
+                     "' in the file (its surface groups: " + (listed.empty() ? "none" : listed) +
+                     ")");
+  }
   Mesh mesh;
   mesh.vertices = nodes;
-  std::set<std::string> used;
   for (const auto& [tag, tris] : by_group) {
     const std::string& name = names[tag];
     const auto spec = groups.find(name);
@@ -230,7 +240,6 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
       throw InputError(source + ": physical group '" + name +
                        "' has no boundary given for it (given: " + known + ")");
     }
-    used.insert(name);
     const int index = static_cast<int>(mesh.boundaries.size());
     Boundary b{
         name, spec->second.kind, spec->second.conductivity_ratio, spec->second.outer, mesh.size(),
@@ -250,10 +259,6 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
     }
     b.count = mesh.size() - b.first;
     mesh.boundaries.push_back(b);
-  }
-  for (const auto& [name, s] : groups) {
-    if (!used.count(name))
-      throw InputError(source + ": no physical surface group named '" + name + "'");
   }
   // Turn round a closed surface that faces away from the water (CAD surfaces come either way);
   // ValidateMesh then checks closure and a consistent orientation.
@@ -276,8 +281,10 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
 }
 
 Mesh ReadGmsh(const std::filesystem::path& path, const std::map<std::string, GroupSpec>& groups) {
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(path.string() + ": not a regular file");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string() + ": not a regular file (a folder or a device)");
   return ParseGmsh(ReadTextFile(path), path.string(), groups);
 }
 

@@ -40,6 +40,8 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
 
 void PrepareOutputFolder(const std::filesystem::path& out,
                          std::initializer_list<const char*> owned) {
+  if (out.empty())
+    throw InputError("the output folder is an empty path (--out \"\"): name a folder");
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec || !std::filesystem::is_directory(out))
