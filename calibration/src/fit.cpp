@@ -14,6 +14,7 @@
 #include "efish/config/schema.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
+#include "efish/core/parallel.h"
 #include "efish/electric/meshing.h"
 
 namespace efish::calibration {
@@ -260,29 +261,32 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
                        "': a sphere object has no 2-D model (the 2-D calibration fits circle "
                        "columns only)");
   }
+  ExceptionCarrier carry;  // a bad configuration is an InputError, not std::terminate
 #pragma omp parallel for schedule(dynamic)
-  for (int k = 0; k < total; ++k) {
-    bool stop = false;
+  for (int k = 0; k < total; ++k)
+    carry.Run([&] {
+      bool stop = false;
 #pragma omp critical(efish_calibration_hooks)
-    stop = hooks.stop && hooks.stop();
-    if (stop) continue;
-    const Configuration& c = data.configurations[k];
-    const Scene scene = SceneOfConfiguration(c, cfg);
-    const RobotGeometry g = RobotOfConfiguration(c);
-    bem::Mesh mesh = BuildSceneMesh(scene, meshing);
-    const bem::Mesh robot =
-        BuildRobotMesh(g, Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
-                       {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}, meshing);
-    ValidateElectricScene(mesh, robot);
-    bem::Append(mesh, robot);
-    const auto I = bem::ElectrodeCurrents(mesh, bem::SolveDense(mesh), cfg.conductivity_S_m, 1.0);
-    for (int e = 0; e < 5; ++e) out[k][e] = I[e];
+      stop = hooks.stop && hooks.stop();
+      if (stop) return;
+      const Configuration& c = data.configurations[k];
+      const Scene scene = SceneOfConfiguration(c, cfg);
+      const RobotGeometry g = RobotOfConfiguration(c);
+      bem::Mesh mesh = BuildSceneMesh(scene, meshing);
+      const bem::Mesh robot =
+          BuildRobotMesh(g, Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
+                         {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}, meshing);
+      ValidateElectricScene(mesh, robot);
+      bem::Append(mesh, robot);
+      const auto I = bem::ElectrodeCurrents(mesh, bem::SolveDense(mesh), cfg.conductivity_S_m, 1.0);
+      for (int e = 0; e < 5; ++e) out[k][e] = I[e];
 #pragma omp critical(efish_calibration_hooks)
-    {
-      ++done;
-      if (hooks.progress) hooks.progress(done, total);
-    }
-  }
+      {
+        ++done;
+        if (hooks.progress) hooks.progress(done, total);
+      }
+    });
+  carry.Rethrow();
   return out;
 }
 

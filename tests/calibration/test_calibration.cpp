@@ -77,6 +77,15 @@ TEST(Calibration, FitsThatCannotBeMadeAreRefused) {
   EXPECT_NO_THROW(Fit(Data().data, Data().I2D, c));
 }
 
+// A configuration the model cannot solve (the robot outside the tank) is one InputError out of
+// the parallel solves; it ended the process in std::terminate (exit 134) when thrown inside the
+// OpenMP loop.
+TEST(Calibration, AConfigurationThatCannotBeSolvedIsAnInputError) {
+  LabData data = Data().data;
+  data.configurations[3].robot_x_m = 5.0;
+  EXPECT_THROW(SolveConfigurations(data, Coarse()), InputError);
+}
+
 // An eta held by its bound is flagged (and `efish calibrate` exits 2 naming it); a fit whose eta
 // lies inside its bounds is not.
 TEST(Calibration, AnEtaHeldByItsBoundIsFlagged) {

@@ -5,6 +5,7 @@
 
 #include "efish/bem3d/kernels.h"
 #include "efish/core/error.h"
+#include "efish/core/parallel.h"
 #include "pair_entries.h"
 
 namespace efish::bem3d {
@@ -62,16 +63,19 @@ void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Face
   };
   // Each row l is written by one thread only (its BIE and, on a transmission body, its inside
   // BIE), so the rows fill in parallel.
+  ExceptionCarrier carry;  // an exception must not leave the OpenMP region
 #pragma omp parallel for schedule(dynamic, 8)
-  for (int l = l0; l < l1; ++l) {
-    const Vec3 x = facets[l].centroid;
-    for (int m = m0; m < m1; ++m) {
-      const Layers3 k = TriangleLayers(x, facets[m].p);
-      // Flat triangles: no self double layer, the jump 1/2 on the diagonal.
-      PairEntries(mesh, L, l, m, k.single, l == m ? 0.0 : k.dbl, l == m ? 0.5 : 0.0, add, rhs);
-    }
-    if (options.incident && m0 == 0) rhs(L.primary[l], options.incident(x));  // once per row
-  }
+  for (int l = l0; l < l1; ++l)
+    carry.Run([&] {
+      const Vec3 x = facets[l].centroid;
+      for (int m = m0; m < m1; ++m) {
+        const Layers3 k = TriangleLayers(x, facets[m].p);
+        // Flat triangles: no self double layer, the jump 1/2 on the diagonal.
+        PairEntries(mesh, L, l, m, k.single, l == m ? 0.0 : k.dbl, l == m ? 0.5 : 0.0, add, rhs);
+      }
+      if (options.incident && m0 == 0) rhs(L.primary[l], options.incident(x));  // once per row
+    });
+  carry.Rethrow();
 }
 
 void AddGlobalEntries3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets, int l0,

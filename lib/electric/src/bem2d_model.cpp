@@ -2,6 +2,7 @@
 
 #include "efish/bem/solver.h"
 #include "efish/core/error.h"
+#include "efish/core/parallel.h"
 
 namespace efish {
 
@@ -81,11 +82,15 @@ std::vector<FieldValue> Bem2dModel::Field(const std::vector<Vec3>& points) const
   const Impl& m = *impl_;
   std::vector<FieldValue> out(points.size());
   const bem::Mesh& mesh = m.Last();
+  ExceptionCarrier carry;  // an exception must not leave the OpenMP region
 #pragma omp parallel for schedule(dynamic, 16)
-  for (int k = 0; k < static_cast<int>(points.size()); ++k) {
-    const bem::FieldSample f = bem::EvaluateField(mesh, m.last, Vec2(points[k].x(), points[k].y()));
-    out[k] = {f.phi, Vec3(f.e.x(), f.e.y(), 0.0)};
-  }
+  for (int k = 0; k < static_cast<int>(points.size()); ++k)
+    carry.Run([&] {
+      const bem::FieldSample f =
+          bem::EvaluateField(mesh, m.last, Vec2(points[k].x(), points[k].y()));
+      out[k] = {f.phi, Vec3(f.e.x(), f.e.y(), 0.0)};
+    });
+  carry.Rethrow();
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include "efish/bem3d/solver.h"
 #include "efish/bem3d/step_solver.h"
 #include "efish/core/error.h"
+#include "efish/core/parallel.h"
 #include "efish/core/polyline.h"
 #include "efish/electric/mesh_body.h"
 
@@ -260,18 +261,21 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
   const Impl& m = *impl_;
   std::vector<FieldValue> out(points.size());
   const double h = 1e-4;
+  ExceptionCarrier carry;  // an exception must not leave the OpenMP region
 #pragma omp parallel for schedule(dynamic, 4)
-  for (int k = 0; k < static_cast<int>(points.size()); ++k) {
-    auto phi = [&](const Vec3& x) { return bem3d::PotentialInWater(m.Last(), m.solution, x); };
-    const Vec3& x = points[k];
-    Vec3 e;
-    for (int a = 0; a < 3; ++a) {
-      Vec3 d = Vec3::Zero();
-      d[a] = h;
-      e[a] = -(phi(x + d) - phi(x - d)) / (2 * h);
-    }
-    out[k] = {phi(x), e};
-  }
+  for (int k = 0; k < static_cast<int>(points.size()); ++k)
+    carry.Run([&] {
+      auto phi = [&](const Vec3& x) { return bem3d::PotentialInWater(m.Last(), m.solution, x); };
+      const Vec3& x = points[k];
+      Vec3 e;
+      for (int a = 0; a < 3; ++a) {
+        Vec3 d = Vec3::Zero();
+        d[a] = h;
+        e[a] = -(phi(x + d) - phi(x - d)) / (2 * h);
+      }
+      out[k] = {phi(x), e};
+    });
+  carry.Rethrow();
   return out;
 }
 
