@@ -133,6 +133,7 @@ void AddServe(CLI::App& app) {
                  "Do not send `shutdown` to the other services at the end");
   swim->callback([sw] {
     const Scenario s = LoadScenario(sw->scenario, sw->overrides);
+    studies::CheckRunFolderKeepsInput(sw->scenario, sw->out);
     net::InstallStopSignals();
     ExitStatus() = RunSwim(s, *sw, !sw->keep_peers);
   });
@@ -167,6 +168,7 @@ void AddServe(CLI::App& app) {
   AddOutputOptions(all, *al);
   all->callback([al] {
     const Scenario s = LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
+    studies::CheckRunFolderKeepsInput(al->scenario, al->out);
     net::InstallStopSignals();
     std::vector<pid_t> children;
     for (const char* service : {"electric", "control"}) {

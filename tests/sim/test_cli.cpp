@@ -290,6 +290,28 @@ TEST(Cli, FieldHeightIn2dAndAnEmptyOutputFolderAreRefused) {
   EXPECT_NE(out.output.find("the output folder is an empty path"), std::string::npos) << out.output;
 }
 
+// A run whose output folder holds its input as a file the run writes (the resolved scenario of
+// an earlier run, run again into its own folder) is refused, and the input is kept: the folder
+// was cleared first, and a SIGKILL during the run lost the file.
+TEST(Cli, RunRefusesToWriteOverItsInput) {
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_own_input";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string text = "schema_version: 1\nname: own\nsimulation: {duration_s: 0.1}\n";
+  std::ofstream(dir / "scenario.resolved.yaml") << text;
+  for (const char* check : {"", " --check"}) {
+    const efish::testing::CliResult r =
+        RunEfish("run " + (dir / "scenario.resolved.yaml").string() + " --no-plot --out " +
+                 dir.string() + check);
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_EQ(CountLines(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find("which the run would overwrite"), std::string::npos) << r.output;
+    std::ifstream in(dir / "scenario.resolved.yaml");
+    const std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(kept, text);
+  }
+}
+
 TEST(Cli, SweepJobsOutOfRangeAreRefused) {
   for (const char* jobs : {"0", "-1", "1025"}) {
     const efish::testing::CliResult r =

@@ -38,14 +38,26 @@ namespace {
 
 // The files a run owns in its folder (the figures are plot_run.py's): a reused folder is cleared
 // of them first, so that no stale file of an earlier run stays beside the new ones.
+constexpr std::initializer_list<const char*> kRunFiles = {
+    "timeseries.csv", "summary.json",   "scene.json",  "scenario.resolved.yaml",
+    "free_space.csv", "trajectory.png", "currents.png"};
+
 // Finds an unwritable folder before the run, not after it; removes a previous run's files.
 void PrepareRunFolder(const std::filesystem::path& out) {
-  PrepareOutputFolder(out,
-                      {"timeseries.csv", "summary.json", "scene.json", "scenario.resolved.yaml",
-                       "free_space.csv", "trajectory.png", "currents.png"});
+  PrepareOutputFolder(out, kRunFiles);
 }
 
 }  // namespace
+
+void CheckRunFolderKeepsInput(const std::filesystem::path& input,
+                              const std::filesystem::path& out) {
+  std::error_code ec;
+  for (const char* f : kRunFiles) {
+    if (std::filesystem::equivalent(input, out / f, ec))
+      throw InputError("--out " + out.string() + ": holds the input " + input.string() +
+                       ", which the run would overwrite: write to another folder");
+  }
+}
 
 SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out) {
   PrepareRunFolder(out);

@@ -28,6 +28,10 @@ nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
 void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
                      const nlohmann::json& extra);
 
+/// Throws InputError when `input` (the scenario file) is one of the files a run writes into
+/// `out` (e.g. `efish run DIR/scenario.resolved.yaml --out DIR`): the run would destroy it.
+void CheckRunFolderKeepsInput(const std::filesystem::path& input, const std::filesystem::path& out);
+
 /// Runs one scenario with a progress line and writes its outputs into `out`. The folder is made
 /// (and checked writable) first and cleared of the files a run owns. SIGINT / SIGTERM stop the
 /// run at the next tick: the outputs so far are written (end_reason "interrupted (SIGINT)") and
