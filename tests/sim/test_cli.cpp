@@ -222,7 +222,8 @@ TEST(Cli, CurrentsInThreeDimensions) {
         {"electric.mesh_3d.tolerance=1", "electric.mesh_3d.tolerance"},
         {"electric.mesh_3d.solver=lu", "electric.mesh_3d.solver"},
         {"electric.mesh_3d.accuracy=0", "electric.mesh_3d.accuracy"},
-        {"electric.mesh_3d.accuracy=1", "electric.mesh_3d.accuracy"}}) {
+        {"electric.mesh_3d.accuracy=1", "electric.mesh_3d.accuracy"},
+        {"electric.mesh_3d.accuracy=0.5", "electric.mesh_3d.accuracy"}}) {  // was exit 3
     const efish::testing::CliResult bad = RunEfish("currents " + scenario + " --set " + set);
     EXPECT_EQ(bad.status, 1) << set << ": " << bad.output;
     EXPECT_EQ(CountLines(bad.output), 1) << bad.output;

@@ -265,7 +265,7 @@ struct Mesh3dOptions {
   double tolerance = 1e-6;  ///< the compressed solver's relative tolerance (ACA, recompression)
   /// The currents' relative accuracy the mesh is made for: every element size above is scaled by
   /// sqrt(accuracy / 0.01) (the currents converge as h^2), and curved surfaces get the rings
-  /// this accuracy needs (docs/bem3d.md "Meshes").
+  /// this accuracy needs (docs/bem3d.md "Meshes"). In (0, 0.1).
   double accuracy = 0.01;
   /// The element sizes' scale for the accuracy.
   double SizeScale() const { return std::sqrt(accuracy / 0.01); }
@@ -273,7 +273,9 @@ struct Mesh3dOptions {
   template <class V>
   void Visit(V& v) {
     v.Enum("electrode_shape", electrode_shape, kElectrode3dShapes);
-    v("accuracy", accuracy, schema::OpenRange(0.0, 1.0));
+    // Above 10 % the sizes (x 3.2 and more) reach the robot's width: its mesher cannot place
+    // the electrodes, and the estimate's second mesh (twice the accuracy) less so.
+    v("accuracy", accuracy, schema::OpenRange(0.0, 0.1));
     v.Enum("solver", solver, kSolvers3d);
     v("tolerance", tolerance, schema::OpenRange(0.0, 1.0));
     v("robot_element_size_m", robot_element_size_m, schema::Positive());
