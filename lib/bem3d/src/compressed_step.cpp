@@ -28,7 +28,7 @@ struct CompressedStep3::Impl {
   double scene_bytes = 0.0;
   int scene_unknowns = 0;  // the scene's triangles' unknowns and floating potentials
   // The last step's unknowns, for the next start: the scene's and C as they were, the robot's
-  // per triangle (its centroid, its kind: the electrode's id or -1 for the skin, and its
+  // per triangle (its centroid, its kind: KindOf, and its
   // primary unknown's value).
   Eigen::VectorXd last;
   int last_constant = -1;
@@ -55,9 +55,12 @@ void CompressedStep3::Impl::CompressScene() {
                                compress.hmatrix);
 }
 
+namespace {
+// A robot triangle's kind for the warm start: its electrode's id (Dirichlet), or -2 (the skin).
 int KindOf(const Triangle& t) {
   return t.bc.type == Bc::kDirichlet ? t.bc.electrode : -2;
 }
+}  // namespace
 
 // The last step's unknowns where they mean the same now: the scene's (numbered first in every
 // combined layout) and C (last); each robot triangle's from the last step's nearest triangle of
