@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs every Debian package that efish needs to build, test, draw figures and run its services.
-# Idempotent, non-interactive, Debian packages only (nothing is fetched from anywhere else).
+# Installs every Debian package that efish needs to build, test, draw figures and run its services,
+# and the viewer page's npm packages (apps/efish/viewer/package-lock.json: three.js, uPlot, and
+# playwright-core for its browser test). Idempotent, non-interactive; Debian's packages and the
+# npm registry only.
 set -euo pipefail
 
 packages=(
@@ -13,7 +15,10 @@ packages=(
   libtbb-dev
   pybind11-dev python3-dev python3-yaml
   python3 python3-numpy python3-matplotlib python3-zmq
+  libcpp-httplib-dev chromium
 )
+# Node.js and npm (the viewer's page libraries): the machine's own when it has them, else Debian's.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -22,12 +27,21 @@ done
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+# The viewer's npm packages, exactly as the lock file pins them (skipped when already installed).
+viewer="$(dirname "$0")/../apps/efish/viewer"
+if cmp -s "$viewer/package-lock.json" "$viewer/node_modules/.efish-installed-lock.json"; then
+  echo "install-deps: viewer npm packages already installed"
+else
+  echo "install-deps: npm ci in apps/efish/viewer"
+  npm ci --prefix "$viewer" --no-audit --no-fund --loglevel=error
+  cp "$viewer/package-lock.json" "$viewer/node_modules/.efish-installed-lock.json"
+fi

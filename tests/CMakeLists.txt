@@ -50,6 +50,7 @@ add_subdirectory(studies)
 add_subdirectory(net)
 add_subdirectory(fuzz)
 add_subdirectory(install)
+add_subdirectory(viewer)
 
 # The Python module against the efish tool; the quickstart script without a display.
 add_test(NAME python_bindings

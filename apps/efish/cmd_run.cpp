@@ -13,6 +13,7 @@
 #include "efish/sim/scenario.h"
 #include "efish/studies/run_outputs.h"
 #include "plots.h"
+#include "view.h"
 
 namespace efish::cli {
 
@@ -23,6 +24,8 @@ void AddRun(CLI::App& app) {
     std::vector<std::string> overrides;
     bool check_only = false;
     bool no_plot = false;
+    bool view = false;
+    int port = kDefaultViewPort;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("run",
@@ -34,6 +37,11 @@ void AddRun(CLI::App& app) {
   cmd->add_flag("--check", args->check_only,
                 "Only validate the scenario and print it resolved (all defaults visible)");
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw the PNG figures");
+  cmd->add_flag("--view", args->view,
+                "Show the run live in the browser (prints the page's address; the run never "
+                "waits for it; docs/viewer.md)");
+  cmd->add_option("--port", args->port, "--view: port on 127.0.0.1 (0: any free port)")
+      ->capture_default_str();
   cmd->callback([args] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     if (!s.robot.present)
@@ -45,12 +53,24 @@ void AddRun(CLI::App& app) {
       return;
     }
     const std::filesystem::path out(args->out);
-    RunScenario(s, out, !args->no_plot);
+    if (!args->view) {
+      RunScenario(s, out, !args->no_plot);
+      return;
+    }
+    LiveView view(s, args->port);
+    try {
+      RunScenario(s, out, !args->no_plot, view.Callback());
+    } catch (...) {
+      view.End(out / "summary.json");  // an interrupted run wrote its outputs so far
+      throw;
+    }
+    view.End(out / "summary.json");
   });
 }
 
-void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots) {
-  const SimulationResult r = studies::RunScenario(s, out);
+void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots,
+                 const RowCallback& recorded) {
+  const SimulationResult r = studies::RunScenario(s, out, recorded);
   if (plots && r.series.rows() > 1) RunPlotScript("plot_run.py", {out.string()});
 }
 

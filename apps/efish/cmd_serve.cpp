@@ -18,6 +18,7 @@
 #include "efish/net/services.h"
 #include "efish/studies/run_outputs.h"
 #include "plots.h"
+#include "view.h"
 
 extern char** environ;
 
@@ -32,6 +33,8 @@ struct ServeArgs {
   bool no_plot = false;
   bool keep_peers = false;
   std::string free_space_out;
+  bool view = false;
+  int port = kDefaultViewPort;
 };
 
 CLI::App* AddService(CLI::App& serve, const std::string& name, const std::string& help,
@@ -49,6 +52,10 @@ CLI::App* AddService(CLI::App& serve, const std::string& name, const std::string
 void AddOutputOptions(CLI::App* cmd, ServeArgs& a) {
   cmd->add_option("--out", a.out, "Output folder")->capture_default_str();
   cmd->add_flag("--no-plot", a.no_plot, "Do not draw the PNG figures");
+  cmd->add_flag("--view", a.view,
+                "Show the run live in the browser (prints the page's address; docs/viewer.md)");
+  cmd->add_option("--port", a.port, "--view: port on 127.0.0.1 (0: any free port)")
+      ->capture_default_str();
 }
 
 nlohmann::json NetworkSummary(const Scenario& s, const net::NetworkStats& n) {
@@ -69,12 +76,16 @@ nlohmann::json NetworkSummary(const Scenario& s, const net::NetworkStats& n) {
 }
 
 int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
+  std::unique_ptr<LiveView> view;
+  if (a.view) view = std::make_unique<LiveView>(s, a.port);
   Progress progress("efish serve swim " + s.name, s.simulation.duration_s);
   const net::SwimRun run = net::ServeSwim(
-      s, [&](double t) { progress.Update(t); }, shutdown_peers);
+      s, [&](double t) { progress.Update(t); }, shutdown_peers,
+      view ? view->Callback() : RowCallback{});
   progress.Finish();
   run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
   studies::WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net));
+  if (view) view->End(std::filesystem::path(a.out) / "summary.json");
   if (!a.no_plot && run.result.series.rows() > 1) RunPlotScript("plot_run.py", {a.out});
   if (!a.no_plot && run.net.per_tick.rows() > 1) RunPlotScript("plot_network.py", {a.out});
   const auto& n = run.net;

@@ -11,6 +11,7 @@
 
 #include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
+#include "efish/sim/simulator.h"
 
 namespace efish::cli {
 
@@ -23,7 +24,9 @@ inline int& ExitStatus() {
 void AddRun(CLI::App& app);
 /// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario)
 /// and draws its figures.
-void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots);
+/// `recorded`: after each tick (the live viewer).
+void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots,
+                 const RowCallback& recorded = {});
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddEta(CLI::App& app);
@@ -33,5 +36,6 @@ void AddCalibrate(CLI::App& app);
 void AddPaper(CLI::App& app);
 void AddServe(CLI::App& app);
 void AddSweep(CLI::App& app);
+void AddView(CLI::App& app);
 
 }  // namespace efish::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   efish::cli::AddPaper(app);
   efish::cli::AddServe(app);
   efish::cli::AddSweep(app);
+  efish::cli::AddView(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -109,7 +109,8 @@ class RemoteControl : public ControlLink {
 }  // namespace
 
 SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress,
-                  bool shutdown_peers) {
+                  bool shutdown_peers,
+                  const std::function<void(const CsvTable& series)>& recorded) {
   const NetworkOptions& o = s.network;
   SwimPart swim(s);
   zmq::context_t ctx(1);
@@ -293,6 +294,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
       run.net.per_tick.AddRow({tick.body.t_s, latency, 1e3 * tick.solve_s, 1e3 * late});
     };
     hooks.progress = progress;
+    hooks.recorded = recorded;
     loop.Run(hooks);
   } catch (const PeerLost& e) {
     Log("swim", std::string(e.what()) + "; stopping and writing the outputs so far");

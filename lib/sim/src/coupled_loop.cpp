@@ -226,6 +226,7 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     info.exchange_s = SecondsSince(x0);
     const bool stop = swim_.EndTick(tick, report);
     if (hooks.progress) hooks.progress(info.body.t_s);
+    if (hooks.recorded) hooks.recorded(swim_.series());
     const std::optional<bool> ahead = ahead_ ? ahead_->Take(swim_, !stop) : std::nullopt;
     if (ahead) ++periods_ahead_;
     info.more = !stop && (ahead ? *ahead : swim_.Advance());

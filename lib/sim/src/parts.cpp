@@ -302,6 +302,10 @@ const control::GaitCommand& SwimPart::command() const {
   return impl_->cpg->command();
 }
 
+const CsvTable& SwimPart::series() const {
+  return impl_->res.series;
+}
+
 SimulationResult SwimPart::Result() const {
   const Impl& m = *impl_;
   SimulationResult r = m.res;

@@ -23,8 +23,8 @@ Simulator::Simulator(const Scenario& scenario, const std::string& free_space_out
 
 Simulator::~Simulator() = default;
 
-SimulationResult Simulator::Run(const ProgressCallback& progress,
-                                const std::function<bool()>& stop) {
+SimulationResult Simulator::Run(const ProgressCallback& progress, const std::function<bool()>& stop,
+                                const RowCallback& recorded) {
   Impl& m = *impl_;
   const auto wall0 = std::chrono::steady_clock::now();
   m.swim.Reset();
@@ -39,6 +39,7 @@ SimulationResult Simulator::Run(const ProgressCallback& progress,
   CoupledLoop loop(m.swim, *electric, *control, ahead ? &*m.shadow : nullptr);
   LoopHooks hooks;
   hooks.progress = progress;
+  hooks.recorded = recorded;
   bool stopped = false;
   if (stop) hooks.before_tick = [&] { return !(stopped = stop()); };
   loop.Run(hooks);

@@ -59,13 +59,14 @@ void CheckRunFolderKeepsInput(const std::filesystem::path& input,
   }
 }
 
-SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out) {
+SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out,
+                             const RowCallback& recorded) {
   PrepareRunFolder(out);
   const StopSignals signals;  // Ctrl-C / SIGTERM: stop at the next tick, write what was computed
   Simulator sim(s, (out / "free_space.csv").string());
   Progress progress("efish run " + s.name, s.simulation.duration_s);
-  SimulationResult r =
-      sim.Run([&](double t) { progress.Update(t); }, [] { return StopSignals::Caught() != 0; });
+  SimulationResult r = sim.Run([&](double t) { progress.Update(t); },
+                               [] { return StopSignals::Caught() != 0; }, recorded);
   progress.Finish();
   const int signal = StopSignals::Caught();
   if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ class CsvTable {
   std::size_t rows() const { return columns_.empty() ? 0 : data_.size() / columns_.size(); }
   const std::vector<std::string>& columns() const { return columns_; }
   double at(std::size_t row, std::size_t col) const { return data_[row * columns_.size() + col]; }
+  /// Row `row`'s values, in column order.
+  std::span<const double> Row(std::size_t row) const {
+    return {data_.data() + row * columns_.size(), columns_.size()};
+  }
 
   /// Full-precision (17 significant digits) text of the table.
   std::string ToString() const;

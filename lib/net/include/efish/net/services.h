@@ -51,8 +51,10 @@ struct SwimRun {
 /// Runs the swimming service: binds `network.swim_endpoint`, connects to the other two, checks
 /// they answer `hello`, then runs the scenario (paced by `network.clock`). Peer loss, an error
 /// reply or a signal end the run with the outputs so far (see `exit_status`).
-/// `shutdown_peers`: send `shutdown` to the other services at the end.
+/// `shutdown_peers`: send `shutdown` to the other services at the end. `recorded`: after each
+/// tick, with the series so far (the live viewer).
 SwimRun ServeSwim(const Scenario& scenario, const std::function<void(double)>& progress,
-                  bool shutdown_peers);
+                  bool shutdown_peers,
+                  const std::function<void(const CsvTable& series)>& recorded = {});
 
 }  // namespace efish::net

@@ -57,6 +57,8 @@ struct LoopHooks {
   std::function<void(const TickInfo&)> after_tick;
   /// After each tick, with its simulated time (progress lines).
   std::function<void(double t_s)> progress;
+  /// After each tick, with the time series whose last row the tick recorded (the live viewer).
+  std::function<void(const CsvTable& series)> recorded;
 };
 
 class CoupledLoop {

@@ -103,6 +103,8 @@ class SwimPart {
   /// The run so far: series, end reason, simulated time, mean speed (wall-clock fields and
   /// electric counters are the caller's).
   SimulationResult Result() const;
+  /// The time series so far (one row per tick), without a copy.
+  const CsvTable& series() const;
 
  private:
   struct Impl;

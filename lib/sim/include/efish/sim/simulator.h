@@ -15,6 +15,8 @@ namespace efish {
 
 /// Called after each electric update with the simulated time (for progress lines).
 using ProgressCallback = std::function<void(double t_s)>;
+/// Called after each tick with the time series whose last row it recorded (the live viewer).
+using RowCallback = std::function<void(const CsvTable& series)>;
 
 class Simulator {
  public:
@@ -25,9 +27,9 @@ class Simulator {
   ~Simulator();
 
   /// Runs to the end, or until `stop` (asked before each tick) says so: then the result holds
-  /// the ticks so far and end_reason "interrupted".
+  /// the ticks so far and end_reason "interrupted". `recorded`: after each tick.
   SimulationResult Run(const ProgressCallback& progress = {},
-                       const std::function<bool()>& stop = {});
+                       const std::function<bool()>& stop = {}, const RowCallback& recorded = {});
 
  private:
   struct Impl;

@@ -11,6 +11,7 @@
 #include "efish/electric/electric_model.h"
 #include "efish/sim/parts.h"
 #include "efish/sim/scenario.h"
+#include "efish/sim/simulator.h"
 
 namespace efish::studies {
 
@@ -35,7 +36,9 @@ void CheckRunFolderKeepsInput(const std::filesystem::path& input, const std::fil
 /// Runs one scenario with a progress line and writes its outputs into `out`. The folder is made
 /// (and checked writable) first and cleared of the files a run owns. SIGINT / SIGTERM stop the
 /// run at the next tick: the outputs so far are written (end_reason "interrupted (SIGINT)") and
-/// Interrupted is thrown (efish/core/stop_signals.h).
-SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out);
+/// Interrupted is thrown (efish/core/stop_signals.h). `recorded`: after each tick, with the series
+/// so far (the live viewer).
+SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out,
+                             const RowCallback& recorded = {});
 
 }  // namespace efish::studies
