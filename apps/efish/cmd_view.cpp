@@ -144,6 +144,8 @@ void AddView(CLI::App& app) {
     std::string snapshot;
     std::string out;
     std::string size = "1280x800";
+    std::string layer = "phi";
+    std::string scene = "top";
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -160,6 +162,13 @@ void AddView(CLI::App& app) {
                   "Render the page at t=SECONDS headless to a PNG (--out) and exit");
   cmd->add_option("--out", a->out, "The snapshot's PNG file");
   cmd->add_option("--size", a->size, "The snapshot's size in pixels, WIDTHxHEIGHT")
+      ->capture_default_str();
+  cmd->add_option("--layer", a->layer, "The snapshot's field layer when there is a field map")
+      ->check(CLI::IsMember({"phi", "E", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--scene", a->scene,
+                  "The snapshot's scene view: top, or 3d (a 3-D run's orbit view)")
+      ->check(CLI::IsMember({"top", "3d"}))
       ->capture_default_str();
   cmd->callback([a] {
     const std::filesystem::path dir(a->run);
@@ -187,8 +196,11 @@ void AddView(CLI::App& app) {
     if (!a->snapshot.empty()) {
       viewer::ViewServer server(ViewerAssets(), 0);
       server.ServeRun(run);
-      char query[64];
-      std::snprintf(query, sizeof query, "?t=%.6g&snapshot=1", t);
+      if (a->scene == "3d" && run.at("model") != "3d")
+        throw InputError("--scene 3d: " + a->run + " is a 2-D run (the 3-D view draws 3-D runs)");
+      char query[128];
+      std::snprintf(query, sizeof query, "?t=%.6g&snapshot=1&field=%s&view=%s", t, a->layer.c_str(),
+                    a->scene.c_str());
       Screenshot(server.url() + query, a->out, width, height);
       std::printf("efish view: %s at t = %g s -> %s\n", a->run.c_str(), t, a->out.c_str());
       return;

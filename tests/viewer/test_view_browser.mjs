@@ -9,7 +9,7 @@
 //   - live: two frames a second apart differ; a page that leaves mid-run leaves the run unharmed
 //     (exit 0, its outputs written); a page that stays gets the end of the run.
 // Usage: node test_view_browser.mjs EFISH_BIN SOURCE_DIR WORK_DIR [case...]
-//   cases: replay2d, replay3d, live, bad (default: all)
+//   cases: replay2d, replay3d, live, serve, bad (default: all)
 
 import { spawn, spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -20,7 +20,7 @@ import assert from 'node:assert/strict';
 const [efish, sourceDir, workDir, ...only] = process.argv.slice(2);
 const require = createRequire(path.join(sourceDir, 'apps/efish/viewer/package.json'));
 const { chromium } = require('playwright-core');
-const cases = only.length ? only : ['bad', 'replay2d', 'replay3d', 'live'];
+const cases = only.length ? only : ['bad', 'replay2d', 'replay3d', 'live', 'serve'];
 fs.mkdirSync(workDir, { recursive: true });
 
 const ROBOT = [[0xe0, 0x7b, 0x00], [0x7a, 0x43, 0x00]];  // viewer.js COLORS.robot, robotEdge
@@ -184,6 +184,41 @@ async function replay2d(browser) {
     proc.kill('SIGINT');
     await waitExit(proc, 10000);
   }
+
+  // A field map under the robot (efish currents --field): drawn when chosen.
+  const fieldDir = path.join(workDir, 'field2d');
+  runEfish(['currents', path.join(sourceDir, 'scenarios/default.yaml'), '--field', '-1:1:41,-0.75:0.75:31', '--out', fieldDir]);
+  const withField = await startEfish(['view', run, '--port', '0', '--field', path.join(fieldDir, 'field.csv')]);
+  try {
+    const { page, errors } = await openPage(browser, withField.url + '?t=0');
+    await page.waitForFunction(() => window.efishView && window.efishView.ready);
+    assert.equal(await page.evaluate(() => document.getElementById('field-choice').hidden), false);
+    const before = (await pixelBoxes(page)).hash;
+    await page.locator('#field').selectOption('phi');
+    const phi = (await pixelBoxes(page)).hash;
+    await page.locator('#field').selectOption('E');
+    const e = (await pixelBoxes(page)).hash;
+    assert.ok(before !== phi && phi !== e, 'the field layers do not change the picture');
+    assert.deepEqual(errors, [], 'console errors');
+  } finally {
+    withField.proc.kill('SIGINT');
+    await waitExit(withField.proc, 10000);
+  }
+
+  // Stills: the same page rendered headless to PNG at two times (PNG header: width, height).
+  const png = (t) => {
+    const f = path.join(workDir, `snapshot_${t}.png`);
+    runEfish(['view', run, '--snapshot', `t=${t}`, '--out', f]);
+    const b = fs.readFileSync(f);
+    assert.equal(b.toString('latin1', 1, 4), 'PNG');
+    assert.deepEqual([b.readUInt32BE(16), b.readUInt32BE(20)], [1280, 800]);
+    return b;
+  };
+  assert.ok(!png(12.5).equals(png(4)), 'the snapshots at 12.5 s and 4 s are the same picture');
+  const r = runEfish(['view', run, '--snapshot', '12.5', '--out', path.join(workDir, 'x.png')], 1);
+  assert.match(r.stderr, /--snapshot 12\.5: expected t=SECONDS/);
+  assert.ok(!fs.existsSync(path.join(workDir, 'x.png')));
+  log('replay2d field and snapshots: ok');
 }
 
 async function replay3d(browser) {
@@ -240,6 +275,29 @@ async function live(browser) {
   log(`live: ok (t ${a.t} -> ${b.t} in a second)`);
 }
 
+// The networked framework's swimming service streams the same frames: `efish serve all --view`
+// on the wall clock (network.clock: realtime), so a second of wall time is a second of the run.
+async function serve(browser) {
+  const run = path.join(workDir, 'serve');
+  const ports = { swim: 27090, electric: 27091, control: 27092 };
+  const sets = ['simulation.duration_s=5', 'network.clock=realtime',
+    ...Object.entries(ports).map(([n, p]) => `network.${n}_endpoint=tcp://127.0.0.1:${p}`)];
+  const { proc, url } = await startEfish(['serve', 'all', path.join(sourceDir, 'scenarios/default.yaml'), '--view',
+    '--port', '0', '--no-plot', '--out', run, ...sets.flatMap((x) => ['--set', x])]);
+  const { page, errors } = await openPage(browser, url);
+  await page.waitForFunction(() => window.efishView && window.efishView.frames > 0, null, { timeout: 60000 });
+  const t0 = await page.evaluate(() => window.efishView.t);
+  const h0 = (await pixelBoxes(page)).hash;
+  await page.waitForTimeout(1000);
+  const t1 = await page.evaluate(() => window.efishView.t);
+  assert.ok(t1 - t0 > 0.5 && t1 - t0 < 1.5 + 0.5, `serve: t ${t0} then ${t1} a wall second later (realtime clock)`);
+  assert.notEqual((await pixelBoxes(page)).hash, h0, 'serve: two frames a second apart are the same picture');
+  assert.equal(await waitExit(proc, 120000), 0, proc.output());
+  await page.waitForFunction(() => window.efishView.ended, null, { timeout: 10000 });
+  assert.deepEqual(errors, [], 'console errors');
+  log(`serve: ok (t ${t0} -> ${t1} in a wall second)`);
+}
+
 async function bad() {
   // Not a run, a port in use, a malformed time series: one line naming it, status 1.
   const notRun = fs.mkdtempSync(path.join(workDir, 'not-a-run-'));
@@ -272,7 +330,7 @@ let failed = false;
 try {
   for (const c of cases) {
     try {
-      await { replay2d, replay3d, live, bad }[c](browser);
+      await { replay2d, replay3d, live, serve, bad }[c](browser);
     } catch (e) {
       failed = true;
       console.error(`[view test] ${c}: FAILED: ${e.stack || e}`);

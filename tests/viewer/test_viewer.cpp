@@ -93,6 +93,26 @@ TEST(LoadRun, DrawsTheRobotAtTheRunsNoseAndMarksItsContactTicks) {
   EXPECT_EQ(run.at("summary").at("end_reason"), "time limit");
 }
 
+// scene.json's robot_outlines (the trajectory figure's bodies): once a second, on the nose.
+TEST(RunOutputs, SceneHoldsTheRobotsOutlineOnceASecond) {
+  const nlohmann::json scene = nlohmann::json::parse(ReadTextFile(DefaultRun() / "scene.json"));
+  const nlohmann::json run = LoadRun(DefaultRun(), {});
+  const auto& outlines = scene.at("robot_outlines");
+  ASSERT_EQ(outlines.size(), 21u);  // t = 0, 1, ..., 20 s
+  for (std::size_t i = 0; i < outlines.size(); ++i) {
+    EXPECT_NEAR(outlines[i].at("t_s").get<double>(), double(i), 1e-9);
+    const std::size_t k = 20 * i;  // the tick at that time (20 Hz)
+    std::vector<double> flat;
+    for (const auto& v : outlines[i].at("vertices_m")) {
+      flat.push_back(v[0].get<double>());
+      flat.push_back(v[1].get<double>());
+    }
+    EXPECT_LT(DistanceToPolygon(flat, run.at("series").at("x_m")[k].get<double>(),
+                                run.at("series").at("y_m")[k].get<double>()),
+              1e-9);
+  }
+}
+
 TEST(LoadRun, RefusesAFolderThatIsNotARun) {
   const fs::path empty =
       fs::temp_directory_path() / ("efish_viewer_empty_" + std::to_string(getpid()));

@@ -28,10 +28,36 @@ def draw_scene(ax, scene):
                     ha="center", va="center", fontsize=8, clip_on=True)
 
 
+def draw_bodies(ax, scene):
+    """The robot's outline and heading at regular times (scene.json's once-a-second outlines,
+    thinned to at most 12 so that they stay apart), the first and last labelled with their time."""
+    outlines = scene.get("robot_outlines", [])
+    if not outlines:
+        return
+    step = max(1, int(np.ceil(len(outlines) / 12)))
+    shown = outlines[::step]
+    if shown[-1] is not outlines[-1]:
+        shown.append(outlines[-1])
+    for k, o in enumerate(shown):
+        v = np.array(o["vertices_m"] + [o["vertices_m"][0]])
+        ax.fill(v[:, 0], v[:, 1], facecolor=(0.88, 0.48, 0.0, 0.35), edgecolor=(0.48, 0.26, 0.0),
+                lw=0.6, label="body (every %g s)" % step if k == 0 else None)
+        h = np.radians(o["heading_deg"])
+        tip = np.array(o["vertices_m"])
+        # The nose is the outline point farthest along the heading.
+        along = tip @ np.array([np.cos(h), np.sin(h)])
+        nose = tip[np.argmax(along)]
+        ax.annotate("", xy=(nose[0] + 0.05 * np.cos(h), nose[1] + 0.05 * np.sin(h)), xytext=nose,
+                    arrowprops=dict(arrowstyle="->", lw=0.8, color="k"))
+        if k in (0, len(shown) - 1):
+            ax.text(nose[0], nose[1] + 0.03, "t = %.0f s" % o["t_s"], fontsize=7, ha="center")
+
+
 def main(d):
     data, scene = load(d)
     fig, ax = plt.subplots(figsize=(8, 6))
     draw_scene(ax, scene)
+    draw_bodies(ax, scene)
     ax.plot(data["x_m"], data["y_m"], "b-", lw=1, label="head (nose)")
     ax.plot(data["x_m"][0], data["y_m"][0], "go", label="start")
     ax.set_aspect("equal")
@@ -53,6 +79,7 @@ def main(d):
     axes[1].plot(t, data["c_f"], label="c_f")
     axes[1].plot(t, data["c_h"], label="c_h")
     axes[1].plot(t, data["alpha_cmd_deg"] / 10, label="alpha / 10 [deg]")
+    axes[1].set_ylabel("sensed changes, curvature")
     axes[1].legend(fontsize=7)
     axes[2].plot(t, data["q1_deg"], label="q1")
     axes[2].plot(t, data["q2_deg"], label="q2")

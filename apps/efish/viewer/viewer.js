@@ -134,7 +134,7 @@ function drawTop() {
   if (field && kind !== 'none') {
     const img = fieldLayer(kind);
     const [px0, py1] = toPixel(field.x0, field.y1), [px1, py0] = toPixel(field.x1, field.y0);
-    ctx.imageSmoothingEnabled = true;
+    ctx.imageSmoothingEnabled = false;  // one block per grid cell, no halo at bodies
     ctx.drawImage(img, px0, py1, px1 - px0, py0 - py1);
   }
   for (const b of run.scene) {
@@ -279,18 +279,24 @@ function lastTraces() {
 async function make3d() {
   const THREE = await import('three');
   const { OrbitControls } = await import('three/addons/controls/OrbitControls.js');
-  const el = $('three');
+  const el = $('three'), area = $('scene');
   const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
-  renderer.setSize(el.clientWidth, el.clientHeight);
+  renderer.setSize(area.clientWidth, area.clientHeight);
   el.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xf4f7fa);
   const v3 = run.view3d, depth = v3.water_depth_m;
   const b = bounds, cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2, span = Math.max(b.x1 - b.x0, b.y1 - b.y0);
-  const camera = new THREE.PerspectiveCamera(45, el.clientWidth / el.clientHeight, 0.01, 50);
+  const camera = new THREE.PerspectiveCamera(45, area.clientWidth / area.clientHeight, 0.01, 50);
+  window.addEventListener('resize', () => {
+    renderer.setSize(area.clientWidth, area.clientHeight);
+    camera.aspect = area.clientWidth / area.clientHeight;
+    camera.updateProjectionMatrix();
+    three.draw();
+  });
   camera.up.set(0, 0, 1);
-  camera.position.set(cx - 0.2 * span, cy - 1.1 * span, 0.9 * span);
+  camera.position.set(cx - 0.3 * span, cy - 1.45 * span, 1.1 * span);
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.set(cx, cy, depth / 2);
   controls.update();
@@ -337,6 +343,14 @@ async function make3d() {
   const robot = new THREE.Mesh(new THREE.BufferGeometry(), robotMat);
   robot.position.z = v3.robot_axis_m - v3.robot_height_m / 2;
   scene.add(robot);
+  // The electrodes (a marker at each tagged stretch of skin, at the axis) and the nose path.
+  const electrodes = COLORS.electrodes.slice(1).map((c) => {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.008, 12, 8), new THREE.MeshLambertMaterial({ color: c }));
+    scene.add(m);
+    return m;
+  });
+  const pathLine = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: COLORS.path }));
+  scene.add(pathLine);
   three = {
     THREE, renderer, scene, camera, controls, robot, shownTick: -1,
     draw() {
@@ -344,6 +358,20 @@ async function make3d() {
       if (this.shownTick !== k && outlines[k]) {
         this.robot.geometry.dispose();
         this.robot.geometry = new THREE.ExtrudeGeometry(shapeOf(outlines[k]), { depth: v3.robot_height_m, bevelEnabled: false });
+        const o = outlines[k], tg = tags[k], n = o.length / 2, sum = electrodes.map(() => [0, 0, 0]);
+        for (let i = 0; i < n; i++) {
+          const t = tg.charCodeAt(i) - 48, j = (i + 1) % n;
+          if (t <= 0 || t > electrodes.length) continue;
+          sum[t - 1][0] += o[2 * i] + o[2 * j]; sum[t - 1][1] += o[2 * i + 1] + o[2 * j + 1]; sum[t - 1][2] += 2;
+        }
+        electrodes.forEach((m, e) => {
+          m.visible = sum[e][2] > 0;
+          if (m.visible) m.position.set(sum[e][0] / sum[e][2], sum[e][1] / sum[e][2], v3.robot_axis_m);
+        });
+        const pts = [];
+        for (let i = 0; i <= k; i++) pts.push(new THREE.Vector3(series.x_m[i], series.y_m[i], v3.robot_axis_m));
+        pathLine.geometry.dispose();
+        pathLine.geometry = new THREE.BufferGeometry().setFromPoints(pts);
         this.shownTick = k;
       }
       renderer.render(scene, camera);

@@ -1,5 +1,6 @@
 #include "efish/studies/run_outputs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -32,6 +33,32 @@ nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines) {
     scene["boundaries"].push_back({{"name", o.name}, {"tank", o.tank}, {"vertices_m", v}});
   }
   return scene;
+}
+
+nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, double every_s) {
+  nlohmann::json out = nlohmann::json::array();
+  const auto& cols = series.columns();
+  auto index = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+  };
+  const std::size_t x = index("x_m"), y = index("y_m"), h = index("heading_deg"),
+                    q1 = index("q1_deg"), q2 = index("q2_deg");
+  if (q2 >= cols.size() || series.rows() == 0) return out;
+  const RobotGeometry g = RobotGeometryOf(s);
+  double next = 0.0;
+  for (std::size_t r = 0; r < series.rows(); ++r) {
+    const double t = series.at(r, 0);
+    if (t + 1e-9 < next) continue;
+    next = t + every_s;
+    const double deg = M_PI / 180.0;
+    const TaggedPolygon p =
+        RobotOutline(g, {Vec2(series.at(r, x), series.at(r, y)), series.at(r, h) * deg},
+                     {series.at(r, q1) * deg, series.at(r, q2) * deg});
+    nlohmann::json v = nlohmann::json::array();
+    for (const Vec2& q : p.vertices) v.push_back({q.x(), q.y()});
+    out.push_back({{"t_s", t}, {"heading_deg", series.at(r, h)}, {"vertices_m", v}});
+  }
+  return out;
 }
 
 namespace {
@@ -90,8 +117,11 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
                      const nlohmann::json& extra) {
   r.series.Save(out / "timeseries.csv");
   WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
-  // The scene's polygons, for the figures, as the scenario's electric model draws them.
-  WriteJson(out / "scene.json", SceneJson(ElectricModelOf(s, /*dense=*/true)->Outlines()));
+  // The scene's polygons, for the figures, as the scenario's electric model draws them, and the
+  // robot's outline once a simulated second (the trajectory figure draws some of them).
+  nlohmann::json scene = SceneJson(ElectricModelOf(s, /*dense=*/true)->Outlines());
+  scene["robot_outlines"] = RobotOutlinesJson(s, r.series, 1.0);
+  WriteJson(out / "scene.json", scene);
   WriteJson(out / "summary.json", RunSummaryJson(s, r, extra));
   std::printf(
       "%s: %s after %.2f s simulated (%.1f s wall, %.2fx real time, %d elements); outputs in %s\n",

@@ -219,7 +219,7 @@ nlohmann::json LoadRun(const std::filesystem::path& dir, const std::filesystem::
   for (const char* f : {"summary.json", "timeseries.csv", "scenario.resolved.yaml"}) {
     if (!std::filesystem::is_regular_file(dir / f, ec))
       throw InputError(dir.string() + ": not a run's folder: no " + f +
-                       " (efish run, efish serve swim or efish paper write one)");
+                       " (efish run or efish serve swim write one)");
   }
   nlohmann::json summary = ReadJsonFile(dir / "summary.json");
   if (!summary.is_object() || !summary.contains("end_reason"))

@@ -20,6 +20,11 @@ nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines);
 /// The polygons of a 2-D BEM mesh's boundaries (the robot's too, if it holds it).
 nlohmann::json SceneJson(const bem::Mesh& mesh);
 
+/// The robot's outline (RobotOutline) at the time series' rows `every_s` apart from the first:
+/// [{t_s, heading_deg, vertices_m}] (scene.json's `robot_outlines`, drawn by the trajectory
+/// figure). Empty for a series without the pose and joint columns.
+nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, double every_s);
+
 /// A run's summary.json: the scenario's name, how it ended, times, counts, rates, and `extra`.
 nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
                               const nlohmann::json& extra);

@@ -1,0 +1,56 @@
+// The live viewer's cost to the run (docs/viewer.md; issue target: under 5 % with a browser
+// connected, nothing without one): the default run (120 s simulated) alternated without --view,
+// with --view and no browser, and with --view and a headless Chromium page following it, N times;
+// prints each realtime_factor and the medians' ratios. A whole-process measurement (the browser
+// is another process), so it is a script beside the Google Benchmark programs, not one of them.
+// Usage: node bench/view_overhead.mjs build/bin/efish [N=5]
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const require = createRequire(path.join(root, 'apps/efish/viewer/package.json'));
+const { chromium } = require('playwright-core');
+const [efish, nArg] = process.argv.slice(2);
+const n = Number(nArg || 5);
+const out = fs.mkdtempSync(path.join(os.tmpdir(), 'efish-view-bench-'));
+const scenario = path.join(root, 'scenarios/default.yaml');
+
+function run(args, onUrl) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(efish, args, { stdio: ['ignore', 'pipe', 'ignore'] });
+    let text = '';
+    p.stdout.on('data', (d) => {
+      text += d;
+      const m = text.match(/efish view: (http:\S+)/);
+      if (m && onUrl && !p.seen) { p.seen = true; onUrl(m[1]); }
+    });
+    p.on('exit', (code) => (code === 0 ? resolve() : reject(new Error(`efish exited ${code}`))));
+  });
+}
+
+const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ['--no-sandbox', '--disable-background-networking'] });
+const rtf = { plain: [], view: [], browser: [] };
+for (let i = 0; i < n; i++) {
+  for (const mode of ['plain', 'view', 'browser']) {
+    const dir = path.join(out, mode);
+    const args = ['run', scenario, '--no-plot', '--out', dir];
+    if (mode !== 'plain') args.push('--view', '--port', '0');
+    let page = null;
+    await run(args, mode === 'browser' ? async (url) => { page = await browser.newPage(); await page.goto(url); } : null);
+    if (page) await page.close();
+    const s = JSON.parse(fs.readFileSync(path.join(dir, 'summary.json'), 'utf8'));
+    rtf[mode].push(s.realtime_factor);
+    console.log(`${i + 1}/${n} ${mode.padEnd(8)} realtime_factor ${s.realtime_factor.toFixed(2)}`);
+  }
+}
+await browser.close();
+const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
+const m = Object.fromEntries(Object.entries(rtf).map(([k, v]) => [k, median(v)]));
+console.log(`medians: without --view ${m.plain.toFixed(2)}x, --view alone ${m.view.toFixed(2)}x ` +
+  `(${(100 * (1 - m.view / m.plain)).toFixed(1)} % slower), --view + browser ${m.browser.toFixed(2)}x ` +
+  `(${(100 * (1 - m.browser / m.plain)).toFixed(1)} % slower); load average ${os.loadavg()[0].toFixed(2)}`);
+fs.rmSync(out, { recursive: true, force: true });
