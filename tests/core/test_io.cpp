@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "efish/core/error.h"
 
@@ -52,6 +53,43 @@ TEST(Io, CsvRejectsWrongRowWidthAndDuplicates) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "d.csv: missing column 'c'");
   }
+}
+
+// Text that is not UTF-8 is refused where it is read, naming the line and column: Latin-1 names
+// otherwise reached the JSON outputs and failed there (exit 3), after the whole run.
+TEST(Io, TextThatIsNotUtf8IsRefusedNamingItsLine) {
+  EXPECT_FALSE(FindNonUtf8("plain\ncaf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x90\x9F"));  // é € 🐟
+  const auto at = [](std::string_view text) {
+    const auto p = FindNonUtf8(text);
+    return p ? std::to_string(p->line) + ":" + std::to_string(p->column) : std::string("ok");
+  };
+  EXPECT_EQ(at("name: caf\xE9\n"), "1:10");  // Latin-1 é
+  EXPECT_EQ(at("a\nb\n\xC0\x80"), "3:1");    // an overlong NUL
+  EXPECT_EQ(at("x \xED\xA0\x80"), "1:3");    // a UTF-16 surrogate
+  EXPECT_EQ(at("\xF4\x90\x80\x80"), "1:1");  // above U+10FFFF
+  EXPECT_EQ(at("ok \xE2\x82"), "1:4");       // cut short at the end
+  EXPECT_EQ(at("\x80"), "1:1");              // a lone continuation byte
+  const fs::path d = TempDir("utf8");
+  fs::create_directories(d);
+  std::ofstream(d / "latin1.yaml") << "schema_version: 1\nname: caf\xE9\n";
+  try {
+    ReadTextFile(d / "latin1.yaml");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("latin1.yaml:2: not UTF-8 text (byte 0xE9 at column 10"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A UTF-8 byte-order mark (spreadsheets write one) is dropped: the first column keeps its name.
+TEST(Io, AByteOrderMarkIsDropped) {
+  const fs::path d = TempDir("bom");
+  fs::create_directories(d);
+  std::ofstream(d / "a.csv") << "\xEF\xBB\xBFt_s,x_m\n0,1\n";
+  const CsvData c = ParseCsv(ReadTextFile(d / "a.csv"), "a.csv");
+  EXPECT_EQ(c.columns.front(), "t_s");
+  EXPECT_EQ(c.Column("t_s", "a.csv"), 0u);
 }
 
 TEST(Io, MissingFileIsAnInputError) {

@@ -555,4 +555,46 @@ TEST(Cli, CalibrateFitsTheChosenEtaLawAndComparesThem) {
   }
 }
 
+// Text that is not UTF-8 (a Latin-1 scenario name, a --set typed in a Latin-1 terminal, a lab file
+// saved by a Latin-1 spreadsheet) is one line naming the file and line, exit 1, before any work:
+// `run` failed after the whole run with an internal JSON error (exit 3). A byte-order mark at the
+// start of a lab CSV is dropped (it was part of the first column's name: "missing column").
+TEST(Cli, TextThatIsNotUtf8IsOneLineBeforeAnyWork) {
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_utf8";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto latin1 = WriteTempFile("efish_cli_latin1.yaml", "schema_version: 1\nname: caf\xE9\n");
+  const efish::testing::CliResult run =
+      RunEfish("run " + latin1.string() + " --no-plot --out " + (dir / "run").string());
+  EXPECT_EQ(run.status, 1) << run.output;
+  EXPECT_EQ(CountLines(run.output), 1) << run.output;
+  EXPECT_NE(run.output.find("efish_cli_latin1.yaml:2: not UTF-8 text (byte 0xE9 at column 10"),
+            std::string::npos)
+      << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run"));
+  const efish::testing::CliResult set = RunEfish("currents " + std::string(EFISH_SOURCE_DIR) +
+                                                 "/scenarios/default.yaml --set 'name=caf\xE9'");
+  EXPECT_EQ(set.status, 1) << set.output;
+  EXPECT_NE(set.output.find(": not UTF-8 text (byte 0xE9 at column 9"), std::string::npos)
+      << set.output;
+
+  const std::string data = (dir / "lab.csv").string();
+  ASSERT_EQ(RunEfish("calibrate --synthesize " + data + " --configs 4 --seed 3").status, 0);
+  std::ifstream in(data);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir / "bom.csv") << "\xEF\xBB\xBF" << text;
+  const efish::testing::CliResult bom = RunEfish("calibrate " + (dir / "bom.csv").string() +
+                                                 " --no-plot --out " + (dir / "bom").string());
+  EXPECT_EQ(bom.status, 0) << bom.output;
+  std::ofstream(dir / "latin1.csv") << text << "# mesur\xE9 le 3 mai\n";
+  const efish::testing::CliResult lab = RunEfish("calibrate " + (dir / "latin1.csv").string() +
+                                                 " --no-plot --out " + (dir / "lab").string());
+  EXPECT_EQ(lab.status, 1) << lab.output;
+  EXPECT_NE(lab.output.find("latin1.csv:" + std::to_string(efish::testing::CountLines(text) + 1) +
+                            ": not UTF-8 text"),
+            std::string::npos)
+      << lab.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "lab"));
+}
+
 }  // namespace

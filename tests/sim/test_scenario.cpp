@@ -341,6 +341,57 @@ TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
   EXPECT_EQ(start_error({"objects=[{center_m: [-0.7, 0.1], radius_m: 0.03}]"}), "(no error)");
 }
 
+// The 3-D model's bodies under the 2-D model's rule: spheres (objects, free-standing electrodes)
+// and circle columns must not touch (an electrode inside an insulating sphere was solved and
+// carried 6.3 mA); a free-standing electrode may not take a robot electrode's name, nor another
+// one's (it replaced e3's current in the outputs). Clear bodies are accepted.
+TEST(Scenario, BodiesThatTouchAndElectrodesNamedTwiceAreRefusedInBothModels) {
+  const std::string base =
+      "schema_version: 1\ntank: {size_m: [2.0, 1.5], depth_m: 0.3}\nelectric: {model: 3d}\n"
+      "objects:\n  - {name: A, shape: sphere, center_m: [0.3, 0.3, 0.15], radius_m: 0.05}\n";
+  EXPECT_EQ(ErrorOf(base, {"electric.electrodes=[{name: in, center_m: [0.31, 0.3, 0.15], "
+                           "radius_m: 0.01}]"}),
+            "scenario.yaml: --set electric.electrodes=[{name: in, center_m: [0.31, 0.3, 0.15], "
+            "radius_m: 0.01}]: electric.electrodes[0]: the sphere electrode overlaps objects[0] "
+            "('A') (a sphere): their centres are 0.01 m apart, less than their radii's sum 0.06 "
+            "m; bodies must not touch");
+  auto with = [&](const std::string& second) { return ErrorOf(base + "  - " + second + "\n"); };
+  EXPECT_EQ(with("{name: B, shape: sphere, center_m: [0.3, 0.37, 0.12], radius_m: 0.04}"),
+            "scenario.yaml: objects[1]: the sphere overlaps objects[0] ('A') (a sphere): their "
+            "centres are 0.0761577 m apart, less than their radii's sum 0.09 m; bodies must not "
+            "touch");
+  EXPECT_EQ(with("{name: C, center_m: [0.3, 0.39], radius_m: 0.05}"),
+            "scenario.yaml: objects[1]: the column overlaps objects[0] ('A') (a sphere): their "
+            "centres are, across, 0.09 m apart, less than their radii's sum 0.1 m; bodies must "
+            "not touch");
+  EXPECT_EQ(ErrorOf(base + "  - {name: B, shape: sphere, center_m: [0.3, 0.45, 0.15], radius_m: "
+                           "0.04}\n",
+                    {"electric.electrodes=[{name: E, center_m: [0.6, 0.3, 0.15]}]"}),
+            "(no error)");
+  // Names, in both models.
+  for (const std::string model : {"2d", "3d"}) {
+    const std::string at = model == "3d" ? "[0.6, 0.3, 0.15]" : "[0.6, 0.3]";
+    EXPECT_NE(
+        ErrorOf("schema_version: 1\n", {"electric.model=" + model,
+                                        "electric.electrodes=[{name: e3, center_m: " + at + "}]"})
+            .find("electric.electrodes[0].name: 'e3' is the name of the robot's electrode "
+                  "e3"),
+        std::string::npos)
+        << model;
+    EXPECT_NE(ErrorOf("schema_version: 1\n",
+                      {"electric.model=" + model, "electric.electrodes=[{name: E, center_m: " + at +
+                                                      "}, {name: E, center_m: " + at + "}]"})
+                  .find("electric.electrodes[1].name: 'E' is also electric.electrodes[0]'s name"),
+              std::string::npos)
+        << model;
+  }
+  // Without the robot, e1 is a free name.
+  EXPECT_EQ(ErrorOf("schema_version: 1\nrobot: {present: false}\n",
+                    {"electric.electrodes=[{name: e1, center_m: [0.6, 0.3], potential_V: 1}, "
+                     "{name: e2, center_m: [-0.6, 0.3], potential_V: -1}]"}),
+            "(no error)");
+}
+
 // A key that is a list or a map (found by the fuzz target: it escaped as yaml-cpp's
 // TypedBadConversion, exit 3) is refused with its line.
 TEST(Scenario, KeysThatAreNotNamesAreRefused) {

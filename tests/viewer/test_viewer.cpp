@@ -213,9 +213,14 @@ std::vector<std::pair<std::string, nlohmann::json>> ReadEvents(int port, std::si
   return events;
 }
 
+// The default run's scenario and time series (the columns a live stream is made for).
+std::pair<Scenario, CsvData> RunScenarioAndSeries() {
+  return {LoadScenario(DefaultRun() / "scenario.resolved.yaml", {}),
+          ParseCsv(ReadTextFile(DefaultRun() / "timeseries.csv"), "timeseries.csv")};
+}
+
 TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
-  const CsvData csv = ParseCsv(ReadTextFile(DefaultRun() / "timeseries.csv"), "timeseries.csv");
-  const Scenario s = LoadScenario(DefaultRun() / "scenario.resolved.yaml", {});
+  const auto [s, csv] = RunScenarioAndSeries();
   ViewServer server(EFISH_VIEWER_DIR, 0);
   server.StartLive(Frames(s, csv.columns, "timeseries.csv"));
   // 5000 ticks before any browser: the ring keeps the last 4096.
@@ -251,8 +256,7 @@ TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
 }
 
 TEST(ViewServer, ABrowserThatLeavesMidRunLeavesThePublisherUnharmed) {
-  const CsvData csv = ParseCsv(ReadTextFile(DefaultRun() / "timeseries.csv"), "timeseries.csv");
-  const Scenario s = LoadScenario(DefaultRun() / "scenario.resolved.yaml", {});
+  const auto [s, csv] = RunScenarioAndSeries();
   ViewServer server(EFISH_VIEWER_DIR, 0);
   server.StartLive(Frames(s, csv.columns, "timeseries.csv"));
   CsvTable series(csv.columns);

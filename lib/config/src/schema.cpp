@@ -4,6 +4,8 @@
 #include <cctype>
 #include <map>
 
+#include "efish/core/io.h"
+
 namespace efish::schema {
 
 std::string EmitYaml(const YAML::Node& node) {
@@ -88,6 +90,8 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment) {
   auto fail = [&](const std::string& why) -> void {
     throw InputError("--set " + assignment + ": " + why);
   };
+  if (const auto bad = FindNonUtf8(assignment))
+    fail("not UTF-8 text (" + bad->what + "; the terminal's encoding is not UTF-8?)");
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) fail("expected key.path=value");
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);

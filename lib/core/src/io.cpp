@@ -61,7 +61,57 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   if (!in) throw InputError(path.string() + ": cannot open file (does it exist?)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return ss.str();
+  std::string text = ss.str();
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a byte-order mark
+  RequireUtf8(text, path.string());
+  return text;
+}
+
+namespace {
+// Length of the well-formed UTF-8 sequence at text[i], 0 when there is none (RFC 3629 table 2).
+std::size_t Utf8Length(std::string_view text, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(text[i + k]); };
+  const std::size_t left = text.size() - i;
+  const unsigned c = b(0);
+  if (c < 0x80) return 1;
+  auto cont = [&](std::size_t k, unsigned lo = 0x80, unsigned hi = 0xBF) {
+    return k < left && b(k) >= lo && b(k) <= hi;
+  };
+  if (c >= 0xC2 && c <= 0xDF) return cont(1) ? 2 : 0;
+  if (c == 0xE0) return cont(1, 0xA0) && cont(2) ? 3 : 0;
+  if ((c >= 0xE1 && c <= 0xEC) || c == 0xEE || c == 0xEF) return cont(1) && cont(2) ? 3 : 0;
+  if (c == 0xED) return cont(1, 0x80, 0x9F) && cont(2) ? 3 : 0;  // no surrogates
+  if (c == 0xF0) return cont(1, 0x90) && cont(2) && cont(3) ? 4 : 0;
+  if (c >= 0xF1 && c <= 0xF3) return cont(1) && cont(2) && cont(3) ? 4 : 0;
+  if (c == 0xF4) return cont(1, 0x80, 0x8F) && cont(2) && cont(3) ? 4 : 0;
+  return 0;
+}
+}  // namespace
+
+std::optional<Utf8Problem> FindNonUtf8(std::string_view text) {
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = Utf8Length(text, i);
+    if (n == 0) {
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(text[i]));
+      const std::size_t column = i - line_start + 1;
+      return Utf8Problem{line, column,
+                         std::string("byte ") + byte + " at column " + std::to_string(column)};
+    }
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+    i += n;
+  }
+  return std::nullopt;
+}
+
+void RequireUtf8(std::string_view text, const std::string& source) {
+  if (const auto p = FindNonUtf8(text))
+    throw InputError(source + ":" + std::to_string(p->line) + ": not UTF-8 text (" + p->what +
+                     "; a Latin-1 or Windows-1252 file? save it as UTF-8)");
 }
 
 void WriteJson(const std::filesystem::path& path, const nlohmann::json& json) {

@@ -110,6 +110,22 @@ void CheckBodiesIn3d(const Scenario& s, const schema::Reader& r) {
              "[x, y, z] is a sphere electrode, for electric.model 3d; the 2-D model takes [x, y]",
              {});
     if (three) CheckSphereInWater(s, r, path, *e.center_m.z, e.radius_m);
+    // The outputs name each current by its electrode: a free-standing electrode named like one
+    // of the robot's, or like another free-standing one, would replace it there.
+    for (int k = 1; k <= 5 && s.robot.present; ++k) {
+      if (e.name == "e" + std::to_string(k))
+        r.Fail(path + ".name",
+               "'" + e.name + "' is the name of the robot's electrode e" + std::to_string(k) +
+                   " (the outputs name each current by its electrode): choose another name",
+               {});
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (s.electric.electrodes[j].name == e.name)
+        r.Fail(path + ".name",
+               "'" + e.name + "' is also electric.electrodes[" + std::to_string(j) +
+                   "]'s name (the outputs name each current by its electrode): choose another",
+               {});
+    }
   }
 }
 
@@ -330,6 +346,52 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   }
 }
 
+// In 3-D the spheres (objects and free-standing electrodes) and the circle columns through the
+// water column must stay apart, as the 2-D model's bodies must: a sphere inside or across
+// another body was meshed and solved (an electrode inside an insulating sphere carried current).
+void CheckBodiesApartIn3d(const Scenario& s, const schema::Reader& r) {
+  if (s.electric.model != ElectricModelKind::k3d) return;
+  struct Body {
+    std::string path, label;
+    Vec2 xy;
+    std::optional<double> z;  // a sphere's centre height; none: a column through the water
+    double radius;
+  };
+  std::vector<Body> bodies;
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const ObjectOptions& o = s.objects[i];
+    if (o.shape != ObjectShape::kSphere && o.shape != ObjectShape::kCircle) continue;
+    if (o.shape == ObjectShape::kSphere && !o.center_m.z) continue;  // its own check names it
+    bodies.push_back({"objects[" + std::to_string(i) + "]" + NameSuffix(o),
+                      o.shape == ObjectShape::kSphere ? "sphere" : "column", o.center_m.xy,
+                      o.shape == ObjectShape::kSphere ? o.center_m.z : std::nullopt, o.radius_m});
+  }
+  for (std::size_t i = 0; i < s.electric.electrodes.size(); ++i) {
+    const ElectrodeBodyOptions& e = s.electric.electrodes[i];
+    if (!e.center_m.z) continue;
+    bodies.push_back({"electric.electrodes[" + std::to_string(i) + "] ('" + e.name + "')",
+                      "sphere electrode", e.center_m.xy, e.center_m.z, e.radius_m});
+  }
+  for (std::size_t j = 0; j < bodies.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      const Body &a = bodies[i], &b = bodies[j];
+      if (!a.z && !b.z) continue;  // two columns: CheckSceneGeometry's
+      // Two spheres: centres in 3-D; a sphere and a column: the column spans every height.
+      const double gap =
+          a.z && b.z ? std::hypot((a.xy - b.xy).norm(), *a.z - *b.z) : (a.xy - b.xy).norm();
+      if (gap < a.radius + b.radius) {
+        const std::string key = b.path.substr(0, b.path.find(" ("));
+        r.Fail(key,
+               "the " + b.label + " overlaps " + a.path + " (a " + a.label + "): their centres " +
+                   (a.z && b.z ? "are " : "are, across, ") + Num(gap) +
+                   " m apart, less than their radii's sum " + Num(a.radius + b.radius) +
+                   " m; bodies must not touch",
+               {});
+      }
+    }
+  }
+}
+
 // The joints must stay in the range the outline is tested for (kOutlineJointRangeDeg): the
 // start angles, and the CPG's set points, which reach at most amplitude + |curvature| (the
 // CPG's amplitude and offset approach their commands critically damped, docs/control.md).
@@ -418,6 +480,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
   CheckBodiesIn3d(s, r);
   CheckTiming(s, r);
   CheckSceneGeometry(s, r);
+  CheckBodiesApartIn3d(s, r);
   CheckMeshSize(s, r);
   CheckEndpoints(s, r);
   if (s.electric.model == ElectricModelKind::k3d) {

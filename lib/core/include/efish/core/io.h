@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace efish {
@@ -21,8 +23,23 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
 void PrepareOutputFolder(const std::filesystem::path& out,
                          std::initializer_list<const char*> owned);
 
-/// Reads a whole text file; throws InputError naming the path when it cannot be read.
+/// Reads a whole text file; throws InputError naming the path when it cannot be read, and naming
+/// the line when it is not UTF-8 (RequireUtf8). A UTF-8 byte-order mark at the start is dropped.
 std::string ReadTextFile(const std::filesystem::path& path);
+
+/// Throws InputError "SOURCE:LINE: not UTF-8 text (byte 0xE9 at column 12) ..." at the first
+/// byte of `text` that does not belong to a well-formed UTF-8 sequence (overlong forms, UTF-16
+/// surrogates and code points above U+10FFFF included): Latin-1 names would otherwise reach the
+/// JSON outputs and fail there, after the work.
+void RequireUtf8(std::string_view text, const std::string& source);
+
+/// The first byte of `text` outside a well-formed UTF-8 sequence: its 1-based line and column,
+/// and the message's middle ("byte 0xE9 at column 12"); none when all of it is UTF-8.
+struct Utf8Problem {
+  std::size_t line = 0, column = 0;
+  std::string what;
+};
+std::optional<Utf8Problem> FindNonUtf8(std::string_view text);
 
 /// Writes a JSON document (pretty printed) atomically.
 void WriteJson(const std::filesystem::path& path, const nlohmann::json& json);
