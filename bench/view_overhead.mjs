@@ -1,9 +1,9 @@
 // The live viewer's cost to the run (docs/viewer.md; issue target: under 5 % with a browser
-// connected, nothing without one): the default run (120 s simulated) alternated without --view,
+// connected, nothing without one): the default run (60 s simulated) alternated without --view,
 // with --view and no browser, and with --view and a headless Chromium page following it, N times;
 // prints each realtime_factor and the medians' ratios. A whole-process measurement (the browser
 // is another process), so it is a script beside the Google Benchmark programs, not one of them.
-// Usage: node bench/view_overhead.mjs build/bin/efish [N=5]
+// Usage: node bench/view_overhead.mjs build/bin/efish [N=5] [DURATION_S: the scenario's 60 s]
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
@@ -14,7 +14,7 @@ import { fileURLToPath } from 'node:url';
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const require = createRequire(path.join(root, 'apps/efish/viewer/package.json'));
 const { chromium } = require('playwright-core');
-const [efish, nArg] = process.argv.slice(2);
+const [efish, nArg, durationArg] = process.argv.slice(2);
 const n = Number(nArg || 5);
 const out = fs.mkdtempSync(path.join(os.tmpdir(), 'efish-view-bench-'));
 const scenario = path.join(root, 'scenarios/default.yaml');
@@ -38,6 +38,7 @@ for (let i = 0; i < n; i++) {
   for (const mode of ['plain', 'view', 'browser']) {
     const dir = path.join(out, mode);
     const args = ['run', scenario, '--no-plot', '--out', dir];
+    if (durationArg) args.push('--set', `simulation.duration_s=${durationArg}`);
     if (mode !== 'plain') args.push('--view', '--port', '0');
     let page = null;
     await run(args, mode === 'browser' ? async (url) => { page = await browser.newPage(); await page.goto(url); } : null);

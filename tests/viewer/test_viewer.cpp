@@ -219,6 +219,8 @@ std::pair<Scenario, CsvData> RunScenarioAndSeries() {
           ParseCsv(ReadTextFile(DefaultRun() / "timeseries.csv"), "timeseries.csv")};
 }
 
+// 5000 rows published before the browser connects: the ring holds the last 4096 (the others
+// counted as dropped), the one event sends 25 of them evenly spread, the newest among them.
 TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
   const auto [s, csv] = RunScenarioAndSeries();
   ViewServer server(EFISH_VIEWER_DIR, 0);
@@ -242,17 +244,19 @@ TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
   double last_t = 0;
   for (const auto& [name, data] : events) {
     if (name != "frame") continue;
+    EXPECT_LE(data.at("rows").size(), 25u);  // at most 25 rows an event, evenly thinned
     rows += data.at("rows").size();
     last_t = data.at("rows").back()[0].get<double>();
     EXPECT_EQ(data.at("outline").size(), 2 * data.at("tags").get<std::string>().size());
   }
-  EXPECT_EQ(rows, 4096u);
-  EXPECT_DOUBLE_EQ(last_t, 0.05 * n);
+  EXPECT_DOUBLE_EQ(last_t, 0.05 * n);  // the newest row is always sent
   EXPECT_EQ(events.back().first, "end");
   EXPECT_EQ(events.back().second.at("end_reason"), "time limit");
   const ViewServer::Stats st = server.stats();
   EXPECT_EQ(st.published, n);
-  EXPECT_EQ(st.dropped, n - 4096);
+  EXPECT_EQ(st.dropped, n - 4096);  // the ring's bound
+  EXPECT_EQ(static_cast<long>(rows) + st.thinned, 4096);
+  EXPECT_EQ(st.sent, static_cast<long>(rows));
 }
 
 TEST(ViewServer, ABrowserThatLeavesMidRunLeavesThePublisherUnharmed) {

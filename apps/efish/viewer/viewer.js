@@ -38,6 +38,7 @@ let field = null;
 let playing = false, speed = 1, lastWall = null;
 let plots = [];
 let three = null;      // the 3-D view once made
+let lastPlotRefresh = -Infinity;  // live: when the plots last took the new rows
 
 // ---------------------------------------------------------------------------------------------
 // Top view: world [m] to canvas pixels, the tank (or the path) fitted with a margin.
@@ -393,7 +394,7 @@ function tickAt(t) {  // the last tick at or before t
   return lo;
 }
 
-function showTick(k) {
+function showTick(k, { plots = true } = {}) {
   const n = series.t_s ? series.t_s.length : 0;
   if (!n) return;
   view.tick = Math.max(0, Math.min(n - 1, Math.round(k)));
@@ -401,7 +402,7 @@ function showTick(k) {
   $('scrub').value = String(view.tick);
   $('clock').textContent = `t = ${view.t.toFixed(2)} s`;
   drawTop();
-  redrawCursors();
+  if (plots) redrawCursors();
   if (three && !$('three').hidden) three.draw();
 }
 
@@ -416,11 +417,13 @@ function frame(wall) {
     }
     lastWall = wall;
   }
-  requestAnimationFrame(frame);
+  if (playing) requestAnimationFrame(frame);  // no frames asked for while paused or live
 }
 
 function setPlaying(p) {
+  const was = playing;
   playing = p; lastWall = null;
+  if (p && !was) requestAnimationFrame(frame);
   $('play').innerHTML = p ? '&#10074;&#10074;' : '&#9654;';
 }
 
@@ -515,12 +518,16 @@ function live() {
     $('scrub').max = String(view.ticks - 1);
     if (!bounds) { bounds = sceneBounds(); fitView($('top')); makePlots(); }
     if (f.dropped) $('status').textContent = `live (${f.dropped} rows dropped by a slow page)`;
-    if (follow) showTick(k);
-    refreshPlots();
+    // The scene follows each event; the plots (every point redrawn) once a second: a page on
+    // the run's machine takes its cores from the run.
+    if (follow) showTick(k, { plots: false });
+    const now = performance.now();
+    if (!(now - lastPlotRefresh < 1000)) { refreshPlots(); lastPlotRefresh = now; }
     view.ready = true;
   });
   source.addEventListener('end', (e) => {
     view.ended = true;
+    refreshPlots();
     $('status').textContent = `ended: ${summaryText(JSON.parse(e.data))}`;
     source.close();
   });
@@ -529,7 +536,6 @@ function live() {
 
 async function main() {
   wireControls();
-  requestAnimationFrame(frame);
   for (;;) {  // a live run publishes its page before its first tick
     const mode = (await (await fetch('api/mode')).json()).mode;
     if (mode !== 'none') { view.mode = mode; break; }

@@ -28,7 +28,11 @@ constexpr const char* kAssetFiles[] = {"index.html",
                                        "vendor/uplot/uPlot.min.css"};
 
 constexpr std::size_t kRingRows = 4096;  // ~200 s of a 20 Hz run for a browser that joins late
-constexpr auto kEventPeriod = std::chrono::milliseconds(50);  // at most 20 events a second
+// At most 5 events a second, each with at most 25 rows (evenly spread, the newest among them):
+// the page redraws at each event, and a page on the run's machine takes its cores from the run
+// (a run 50x faster than real time records 1000 rows a wall second; docs/viewer.md).
+constexpr auto kEventPeriod = std::chrono::milliseconds(200);
+constexpr std::size_t kRowsPerEvent = 25;
 
 std::string Event(const char* name, const nlohmann::json& data) {
   return std::string("event: ") + name + "\ndata: " + data.dump() + "\n\n";
@@ -99,9 +103,16 @@ struct ViewServer::Impl {
           const long first = std::max(st.last + 1, ring.front().seq);
           stats.dropped += first - (st.last + 1);
           nlohmann::json rows = nlohmann::json::array();
-          for (const Row& r : ring)
-            if (r.seq >= first) rows.push_back(frames->Traces(r.values));
+          const std::size_t begin = ring.size() - static_cast<std::size_t>(seq - first + 1);
+          const std::size_t count = ring.size() - begin;
+          const std::size_t stride = (count + kRowsPerEvent - 1) / kRowsPerEvent;
+          // From the newest back, every stride-th row (the newest always sent).
+          std::vector<std::size_t> picked;
+          for (std::size_t k = 0; k < count; k += stride) picked.push_back(ring.size() - 1 - k);
+          for (auto it = picked.rbegin(); it != picked.rend(); ++it)
+            rows.push_back(frames->Traces(ring[*it].values));
           stats.sent += static_cast<long>(rows.size());
+          stats.thinned += static_cast<long>(count - rows.size());
           const Frames::Frame f = frames->Outline(ring.back().values);
           st.last = seq;
           out = Event("frame", {{"rows", std::move(rows)},

@@ -2,7 +2,8 @@
 // finished run's data (GET /api/run) or a live run's frames as Server-Sent Events
 // (GET /api/live). The run publishes each tick without ever waiting: the server keeps the last
 // rows in a bounded ring (a slow browser loses the oldest, counted as dropped), and each
-// browser's stream, in the server's own threads, sends at most 20 events a second.
+// browser's stream, in the server's own threads, sends at most 5 events a second of at most 25
+// rows each (a faster run's rows are thinned evenly, the newest always sent).
 #pragma once
 
 #include <filesystem>
@@ -51,6 +52,7 @@ class ViewServer {
     long published = 0;  ///< rows published
     long sent = 0;       ///< rows sent, summed over streams
     long dropped = 0;    ///< rows a stream lost (the ring moved on before it sent them)
+    long thinned = 0;    ///< rows left out of an event that had more than it sends
     int streams = 0;     ///< streams open now
   };
   Stats stats() const;
