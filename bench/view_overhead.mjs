@@ -40,8 +40,10 @@ for (let i = 0; i < n; i++) {
     const args = ['run', scenario, '--no-plot', '--out', dir];
     if (durationArg) args.push('--set', `simulation.duration_s=${durationArg}`);
     if (mode !== 'plain') args.push('--view', '--port', '0');
-    let page = null;
-    await run(args, mode === 'browser' ? async (url) => { page = await browser.newPage(); await page.goto(url); } : null);
+    // The page (its renderer process) is made before the run, as a browser tab already open
+    // would be; it loads the address once the run prints it.
+    const page = mode === 'browser' ? await browser.newPage() : null;
+    await run(args, page ? (url) => page.goto(url) : null);
     if (page) await page.close();
     const s = JSON.parse(fs.readFileSync(path.join(dir, 'summary.json'), 'utf8'));
     rtf[mode].push(s.realtime_factor);
