@@ -21,6 +21,23 @@ grep -q 'example: time limit after 2.00 s' "$work/run.txt"
 # The installed tool finds its own figure scripts and the paper's scenarios under share/efish.
 "$work/prefix/bin/efish" --version
 test -f "$work/prefix/share/efish/paper/runs.yaml"
+# ... and the viewer's page with its libraries, which it serves (docs/viewer.md).
+test -f "$work/prefix/share/efish/viewer/vendor/three/three.module.js"
+"$work/prefix/bin/efish" run "$src/scenarios/default.yaml" --set simulation.duration_s=1 --no-plot \
+  --out "$work/run" >/dev/null
+"$work/prefix/bin/efish" view "$work/run" --port 0 >"$work/view.txt" 2>/dev/null &
+view=$!
+for _ in $(seq 1 200); do grep -q 'efish view: http' "$work/view.txt" && break; sleep 0.1; done
+url=$(grep -o 'http://[^ ]*' "$work/view.txt")
+/usr/bin/python3 -c "
+import urllib.request, json
+for page in ('index.html', 'vendor/uplot/uPlot.iife.min.js', 'api/mode'):
+    body = urllib.request.urlopen('$url' + page, timeout=30).read()
+    assert len(body) > 10, page
+assert json.loads(urllib.request.urlopen('${url}api/mode').read())['mode'] == 'replay'
+print('viewer: the installed tool serves its installed page')
+"
+kill -INT $view; wait $view || true
 # The Python module, from the prefix with the PYTHONPATH docs/python.md gives.
 # (Under the sanitizers the uninstrumented interpreter needs their runtimes loaded first.)
 preload=()
