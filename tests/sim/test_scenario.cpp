@@ -392,6 +392,36 @@ TEST(Scenario, BodiesThatTouchAndElectrodesNamedTwiceAreRefusedInBothModels) {
             "(no error)");
 }
 
+// With contact: slide the robot may not start inside a wall's contact skin: it was thrown off the
+// wall at once (the nose at 0.59 m/s in the first half second, 4x its swimming speed).
+TEST(Scenario, ASlidingStartInsideTheContactSkinIsRefused) {
+  auto start_error = [](const std::vector<std::string>& sets) {
+    try {
+      CheckStartBody(
+          ParseScenario("schema_version: 1\nsimulation: {contact: slide, stop_on_contact: false}\n",
+                        "s.yaml", sets),
+          "s.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  // The body's side 1 mm from the wall at y = 0.75 (half width 0.02 m).
+  EXPECT_EQ(start_error({"robot.start.position_m=[0.0, 0.729]"}),
+            "s.yaml: robot.start.position_m: with simulation.contact: slide the body at its start "
+            "pose is 0.001 m from the tank's wall, inside the contact skin "
+            "(simulation.contact_skin_m = 0.003 m): the contact would throw it off at t = 0; start "
+            "it farther away");
+  EXPECT_NE(start_error({"robot.start.position_m=[0.0, 0.0]",
+                         "objects=[{name: A, center_m: [-0.2, 0.071], radius_m: 0.05}]"})
+                .find("from objects[0] ('A'), inside the contact skin"),
+            std::string::npos);
+  EXPECT_EQ(start_error({"robot.start.position_m=[0.0, 0.725]"}), "(no error)");
+  EXPECT_EQ(start_error({"simulation.contact=stop", "simulation.stop_on_contact=true",
+                         "robot.start.position_m=[0.0, 0.729]"}),
+            "(no error)");  // stop: the skin is not used
+}
+
 // A key that is a list or a map (found by the fuzz target: it escaped as yaml-cpp's
 // TypedBadConversion, exit 3) is refused with its line.
 TEST(Scenario, KeysThatAreNotNamesAreRefused) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -742,6 +743,44 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
     throw InputError(source + ": robot.start.position_m: the robot's body at its start pose " +
                      problem);
   }
+  // contact: slide: a body that starts inside a wall's skin is pushed off it at once (2 mm into
+  // the default skin: the nose at 0.59 m/s in the first half second, 4x its swimming speed).
+  if (s.simulation.contact != ContactMode::kSlide) return;
+  const double skin = s.simulation.contact_forces.skin_m;
+  const Scene scene = SceneOf(s);
+  const RobotGeometry g = RobotGeometryOf(s);
+  const TaggedPolygon outline = RobotOutline(g, StartPoseOf(s), StartJointsOf(s));
+  const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
+  double nearest = std::numeric_limits<double>::infinity();
+  std::string what;
+  // The outline's points at most a tenth of the skin apart (its vertices alone miss a straight
+  // side's middle).
+  std::vector<Vec2> points;
+  const std::size_t n = outline.vertices.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 &a = outline.vertices[i], &b = outline.vertices[(i + 1) % n];
+    const int parts = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.1 * skin))));
+    for (int k = 0; k < parts; ++k) points.push_back(a + (b - a) * (double(k) / parts));
+  }
+  auto consider = [&](const Shape& shape, const std::string& name) {
+    for (const Vec2& p : points) {
+      const double d = shape.DistanceToBoundary(p);
+      if (d < nearest) {
+        nearest = d;
+        what = name;
+      }
+    }
+  };
+  if (scene.tank) consider(*scene.tank, "the tank's wall");
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (const auto section = scene.objects[i].SectionBetween(z0, z0 + g.height_m))
+      consider(*section, "objects[" + std::to_string(i) + "]" + NameSuffix(s.objects[i]));
+  }
+  if (nearest < skin)
+    throw InputError(source + ": robot.start.position_m: with simulation.contact: slide the body " +
+                     "at its start pose is " + Num(nearest) + " m from " + what +
+                     ", inside the contact skin (simulation.contact_skin_m = " + Num(skin) +
+                     " m): the contact would throw it off at t = 0; start it farther away");
 }
 
 std::string ScenarioToYaml(const Scenario& scenario) {
