@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -237,13 +238,25 @@ PYBIND11_MODULE(_efish, m) {
       "run",
       [](const Scenario& s, bool progress) {
         efish::SimulationResult r;
+        bool interrupted = false;
         {
           py::gil_scoped_release release;
           efish::Simulator sim(s);
           efish::Progress line("efish run " + s.name, s.simulation.duration_s,
                                progress && efish::Progress::StderrIsTerminal());
-          r = sim.Run([&](double t) { line.Update(t); });
+          // Ctrl-C: Python's handler only runs with the GIL, so the loop asks for it at most
+          // every 0.1 s of wall time before a tick; a KeyboardInterrupt stops the run there.
+          auto asked = std::chrono::steady_clock::now();
+          r = sim.Run([&](double t) { line.Update(t); },
+                      [&] {
+                        const auto now = std::chrono::steady_clock::now();
+                        if (now - asked < std::chrono::milliseconds(100)) return false;
+                        asked = now;
+                        py::gil_scoped_acquire acquire;
+                        return interrupted = PyErr_CheckSignals() != 0;
+                      });
         }
+        if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt
         py::dict d;
         d["summary_json"] =
             efish::studies::RunSummaryJson(s, r, {{"pipeline_depth", s.electric.pipeline_depth}})
@@ -260,6 +273,7 @@ PYBIND11_MODULE(_efish, m) {
         std::optional<efish::CsvTable> grid;
         if (!field.empty() && field.size() != 6)
           throw efish::InputError("field: expected (x0, x1, nx, y0, y1, ny)");
+        efish::CheckStartBody(s, s.name);  // as efish currents: the body's place, with its key
         {
           py::gil_scoped_release release;
           solve = std::make_unique<efish::studies::CurrentsSolve>(

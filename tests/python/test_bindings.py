@@ -69,7 +69,73 @@ class Scenarios(unittest.TestCase):
         self.assertIn("there is no [5]", str(e.exception))
 
 
+class Types(unittest.TestCase):
+    """Arguments of the wrong type are a TypeError naming the argument (None was the path
+    "None"; a str `set` was split into one override per character)."""
+
+    def test_paths_and_overrides_of_the_wrong_type(self):
+        for bad in (None, 3, 2.5):
+            with self.assertRaises(TypeError) as e:
+                efish.load_scenario(bad)
+            self.assertIn("path: expected a path (str or os.PathLike)", str(e.exception))
+            with self.assertRaises(TypeError):
+                efish.run(bad)
+        with self.assertRaises(TypeError) as e:
+            efish.load_scenario(DEFAULT, set=[1])
+        self.assertIn("set: expected", str(e.exception))
+        with self.assertRaises(TypeError):
+            efish.parse_scenario(None)
+        with self.assertRaises(TypeError):
+            efish.calibrate(None)
+
+    def test_one_string_is_one_override_and_paths_may_be_pathlike(self):
+        import pathlib
+        s = efish.load_scenario(pathlib.Path(DEFAULT), set="simulation.duration_s=2.5")
+        self.assertEqual(efish.scenario_dict(s)["simulation"]["duration_s"], 2.5)
+        self.assertEqual(efish.scenario_dict(efish.load_scenario(DEFAULT, set=None))["name"], "default")
+
+    def test_a_pose_or_joints_of_the_wrong_length_name_themselves(self):
+        with self.assertRaises(efish.InputError) as e:
+            efish.currents(DEFAULT, pose=(0.0, 0.0))
+        self.assertIn("pose: expected (x_m, y_m, heading_deg) of the nose (3 numbers), got 2",
+                      str(e.exception))
+        with self.assertRaises(efish.InputError) as e:
+            efish.currents(DEFAULT, joints_deg=(1, 2, 3))
+        self.assertIn("joints_deg: expected (q1, q2) [deg] (2 numbers), got 3", str(e.exception))
+        with self.assertRaises(efish.InputError) as e:
+            efish.currents(DEFAULT, pose=("a", 0, 0))
+        self.assertIn("pose: expected", str(e.exception))
+        with self.assertRaises(efish.InputError) as e:  # it said "robot lies outside the tank"
+            efish.currents(DEFAULT, pose=(5, 0, 0))
+        self.assertIn("pose=(5, 0, 0): default: robot.start.position_m: the robot's body at its "
+                      "start pose is not inside the tank", str(e.exception))
+
+
 class Run(unittest.TestCase):
+    def test_ctrl_c_stops_a_run_and_raises_keyboard_interrupt(self):
+        """SIGINT during efish.run: a KeyboardInterrupt (the run went on to its end, deaf to
+        it, with the GIL released). The child says when the run starts (readiness)."""
+        import signal
+        import time
+        code = ("import sys, efish\n"
+                "s = efish.load_scenario(sys.argv[1], set=['simulation.duration_s=100000'])\n"
+                "try:\n"
+                "    print('ready', flush=True)\n"
+                "    efish.run(s)\n"
+                "except KeyboardInterrupt:\n"
+                "    print('interrupted', flush=True)\n"
+                "    sys.exit(7)\n")
+        p = subprocess.Popen(["/usr/bin/python3", "-c", code, DEFAULT], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ)
+        self.assertEqual(p.stdout.readline().strip(), "ready")
+        time.sleep(0.3)  # into the run's C++ (a run of 1e5 s, half an hour: it cannot end first)
+        p.send_signal(signal.SIGINT)
+        # The timeout turns deafness (the run going on to its end) into a failure.
+        out, err = p.communicate(timeout=120 * SCALE)
+        self.assertEqual(p.returncode, 7, err)
+        self.assertIn("interrupted", out)
+
+
     def test_run_gives_the_cli_summary_and_time_series(self):
         set_ = ["simulation.duration_s=1.0"]
         r = efish.run(DEFAULT, set=set_)
