@@ -286,11 +286,15 @@ async function serve(browser) {
     '--port', '0', '--no-plot', '--out', run, ...sets.flatMap((x) => ['--set', x])]);
   const { page, errors } = await openPage(browser, url);
   await page.waitForFunction(() => window.efishView && window.efishView.frames > 0, null, { timeout: 60000 });
+  const w0 = Date.now();
   const t0 = await page.evaluate(() => window.efishView.t);
   const h0 = (await pixelBoxes(page)).hash;
   await page.waitForTimeout(1000);
   const t1 = await page.evaluate(() => window.efishView.t);
-  assert.ok(t1 - t0 > 0.5 && t1 - t0 < 1.5 + 0.5, `serve: t ${t0} then ${t1} a wall second later (realtime clock)`);
+  const wall = (Date.now() - w0) / 1000;
+  // Paced by the wall clock: the run's time moves by the wall time between the two looks, give or
+  // take an event period (0.2 s) and the ticks under way; unpaced, it would move some 50 s.
+  assert.ok(t1 - t0 > 0.5 && t1 - t0 < wall + 0.5, `serve: t ${t0} then ${t1}, ${wall} s of wall time later (realtime clock)`);
   assert.notEqual((await pixelBoxes(page)).hash, h0, 'serve: two frames a second apart are the same picture');
   assert.equal(await waitExit(proc, 120000), 0, proc.output());
   await page.waitForFunction(() => window.efishView.ended, null, { timeout: 10000 });
