@@ -7,7 +7,8 @@
 //     taken from the page's code), within 3 px; a scrub to another tick moves it there;
 //   - the traces' last values equal timeseries.csv's (bit for bit);
 //   - live: two frames a second apart differ; a page that leaves mid-run leaves the run unharmed
-//     (exit 0, its outputs written); a page that stays gets the end of the run.
+//     (exit 0, its outputs written); a page that stays gets the end of the run, then draws the
+//     next run on the same port.
 // Usage: node test_view_browser.mjs EFISH_BIN SOURCE_DIR WORK_DIR [case...]
 //   cases: replay2d, replay3d, live, serve, bad (default: all)
 
@@ -264,6 +265,7 @@ async function live(browser) {
   assert.notEqual(a.px.hash, b.px.hash, 'live: two frames a second apart are the same picture');
   await leaves.page.close();  // a browser gone mid-run
   const code = await waitExit(proc, 600000);
+  const beforeEnd = stays.errors.length;
   assert.equal(code, 0, `efish run --view exited ${code}:\n${proc.output()}`);
   const summary = JSON.parse(fs.readFileSync(path.join(run, 'summary.json'), 'utf8'));
   assert.equal(summary.end_reason, 'time limit');
@@ -271,8 +273,24 @@ async function live(browser) {
   const last = await stays.page.evaluate(() => window.efishView.lastTraces());
   const csv = readCsv(path.join(run, 'timeseries.csv'));
   assert.equal(last.t_s, csv.col('t_s').at(-1), 'live: the page got the last tick');
-  assert.deepEqual(stays.errors, [], 'console errors');
-  log(`live: ok (t ${a.t} -> ${b.t} in a second)`);
+
+  // The page left open draws the next run on the same port (its EventSource reconnects).
+  const port = url.match(/:(\d+)\//)[1];
+  const run2 = path.join(workDir, 'live2');
+  const second = await startEfish(['run', path.join(sourceDir, 'scenarios/default.yaml'), '--view', '--port', port,
+    '--no-plot', '--set', 'simulation.duration_s=200', '--set', 'robot.start.heading_deg=90', '--out', run2]);
+  assert.equal(await waitExit(second.proc, 600000), 0, second.proc.output());
+  await stays.page.waitForFunction(() => window.efishView.runs === 2 && window.efishView.ended, null, { timeout: 10000 });
+  const csv2 = readCsv(path.join(run2, 'timeseries.csv'));
+  const last2 = await stays.page.evaluate(() => window.efishView.lastTraces());
+  assert.equal(last2.t_s, csv2.col('t_s').at(-1), 'live: the page left open got the next run\'s last tick');
+  assert.equal(last2.heading_deg, csv2.col('heading_deg').at(-1));
+  // No error while a run streams; between runs only the refused reconnections of a page whose
+  // server has gone.
+  assert.deepEqual(stays.errors.slice(0, beforeEnd), [], 'console errors during the run');
+  const other = stays.errors.slice(beforeEnd).filter((m) => !/net::ERR_(CONNECTION_REFUSED|INCOMPLETE_CHUNKED_ENCODING|EMPTY_RESPONSE)/.test(m));
+  assert.deepEqual(other, [], 'console errors between the runs other than refused reconnections');
+  log(`live: ok (t ${a.t} -> ${b.t} in a second; the page left open drew the next run)`);
 }
 
 // The networked framework's swimming service streams the same frames: `efish serve all --view`

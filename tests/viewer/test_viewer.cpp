@@ -235,8 +235,13 @@ TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
     series.AddRow(row);
     server.Publish(series);
   }
+  // The browser connects; once its first rows are sent, the run ends.
+  std::vector<std::pair<std::string, nlohmann::json>> events;
+  std::thread browser([&] { events = ReadEvents(server.port(), 100); });
+  for (int i = 0; i < 1200 && server.stats().sent == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   server.EndLive({{"end_reason", "time limit"}});
-  const auto events = ReadEvents(server.port(), 100);
+  browser.join();
   ASSERT_GE(events.size(), 3u);
   EXPECT_EQ(events.front().first, "header");
   EXPECT_EQ(events.front().second.at("name"), s.name);
@@ -257,6 +262,9 @@ TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
   EXPECT_EQ(st.dropped, n - 4096);  // the ring's bound
   EXPECT_EQ(static_cast<long>(rows) + st.thinned, 4096);
   EXPECT_EQ(st.sent, static_cast<long>(rows));
+  // A page that comes (back) after the end is told not to reconnect here: 204.
+  httplib::Client late("127.0.0.1", server.port());
+  EXPECT_EQ(late.Get("/api/live")->status, 204);
 }
 
 TEST(ViewServer, ABrowserThatLeavesMidRunLeavesThePublisherUnharmed) {

@@ -491,15 +491,24 @@ async function replay() {
   if (!params.has('snapshot') && !params.has('t')) setPlaying(true);
 }
 
+// A live page stays open across runs: after a run's end it closes its stream and opens a new
+// one every 0.5 s (the server gone: refused, a network error in the console, nothing else) until
+// a run it has not seen answers, the next `--view` run on the same port, drawn from its header on.
+let liveRunId = null;
 function live() {
   const source = new EventSource('api/live');
   let follow = true;
   $('scrub').addEventListener('input', () => { follow = Number($('scrub').value) >= view.ticks - 1; });
+  const again = () => { source.close(); setTimeout(live, 500); };
   source.addEventListener('header', (e) => {
     const h = JSON.parse(e.data);
+    if (h.run_id === liveRunId) { again(); return; }  // the run that just ended, still serving
+    liveRunId = h.run_id;
     setup(h);
     series = {}; for (const c of h.traces) series[c] = [];
     outlines = []; tags = []; contact = [];
+    bounds = null; fieldImage = { kind: null, canvas: null };
+    view.ended = false; view.runs = (view.runs || 0) + 1;
     $('status').textContent = 'live';
   });
   source.addEventListener('frame', (e) => {
@@ -528,10 +537,13 @@ function live() {
   source.addEventListener('end', (e) => {
     view.ended = true;
     refreshPlots();
-    $('status').textContent = `ended: ${summaryText(JSON.parse(e.data))}`;
-    source.close();
+    $('status').textContent = `ended: ${summaryText(JSON.parse(e.data))}; waiting for the next run on this port`;
+    // The server closes the stream after this event; the error that follows reconnects.
   });
-  source.onerror = () => { if (!view.ended) $('status').textContent = 'live: connection lost (the run ended or stopped)'; };
+  source.onerror = () => {
+    if (!view.ended) $('status').textContent = 'live: connection lost (the run ended or stopped); waiting for the next';
+    again();
+  };
 }
 
 async function main() {

@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include "efish/core/error.h"
 
 namespace efish::viewer {
@@ -73,6 +75,7 @@ struct ViewServer::Impl {
 
   // One browser's stream: the next event to write. Returns false when the stream is over.
   struct Stream {
+    bool retry_sent = false;
     bool header_sent = false;
     long last = 0;  // last row sent
     bool done = false;
@@ -128,6 +131,10 @@ struct ViewServer::Impl {
         }
       }
     }
+    if (!st.retry_sent) {  // a page left open reconnects this soon to the next run on the port
+      out = "retry: 300\n\n" + out;
+      st.retry_sent = true;
+    }
     if (!sink.write(out.data(), out.size())) return false;
     if (st.done) {
       sink.done();
@@ -166,6 +173,10 @@ ViewServer::ViewServer(const std::filesystem::path& assets, int port)
       if (!impl_->live) {
         res.status = 404;
         res.set_content("no live run here", "text/plain");
+        return;
+      }
+      if (impl_->ended) {  // the run is over: a page reconnecting waits for the next one
+        res.status = 204;  // (Server-Sent Events: do not reconnect to this server)
         return;
       }
       ++impl_->stats.streams;
@@ -242,7 +253,12 @@ void ViewServer::StartLive(Frames frames) {
   {
     std::lock_guard lock(impl_->mu);
     impl_->live = true;
-    impl_->header_event = Event("header", frames.Header());
+    // The run's identity: a page left open reconnects to the server of a run it has seen end
+    // (during the run's last seconds) and must know it from the next run.
+    nlohmann::json header = frames.Header();
+    header["run_id"] = std::to_string(getpid()) + "-" +
+                       std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+    impl_->header_event = Event("header", header);
     impl_->frames.emplace(std::move(frames));
   }
   impl_->cv.notify_all();
