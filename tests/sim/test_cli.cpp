@@ -237,11 +237,24 @@ TEST(Cli, CurrentsInThreeDimensions) {
   EXPECT_NE(z.output.find("--field-z 0.400000: expected a height inside the water"),
             std::string::npos)
       << z.output;
-  // efish run needs the free-space table, built in 2-D only so far.
-  const efish::testing::CliResult run =
-      RunEfish("run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d");
-  EXPECT_EQ(run.status, 1) << run.output;
-  EXPECT_NE(run.output.find("electric.model 3d"), std::string::npos) << run.output;
+  // efish run needs the free-space table, built in 2-D only so far: refused with the file and
+  // the key, by the run and by its --check alike (--check accepted it).
+  for (const std::string check : {"", " --check"}) {
+    const efish::testing::CliResult run = RunEfish(
+        "run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d" + check);
+    EXPECT_EQ(run.status, 1) << run.output;
+    EXPECT_EQ(CountLines(run.output), 1) << run.output;
+    EXPECT_NE(run.output.find(scenario + ": control.mode: closed_loop needs the free-space table, "
+                                         "which is built with the 2-D model only so far"),
+              std::string::npos)
+        << check << run.output;
+  }
+  const efish::testing::CliResult corr =
+      RunEfish("run " + scenario + " --set control.correction=true --check");
+  EXPECT_EQ(corr.status, 1) << corr.output;
+  EXPECT_NE(corr.output.find(": control.correction: true needs the free-space table"),
+            std::string::npos)
+      << corr.output;
 }
 
 // A short open-loop run on the 3-D model with a sphere: its summary names the model and the
