@@ -82,6 +82,10 @@ struct ViewServer::Impl {
   };
   bool Next(Stream& st, httplib::DataSink& sink) {
     std::string out;
+    // The rows this event sends, copied under the lock; their JSON is made after it, so that the
+    // run's Publish never waits for it.
+    std::vector<std::vector<double>> picked;
+    long dropped = 0;
     {
       std::unique_lock lock(mu);
       if (!st.header_sent && !frames) {  // the run has not recorded its first tick yet
@@ -102,27 +106,17 @@ struct ViewServer::Impl {
                     [&] { return stopping || ended || seq > st.last; });
         if (stopping) return false;
         if (seq > st.last && !ring.empty()) {
-          // Every row since the last event (traces), the newest one's outline.
+          // The rows since the last event, thinned to kRowsPerEvent from the newest back.
           const long first = std::max(st.last + 1, ring.front().seq);
           stats.dropped += first - (st.last + 1);
-          nlohmann::json rows = nlohmann::json::array();
-          const std::size_t begin = ring.size() - static_cast<std::size_t>(seq - first + 1);
-          const std::size_t count = ring.size() - begin;
+          const std::size_t count = static_cast<std::size_t>(seq - first + 1);
           const std::size_t stride = (count + kRowsPerEvent - 1) / kRowsPerEvent;
-          // From the newest back, every stride-th row (the newest always sent).
-          std::vector<std::size_t> picked;
-          for (std::size_t k = 0; k < count; k += stride) picked.push_back(ring.size() - 1 - k);
-          for (auto it = picked.rbegin(); it != picked.rend(); ++it)
-            rows.push_back(frames->Traces(ring[*it].values));
-          stats.sent += static_cast<long>(rows.size());
-          stats.thinned += static_cast<long>(count - rows.size());
-          const Frames::Frame f = frames->Outline(ring.back().values);
+          for (std::size_t k = 0; k < count; k += stride)
+            picked.push_back(ring[ring.size() - 1 - k].values);
+          stats.sent += static_cast<long>(picked.size());
+          stats.thinned += static_cast<long>(count - picked.size());
+          dropped = stats.dropped;
           st.last = seq;
-          out = Event("frame", {{"rows", std::move(rows)},
-                                {"outline", f.outline},
-                                {"tags", f.tags},
-                                {"contact", f.contact},
-                                {"dropped", stats.dropped}});
         } else if (ended) {
           out = end_event;
           st.done = true;
@@ -130,6 +124,17 @@ struct ViewServer::Impl {
           out = ": idle\n\n";  // a comment: finds a browser gone
         }
       }
+    }
+    if (!picked.empty()) {  // newest first in `picked`; the event lists them in time order
+      nlohmann::json rows = nlohmann::json::array();
+      for (auto it = picked.rbegin(); it != picked.rend(); ++it)
+        rows.push_back(frames->Traces(*it));
+      const Frames::Frame f = frames->Outline(picked.front());
+      out = Event("frame", {{"rows", std::move(rows)},
+                            {"outline", f.outline},
+                            {"tags", f.tags},
+                            {"contact", f.contact},
+                            {"dropped", dropped}});
     }
     if (!st.retry_sent) {  // a page left open reconnects this soon to the next run on the port
       out = "retry: 300\n\n" + out;
