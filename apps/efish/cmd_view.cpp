@@ -110,7 +110,8 @@ void Screenshot(const std::string& url, const std::filesystem::path& png, int wi
 }  // namespace
 
 LiveView::LiveView(const Scenario& s, int port)
-    : scenario_(s), server_(std::make_unique<viewer::ViewServer>(ViewerAssets(), port)) {
+    : frames_(std::make_unique<viewer::Frames>(s)),
+      server_(std::make_unique<viewer::ViewServer>(ViewerAssets(), port)) {
   server_->ExpectLive();
   PrintUrl(*server_);
 }
@@ -119,9 +120,10 @@ LiveView::~LiveView() = default;
 
 RowCallback LiveView::Callback() {
   return [this](const CsvTable& series) {
-    if (!started_) {  // the frames' columns are the series' own
-      server_->StartLive(viewer::Frames(scenario_, series.columns(), "the run's time series"));
-      started_ = true;
+    if (frames_) {  // the scene drawn before the run; the frames' columns are the series' own
+      frames_->BindColumns(series.columns(), "the run's time series");
+      server_->StartLive(std::move(*frames_));
+      frames_.reset();
     }
     server_->Publish(series);
   };

@@ -24,9 +24,8 @@ class LiveView {
   void End(const std::filesystem::path& summary_json);
 
  private:
-  Scenario scenario_;
+  std::unique_ptr<viewer::Frames> frames_;  // until the first row
   std::unique_ptr<viewer::ViewServer> server_;
-  bool started_ = false;
 };
 
 }  // namespace efish::cli

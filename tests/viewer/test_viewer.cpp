@@ -221,6 +221,23 @@ std::pair<Scenario, CsvData> RunScenarioAndSeries() {
 
 // 5000 rows published before the browser connects: the ring holds the last 4096 (the others
 // counted as dropped), the one event sends 25 of them evenly spread, the newest among them.
+TEST(Frames, TheSceneMadeBeforeTheColumnsDrawsTheSameFrames) {
+  // A live run draws its scene before its first tick and binds the series' columns at it.
+  const auto [s, csv] = RunScenarioAndSeries();
+  const Frames whole(s, csv.columns, "timeseries.csv");
+  Frames early(s);
+  EXPECT_EQ(early.Header(), whole.Header());
+  std::vector<double> row(csv.columns.size(), 0.0);
+  for (std::size_t c = 0; c < csv.columns.size(); ++c)
+    row[c] = std::strtod(csv.cells[csv.cells.size() / 2][c].c_str(), nullptr);
+  EXPECT_THROW(early.Outline(row), std::logic_error);  // no columns yet: not a silent frame
+  early.BindColumns(csv.columns, "timeseries.csv");
+  EXPECT_EQ(early.Outline(row).outline, whole.Outline(row).outline);
+  EXPECT_EQ(early.Traces(row), whole.Traces(row));
+  EXPECT_NE(MessageOf([&] { early.BindColumns({"t_s"}, "cut.csv"); }).find("cut.csv: no column"),
+            std::string::npos);
+}
+
 TEST(ViewServer, StreamsALiveRunAndABrowserThatFallsBehindLosesTheOldestRows) {
   const auto [s, csv] = RunScenarioAndSeries();
   ViewServer server(EFISH_VIEWER_DIR, 0);

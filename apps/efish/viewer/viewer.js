@@ -525,7 +525,12 @@ function live() {
     view.frames++;
     view.ticks = series.t_s.length;
     $('scrub').max = String(view.ticks - 1);
-    if (!bounds) { bounds = sceneBounds(); fitView($('top')); makePlots(); }
+    if (!bounds) {
+      bounds = sceneBounds(); fitView($('top'));
+      // A page left open keeps its three plots from run to run (the same panels): new data, not
+      // new plots; making them is most of a page's cost at a run's start.
+      if (plots.length) { refreshPlots(); lastPlotRefresh = performance.now(); } else makePlots();
+    }
     if (f.dropped) $('status').textContent = `live (${f.dropped} rows dropped by a slow page)`;
     // The scene follows each event; the plots (every point redrawn) once a second: a page on
     // the run's machine takes its cores from the run.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
@@ -57,6 +58,7 @@ struct Frames::Impl {
   RobotGeometry geometry;
   std::vector<std::size_t> trace_index;  // TraceColumns() -> row
   std::size_t x = 0, y = 0, heading = 0, q1 = 0, q2 = 0;
+  bool bound = false;  // BindColumns called
   std::optional<Shape> tank;
   std::vector<Shape> obstacles;
   double skin_m = 0.0;  // 0: contact stop (a touch is a crossing)
@@ -65,10 +67,13 @@ struct Frames::Impl {
 
 Frames::Frames(const Scenario& s, const std::vector<std::string>& columns,
                const std::string& source)
-    : impl_(std::make_unique<Impl>()) {
+    : Frames(s) {
+  BindColumns(columns, source);
+}
+
+void Frames::BindColumns(const std::vector<std::string>& columns, const std::string& source) {
   Impl& m = *impl_;
-  m.scenario = s;
-  m.geometry = RobotGeometryOf(s);
+  m.trace_index.clear();
   auto index = [&](const std::string& name) {
     const auto it = std::find(columns.begin(), columns.end(), name);
     if (it == columns.end())
@@ -82,6 +87,13 @@ Frames::Frames(const Scenario& s, const std::vector<std::string>& columns,
   m.heading = index("heading_deg");
   m.q1 = index("q1_deg");
   m.q2 = index("q2_deg");
+  m.bound = true;
+}
+
+Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.scenario = s;
+  m.geometry = RobotGeometryOf(s);
 
   // The shapes the body can touch, as the swimming part sees them (lib/sim/src/parts.cpp).
   const Scene scene = SceneOf(s);
@@ -147,6 +159,7 @@ bool Frames::Uses(std::size_t column) const {
 }
 
 std::vector<double> Frames::Traces(std::span<const double> row) const {
+  if (!impl_->bound) throw std::logic_error("viewer::Frames: columns not bound");
   std::vector<double> v;
   v.reserve(impl_->trace_index.size());
   for (std::size_t i : impl_->trace_index) v.push_back(row[i]);
@@ -154,6 +167,7 @@ std::vector<double> Frames::Traces(std::span<const double> row) const {
 }
 
 Frames::Frame Frames::Outline(std::span<const double> row) const {
+  if (!impl_->bound) throw std::logic_error("viewer::Frames: columns not bound");
   const Impl& m = *impl_;
   constexpr double kDeg = M_PI / 180.0;
   const Pose2 nose{Vec2(row[m.x], row[m.y]), row[m.heading] * kDeg};

@@ -23,6 +23,10 @@ class Frames {
   /// needs is missing.
   Frames(const Scenario& scenario, const std::vector<std::string>& columns,
          const std::string& source);
+  /// The scene only (it builds the scenario's electric model to draw it: a live run makes it
+  /// before its first tick); BindColumns before Outline, Uses or Traces.
+  explicit Frames(const Scenario& scenario);
+  void BindColumns(const std::vector<std::string>& columns, const std::string& source);
   ~Frames();
   Frames(Frames&&) noexcept;
 
