@@ -144,7 +144,6 @@ void AddServe(CLI::App& app) {
                  "Do not send `shutdown` to the other services at the end");
   swim->callback([sw] {
     const Scenario s = LoadScenario(sw->scenario, sw->overrides);
-    CheckRunnable(s, sw->scenario);
     studies::CheckRunFolderKeepsInput(sw->scenario, sw->out);
     net::InstallStopSignals();
     ExitStatus() = RunSwim(s, *sw, !sw->keep_peers);
@@ -180,7 +179,6 @@ void AddServe(CLI::App& app) {
   AddOutputOptions(all, *al);
   all->callback([al] {
     const Scenario s = LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
-    CheckRunnable(s, al->scenario);
     studies::CheckRunFolderKeepsInput(al->scenario, al->out);
     net::InstallStopSignals();
     std::vector<pid_t> children;

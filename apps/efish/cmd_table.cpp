@@ -23,14 +23,16 @@ void AddTable(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "table",
       "Build the free-space correction table Ibar_inf(alpha) (paper fig. 12): the robot "
-      "undulating with curvature alpha in unbounded water, currents averaged over a period");
+      "undulating with curvature alpha in unbounded water, currents averaged over a period, with "
+      "the scenario's electric model (2-D or 3-D)");
   cmd->add_option("what", args->what, "Which table: free-space")
       ->required()
       ->check(CLI::IsMember({"free-space"}));
   cmd->add_option("--out", args->out, "Output CSV file")->capture_default_str();
   cmd->add_option(
       "--scenario", args->scenario,
-      "Take the gait (A, nu, k), water conductivity, eta and robot mesh size from a scenario");
+      "Take the gait (A, nu, k), water conductivity and the electric model from a scenario "
+      "(2-D: eta and the robot's mesh size; 3-D: electric.mesh_3d, its solver)");
   auto* alphas =
       cmd->add_option("--alphas", args->alphas,
                       "alpha grid in degrees: first:last:count (count 1-1000, |alpha| <= 90); "
@@ -71,9 +73,13 @@ void AddTable(CLI::App& app) {
     comment << "efish " << Version()
             << " free-space table: mean currents over one period, unbounded water\n"
             << "gait A = " << s.robot.gait.amplitude_deg << " deg, nu = " << o.gait.frequency_hz
-            << " Hz, k = " << o.gait.wave_number << "; gamma = " << o.conductivity_S_m
-            << " S/m, eta = " << o.eta_m << " m; robot elements " << o.meshing.robot_element_m
-            << " m; " << o.samples_per_period << " samples per period\n"
+            << " Hz, k = " << o.gait.wave_number << "; gamma = " << o.conductivity_S_m << " S/m; ";
+    if (o.model_3d)
+      comment << "the 3-D model (amperes, no eta; its mesh in the line below)";
+    else
+      comment << "the 2-D model, eta = " << o.eta_m << " m; robot elements "
+              << o.meshing.robot_element_m << " m";
+    comment << "; " << o.samples_per_period << " samples per period\n"
             << FreeSpaceRecipe(geometry, o);
     table.Save(args->out, comment.str());
     std::printf("free-space table: %d alphas written to %s\n", n, args->out.c_str());

@@ -1,11 +1,16 @@
 // End-to-end checks of the efish tool's error handling (runs the built binary).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <utility>
 
+#include <unistd.h>
+
+#include "efish/core/io.h"
 #include "efish_cli.h"
 
 namespace {
@@ -237,24 +242,6 @@ TEST(Cli, CurrentsInThreeDimensions) {
   EXPECT_NE(z.output.find("--field-z 0.400000: expected a height inside the water"),
             std::string::npos)
       << z.output;
-  // efish run needs the free-space table, built in 2-D only so far: refused with the file and
-  // the key, by the run and by its --check alike (--check accepted it).
-  for (const std::string check : {"", " --check"}) {
-    const efish::testing::CliResult run = RunEfish(
-        "run " + scenario + " --set control.mode=closed_loop --out /tmp/efish_cli_run3d" + check);
-    EXPECT_EQ(run.status, 1) << run.output;
-    EXPECT_EQ(CountLines(run.output), 1) << run.output;
-    EXPECT_NE(run.output.find(scenario + ": control.mode: closed_loop needs the free-space table, "
-                                         "which is built with the 2-D model only so far"),
-              std::string::npos)
-        << check << run.output;
-  }
-  const efish::testing::CliResult corr =
-      RunEfish("run " + scenario + " --set control.correction=true --check");
-  EXPECT_EQ(corr.status, 1) << corr.output;
-  EXPECT_NE(corr.output.find(": control.correction: true needs the free-space table"),
-            std::string::npos)
-      << corr.output;
 }
 
 // A short open-loop run on the 3-D model with a sphere: its summary names the model and the
@@ -285,6 +272,89 @@ TEST(Cli, RunInThreeDimensionsReportsTheErrorEstimate) {
   const auto est = text.find("\"current_error_estimate_relative\": ");
   ASSERT_NE(est, std::string::npos) << text;
   EXPECT_GT(std::stod(text.substr(est + 35)), 0.0) << text;
+}
+
+// The closed loop on 3-D sensing: a free-space table built with the 3-D model in unbounded water
+// (a coarse one: three curvatures, four phases), then a closed-loop run with the correction and a
+// sphere that writes every output; a 2-D table given to the 3-D run (and the reverse) is refused
+// by the key, naming what differs.
+TEST(Cli, ClosedLoopOnThreeDimensionalSensing) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("efish_cli_loop3d_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string coarse =
+      "  mesh_3d: {robot_element_size_m: 0.02, electrode_element_size_m: 0.008, accuracy: 0.04,\n"
+      "            tank_element_size_m: 0.3}\n";
+  const auto scenario = dir / "loop3d.yaml";
+  std::ofstream(scenario)
+      << "schema_version: 1\nname: loop3d\n"
+         "tank: {shape: rectangle, center_m: [0.0, 0.0], size_m: [2.0, 1.5], depth_m: 0.3}\n"
+         "robot:\n  start: {position_m: [-0.6, 0.0], heading_deg: 0.0, depth_m: 0.15}\n"
+         "objects: [{name: S, shape: sphere, center_m: [-0.3, 0.12, 0.15], radius_m: 0.04}]\n"
+         "electric:\n  model: 3d\n  rate_hz: 10\n"
+      << coarse << "control: {mode: closed_loop, correction: true}\n"
+      << "simulation: {duration_s: 1.5}\n";
+  const std::string table = (dir / "table3d.csv").string();
+  const efish::testing::CliResult t = RunEfish("table free-space --scenario " + scenario.string() +
+                                               " --alphas -30:30:3 --samples 4 --out " + table);
+  ASSERT_EQ(t.status, 0) << t.output;
+  std::ifstream tin(table);
+  const std::string tt((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>());
+  EXPECT_NE(tt.find("3-D model, compressed"), std::string::npos) << tt;
+  EXPECT_EQ(tt.find("eta ="), std::string::npos) << tt;  // 3-D currents are amperes, no eta
+
+  const auto out = dir / "run";
+  const efish::testing::CliResult r =
+      RunEfish("run " + scenario.string() + " --set control.free_space_table=" + table +
+               " --no-plot --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"timeseries.csv", "summary.json", "scene.json", "scenario.resolved.yaml"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  std::ifstream scene(out / "scene.json");
+  const std::string drawn((std::istreambuf_iterator<char>(scene)),
+                          std::istreambuf_iterator<char>());
+  EXPECT_NE(drawn.find("object 'S'"), std::string::npos) << drawn;
+  // The loop read 3-D currents: the corrected changes c_f, c_h are finite and not all zero once
+  // the first period-mean is in (the sphere is 0.12 m to the left of the robot's path).
+  const efish::CsvData csv =
+      efish::ParseCsv(efish::ReadTextFile(out / "timeseries.csv"), "timeseries.csv");
+  const std::size_t i1 = csv.Column("I1_A", "timeseries.csv"),
+                    cf = csv.Column("c_f", "timeseries.csv");
+  ASSERT_GE(csv.cells.size(), 10u);
+  double largest_cf = 0.0, i1_first = std::stod(csv.cells.front()[i1]);
+  bool i1_moved = false;
+  for (const auto& row : csv.cells) {
+    const double c = std::stod(row[cf]);
+    ASSERT_TRUE(std::isfinite(c));
+    largest_cf = std::max(largest_cf, std::abs(c));
+    i1_moved = i1_moved || std::stod(row[i1]) != i1_first;
+  }
+  EXPECT_TRUE(i1_moved);
+  EXPECT_GT(largest_cf, 0.0);
+  std::ifstream summary(out / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(summary)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"model\": \"3d\""), std::string::npos) << text;
+
+  // The other model's table: one line naming the key and the difference.
+  const std::string table2d = (dir / "table2d.csv").string();
+  ASSERT_EQ(RunEfish("table free-space --alphas -30:30:3 --samples 4 --out " + table2d).status, 0);
+  const efish::testing::CliResult wrong =
+      RunEfish("run " + scenario.string() + " --set control.free_space_table=" + table2d +
+               " --no-plot --out " + (dir / "wrong").string());
+  EXPECT_EQ(wrong.status, 1) << wrong.output;
+  EXPECT_EQ(CountLines(wrong.output), 1) << wrong.output;
+  EXPECT_NE(wrong.output.find("control.free_space_table " + table2d), std::string::npos)
+      << wrong.output;
+  EXPECT_NE(wrong.output.find("3-D model"), std::string::npos) << wrong.output;
+  const efish::testing::CliResult reverse = RunEfish(
+      "run " + std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml --set " +
+      "control.free_space_table=" + table + " --no-plot --out " + (dir / "reverse").string());
+  EXPECT_EQ(reverse.status, 1) << reverse.output;
+  EXPECT_NE(reverse.output.find("control.free_space_table " + table), std::string::npos)
+      << reverse.output;
+  std::filesystem::remove_all(dir);
 }
 
 // --jobs takes 1 to 1024 runs at a time; 0 and negative counts are refused alike (0 was taken as

@@ -6,8 +6,8 @@
 #include <mutex>
 #include <sstream>
 
-#include "efish/bem/solver.h"
 #include "efish/core/error.h"
+#include "efish/electric/bem2d_model.h"
 
 namespace efish {
 
@@ -28,11 +28,33 @@ std::string Recipe(const RobotGeometry& g, const FreeSpaceOptions& o, int digits
     s << " (" << e.arclength_m << " " << e.size_m << " " << e.side << " " << e.potential_V << ")";
   }
   s << "; gait A " << RadToDeg(o.gait.amplitude_rad) << " deg nu " << o.gait.frequency_hz
-    << " Hz k " << o.gait.wave_number << "; robot elements " << o.meshing.robot_element_m
-    << " m; gamma " << o.conductivity_S_m << " S/m; eta " << o.eta_m << " m";
+    << " Hz k " << o.gait.wave_number;
+  if (const auto& m3 = o.model_3d) {
+    const Meshing3& m = m3->meshing;
+    const char* solver = m3->method == Bem3dModel::Method::kCompressed ? "compressed" : "dense";
+    s << "; 3-D model, " << solver;
+    if (m3->method == Bem3dModel::Method::kCompressed)
+      s << " tolerance " << m3->compress.hmatrix.tolerance;
+    s << ", robot elements " << m.robot_element_m << " m, electrode elements "
+      << m.electrode_element_m << " m ("
+      << (m.electrodes == ElectrodeShape3::kPatch ? "patches" : "hemispheres") << "), accuracy "
+      << m.accuracy << "; gamma " << o.conductivity_S_m << " S/m";
+  } else {
+    s << "; robot elements " << o.meshing.robot_element_m << " m; gamma " << o.conductivity_S_m
+      << " S/m; eta " << o.eta_m << " m";
+  }
   return s.str();
 }
 }  // namespace
+
+std::unique_ptr<ElectricModel> FreeSpaceModel(const RobotGeometry& geometry,
+                                              const FreeSpaceOptions& o) {
+  Scene water;  // unbounded: no tank, no objects
+  water.conductivity_S_m = o.conductivity_S_m;
+  if (o.model_3d) return std::make_unique<Bem3dModel>(water, geometry, *o.model_3d);
+  return std::make_unique<Bem2dModel>(
+      water, geometry, Bem2dModel::Options{o.meshing, o.eta_m, Bem2dModel::Method::kDense});
+}
 
 std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
   // Ten significant digits: the same value always prints the same, and round trips through
@@ -82,6 +104,7 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
   if (o.samples_per_period < 2 || o.samples_per_period % 2) {
     throw InputError("free-space table: samples_per_period must be even and >= 2");
   }
+  const std::unique_ptr<ElectricModel> model = FreeSpaceModel(geometry, o);
   std::vector<double> alphas;
   std::vector<control::Currents> means;
   const int total = static_cast<int>(o.alphas_deg.size()) * o.samples_per_period;
@@ -92,9 +115,8 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
     control::Currents mean{};
     for (int j = 0; j < o.samples_per_period; ++j) {
       const double phi = 2 * kPi * j / o.samples_per_period;
-      const bem::Mesh robot = BuildRobotMesh(geometry, Pose2{}, SteadyJoints(g, phi), o.meshing);
-      const auto I =
-          bem::ElectrodeCurrents(robot, bem::SolveDense(robot), o.conductivity_S_m, o.eta_m);
+      const std::vector<double> I =
+          model->Solve(RobotPose{Pose2{}, SteadyJoints(g, phi)}).currents_A;
       for (int i = 0; i < control::kElectrodes; ++i) mean[i] += I[i] / o.samples_per_period;
       if (progress) progress(static_cast<double>(++done) / total);
     }

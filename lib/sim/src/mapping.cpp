@@ -117,32 +117,35 @@ double AxisHeightOf(const Scenario& s) {
   return s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
 }
 
+Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
+  Bem3dModel::Options o;
+  o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch
+                             ? ElectrodeShape3::kPatch
+                             : ElectrodeShape3::kHemisphere;
+  const Mesh3dOptions& m = s.electric.mesh_3d;
+  const double scale = m.SizeScale();
+  o.meshing.robot_element_m = scale * m.robot_element_size_m;
+  o.meshing.electrode_element_m = scale * m.electrode_element_size_m;
+  o.meshing.tank_element_m = scale * m.tank_element_size_m;
+  o.meshing.tank_focus_element_m = scale * m.tank_focus_element_size_m;
+  o.meshing.object_element_m = scale * m.object_element_size_m;
+  o.meshing.accuracy = m.accuracy;
+  o.depth_m = s.tank.depth_m;
+  o.axis_height_m = AxisHeightOf(s);
+  if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {
+    o.method = Bem3dModel::Method::kCompressed;
+    o.compress.hmatrix.tolerance = s.electric.mesh_3d.tolerance;
+  } else {
+    o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
+  }
+  return o;
+}
+
 std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
   std::optional<RobotGeometry> robot;
   if (s.robot.present) robot = RobotGeometryOf(s);
-  if (s.electric.model == ElectricModelKind::k3d) {
-    Bem3dModel::Options o;
-    o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch
-                               ? ElectrodeShape3::kPatch
-                               : ElectrodeShape3::kHemisphere;
-    const Mesh3dOptions& m = s.electric.mesh_3d;
-    const double scale = m.SizeScale();
-    o.meshing.robot_element_m = scale * m.robot_element_size_m;
-    o.meshing.electrode_element_m = scale * m.electrode_element_size_m;
-    o.meshing.tank_element_m = scale * m.tank_element_size_m;
-    o.meshing.tank_focus_element_m = scale * m.tank_focus_element_size_m;
-    o.meshing.object_element_m = scale * m.object_element_size_m;
-    o.meshing.accuracy = m.accuracy;
-    o.depth_m = s.tank.depth_m;
-    o.axis_height_m = AxisHeightOf(s);
-    if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {
-      o.method = Bem3dModel::Method::kCompressed;
-      o.compress.hmatrix.tolerance = s.electric.mesh_3d.tolerance;
-    } else {
-      o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
-    }
-    return std::make_unique<Bem3dModel>(SceneOf(s), robot, o);
-  }
+  if (s.electric.model == ElectricModelKind::k3d)
+    return std::make_unique<Bem3dModel>(SceneOf(s), robot, Bem3dOptionsOf(s, dense));
   return std::make_unique<Bem2dModel>(
       SceneOf(s), robot,
       Bem2dModel::Options{MeshingOf(s), s.electric.eta_m,
@@ -158,6 +161,9 @@ FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
   fo.meshing = MeshingOf(sc);
   fo.conductivity_S_m = sc.water.conductivity_S_m;
   fo.eta_m = sc.electric.eta_m;
+  // In 3-D the table is solved as the run senses (its meshing and solver; a dense scenario's
+  // step solver is its dense solve: in unbounded water there is no scene to factor).
+  if (sc.electric.model == ElectricModelKind::k3d) fo.model_3d = Bem3dOptionsOf(sc, true);
   return fo;
 }
 

@@ -364,12 +364,6 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
   const bool needs_table = c.correction || c.mode == ControlMode::kClosedLoop;
-  if (needs_table && sc.electric.model == ElectricModelKind::k3d) {
-    throw InputError(
-        "electric.model 3d: the free-space table of control.correction and closed_loop is built "
-        "in 2-D only so far; with the 3-D model set control.correction: false and control.mode: "
-        "open_loop (or use efish currents)");
-  }
   if (needs_table) {
     const RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);

@@ -783,17 +783,6 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
                      " m): the contact would throw it off at t = 0; start it farther away");
 }
 
-void CheckRunnable(const Scenario& s, const std::string& source) {
-  const bool needs_table = s.control.correction || s.control.mode == ControlMode::kClosedLoop;
-  if (!needs_table || s.electric.model != ElectricModelKind::k3d) return;
-  const std::string key = s.control.mode == ControlMode::kClosedLoop ? "control.mode: closed_loop"
-                                                                     : "control.correction: true";
-  throw InputError(source + ": " + key +
-                   " needs the free-space table, which is built with the 2-D model only so far: "
-                   "with electric.model 3d set control.correction: false and control.mode: "
-                   "open_loop");
-}
-
 std::string ScenarioToYaml(const Scenario& scenario) {
   return schema::EmitYaml(schema::Writer::ToNode(scenario));
 }

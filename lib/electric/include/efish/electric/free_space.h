@@ -2,16 +2,21 @@
 // robot undulating with the steady CPG gait of average curvature alpha in unbounded water (no
 // tank, no objects), its electrode currents averaged over one period. In unbounded water the
 // currents depend only on the body's shape, so the period is sampled uniformly in phase with the
-// robot's pose fixed.
+// robot's pose fixed. The table is solved through the electric model a run senses with
+// (Bem2dModel, or Bem3dModel in unbounded water), so that the correction subtracts what that
+// model gives in open water.
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "efish/control/cpg.h"
 #include "efish/control/sensing.h"
+#include "efish/electric/bem3d_model.h"
 #include "efish/electric/meshing.h"
 
 namespace efish {
@@ -20,16 +25,25 @@ struct FreeSpaceOptions {
   control::GaitCommand gait;       ///< A, nu, k (alpha is swept)
   std::vector<double> alphas_deg;  ///< the grid (sorted)
   int samples_per_period = 40;     ///< even, so that alpha and -alpha sample mirror shapes
-  ElectricMeshing meshing;
+  ElectricMeshing meshing;         ///< the 2-D model's
   double conductivity_S_m = kWaterConductivity_S_m;
-  double eta_m = kPaperEta_m;
+  double eta_m = kPaperEta_m;  ///< the 2-D model's
+  /// The 3-D model's meshing and solver: the table is built in 3-D (amperes, no eta; the depth
+  /// and the axis height play no part in unbounded water). Nothing: in 2-D.
+  std::optional<Bem3dModel::Options> model_3d;
 };
+
+/// The electric model the table is solved with: the robot alone in unbounded water of the
+/// options' conductivity, in 2-D (dense solves) or in 3-D (`model_3d`'s solver).
+std::unique_ptr<ElectricModel> FreeSpaceModel(const RobotGeometry& geometry,
+                                              const FreeSpaceOptions& options);
 
 /// Steady CPG joint angles at phase phi (of joint 1): q_i = -alpha + A cos(phi - 2 pi k i / N).
 std::array<double, 2> SteadyJoints(const control::GaitCommand& gait, double phi);
 
 /// One line naming everything a table's values depend on (the robot's outline and electrodes, the
-/// gait, the robot's mesh size, the water's conductivity, eta), "built for: ...". Written into
+/// gait, the electric model and its mesh sizes, the water's conductivity, eta in 2-D), "built
+/// for: ...". Written into
 /// every table efish saves and compared when a scenario loads one.
 inline constexpr std::string_view kRecipePrefix = "built for: ";
 std::string FreeSpaceRecipe(const RobotGeometry& geometry, const FreeSpaceOptions& options);

@@ -49,9 +49,12 @@ double AxisHeightOf(const Scenario& scenario);
 /// and the robot (none without `robot.present`); `dense`: the reference solver at every solve,
 /// else the step solver (the scene factored once).
 std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& scenario, bool dense);
+/// The 3-D model's options of ElectricModelOf (`electric.mesh_3d`, the tank's depth, the axis).
+Bem3dModel::Options Bem3dOptionsOf(const Scenario& scenario, bool dense);
 
-/// The scenario's free-space table options: its gait, robot mesh size, conductivity and eta (the
-/// alpha grid is left empty for the caller, samples per period at the default).
+/// The scenario's free-space table options: its gait, its electric model's mesh sizes (and
+/// solver in 3-D), conductivity and eta (the alpha grid is left empty for the caller, samples per
+/// period at the default).
 FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
 
 }  // namespace efish

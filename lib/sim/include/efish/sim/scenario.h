@@ -479,11 +479,6 @@ Scenario LoadScenario(const std::filesystem::path& path,
 /// too; the electric model checks the same when it is built, by the objects' names).
 void CheckStartBody(const Scenario& scenario, const std::string& source);
 
-/// What a run needs beyond the scenario itself (`efish run` and `efish serve swim|all`, at --check
-/// too): today, that the 3-D model runs open loop without the correction (their free-space table
-/// is built in 2-D only). An InputError naming `source` and the key otherwise.
-void CheckRunnable(const Scenario& scenario, const std::string& source);
-
 /// Joint angles outside the range the outline is tested for (kOutlineJointRangeDeg): the rule
 /// broken ("joint angle q1 = 70 deg is outside the +-60 deg ..."), empty when inside.
 std::string JointRangeProblem(const std::array<double, 2>& q_rad);
