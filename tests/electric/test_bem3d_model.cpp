@@ -434,4 +434,26 @@ TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
 }
 
 }  // namespace
+// Every pose a closed loop can command (curvature up to 60 deg plus the 25 deg amplitude: joints
+// up to 85 deg, the body folded to 170 deg) meshes: the free-space table of the default scenario
+// solves them all. The robot's rounded edges (10 mm) were refused at some of them ("the outline
+// moved in by it is not simple").
+TEST(RobotMesh3, MeshesAtEveryPoseTheLoopCanCommand) {
+  const RobotGeometry g;
+  const Meshing3 m = Coarse();
+  int failures = 0;
+  std::string first;
+  for (int a = -85; a <= 85; a += 5) {
+    for (int b = -85; b <= 85; b += 5) {
+      try {
+        const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{}, {DegToRad(a), DegToRad(b)}, 0.15, m);
+        bem3d::ValidateMesh(mesh);
+      } catch (const std::exception& e) {
+        if (failures++ == 0) first = std::to_string(a) + ", " + std::to_string(b) + ": " + e.what();
+      }
+    }
+  }
+  EXPECT_EQ(failures, 0) << "first: " << first;
+}
+
 }  // namespace efish

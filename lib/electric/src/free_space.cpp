@@ -63,7 +63,8 @@ std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
 }
 
 control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
-                                             const FreeSpaceOptions& o) {
+                                             const FreeSpaceOptions& o,
+                                             const std::function<void(double)>& progress) {
   // Every input the table depends on, to the last bit: the recipe at 17 digits and the grid.
   std::ostringstream key;
   key.precision(17);
@@ -85,7 +86,7 @@ control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
   }
   if (mine) {
     try {
-      promise.set_value(BuildFreeSpaceTable(geometry, o));
+      promise.set_value(BuildFreeSpaceTable(geometry, o, progress));
     } catch (...) {
       {
         const std::lock_guard<std::mutex> lock(mutex);

@@ -222,14 +222,19 @@ OnSkin ElectrodeOnSkin(const TaggedPolygon& outline, const Arclength& arc, int e
   return out;
 }
 
-// Whether the point p of the outline lies on the caudal fin (behind the step, along link 3).
+// Whether the point p of the outline lies on the caudal fin: behind the step along link 3 and
+// within the fin's half thickness of link 3's axis. (The second condition matters when the body
+// folds: at joints of 70-85 degrees the head lies behind the step along link 3's axis too, and
+// was taken for the fin, its edges left square.)
 bool OnFin(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
            const Vec2& p) {
   auto heading = [](double t) { return Vec2(std::cos(t), std::sin(t)); };
   const Vec2 h0 = heading(nose.theta), h1 = heading(nose.theta + q[0]),
              h2 = heading(nose.theta + q[0] + q[1]);
   const Vec2 joint2 = nose.position - g.joint1_m * h0 - (g.joint2_m - g.joint1_m) * h1;
-  return g.joint2_m + (joint2 - p).dot(h2) > g.fin_start_m + 1e-9 * g.length_m;
+  const double eps = 1e-9 * g.length_m;
+  return g.joint2_m + (joint2 - p).dot(h2) > g.fin_start_m + eps &&
+         std::abs(Cross(h2, p - joint2)) <= 0.5 * g.fin_thickness_m + eps;
 }
 
 // Where vertex P of a counter-clockwise polygon goes when the segment before it moves inward by

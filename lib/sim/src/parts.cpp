@@ -9,6 +9,7 @@
 #include "efish/contact/contact.h"
 #include "efish/control/pd.h"
 #include "efish/core/error.h"
+#include "efish/core/progress.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/hydro/fluid.h"
@@ -389,7 +390,13 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       const double max_deg = std::max(30.0, c.avoidance.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);
       fo.samples_per_period = 20;
-      table = SharedFreeSpaceTable(geometry, fo);
+      // A 3-D table is minutes of solves (13 x 20 at these defaults): say so as it goes.
+      std::optional<Progress> progress;
+      if (fo.model_3d) progress.emplace("free-space table (3-D model)", 1.0);
+      table = SharedFreeSpaceTable(geometry, fo, [&](double f) {
+        if (progress) progress->Update(f);
+      });
+      if (progress) progress->Finish();
       if (!free_space_out.empty())
         table.Save(free_space_out, "free-space table built for this run\n" + recipe);
     }

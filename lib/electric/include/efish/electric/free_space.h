@@ -54,8 +54,10 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
 
 /// BuildFreeSpaceTable built once per process for each set of inputs (all of them, to the last
 /// bit) and shared: the runs of a study that need the same table wait for the first to build it.
-/// The values are BuildFreeSpaceTable's (the build is deterministic).
+/// The values are BuildFreeSpaceTable's (the build is deterministic); `progress` hears the build
+/// of the caller that builds it.
 control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
-                                             const FreeSpaceOptions& options);
+                                             const FreeSpaceOptions& options,
+                                             const std::function<void(double)>& progress = {});
 
 }  // namespace efish
