@@ -142,6 +142,45 @@ TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
   EXPECT_LT(m[4][2], m[2][2]);
 }
 
+// In 3-D the table is solved with the 3-D model in unbounded water and uses the mirror symmetry
+// (the mean at -alpha from the one at alpha, the half period at alpha = 0): it agrees with the
+// mean of direct solves at every phase and curvature to the mesh's asymmetry (its triangulation
+// is not mirror symmetric: 2-9e-5 on e1 and e3 at this coarse mesh, inside its discretisation
+// error of ~1e-2), where a wrong mirror (no left-right swap, or e1 read for e2) is off by 1-12 %;
+// and it is the 3-D model's, not the 2-D one times a factor (the 2-D/3-D ratio differs per
+// electrode).
+TEST(FreeSpaceTable, ThreeDimensionalTableIsTheMeanOfDirectSolves) {
+  FreeSpaceOptions o;
+  o.alphas_deg = {-30, 0, 30};
+  o.samples_per_period = 4;
+  Bem3dModel::Options m3;
+  m3.meshing.robot_element_m = 0.03;
+  m3.meshing.electrode_element_m = 0.012;
+  m3.method = Bem3dModel::Method::kCompressed;
+  o.model_3d = m3;
+  const RobotGeometry g;
+  const FreeSpaceTable t = BuildFreeSpaceTable(g, o);
+  const auto model = FreeSpaceModel(g, o);
+  for (std::size_t k = 0; k < o.alphas_deg.size(); ++k) {
+    GaitCommand gait = o.gait;
+    gait.curvature_rad = DegToRad(o.alphas_deg[k]);
+    Currents direct{};
+    for (int j = 0; j < o.samples_per_period; ++j) {
+      const auto I =
+          model->Solve(RobotPose{Pose2{}, SteadyJoints(gait, 2 * kPi * j / 4)}).currents_A;
+      for (int i = 0; i < kElectrodes; ++i) direct[i] += I[i] / 4;
+    }
+    for (int i = 0; i < kElectrodes; ++i)
+      EXPECT_NEAR(t.means()[k][i] / direct[i], 1.0, 1e-3) << o.alphas_deg[k] << " e" << i + 1;
+  }
+  EXPECT_GT(t.means()[2][0], t.means()[1][0]);  // bending left raises the left current
+  FreeSpaceOptions o2 = o;
+  o2.model_3d.reset();
+  const FreeSpaceTable t2 = BuildFreeSpaceTable(g, o2);
+  const double r1 = t.means()[1][0] / t2.means()[1][0], r4 = t.means()[1][3] / t2.means()[1][3];
+  EXPECT_GT(std::abs(r1 / r4 - 1.0), 1e-3) << r1 << " " << r4;
+}
+
 // The table a study's runs share: built once for the same inputs (threads asking at once wait for
 // it), bit for bit the table BuildFreeSpaceTable makes, and a new one when any input differs.
 TEST(FreeSpaceTable, SharedTablesAreTheBuiltOnesPerInput) {

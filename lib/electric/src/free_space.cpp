@@ -1,5 +1,6 @@
 #include "efish/electric/free_space.h"
 
+#include <algorithm>
 #include <cmath>
 #include <future>
 #include <map>
@@ -106,20 +107,64 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
     throw InputError("free-space table: samples_per_period must be even and >= 2");
   }
   const std::unique_ptr<ElectricModel> model = FreeSpaceModel(geometry, o);
+  // In 3-D (minutes of solves) the robot's mirror symmetry is used: the body at (-alpha, phi) is
+  // the mirror image of the body at (alpha, phi + pi) (SteadyJoints), so the period mean at
+  // -alpha is the mean at alpha with each electrode read from its mirror (left <-> right), and at
+  // alpha = 0 the second half period mirrors the first. Only when every electrode has a mirror
+  // (same place, size and potential on the other side). The 2-D table solves every phase (its
+  // values stay as they were, bit for bit).
+  std::array<int, control::kElectrodes> mirror{};
+  bool symmetric = o.model_3d.has_value() && geometry.electrodes.size() == control::kElectrodes;
+  for (int i = 0; symmetric && i < control::kElectrodes; ++i) {
+    const auto& a = geometry.electrodes[i];
+    mirror[i] = -1;
+    for (int j = 0; j < control::kElectrodes; ++j) {
+      const auto& b = geometry.electrodes[j];
+      if (b.side == -a.side && b.arclength_m == a.arclength_m && b.size_m == a.size_m &&
+          b.potential_V == a.potential_V)
+        mirror[i] = j;
+    }
+    symmetric = mirror[i] >= 0;
+  }
+  auto mirrored = [&](const control::Currents& c) {
+    control::Currents m{};
+    for (int i = 0; i < control::kElectrodes; ++i) m[i] = c[mirror[i]];
+    return m;
+  };
+  int total = 0;
+  for (double alpha_deg : o.alphas_deg) {
+    const bool seen = symmetric && alpha_deg != 0 &&
+                      std::find(o.alphas_deg.begin(), o.alphas_deg.end(), -alpha_deg) <
+                          std::find(o.alphas_deg.begin(), o.alphas_deg.end(), alpha_deg);
+    total += seen                          ? 0
+             : symmetric && alpha_deg == 0 ? o.samples_per_period / 2
+                                           : o.samples_per_period;
+  }
   std::vector<double> alphas;
   std::vector<control::Currents> means;
-  const int total = static_cast<int>(o.alphas_deg.size()) * o.samples_per_period;
   int done = 0;
   for (double alpha_deg : o.alphas_deg) {
     control::GaitCommand g = o.gait;
     g.curvature_rad = DegToRad(alpha_deg);
     control::Currents mean{};
-    for (int j = 0; j < o.samples_per_period; ++j) {
-      const double phi = 2 * kPi * j / o.samples_per_period;
-      const std::vector<double> I =
-          model->Solve(RobotPose{Pose2{}, SteadyJoints(g, phi)}).currents_A;
-      for (int i = 0; i < control::kElectrodes; ++i) mean[i] += I[i] / o.samples_per_period;
-      if (progress) progress(static_cast<double>(++done) / total);
+    const auto earlier = std::find(o.alphas_deg.begin(), o.alphas_deg.end(), -alpha_deg);
+    const std::size_t index = alphas.size();
+    if (symmetric && alpha_deg != 0 && earlier - o.alphas_deg.begin() < static_cast<long>(index)) {
+      mean = mirrored(means[earlier - o.alphas_deg.begin()]);
+    } else {
+      const bool half = symmetric && alpha_deg == 0;
+      const int n = half ? o.samples_per_period / 2 : o.samples_per_period;
+      for (int j = 0; j < n; ++j) {
+        const double phi = 2 * kPi * j / o.samples_per_period;
+        const std::vector<double> I =
+            model->Solve(RobotPose{Pose2{}, SteadyJoints(g, phi)}).currents_A;
+        control::Currents c{};
+        for (int i = 0; i < control::kElectrodes; ++i) c[i] = I[i];
+        const control::Currents m = half ? mirrored(c) : control::Currents{};
+        for (int i = 0; i < control::kElectrodes; ++i)
+          mean[i] += (half ? c[i] + m[i] : c[i]) / o.samples_per_period;
+        if (progress) progress(static_cast<double>(++done) / total);
+      }
     }
     alphas.push_back(g.curvature_rad);
     means.push_back(mean);
