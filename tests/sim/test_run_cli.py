@@ -55,6 +55,23 @@ class Run(unittest.TestCase):
     def test_sigterm_writes_the_rows_so_far(self):
         self.interrupt(signal.SIGTERM)
 
+    def test_sigint_while_the_3d_free_space_table_is_built_stops_at_once(self):
+        # The 3-D table of the default scenario is minutes of solves: a signal stops it between
+        # two solves (it was taken only at the run's first tick, after the whole table).
+        with tempfile.TemporaryDirectory() as out:
+            p = subprocess.Popen([EFISH, "run", DEFAULT, "--out", out, "--no-plot",
+                                  "--set", "electric.model=3d"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            line = p.stderr.readline()  # not a terminal: a progress line every 10 s
+            self.assertIn("free-space table (3-D model):", line)
+            self.assertNotIn("100.0%", line)
+            p.send_signal(signal.SIGINT)
+            stdout, stderr = p.communicate(timeout=120 * SCALE)  # one solve is a few seconds
+            self.assertEqual(p.returncode, 128 + signal.SIGINT, stderr)
+            self.assertIn("efish: interrupted by SIGINT while building the free-space table",
+                          stderr)
+            self.assertEqual(os.listdir(out), [])  # nothing written, nothing half-written
+
     def test_an_unwritable_out_is_refused_before_the_run(self):
         start = time.monotonic()
         r = subprocess.run([EFISH, "run", DEFAULT, "--out", "/dev/null/run"],

@@ -10,6 +10,7 @@
 #include "efish/control/pd.h"
 #include "efish/core/error.h"
 #include "efish/core/progress.h"
+#include "efish/core/stop_signals.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/hydro/fluid.h"
@@ -395,6 +396,13 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       if (fo.model_3d) progress.emplace("free-space table (3-D model)", 1.0);
       table = SharedFreeSpaceTable(geometry, fo, [&](double f) {
         if (progress) progress->Update(f);
+        // Ctrl-C / SIGTERM (caught by the command's StopSignals) between two solves: a 3-D
+        // table would otherwise finish first, minutes later. Nothing has been written yet.
+        if (const int signal = StopSignals::Caught())
+          throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) +
+                                        " while building the free-space table (" +
+                                        std::to_string(static_cast<int>(100 * f)) +
+                                        " % done); nothing written");
       });
       if (progress) progress->Finish();
       if (!free_space_out.empty())
