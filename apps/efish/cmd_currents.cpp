@@ -74,6 +74,7 @@ void AddCurrents(CLI::App& app) {
   cmd->callback([args, field_z] {
     const Scenario s = LoadScenario(args->scenario, args->overrides);
     CheckStartBody(s, args->scenario);
+    CheckModelKeys(s, args->scenario);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
     if (field_z->count() > 0 && s.electric.model != ElectricModelKind::k3d)

@@ -47,6 +47,7 @@ void AddRun(CLI::App& app) {
     if (!s.robot.present)
       throw InputError(args->scenario + ": robot.present: false: " + kNoRobotToSwim);
     CheckStartBody(s, args->scenario);
+    CheckModelKeys(s, args->scenario);
     studies::CheckRunFolderKeepsInput(args->scenario, args->out);
     if (args->check_only) {
       std::fputs(ScenarioToYaml(s).c_str(), stdout);

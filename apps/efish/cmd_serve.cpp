@@ -144,6 +144,7 @@ void AddServe(CLI::App& app) {
                  "Do not send `shutdown` to the other services at the end");
   swim->callback([sw] {
     const Scenario s = LoadScenario(sw->scenario, sw->overrides);
+    CheckModelKeys(s, sw->scenario);
     studies::CheckRunFolderKeepsInput(sw->scenario, sw->out);
     net::InstallStopSignals();
     ExitStatus() = RunSwim(s, *sw, !sw->keep_peers);
@@ -154,6 +155,7 @@ void AddServe(CLI::App& app) {
                               "The electric service: BEM currents for each body it is sent", el);
   electric->callback([el] {
     const Scenario s = LoadScenario(el->scenario, el->overrides);
+    CheckModelKeys(s, el->scenario);
     net::InstallStopSignals();
     ExitStatus() = net::ServeElectric(s);
   });
@@ -179,6 +181,7 @@ void AddServe(CLI::App& app) {
   AddOutputOptions(all, *al);
   all->callback([al] {
     const Scenario s = LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
+    CheckModelKeys(s, al->scenario);
     studies::CheckRunFolderKeepsInput(al->scenario, al->out);
     net::InstallStopSignals();
     std::vector<pid_t> children;

@@ -237,6 +237,7 @@ PYBIND11_MODULE(_efish, m) {
   m.def(
       "run",
       [](const Scenario& s, bool progress) {
+        efish::CheckModelKeys(s, s.name);  // as efish run
         efish::SimulationResult r;
         bool interrupted = false;
         {
@@ -274,6 +275,7 @@ PYBIND11_MODULE(_efish, m) {
         if (!field.empty() && field.size() != 6)
           throw efish::InputError("field: expected (x0, x1, nx, y0, y1, ny)");
         efish::CheckStartBody(s, s.name);  // as efish currents: the body's place, with its key
+        efish::CheckModelKeys(s, s.name);
         {
           py::gil_scoped_release release;
           solve = std::make_unique<efish::studies::CurrentsSolve>(

@@ -357,6 +357,37 @@ TEST(Cli, ClosedLoopOnThreeDimensionalSensing) {
   std::filesystem::remove_all(dir);
 }
 
+// The other model's keys where a command solves with one model: a 3-D mesh key in a 2-D run, eta
+// or a 2-D mesh size in a 3-D run, one line naming the key (they were ignored without a word).
+// At their defaults they pass (scenario.resolved.yaml writes every key).
+TEST(Cli, TheOtherElectricModelsKeysAreRefused) {
+  const std::string two = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const std::string three = std::string(EFISH_SOURCE_DIR) + "/scenarios/currents_3d.yaml";
+  for (const auto& [args, key] :
+       {std::pair<std::string, std::string>{"run " + two + " --set electric.mesh_3d.accuracy=0.02",
+                                            "electric.mesh_3d.accuracy: a key of the 3-D model"},
+        {"run " + two + " --set electric.mesh_3d.solver=dense", "electric.mesh_3d.solver"},
+        {"currents " + two + " --set electric.mesh_3d.robot_element_size_m=0.01",
+         "electric.mesh_3d.robot_element_size_m"},
+        {"run " + three + " --set electric.eta_m=0.02", "electric.eta_m: a key of the 2-D model"},
+        {"currents " + three + " --set electric.robot_element_size_m=0.003",
+         "electric.robot_element_size_m: a key of the 2-D model"}}) {
+    // (efish currents has no --check: the key is refused before its solve.)
+    const efish::testing::CliResult r =
+        RunEfish(args + (args.rfind("run ", 0) == 0 ? " --check" : ""));
+    EXPECT_EQ(r.status, 1) << args << ": " << r.output;
+    EXPECT_EQ(CountLines(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos) << args << ": " << r.output;
+  }
+  // The defaults written out pass: a resolved scenario runs as its source.
+  for (const std::string& args :
+       {"run " + two + " --set electric.mesh_3d.accuracy=0.01 --set electric.eta_m=0.0165",
+        "run " + three + " --set electric.eta_m=0.0165 --set electric.mesh_3d.accuracy=0.02"}) {
+    const efish::testing::CliResult r = RunEfish(args + " --check");
+    EXPECT_EQ(r.status, 0) << args << ": " << r.output;
+  }
+}
+
 // --jobs takes 1 to 1024 runs at a time; 0 and negative counts are refused alike (0 was taken as
 // "the cores", its default).
 // --field-z in 2-D names the rule (it needs the 3-D model), and an empty --out is refused.

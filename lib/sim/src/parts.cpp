@@ -110,6 +110,7 @@ struct SwimPart::Impl {
   int steps_per_tick = 1;
   double path = 0.0;
   Vec2 last_nose = Vec2::Zero();
+  std::optional<ExplorationMeter> explored;
   SimulationResult res;
 
   Pose2 Nose() const {
@@ -179,6 +180,7 @@ void SwimPart::Reset() {
   m.last_nose = Vec2(m.s.position.x(), m.s.position.y());
   m.res = SimulationResult{};
   m.res.series = CsvTable(Columns());
+  m.explored.emplace(m.tank, m.obstacles, m.geometry.width_m);
   m.res.end_reason = "time limit";
 }
 
@@ -242,6 +244,7 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   const Pose2 nose = m.Nose();
   m.path += (nose.position - m.last_nose).norm();
   m.last_nose = nose.position;
+  m.explored->Add(time(), nose.position, !tick.contact.empty());
   const double wall = m.tank ? m.tank->DistanceToBoundary(nose.position) : std::nan("");
   const control::GaitCommand& c = m.cpg->command();
   std::vector<double> row = {time(),
@@ -313,6 +316,7 @@ SimulationResult SwimPart::Result() const {
   SimulationResult r = m.res;
   r.sim_time_s = r.series.rows() ? r.series.at(r.series.rows() - 1, 0) : 0.0;
   r.mean_speed_m_s = r.sim_time_s > 0 ? m.path / r.sim_time_s : 0.0;
+  r.exploration = m.explored->Result();
   return r;
 }
 

@@ -729,6 +729,35 @@ std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,
   return "";
 }
 
+void CheckModelKeys(const Scenario& s, const std::string& source) {
+  // Each key of `group` (a schema struct) that differs from its default, as "path.key".
+  auto changed = [](const auto& value, const auto& defaults, const std::string& path) {
+    const YAML::Node a = schema::Writer::ToNode(value), b = schema::Writer::ToNode(defaults);
+    std::vector<std::string> keys;
+    for (const auto& kv : a) {
+      const std::string key = kv.first.as<std::string>();
+      if (schema::EmitYaml(kv.second) != schema::EmitYaml(b[key])) keys.push_back(path + key);
+    }
+    return keys;
+  };
+  const ElectricOptions defaults;
+  if (s.electric.model == ElectricModelKind::k2d) {
+    const auto keys = changed(s.electric.mesh_3d, defaults.mesh_3d, "electric.mesh_3d.");
+    if (!keys.empty())
+      throw InputError(source + ": " + keys.front() +
+                       ": a key of the 3-D model, and this run's electric.model is 2d (set "
+                       "electric.model: 3d, or leave the key out)");
+    return;
+  }
+  std::vector<std::string> keys = changed(s.electric.meshing, defaults.meshing, "electric.");
+  if (s.electric.eta_m != defaults.eta_m) keys.insert(keys.begin(), "electric.eta_m");
+  if (!keys.empty())
+    throw InputError(source + ": " + keys.front() +
+                     ": a key of the 2-D model, and this run's electric.model is 3d (its currents "
+                     "are amperes without eta; its mesh sizes are electric.mesh_3d's): set "
+                     "electric.model: 2d, or leave the key out");
+}
+
 void CheckStartBody(const Scenario& s, const std::string& source) {
   if (!s.robot.present) return;
   std::string problem;

@@ -204,6 +204,10 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                   {"sim_time_s", row["sim_time_s"]},
                   {"contact_s", row["contact_s"]},
                   {"first_contact_s", row["first_contact_s"]},
+                  {"contacts", row["contacts"]},
+                  {"coverage", row["coverage"]},
+                  {"path_length_m", row["path_length_m"]},
+                  {"safe_explore", row["safe_explore"]},
                   {"path_m", row.contains("nose_path_m") ? nlohmann::json(row["nose_path_m"])
                                                          : nlohmann::json::array()}};
     // How far the nose got from its start: a robot that only circles survives too (a law whose
@@ -227,8 +231,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   }
   for (const char* kind : {"empty", "object"}) {
     if (!wanted(kind)) continue;
-    int survived = 0, untouched = 0, n = 0;
-    double t_sum = 0, contact_sum = 0, reach_sum = 0;
+    int survived = 0, untouched = 0, safe = 0, n = 0;
+    double t_sum = 0, contact_sum = 0, reach_sum = 0, coverage_sum = 0, contacts_sum = 0;
     for (const auto& r : results) {
       if (r["kind"] != kind) continue;
       ++n;
@@ -237,10 +241,16 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
       untouched += r["end_reason"] == "time limit" && r["first_contact_s"].is_null() ? 1 : 0;
       t_sum += r["sim_time_s"].get<double>();
       contact_sum += r["contact_s"].get<double>();
+      contacts_sum += r["contacts"].get<double>();
+      coverage_sum += r["coverage"].is_null() ? 0.0 : r["coverage"].get<double>();
+      safe += r["safe_explore"].get<bool>() ? 1 : 0;
     }
     // The paper's criterion: a run ends when the head leaves the tank (or, here, enters the
     // object). The stricter one: the body never touched anything.
     const Interval ci = n ? WilsonInterval(survived, n) : Interval{0.0, 1.0};
+    // And the one that cannot be met by circling: no contact and kSafeExploreCoverage of the
+    // tank visited (docs/simulator.md, "Exploring safely").
+    const Interval safe_ci = n ? WilsonInterval(safe, n) : Interval{0.0, 1.0};
     summary[kind] = {{"runs", n},
                      {"survived", survived},
                      {"survived_fraction", n ? double(survived) / n : 0.0},
@@ -248,13 +258,22 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                      {"untouched_fraction", n ? double(untouched) / n : 0.0},
                      {"mean_time_s", n ? t_sum / n : 0.0},
                      {"mean_contact_s", n ? contact_sum / n : 0.0},
-                     {"mean_reach_m", n ? reach_sum / n : 0.0}};
+                     {"mean_reach_m", n ? reach_sum / n : 0.0},
+                     {"safe_explore", safe},
+                     {"safe_explore_fraction", n ? double(safe) / n : 0.0},
+                     {"safe_explore_ci95", {safe_ci.lo, safe_ci.hi}},
+                     {"mean_contacts", n ? contacts_sum / n : 0.0},
+                     {"mean_coverage", n ? coverage_sum / n : 0.0}};
     std::printf(
         "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%, Wilson 95 %% "
         "interval %.0f-%.0f %%), mean time %.1f s; %d of %d never touched a wall or the object, "
-        "mean contact time %.1f s; the nose got %.2f m from its start on average\n",
+        "mean contact time %.1f s; the nose got %.2f m from its start on average; safe "
+        "exploration (no contact, >= %.0f %% of the tank covered) %d of %d (Wilson 95 %% "
+        "interval %.0f-%.0f %%), mean coverage %.1f %%\n",
         kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, 100 * ci.lo, 100 * ci.hi,
-        n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0, n ? reach_sum / n : 0.0);
+        n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0, n ? reach_sum / n : 0.0,
+        100 * kSafeExploreCoverage, safe, n, 100 * safe_ci.lo, 100 * safe_ci.hi,
+        n ? 100 * coverage_sum / n : 0.0);
   }
   summary["duration_s"] = duration;
   summary["seed"] = seed;

@@ -98,10 +98,10 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
   const int signal = StopSignals::Caught();
   if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
   nlohmann::json extra = {{"pipeline_depth", s.electric.pipeline_depth}};
+  if (s.electric.model == ElectricModelKind::k3d) extra["model"] = "3d";
   if (!signal && s.electric.model == ElectricModelKind::k3d) {
     // The 3-D currents' error estimate at the start pose (as `efish currents` gives it).
     const nlohmann::json c = SolveCurrents(s, s.name).report;
-    extra["model"] = "3d";
     for (const char* key : {"current_error_estimate_relative", "current_error_estimate_elements"})
       extra[key] = c.at(key);
   }
@@ -153,6 +153,13 @@ nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
        std::isnan(r.first_contact_s) ? nlohmann::json(nullptr) : nlohmann::json(r.first_contact_s)},
       {"electric_rate_hz", s.electric.rate_hz},
       {"dt_s", s.simulation.dt_s}};
+  // Exploring safely (docs/simulator.md): distinct contacts, the tank's free cells visited.
+  const Exploration& e = r.exploration;
+  j["contacts"] = e.contacts;
+  j["path_length_m"] = e.path_length_m;
+  j["coverage"] = e.coverage ? nlohmann::json(*e.coverage) : nlohmann::json(nullptr);
+  j["safe_explore"] = e.safe_explore;
+  j["safe_explore_coverage"] = kSafeExploreCoverage;
   j.update(extra);
   return j;
 }

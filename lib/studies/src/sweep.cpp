@@ -294,6 +294,11 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     row["first_contact_s"] = std::isnan(r.first_contact_s)
                                  ? nlohmann::ordered_json(nullptr)
                                  : nlohmann::ordered_json(r.first_contact_s);
+    row["contacts"] = r.exploration.contacts;
+    row["coverage"] = r.exploration.coverage ? nlohmann::ordered_json(*r.exploration.coverage)
+                                             : nlohmann::ordered_json(nullptr);
+    row["path_length_m"] = r.exploration.path_length_m;
+    row["safe_explore"] = r.exploration.safe_explore;
     row["electric_solves"] = r.electric_solves;
     row["elements"] = r.elements;
     row["error"] = "";
@@ -310,7 +315,8 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     row["status"] = "error";
     for (const char* k :
          {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
-          "final_heading_deg", "contact_s", "first_contact_s", "electric_solves", "elements"})
+          "final_heading_deg", "contact_s", "first_contact_s", "contacts", "coverage",
+          "path_length_m", "safe_explore", "electric_solves", "elements"})
       row[k] = nullptr;
     row["error"] = dynamic_cast<const InputError*>(&e) ? std::string(e.what())
                                                        : std::string("internal error: ") + e.what();

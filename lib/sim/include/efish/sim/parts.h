@@ -15,6 +15,7 @@
 #include "efish/control/sensing.h"
 #include "efish/control/sensorimotor.h"
 #include "efish/core/io.h"
+#include "efish/sim/exploration.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
@@ -58,6 +59,8 @@ struct SimulationResult {
   double electric_time_s = 0.0;  ///< wall time spent in the electric solves
   double electric_wait_s = 0.0;  ///< pipelined: wall time the loop waited for the solver
   CsvTable series{{"t_s"}};      ///< the time series (units in the column names)
+  /// Contacts, coverage of the tank, path length and `safe_explore` (ExplorationMeter).
+  Exploration exploration;
 };
 
 /// The swimming part. Ticks happen every round(1 / (rate_hz dt)) dynamics steps from t = 0; the

@@ -479,6 +479,13 @@ Scenario LoadScenario(const std::filesystem::path& path,
 /// too; the electric model checks the same when it is built, by the objects' names).
 void CheckStartBody(const Scenario& scenario, const std::string& source);
 
+/// The other electric model's keys, set away from their defaults, where the run solves with one
+/// model only (`efish run`, `serve`, `currents`, the Python module's run and currents, at --check
+/// too): electric.mesh_3d.* in a 2-D run; electric.eta_m and the 2-D mesh sizes in a 3-D run. An
+/// InputError naming `source` and the first such key. (Commands that use both models, `efish
+/// eta` and the calibration, take both.)
+void CheckModelKeys(const Scenario& scenario, const std::string& source);
+
 /// Joint angles outside the range the outline is tested for (kOutlineJointRangeDeg): the rule
 /// broken ("joint angle q1 = 70 deg is outside the +-60 deg ..."), empty when inside.
 std::string JointRangeProblem(const std::array<double, 2>& q_rad);
