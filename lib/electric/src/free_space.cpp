@@ -131,28 +131,29 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
     for (int i = 0; i < control::kElectrodes; ++i) m[i] = c[mirror[i]];
     return m;
   };
+  // Per curvature: the earlier grid point at -alpha whose mean it mirrors (-1: solved).
+  const std::size_t na = o.alphas_deg.size();
+  std::vector<long> from(na, -1);
   int total = 0;
-  for (double alpha_deg : o.alphas_deg) {
-    const bool seen = symmetric && alpha_deg != 0 &&
-                      std::find(o.alphas_deg.begin(), o.alphas_deg.end(), -alpha_deg) <
-                          std::find(o.alphas_deg.begin(), o.alphas_deg.end(), alpha_deg);
-    total += seen                          ? 0
-             : symmetric && alpha_deg == 0 ? o.samples_per_period / 2
-                                           : o.samples_per_period;
+  for (std::size_t k = 0; k < na; ++k) {
+    const double a = o.alphas_deg[k];
+    const auto at = std::find(o.alphas_deg.begin(), o.alphas_deg.begin() + k, -a);
+    if (symmetric && a != 0 && at != o.alphas_deg.begin() + k) from[k] = at - o.alphas_deg.begin();
+    total += from[k] >= 0          ? 0
+             : symmetric && a == 0 ? o.samples_per_period / 2
+                                   : o.samples_per_period;
   }
   std::vector<double> alphas;
   std::vector<control::Currents> means;
   int done = 0;
-  for (double alpha_deg : o.alphas_deg) {
+  for (std::size_t k = 0; k < na; ++k) {
     control::GaitCommand g = o.gait;
-    g.curvature_rad = DegToRad(alpha_deg);
+    g.curvature_rad = DegToRad(o.alphas_deg[k]);
     control::Currents mean{};
-    const auto earlier = std::find(o.alphas_deg.begin(), o.alphas_deg.end(), -alpha_deg);
-    const std::size_t index = alphas.size();
-    if (symmetric && alpha_deg != 0 && earlier - o.alphas_deg.begin() < static_cast<long>(index)) {
-      mean = mirrored(means[earlier - o.alphas_deg.begin()]);
+    if (from[k] >= 0) {
+      mean = mirrored(means[from[k]]);
     } else {
-      const bool half = symmetric && alpha_deg == 0;
+      const bool half = symmetric && o.alphas_deg[k] == 0;  // and the other half mirrored
       const int n = half ? o.samples_per_period / 2 : o.samples_per_period;
       for (int j = 0; j < n; ++j) {
         const double phi = 2 * kPi * j / o.samples_per_period;
