@@ -50,6 +50,7 @@ void AddRun(CLI::App& app) {
     CheckModelKeys(s, args->scenario);
     studies::CheckRunFolderKeepsInput(args->scenario, args->out);
     if (args->check_only) {
+      LoadFreeSpaceTableOf(s);  // a table the run would refuse is refused here too
       std::fputs(ScenarioToYaml(s).c_str(), stdout);
       return;
     }

@@ -348,6 +348,11 @@ TEST(Cli, ClosedLoopOnThreeDimensionalSensing) {
   EXPECT_NE(wrong.output.find("control.free_space_table " + table2d), std::string::npos)
       << wrong.output;
   EXPECT_NE(wrong.output.find("3-D model"), std::string::npos) << wrong.output;
+  // ... and --check says so too (it accepted the table that the run then refused).
+  const efish::testing::CliResult check = RunEfish(
+      "run " + scenario.string() + " --set control.free_space_table=" + table2d + " --check");
+  EXPECT_EQ(check.status, 1) << check.output;
+  EXPECT_EQ(check.output, wrong.output);
   const efish::testing::CliResult reverse = RunEfish(
       "run " + std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml --set " +
       "control.free_space_table=" + table + " --no-plot --out " + (dir / "reverse").string());

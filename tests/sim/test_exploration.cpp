@@ -60,6 +60,9 @@ TEST(Exploration, APathThroughAnObjectIsOneContactAndItsCellsAreNotFree) {
   // 4 mm from -0.95, the first sample inside is the one after it.
   EXPECT_GT(*e.first_contact_s, (0.5 - std::sqrt(0.01 - 0.0001) + 0.95) / 0.1);
   EXPECT_LT(*e.first_contact_s, (0.5 - std::sqrt(0.01 - 0.0001) + 0.95 + 0.004) / 0.1);
+  ASSERT_EQ(e.contact_points_m.size(), 1u);  // where the nose was at the touch's first tick
+  EXPECT_TRUE(object.Contains(e.contact_points_m[0]));
+  EXPECT_NEAR(e.contact_points_m[0].x(), 0.4005, 0.004);
   EXPECT_FALSE(e.safe_explore);
 
   // Out and back through it: two distinct touches, the same cells.

@@ -42,6 +42,7 @@ ExplorationMeter::ExplorationMeter(const std::optional<Shape>& tank,
 void ExplorationMeter::Add(double t, const Vec2& nose, bool touching) {
   if (touching && !touching_) {
     ++contacts_;
+    contact_points_.push_back(nose);
     if (!first_contact_s_) first_contact_s_ = t;
   }
   touching_ = touching;
@@ -66,6 +67,7 @@ void ExplorationMeter::Add(double t, const Vec2& nose, bool touching) {
 Exploration ExplorationMeter::Result() const {
   Exploration e;
   e.contacts = contacts_;
+  e.contact_points_m = contact_points_;
   e.first_contact_s = first_contact_s_;
   e.free_cells = free_cells_;
   e.visited_cells = visited_cells_;

@@ -347,6 +347,30 @@ ElectricSample ElectricPart::Solve(const BodySample& body) {
 // ---------------------------------------------------------------------------------------------
 // Sensorimotor part.
 
+std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) {
+  const auto& c = sc.control;
+  if (c.free_space_table.empty() || !(c.correction || c.mode == ControlMode::kClosedLoop))
+    return std::nullopt;
+  control::FreeSpaceTable table = control::FreeSpaceTable::Load(c.free_space_table);
+  CheckTableRecipe(table, c.free_space_table,
+                   FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+  // Beyond its curvatures the table would hold its end values: a correction that looks
+  // right and is not. It must span the curvatures the run can command.
+  const double lo = RadToDeg(table.alphas().front()), hi = RadToDeg(table.alphas().back());
+  const double need = c.avoidance.max_curvature_deg;
+  if (lo > -need + 1e-9 || hi < need - 1e-9) {
+    std::ostringstream os;
+    os << "control.free_space_table " << c.free_space_table << ": its curvatures span [" << lo
+       << ", " << hi << "] deg, and the run can command +-" << need
+       << " deg (control.max_curvature_deg): beyond the table the correction would hold its "
+          "end values (make one with: efish table free-space --scenario SCENARIO.yaml "
+          "--alphas "
+       << -need << ":" << need << ":13)";
+    throw InputError(os.str());
+  }
+  return table;
+}
+
 struct ControlPart::Impl {
   std::unique_ptr<control::Sensorimotor> controller;
 };
@@ -374,23 +398,8 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
     const RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
     const std::string recipe = FreeSpaceRecipe(geometry, fo);
-    if (!c.free_space_table.empty()) {
-      table = control::FreeSpaceTable::Load(c.free_space_table);
-      CheckTableRecipe(table, c.free_space_table, recipe);
-      // Beyond its curvatures the table would hold its end values: a correction that looks
-      // right and is not. It must span the curvatures the run can command.
-      const double lo = RadToDeg(table.alphas().front()), hi = RadToDeg(table.alphas().back());
-      const double need = c.avoidance.max_curvature_deg;
-      if (lo > -need + 1e-9 || hi < need - 1e-9) {
-        std::ostringstream os;
-        os << "control.free_space_table " << c.free_space_table << ": its curvatures span [" << lo
-           << ", " << hi << "] deg, and the run can command +-" << need
-           << " deg (control.max_curvature_deg): beyond the table the correction would hold its "
-              "end values (make one with: efish table free-space --scenario SCENARIO.yaml "
-              "--alphas "
-           << -need << ":" << need << ":13)";
-        throw InputError(os.str());
-      }
+    if (auto loaded = LoadFreeSpaceTableOf(sc)) {
+      table = std::move(*loaded);
     } else {
       const double max_deg = std::max(30.0, c.avoidance.max_curvature_deg);
       for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(max_deg * k / 6.0);

@@ -209,7 +209,10 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                   {"path_length_m", row["path_length_m"]},
                   {"safe_explore", row["safe_explore"]},
                   {"path_m", row.contains("nose_path_m") ? nlohmann::json(row["nose_path_m"])
-                                                         : nlohmann::json::array()}};
+                                                         : nlohmann::json::array()},
+                  {"contact_points_m", row.contains("contact_points_m")
+                                           ? nlohmann::json(row["contact_points_m"])
+                                           : nlohmann::json::array()}};
     // How far the nose got from its start: a robot that only circles survives too (a law whose
     // curvature sits at its clamp turns in a ~0.5 m circle), and this tells it apart.
     double reach = 0.0;
@@ -277,6 +280,9 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   }
   summary["duration_s"] = duration;
   summary["seed"] = seed;
+  summary["safe_explore_coverage"] = kSafeExploreCoverage;
+  if (!jobs.empty())  // the coverage grid's cell: the robot's width
+    summary["coverage_cell_m"] = RobotGeometryOf(jobs.front().scenario).width_m;
   summary["runs"] = results;
   summary["scenes"] = scenes;
   WriteJson(out / "survival.json", summary);

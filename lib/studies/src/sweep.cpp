@@ -310,6 +310,9 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
           path.push_back({r.series.at(i, cx), r.series.at(i, cy)});
       }
       row["nose_path_m"] = path;
+      nlohmann::ordered_json touches = nlohmann::ordered_json::array();
+      for (const Vec2& p : r.exploration.contact_points_m) touches.push_back({p.x(), p.y()});
+      row["contact_points_m"] = touches;
     }
   } catch (const std::exception& e) {
     row["status"] = "error";
@@ -401,7 +404,7 @@ void WriteOrderedJson(const std::filesystem::path& path, const nlohmann::ordered
 std::string SweepCsv(const std::vector<nlohmann::ordered_json>& rows) {
   std::vector<std::string> cols;
   for (const auto& [k, v] : rows.front().items()) {
-    if (k != "wall_time_s" && k != "nose_path_m") cols.push_back(k);
+    if (k != "wall_time_s" && k != "nose_path_m" && k != "contact_points_m") cols.push_back(k);
   }
   std::string text;
   for (std::size_t c = 0; c < cols.size(); ++c) text += (c ? "," : "") + CsvCell(cols[c]);

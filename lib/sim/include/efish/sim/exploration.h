@@ -21,6 +21,7 @@ inline constexpr double kSafeExploreCoverage = 0.05;
 struct Exploration {
   long contacts = 0;  ///< distinct touches: ticks in contact after ticks without
   std::optional<double> first_contact_s;
+  std::vector<Vec2> contact_points_m;  ///< the nose at each touch's first tick
   /// Visited free cells / free cells (nothing in unbounded water).
   std::optional<double> coverage;
   long free_cells = 0, visited_cells = 0;
@@ -51,6 +52,7 @@ class ExplorationMeter {
   std::vector<char> free_, visited_;  // per cell
   long free_cells_ = 0, visited_cells_ = 0;
   long contacts_ = 0;
+  std::vector<Vec2> contact_points_;
   bool touching_ = false;
   std::optional<double> first_contact_s_;
   std::optional<Vec2> last_;

@@ -9,6 +9,7 @@
 #include <array>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "efish/control/cpg.h"
@@ -126,6 +127,13 @@ class ElectricPart {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The free-space table of `control.free_space_table`, when the run uses one (closed loop or
+/// the correction) and the key names a file: loaded, its `built for:` line checked against the
+/// scenario's (the robot, gait, electric model and its mesh) and its curvatures against
+/// `control.max_curvature_deg`; InputError naming the key and the file otherwise. ControlPart
+/// and `efish run --check` call it.
+std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& scenario);
 
 /// The sensorimotor part: open-loop schedule, period means, curvature correction, avoidance law.
 class ControlPart {
