@@ -108,9 +108,7 @@ struct SwimPart::Impl {
   int stage = 0;
   long n = 0, total_steps = 0;
   int steps_per_tick = 1;
-  double path = 0.0;
-  Vec2 last_nose = Vec2::Zero();
-  std::optional<ExplorationMeter> explored;
+  std::optional<ExplorationMeter> explored;  // contacts, coverage, the nose's path length
   SimulationResult res;
 
   Pose2 Nose() const {
@@ -176,8 +174,6 @@ void SwimPart::Reset() {
   m.integ = std::make_unique<dyn::Integrator>(m.model, forces, dyn::Scheme::kRK4);
   m.integ->set_stage_observer([&m](int k) { m.stage = k; });
   m.n = 0;
-  m.path = 0.0;
-  m.last_nose = Vec2(m.s.position.x(), m.s.position.y());
   m.res = SimulationResult{};
   m.res.series = CsvTable(Columns());
   m.explored.emplace(m.tank, m.obstacles, m.geometry.width_m);
@@ -242,8 +238,6 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   Impl& m = *impl_;
   m.cpg->SetCommand(r.command);
   const Pose2 nose = m.Nose();
-  m.path += (nose.position - m.last_nose).norm();
-  m.last_nose = nose.position;
   m.explored->Add(time(), nose.position, !tick.contact.empty());
   const double wall = m.tank ? m.tank->DistanceToBoundary(nose.position) : std::nan("");
   const control::GaitCommand& c = m.cpg->command();
@@ -315,8 +309,8 @@ SimulationResult SwimPart::Result() const {
   const Impl& m = *impl_;
   SimulationResult r = m.res;
   r.sim_time_s = r.series.rows() ? r.series.at(r.series.rows() - 1, 0) : 0.0;
-  r.mean_speed_m_s = r.sim_time_s > 0 ? m.path / r.sim_time_s : 0.0;
   r.exploration = m.explored->Result();
+  r.mean_speed_m_s = r.sim_time_s > 0 ? r.exploration.path_length_m / r.sim_time_s : 0.0;
   return r;
 }
 
