@@ -50,7 +50,8 @@ void AddRun(CLI::App& app) {
     CheckModelKeys(s, args->scenario);
     studies::CheckRunFolderKeepsInput(args->scenario, args->out);
     if (args->check_only) {
-      LoadFreeSpaceTableOf(s);  // a table the run would refuse is refused here too
+      LoadFreeSpaceTableOf(s);                  // a table the run would refuse is refused here too
+      CheckElectricModelOf(s, args->scenario);  // and the model, as the run builds it
       std::fputs(ScenarioToYaml(s).c_str(), stdout);
       return;
     }

@@ -117,9 +117,9 @@ TEST(Protocol, DigestIgnoresTheNetworkSectionOnly) {
   efish::Scenario b = a;
   b.network.clock = efish::Clock::kRealtime;
   b.network.electric_endpoint = "tcp://127.0.0.1:6000";
-  EXPECT_EQ(efish::net::ScenarioDigest(a), efish::net::ScenarioDigest(b));
+  EXPECT_EQ(efish::ScenarioDigest(a), efish::ScenarioDigest(b));
   b.robot.gait.frequency_hz = 0.9;
-  EXPECT_NE(efish::net::ScenarioDigest(a), efish::net::ScenarioDigest(b));
+  EXPECT_NE(efish::ScenarioDigest(a), efish::ScenarioDigest(b));
 }
 
 }  // namespace

@@ -376,7 +376,10 @@ TEST(Cli, TheOtherElectricModelsKeysAreRefused) {
          "electric.mesh_3d.robot_element_size_m"},
         {"run " + three + " --set electric.eta_m=0.02", "electric.eta_m: a key of the 2-D model"},
         {"currents " + three + " --set electric.robot_element_size_m=0.003",
-         "electric.robot_element_size_m: a key of the 2-D model"}}) {
+         "electric.robot_element_size_m: a key of the 2-D model"},
+        // The heights: the 2-D model's bodies span the water column.
+        {"run " + two + " --set robot.start.depth_m=0.1", "robot.start.depth_m: a key of the 3-D"},
+        {"currents " + two + " --set tank.depth_m=0.2", "tank.depth_m: a key of the 3-D model"}}) {
     // (efish currents has no --check: the key is refused before its solve.)
     const efish::testing::CliResult r =
         RunEfish(args + (args.rfind("run ", 0) == 0 ? " --check" : ""));
@@ -390,6 +393,44 @@ TEST(Cli, TheOtherElectricModelsKeysAreRefused) {
         "run " + three + " --set electric.eta_m=0.0165 --set electric.mesh_3d.accuracy=0.02"}) {
     const efish::testing::CliResult r = RunEfish(args + " --check");
     EXPECT_EQ(r.status, 0) << args << ": " << r.output;
+  }
+}
+
+// What the run refuses as it starts, `efish run --check` refuses too, with the same line: bodies
+// across one another, a Gmsh file that is not there, a robot mesh too coarse for its electrodes
+// (before, --check accepted each and the run refused it, the last as an error of the mesher's
+// without the file).
+TEST(Cli, CheckRefusesWhatTheRunRefusesAtOnce) {
+  const std::string two = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const std::string three = std::string(EFISH_SOURCE_DIR) + "/scenarios/currents_3d.yaml";
+  const auto dir = std::filesystem::temp_directory_path() / "efish_cli_check_agrees";
+  std::filesystem::remove_all(dir);
+  for (const auto& [args, why] : std::vector<std::pair<std::string, std::string>>{
+           {two + " --set 'electric.electrodes=[{name: x, center_m: [0.3, 0.3]}]' --set "
+                  "'objects=[{shape: circle, center_m: [0.3, 0.3], radius_m: 0.05}]'",
+            "electric.electrodes[0].center_m: the electrode 'x' overlaps objects[0]"},
+           {two + " --set 'electric.electrodes=[{name: x, center_m: [-0.7, 0.0]}]'",
+            "robot.start.position_m: the robot's body at its start pose overlaps "
+            "electric.electrodes[0] ('x')"},
+           {three + " --set 'electric.electrodes=[{name: x, center_m: [-0.7, 0.0, 0.15]}]'",
+            "robot.start.position_m: the robot's body at its start pose overlaps "
+            "electric.electrodes[0] ('x')"},
+           {three + " --set 'objects=[{shape: mesh, mesh_file: nope.msh, mesh_group: rock, "
+                    "center_m: [0.3, 0.0, 0.15]}]'",
+            "objects[0].mesh_file: "},
+           {three + " --set electric.mesh_3d.robot_element_size_m=0.2",
+            "robot: its 3-D mesh (robot element 0.2 m, electrode element 0.004 m) cannot be made: "
+            "electrode e"}}) {
+    const efish::testing::CliResult check = RunEfish("run " + args + " --check");
+    EXPECT_EQ(check.status, 1) << args << ": " << check.output;
+    EXPECT_EQ(CountLines(check.output), 1) << check.output;
+    EXPECT_NE(check.output.find(why), std::string::npos) << args << ": " << check.output;
+    // The run itself refuses it with the same line, and writes nothing.
+    const efish::testing::CliResult run = RunEfish(
+        "run " + args + " --set simulation.duration_s=0.2 --no-plot --out " + dir.string());
+    EXPECT_EQ(run.status, 1) << args << ": " << run.output;
+    EXPECT_NE(run.output.find(why), std::string::npos) << args << ": " << run.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "summary.json")) << args;
   }
 }
 

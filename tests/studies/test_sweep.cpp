@@ -108,6 +108,24 @@ TEST(SweepPlan, BadFilesAreRefusedNamingTheLineAndKey) {
   EXPECT_EQ(
       ErrorOf(head + "random: {samples: 2, uniform: {robot.start.position_m: [[0, 0], 1]}}\n"),
       "s.yaml:3: random.uniform.robot.start.position_m: low and high must have the same shape");
+  // Keys that set one value: a key and its part, a swept key also fixed in `set` (the later
+  // override won in silence; the table showed a value the run did not use).
+  EXPECT_EQ(ErrorOf(head + "grid:\n  objects[0].center_m: [[0.5, 0.2]]\n"
+                           "  objects[0].center_m[0]: [0.4, 0.5]\n"),
+            "s.yaml:5: grid.objects[0].center_m[0]: overlaps grid.objects[0].center_m (both set "
+            "the same value): sweep each value by one key");
+  EXPECT_EQ(ErrorOf(head + "set: [robot.gait.frequency_hz=1.0]\n"
+                           "random: {samples: 2, uniform: {robot.gait.frequency_hz: [0.5, 1]}}\n"),
+            "s.yaml:4: random.uniform.robot.gait.frequency_hz: overlaps set[0] "
+            "('robot.gait.frequency_hz=1.0'): a key is either fixed in set or swept, not both");
+  EXPECT_EQ(ErrorOf(head + "set: ['robot.start={position_m: [0.1, 0.0]}']\n"
+                           "grid: {robot.start.heading_deg: [0, 10]}\n"),
+            "s.yaml:4: grid.robot.start.heading_deg: overlaps set[0] ('robot.start={position_m: "
+            "[0.1, 0.0]}'): a key is either fixed in set or swept, not both");
+  // Keys that share a prefix only are apart.
+  EXPECT_EQ(ErrorOf(head + "grid: {robot.start.heading_deg: [0], robot.start.heading: [0]}\n")
+                .find("overlaps"),
+            std::string::npos);
 }
 
 TEST(SweepRun, AFailingRunIsARowWithItsError) {
@@ -153,6 +171,17 @@ TEST(SweepRun, RowsDoNotDependOnTheThreadsAndResumeReusesOnlyTheSamePlan) {
   EXPECT_EQ(RunSweep(changed, one, ThreadExecutor(2), quiet).reused, 0);
   EXPECT_NE(ReadTextFile(one / "sweep.csv"), csv);
   EXPECT_EQ(RunSweep(p, one, ThreadExecutor(2), {true, false}).computed, 8) << "--fresh";
+  EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+  // The base file edited between two sweeps of one plan (same path, same overrides): its runs
+  // are redone, not reused (they were matched on path and overrides only).
+  const std::string base = ReadTextFile(Base() / "base.yaml");
+  WriteFileAtomic(Base() / "base.yaml", base + "hydro: {skin_friction: 0.02}\n");
+  const SweepOutcome edited = RunSweep(p, one, ThreadExecutor(2), quiet);
+  WriteFileAtomic(Base() / "base.yaml", base);
+  EXPECT_EQ(edited.reused, 0);
+  EXPECT_EQ(edited.computed, 8);
+  EXPECT_NE(ReadTextFile(one / "sweep.csv"), csv);
+  EXPECT_EQ(RunSweep(p, one, ThreadExecutor(2), quiet).computed, 8) << "the base restored";
   EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
 }
 

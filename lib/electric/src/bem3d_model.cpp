@@ -208,16 +208,30 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
       throw InputError("robot: the body overlaps " + b.name);
   }
   // The hemispherical electrodes stand out of the skin by their radius.
-  if (m.options.meshing.electrodes != ElectrodeShape3::kHemisphere) return;
-  const auto domes = HemisphereSections(*m.robot, pose->nose, pose->joints_rad);
-  for (int e = 0; e < 5; ++e) {
-    const std::string name = "robot: electrode e" + std::to_string(e + 1) + " (a hemisphere)";
-    for (const Vec2& p : domes[e]) {
-      if (m.tank && !m.tank->Contains(p)) throw InputError(name + " reaches out of the tank");
-      for (const NamedShape& b : m.bodies) {
-        if (b.shape.Contains(p)) throw InputError(name + " overlaps " + b.name);
+  if (m.options.meshing.electrodes == ElectrodeShape3::kHemisphere) {
+    const auto domes = HemisphereSections(*m.robot, pose->nose, pose->joints_rad);
+    for (int e = 0; e < 5; ++e) {
+      const std::string name = "robot: electrode e" + std::to_string(e + 1) + " (a hemisphere)";
+      for (const Vec2& p : domes[e]) {
+        if (m.tank && !m.tank->Contains(p)) throw InputError(name + " reaches out of the tank");
+        for (const NamedShape& b : m.bodies) {
+          if (b.shape.Contains(p)) throw InputError(name + " overlaps " + b.name);
+        }
       }
     }
+  }
+  // The robot's mesh at this pose, as Solve makes it: its electrodes must fit on the skin that
+  // the robot's element size leaves smooth (a few milliseconds; the solve's own mesh is made
+  // again there).
+  try {
+    BuildRobotMesh3(*m.robot, pose->nose, pose->joints_rad, m.options.axis_height_m,
+                    m.options.meshing);
+  } catch (const InputError& e) {
+    std::ostringstream os;
+    os << "robot: its 3-D mesh (robot element " << m.options.meshing.robot_element_m
+       << " m, electrode element " << m.options.meshing.electrode_element_m
+       << " m) cannot be made: " << e.what();
+    throw InputError(os.str());
   }
 }
 

@@ -219,19 +219,4 @@ void CheckBindEndpoint(const std::string& endpoint, bool allow_remote, const std
   }
 }
 
-std::string ScenarioDigest(const Scenario& s) {
-  // The network section itself (endpoints, clock) may differ between the services.
-  Scenario copy = s;
-  copy.network = NetworkOptions{};
-  const std::string text = ScenarioToYaml(copy);
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 }  // namespace efish::net

@@ -365,6 +365,15 @@ std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) 
   return table;
 }
 
+void CheckElectricModelOf(const Scenario& sc, const std::string& source) {
+  try {
+    const std::unique_ptr<ElectricModel> model = ElectricModelOf(sc, /*dense=*/true);
+    if (sc.robot.present) model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+}
+
 struct ControlPart::Impl {
   std::unique_ptr<control::Sensorimotor> controller;
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -343,6 +345,32 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
     for (std::size_t i = 0; i < j; ++i) {
       if (prism(i) && prism(j) && Overlap(scene.objects[i].shape, scene.objects[j].shape))
         r.Fail(key(j), "the object" + named(j) + " overlaps " + path(i), none);
+    }
+  }
+  // Free-standing electrodes: in the tank and clear of the prisms, and (2-D cylinders) of one
+  // another, as the electric model requires when it is built (3-D spheres among themselves and
+  // against columns: CheckBodiesApartIn3d).
+  for (std::size_t j = 0; j < scene.electrodes.size() && j < s.electric.electrodes.size(); ++j) {
+    const SceneElectrode& e = scene.electrodes[j];
+    const Shape circle = Shape::Circle(e.center, e.radius_m);
+    const std::string at = "electric.electrodes[" + std::to_string(j) + "]";
+    const std::string label = "the electrode '" + e.name + "'";
+    if (scene.tank && !InsideTank(*scene.tank, circle))
+      r.Fail(at + ".center_m",
+             label + " is not inside the tank (it crosses the wall or lies outside)", none);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      if (!prism(i) || (e.z_m && scene.objects[i].shape.kind == Shape::Kind::kCircle)) continue;
+      if (Overlap(scene.objects[i].shape, circle))
+        r.Fail(at + ".center_m",
+               label + " overlaps " + path(i) + " (one lies inside or across the other)", none);
+    }
+    for (std::size_t i = 0; i < j && !e.z_m; ++i) {
+      const SceneElectrode& o = scene.electrodes[i];
+      if (!o.z_m && Overlap(Shape::Circle(o.center, o.radius_m), circle))
+        r.Fail(
+            at + ".center_m",
+            label + " overlaps electric.electrodes[" + std::to_string(i) + "] ('" + o.name + "')",
+            none);
     }
   }
 }
@@ -718,13 +746,19 @@ std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,
     return "is not inside the tank (it crosses the wall or lies outside)";
   }
   const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
+  auto overlaps = [&](const std::optional<Shape>& section) {
+    return section &&
+           (section->Crosses(outline.vertices) || section->Contains(outline.vertices.front()) ||
+            PointInPolygon(section->BoundaryPoint(), outline.vertices));
+  };
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const std::optional<Shape> section = scene.objects[i].SectionBetween(z0, z0 + g.height_m);
-    if (!section) continue;
-    if (section->Crosses(outline.vertices) || section->Contains(outline.vertices.front()) ||
-        PointInPolygon(section->BoundaryPoint(), outline.vertices)) {
+    if (overlaps(scene.objects[i].SectionBetween(z0, z0 + g.height_m)))
       return "overlaps objects[" + std::to_string(i) + "]" + NameSuffix(s.objects[i]);
-    }
+  }
+  for (std::size_t i = 0; i < scene.electrodes.size(); ++i) {
+    if (overlaps(scene.electrodes[i].SectionBetween(z0, z0 + g.height_m)))
+      return "overlaps electric.electrodes[" + std::to_string(i) + "] ('" +
+             scene.electrodes[i].name + "')";
   }
   return "";
 }
@@ -742,7 +776,11 @@ void CheckModelKeys(const Scenario& s, const std::string& source) {
   };
   const ElectricOptions defaults;
   if (s.electric.model == ElectricModelKind::k2d) {
-    const auto keys = changed(s.electric.mesh_3d, defaults.mesh_3d, "electric.mesh_3d.");
+    std::vector<std::string> keys =
+        changed(s.electric.mesh_3d, defaults.mesh_3d, "electric.mesh_3d.");
+    // The heights: the 2-D model's bodies span the water column, its currents are per metre.
+    if (s.tank.depth_m != TankOptions{}.depth_m) keys.insert(keys.begin(), "tank.depth_m");
+    if (s.robot.start.depth_m) keys.insert(keys.begin(), "robot.start.depth_m");
     if (!keys.empty())
       throw InputError(source + ": " + keys.front() +
                        ": a key of the 3-D model, and this run's electric.model is 2d (set "
@@ -814,6 +852,21 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
 
 std::string ScenarioToYaml(const Scenario& scenario) {
   return schema::EmitYaml(schema::Writer::ToNode(scenario));
+}
+
+std::string ScenarioDigest(const Scenario& s) {
+  // The network section itself (endpoints, clock) may differ between the services.
+  Scenario copy = s;
+  copy.network = NetworkOptions{};
+  const std::string text = ScenarioToYaml(copy);
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 }  // namespace efish

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <optional>
+#include <sstream>
 
 #include "efish/core/error.h"
 #include "efish/electric/meshing.h"
@@ -18,6 +19,24 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source) {
   CurrentsSolve out;
   out.model = ElectricModelOf(s, /*dense=*/true);
   out.model->Check(pose);
+  // In 3-D the currents' error estimate solves again on the mesh of twice the accuracy (element
+  // sizes sqrt(2) larger): that mesh is checked here too, before either solve.
+  Scenario coarse = s;
+  const double a = s.electric.mesh_3d.accuracy, A = std::min(2.0 * a, 0.5 * (1.0 + a));
+  coarse.electric.mesh_3d.accuracy = A;
+  std::unique_ptr<ElectricModel> coarse_model;
+  if (three_d) {
+    try {
+      coarse_model = ElectricModelOf(coarse, /*dense=*/true);
+      coarse_model->Check(pose);
+    } catch (const InputError& e) {
+      std::ostringstream os;
+      os << source << ": electric.mesh_3d: the error estimate's second mesh (accuracy " << A
+         << ", element sizes sqrt(2) times the run's) cannot be made: " << e.what()
+         << " (make the mesh finer: a smaller electric.mesh_3d.accuracy or element size)";
+      throw InputError(os.str());
+    }
+  }
   const ElectricSolution solution = out.model->Solve(pose);
   const std::vector<double>& I = solution.currents_A;
   nlohmann::json& j = out.report;
@@ -43,13 +62,9 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source) {
                    {"memory_bytes", solution.iterative->memory_bytes}};
   }
   if (three_d) {
-    // The currents' error from a second solve on the mesh of twice the accuracy (element sizes
-    // sqrt(2) larger): Richardson at the currents' order 2, |I_h - I_H| / ((H / h)^2 - 1).
-    Scenario coarse = s;
-    const double a = s.electric.mesh_3d.accuracy, A = std::min(2.0 * a, 0.5 * (1.0 + a));
-    coarse.electric.mesh_3d.accuracy = A;
-    const std::unique_ptr<ElectricModel> model = ElectricModelOf(coarse, /*dense=*/true);
-    const ElectricSolution c = model->Solve(pose);
+    // The currents' error from the second solve: Richardson at the currents' order 2,
+    // |I_h - I_H| / ((H / h)^2 - 1).
+    const ElectricSolution c = coarse_model->Solve(pose);
     double diff = 0.0;
     for (std::size_t i = 0; i < I.size() && i < c.currents_A.size(); ++i)
       diff = std::max(diff, std::abs(I[i] - c.currents_A[i]));

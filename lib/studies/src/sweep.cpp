@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -97,6 +98,46 @@ void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
   }
 }
 
+// Two keys that set one value: the same key, or one a part of the other (`a.b` and `a.b[0]`,
+// `a` and `a.b`). The later override would win in silence and the table would show a value the
+// run did not use.
+bool KeysOverlap(const std::string& a, const std::string& b) {
+  auto within = [](const std::string& x, const std::string& y) {  // x is a part of y
+    return x.size() > y.size() && x.compare(0, y.size(), y) == 0 &&
+           (x[y.size()] == '.' || x[y.size()] == '[');
+  };
+  return a == b || within(a, b) || within(b, a);
+}
+
+// The swept keys (`map`'s keys, in plan.parameters' order) must not overlap one another or a
+// key of `set`.
+void CheckKeysApart(const SweepReader& r, const SweepPlan& plan, const YAML::Node& map,
+                    const std::string& where) {
+  std::vector<std::string> set_keys;
+  for (const std::string& item : plan.set) {
+    std::string key = item.substr(0, item.find('='));
+    while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+    set_keys.push_back(key);
+  }
+  std::size_t k = 0;
+  for (const auto& kv : map) {
+    const std::string& key = plan.parameters[k];
+    for (std::size_t i = 0; i < k; ++i) {
+      if (KeysOverlap(key, plan.parameters[i]))
+        r.Fail(kv.first, where + "." + key,
+               "overlaps " + where + "." + plan.parameters[i] +
+                   " (both set the same value): sweep each value by one key");
+    }
+    for (std::size_t i = 0; i < set_keys.size(); ++i) {
+      if (KeysOverlap(key, set_keys[i]))
+        r.Fail(kv.first, where + "." + key,
+               "overlaps set[" + std::to_string(i) + "] ('" + plan.set[i] +
+                   "'): a key is either fixed in set or swept, not both");
+    }
+    ++k;
+  }
+}
+
 }  // namespace
 
 std::string SweepNumber(double x) {
@@ -179,6 +220,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
       plan.parameters.push_back(key);
       values.push_back(std::move(v));
     }
+    CheckKeysApart(r, plan, grid, "grid");
     // The Cartesian product, the first key varying slowest.
     for (std::size_t i = 0; i < total; ++i) {
       SweepPoint p;
@@ -227,6 +269,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
       plan.parameters.push_back(key);
       ranges.push_back(range);
     }
+    CheckKeysApart(r, plan, uniform, "random.uniform");
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (long i = 0; i < samples; ++i) {
@@ -373,10 +416,22 @@ std::string RunFile(int index) {
 }
 
 // What makes a run: a kept row is reused only for the same base and overrides.
+// What makes a run's row: its base and overrides, and the digest of the scenario they resolve
+// to now (an edited base file changes it: its kept runs are redone), or the error that refuses
+// it.
 nlohmann::ordered_json RunKey(const SweepPlan& plan, const SweepPoint& p) {
   std::vector<std::string> set = plan.set;
   set.insert(set.end(), p.overrides.begin(), p.overrides.end());
-  return {{"base", plan.base.string()}, {"overrides", set}, {"keep_path", plan.keep_path}};
+  std::string digest;
+  try {
+    digest = ScenarioDigest(LoadScenario(plan.base, set));
+  } catch (const InputError& e) {
+    digest = std::string("refused: ") + e.what();
+  }
+  return {{"base", plan.base.string()},
+          {"overrides", set},
+          {"keep_path", plan.keep_path},
+          {"scenario_digest", digest}};
 }
 
 std::string CsvCell(const nlohmann::ordered_json& v) {
@@ -430,7 +485,10 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
   std::vector<std::optional<nlohmann::ordered_json>> rows(n);
   SweepOutcome outcome;
   outcome.runs = n;
-  // Runs a previous sweep finished (the same base and overrides) are kept; other files go.
+  // Runs a previous sweep finished (the same base, overrides and resolved scenario) are kept;
+  // other files go. The keys are taken now, before any run, from the files as they are now.
+  std::vector<nlohmann::ordered_json> keys(n);
+  for (int i = 0; i < n; ++i) keys[i] = RunKey(plan, plan.points[i]);
   for (const auto& entry : std::filesystem::directory_iterator(runs_dir)) {
     const std::string name = entry.path().filename().string();
     int index = -1;
@@ -444,7 +502,7 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
     if (!options.fresh && index >= 0 && index < n) {
       try {
         const auto kept = nlohmann::ordered_json::parse(ReadTextFile(entry.path()));
-        if (kept.at("key") == RunKey(plan, plan.points[index])) {
+        if (kept.at("key") == keys[index]) {
           rows[index] = kept.at("row");
           keep = true;
         }
@@ -472,9 +530,8 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
   executor(
       pending, [&](int i) { return RunSweepPoint(plan, plan.points[i]); },
       [&](int i, const nlohmann::ordered_json& row) {
-        WriteOrderedJson(
-            runs_dir / RunFile(i),
-            nlohmann::ordered_json{{"key", RunKey(plan, plan.points[i])}, {"row", row}});
+        WriteOrderedJson(runs_dir / RunFile(i),
+                         nlohmann::ordered_json{{"key", keys[i]}, {"row", row}});
         rows[i] = row;
         ++outcome.computed;
         if (options.progress) {

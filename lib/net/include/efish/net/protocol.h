@@ -65,7 +65,4 @@ ControlReport ReportFromJson(const Json& j, const std::string& where);
 /// (127.0.0.1, localhost, [::1]) unless `allow_remote`. Throws InputError.
 void CheckBindEndpoint(const std::string& endpoint, bool allow_remote, const std::string& key);
 
-/// FNV-1a digest of the resolved scenario (hex): peers check they run the same scenario.
-std::string ScenarioDigest(const Scenario& s);
-
 }  // namespace efish::net

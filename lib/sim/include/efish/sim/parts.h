@@ -135,6 +135,12 @@ class ElectricPart {
 /// and `efish run --check` call it.
 std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& scenario);
 
+/// What the run refuses when it builds its electric model, at once and named by `source`: the
+/// scenario's model built (a Gmsh body's file read, the scene's bodies checked against one
+/// another) and the robot checked and meshed at its start pose (its body against the bodies, its
+/// electrodes against the mesh sizes). `efish run --check` calls it, as ElectricPart does.
+void CheckElectricModelOf(const Scenario& scenario, const std::string& source);
+
 /// The sensorimotor part: open-loop schedule, period means, curvature correction, avoidance law.
 class ControlPart {
  public:

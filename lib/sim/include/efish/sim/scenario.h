@@ -499,4 +499,9 @@ std::string BodyPlacementProblem(const Scenario& scenario, const Pose2& nose,
 /// The fully resolved scenario as YAML text (every default visible).
 std::string ScenarioToYaml(const Scenario& scenario);
 
+/// A 64-bit FNV-1a digest (16 hex digits) of the resolved scenario (ScenarioToYaml) without its
+/// network section (endpoints and clock may differ between the services of one run): the
+/// services check that they run one scenario, a sweep that a kept run is the plan's.
+std::string ScenarioDigest(const Scenario& scenario);
+
 }  // namespace efish
