@@ -97,12 +97,13 @@ void AddCalibrate(CLI::App& app) {
                   "(the 3-D model's amperes, in a tank of --depth; then --eta is not used)")
       ->check(CLI::IsMember({"2d", "3d"}))
       ->capture_default_str();
-  cmd->add_option("--depth", args->synth.depths_m,
-                  "synthesis with --model 3d: water depth [m]; several (0.1,0.3): the "
-                  "configurations take them in turn")
-      ->delimiter(',')
-      ->capture_default_str();  // checked below, with NaN
-  cmd->callback([args] {
+  CLI::Option* depth =
+      cmd->add_option("--depth", args->synth.depths_m,
+                      "synthesis with --model 3d: water depth [m]; several (0.1,0.3): the "
+                      "configurations take them in turn")
+          ->delimiter(',')
+          ->capture_default_str();  // checked below, with NaN
+  cmd->callback([args, depth] {
     if (args->data.empty())
       throw InputError("calibrate: give the data file (or the file to write with --synthesize)");
     const calibration::CalibrationConfig cfg =
@@ -119,6 +120,10 @@ void AddCalibrate(CLI::App& app) {
           throw InputError("calibrate --depth: expected positive water depths [m]");
       }
       args->synth.model_3d = args->model == "3d";
+      if (depth->count() > 0 && !args->synth.model_3d)
+        throw InputError(
+            "calibrate --depth: the water's depth is --model 3d's (the 2-D model's currents are "
+            "per metre of depth: it has no depth to set): add --model 3d, or leave --depth out");
       const auto data = calibration::Synthesize(args->synth, cfg);
       calibration::SaveLabData(data, args->data);
       if (args->synth.model_3d) {
@@ -157,6 +162,12 @@ void AddCalibrate(CLI::App& app) {
     const std::vector<calibration::EtaLawScore>& laws = calibration.laws;
     WriteJson(out / "calibration.json", calibration::ToJson(r, data, laws));
     WriteFileAtomic(out / "calibration.md", calibration::ToMarkdown(r, data, laws));
+    if (!r.failure.empty()) {  // no estimate to print or plot
+      std::fprintf(stderr, "efish: calibrate: the fit failed: %s (the report in %s says so)\n",
+                   r.failure.c_str(), (out / "calibration.md").c_str());
+      ExitStatus() = 2;
+      return;
+    }
     using calibration::EtaLaw;
     if (r.law == EtaLaw::kPerElectrode) {
       std::printf("eta per electrode = %.5g, %.5g, %.5g, %.5g, %.5g m (mean %.6g m +- %.2g)",
@@ -182,7 +193,7 @@ void AddCalibrate(CLI::App& app) {
       std::string line;
       for (const auto& s : laws) {
         line += std::string(line.empty() ? "" : ", ") + calibration::ToString(s.law) + " " +
-                (s.identifiable ? Format("%.3g %%", 100 * s.held_out_rms) : "n/a");
+                (s.identifiable && s.folds > 0 ? Format("%.3g %%", 100 * s.held_out_rms) : "n/a");
       }
       std::printf("eta laws, held-out rms error: %s; preferred: %s\n", line.c_str(),
                   calibration::ToString(calibration::PreferredLaw(laws)));

@@ -4,7 +4,9 @@
 
 #include <ceres/ceres.h>
 #include <glog/logging.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -168,10 +170,13 @@ double CalibrationResult::ModelCurrent(const Configuration& c, int e, double I2D
 }
 
 CalibrationConfig CalibrationConfig::Load(const std::filesystem::path& path) {
-  const std::string src = path.string();
+  return Parse(ReadTextFile(path), path.string());
+}
+
+CalibrationConfig CalibrationConfig::Parse(const std::string& text, const std::string& src) {
   YAML::Node root;
   try {
-    root = YAML::Load(ReadTextFile(path));
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(src + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
@@ -365,6 +370,12 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
   r.law = law;
   r.iterations = static_cast<int>(summary.iterations.size());
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  if (!summary.IsSolutionUsable() || !std::isfinite(summary.final_cost)) {
+    r.failure = "Ceres found no usable solution (" + summary.message + ")";
+  } else if (!r.converged) {
+    r.failure = "Ceres did not converge in " + std::to_string(opt.max_num_iterations) +
+                " iterations (" + summary.message + ")";
+  }
   r.eta_m = eta[0];
   r.eta_per_electrode_m = law == EtaLaw::kPerElectrode ? eta : std::array<double, 5>{};
   if (law != EtaLaw::kPerElectrode) r.eta_per_electrode_m.fill(eta[0]);
@@ -422,7 +433,12 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
     for (std::size_t a = 0; a < free_etas.size(); ++a)
       for (std::size_t b = a + 1; b < free_etas.size(); ++b)
         blocks.emplace_back(free_etas[a], free_etas[b]);
-    if (cov.Compute(blocks, &problem)) {
+    const bool computed = cov.Compute(blocks, &problem);
+    if (!computed && r.failure.empty())
+      r.failure =
+          "the covariance of the free parameters cannot be computed (a rank-deficient Jacobian: "
+          "the data does not determine every free parameter)";
+    if (computed) {
       for (const double* b : free) {
         double v = 0;
         cov.GetCovarianceBlock(b, b, &v);
@@ -448,6 +464,10 @@ CalibrationResult Fit(const LabData& data, const std::vector<std::array<double, 
     r.eta_std_error_m = r.parameters[0].std_error;
   }
   if (law == EtaLaw::kLinearInDepth) add("eta_depth_slope", &slope);
+  for (const ParameterEstimate& e : r.parameters) {
+    if (r.failure.empty() && e.fitted && !(std::isfinite(e.value) && std::isfinite(e.std_error)))
+      r.failure = e.name + " or its standard error is not finite";
+  }
   for (int e = 0; e < 5; ++e) add("gain_e" + std::to_string(e + 1), &gain[e]);
   for (int e = 0; e < 5; ++e) add("offset_e" + std::to_string(e + 1) + "_A", &offset[e]);
   for (int e = 0; e < 5; ++e) add("contact_e" + std::to_string(e + 1) + "_per_A", &contact[e]);
@@ -509,6 +529,7 @@ std::vector<EtaLawScore> CompareEtaLaws(const LabData& data,
       if (test.empty() || train.measurements.empty() || !WhyNotIdentifiable(train, cfg).empty())
         continue;
       const CalibrationResult t = Fit(train, I2D, cfg);
+      if (!t.failure.empty()) continue;  // this fold predicts nothing
       double fold_sq = 0.0;
       for (const Measurement* m : test) {
         const double model =
@@ -610,6 +631,7 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
   nlohmann::json j;
   j["converged"] = r.converged;
   j["on_bound"] = r.on_bound;
+  j["failure"] = r.failure.empty() ? nlohmann::json() : nlohmann::json(r.failure);
   j["iterations"] = r.iterations;
   j["eta_law"] = ToString(r.law);
   j["eta_m"] = r.eta_m;
@@ -689,6 +711,8 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
      << 100 * r.within_10_percent
      << " % of the measurements within 10 % of the model (paper: all within 10 % with "
      << "eta = 16.5).\n\n";
+  if (!r.failure.empty())
+    os << "**The fit failed: " << r.failure << ". Its values below are not estimates.**\n\n";
   for (const std::string& b : r.on_bound)
     os << "**" << b << ": the fit ended on the bound, which holds it there, not the data.** "
        << "Widen eta_min_m / eta_max_m.\n\n";
@@ -726,9 +750,14 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
         os << "not identifiable: " << s.note << " | | | | | | |\n";
         continue;
       }
-      os << s.parameters << " | " << s.chi2 << " | " << s.aic << " | " << s.bic << " | "
-         << 100 * s.held_out_rms << " % +- " << 100 * s.held_out_se << " % | " << s.folds << " | "
-         << s.eta_m << " |\n";
+      os << s.parameters << " | " << s.chi2 << " | " << s.aic << " | " << s.bic << " | ";
+      if (s.folds == 0) {
+        os << "n/a (no configuration can be held out and the rest still fit) | 0 | ";
+      } else {
+        os << 100 * s.held_out_rms << " % +- " << 100 * s.held_out_se << " % | " << s.folds
+           << " | ";
+      }
+      os << s.eta_m << " |\n";
     }
     os << "\nPreferred (the simplest law whose held-out error is within one standard error of "
           "the smallest): **"
@@ -839,6 +868,41 @@ void RedrawAround(LabData& data, const std::vector<std::array<double, 5>>& curre
 
 void CheckCalibration(const LabData& data, const CalibrationConfig& config) {
   CheckFreeParameters(config);
+  // The dense 2-D solves' memory (the matrix and its LU, 16 N^2 bytes, one per thread), before
+  // any mesh is made: a tiny element size would otherwise run for hours or exhaust the memory.
+  double largest = 0.0;
+  for (const Configuration& c : data.configurations) {
+    const RobotGeometry g = RobotOfConfiguration(c);
+    double n = 2 * (c.tank_width_m + c.tank_height_m) / config.scene_element_m +
+               2 * (g.length_m + g.width_m) / config.robot_element_m;
+    if (c.has_object) n += 2 * kPi * c.object_radius_m / config.scene_element_m;
+    largest = std::max(largest, n);
+  }
+  const double threads = std::min<double>(omp_get_max_threads(), data.configurations.size());
+  const double bytes = 16.0 * largest * largest * std::max(1.0, threads),
+               limit = PhysicalMemoryBytes();
+  if (limit > 0 && bytes > limit) {
+    std::ostringstream os;
+    os.precision(3);
+    os << config.source << ": scene_element_m, robot_element_m: the 2-D meshes would have up to "
+       << largest << " elements and their dense solves (" << threads << " at a time) about "
+       << bytes / 1e9 << " GB, more than this machine's " << limit / 1e9
+       << " GB of memory: use larger element sizes";
+    throw InputError(os.str());
+  }
+  // Each residual (I - I_model) / sigma must be a finite number for the fit to have one.
+  for (const Measurement& m : data.measurements) {
+    const double sigma =
+        m.std_A > 0 ? m.std_A : config.relative_sigma * std::max(std::abs(m.current_A), 1e-15);
+    if (!std::isfinite(m.current_A / sigma) || std::abs(m.current_A) >= 1e3) {
+      std::ostringstream os;
+      os << (data.source.empty() ? std::string("lab data") : data.source) << ":" << m.line
+         << ": a current of " << m.current_A << " A with sigma " << sigma
+         << " A: the fit's residual (I - I_model) / sigma would not be a finite number, or the "
+            "current exceeds 1 kA (check current and current_unit)";
+      throw InputError(os.str());
+    }
+  }
   if (const std::string why = WhyNotIdentifiable(data, config); !why.empty())
     throw InputError(config.source + ": eta_law: " + why);
 }
@@ -860,6 +924,7 @@ Calibration Calibrate(const LabData& data, const CalibrationConfig& config,
     c.interrupted = true;
     return c;
   }
+  if (!c.result.failure.empty()) return c;  // a law's comparison would fit the same data
   if (config.compare_eta_laws) c.laws = CompareEtaLaws(data, c.currents_2d, config);
   return c;
 }

@@ -5,13 +5,22 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
+#include "efish/core/types.h"
+#include "efish/model/robot_geometry.h"
 
 namespace efish::calibration {
 
 namespace {
+
+std::string Shortest(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
 
 double UnitFactor(const std::string& unit, const std::string& where) {
   if (unit == "A") return 1.0;
@@ -59,6 +68,7 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
   }
 
   LabData out;
+  out.source = source;
   std::map<std::string, int> config_index;
   std::set<std::pair<int, int>> seen;
   for (std::size_t r = 0; r < d.cells.size(); ++r) {
@@ -86,6 +96,9 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
     c.robot_heading_deg = number("robot_heading_deg");
     c.q1_deg = number("q1_deg");
     c.q2_deg = number("q2_deg");
+    if (const std::string why = JointRangeProblem({DegToRad(c.q1_deg), DegToRad(c.q2_deg)});
+        !why.empty())
+      throw InputError(where + ": q1_deg, q2_deg: " + why);
     // The optional 3-D columns: empty or absent cells keep the defaults.
     auto given = [&](const char* name) { return col.count(name) && !cell(name).empty(); };
     if (given("water_depth_m")) {
@@ -131,6 +144,10 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
     }
     c.head_V = number("head_V");
     c.tail_V = number("tail_V");
+    if (c.head_V == c.tail_V)
+      throw InputError(where + ": head_V = tail_V = " + Shortest(c.head_V) +
+                       " V: no current flows between the robot's electrodes, so the row says "
+                       "nothing of eta, the gains or the contact terms");
     const std::string e = cell("electrode");
     if (e.size() != 2 || e[0] != 'e' || e[1] < '1' || e[1] > '5') {
       throw InputError(where + ": unknown electrode '" + e + "' (expected e1 .. e5)");
@@ -140,11 +157,14 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
       out.configurations.push_back(c);
     } else {
       const Configuration& k = out.configurations[it->second];
-      if (k.robot_x_m != c.robot_x_m || k.robot_y_m != c.robot_y_m ||
-          k.has_object != c.has_object || k.object_x_m != c.object_x_m ||
-          k.object_y_m != c.object_y_m || k.head_V != c.head_V ||
-          k.water_depth_m != c.water_depth_m || k.robot_axis_height_m != c.robot_axis_height_m ||
-          k.object_z_m != c.object_z_m) {
+      if (k.tank_width_m != c.tank_width_m || k.tank_height_m != c.tank_height_m ||
+          k.robot_x_m != c.robot_x_m || k.robot_y_m != c.robot_y_m ||
+          k.robot_heading_deg != c.robot_heading_deg || k.q1_deg != c.q1_deg ||
+          k.q2_deg != c.q2_deg || k.has_object != c.has_object || k.object_x_m != c.object_x_m ||
+          k.object_y_m != c.object_y_m || k.object_radius_m != c.object_radius_m ||
+          k.object_conducting != c.object_conducting || k.head_V != c.head_V ||
+          k.tail_V != c.tail_V || k.water_depth_m != c.water_depth_m ||
+          k.robot_axis_height_m != c.robot_axis_height_m || k.object_z_m != c.object_z_m) {
         throw InputError(where + ": config '" + c.id +
                          "' was given a different geometry on an earlier line");
       }

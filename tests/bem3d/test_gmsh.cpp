@@ -43,6 +43,25 @@ std::string ErrorOf(const std::string& text, const std::map<std::string, GroupSp
   return "";
 }
 
+// A count the file cannot hold is refused naming its line, before anything is allocated (the
+// fuzz target found 99999999999 nodes ending in std::length_error, -1 in a vector of 2^64).
+TEST(Gmsh, CountsBeyondTheFileAreRefused) {
+  std::string text = Octahedron(kFaces);
+  const std::string block = "2 1 0 6\n";
+  const std::size_t at = text.find(block);
+  ASSERT_NE(at, std::string::npos);
+  for (const char* n : {"99999999999", "-1"}) {
+    std::string bad = text;
+    bad.replace(at, block.size(), std::string("2 1 0 ") + n + "\n");
+    const std::string e = ErrorOf(bad);
+    EXPECT_EQ(e.rfind(std::string("body.msh:14: the number of nodes in the block is ") + n +
+                          ": expected 0 to the ",
+                      0),
+              0u)
+        << e;
+  }
+}
+
 TEST(Gmsh, ReadsAClosedSurfaceAndTurnsItToFaceTheWater) {
   const Mesh mesh = ParseGmsh(Octahedron(kFaces), "body.msh", kBall);
   ASSERT_EQ(mesh.size(), 8);

@@ -409,6 +409,70 @@ TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {
             std::string::npos);
 }
 
+// Rows the fit cannot use, refused naming the line (each was accepted before: joints the outline
+// is not tested for fitted as given; equal potentials fitted to eta = its start value +- inf;
+// a configuration redefined with other joints kept the first; a quoted decimal comma read as
+// two cells).
+TEST(LabData, RowsTheModelCannotUseAreRefused) {
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,100,0,none,0,0,0,insulating,e1,-5,5,1.2,mA\n"),
+            "lab.csv:2: q1_deg, q2_deg: joint angle q1 = 100 deg is outside the +-90 deg the "
+            "robot's outline is tested for");
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,none,0,0,0,insulating,e1,5,5,1.2,mA\n"),
+            "lab.csv:2: head_V = tail_V = 5 V: no current flows between the robot's electrodes, "
+            "so the row says nothing of eta, the gains or the contact terms");
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,none,0,0,0,insulating,e1,-5,5,1.2,mA\n" +
+                    "a,2,1.5,0,0,0,10,0,none,0,0,0,insulating,e2,-5,5,1.2,mA\n"),
+            "lab.csv:3: config 'a' was given a different geometry on an earlier line");
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,none,0,0,0,insulating,e1,-5,5,\"1,2\",mA\n"),
+            "lab.csv:2: column current: expected a finite number, got '1,2'");
+  const LabData quoted = ParseLabData(
+      Header() + "\"a, b\",2,1.5,0,0,0,0,0,none,0,0,0,insulating,e1,-5,5, \"1.5\" ,mA\n",
+      "lab.csv");
+  EXPECT_EQ(quoted.configurations[0].id, "a, b");
+  EXPECT_DOUBLE_EQ(quoted.measurements[0].current_A, 1.5e-3);
+  EXPECT_EQ(ErrorOf(Header() + "a,2,1.5,0,0,0,0,0,none,0,0,0,insulating,e1,-5,5,\"1.2,mA\n"),
+            "lab.csv:2: a quoted cell is not closed on its line (cells 17 on)");
+}
+
+// A fit whose residuals are not numbers is refused before the solves; a fit the data cannot
+// determine is a failure the command reports (it printed eta at its start value "+- inf" and
+// exited 0).
+TEST(Calibration, AFitThatFailsSaysWhy) {
+  LabData data = Data().data;
+  data.source = "lab.csv";
+  data.measurements[2].current_A = 1e308;
+  data.measurements[2].std_A = 1e-6;
+  try {
+    CheckCalibration(data, Coarse());
+    ADD_FAILURE() << "a residual of 1e314 sigmas was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lab.csv:" + std::to_string(data.measurements[2].line) +
+                                         ": a current of 1e+308 A"),
+              std::string::npos)
+        << e.what();
+  }
+  // The 2-D currents all zero: nothing determines eta.
+  std::vector<std::array<double, 5>> zero(Data().I2D.size());
+  for (auto& z : zero) z.fill(0.0);
+  const CalibrationResult r = Fit(Data().data, zero, Coarse());
+  EXPECT_FALSE(r.failure.empty());
+  EXPECT_TRUE(Fit(Data().data, Data().I2D, Coarse()).failure.empty());
+  // Element sizes the memory cannot hold are refused before any mesh is made.
+  CalibrationConfig tiny = Coarse();
+  tiny.source = "calib.yaml";
+  tiny.scene_element_m = 1e-5;
+  try {
+    CheckCalibration(Data().data, tiny);
+    ADD_FAILURE() << "a 1e-5 m element was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("calib.yaml: scene_element_m, robot_element_m: the 2-D "
+                                          "meshes would have up to ",
+                                          0),
+              0u)
+        << e.what();
+  }
+}
+
 // The optional 3-D columns: old files (without them) keep the defaults, new values are checked
 // naming the line, and a saved file reads back the same.
 TEST(LabData, ThreeDimensionalColumnsAreOptionalAndChecked) {

@@ -2,14 +2,18 @@
 // each fed EFISH_FUZZ_INPUTS (1e5 by default) mutated inputs. docs/errors.md has the contract.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
+#include "efish/bem3d/gmsh.h"
+#include "efish/calibration/fit.h"
 #include "efish/calibration/lab_data.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
 #include "efish/net/protocol.h"
 #include "efish/sim/scenario.h"
+#include "efish/studies/sweep.h"
 #include "mutator.h"
 
 namespace {
@@ -23,8 +27,8 @@ using efish::fuzz::Shown;
 // test, naming the input. Prints the tally; the accepting and the refusing paths must both be
 // reached (the mutations are neither all harmless nor all fatal).
 template <class Refusal, class Read>
-void Feed(const char* target, Mutator& m, Read read) {
-  const long n = efish::fuzz::InputsPerTarget();
+void Feed(const char* target, Mutator& m, Read read, long divisor = 1) {
+  const long n = std::max(1000L, efish::fuzz::InputsPerTarget() / divisor);
   long accepted = 0, refused = 0, other = 0;
   for (long i = 0; i < n && other <= 10; ++i) {
     const std::string text = m.Next();
@@ -206,6 +210,134 @@ TEST(Fuzz, ProtocolParser) {
     field([&] { efish::net::Number(j, "t_s", "m"); });
     const std::string type = j["type"];
     return any && !type.empty();
+  });
+}
+
+// The Gmsh MSH 4.1 reader: an octahedron and a two-group file mutated; the reader's InputError
+// (naming the file and line, the group or the edge) or a mesh of closed surfaces.
+TEST(Fuzz, GmshReader) {
+  using efish::bem3d::BoundaryKind;
+  using efish::bem3d::ElementBc;
+  using efish::bem3d::GroupSpec;
+  const std::string octahedron =
+      "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 5 \"ball\"\n$EndPhysicalNames\n"
+      "$Entities\n0 0 1 0\n1 -1 -1 -1 1 1 1 1 5 0\n$EndEntities\n"
+      "$Nodes\n1 6 1 6\n2 1 0 6\n1\n2\n3\n4\n5\n6\n"
+      "1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n$EndNodes\n"
+      "$Elements\n1 8 1 8\n2 1 2 8\n"
+      "1 1 3 5\n2 3 2 5\n3 2 4 5\n4 4 1 5\n5 3 1 6\n6 2 3 6\n7 4 2 6\n8 1 4 6\n$EndElements\n";
+  const std::map<std::string, GroupSpec> groups = {
+      {"ball", GroupSpec{BoundaryKind::kMixed, ElementBc{efish::bem3d::Bc::kDirichlet, 1.0, 0}, 1.0,
+                         false}}};
+  Mutator m({octahedron},
+            {"\n",
+             " ",
+             "0",
+             "1",
+             "2",
+             "3",
+             "-1",
+             "8",
+             "9",
+             "1e308",
+             "nan",
+             "inf",
+             "-0",
+             "$Nodes",
+             "$EndNodes",
+             "$Elements",
+             "$EndElements",
+             "$Entities",
+             "$PhysicalNames",
+             "\"ball\"",
+             "\"rock\"",
+             "4.1 0 8",
+             "2.2 0 8",
+             "1 1 3 5\n",
+             "\r\n",
+             "\t",
+             "#"},
+            41);
+  Feed<InputError>("Gmsh reader", m, [&](long, const std::string& text) {
+    efish::bem3d::ParseGmsh(text, "fuzz.msh", groups);
+    return true;
+  });
+}
+
+// The sweep plan: every key of the format mutated against a small base scenario; the plan's
+// InputError (file:line: key: rule) or a plan. Each input loads the base scenario, so a tenth
+// of the inputs.
+TEST(Fuzz, SweepPlanReader) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "efish_fuzz_sweep";
+  std::filesystem::create_directories(dir);
+  efish::WriteFileAtomic(dir / "base.yaml",
+                         "schema_version: 1\ntank: {size_m: [1.4, 0.8]}\nrobot: {start: "
+                         "{position_m: [0.0, 0.0]}}\nsimulation: {duration_s: 0.2}\n");
+  Mutator m({"sweep_version: 1\nbase: base.yaml\nset: [simulation.duration_s=0.1]\ngrid:\n  "
+             "robot.gait.frequency_hz: [0.8, 1.2]\n  robot.start.heading_deg: [0, 10]\n",
+             "sweep_version: 1\nbase: base.yaml\nkeep_path: true\nrandom: {samples: 3, seed: 4, "
+             "uniform: {robot.start.position_m: [[-0.2, -0.1], [0.2, 0.1]]}}\n"},
+            {": ",
+             "\n",
+             "  ",
+             "- ",
+             "[",
+             "]",
+             "{",
+             "}",
+             ",",
+             "'",
+             "\"",
+             "1e308",
+             "nan",
+             "-1",
+             "0",
+             "100001",
+             "null",
+             "~",
+             "true",
+             "&a ",
+             "*a",
+             "grid",
+             "random",
+             "set",
+             "samples",
+             "seed",
+             "uniform",
+             "base.yaml",
+             "nothere.yaml",
+             "robot.gait.frequency_hz",
+             "objects[0].radius_m",
+             "robot.start",
+             "robot.start.position_m[0]",
+             "=",
+             "#"},
+            23);
+  Feed<InputError>(
+      "sweep plan reader", m,
+      [&](long, const std::string& text) {
+        const efish::studies::SweepPlan plan = efish::studies::ParseSweep(text, "fuzz.yaml", dir);
+        return !plan.points.empty();
+      },
+      10);
+}
+
+// The calibration file: its keys and values mutated; the file's InputError or a configuration.
+TEST(Fuzz, CalibrationFileReader) {
+  Mutator m(
+      {"fit_eta: true\nfit_gains: false\nfit_offsets: true\nfit_contact: false\nloss: "
+       "huber\nloss_scale: 2\neta_initial_m: 0.01\neta_min_m: 0.0001\neta_max_m: 1\n"
+       "relative_sigma: 0.01\nconductivity_S_m: 0.04\nscene_element_m: 0.02\n"
+       "robot_element_m: 0.006\neta_law: one\ncompare_eta_laws: true\n",
+       "eta_law: linear_in_depth\n"},
+      {": ",  "\n",      "  ",        "- ",  "[",    "]",  "{",      "}",      "'",
+       "\"",  "1e308",   "-1e308",    "nan", ".inf", "-1", "0",      "1e-300", "null",
+       "~",   "true",    "false",     "yes", "&a ",  "*a", "cauchy", "none",   "per_electrode",
+       "one", "fit_eta", "eta_max_m", "#"},
+      29);
+  Feed<InputError>("calibration file reader", m, [](long, const std::string& text) {
+    efish::calibration::CalibrationConfig::Parse(text, "fuzz.yaml");
+    return true;
   });
 }
 

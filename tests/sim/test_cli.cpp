@@ -713,6 +713,41 @@ TEST(Cli, CalibrateFitsTheChosenEtaLawAndComparesThem) {
     EXPECT_EQ(r.output, "efish: calibrate --depth: expected positive water depths [m]\n") << value;
     EXPECT_FALSE(std::filesystem::exists(to)) << value;
   }
+  // --depth without --model 3d (it was ignored), a folder as the file to write (it said "cannot
+  // move the finished file into place"): one line each, nothing written.
+  const std::string two_d = (dir / "two_d.csv").string();
+  const efish::testing::CliResult ignored =
+      RunEfish("calibrate --synthesize " + two_d + " --configs 2 --depth 0.2");
+  EXPECT_EQ(ignored.status, 1) << ignored.output;
+  EXPECT_NE(ignored.output.find("efish: calibrate --depth: the water's depth is --model 3d's"),
+            std::string::npos)
+      << ignored.output;
+  EXPECT_FALSE(std::filesystem::exists(two_d));
+  const efish::testing::CliResult folder =
+      RunEfish("calibrate --synthesize " + dir.string() + " --configs 2");
+  EXPECT_EQ(folder.status, 1) << folder.output;
+  EXPECT_EQ(folder.output, "efish: " + dir.string() + ": is a folder: name the file to write\n");
+  // A fit the data cannot determine (eta and the offsets from one measurement) is a failure:
+  // the report says so, exit 2, no estimate printed (it printed "eta = ... +- 0", exit 0).
+  std::ifstream lab(data);
+  std::string header, first;
+  std::getline(lab, header);
+  std::getline(lab, first);
+  const auto single = WriteTempFile("efish_cli_single.csv", header + "\n" + first + "\n");
+  const auto offsets =
+      WriteTempFile("efish_cli_offsets.yaml", "fit_offsets: true\ncompare_eta_laws: false\n");
+  const efish::testing::CliResult failed =
+      RunEfish("calibrate " + single.string() + " --no-plot --config " + offsets.string() +
+               " --out " + (dir / "failed").string());
+  EXPECT_EQ(failed.status, 2) << failed.output;
+  EXPECT_EQ(CountLines(failed.output), 1) << failed.output;
+  EXPECT_NE(failed.output.find("efish: calibrate: the fit failed: the covariance of the free "
+                               "parameters cannot be computed"),
+            std::string::npos)
+      << failed.output;
+  std::ifstream report(dir / "failed" / "calibration.md");
+  const std::string md((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("**The fit failed: "), std::string::npos) << md;
 }
 
 // Text that is not UTF-8 (a Latin-1 scenario name, a --set typed in a Latin-1 terminal, a lab file

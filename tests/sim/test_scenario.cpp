@@ -345,6 +345,20 @@ TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
 // and circle columns must not touch (an electrode inside an insulating sphere was solved and
 // carried 6.3 mA); a free-standing electrode may not take a robot electrode's name, nor another
 // one's (it replaced e3's current in the outputs). Clear bodies are accepted.
+// Unbounded water has no floor and no free surface: the robot's depth is only where it sits
+// among the spheres (it was refused for "the floor" of a tank that is not there). In a tank the
+// rule holds.
+TEST(Scenario, UnboundedWaterHasNoFloor) {
+  const std::string unbounded =
+      "schema_version: 1\ntank: {shape: none}\nelectric: {model: 3d}\n"
+      "robot: {start: {position_m: [0.0, 0.0], depth_m: 0.01}}\n";
+  EXPECT_EQ(ErrorOf(unbounded), "(no error)");
+  EXPECT_NE(ErrorOf(unbounded, {"tank={shape: rectangle, size_m: [2.0, 1.5]}"})
+                .find("robot.start.depth_m: the body (height 0.057000 m) at 0.010000 m must lie "
+                      "between the floor and the free surface"),
+            std::string::npos);
+}
+
 TEST(Scenario, BodiesThatTouchAndElectrodesNamedTwiceAreRefusedInBothModels) {
   const std::string base =
       "schema_version: 1\ntank: {size_m: [2.0, 1.5], depth_m: 0.3}\nelectric: {model: 3d}\n"

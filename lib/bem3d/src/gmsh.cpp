@@ -1,5 +1,6 @@
 #include "efish/bem3d/gmsh.h"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <sstream>
@@ -53,6 +54,18 @@ class Tokens {
     }
     if (used != t.size())
       Fail("expected " + std::string(what) + " (an integer), got '" + t + "'", -1);
+    return v;
+  }
+  // A count of items each of at least `tokens_per_item` tokens: not negative, and not more than
+  // the tokens left in the file (a wrong count must not allocate what the file cannot hold).
+  long long Count(const char* what, long long tokens_per_item = 1) {
+    const long long v = Integer(what);
+    const long long left = static_cast<long long>(tokens_.size() - at_);
+    if (v < 0 || v > left / std::max(1LL, tokens_per_item))
+      Fail(std::string(what) + " is " + std::to_string(v) + ": expected 0 to the " +
+               std::to_string(left / std::max(1LL, tokens_per_item)) +
+               " the rest of the file holds",
+           -1);
     return v;
   }
   double Number(const char* what) {
@@ -127,25 +140,25 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
       tk.Expect("$EndPhysicalNames");
     } else if (section == "$Entities") {
       long long count[4];
-      for (auto& c : count) c = tk.Integer("an entity count");
+      for (auto& c : count) c = tk.Count("an entity count", 4);
       for (int dim = 0; dim < 4; ++dim) {
         for (long long e = 0; e < count[dim]; ++e) {
           const long long tag = tk.Integer("an entity tag");
           for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) tk.Number("a coordinate");
-          const long long np = tk.Integer("the number of physical tags");
+          const long long np = tk.Count("the number of physical tags");
           std::vector<int> phys;
           for (long long k = 0; k < np; ++k)
             phys.push_back(static_cast<int>(tk.Integer("a physical tag")));
           if (dim == 2) surface_physical[static_cast<int>(tag)] = phys;
           if (dim > 0) {
-            const long long nb = tk.Integer("the number of bounding entities");
+            const long long nb = tk.Count("the number of bounding entities");
             for (long long k = 0; k < nb; ++k) tk.Integer("a bounding entity");
           }
         }
       }
       tk.Expect("$EndEntities");
     } else if (section == "$Nodes") {
-      const long long blocks = tk.Integer("the number of node blocks");
+      const long long blocks = tk.Count("the number of node blocks", 4);
       tk.Integer("the number of nodes");
       tk.Integer("the smallest node tag");
       tk.Integer("the largest node tag");
@@ -153,7 +166,7 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
         tk.Integer("an entity dimension");
         tk.Integer("an entity tag");
         const long long parametric = tk.Integer("the parametric flag");
-        const long long n = tk.Integer("the number of nodes in the block");
+        const long long n = tk.Count("the number of nodes in the block", 4);
         std::vector<long long> tags(n);
         for (auto& t : tags) t = tk.Integer("a node tag");
         for (long long t : tags) {
@@ -167,7 +180,7 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
       }
       tk.Expect("$EndNodes");
     } else if (section == "$Elements") {
-      const long long blocks = tk.Integer("the number of element blocks");
+      const long long blocks = tk.Count("the number of element blocks", 4);
       tk.Integer("the number of elements");
       tk.Integer("the smallest element tag");
       tk.Integer("the largest element tag");
@@ -175,7 +188,7 @@ Mesh ParseGmsh(const std::string& text, const std::string& source,
         const long long dim = tk.Integer("an entity dimension");
         const long long entity = tk.Integer("an entity tag");
         const long long type = tk.Integer("an element type");
-        const long long n = tk.Integer("the number of elements in the block");
+        const long long n = tk.Count("the number of elements in the block", 2);
         // Nodes per element of the common types; only 3-node triangles (type 2) on surfaces are
         // kept, points and lines are skipped, anything else on a surface is refused.
         static const std::map<long long, int> per = {{15, 1}, {1, 2}, {2, 3}, {3, 4},

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <unistd.h>
+
 #include "efish/core/error.h"
 
 namespace efish {
@@ -13,6 +15,8 @@ namespace efish {
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw InputError(path.string() + ": is a folder: name the file to write");
   if (path.has_parent_path()) {
     fs::create_directories(path.parent_path(), ec);
     if (ec)
@@ -34,7 +38,7 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot move the finished file into place");
+    throw InputError(path.string() + ": cannot move the finished file into place: " + ec.message());
   }
 }
 
@@ -160,16 +164,50 @@ std::size_t CsvData::Column(const std::string& column, const std::string& source
 }
 
 namespace {
-std::vector<std::string> SplitCells(const std::string& line) {
+// One line's cells, with RFC 4180 quoting: a cell in double quotes keeps its commas and spaces,
+// and "" inside it is one quote. Unquoted cells are trimmed of spaces and tabs. A quote left
+// open at the end of the line, or text after a closing quote, is an InputError at `where`.
+std::vector<std::string> SplitCells(const std::string& line, const std::string& where) {
   std::vector<std::string> out;
-  std::string cell;
-  std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (true) {
+    while (i < n && blank(line[i])) ++i;
+    std::string cell;
+    if (i < n && line[i] == '"') {
+      ++i;
+      bool closed = false;
+      while (i < n) {
+        if (line[i] == '"') {
+          if (i + 1 < n && line[i + 1] == '"') {
+            cell += '"';
+            i += 2;
+            continue;
+          }
+          closed = true;
+          ++i;
+          break;
+        }
+        cell += line[i++];
+      }
+      if (!closed)
+        throw InputError(where + ": a quoted cell is not closed on its line (cells " +
+                         std::to_string(out.size() + 1) + " on)");
+      while (i < n && blank(line[i])) ++i;
+      if (i < n && line[i] != ',')
+        throw InputError(where + ": cell " + std::to_string(out.size() + 1) +
+                         ": text after its closing quote");
+    } else {
+      const std::size_t start = i;
+      while (i < n && line[i] != ',') ++i;
+      cell = line.substr(start, i - start);
+      while (!cell.empty() && blank(cell.back())) cell.pop_back();
+    }
+    out.push_back(std::move(cell));
+    if (i >= n) break;
+    ++i;  // the comma
   }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
 }
 }  // namespace
@@ -190,7 +228,7 @@ CsvData ParseCsv(const std::string& text, const std::string& source) {
       data.comments.push_back(line.substr(from));
       continue;
     }
-    auto cells = SplitCells(line);
+    auto cells = SplitCells(line, source + ":" + std::to_string(number));
     if (!header) {
       std::set<std::string> seen;
       for (const auto& c : cells) {
@@ -215,6 +253,11 @@ CsvData ParseCsv(const std::string& text, const std::string& source) {
   }
   if (!header) throw InputError(source + ": no header row (the file is empty)");
   return data;
+}
+
+double PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
 }  // namespace efish

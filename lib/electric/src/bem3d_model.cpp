@@ -150,7 +150,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     s.bc = [bc](const Vec3&, double) { return bc; };
     spheres.push_back(std::move(s));
   }
-  if (m.robot) {
+  if (m.robot && m.tank) {  // unbounded water has no floor and no surface
     const double h = m.robot->height_m;
     if (!(options.axis_height_m - 0.5 * h > 0 &&
           options.axis_height_m + 0.5 * h < options.depth_m)) {

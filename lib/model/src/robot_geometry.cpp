@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <sstream>
 #include <string>
 
 #include "efish/core/error.h"
@@ -224,6 +225,18 @@ TaggedPolygon RobotOutline(const RobotGeometry& g, const Pose2& nose,
         false);
   }
   return poly;
+}
+
+std::string JointRangeProblem(const std::array<double, 2>& q_rad) {
+  for (int i = 0; i < 2; ++i) {
+    if (!(std::abs(q_rad[i]) <= DegToRad(kOutlineJointRangeDeg) + 1e-12)) {
+      std::ostringstream m;
+      m << "joint angle q" << i + 1 << " = " << RadToDeg(q_rad[i]) << " deg is outside the +-"
+        << kOutlineJointRangeDeg << " deg the robot's outline is tested for";
+      return m.str();
+    }
+  }
+  return "";
 }
 
 }  // namespace efish

@@ -8,8 +8,6 @@
 #include <map>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "efish/bem3d/meshes.h"
 #include "efish/core/io.h"
 #include "efish/core/polyline.h"
@@ -22,11 +20,6 @@ namespace {
 
 double ShapePerimeter(const Shape& shape) {
   return shape.kind == Shape::Kind::kCircle ? 2 * kPi * shape.radius : Perimeter(shape.vertices);
-}
-
-double PhysicalMemoryBytes() {
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
 std::string Num(double x) {
@@ -522,7 +515,8 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
       r.Fail("tank.shape", "electric.model 3d needs a rectangle tank (or none)", none);
     const double axis = s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
     const double half = 0.5 * s.robot.body.height_m;
-    if (s.robot.present && !(axis - half > 0 && axis + half < s.tank.depth_m)) {
+    if (s.robot.present && s.tank.shape != TankShape::kNone &&  // unbounded: no floor
+        !(axis - half > 0 && axis + half < s.tank.depth_m)) {
       r.Fail("robot.start.depth_m",
              "the body (height " + std::to_string(s.robot.body.height_m) + " m) at " +
                  std::to_string(axis) +
@@ -715,18 +709,6 @@ Scenario LoadScenario(const std::filesystem::path& path,
       o.mesh_file = (path.parent_path() / o.mesh_file).lexically_normal().string();
   }
   return s;
-}
-
-std::string JointRangeProblem(const std::array<double, 2>& q_rad) {
-  for (int i = 0; i < 2; ++i) {
-    if (!(std::abs(q_rad[i]) <= DegToRad(kOutlineJointRangeDeg) + 1e-12)) {
-      std::ostringstream m;
-      m << "joint angle q" << i + 1 << " = " << RadToDeg(q_rad[i]) << " deg is outside the +-"
-        << kOutlineJointRangeDeg << " deg the robot's outline is tested for";
-      return m.str();
-    }
-  }
-  return "";
 }
 
 std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,

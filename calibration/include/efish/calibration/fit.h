@@ -41,6 +41,8 @@ struct CalibrationConfig {
 
   /// Reads calib.yaml (keys as above, see docs); unknown keys are errors.
   static CalibrationConfig Load(const std::filesystem::path& path);
+  /// The same from text (`source` names it in messages).
+  static CalibrationConfig Parse(const std::string& text, const std::string& source);
 };
 
 struct ParameterEstimate {
@@ -65,6 +67,10 @@ struct CalibrationResult {
   bool converged = false;
   /// Free etas that ended on a bound ("eta_m = eta_max_m"): the bound, not the data, holds them.
   std::vector<std::string> on_bound;
+  /// Why the fit cannot be used (empty: it can): Ceres found no usable solution or did not
+  /// converge, the cost is not finite, or the free parameters' covariance cannot be computed
+  /// (the data does not determine them). `efish calibrate` writes the report and exits 2.
+  std::string failure;
   std::vector<double> model_A, residual_sigma;  ///< per measurement
   std::array<double, 5> rms_relative_error{};   ///< per electrode
   double within_10_percent = 0;                 ///< fraction of measurements within 10 %

@@ -47,6 +47,7 @@ struct Measurement {
 struct LabData {
   std::vector<Configuration> configurations;
   std::vector<Measurement> measurements;
+  std::string source;  ///< the file it was read from (for messages; empty: made in memory)
 };
 
 /// Strict parse: a missing column, an unknown unit or class, a NaN, a value out of place or a

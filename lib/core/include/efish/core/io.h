@@ -83,7 +83,12 @@ struct CsvData {
   std::size_t Column(const std::string& column, const std::string& source) const;
 };
 
-/// Parses CSV text (comma separated, '#' comment lines and blank lines skipped, no quoting).
+/// Parses CSV text: comma separated, RFC 4180 quoting on a line (a cell in double quotes keeps
+/// its commas; "" in it is a quote), '#' comment lines and blank lines skipped.
 CsvData ParseCsv(const std::string& text, const std::string& source);
+
+/// The machine's physical memory [bytes] (0 when unknown): what a mesh's matrices are checked
+/// against before they are allocated.
+double PhysicalMemoryBytes();
 
 }  // namespace efish

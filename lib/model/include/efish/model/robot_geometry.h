@@ -7,6 +7,7 @@
 
 #include <array>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "efish/core/polyline.h"
@@ -51,6 +52,10 @@ struct RobotGeometry {
 /// about 105 deg with both joints bent the same way). Outside it the outline is not
 /// known to be valid, so the scenario, `efish currents` and the electric service refuse it.
 inline constexpr double kOutlineJointRangeDeg = 90.0;
+
+/// Joint angles outside that range: the rule broken ("joint angle q1 = 100 deg is outside the
+/// +-90 deg ..."), empty when inside. Scenarios and lab data refuse them alike.
+std::string JointRangeProblem(const std::array<double, 2>& q_rad);
 
 /// Tag of the skin between electrodes; electrode i (0-based) has tag i + 1.
 inline constexpr int kSkinTag = 0;

@@ -486,10 +486,6 @@ void CheckStartBody(const Scenario& scenario, const std::string& source);
 /// eta` and the calibration, take both.)
 void CheckModelKeys(const Scenario& scenario, const std::string& source);
 
-/// Joint angles outside the range the outline is tested for (kOutlineJointRangeDeg): the rule
-/// broken ("joint angle q1 = 70 deg is outside the +-60 deg ..."), empty when inside.
-std::string JointRangeProblem(const std::array<double, 2>& q_rad);
-
 /// What is wrong with the robot's body at nose pose `nose` and joint angles `q_rad` in the
 /// scenario's scene, to follow "the robot's body ": "is not inside the tank (...)" or
 /// "overlaps objects[0] ('A')"; empty when it lies in the water clear of the objects.
