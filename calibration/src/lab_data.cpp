@@ -177,7 +177,11 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
     m.current_A = number("current") * f;
     if (has_std && !cell("current_std").empty()) {
       m.std_A = number("current_std") * f;
-      if (!(m.std_A > 0)) throw InputError(where + ": current_std must be positive");
+      if (!(m.std_A > 0))
+        throw InputError(
+            where + ": current_std must be positive, got " + cell("current_std") + " " +
+            cell("current_unit") +
+            (number("current_std") > 0 ? " (0 in amperes: below the smallest number)" : ""));
     }
     if (!seen.insert({m.config, m.electrode}).second) {
       throw InputError(where + ": duplicate row for config '" + c.id + "' electrode " + e);

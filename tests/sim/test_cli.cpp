@@ -640,6 +640,21 @@ TEST(Cli, CurrentsWithAGmshBodyInThreeDimensions) {
   EXPECT_NE(flat.output.find("objects[0].shape: a mesh body needs electric.model: 3d"),
             std::string::npos)
       << flat.output;
+  // A sphere electrode inside the body is refused, by the hull and height range contacts use
+  // (it was solved and carried -1.6e-7 A); above the body it is accepted.
+  const std::string inside =
+      " --set 'electric.electrodes=[{name: x, center_m: [0.0, 0.1, 0.1], radius_m: 0.0005}]'";
+  const efish::testing::CliResult in = RunEfish("currents " + yaml + inside);
+  EXPECT_EQ(in.status, 1) << in.output;
+  EXPECT_NE(in.output.find("electric.electrodes[0].center_m: the electrode 'x' overlaps the Gmsh "
+                           "body ('rock')"),
+            std::string::npos)
+      << in.output;
+  const efish::testing::CliResult above = RunEfish(
+      "run " + yaml +
+      " --set 'electric.electrodes=[{name: x, center_m: [0.0, 0.1, 0.15], radius_m: 0.0005}]' "
+      "--set control.mode=open_loop --set control.correction=false --check");
+  EXPECT_EQ(above.status, 0) << above.output;
 }
 
 // efish eta: the fit's files, and a body without a 2-D counterpart refused before anything is

@@ -340,6 +340,49 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
         r.Fail(key(j), "the object" + named(j) + " overlaps " + path(i), none);
     }
   }
+  // Gmsh bodies (3-D): each against every other body by its plan view's convex hull and its
+  // height range, the rule contacts use (a sphere electrode inside one was solved and carried
+  // current). Columns span the water, spheres [z - r, z + r].
+  struct Extent {
+    std::string key, label;
+    Shape plan;
+    double z0, z1;
+  };
+  std::vector<Extent> extents;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const SceneObject& o = scene.objects[i];
+    const double r = o.shape.radius;
+    if (o.mesh) {
+      extents.push_back(
+          {key(i), "the Gmsh body" + named(i), o.shape, o.mesh->z_min, o.mesh->z_max});
+    } else if (o.sphere_z_m) {
+      extents.push_back(
+          {key(i), "the sphere" + named(i), o.shape, *o.sphere_z_m - r, *o.sphere_z_m + r});
+    } else {
+      extents.push_back({key(i), "the object" + named(i), o.shape, -inf, inf});
+    }
+  }
+  for (std::size_t i = 0; i < scene.electrodes.size() && i < s.electric.electrodes.size(); ++i) {
+    const SceneElectrode& e = scene.electrodes[i];
+    const double z0 = e.z_m ? *e.z_m - e.radius_m : -inf, z1 = e.z_m ? *e.z_m + e.radius_m : inf;
+    extents.push_back({"electric.electrodes[" + std::to_string(i) + "].center_m",
+                       "the electrode '" + e.name + "'", Shape::Circle(e.center, e.radius_m), z0,
+                       z1});
+  }
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (!scene.objects[i].mesh) continue;
+    for (std::size_t j = 0; j < extents.size(); ++j) {
+      if (j == i || (j < scene.objects.size() && scene.objects[j].mesh && j < i)) continue;
+      const Extent &m = extents[i], &b = extents[j];
+      if (b.z0 < m.z1 && m.z0 < b.z1 && Overlap(m.plan, b.plan))
+        r.Fail(j < i ? m.key : b.key,
+               (j < i ? m.label : b.label) + " overlaps " + (j < i ? b.label : m.label) +
+                   " (the Gmsh body by the convex hull of its plan view and its height range, "
+                   "as contacts see it): bodies must not touch",
+               none);
+    }
+  }
   // Free-standing electrodes: in the tank and clear of the prisms, and (2-D cylinders) of one
   // another, as the electric model requires when it is built (3-D spheres among themselves and
   // against columns: CheckBodiesApartIn3d).
@@ -695,6 +738,13 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
   reader.SetOverrides(overrides);
   s.Visit(reader);
   reader.Finish();
+  // Files the scenario names are relative to its folder (`source`'s), resolved before the
+  // checks that read them (a Gmsh body's hull against the other bodies).
+  const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+  for (ObjectOptions& o : s.objects) {
+    if (!o.mesh_file.empty() && std::filesystem::path(o.mesh_file).is_relative())
+      o.mesh_file = (folder / o.mesh_file).lexically_normal().string();
+  }
   CheckShapeKeys(s, root, reader);
   CheckCrossFields(s, reader);
   return s;
@@ -702,13 +752,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
 
 Scenario LoadScenario(const std::filesystem::path& path,
                       const std::vector<std::string>& overrides) {
-  Scenario s = ParseScenario(ReadTextFile(path), path.string(), overrides);
-  // Files the scenario names are relative to its folder.
-  for (ObjectOptions& o : s.objects) {
-    if (!o.mesh_file.empty() && std::filesystem::path(o.mesh_file).is_relative())
-      o.mesh_file = (path.parent_path() / o.mesh_file).lexically_normal().string();
-  }
-  return s;
+  return ParseScenario(ReadTextFile(path), path.string(), overrides);
 }
 
 std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,

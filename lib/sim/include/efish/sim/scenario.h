@@ -465,7 +465,8 @@ struct Scenario {
   }
 };
 
-/// Parses scenario text; `source` names it in messages. `overrides` are `key.path=value`
+/// Parses scenario text; `source` names it in messages, and the files it names (a Gmsh body's
+/// `mesh_file`) are relative to `source`'s folder. `overrides` are `key.path=value`
 /// assignments applied before validation. Throws InputError with one clear line.
 Scenario ParseScenario(const std::string& text, const std::string& source,
                        const std::vector<std::string>& overrides = {});
