@@ -352,13 +352,13 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const SceneObject& o = scene.objects[i];
-    const double r = o.shape.radius;
+    const double radius = o.shape.radius;
     if (o.mesh) {
       extents.push_back(
           {key(i), "the Gmsh body" + named(i), o.shape, o.mesh->z_min, o.mesh->z_max});
     } else if (o.sphere_z_m) {
       extents.push_back(
-          {key(i), "the sphere" + named(i), o.shape, *o.sphere_z_m - r, *o.sphere_z_m + r});
+          {key(i), "the sphere" + named(i), o.shape, *o.sphere_z_m - radius, *o.sphere_z_m + radius});
     } else {
       extents.push_back({key(i), "the object" + named(i), o.shape, -inf, inf});
     }
