@@ -357,8 +357,8 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
       extents.push_back(
           {key(i), "the Gmsh body" + named(i), o.shape, o.mesh->z_min, o.mesh->z_max});
     } else if (o.sphere_z_m) {
-      extents.push_back(
-          {key(i), "the sphere" + named(i), o.shape, *o.sphere_z_m - radius, *o.sphere_z_m + radius});
+      extents.push_back({key(i), "the sphere" + named(i), o.shape, *o.sphere_z_m - radius,
+                         *o.sphere_z_m + radius});
     } else {
       extents.push_back({key(i), "the object" + named(i), o.shape, -inf, inf});
     }
