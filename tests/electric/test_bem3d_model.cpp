@@ -213,11 +213,51 @@ TEST(Bem3dModel, UnboundedRobotConservesAndHasThePapersSigns) {
     sum += I;
     largest = std::max(largest, std::abs(I));
   }
+  // Constructive: the solve's constraint row holds the sum at zero (bookkeeping, not physics;
+  // TheConductanceMatrixIsReciprocal is the independent check).
   EXPECT_LT(std::abs(sum), 1e-10 * largest);
   EXPECT_LT(std::abs(s.conservation_residual_A), 1e-10 * largest);
   // Left and right mirror each other (to the caps' triangulation).
   EXPECT_NEAR(s.currents_A[0] / s.currents_A[2], 1.0, 0.02);
   EXPECT_NEAR(s.currents_A[3] / s.currents_A[4], 1.0, 0.02);
+}
+
+// Reciprocity, a property no step of the solve enforces: the conductance matrix G_ij (the current
+// into electrode i with electrode j at 1 V and the others at 0 V) of any linear resistive medium
+// is symmetric. The collocation BEM's matrix is not symmetric, so G's asymmetry is the
+// discretisation's error: small, and falling as the mesh is refined. (The currents' sum, by
+// contrast, is held at zero by the solve's own constraint row: the checks above that assert it
+// test the bookkeeping only.) Fails if an electrode's current is read from another's triangles or
+// scaled by its own area.
+TEST(Bem3dModel, TheConductanceMatrixIsReciprocal) {
+  auto asymmetry = [](double scale) {
+    Bem3dModel::Options o;
+    o.meshing = Coarse();
+    o.meshing.robot_element_m *= scale;
+    o.meshing.electrode_element_m *= scale;
+    o.method = Bem3dModel::Method::kCompressed;  // its 1e-7 is far below the asymmetry
+    std::array<std::array<double, 5>, 5> G{};
+    int elements = 0;
+    for (int j = 0; j < 5; ++j) {
+      RobotGeometry g;
+      for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e == j ? 1.0 : 0.0;
+      Bem3dModel model(Scene{}, g, o);
+      const ElectricSolution s = model.Solve(RobotPose{Pose2{}, {0.3, -0.2}});
+      for (int i = 0; i < 5; ++i) G[i][j] = s.currents_A[i];
+      elements = s.elements;
+    }
+    double worst = 0.0, largest = 0.0;
+    for (int i = 0; i < 5; ++i) {
+      largest = std::max(largest, std::abs(G[i][i]));
+      for (int j = 0; j < i; ++j) worst = std::max(worst, std::abs(G[i][j] - G[j][i]));
+    }
+    std::printf("scale %.2f, %d triangles: |G_ij - G_ji| / max |G_ii| = %.3g (G_12 = %.4g A/V)\n",
+                scale, elements, worst / largest, G[0][1]);
+    return worst / largest;
+  };
+  const double coarse = asymmetry(1.0), fine = asymmetry(0.7);
+  EXPECT_LT(coarse, 2e-4);  // measured 6.3e-5 at 4750 triangles, 3.2e-5 at 10736
+  EXPECT_LT(fine, 0.7 * coarse);
 }
 
 TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {

@@ -86,11 +86,31 @@ TEST(Bem3dConvergence, ManufacturedRobotAndColumnInATank) {
   EXPECT_EQ(found, 4);  // robot and column, dense and compressed
 }
 
+// Kelvin's images for two equal spheres at +V and -V, centres d apart: a point charge q at
+// distance x from sphere 1's centre (toward sphere 2) has, by the antisymmetry, a mirror charge -q
+// at x from sphere 2's centre, whose image in sphere 1 is +q a / (d - x) at a^2 / (d - x). The
+// charge on sphere 1 is the sum, from 4 pi a V at its centre: another algorithm than the
+// bispherical series of TwoSpheresCurrent (Smythe's coefficients), converging to the same value.
+double TwoSpheresByImages(double a, double d) {
+  double q = 4 * kPi * a, x = 0.0, total = 0.0;
+  for (int k = 0; k < 400 && q > 1e-18 * total; ++k) {
+    total += q;
+    q *= a / (d - x);
+    x = a * a / (d - x);
+  }
+  return total;
+}
+
 TEST(Bem3dConvergence, ReferenceFormulas) {
-  // Far apart, two spheres at +-V carry 4 pi gamma a V (1 + a/d + ...); near, more.
+  // Far apart, two spheres at +-V carry 4 pi gamma a V (1 + a/d + ...); near, more: the series
+  // against the images at separations from touching-close to far (1.3411 at d = 4a).
   const double a = 0.01;
   EXPECT_NEAR(TwoSpheresCurrent(a, 1000 * a, 1.0, 1.0) / (4 * kPi * a), 1.001, 1e-5);
-  EXPECT_GT(TwoSpheresCurrent(a, 4 * a, 1.0, 1.0) / (4 * kPi * a), 1.25);
+  for (double d : {2.2 * a, 3 * a, 4 * a, 10 * a}) {
+    const double images = TwoSpheresByImages(a, d);
+    EXPECT_NEAR(TwoSpheresCurrent(a, d, 1.0, 1.0) / images, 1.0, 1e-12) << d / a;
+  }
+  EXPECT_NEAR(TwoSpheresByImages(a, 4 * a) / (4 * kPi * a), 1.3411, 5e-5);
   // The depolarisation factors of docs/physics.md: 0.17356 at a/b = 2, 0.05582 at 5; a sphere's
   // is 1/3 (the limit b -> a).
   EXPECT_NEAR(ProlateDepolarisation(2.0, 1.0), 0.17356, 5e-6);
