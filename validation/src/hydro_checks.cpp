@@ -423,7 +423,11 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
             1e-9),
       Below("prescribed axial acceleration: no added mass", r.added_axial_error, 1e-9),
       Below("prescribed yaw acceleration: moment vs textbook", r.added_yaw_error, 1e-3)};
-  // The power balance closes at the integration's accuracy: second order in dt (the trapezoid).
+  // The power balance closes at the integration's accuracy. Not the trapezoid's second order:
+  // the 10 s window holds whole gait periods, over which the trapezoid integrates a periodic
+  // power to spectral accuracy, so the residual is RK4's, measured falling at order 5.1 then 5.8
+  // (1.6e-4, 4.8e-6, 8.7e-8 at 1, 0.5, 0.25 ms): faster than RK4's fourth, pre-asymptotic. The
+  // bounds ask a factor 10 per halving and 1e-6 at the finest.
   v.push_back(Above("power balance: runs", static_cast<double>(r.power_balance.size()), 1.0));
   if (r.power_balance.size() == 3) {
     v.push_back(Below("power balance residual at dt = 1 ms", r.power_balance[0].residual, 1e-3));
