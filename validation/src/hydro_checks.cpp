@@ -419,9 +419,14 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
       Below("d'Alembert: net force in steady translation", r.dalembert_force, 1e-12),
       Below("Munk moment, relative", r.munk_error, 1e-8),
       Below("mirrored gait mismatch", r.mirror_error, 1e-9),
-      Below("prescribed lateral acceleration: force vs textbook added mass", r.added_lateral_error,
-            1e-9),
-      Below("prescribed axial acceleration: no added mass", r.added_axial_error, 1e-9),
+      // Constructive for the coefficients: rho pi b^2 is the model's own (an ellipse's section;
+      // the module's rounded rectangle has more) and the axial added mass is a modelling choice
+      // (none). The rows check the added mass's assembly through the chain, not its value.
+      Below("prescribed lateral acceleration: force vs the model's rho pi b^2 (constructive: the "
+            "assembly, not the coefficient)",
+            r.added_lateral_error, 1e-9),
+      Below("prescribed axial acceleration: no added mass (constructive: the model's choice)",
+            r.added_axial_error, 1e-9),
       Below("prescribed yaw acceleration: moment vs textbook", r.added_yaw_error, 1e-3)};
   // The power balance closes at the integration's accuracy. Not the trapezoid's second order:
   // the 10 s window holds whole gait periods, over which the trapezoid integrates a periodic
@@ -542,9 +547,11 @@ std::string ToMarkdown(const HydroReport& r) {
      << "| (alpha, A) vs (-alpha, -A), 10 s: max mirror mismatch | < 1e-9 | " << r.mirror_error
      << " |\n";
   os << "| rigid body from rest, 1 m/s^2 sideways: force vs (M + rho pi b^2 L) a, relative to the "
-        "added part | < 1e-9 | "
+        "added part (constructive: the model's own rho pi b^2; the assembly, not the "
+        "coefficient) | < 1e-9 | "
      << r.added_lateral_error << " |\n"
-     << "| same forward: force vs M a (no added mass along the body) | < 1e-9 | "
+     << "| same forward: force vs M a (constructive: no added mass along the body is the model's "
+        "choice) | < 1e-9 | "
      << r.added_axial_error << " |\n"
      << "| same, 1 rad/s^2 about the nose: moment vs (I + rho pi b^2 L^3 / 3) alpha | < 1e-3 | "
      << r.added_yaw_error << " |\n";
