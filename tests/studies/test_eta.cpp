@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "efish/core/error.h"
@@ -41,10 +43,26 @@ Scenario Coarse() {
 
 TEST(MeasureEta, GivesOneLengthWithAMirrorSymmetricSpread) {
   const EtaFit f = MeasureEta(Coarse());
+  std::printf("eta %.6g m, per electrode %.6g %.6g %.6g %.6g %.6g, misfit %.3g\n", f.eta_m,
+              f.per_electrode_m[0], f.per_electrode_m[1], f.per_electrode_m[2],
+              f.per_electrode_m[3], f.per_electrode_m[4], f.misfit_relative);
   ASSERT_EQ(f.per_electrode_m.size(), 5u);
-  // Of the order of the body's height (57 mm): the 2-D prism is infinitely tall.
-  EXPECT_GT(f.eta_m, 0.02);
-  EXPECT_LT(f.eta_m, 0.08);
+  // The meshes' share: the 2-D and 3-D element sizes halved or so move eta by 0.6 % (75.96 ->
+  // 75.50 mm); asserted within 2 %.
+  Scenario finer = Coarse();
+  finer.electric.meshing.scene_element_m = 0.01;
+  finer.electric.meshing.robot_element_m = 0.004;
+  finer.electric.mesh_3d.robot_element_size_m = 0.008;
+  finer.electric.mesh_3d.tank_element_size_m = 0.15;
+  finer.electric.mesh_3d.tank_focus_element_size_m = 0.04;
+  const EtaFit g = MeasureEta(finer);
+  EXPECT_NEAR(f.eta_m / g.eta_m, 1.0, 0.02) << g.eta_m;
+  // The 2-D/3-D ratio of these electrodes (docs/eta.md: 76 mm at the default pose, of the order
+  // of the body's height, 57 mm: the 2-D prism is infinitely tall). Within +-13 % of 75 mm: a
+  // model whose 2-D or 3-D currents were 15 % off would fail (the bounds were 20 and 80 mm: a
+  // factor 2 passed).
+  EXPECT_GT(g.eta_m, 0.065);
+  EXPECT_LT(g.eta_m, 0.085);
   EXPECT_NEAR(f.per_electrode_m[0] / f.per_electrode_m[2], 1.0, 0.02);
   EXPECT_NEAR(f.per_electrode_m[3] / f.per_electrode_m[4], 1.0, 0.02);
   EXPECT_LT(f.misfit_relative, 0.1);
