@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include "efish/control/cpg.h"
 #include "efish/dynamics/algorithms.h"
 #include "efish/dynamics/integrator.h"
 #include "efish/hydro/fluid.h"
@@ -16,6 +17,10 @@ namespace efish::validation {
 using dyn::Vec6;
 
 namespace {
+
+// The paper's gait (control/cpg.h): amplitude [deg], frequency [Hz], wave number.
+constexpr double kA = control::kPaperAmplitudeDeg, kNu = control::kPaperFrequencyHz,
+                 kK = control::kPaperWaveNumber;
 
 std::string Number(double v) {
   char buf[32];
@@ -198,7 +203,7 @@ HydroReport CheckHydro(const HydroOptions& options) {
     fluid.FoldAddedMass(model);
     const int n = model.joints();
     const double kp = 20.0, kd = 0.5;
-    const dyn::JointTrajectory gait = Gait(n, 0.8, DegToRad(25.0), 0.5, 0.0);
+    const dyn::JointTrajectory gait = Gait(n, kNu, DegToRad(kA), kK, 0.0);
     Eigen::VectorXd q_d(n), qd_d(n), qdd_d(n);
     auto torques = [&](double t, const dyn::State& st, Eigen::VectorXd& tau) {
       gait.at(t, q_d, qd_d, qdd_d);
@@ -380,20 +385,20 @@ HydroReport CheckHydro(const HydroOptions& options) {
   }
   // 4. Mirror symmetry: (alpha, A) and (-alpha, -A) give mirror-image trajectories.
   {
-    const Trace a = SwimTrace(0.8, 25.0, 0.5, 10.0, 10.0, 1e-3);
-    const Trace b = SwimTrace(0.8, -25.0, 0.5, -10.0, 10.0, 1e-3);
+    const Trace a = SwimTrace(kNu, kA, kK, 10.0, 10.0, 1e-3);
+    const Trace b = SwimTrace(kNu, -kA, kK, -10.0, 10.0, 1e-3);
     for (std::size_t i = 0; i < a.t.size(); ++i) {
       r.mirror_error = std::max({r.mirror_error, std::abs(a.x[i] - b.x[i]),
                                  std::abs(a.y[i] + b.y[i]), std::abs(a.theta[i] + b.theta[i])});
     }
   }
   // 5. Free swimming with the paper's gait, and the speed curves.
-  r.paper_gait = Swim(0.8, 25.0, 0.5, 30.0);
+  r.paper_gait = Swim(kNu, kA, kK, 30.0);
   if (options.sweeps) {
     for (double nu : {0.4, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0})
-      r.speed_vs_frequency.push_back(Swim(nu, 25.0, 0.5, 30.0));
+      r.speed_vs_frequency.push_back(Swim(nu, kA, kK, 30.0));
     for (double A : {10.0, 15.0, 20.0, 25.0, 30.0, 40.0})
-      r.speed_vs_amplitude.push_back(Swim(0.8, A, 0.5, 30.0));
+      r.speed_vs_amplitude.push_back(Swim(kNu, A, kK, 30.0));
   }
   return r;
 }
@@ -595,12 +600,12 @@ std::string ToMarkdown(const HydroReport& r) {
   };
   os << "\n## Free swimming, prescribed joints q_i = A sin(2 pi nu t - 2 pi k i / 2), from rest, "
         "30 s\n\n"
-     << "Paper's gait (nu = 0.8 Hz, A = 25 deg, k = 0.5):\n\n";
+     << "Paper's gait (nu = " << kNu << " Hz, A = " << kA << " deg, k = " << kK << "):\n\n";
   swim_table({r.paper_gait});
   if (!r.speed_vs_frequency.empty()) {
-    os << "\nSpeed vs frequency (A = 25 deg, k = 0.5):\n\n";
+    os << "\nSpeed vs frequency (A = " << kA << " deg, k = " << kK << "):\n\n";
     swim_table(r.speed_vs_frequency);
-    os << "\nSpeed vs amplitude (nu = 0.8 Hz, k = 0.5):\n\n";
+    os << "\nSpeed vs amplitude (nu = " << kNu << " Hz, k = " << kK << "):\n\n";
     swim_table(r.speed_vs_amplitude);
   }
   os << VerdictsMarkdown(Verdicts(r));

@@ -1,5 +1,5 @@
-"""Figures 7-16 of the paper from the outputs of `efish paper` (reads only the CSV / JSON files it
-wrote). It only draws: the report's quantities are measured in C++ (efish::studies,
+"""Figures 7-16 of the paper from the outputs of `efish paper` (reads only the CSV / JSON / YAML
+files it wrote). It only draws: the report's quantities are measured in C++ (efish::studies,
 MeasurePaperReport), which writes report.json and report.md."""
 import glob
 import json
@@ -8,6 +8,7 @@ import sys
 
 import matplotlib
 import numpy as np
+import yaml
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -15,7 +16,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 sys.path.insert(0, os.path.dirname(__file__))
 from plot_run import draw_scene, load  # noqa: E402
 
-PERIOD = 1.25  # s, 0.8 Hz
+
+def gait_period(run):
+    """One gait period [s] of a run, from its resolved scenario (robot.gait.frequency_hz)."""
+    with open(os.path.join(run, "scenario.resolved.yaml")) as f:
+        return 1.0 / float(yaml.safe_load(f)["robot"]["gait"]["frequency_hz"])
 
 
 def save(fig, out, name):
@@ -51,7 +56,7 @@ def main(out):
     trajectory(ax, d, scene)
     ax.set_title("fig. 7: straight swim toward the wall past A (right) and B (left)")
     save(fig, out, "fig07_straight_trajectory.png")
-    full = d["t_s"] > PERIOD
+    full = d["t_s"] > gait_period(os.path.join(out, "straight"))
     # Distance from the nose to the wall ahead (the robot swims along +x toward x = x_max).
     xmax = max(v[0] for b in scene["boundaries"] if b["tank"] for v in b["vertices_m"])
     d_front = xmax - d["x_m"]

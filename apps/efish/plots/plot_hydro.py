@@ -16,11 +16,14 @@ def main(src, dst):
     a = r["speed_vs_amplitude"]
     axes[0].plot([p["frequency_hz"] for p in f], [p["speed_m_s"] for p in f], "o-", label="U")
     axes[0].plot([p["frequency_hz"] for p in f], [p["wave_speed_m_s"] for p in f], "k--", label="wave speed c")
-    axes[0].set_xlabel("frequency nu [Hz] (A = 25 deg, k = 0.5)")
+    # The fixed parameters of each sweep, from its points.
+    axes[0].set_xlabel(
+        f"frequency nu [Hz] (A = {f[0]['amplitude_deg']:g} deg, k = {f[0]['wave_number']:g})")
     axes[0].set_ylabel("speed [m/s]")
     axes[0].legend()
     axes[1].plot([p["amplitude_deg"] for p in a], [p["speed_m_s"] for p in a], "o-")
-    axes[1].set_xlabel("amplitude A [deg] (nu = 0.8 Hz, k = 0.5)")
+    axes[1].set_xlabel(
+        f"amplitude A [deg] (nu = {a[0]['frequency_hz']:g} Hz, k = {a[0]['wave_number']:g})")
     axes[1].set_ylabel("speed [m/s]")
     axes[2].plot([p["frequency_hz"] for p in f], [p["slip"] for p in f], "o-", label="slip U/c")
     axes[2].plot([p["frequency_hz"] for p in f], [p["strouhal"] for p in f], "s-", label="Strouhal")

@@ -67,7 +67,7 @@ struct HydroReport {
                                             ///< 0.9, each at falling amplitudes
   double mirror_error =
       0;                 ///< (alpha, A) vs (-alpha, -A): max |y + y'|, |theta + theta'| over 10 s
-  SwimPoint paper_gait;  ///< nu = 0.8 Hz, A = 25 deg, k = 0.5
+  SwimPoint paper_gait;  ///< the paper's gait (control::kPaper*: nu, A, k)
   std::vector<SwimPoint> speed_vs_frequency, speed_vs_amplitude;
 };
 

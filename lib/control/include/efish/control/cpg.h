@@ -14,15 +14,22 @@
 #include <array>
 
 #include "efish/core/rules.h"
+#include "efish/core/types.h"
 
 namespace efish::control {
 
+/// The paper's gait (II.B.1): A = 25 deg, nu = 0.8 Hz, k = 0.5. Every default of the gait (the
+/// scenario's, the CPG's, the checks') is written here once.
+inline constexpr double kPaperAmplitudeDeg = 25.0;
+inline constexpr double kPaperFrequencyHz = 0.8;
+inline constexpr double kPaperWaveNumber = 0.5;
+
 /// What the CPG is asked to produce (changeable at any instant).
 struct GaitCommand {
-  double amplitude_rad = 0.436;  ///< A (25 deg)
-  double frequency_hz = 0.8;     ///< nu
-  double wave_number = 0.5;      ///< k: waves along the body
-  double curvature_rad = 0.0;    ///< alpha: average curvature per joint, > 0 turns left
+  double amplitude_rad = kPaperAmplitudeDeg * kPi / 180.0;  ///< A
+  double frequency_hz = kPaperFrequencyHz;                  ///< nu
+  double wave_number = kPaperWaveNumber;                    ///< k: waves along the body
+  double curvature_rad = 0.0;  ///< alpha: average curvature per joint, > 0 turns left
 };
 
 /// Joint set points q_d and their time derivatives at one instant.

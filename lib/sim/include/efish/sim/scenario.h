@@ -113,10 +113,10 @@ struct ObjectOptions {
 
 /// CPG parameters of the gait (paper II.B.1).
 struct GaitOptions {
-  double amplitude_deg = 25.0;  ///< A
-  double frequency_hz = 0.8;    ///< nu
-  double wave_number = 0.5;     ///< k, waves along the body
-  double curvature_deg = 0.0;   ///< alpha, average body curvature per joint
+  double amplitude_deg = control::kPaperAmplitudeDeg;  ///< A
+  double frequency_hz = control::kPaperFrequencyHz;    ///< nu
+  double wave_number = control::kPaperWaveNumber;      ///< k, waves along the body
+  double curvature_deg = 0.0;                          ///< alpha, average body curvature per joint
 
   template <class V>
   void Visit(V& v) {
