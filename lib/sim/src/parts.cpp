@@ -341,10 +341,16 @@ ElectricSample ElectricPart::Solve(const BodySample& body) {
 // ---------------------------------------------------------------------------------------------
 // Sensorimotor part.
 
+namespace {
+// The run reads the free-space table: the closed loop's law or the correction of the currents.
+bool UsesFreeSpaceTable(const ControlOptions& c) {
+  return c.correction || c.mode == ControlMode::kClosedLoop;
+}
+}  // namespace
+
 std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) {
   const auto& c = sc.control;
-  if (c.free_space_table.empty() || !(c.correction || c.mode == ControlMode::kClosedLoop))
-    return std::nullopt;
+  if (c.free_space_table.empty() || !UsesFreeSpaceTable(c)) return std::nullopt;
   control::FreeSpaceTable table = control::FreeSpaceTable::Load(c.free_space_table);
   CheckTableRecipe(table, c.free_space_table,
                    FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
@@ -396,8 +402,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   o.capacity = static_cast<std::size_t>(sc.electric.rate_hz * 20) + 16;
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
-  const bool needs_table = c.correction || c.mode == ControlMode::kClosedLoop;
-  if (needs_table) {
+  if (UsesFreeSpaceTable(c)) {
     const RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
     const std::string recipe = FreeSpaceRecipe(geometry, fo);
