@@ -267,52 +267,31 @@ TEST(Fuzz, GmshReader) {
 // The sweep plan: every key of the format mutated against a small base scenario; the plan's
 // InputError (file:line: key: rule) or a plan. Each input loads the base scenario, so a tenth
 // of the inputs.
+// YAML's syntax and the values that stress a reader, for the targets of YAML files, followed by
+// a target's own tokens.
+std::vector<std::string> WithYamlSyntax(std::vector<std::string> own) {
+  std::vector<std::string> t = {": ", "\n",   "  ", "- ",   "[",     "]",   "{",
+                                "}",  ",",    "'",  "\"",   "1e308", "nan", "-1",
+                                "0",  "null", "~",  "true", "&a ",   "*a",  "#"};
+  t.insert(t.end(), own.begin(), own.end());
+  return t;
+}
+
 TEST(Fuzz, SweepPlanReader) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "efish_fuzz_sweep";
   std::filesystem::create_directories(dir);
   efish::WriteFileAtomic(dir / "base.yaml",
                          "schema_version: 1\ntank: {size_m: [1.4, 0.8]}\nrobot: {start: "
                          "{position_m: [0.0, 0.0]}}\nsimulation: {duration_s: 0.2}\n");
-  Mutator m({"sweep_version: 1\nbase: base.yaml\nset: [simulation.duration_s=0.1]\ngrid:\n  "
-             "robot.gait.frequency_hz: [0.8, 1.2]\n  robot.start.heading_deg: [0, 10]\n",
-             "sweep_version: 1\nbase: base.yaml\nkeep_path: true\nrandom: {samples: 3, seed: 4, "
-             "uniform: {robot.start.position_m: [[-0.2, -0.1], [0.2, 0.1]]}}\n"},
-            {": ",
-             "\n",
-             "  ",
-             "- ",
-             "[",
-             "]",
-             "{",
-             "}",
-             ",",
-             "'",
-             "\"",
-             "1e308",
-             "nan",
-             "-1",
-             "0",
-             "100001",
-             "null",
-             "~",
-             "true",
-             "&a ",
-             "*a",
-             "grid",
-             "random",
-             "set",
-             "samples",
-             "seed",
-             "uniform",
-             "base.yaml",
-             "nothere.yaml",
-             "robot.gait.frequency_hz",
-             "objects[0].radius_m",
-             "robot.start",
-             "robot.start.position_m[0]",
-             "=",
-             "#"},
-            23);
+  Mutator m(
+      {"sweep_version: 1\nbase: base.yaml\nset: [simulation.duration_s=0.1]\ngrid:\n  "
+       "robot.gait.frequency_hz: [0.8, 1.2]\n  robot.start.heading_deg: [0, 10]\n",
+       "sweep_version: 1\nbase: base.yaml\nkeep_path: true\nrandom: {samples: 3, seed: 4, "
+       "uniform: {robot.start.position_m: [[-0.2, -0.1], [0.2, 0.1]]}}\n"},
+      WithYamlSyntax({"100001", "grid", "random", "set", "samples", "seed", "uniform", "base.yaml",
+                      "nothere.yaml", "robot.gait.frequency_hz", "objects[0].radius_m",
+                      "robot.start", "robot.start.position_m[0]", "="}),
+      23);
   Feed<InputError>(
       "sweep plan reader", m,
       [&](long, const std::string& text) {
@@ -324,17 +303,14 @@ TEST(Fuzz, SweepPlanReader) {
 
 // The calibration file: its keys and values mutated; the file's InputError or a configuration.
 TEST(Fuzz, CalibrationFileReader) {
-  Mutator m(
-      {"fit_eta: true\nfit_gains: false\nfit_offsets: true\nfit_contact: false\nloss: "
-       "huber\nloss_scale: 2\neta_initial_m: 0.01\neta_min_m: 0.0001\neta_max_m: 1\n"
-       "relative_sigma: 0.01\nconductivity_S_m: 0.04\nscene_element_m: 0.02\n"
-       "robot_element_m: 0.006\neta_law: one\ncompare_eta_laws: true\n",
-       "eta_law: linear_in_depth\n"},
-      {": ",  "\n",      "  ",        "- ",  "[",    "]",  "{",      "}",      "'",
-       "\"",  "1e308",   "-1e308",    "nan", ".inf", "-1", "0",      "1e-300", "null",
-       "~",   "true",    "false",     "yes", "&a ",  "*a", "cauchy", "none",   "per_electrode",
-       "one", "fit_eta", "eta_max_m", "#"},
-      29);
+  Mutator m({"fit_eta: true\nfit_gains: false\nfit_offsets: true\nfit_contact: false\nloss: "
+             "huber\nloss_scale: 2\neta_initial_m: 0.01\neta_min_m: 0.0001\neta_max_m: 1\n"
+             "relative_sigma: 0.01\nconductivity_S_m: 0.04\nscene_element_m: 0.02\n"
+             "robot_element_m: 0.006\neta_law: one\ncompare_eta_laws: true\n",
+             "eta_law: linear_in_depth\n"},
+            WithYamlSyntax({"-1e308", ".inf", "1e-300", "false", "yes", "cauchy", "none",
+                            "per_electrode", "one", "fit_eta", "eta_max_m"}),
+            29);
   Feed<InputError>("calibration file reader", m, [](long, const std::string& text) {
     efish::calibration::CalibrationConfig::Parse(text, "fuzz.yaml");
     return true;
