@@ -49,9 +49,10 @@ void AddRun(CLI::App& app) {
     CheckStartBody(s, args->scenario);
     CheckModelKeys(s, args->scenario);
     studies::CheckRunFolderKeepsInput(args->scenario, args->out);
+    // The electric model as the run builds it, with the file named (milliseconds: meshes only).
+    CheckElectricModelOf(s, args->scenario);
     if (args->check_only) {
-      LoadFreeSpaceTableOf(s);                  // a table the run would refuse is refused here too
-      CheckElectricModelOf(s, args->scenario);  // and the model, as the run builds it
+      LoadFreeSpaceTableOf(s);  // a table the run would refuse is refused here too
       std::fputs(ScenarioToYaml(s).c_str(), stdout);
       return;
     }

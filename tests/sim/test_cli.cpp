@@ -425,11 +425,11 @@ TEST(Cli, CheckRefusesWhatTheRunRefusesAtOnce) {
     EXPECT_EQ(check.status, 1) << args << ": " << check.output;
     EXPECT_EQ(CountLines(check.output), 1) << check.output;
     EXPECT_NE(check.output.find(why), std::string::npos) << args << ": " << check.output;
-    // The run itself refuses it with the same line, and writes nothing.
+    // The run itself refuses it with the same line (naming the file), and writes nothing.
     const efish::testing::CliResult run = RunEfish(
         "run " + args + " --set simulation.duration_s=0.2 --no-plot --out " + dir.string());
     EXPECT_EQ(run.status, 1) << args << ": " << run.output;
-    EXPECT_NE(run.output.find(why), std::string::npos) << args << ": " << run.output;
+    EXPECT_EQ(run.output, check.output) << args;
     EXPECT_FALSE(std::filesystem::exists(dir / "summary.json")) << args;
   }
 }
