@@ -29,6 +29,7 @@ find_package(MPI 3.0 REQUIRED COMPONENTS CXX)  # efish sweep under mpirun (docs/
 include(EfishTargets)
 
 add_subdirectory(lib/core)
+add_subdirectory(lib/bem_base)
 add_subdirectory(lib/bem)
 add_subdirectory(lib/hmatrix)
 add_subdirectory(lib/bem3d)

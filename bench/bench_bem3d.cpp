@@ -67,7 +67,7 @@ const Mesh& Combined(int thousands) {
 
 void BM_DenseAssembly(benchmark::State& state) {
   const Mesh& mesh = Combined(static_cast<int>(state.range(0)));
-  const Layout3 L = Layout3::Of(mesh, {});
+  const Layout L = LayoutOf(mesh, {});
   const std::vector<Facet> facets = FacetsOf(mesh);
   Eigen::MatrixXd A(L.size, L.size);
   Eigen::VectorXd b(L.size);

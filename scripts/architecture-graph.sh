@@ -23,7 +23,7 @@ python3 - "$work/efish.dot" > "$work/short.dot" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()
 text = re.sub(r"subgraph clusterLegend \{.*?\n\}\n", "", text, flags=re.S)
-text = re.sub(r'label = "efish_(\w+)\\n\(efish::\w+\)", shape = octagon',
+text = re.sub(r'label = "efish_(\w+)\\n\(efish::\w+\)", shape = (?:octagon|pentagon)',
               r'label = "\1", shape = box, style = rounded', text)
 text = text.replace('label = "efish", shape = egg', 'label = "efish (tool)", shape = box')
 text = text.replace(" [ style = dotted ]", "")

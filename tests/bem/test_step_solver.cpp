@@ -184,6 +184,27 @@ TEST(FastStepSolver, ARobotOutsideItsDiscGoesToTheReusePath) {
   EXPECT_EQ(solver.stats().fallbacks, 1);
 }
 
+// The caller's cores_free (core/threads.h) is called once by each step solved by the expansions,
+// before its GMRES or factorization, and never by the reuse path (which shares its products to
+// the end) nor without a function.
+TEST(FastStepSolver, CallsCoresFreeOnceAStepWhenItGoesOnAlone) {
+  FastStepSolver solver(Scene(true, 1));
+  int calls = 0;
+  const CoresFree count = [&calls] { ++calls; };
+  solver.Solve(Body(Pose2{Vec2(0.0, 0.0), 0.0}), {}, count);
+  EXPECT_EQ(calls, 1);
+  solver.Solve(Body(Pose2{Vec2(0.01, 0.0), 0.02}), {}, count);
+  EXPECT_EQ(calls, 2);
+  solver.Solve(Body(Pose2{Vec2(0.02, 0.0), 0.04}));  // no function: nothing to call
+  EXPECT_EQ(calls, 2);
+  Mesh bigger = Body(Pose2{Vec2(0.1, 0.0), 0.2});
+  Append(bigger, Body(Pose2{Vec2(-0.3, 0.3), 0.0}));  // wider than the disc: the reuse path
+  solver.Solve(bigger, {}, count);
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(solver.stats().steps, 3);
+  EXPECT_EQ(solver.stats().fallbacks, 1);
+}
+
 TEST(FastStepSolver, CoarseExpansionsAreVisiblyOff) {
   // The expansions are really used: truncated early, the currents move well past round-off.
   FastStepOptions coarse;

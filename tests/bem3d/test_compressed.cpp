@@ -47,7 +47,7 @@ Mesh Scene(bool tank, double scale) {
 }
 
 Eigen::MatrixXd DenseMatrix(const Mesh& mesh, const SolveOptions3& options, Eigen::VectorXd& b) {
-  const Layout3 L = Layout3::Of(mesh, options);
+  const Layout L = LayoutOf(mesh, options);
   const std::vector<Facet> facets = FacetsOf(mesh);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
   b = Eigen::VectorXd::Zero(L.size);

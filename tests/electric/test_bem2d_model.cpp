@@ -143,7 +143,7 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
   EXPECT_LT(static_cast<double>(st.iterations) / static_cast<double>(st.iterated), 8.5);
 }
 
-// The fast step's numbers do not depend on the thread count (bem/threads.h): the same swim on
+// The fast step's numbers do not depend on the thread count (core/threads.h): the same swim on
 // one and on two OpenMP threads gives the same currents to the last bit, so a closed-loop run,
 // which carries every bit along, is the same run on any machine's number of cores.
 TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {

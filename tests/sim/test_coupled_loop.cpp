@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 #include "efish/sim/scenario.h"
 
 namespace efish {
@@ -18,7 +18,7 @@ namespace {
 // Records what the loop asks; answers with fixed currents.
 class FakeElectric : public ElectricLink {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
     asked.push_back(body ? body->t_s : -1.0);
     if (!body) return std::nullopt;
     return ElectricSample{body->t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
@@ -92,12 +92,13 @@ TEST(CoupledLoop, BeforeTickCanStopTheRun) {
 // every third tick (a solve that never says so, like a tick without a solve).
 class CoresFreeingElectric : public FakeElectric {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+  std::optional<ElectricSample> Exchange(const BodySample* body,
+                                         const CoresFree& cores_free) override {
     if (++n % 3 != 0) {
-      bem::CoresFree();
+      if (cores_free) cores_free();
       freed.push_back(n);
     }
-    return FakeElectric::Exchange(body);
+    return FakeElectric::Exchange(body, cores_free);
   }
   int n = 0;
   std::vector<int> freed;

@@ -1,6 +1,6 @@
 #include "dense.h"
 
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 
 #define EFISH_DENSE_NAMESPACE dense_baseline
 #include "dense_impl.h"

@@ -1,4 +1,4 @@
-// Rows of a block shared among the assembly team (efish/bem/threads.h) by oneTBB. The calling
+// Rows of a block shared among the assembly team (efish/core/threads.h) by oneTBB. The calling
 // thread works through the rows too, and at the end waits only for rows another thread has
 // taken, never for a thread that has not been scheduled yet: on a loaded machine a step does
 // not stall behind a descheduled helper, as an OpenMP team's closing barrier does, and an idle
@@ -10,7 +10,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 
 namespace efish::bem {
 

@@ -17,22 +17,6 @@ namespace efish::bem {
 
 namespace {
 
-bool HasDirichlet(const Mesh& mesh) {
-  for (const auto& e : mesh.elements) {
-    if (mesh.boundaries[e.boundary].kind == BoundaryKind::kMixed && e.bc.type == Bc::kDirichlet) {
-      return true;
-    }
-  }
-  return false;
-}
-
-int OuterBoundary(const Mesh& mesh) {
-  for (std::size_t i = 0; i < mesh.boundaries.size(); ++i) {
-    if (mesh.boundaries[i].outer) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 // Puts a value into a block if (row, col) falls inside it.
 struct Writer {
   Block& blk;
@@ -68,31 +52,9 @@ double SubtendedAngleSeries(const Vec2& ra, const Vec2& rb) {
 
 }  // namespace
 
-Layout Layout::Of(const Mesh& mesh) {
-  Layout L;
-  L.primary.assign(mesh.size(), -1);
-  L.transmission.assign(mesh.size(), -1);
-  L.floating.assign(mesh.boundaries.size(), -1);
-  int idx = 0;
-  for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi) {
-    const Boundary& b = mesh.boundaries[bi];
-    for (int m = b.first; m < b.first + b.count; ++m) {
-      L.primary[m] = idx++;
-      if (b.kind == BoundaryKind::kTransmission) L.transmission[m] = idx++;
-    }
-    if (b.kind == BoundaryKind::kFloating) L.floating[bi] = idx++;
-  }
-  const bool dirichlet = HasDirichlet(mesh);
-  if (mesh.Bounded()) {
-    if (!dirichlet) {  // defined up to a constant: gauge it
-      L.constant = idx++;
-      L.gauge = true;
-    }
-  } else if (dirichlet) {  // potential at infinity, zero total current
-    L.constant = idx++;
-  }
-  L.size = idx;
-  return L;
+Layout LayoutOf(const Mesh& mesh) {
+  return bem_base::LayoutOf(mesh.elements, mesh.boundaries,
+                            bem_base::ConstantRule{.bounded = false, .unbounded = true});
 }
 
 double LogScaleOf(const Mesh& mesh) {
@@ -324,7 +286,7 @@ void AddGlobalEntries(const Mesh& mesh, const Layout& layout, int l0, int l1, in
   if (c >= 0) {
     for (int l = l0; l < l1; ++l) w.Add(layout.primary[l], c, -1.0);
   }
-  const int outer = OuterBoundary(mesh);
+  const int outer = bem_base::OuterBoundary(mesh.boundaries);
   for (int m = m0; m < m1; ++m) {
     const Element& em = mesh.elements[m];
     const Boundary& bm = mesh.boundaries[em.boundary];
@@ -405,7 +367,7 @@ Solution SolveDense(const Mesh& mesh, const SolveOptions& options) {
   if (options.incident && mesh.Bounded()) {
     throw InputError("an incident field is only meaningful in unbounded water");
   }
-  const Layout layout = Layout::Of(mesh);
+  const Layout layout = LayoutOf(mesh);
   const double log_scale = options.log_scale.value_or(LogScaleOf(mesh));
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(layout.size, layout.size);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(layout.size);

@@ -6,27 +6,17 @@
 
 namespace efish::bem {
 
-namespace {
-bool HasDirichletElement(const Mesh& m) {
-  for (const auto& e : m.elements) {
-    if (m.boundaries[e.boundary].kind == BoundaryKind::kMixed && e.bc.type == Bc::kDirichlet)
-      return true;
-  }
-  return false;
-}
-}  // namespace
-
 StepSolver::StepSolver(Mesh scene, SolveOptions options)
     : scene_(std::move(scene)), options_(std::move(options)) {
   if (options_.incident && scene_.Bounded()) {
     throw InputError("an incident field is only meaningful in unbounded water");
   }
   log_scale_ = options_.log_scale.value_or(scene_.elements.empty() ? 0.0 : LogScaleOf(scene_));
-  const Layout layout = Layout::Of(scene_);
+  const Layout layout = LayoutOf(scene_);
   // Static unknowns: everything but the scene's own constant (which belongs to the combined
   // problem's dynamic part, if it exists there).
   n_static_ = layout.constant >= 0 ? layout.size - 1 : layout.size;
-  augmented_ = scene_.Bounded() && !HasDirichletElement(scene_);
+  augmented_ = scene_.Bounded() && !bem_base::HasDirichlet(scene_.elements, scene_.boundaries);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_static_, n_static_);
   b_static_ = Eigen::VectorXd::Zero(n_static_);
   const int n = scene_.size();
@@ -50,7 +40,7 @@ Solution StepSolver::Solve(const Mesh& robot) {
   }
   combined_ = scene_;
   Append(combined_, robot);
-  const Layout layout = Layout::Of(combined_);
+  const Layout layout = LayoutOf(combined_);
   const int nS = n_static_, N = layout.size;
   const int nd = N - nS + (augmented_ ? 1 : 0);  // dynamic unknowns (+ w)
   const int e0 = scene_.size(), e1 = combined_.size();

@@ -33,7 +33,7 @@ struct CompressedSystem3::Impl {
   const Mesh& mesh;
   SolveOptions3 options;
   CompressOptions3 compress;
-  Layout3 L;
+  Layout L;
   std::vector<Facet> facets;
   detail::Layer G, H;  // over every row, each over its layer's columns
   detail::LayeredSystem system;
@@ -50,7 +50,7 @@ struct CompressedSystem3::Impl {
 void CompressedSystem3::Impl::Build() {
   const int n = mesh.size();
   facets = FacetsOf(mesh);
-  L = Layout3::Of(mesh, options);
+  L = LayoutOf(mesh, options);
   system.mesh = &mesh;
   system.L = &L;
   system.d = detail::Densities::Of(mesh, L);
@@ -102,7 +102,7 @@ CompressedSystem3::CompressedSystem3(const Mesh& mesh, const SolveOptions3& opti
 
 CompressedSystem3::~CompressedSystem3() = default;
 
-const Layout3& CompressedSystem3::layout() const {
+const Layout& CompressedSystem3::layout() const {
   return impl_->L;
 }
 const Eigen::VectorXd& CompressedSystem3::rhs() const {

@@ -56,7 +56,7 @@ Layer CompressLayer(const std::vector<Facet>& facets, std::vector<int> rows,
   return layer;
 }
 
-Densities Densities::Of(const Mesh& mesh, const Layout3& L) {
+Densities Densities::Of(const Mesh& mesh, const Layout& L) {
   const int n = mesh.size();
   Densities d;
   d.phi_of.assign(n, -1);
@@ -147,7 +147,7 @@ void LayeredSystem::Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   for (const Entry& e : global_rows) y(e.row) += e.value * x(e.col);
 }
 
-Globals Globals::Of(const Layout3& L) {
+Globals Globals::Of(const Layout& L) {
   std::vector<char> owned(L.size, 0);
   for (std::size_t m = 0; m < L.primary.size(); ++m) {
     owned[L.primary[m]] = 1;
@@ -163,7 +163,7 @@ Globals Globals::Of(const Layout3& L) {
   return g;
 }
 
-std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout3& L, const Globals& globals,
+std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const Globals& globals,
                                         const Layer& G, const Layer& H, int first, int size) {
   const hmatrix::ClusterTree& tree = *H.row_tree;
   if (G.row_tree != H.row_tree) throw InternalError("FactorClusters: the layers' row trees differ");
@@ -281,7 +281,7 @@ std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout3& L, cons
 }
 
 NearPreconditioner::NearPreconditioner(std::vector<const NearCluster*> clusters, const Mesh& mesh,
-                                       const Layout3& L, const std::vector<Facet>& facets,
+                                       const Layout& L, const std::vector<Facet>& facets,
                                        const Globals& globals)
     : clusters_(std::move(clusters)), globals_(globals.which) {
   const int ng = static_cast<int>(globals_.size());

@@ -73,14 +73,14 @@ struct Densities {
   std::vector<int> phi_of, q_of;
   Eigen::VectorXd phi_known, q_known;
   std::vector<int> phi_cols, q_cols;
-  static Densities Of(const Mesh& mesh, const Layout3& L);
+  static Densities Of(const Mesh& mesh, const Layout& L);
 };
 
 // The system of efish/bem3d/solver.h applied through layers that together cover every row and
 // every column once: y = A x and its right-hand side.
 struct LayeredSystem {
   const Mesh* mesh = nullptr;
-  const Layout3* L = nullptr;
+  const Layout* L = nullptr;
   Densities d;
   std::vector<const Layer*> G, H;  // summed
   // The layers that hold the transmission bodies' own blocks (their inside BIEs).
@@ -117,21 +117,21 @@ struct NearCluster {
 struct Globals {
   std::vector<int> of;     // per unknown
   std::vector<int> which;  // the global unknowns, ascending
-  static Globals Of(const Layout3& L);
+  static Globals Of(const Layout& L);
 };
 
 // The clusters of the row tree of layers G (over q columns) and H (over phi columns, with the
 // jump) that share it: its largest nodes of at most `size` triangles, each block gathered from
 // the layers' blocks whose rows lie in it and filled with the system's entries (PairEntries), C's
 // column included. The layers' row triangles are `first + k` for row element k. In parallel.
-std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout3& L, const Globals& globals,
+std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const Globals& globals,
                                         const Layer& G, const Layer& H, int first, int size);
 
 // The block-diagonal preconditioner over the clusters given, the globals bordered: their rows
 // (floating bodies' zero net current, C's row) over every unknown and the Schur complement.
 class NearPreconditioner {
  public:
-  NearPreconditioner(std::vector<const NearCluster*> clusters, const Mesh& mesh, const Layout3& L,
+  NearPreconditioner(std::vector<const NearCluster*> clusters, const Mesh& mesh, const Layout& L,
                      const std::vector<Facet>& facets, const Globals& globals);
   void Apply(Eigen::VectorXd& v) const;  // v <- M^-1 v
 

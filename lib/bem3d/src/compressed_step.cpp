@@ -40,12 +40,12 @@ struct CompressedStep3::Impl {
   std::vector<Sample> last_robot;
 
   void CompressScene();
-  Eigen::VectorXd Guess(const Mesh& mesh, const Layout3& L) const;
-  void Keep(const Mesh& mesh, const Layout3& L, const Eigen::VectorXd& x);
+  Eigen::VectorXd Guess(const Mesh& mesh, const Layout& L) const;
+  void Keep(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& x);
 };
 
 void CompressedStep3::Impl::CompressScene() {
-  const Layout3 L = Layout3::Of(scene, options);
+  const Layout L = LayoutOf(scene, options);
   scene_unknowns = L.size - (L.constant >= 0 ? 1 : 0);
   const detail::Densities d = detail::Densities::Of(scene, L);
   std::vector<int> rows(s0);
@@ -65,7 +65,7 @@ int KindOf(const Triangle& t) {
 // The last step's unknowns where they mean the same now: the scene's (numbered first in every
 // combined layout) and C (last); each robot triangle's from the last step's nearest triangle of
 // its kind (the robot moves a little between steps and its triangulation may change).
-Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout3& L) const {
+Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout& L) const {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(L.size);
   if (last.size() == 0) return x;
   x.head(scene_unknowns) = last.head(scene_unknowns);
@@ -117,7 +117,7 @@ Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout3& L)
   return x;
 }
 
-void CompressedStep3::Impl::Keep(const Mesh& mesh, const Layout3& L, const Eigen::VectorXd& x) {
+void CompressedStep3::Impl::Keep(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& x) {
   last = x;
   last_constant = L.constant;
   last_robot.clear();
@@ -156,7 +156,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
   s.combined = s.scene;
   Append(s.combined, robot);
   const Mesh& mesh = s.combined;
-  const Layout3 L = Layout3::Of(mesh, s.options);
+  const Layout L = LayoutOf(mesh, s.options);
   StepStats3 st;
   Eigen::VectorXd x = s.Guess(mesh, L);
   const auto keep = [&] {

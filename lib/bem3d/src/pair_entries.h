@@ -7,16 +7,10 @@
 
 namespace efish::bem3d {
 
-inline int OuterBoundary(const Mesh& mesh) {
-  for (std::size_t i = 0; i < mesh.boundaries.size(); ++i)
-    if (mesh.boundaries[i].outer) return static_cast<int>(i);
-  return -1;
-}
-
 /// The contributions of column triangle m to the rows of triangle l, given the layers G (single)
 /// and Hk (double, 0 on the diagonal) of m at l's centroid and the jump (1/2 when l == m).
 template <class Add, class Rhs>
-inline void PairEntries(const Mesh& mesh, const Layout3& L, int l, int m, double G, double Hk,
+inline void PairEntries(const Mesh& mesh, const Layout& L, int l, int m, double G, double Hk,
                         double jump, const Add& add, const Rhs& rhs) {
   const int row = L.primary[l], row_in = L.transmission[l];
   const Triangle& tm = mesh.triangles[m];
@@ -51,13 +45,13 @@ inline void PairEntries(const Mesh& mesh, const Layout3& L, int l, int m, double
 /// The entries that are not pairs: C's column in the rows of [l0, l1), the floating rows and
 /// C's row in the columns of [m0, m1).
 template <class Add, class Rhs>
-inline void GlobalEntries(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets,
+inline void GlobalEntries(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets,
                           int l0, int l1, int m0, int m1, const Add& add, const Rhs& rhs) {
   const int c = L.constant;
   if (c >= 0)
     for (int l = l0; l < l1; ++l) add(L.primary[l], c, -1.0);
   // The rows that are not BIEs: zero net current of each floating body, and C's row.
-  const int outer = OuterBoundary(mesh);
+  const int outer = bem_base::OuterBoundary(mesh.boundaries);
   for (int m = m0; m < m1; ++m) {
     const Triangle& tm = mesh.triangles[m];
     const Boundary& bm = mesh.boundaries[tm.boundary];

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <limits>
+#include <utility>
 
 #include "efish/bem3d/kernels.h"
 #include "efish/core/error.h"
@@ -10,57 +11,32 @@
 
 namespace efish::bem3d {
 
+Layout LayoutOf(const Mesh& mesh, const SolveOptions3& options) {
+  return bem_base::LayoutOf(
+      mesh.triangles, mesh.boundaries,
+      bem_base::ConstantRule{.bounded = options.conserve,
+                             .unbounded = options.infinity == Infinity::kZeroCurrent});
+}
+
 namespace {
-
-bool HasDirichlet(const Mesh& mesh) {
-  for (const Triangle& t : mesh.triangles) {
-    if (mesh.boundaries[t.boundary].kind == BoundaryKind::kMixed && t.bc.type == Bc::kDirichlet)
-      return true;
-  }
-  return false;
-}
-
-}  // namespace
-
-Layout3 Layout3::Of(const Mesh& mesh, const SolveOptions3& options) {
-  Layout3 L;
-  L.primary.assign(mesh.size(), -1);
-  L.transmission.assign(mesh.size(), -1);
-  L.floating.assign(mesh.boundaries.size(), -1);
-  int idx = 0;
-  for (std::size_t bi = 0; bi < mesh.boundaries.size(); ++bi) {
-    const Boundary& b = mesh.boundaries[bi];
-    for (int m = b.first; m < b.first + b.count; ++m) {
-      L.primary[m] = idx++;
-      if (b.kind == BoundaryKind::kTransmission) L.transmission[m] = idx++;
-    }
-    if (b.kind == BoundaryKind::kFloating) L.floating[bi] = idx++;
-  }
-  const bool dirichlet = HasDirichlet(mesh);
-  if (mesh.Bounded()) {
-    if (!dirichlet) {  // defined up to a constant: gauge it
-      L.constant = idx++;
-      L.gauge = true;
-    } else if (options.conserve) {  // C with the zero-total-current row
-      L.constant = idx++;
-    }
-  } else if (dirichlet && options.infinity == Infinity::kZeroCurrent) {
-    L.constant = idx++;  // the potential at infinity, with the zero-total-current row
-  }
-  L.size = idx;
-  return L;
-}
-
-void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets,
-                      const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block) {
-  const auto add = [&](int row, int col, double v) {
+// add(row, col, v) and rhs(row, v) into the block's entries and right-hand side; rows and columns
+// outside it are skipped.
+auto WritersOf(Block3& block) {
+  const auto add = [&block](int row, int col, double v) {
     const int r = row - block.row0, c = col - block.col0;
     if (r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols()) block.A(r, c) += v;
   };
-  const auto rhs = [&](int row, double v) {
+  const auto rhs = [&block](int row, double v) {
     const int r = row - block.row0;
     if (r >= 0 && r < block.b.size()) block.b(r) += v;
   };
+  return std::pair{add, rhs};
+}
+}  // namespace
+
+void AddElementPairs3(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets,
+                      const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block) {
+  const auto [add, rhs] = WritersOf(block);
   // Each row l is written by one thread only (its BIE and, on a transmission body, its inside
   // BIE), so the rows fill in parallel.
   ExceptionCarrier carry;  // an exception must not leave the OpenMP region
@@ -78,16 +54,9 @@ void AddElementPairs3(const Mesh& mesh, const Layout3& L, const std::vector<Face
   carry.Rethrow();
 }
 
-void AddGlobalEntries3(const Mesh& mesh, const Layout3& L, const std::vector<Facet>& facets, int l0,
+void AddGlobalEntries3(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets, int l0,
                        int l1, int m0, int m1, Block3& block) {
-  const auto add = [&](int row, int col, double v) {
-    const int r = row - block.row0, c = col - block.col0;
-    if (r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols()) block.A(r, c) += v;
-  };
-  const auto rhs = [&](int row, double v) {
-    const int r = row - block.row0;
-    if (r >= 0 && r < block.b.size()) block.b(r) += v;
-  };
+  const auto [add, rhs] = WritersOf(block);
   GlobalEntries(mesh, L, facets, l0, l1, m0, m1, add, rhs);
 }
 
@@ -97,7 +66,7 @@ std::vector<Facet> FacetsOf(const Mesh& mesh) {
   return facets;
 }
 
-Solution3 Unpack(const Mesh& mesh, const Layout3& L, const Eigen::VectorXd& sol) {
+Solution3 Unpack(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& sol) {
   if (!sol.allFinite()) throw InternalError("3-D BEM solve produced non-finite values");
   const int n = mesh.size();
   Solution3 s;
@@ -133,7 +102,7 @@ Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
   if (mesh.triangles.empty()) throw InputError("the 3-D BEM mesh is empty");
   if (options.incident && mesh.Bounded())
     throw InputError("an incident field is only meaningful in unbounded water");
-  const Layout3 L = Layout3::Of(mesh, options);
+  const Layout L = LayoutOf(mesh, options);
   const int n = mesh.size();
   const std::vector<Facet> facets = FacetsOf(mesh);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);

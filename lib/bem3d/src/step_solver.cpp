@@ -7,9 +7,9 @@
 namespace efish::bem3d {
 
 namespace {
-// The unknowns of the scene's boundaries come first in any combined layout (Layout3 numbers
+// The unknowns of the scene's boundaries come first in any combined layout (Layout numbers
 // boundary by boundary, the globals last), so their count is the static block's size.
-int StaticUnknowns(const Mesh& scene, const Layout3& L) {
+int StaticUnknowns(const Mesh& scene, const Layout& L) {
   int n = 0;
   for (int m = 0; m < scene.size(); ++m) n += 1 + (L.transmission[m] >= 0 ? 1 : 0);
   for (std::size_t b = 0; b < scene.boundaries.size(); ++b) n += L.floating[b] >= 0 ? 1 : 0;
@@ -21,7 +21,7 @@ StepSolver3::StepSolver3(Mesh scene, SolveOptions3 options)
     : scene_(std::move(scene)), options_(std::move(options)) {
   scene_facets_ = FacetsOf(scene_);
   if (scene_.size() == 0) return;
-  const Layout3 L = Layout3::Of(scene_, options_);
+  const Layout L = LayoutOf(scene_, options_);
   n_static_ = StaticUnknowns(scene_, L);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_static_, n_static_);
   b_static_ = Eigen::VectorXd::Zero(n_static_);
@@ -37,7 +37,7 @@ Solution3 StepSolver3::Solve(const Mesh& robot) {
   combined_ = scene_;
   Append(combined_, robot);
   if (n_static_ == 0) return SolveDense(combined_, options_);
-  const Layout3 L = Layout3::Of(combined_, options_);
+  const Layout L = LayoutOf(combined_, options_);
   const int nS = n_static_, nD = L.size - n_static_, n = combined_.size(), s0 = scene_.size();
   std::vector<Facet> facets = scene_facets_;
   for (int m = s0; m < n; ++m) facets.push_back(combined_.FacetOf(m));

@@ -51,7 +51,8 @@ void Bem2dModel::Prepare() {
     m.fast = std::make_unique<bem::FastStepSolver>(m.scene);
 }
 
-ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
+ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose,
+                                   const CoresFree& cores_free) {
   Impl& m = *impl_;
   const bem::Mesh robot = m.RobotMesh(pose);
   // The step solvers factor the scene at the first solve unless Prepare did (after a Check has
@@ -62,7 +63,7 @@ ElectricSolution Bem2dModel::Solve(const std::optional<RobotPose>& pose) {
     // and its rigid modules' kernel values.
     std::vector<bem::BodyKey> keys;
     if (pose) keys = RobotBodyKeys(*m.robot, pose->nose, pose->joints_rad, robot);
-    m.last = m.fast->Solve(robot, keys);
+    m.last = m.fast->Solve(robot, keys, cores_free);
   } else if (m.step) {
     m.last = m.step->Solve(robot);
   } else {

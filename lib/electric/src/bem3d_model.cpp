@@ -235,7 +235,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
   }
 }
 
-ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose) {
+ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const CoresFree&) {
   Impl& m = *impl_;
   bem3d::Mesh robot;
   if (pose) {

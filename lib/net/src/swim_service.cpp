@@ -48,7 +48,7 @@ const char* StateName(RunState s) {
 class RemoteElectric : public ElectricLink {
  public:
   RemoteElectric(Peer& peer, const NetworkOptions& o) : peer_(peer), o_(o) {}
-  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
     if (!body) return std::nullopt;
     Json solve = Message("solve");
     solve["body"] = ToJson(*body);

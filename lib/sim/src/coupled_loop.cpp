@@ -10,7 +10,7 @@
 #include <thread>
 #include <utility>
 
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 
 namespace efish {
 
@@ -69,9 +69,10 @@ class Worker {
 class SequentialElectric : public ElectricLink {
  public:
   explicit SequentialElectric(ElectricPart& part) : part_(part) {}
-  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+  std::optional<ElectricSample> Exchange(const BodySample* body,
+                                         const CoresFree& cores_free) override {
     if (!body) return std::nullopt;
-    return part_.Solve(*body);
+    return part_.Solve(*body, cores_free);
   }
 
  private:
@@ -82,7 +83,7 @@ class PipelinedElectric : public ElectricLink {
  public:
   explicit PipelinedElectric(ElectricPart& part) : part_(part) {}
   ~PipelinedElectric() override { Finish(); }
-  std::optional<ElectricSample> Exchange(const BodySample* body) override {
+  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
     std::optional<ElectricSample> solved;
     if (pending_.valid()) {
       const auto w0 = std::chrono::steady_clock::now();
@@ -133,12 +134,13 @@ bool SameBits(const control::GaitCommand& a, const control::GaitCommand& b) {
 
 // The tick's period integrated on the shadow in a worker thread, from the tick's state and the
 // command the CPG follows, once the electric solve goes on alone. The worker is a background
-// thread (bem::BecomeBackgroundThread): it runs where a core would idle, and the loop never
-// waits for it; on a busy machine it may not run at all, and the loop integrates every period.
+// thread (BecomeBackgroundThread, core/threads.h): it runs where a core would idle, and the loop
+// never waits for it; on a busy machine it may not run at all, and the loop integrates every
+// period.
 class CoupledLoop::MotionAhead {
  public:
   MotionAhead(SwimPart& shadow, bool wait) : wait_(wait), shadow_(shadow) {
-    worker_.Submit([] { bem::BecomeBackgroundThread(); }).wait();
+    worker_.Submit([] { BecomeBackgroundThread(); }).wait();
   }
   ~MotionAhead() {
     if (job_.valid()) job_.wait();
@@ -208,13 +210,11 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     info.body = swim_.Body();
     const auto x0 = std::chrono::steady_clock::now();
     std::optional<ElectricSample> solved;
-    {
-      // The period is integrated ahead while the solve goes on alone (a solve that never says
-      // so, or no solve: the loop integrates the period itself, below).
-      const bem::WhenCoresFree when(ahead_ ? std::function<void()>([this] { ahead_->Start(swim_); })
-                                           : nullptr);
-      solved = electric_.Exchange(tick.crossing ? nullptr : &info.body);
-    }
+    // The period is integrated ahead while the solve goes on alone (a solve that never says
+    // so, or no solve: the loop integrates the period itself, below).
+    const CoresFree start_ahead =
+        ahead_ ? CoresFree([this] { ahead_->Start(swim_); }) : CoresFree();
+    solved = electric_.Exchange(tick.crossing ? nullptr : &info.body, start_ahead);
     if (solved) {
       ++solves_;
       elements_ = std::max(elements_, solved->elements);

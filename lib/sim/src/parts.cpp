@@ -329,9 +329,9 @@ ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>())
 
 ElectricPart::~ElectricPart() = default;
 
-ElectricSample ElectricPart::Solve(const BodySample& body) {
+ElectricSample ElectricPart::Solve(const BodySample& body, const CoresFree& cores_free) {
   const auto e0 = std::chrono::steady_clock::now();
-  const ElectricSolution sol = impl_->model->Solve(RobotPose{body.nose, body.q_rad});
+  const ElectricSolution sol = impl_->model->Solve(RobotPose{body.nose, body.q_rad}, cores_free);
   ElectricSample out{body.t_s, body.alpha_body_rad, {}, sol.elements, 0.0};
   for (int i = 0; i < control::kElectrodes; ++i) out.I[i] = sol.currents_A[i];
   out.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();

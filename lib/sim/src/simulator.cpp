@@ -3,7 +3,7 @@
 #include <chrono>
 #include <optional>
 
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 #include "efish/sim/coupled_loop.h"
 
 namespace efish {
@@ -34,7 +34,7 @@ SimulationResult Simulator::Run(const ProgressCallback& progress, const std::fun
   // With a second core and the solve in the loop's thread, the periods are integrated ahead
   // beside the solve's serial part (CoupledLoop); not inside a study's parallel runs, whose
   // threads fill the cores, nor beside a pipelined solve, which has the second core.
-  const bool ahead = m.scenario.electric.pipeline_depth == 0 && bem::AssemblyThreads() > 1;
+  const bool ahead = m.scenario.electric.pipeline_depth == 0 && AssemblyThreads() > 1;
   if (ahead && !m.shadow) m.shadow.emplace(m.scenario);
   CoupledLoop loop(m.swim, *electric, *control, ahead ? &*m.shadow : nullptr);
   LoopHooks hooks;

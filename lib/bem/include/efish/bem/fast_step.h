@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "efish/bem/step_solver.h"
+#include "efish/core/threads.h"
 
 namespace efish::bem {
 
@@ -93,8 +94,8 @@ struct FastStepStats {
   long kept_pairs = 0;     ///< of those, kernel values kept from the last step (rigid pieces)
 };
 
-struct StepRecord;    // what a step keeps for the next ones (fast_step.cpp)
-struct SelfKernels;   // the robot's own kernel values at the last step (fast_step.cpp)
+struct StepRecord;    // what a step keeps for the next ones (src/robot_reuse.h)
+struct SelfKernels;   // the robot's own kernel values at the last step (src/robot_reuse.h)
 struct ElementTable;  // a mesh's elements as arrays (src/element_table.h)
 
 class FastStepSolver {
@@ -104,7 +105,9 @@ class FastStepSolver {
 
   /// Same contract as StepSolver::Solve: the solution indexes combined() (scene, then robot).
   /// `keys`, one per robot element (or none), let later steps reuse this one's factors.
-  Solution Solve(const Mesh& robot, std::span<const BodyKey> keys = {});
+  /// `cores_free` is called once the step goes on alone (core/threads.h), if it gets there.
+  Solution Solve(const Mesh& robot, std::span<const BodyKey> keys = {},
+                 const CoresFree& cores_free = {});
 
   /// Waits for the centre being prepared ahead, if any, and keeps it: a sequence of steps with
   /// this between them prepares the same centres ahead however fast the background thread ran.
@@ -118,7 +121,7 @@ class FastStepSolver {
 
  private:
   struct Centre;
-  struct Ahead;  // a centre being prepared in the background (fast_step.cpp)
+  struct Ahead;  // a centre being prepared in the background (src/fast_centres.h)
   using Node = std::pair<long, long>;
   const Centre& CentreAt(Node node, const Layout& layout);
   std::unique_ptr<Centre> MakeCentre(Node node, const Mesh& combined, const Layout& layout,
@@ -130,7 +133,8 @@ class FastStepSolver {
   void AdoptAhead(Node node);
   // Starts preparing the uncached neighbour of `node` nearest where the robot is heading.
   void PrepareAhead(Node node, const Vec2& mid, const Layout& layout);
-  Solution SolveExpanded(const Centre& c, const Layout& layout, std::span<const BodyKey> keys);
+  Solution SolveExpanded(const Centre& c, const Layout& layout, std::span<const BodyKey> keys,
+                         const CoresFree& cores_free);
 
   StepSolver reuse_;
   SolveOptions options_;

@@ -7,19 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "efish/bem_base/boundary.h"
 #include "efish/core/polyline.h"
 #include "efish/core/types.h"
 
 namespace efish::bem {
 
-enum class Bc { kDirichlet, kNeumann };
-
-/// Boundary condition of one element: phi = value (Dirichlet) or dphi/dn = value (Neumann).
-struct ElementBc {
-  Bc type = Bc::kNeumann;
-  double value = 0.0;  ///< [V] or [V/m]
-  int electrode = -1;  ///< electrode id (>= 0) whose current this element carries
-};
+using bem_base::Bc;
+using bem_base::BoundaryKind;
+using bem_base::ElementBc;
 
 struct Element {
   Vec2 a, b;         ///< end points [m], water on the left of a -> b
@@ -33,13 +29,6 @@ struct Element {
     const Vec2 t = (b - a) / Length();
     return {t.y(), -t.x()};
   }
-};
-
-/// How a closed boundary behaves as a whole.
-enum class BoundaryKind {
-  kMixed,         ///< per-element Dirichlet / Neumann conditions (walls, skin, electrodes)
-  kFloating,      ///< perfect conductor: unknown constant potential, zero net current
-  kTransmission,  ///< finite conductivity: a second domain inside, coupled by continuity
 };
 
 struct Boundary {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "efish/bem/mesh.h"
+#include "efish/bem_base/layout.h"
 
 namespace efish::bem {
 
@@ -25,22 +26,11 @@ namespace efish::bem {
 using IncidentField = std::function<double(const Vec2&)>;
 
 /// The unknown layout of a mesh's linear system (rows and columns share the numbering).
-/// Per element: one primary unknown (q for Dirichlet and floating elements, phi otherwise);
-/// per transmission element: its flux q as a second unknown (and the inside BIE as a row);
-/// per floating boundary: its potential (and the zero-current row); optionally the constant C.
-struct Layout {
-  std::vector<int> primary;       ///< per element
-  std::vector<int> transmission;  ///< per element, -1 unless on a transmission boundary
-  std::vector<int> floating;      ///< per boundary, -1 unless floating
-  int constant = -1;              ///< C (potential at infinity or gauge), -1 if absent
-  bool gauge = false;             ///< C's row is the zero-mean gauge, else the zero-current row
-  int size = 0;
-
-  /// The layout of `mesh`. Unknowns are numbered element by element in mesh order (each
-  /// element's primary, then its transmission flux), then the floating potentials, then C, so a
-  /// mesh whose static boundaries come first has its static unknowns first.
-  static Layout Of(const Mesh& mesh);
-};
+/// The numbering of the unknowns (efish/bem_base/layout.h).
+using Layout = bem_base::Layout;
+/// The layout of `mesh`: C is the gauge of a tank without Dirichlet data, or the potential at
+/// infinity (with the zero-total-current row) of unbounded water with Dirichlet data.
+Layout LayoutOf(const Mesh& mesh);
 
 /// The solved boundary data.
 struct Solution {

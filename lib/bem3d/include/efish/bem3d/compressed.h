@@ -50,7 +50,7 @@ class CompressedSystem3 {
                     const CompressOptions3& compress);
   ~CompressedSystem3();
 
-  const Layout3& layout() const;
+  const Layout& layout() const;
   const Eigen::VectorXd& rhs() const;
   /// y = A x, A the matrix SolveDense assembles (to the compression's tolerance).
   void Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;

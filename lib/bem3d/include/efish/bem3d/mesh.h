@@ -1,7 +1,7 @@
 // Surface meshes of flat triangles for the 3-D Laplace BEM (docs/bem3d.md). Every closed surface
 // is oriented so that its triangles' normals n = (v1 - v0) x (v2 - v0) / |...| point out of the
 // water (into the walls and the bodies), as the 2-D boundaries do. Boundary kinds and element
-// conditions are the 2-D ones (efish/bem/mesh.h).
+// conditions are the 2-D ones (efish/bem_base/boundary.h).
 #pragma once
 
 #include <array>
@@ -9,15 +9,15 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include "efish/bem/mesh.h"
+#include "efish/bem_base/boundary.h"
 
 #include "efish/core/types.h"
 
 namespace efish::bem3d {
 
-using bem::Bc;
-using bem::BoundaryKind;
-using bem::ElementBc;
+using bem_base::Bc;
+using bem_base::BoundaryKind;
+using bem_base::ElementBc;
 
 struct Triangle {
   std::array<int, 3> v{};  ///< vertex indices

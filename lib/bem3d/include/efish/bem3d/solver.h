@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "efish/bem3d/mesh.h"
+#include "efish/bem_base/layout.h"
 
 namespace efish::bem3d {
 
@@ -34,17 +35,13 @@ struct SolveOptions3 {
   bool conserve = true;
 };
 
-/// The unknowns, numbered as in 2-D: per triangle its primary unknown (q on Dirichlet and
-/// floating triangles, phi elsewhere) then, on transmission bodies, its flux; per floating
-/// boundary its potential; then the constant C (potential at infinity, or the gauge of a closed
-/// tank without Dirichlet data).
-struct Layout3 {
-  std::vector<int> primary, transmission, floating;
-  int constant = -1;
-  bool gauge = false;
-  int size = 0;
-  static Layout3 Of(const Mesh& mesh, const SolveOptions3& options);
-};
+/// The unknowns, numbered as in 2-D (efish/bem_base/layout.h): per triangle its primary unknown
+/// (q on Dirichlet and floating triangles, phi elsewhere) then, on transmission bodies, its
+/// flux; per floating boundary its potential; then the constant C (the gauge of a closed tank
+/// without Dirichlet data; with Dirichlet data, the potential at infinity with
+/// Infinity::kZeroCurrent, or in a tank the shift of `conserve`).
+using Layout = bem_base::Layout;
+Layout LayoutOf(const Mesh& mesh, const SolveOptions3& options);
 
 struct Solution3 {
   Eigen::VectorXd phi;  ///< per triangle [V]
@@ -64,15 +61,15 @@ struct Block3 {
 /// The pair contributions of rows l in [l0, l1) (their BIEs, and the inside BIEs of
 /// transmission triangles) from columns m in [m0, m1) (unknowns, or the right-hand side for known
 /// data); the incident field goes into the rows' right-hand side when m0 == 0. Rows in parallel.
-void AddElementPairs3(const Mesh& mesh, const Layout3& layout, const std::vector<Facet>& facets,
+void AddElementPairs3(const Mesh& mesh, const Layout& layout, const std::vector<Facet>& facets,
                       const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block);
 /// The entries that are not pairs: C's column in the rows of [l0, l1), the floating rows and
 /// C's row in the columns of [m0, m1).
-void AddGlobalEntries3(const Mesh& mesh, const Layout3& layout, const std::vector<Facet>& facets,
+void AddGlobalEntries3(const Mesh& mesh, const Layout& layout, const std::vector<Facet>& facets,
                        int l0, int l1, int m0, int m1, Block3& block);
 std::vector<Facet> FacetsOf(const Mesh& mesh);
 /// The boundary data from the solution vector.
-Solution3 Unpack(const Mesh& mesh, const Layout3& layout, const Eigen::VectorXd& x);
+Solution3 Unpack(const Mesh& mesh, const Layout& layout, const Eigen::VectorXd& x);
 
 /// Assembles (in parallel) and solves by dense LU: the reference path.
 Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options = {});

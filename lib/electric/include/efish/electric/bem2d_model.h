@@ -35,7 +35,9 @@ class Bem2dModel : public ElectricModel {
 
   void Check(const std::optional<RobotPose>& pose) const override;
   void Prepare() override;
-  ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
+  using ElectricModel::Solve;
+  ElectricSolution Solve(const std::optional<RobotPose>& pose,
+                         const CoresFree& cores_free) override;
   std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
   /// The boundaries of the scene mesh (the walls and bodies as meshed).
   std::vector<SceneOutline> Outlines() const override;

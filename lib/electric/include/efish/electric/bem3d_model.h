@@ -38,7 +38,9 @@ class Bem3dModel : public ElectricModel {
   ~Bem3dModel() override;
 
   void Check(const std::optional<RobotPose>& pose) const override;
-  ElectricSolution Solve(const std::optional<RobotPose>& pose) override;
+  using ElectricModel::Solve;
+  ElectricSolution Solve(const std::optional<RobotPose>& pose,
+                         const CoresFree& cores_free) override;
   /// phi in the water from the last solve; E by central differences of phi (1e-4 m).
   std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
   /// The tank, and each object and free-standing electrode in plan view (a sphere or a column its

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "efish/core/threads.h"
 #include "efish/core/types.h"
 
 namespace efish {
@@ -61,8 +62,12 @@ class ElectricModel {
   /// factored scene), instead of at the first solve: in a real-time loop the first tick then
   /// costs what the others do. Optional; after Check, so that a bad scene fails by its name.
   virtual void Prepare() {}
-  /// Solves with the robot at `pose` (nothing: a scene without the robot).
-  virtual ElectricSolution Solve(const std::optional<RobotPose>& pose) = 0;
+  /// Solves with the robot at `pose` (nothing: a scene without the robot). `cores_free` is
+  /// called, once, if the solve goes on alone on its thread for a while (core/threads.h: the
+  /// 2-D fast step before its GMRES); a model may never call it.
+  virtual ElectricSolution Solve(const std::optional<RobotPose>& pose,
+                                 const CoresFree& cores_free) = 0;
+  ElectricSolution Solve(const std::optional<RobotPose>& pose) { return Solve(pose, {}); }
   /// The potential and the field of the last solve at `points` [m].
   virtual std::vector<FieldValue> Field(const std::vector<Vec3>& points) const = 0;
   /// The scene's bodies in the plane, as this model holds them.

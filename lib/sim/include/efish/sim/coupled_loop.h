@@ -19,8 +19,11 @@ class ElectricLink {
  public:
   virtual ~ElectricLink() = default;
   /// One tick: `body` is to be solved (nullptr: no solve at this tick). Returns the solve whose
-  /// currents the controller gets at this tick (nothing: none).
-  virtual std::optional<ElectricSample> Exchange(const BodySample* body) = 0;
+  /// currents the controller gets at this tick (nothing: none). `cores_free`: called, once, if
+  /// this tick's solve goes on alone on the loop's thread (ElectricModel::Solve); a link whose
+  /// solve runs elsewhere never calls it.
+  virtual std::optional<ElectricSample> Exchange(const BodySample* body,
+                                                 const CoresFree& cores_free) = 0;
   /// The run is over: wait for (and drop) a solve still under way.
   virtual void Finish() {}
   /// Wall time the loop spent waiting for a pipelined solve [s].
@@ -65,7 +68,7 @@ class CoupledLoop {
  public:
   /// `shadow`: a second SwimPart of the same scenario, or none. With one, each tick's period is
   /// integrated ahead in a worker thread, on the gait command the CPG already follows, from the
-  /// moment the electric solve goes on alone (bem::WhenCoresFree) while it and the control
+  /// moment the electric solve goes on alone (the link's cores_free) while it and the control
   /// finish; when the tick's command is that command to the last bit, the loop takes the
   /// shadow's motion instead of integrating the period again (the same code on the same state:
   /// the same numbers), otherwise it integrates the period itself.

@@ -121,7 +121,8 @@ class ElectricPart {
   /// Throws InputError when the robot's start body crosses the scene.
   explicit ElectricPart(const Scenario& scenario);
   ~ElectricPart();
-  ElectricSample Solve(const BodySample& body);
+  /// `cores_free`: ElectricModel::Solve's.
+  ElectricSample Solve(const BodySample& body, const CoresFree& cores_free = {});
 
  private:
   struct Impl;

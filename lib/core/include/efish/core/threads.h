@@ -2,14 +2,14 @@
 // their sums into blocks whose size depends on the number of threads, so the same product on one
 // and on two threads differs in the last bits, and a closed-loop run carries that difference
 // along. Within a SerialProducts scope Eigen multiplies on the calling thread alone, while the
-// assembly loops (AddElementPairs, the fast step's robot block), which give the same bits
-// however their rows are shared, keep the caller's team: a solve made in such a scope gives
+// assembly loops (the BEMs' AddElementPairs, the fast step's robot block), which give the same
+// bits however their rows are shared, keep the caller's team: a solve made in such a scope gives
 // the same numbers on any number of threads.
 #pragma once
 
 #include <functional>
 
-namespace efish::bem {
+namespace efish {
 
 class SerialProducts {
  public:
@@ -32,21 +32,9 @@ int AssemblyThreads();
 /// blocks are the same as on any team: what it computes has the bits the caller's would.
 void BecomeBackgroundThread();
 
-/// While in scope, `f` is what this thread calls (once) when the solve it is running has done
-/// the work it shares among threads and goes on alone (the fast step, before GMRES): the other
-/// cores are free from there on, for the caller's own work (CoupledLoop's motion ahead).
-class WhenCoresFree {
- public:
-  explicit WhenCoresFree(std::function<void()> f);
-  ~WhenCoresFree();
-  WhenCoresFree(const WhenCoresFree&) = delete;
-  WhenCoresFree& operator=(const WhenCoresFree&) = delete;
+/// What a solve calls (at most once) when it has done the work it shares among threads and goes
+/// on alone (the 2-D fast step, before GMRES): the other cores are free from there on, for the
+/// caller's own work (CoupledLoop's motion ahead). Empty: nobody is waiting for them.
+using CoresFree = std::function<void()>;
 
- private:
-  std::function<void()> f_;
-  std::function<void()>* outer_;
-};
-/// Calls (and clears) this thread's WhenCoresFree function, if any.
-void CoresFree();
-
-}  // namespace efish::bem
+}  // namespace efish

@@ -1,21 +1,15 @@
-#include "efish/bem/threads.h"
+#include "efish/core/threads.h"
 
 #include <omp.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/resource.h>
 
-#include <memory>
-
-#include "rows.h"
-
-namespace efish::bem {
+namespace efish {
 
 namespace {
 // The team of the outermost SerialProducts on this thread, 0 outside one.
 thread_local int t_team = 0;
-// The innermost WhenCoresFree's function on this thread.
-thread_local std::function<void()>* t_cores_free = nullptr;
 }  // namespace
 
 // Eigen asks omp_get_max_threads() for its products' threads (when no Eigen::setNbThreads was
@@ -40,12 +34,6 @@ int AssemblyThreads() {
   return t_team > 0 ? t_team : omp_get_max_threads();
 }
 
-tbb::task_arena& AssemblyArena(int team) {
-  thread_local std::unique_ptr<tbb::task_arena> arena;
-  if (!arena || arena->max_concurrency() != team) arena = std::make_unique<tbb::task_arena>(team);
-  return *arena;
-}
-
 void BecomeBackgroundThread() {
   bool idle = false;
 #ifdef SCHED_IDLE
@@ -57,19 +45,4 @@ void BecomeBackgroundThread() {
   omp_set_num_threads(1);
 }
 
-WhenCoresFree::WhenCoresFree(std::function<void()> f) : f_(std::move(f)), outer_(t_cores_free) {
-  t_cores_free = &f_;
-}
-
-WhenCoresFree::~WhenCoresFree() {
-  t_cores_free = outer_;
-}
-
-void CoresFree() {
-  if (!t_cores_free || !*t_cores_free) return;
-  const std::function<void()> f = std::move(*t_cores_free);
-  *t_cores_free = nullptr;
-  f();
-}
-
-}  // namespace efish::bem
+}  // namespace efish
