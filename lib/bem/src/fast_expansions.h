@@ -2,8 +2,6 @@
 // for a straight element [a, b] with unit tangent tau = (b - a) / L and a centre c; rho scales
 // the coordinates so that every power stays bounded: W = (w - c) / rho.
 //
-// coordinates so that every power stays bounded: W = (w - c) / rho.
-//
 // Robot element (|W| <= 1) seen from a far scene point z (zeta = rho / (z - c), |zeta| <= ratio):
 //   G = (1/2pi) [L ln(ell) - L ln|z - c| + Re sum_{j=1..p} alpha_j zeta^j],
 //   H = (1/2pi) Im sum_{j=1..p} beta_j zeta^j,
