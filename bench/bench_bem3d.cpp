@@ -4,13 +4,16 @@
 // triangles the compressed solve (BM_Compressed3Solve), its product by the system matrix
 // (BM_Compressed3Matvec) and the dense solve where it fits (BM_Dense3), with counters for memory,
 // GMRES iterations and the currents' error against dense; a step of the default Electro-AmphiBot
-// swimming in the default tank by the compressed step (BM_Compressed3Step) and by the dense step
+// swimming in the default tank by the compressed step (BM_Compressed3Step; the bent robot of one
+// triangulation, its links' own layers kept or not: BM_Compressed3StepBent) and by the dense step
 // solver (BM_DenseStep3), the element sizes scaled by range(0) / 100.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
+#include <span>
 
 #include "efish/bem3d/compressed.h"
 #include "efish/bem3d/compressed_step.h"
@@ -18,6 +21,7 @@
 #include "efish/bem3d/solver.h"
 #include "efish/bem3d/step_solver.h"
 #include "efish/electric/robot3d.h"
+#include "efish/electric/robot3d_bent.h"
 #include "efish/model/robot_geometry.h"
 
 namespace efish::bem3d {
@@ -207,37 +211,69 @@ Mesh SwimmingRobot(int k, const Meshing3& m) {
   return BuildRobotMesh3(RobotGeometry{}, nose,
                          {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}, 0.15, m);
 }
+Mesh BentSwimmingRobot(const BentRobotMesh3& bent, int k) {
+  const double t = 0.05 * k, w = 2 * 3.141592653589793 * 0.8;
+  const Pose2 nose{Vec2(-0.6 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)};
+  return bent.At(nose, {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)});
+}
 
-void BM_Compressed3Step(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  CompressedStep3 step(DefaultTank(m));
+// The steps of `step` along the swim `robot(k)` (the first, from zero, before the timed ones),
+// with the rigid groups given, and their counters: the mean iterations, initial residual, kept
+// groups and phases, the memory, and the last step's currents against a dense solve of its mesh.
+void StepAlongSwim(benchmark::State& state, CompressedStep3& step,
+                   const std::function<Mesh(int)>& robot, std::span<const int> groups) {
   int k = 0;
   StepStats3 st;
-  double iterations = 0, fell_back = 0, compress = 0, gmres = 0;
-  step.Solve(SwimmingRobot(k++, m));  // the first step starts from zero
+  double iterations = 0, fell_back = 0, compress = 0, precondition = 0, gmres = 0, kept = 0,
+         initial = 0;
+  Solution3 last = step.Solve(robot(k++), groups);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(step.Solve(SwimmingRobot(k++, m), &st).q.data());
+    last = step.Solve(robot(k++), groups, &st);
+    benchmark::DoNotOptimize(last.q.data());
     iterations += st.solve.iterations;
     fell_back += st.fell_back;
     compress += st.compress_s;
+    precondition += st.precondition_s;
     gmres += st.gmres_s;
+    kept += st.kept_groups;
+    initial += st.solve.initial_residual;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["triangles"] = step.combined().size();
   state.counters["iterations"] = iterations / n;
   state.counters["fell_back"] = fell_back;
+  state.counters["kept_groups"] = kept / n;
+  state.counters["initial_residual"] = initial / n;
   state.counters["compress_s"] = compress / n;
+  state.counters["precondition_s"] = precondition / n;
   state.counters["gmres_s"] = gmres / n;
   state.counters["scene_bytes"] = st.scene_bytes;
   state.counters["step_bytes"] = st.robot_bytes;
-  // The last step against a dense solve of its mesh.
-  const std::vector<double> I =
-      ElectrodeCurrents(step.combined(), step.Solve(SwimmingRobot(k - 1, m)), 0.04);
+  const std::vector<double> I = ElectrodeCurrents(step.combined(), last, 0.04);
   const std::vector<double> J =
       ElectrodeCurrents(step.combined(), SolveDense(step.combined()), 0.04);
   double err = 0.0;
   for (std::size_t i = 0; i < I.size(); ++i) err = std::max(err, std::abs(I[i] / J[i] - 1.0));
   state.counters["error_vs_dense"] = err;
+}
+
+void BM_Compressed3Step(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  CompressedStep3 step(DefaultTank(m));
+  StepAlongSwim(state, step, [&](int k) { return SwimmingRobot(k, m); }, {});
+}
+
+// The same swim with one robot triangulation for every pose (BentRobotMesh3), warm starts by
+// index; range(1) = 1: each link's own layers and preconditioner blocks kept from the first step
+// (0: every layer made at every step, the reference for the keeping's gain).
+void BM_Compressed3StepBent(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  CompressedStep3 step(DefaultTank(m));
+  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  const std::vector<int> none;
+  StepAlongSwim(
+      state, step, [&](int k) { return BentSwimmingRobot(bent, k); },
+      state.range(1) ? bent.rigid_link() : none);
 }
 
 void BM_DenseStep3(benchmark::State& state) {
@@ -270,6 +306,12 @@ BENCHMARK(BM_DenseSolve)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterat
 BENCHMARK(BM_StepSetup)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Step)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_Compressed3Step)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(8);
+BENCHMARK(BM_Compressed3StepBent)
+    ->Args({200, 1})
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8);
 BENCHMARK(BM_DenseStep3)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace

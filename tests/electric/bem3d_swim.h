@@ -35,6 +35,14 @@ inline Bem3dModel::Options SmallTankOptions() {
   return o;
 }
 
+// Step k of a swim at 20 Hz in the small tank: the nose advancing 4 mm a step, the body
+// undulating at 0.8 Hz.
+inline RobotPose SwimPose(int k) {
+  const double t = 0.05 * k, w = 2 * kPi * 0.8;
+  return {Pose2{Vec2(-0.25 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)},
+          {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}};
+}
+
 // The compressed step along `steps` steps of a swim at 20 Hz (the nose advancing, the body
 // undulating): every step within 1e-6 of the dense step solver (itself the dense solve to
 // round-off), each from the last step's unknowns.
@@ -50,10 +58,7 @@ inline void SwimAgainstTheDenseStep(int steps) {
   double worst = 0.0;
   int elements_min = 1 << 30, elements_max = 0;
   for (int k = 0; k < steps; ++k) {
-    const double t = 0.05 * k, w = 2 * kPi * 0.8;
-    const RobotPose pose{
-        Pose2{Vec2(-0.25 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)},
-        {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}};
+    const RobotPose pose = SwimPose(k);
     const ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
     ASSERT_EQ(a.elements, c.elements);
     elements_min = std::min(elements_min, a.elements);

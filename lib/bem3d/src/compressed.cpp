@@ -67,7 +67,7 @@ void CompressedSystem3::Impl::Build() {
 
   t0 = std::chrono::steady_clock::now();
   const detail::Globals globals = detail::Globals::Of(L);
-  clusters = detail::FactorClusters(mesh, L, globals, G, H, 0, compress.precondition_size);
+  clusters = detail::FactorClusters(mesh, L, globals, G, H, compress.precondition_size);
   std::vector<const detail::NearCluster*> of;
   for (const detail::NearCluster& c : clusters) {
     of.push_back(&c);

@@ -164,10 +164,15 @@ Globals Globals::Of(const Layout& L) {
 }
 
 std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const Globals& globals,
-                                        const Layer& G, const Layer& H, int first, int size) {
+                                        const Layer& G, const Layer& H, int size) {
   const hmatrix::ClusterTree& tree = *H.row_tree;
-  if (G.row_tree != H.row_tree) throw InternalError("FactorClusters: the layers' row trees differ");
+  if (G.row_tree != H.row_tree || G.rows != H.rows)
+    throw InternalError("FactorClusters: the layers' rows differ");
+  const std::vector<int>& rows = H.rows;  // row element k is triangle rows[k]
   const int n = tree.size();
+  // Each triangle's row element (-1: not a row).
+  std::vector<int> element_of(mesh.size(), -1);
+  for (int k = 0; k < n; ++k) element_of[rows[k]] = k;
   // Clusters: the largest tree nodes of at most `size` triangles.
   std::vector<int> node_of_cluster;
   if (n > 0) {
@@ -196,7 +201,7 @@ std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const
   for (int c = 0; c < nc; ++c) {
     const auto& node = tree.nodes[node_of_cluster[c]];
     for (int k = node.begin; k < node.end; ++k) {
-      const int m = first + tree.order[k];
+      const int m = rows[tree.order[k]];
       for (int u : {L.primary[m], L.transmission[m]}) {
         if (u < 0) continue;
         local[u] = static_cast<int>(clusters[c].unknowns.size());
@@ -237,8 +242,8 @@ std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const
           const hmatrix::Block& blk = layer.h->blocks()[k];
           const hmatrix::BlockIndex& ix = blk.index;
           for (int j = 0; j < ix.cols; ++j) {
-            const int e = layer.cols[ct.order[ix.col0 + j]] - first;
-            if (e < 0 || e >= n) continue;
+            const int e = element_of[layer.cols[ct.order[ix.col0 + j]]];
+            if (e < 0) continue;
             const int pm = tree.position[e] - t0;
             if (pm < 0 || pm >= nt) continue;
             for (int i = 0; i < ix.rows; ++i) out(ix.row0 - t0 + i, pm) = blk.At(i, j);
@@ -259,16 +264,16 @@ std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const
         }
       };
       for (int j = 0; j < nt; ++j) {
-        const int m = first + tree.order[t0 + j];
+        const int m = rows[tree.order[t0 + j]];
         for (int i = 0; i < nt; ++i) {
-          const int l = first + tree.order[t0 + i];
+          const int l = rows[tree.order[t0 + i]];
           const double jump = l == m ? 0.5 : 0.0;
           PairEntries(mesh, L, l, m, Gc(i, j), Hc(i, j) - jump, jump, add, no_rhs);
         }
       }
       if (L.constant >= 0)  // C's column in the cluster's BIE rows
         for (int i = 0; i < nt; ++i)
-          E(local[L.primary[first + tree.order[t0 + i]]], globals.of[L.constant]) += -1.0;
+          E(local[L.primary[rows[tree.order[t0 + i]]]], globals.of[L.constant]) += -1.0;
       cl.lu.compute(B);
       if (ng > 0) cl.W = cl.lu.solve(E);
     } catch (...) {

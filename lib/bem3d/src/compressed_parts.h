@@ -123,9 +123,10 @@ struct Globals {
 // The clusters of the row tree of layers G (over q columns) and H (over phi columns, with the
 // jump) that share it: its largest nodes of at most `size` triangles, each block gathered from
 // the layers' blocks whose rows lie in it and filled with the system's entries (PairEntries), C's
-// column included. The layers' row triangles are `first + k` for row element k. In parallel.
+// column included. The layers share their rows (row element k is triangle rows[k]); their
+// columns that are not rows are left out. In parallel.
 std::vector<NearCluster> FactorClusters(const Mesh& mesh, const Layout& L, const Globals& globals,
-                                        const Layer& G, const Layer& H, int first, int size);
+                                        const Layer& G, const Layer& H, int size);
 
 // The block-diagonal preconditioner over the clusters given, the globals bordered: their rows
 // (floating bodies' zero net current, C's row) over every unknown and the Schur complement.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <unordered_map>
 
 #include "compressed_parts.h"
@@ -38,6 +39,18 @@ struct CompressedStep3::Impl {
     double value;
   };
   std::vector<Sample> last_robot;
+  // A rigid group's own layers (rows: the combined mesh's triangles s0 + its robot triangles)
+  // and its preconditioner blocks, with what they were made from.
+  struct KeptGroup {
+    std::vector<int> triangles;  // robot triangles, ascending
+    std::vector<Vec3> corners;   // their vertices then, three per triangle
+    std::vector<ElementBc> bcs;
+    detail::Layer G, H;
+    std::vector<detail::NearCluster> clusters;
+  };
+  std::map<int, KeptGroup> kept;
+  std::vector<int> kept_primary;  // the layout the kept clusters number their unknowns in
+  int kept_size = -1;
 
   void CompressScene();
   Eigen::VectorXd Guess(const Mesh& mesh, const Layout& L) const;
@@ -60,6 +73,29 @@ namespace {
 int KindOf(const Triangle& t) {
   return t.bc.type == Bc::kDirichlet ? t.bc.electrode : -2;
 }
+
+bool SameBc(const ElementBc& a, const ElementBc& b) {
+  return a.type == b.type && a.value == b.value && a.electrode == b.electrode;
+}
+
+// Whether `now` is `then` moved rigidly, to `tolerance` [m]: the motion from the frames of the
+// first triangle's corners, every corner checked.
+bool MovedRigidly(const std::vector<Vec3>& then, const std::vector<Vec3>& now, double tolerance) {
+  if (then.size() != now.size() || then.size() < 3) return false;
+  const auto frame = [](const Vec3& a, const Vec3& b, const Vec3& c) {
+    Eigen::Matrix3d F;
+    F.col(0) = (b - a).normalized();
+    F.col(1) = ((c - a) - (c - a).dot(F.col(0)) * F.col(0)).normalized();
+    F.col(2) = F.col(0).cross(F.col(1));
+    return F;
+  };
+  const Eigen::Matrix3d R =
+      frame(now[0], now[1], now[2]) * frame(then[0], then[1], then[2]).transpose();
+  const Vec3 t = now[0] - R * then[0];
+  for (std::size_t k = 0; k < then.size(); ++k)
+    if (!((R * then[k] + t - now[k]).norm() <= tolerance)) return false;
+  return true;
+}
 }  // namespace
 
 // The last step's unknowns where they mean the same now: the scene's (numbered first in every
@@ -71,6 +107,14 @@ Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout& L) 
   x.head(scene_unknowns) = last.head(scene_unknowns);
   if (L.constant >= 0 && last_constant >= 0) x(L.constant) = last(last_constant);
   if (last_robot.empty()) return x;
+  // The same triangulation (count and kinds): by index.
+  bool same = static_cast<int>(last_robot.size()) == mesh.size() - s0;
+  for (int m = s0; same && m < mesh.size(); ++m)
+    same = last_robot[m - s0].kind == KindOf(mesh.triangles[m]);
+  if (same) {
+    for (int m = s0; m < mesh.size(); ++m) x(L.primary[m]) = last_robot[m - s0].value;
+    return x;
+  }
   // The last robot's triangles in cells of a grid about twice their mean spacing.
   double spacing = 0.0;
   hmatrix::Box box;
@@ -146,13 +190,17 @@ const Mesh& CompressedStep3::combined() const {
   return impl_->combined;
 }
 
-Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
+Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, StepStats3* stats) {
   Impl& s = *impl_;
   for (const Boundary& b : robot.boundaries)
     if (b.kind != BoundaryKind::kMixed)
       throw InputError("3-D compressed step: the robot's boundary '" + b.name +
                        "' is a floating or transmission body; the step holds robots of "
                        "Dirichlet and Neumann triangles");
+  if (!rigid.empty() && static_cast<int>(rigid.size()) != robot.size())
+    throw InputError("3-D compressed step: " + std::to_string(rigid.size()) +
+                     " rigid groups given for a robot of " + std::to_string(robot.size()) +
+                     " triangles (one per triangle, or none)");
   s.combined = s.scene;
   Append(s.combined, robot);
   const Mesh& mesh = s.combined;
@@ -175,6 +223,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
     st.check_residual = st.solve.residual;
   };
   if (s.s0 == 0 || robot.size() == 0) {  // no scene or no robot: a solve of what there is
+    s.kept.clear();
     fresh();
     return keep();
   }
@@ -185,25 +234,108 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
   sys.mesh = &mesh;
   sys.L = &L;
   sys.d = detail::Densities::Of(mesh, L);
-  // The robot's rows and the robot's columns of each layer (the scene's are the scene layers').
+  // The robot's triangles by group (-1: those of no rigid group, last), and the columns of each
+  // layer that are the robot's (the scene's are the scene layers').
+  const auto group_of = [&](int m) { return rigid.empty() ? -1 : rigid[m - s0]; };
+  std::map<int, std::vector<int>> rows_of;  // group -> combined triangles
   std::vector<int> rows, q_cols, phi_cols;
-  for (int m = s0; m < n; ++m) rows.push_back(m);
+  for (int m = s0; m < n; ++m) {
+    rows.push_back(m);
+    rows_of[group_of(m)].push_back(m);
+  }
   for (int m : sys.d.q_cols)
     if (m >= s0) q_cols.push_back(m);
   for (int m : sys.d.phi_cols)
     if (m >= s0) phi_cols.push_back(m);
+  const auto in_group = [&](const std::vector<int>& cols, int g, bool inside) {
+    std::vector<int> out;
+    for (int m : cols)
+      if ((group_of(m) == g) == inside) out.push_back(m);
+    return out;
+  };
+  // The kept groups still valid: the same triangles, conditions and layout, moved rigidly.
+  const double tolerance = 1e-9 * std::max(robot.Diameter(), 1e-3);
+  const bool same_layout = s.kept_size == L.size && s.kept_primary == L.primary;
+  for (auto it = s.kept.begin(); it != s.kept.end();) {
+    const Impl::KeptGroup& k = it->second;
+    const auto r = rows_of.find(it->first);
+    bool valid = same_layout && r != rows_of.end() && r->first >= 0;
+    std::vector<Vec3> corners;
+    if (valid) {
+      valid = r->second.size() == k.triangles.size();
+      for (std::size_t i = 0; valid && i < k.triangles.size(); ++i) {
+        const Triangle& t = mesh.triangles[r->second[i]];
+        valid = r->second[i] - s0 == k.triangles[i] && SameBc(t.bc, k.bcs[i]);
+        for (int v : t.v) corners.push_back(mesh.vertices[v]);
+      }
+    }
+    if (valid) valid = MovedRigidly(k.corners, corners, tolerance);
+    it = valid ? std::next(it) : s.kept.erase(it);
+  }
   auto t0 = std::chrono::steady_clock::now();
   const hmatrix::Options& o = s.compress.hmatrix;
-  detail::Layer G_rr = detail::CompressLayer(facets, rows, nullptr, q_cols, false, o);
-  detail::Layer H_rr = detail::CompressLayer(facets, rows, G_rr.row_tree, phi_cols, true, o);
-  detail::Layer G_rs = detail::CompressLayer(facets, rows, G_rr.row_tree, s.G_ss.cols, false, o);
-  detail::Layer H_rs = detail::CompressLayer(facets, rows, G_rr.row_tree, s.H_ss.cols, true, o);
-  detail::Layer G_sr =
-      detail::CompressLayer(facets, s.G_ss.rows, s.G_ss.row_tree, q_cols, false, o);
-  detail::Layer H_sr =
-      detail::CompressLayer(facets, s.H_ss.rows, s.G_ss.row_tree, phi_cols, true, o);
-  sys.G = {&s.G_ss, &G_sr, &G_rs, &G_rr};
-  sys.H = {&s.H_ss, &H_sr, &H_rs, &H_rr};
+  // Each group's own layers (kept or made now, and kept if the group is rigid) and its rows
+  // over the rest of the robot.
+  std::vector<detail::Layer> made;  // this step's layers (addresses stable: reserved)
+  made.reserve(4 * rows_of.size() + 4);
+  std::vector<const detail::Layer*> own_G, own_H;
+  std::map<int, const detail::Layer*> group_G, group_H;
+  for (const auto& [g, group_rows] : rows_of) {
+    const detail::Layer *Gg = nullptr, *Hg = nullptr;
+    if (const auto found = s.kept.find(g); found != s.kept.end()) {
+      Gg = &found->second.G;
+      Hg = &found->second.H;
+      ++st.kept_groups;
+    } else {
+      detail::Layer G =
+          detail::CompressLayer(facets, group_rows, nullptr, in_group(q_cols, g, true), false, o);
+      detail::Layer H = detail::CompressLayer(facets, group_rows, G.row_tree,
+                                              in_group(phi_cols, g, true), true, o);
+      if (g >= 0) {
+        Impl::KeptGroup& k = s.kept[g];
+        k = {};
+        for (int m : group_rows) {
+          k.triangles.push_back(m - s0);
+          k.bcs.push_back(mesh.triangles[m].bc);
+          for (int v : mesh.triangles[m].v) k.corners.push_back(mesh.vertices[v]);
+        }
+        k.G = std::move(G);
+        k.H = std::move(H);
+        Gg = &k.G;
+        Hg = &k.H;
+      } else {
+        made.push_back(std::move(G));
+        Gg = &made.back();
+        made.push_back(std::move(H));
+        Hg = &made.back();
+      }
+    }
+    group_G[g] = Gg;
+    group_H[g] = Hg;
+    own_G.push_back(Gg);
+    own_H.push_back(Hg);
+    if (rows_of.size() > 1) {  // the group's rows over the other groups' columns
+      made.push_back(
+          detail::CompressLayer(facets, group_rows, nullptr, in_group(q_cols, g, false), false, o));
+      own_G.push_back(&made.back());
+      made.push_back(detail::CompressLayer(facets, group_rows, made.back().row_tree,
+                                           in_group(phi_cols, g, false), true, o));
+      own_H.push_back(&made.back());
+    }
+  }
+  // The coupling with the scene, over a tree of all the robot's rows.
+  made.push_back(detail::CompressLayer(facets, rows, nullptr, s.G_ss.cols, false, o));
+  const detail::Layer& G_rs = made.back();
+  made.push_back(detail::CompressLayer(facets, rows, G_rs.row_tree, s.H_ss.cols, true, o));
+  const detail::Layer& H_rs = made.back();
+  made.push_back(detail::CompressLayer(facets, s.G_ss.rows, s.G_ss.row_tree, q_cols, false, o));
+  const detail::Layer& G_sr = made.back();
+  made.push_back(detail::CompressLayer(facets, s.H_ss.rows, s.G_ss.row_tree, phi_cols, true, o));
+  const detail::Layer& H_sr = made.back();
+  sys.G = {&s.G_ss, &G_sr, &G_rs};
+  sys.H = {&s.H_ss, &H_sr, &H_rs};
+  sys.G.insert(sys.G.end(), own_G.begin(), own_G.end());
+  sys.H.insert(sys.H.end(), own_H.begin(), own_H.end());
   sys.G_inside = {&s.G_ss};  // the transmission bodies are the scene's
   sys.H_inside = {&s.H_ss};
   sys.FormRhs(facets, s.options);
@@ -214,33 +346,54 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
   const int ng = static_cast<int>(globals.which.size());
   if (s.scene_globals != ng) {
     s.scene_clusters =
-        detail::FactorClusters(mesh, L, globals, s.G_ss, s.H_ss, 0, s.compress.precondition_size);
+        detail::FactorClusters(mesh, L, globals, s.G_ss, s.H_ss, s.compress.precondition_size);
     s.scene_globals = ng;
     s.scene_bytes = static_cast<double>((s.G_ss.h ? s.G_ss.h->Bytes() : 0) +
                                         (s.H_ss.h ? s.H_ss.h->Bytes() : 0));
     for (const detail::NearCluster& c : s.scene_clusters) s.scene_bytes += c.Bytes();
   }
-  const std::vector<detail::NearCluster> robot_clusters =
-      detail::FactorClusters(mesh, L, globals, G_rr, H_rr, s0, s.compress.precondition_size);
+  // Each group's preconditioner blocks: a rigid group's kept with its layers (the layout the
+  // same), the others' made now.
+  std::vector<detail::NearCluster> robot_clusters;
   std::vector<const detail::NearCluster*> clusters;
   for (const detail::NearCluster& c : s.scene_clusters) clusters.push_back(&c);
+  for (const auto& [g, group_rows] : rows_of) {
+    if (const auto k = s.kept.find(g); k != s.kept.end()) {
+      if (k->second.clusters.empty())
+        k->second.clusters = detail::FactorClusters(mesh, L, globals, k->second.G, k->second.H,
+                                                    s.compress.precondition_size);
+      for (const detail::NearCluster& c : k->second.clusters) clusters.push_back(&c);
+      continue;
+    }
+    std::vector<detail::NearCluster> made_here = detail::FactorClusters(
+        mesh, L, globals, *group_G.at(g), *group_H.at(g), s.compress.precondition_size);
+    for (detail::NearCluster& c : made_here) robot_clusters.push_back(std::move(c));
+  }
   for (const detail::NearCluster& c : robot_clusters) clusters.push_back(&c);
+  s.kept_primary = L.primary;
+  s.kept_size = L.size;
   const detail::NearPreconditioner P(std::move(clusters), mesh, L, facets, globals);
   st.precondition_s = Seconds(t0);
-  // Memory: the scene's layers and clusters (kept) and the step's.
+  // Memory: the scene's layers and clusters (kept) and the robot's (kept or the step's).
   CompressedStats3& cs = st.solve;
-  std::size_t robot_bytes = 0;
-  for (const detail::Layer* l : {&s.G_ss, &s.H_ss, &G_rr, &H_rr, &G_rs, &H_rs, &G_sr, &H_sr}) {
+  std::size_t robot_bytes = 0, robot_cluster_bytes = 0;
+  std::vector<const detail::Layer*> layers = {&s.G_ss, &s.H_ss};
+  for (const detail::Layer& l : made) layers.push_back(&l);
+  for (const auto& [g, kg] : s.kept) {
+    layers.push_back(&kg.G);
+    layers.push_back(&kg.H);
+    for (const detail::NearCluster& c : kg.clusters) robot_cluster_bytes += c.Bytes();
+  }
+  for (const detail::Layer* l : layers) {
     if (!l->h) continue;
     cs.bytes += l->h->Bytes();
     if (l != &s.G_ss && l != &s.H_ss) robot_bytes += l->h->Bytes();
     cs.max_rank = std::max(cs.max_rank, l->h->MaxRank());
   }
   for (const detail::NearCluster& c : s.scene_clusters) cs.preconditioner_bytes += c.Bytes();
-  for (const detail::NearCluster& c : robot_clusters) {
-    cs.preconditioner_bytes += c.Bytes();
-    robot_bytes += c.Bytes();
-  }
+  for (const detail::NearCluster& c : robot_clusters) robot_cluster_bytes += c.Bytes();
+  cs.preconditioner_bytes += robot_cluster_bytes;
+  robot_bytes += robot_cluster_bytes;
   st.robot_bytes = static_cast<double>(robot_bytes);
   st.scene_bytes = s.scene_bytes;
 
@@ -264,6 +417,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, StepStats3* stats) {
   cs.solve_s = st.gmres_s;
   if (!r.converged || !(st.check_residual <= 10.0 * s.compress.gmres_tolerance)) {
     st.fell_back = true;
+    s.kept.clear();
     x = Eigen::VectorXd::Zero(L.size);
     fresh();
   }

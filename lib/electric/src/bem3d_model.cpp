@@ -11,6 +11,7 @@
 #include "efish/core/parallel.h"
 #include "efish/core/polyline.h"
 #include "efish/electric/mesh_body.h"
+#include "efish/electric/robot3d_bent.h"
 
 namespace efish {
 
@@ -18,7 +19,13 @@ struct Bem3dModel::Impl {
   double gamma = 0.0;
   std::vector<SceneOutline> outlines;
   std::optional<RobotGeometry> robot;
+  std::optional<BentRobotMesh3> bent;  // options.bent_robot
   Options options;
+  bem3d::Mesh RobotAt(const RobotPose& pose) const {
+    return bent ? bent->At(pose.nose, pose.joints_rad)
+                : BuildRobotMesh3(*robot, pose.nose, pose.joints_rad, options.axis_height_m,
+                                  options.meshing);
+  }
   std::optional<Shape> tank;
   std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
   bem3d::Mesh scene;
@@ -185,6 +192,13 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   if (m.robot) {
     const double z0 = options.axis_height_m - 0.5 * m.robot->height_m;
     m.bodies = scene.SectionsBetween(z0, z0 + m.robot->height_m);
+    if (options.bent_robot) {
+      try {
+        m.bent.emplace(*m.robot, options.axis_height_m, options.meshing);
+      } catch (const InputError& e) {
+        throw InputError(std::string("electric.mesh_3d.robot_mesh = bent: ") + e.what());
+      }
+    }
   }
 }
 
@@ -224,8 +238,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
   // the robot's element size leaves smooth (a few milliseconds; the solve's own mesh is made
   // again there).
   try {
-    BuildRobotMesh3(*m.robot, pose->nose, pose->joints_rad, m.options.axis_height_m,
-                    m.options.meshing);
+    m.RobotAt(*pose);
   } catch (const InputError& e) {
     std::ostringstream os;
     os << "robot: its 3-D mesh (robot element " << m.options.meshing.robot_element_m
@@ -240,8 +253,7 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const C
   bem3d::Mesh robot;
   if (pose) {
     if (!m.robot) throw InternalError("Bem3dModel: a robot pose for a scene without the robot");
-    robot = BuildRobotMesh3(*m.robot, pose->nose, pose->joints_rad, m.options.axis_height_m,
-                            m.options.meshing);
+    robot = m.RobotAt(*pose);
   }
   if (m.options.method == Method::kStep) {
     if (!m.step) m.step = std::make_unique<bem3d::StepSolver3>(m.scene);
@@ -251,7 +263,9 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const C
       m.compressed = std::make_unique<bem3d::CompressedStep3>(m.scene, bem3d::SolveOptions3{},
                                                               m.options.compress);
     bem3d::StepStats3 st;
-    m.solution = m.compressed->Solve(robot, &st);
+    m.solution = m.compressed->Solve(
+        robot, m.bent && pose ? std::span<const int>(m.bent->rigid_link()) : std::span<const int>(),
+        &st);
     m.compressed_stats = st.solve;
   } else {
     m.dense_mesh = m.scene;

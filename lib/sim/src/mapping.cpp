@@ -130,6 +130,7 @@ Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
   o.meshing.tank_focus_element_m = scale * m.tank_focus_element_size_m;
   o.meshing.object_element_m = scale * m.object_element_size_m;
   o.meshing.accuracy = m.accuracy;
+  o.bent_robot = m.robot_mesh == Robot3dMesh::kBent;
   o.depth_m = s.tank.depth_m;
   o.axis_height_m = AxisHeightOf(s);
   if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {

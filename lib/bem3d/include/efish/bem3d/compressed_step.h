@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 
 #include "efish/bem3d/compressed.h"
 
@@ -18,6 +19,7 @@ struct StepStats3 {
   double robot_bytes = 0.0;     ///< the step's layers and robot preconditioner blocks
   double check_residual = 0.0;  ///< |b - A x| / |b| recomputed after GMRES
   bool fell_back = false;       ///< a fresh solve of the whole mesh was needed
+  int kept_groups = 0;          ///< rigid groups whose own layers were kept from an earlier step
   double compress_s = 0.0, precondition_s = 0.0, gmres_s = 0.0;
 };
 
@@ -33,7 +35,17 @@ class CompressedStep3 {
   /// Solves scene + robot, starting from the last step's unknowns where the layout allows; the
   /// solution indexes combined(): the scene's triangles first. The robot's boundaries must be
   /// Dirichlet / Neumann (no floating or transmission body): InputError otherwise.
-  Solution3 Solve(const Mesh& robot, StepStats3* stats = nullptr);
+  ///
+  /// `rigid` (empty, or one entry per robot triangle): the triangles of one group g >= 0 move
+  /// rigidly together from step to step, -1 none. A group's own layers and preconditioner blocks
+  /// are then kept from the step that made them for as long as its triangles are the same, with
+  /// the same conditions, and the step finds them moved rigidly (checked, to 1e-9 of the robot's
+  /// size; recomputed otherwise). A robot of the same triangle count and kinds starts from the
+  /// last step's unknowns by index (its triangulation the same), else by nearest triangle.
+  Solution3 Solve(const Mesh& robot, StepStats3* stats = nullptr) {
+    return Solve(robot, {}, stats);
+  }
+  Solution3 Solve(const Mesh& robot, std::span<const int> rigid, StepStats3* stats = nullptr);
 
   const Mesh& combined() const;
 

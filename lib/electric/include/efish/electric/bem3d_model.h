@@ -28,6 +28,9 @@ class Bem3dModel : public ElectricModel {
     double axis_height_m = 0.15;  ///< the robot's axis above the floor
     Method method = Method::kStep;
     bem3d::CompressOptions3 compress;  ///< kCompressed
+    /// The robot's mesh: re-made from its outline at every pose (false), or one triangulation
+    /// bent at the joints (BentRobotMesh3), whose links' own layers the compressed step keeps.
+    bool bent_robot = false;
   };
 
   /// Throws InputError for what the 3-D model does not hold: a tank that is not an axis-aligned

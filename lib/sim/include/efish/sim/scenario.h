@@ -246,6 +246,14 @@ enum class Electrode3dShape { kHemisphere, kPatch };
 inline const schema::EnumTable<Electrode3dShape> kElectrode3dShapes = {
     {"hemisphere", Electrode3dShape::kHemisphere}, {"patch", Electrode3dShape::kPatch}};
 
+/// The 3-D robot's mesh (docs/bem3d.md "One robot mesh for every pose"): `remesh`, made from
+/// the 2-D outline at every pose (the joints' outer side an arc about the axis); `bent`, one
+/// triangulation of the straight robot bent smoothly over a zone about each joint, whose links'
+/// own layers the compressed step keeps from step to step (faster; a smooth joint).
+enum class Robot3dMesh { kRemesh, kBent };
+inline const schema::EnumTable<Robot3dMesh> kRobot3dMeshes = {{"remesh", Robot3dMesh::kRemesh},
+                                                              {"bent", Robot3dMesh::kBent}};
+
 /// How the 3-D model solves (docs/bem3d.md): `compressed`, hierarchical matrices and GMRES at
 /// every solve; `dense`, the dense LU (`efish currents`) or the step solver with the scene
 /// factored once (a run): the reference paths.
@@ -256,6 +264,7 @@ inline const schema::EnumTable<Solver3d> kSolvers3d = {{"compressed", Solver3d::
 /// Element sizes and the solver of the 3-D model (`electric.mesh_3d`).
 struct Mesh3dOptions {
   Electrode3dShape electrode_shape = Electrode3dShape::kHemisphere;
+  Robot3dMesh robot_mesh = Robot3dMesh::kRemesh;
   double robot_element_size_m = 0.008;
   double electrode_element_size_m = 0.004;  ///< on the hemispherical electrodes and around them
   double tank_element_size_m = 0.12;
@@ -273,6 +282,7 @@ struct Mesh3dOptions {
   template <class V>
   void Visit(V& v) {
     v.Enum("electrode_shape", electrode_shape, kElectrode3dShapes);
+    v.Enum("robot_mesh", robot_mesh, kRobot3dMeshes);
     // Above 10 % the sizes (x 3.2 and more) reach the robot's width: its mesher cannot place
     // the electrodes, and the estimate's second mesh (twice the accuracy) less so.
     v("accuracy", accuracy, schema::OpenRange(0.0, 0.1));
