@@ -45,6 +45,44 @@ TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
   EXPECT_NEAR(qmax, 25.0, 3.0);  // the PD tracks the 25 deg gait within a few degrees
 }
 
+// The nose paths of a scenario run at each time step of `dts`, up to `until_s` (all the rows).
+std::vector<std::vector<Vec2>> NosePathsOverDt(const std::string& yaml,
+                                               const std::vector<double>& dts,
+                                               double until_s = 1e300,
+                                               std::vector<SimulationResult>* results = nullptr) {
+  std::vector<std::vector<Vec2>> paths;
+  for (double dt : dts) {
+    Scenario s = ParseScenario(yaml, "t.yaml", {"simulation.dt_s=" + std::to_string(dt)});
+    const SimulationResult r = Simulator(s).Run();
+    EXPECT_EQ(r.end_reason, "time limit") << dt;
+    const std::size_t t = Col(r.series, "t_s"), x = Col(r.series, "x_m"), y = Col(r.series, "y_m");
+    std::vector<Vec2> path;
+    for (std::size_t k = 0; k < r.series.rows() && r.series.at(k, t) <= until_s + 1e-9; ++k)
+      path.push_back(Vec2(r.series.at(k, x), r.series.at(k, y)));
+    if (!paths.empty()) {
+      EXPECT_EQ(path.size(), paths.back().size());
+    }
+    paths.push_back(path);
+    if (results) results->push_back(r);
+  }
+  return paths;
+}
+
+// The largest nose distance between successive paths (dt and dt / 2), and the observed orders.
+std::vector<double> SuccessiveDifferences(const std::vector<std::vector<Vec2>>& paths) {
+  std::vector<double> diff;
+  for (std::size_t i = 0; i + 1 < paths.size(); ++i) {
+    double d = 0.0;
+    const std::size_t n = std::min(paths[i].size(), paths[i + 1].size());
+    for (std::size_t k = 0; k < n; ++k) d = std::max(d, (paths[i][k] - paths[i + 1][k]).norm());
+    diff.push_back(d);
+  }
+  for (std::size_t i = 0; i + 1 < diff.size(); ++i)
+    std::printf("dt halving %zu: nose path difference %.3e m, then %.3e m (order %.2f)\n", i,
+                diff[i], diff[i + 1], std::log2(diff[i] / diff[i + 1]));
+  return diff;
+}
+
 // The time-step study of the coupled swim (docs/simulator.md): the open-loop nose path over 5 s
 // at dt = 1, 0.5, 0.25 and 0.125 ms. Successive differences fall at RK4's order 4 (measured 4.11,
 // then 4.07; the 1 ms path is 1e-8 m from the finest) because the CPG hands the body its set points
@@ -53,40 +91,70 @@ TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
 // backwards out of the tank, is refused by the scenario
 // (Scenario.TimeStepsThePdLoopCannotFollowAreRefused).
 TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
-  std::vector<std::vector<Vec2>> paths;
-  for (double dt : {1e-3, 5e-4, 2.5e-4, 1.25e-4}) {
-    Scenario s = ParseScenario(
-        "schema_version: 1\ncontrol: {mode: open_loop, correction: false}\n"
-        "simulation: {duration_s: 5.0}\nelectric: {element_size_m: 0.03, "
-        "robot_element_size_m: 0.008}\n",
-        "t.yaml", {"simulation.dt_s=" + std::to_string(dt)});
-    const SimulationResult r = Simulator(s).Run();
-    ASSERT_EQ(r.end_reason, "time limit") << dt;
-    const std::size_t x = Col(r.series, "x_m"), y = Col(r.series, "y_m");
-    std::vector<Vec2> path;
-    for (std::size_t k = 0; k < r.series.rows(); ++k)
-      path.push_back(Vec2(r.series.at(k, x), r.series.at(k, y)));
-    if (!paths.empty()) {
-      ASSERT_EQ(path.size(), paths.back().size());
-    }
-    paths.push_back(path);
-  }
-  auto distance = [](const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-    double d = 0.0;
-    for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, (a[k] - b[k]).norm());
-    return d;
-  };
-  std::vector<double> diff;
-  for (std::size_t i = 0; i + 1 < paths.size(); ++i)
-    diff.push_back(distance(paths[i], paths[i + 1]));
+  const auto paths = NosePathsOverDt(
+      "schema_version: 1\ncontrol: {mode: open_loop, correction: false}\n"
+      "simulation: {duration_s: 5.0}\nelectric: {element_size_m: 0.03, "
+      "robot_element_size_m: 0.008}\n",
+      {1e-3, 5e-4, 2.5e-4, 1.25e-4});
+  const std::vector<double> diff = SuccessiveDifferences(paths);
   for (std::size_t i = 0; i + 1 < diff.size(); ++i) {
-    std::printf("dt halving %zu: nose path difference %.3e m, then %.3e m (order %.2f)\n", i,
-                diff[i], diff[i + 1], std::log2(diff[i] / diff[i + 1]));
     // Body and CPG advance as one RK4 step (the CPG's set points at the body's stages):
     // order 4. With the set points held over the step it was 3.1, then 1.1.
     EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 4.0 - 0.1) << i;
   }
-  EXPECT_LT(distance(paths.front(), paths.back()), 1e-6);
+  EXPECT_LT(diff.front() + diff[1] + diff[2], 1e-6);
+}
+
+// The closed loop (the default scenario's looming law: turns latched from the sensed drop, a dead
+// zone) converges at RK4's order too: its commands change only at electric ticks, and as long as
+// no sensed value sits on a threshold at a tick the same ticks switch at every dt. Over 20 s with
+// four turns: measured orders 4.3 and 4.1, the 1 ms path 7e-8 m from the 0.5 ms one (60 s of the
+// default scenario at its own mesh: the same orders). The test asserts the law did switch.
+TEST(Simulator, ClosedLoopSwimConvergesInTheTimeStep) {
+  std::vector<SimulationResult> runs;
+  const auto paths = NosePathsOverDt(
+      "schema_version: 1\nobjects: [{name: A, shape: circle, center_m: [0.1, -0.12], radius_m: "
+      "0.05, material: insulating}]\n"
+      "control: {mode: closed_loop, baseline: lagged, front_term: contrast, beta_h: -14000, "
+      "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n"
+      "simulation: {duration_s: 20.0, stop_on_contact: false}\n"
+      "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
+      {1e-3, 5e-4, 2.5e-4, 1.25e-4}, 1e300, &runs);
+  // The law switched: alpha changed value at several ticks.
+  const CsvTable& t = runs.front().series;
+  const std::size_t alpha = Col(t, "alpha_deg");
+  int switches = 0;
+  for (std::size_t k = 1; k < t.rows(); ++k) switches += t.at(k, alpha) != t.at(k - 1, alpha);
+  EXPECT_GE(switches, 4);
+  const std::vector<double> diff = SuccessiveDifferences(paths);
+  for (std::size_t i = 0; i + 1 < diff.size(); ++i)
+    EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 4.0 - 0.1) << i;
+}
+
+// `slide` contact (docs/contact.md, "Time steps"): the open-loop robot started 0.1 m from the
+// right wall heading into it, reaching the wall's 3 mm skin at 2.4 s and bouncing off it. Before
+// the impact the path converges at order 4 (to 2 s: 3.9, 4.0). Through it the differences do not
+// fall at an order: to 3 s, 4.3e-5, 3.8e-5, 2.0e-5, 8.9e-6, 7.0e-7 and 8.8e-7 m between dt = 1 ms
+// and 15.6 us halved (orders 0.2-3.7, then none): what makes the impact's error independent of dt
+// below 60 us is not found yet. The test asserts the smooth phase's order and, as a bound only,
+// that the 1 ms path stays within 1e-4 m of the 0.5 ms one through the impact.
+TEST(Simulator, SlideContactConvergesBeforeAnImpactAndStaysWithinABoundThroughIt) {
+  const std::string yaml =
+      "schema_version: 1\nrobot: {start: {position_m: [0.9, 0.2], heading_deg: 20.0}}\n"
+      "control: {mode: open_loop, correction: false}\n"
+      "simulation: {duration_s: 3.0, contact: slide, stop_on_contact: false}\n"
+      "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n";
+  std::vector<SimulationResult> runs;
+  const std::vector<double> dts = {1e-3, 5e-4, 2.5e-4, 1.25e-4};
+  const std::vector<double> smooth = SuccessiveDifferences(NosePathsOverDt(yaml, dts, 2.0, &runs));
+  for (const SimulationResult& r : runs)  // the body came within the skin's reach of the wall
+    EXPECT_LT(r.min_clearance_m, 0.004);
+  for (std::size_t i = 0; i + 1 < smooth.size(); ++i)
+    EXPECT_GT(std::log2(smooth[i] / smooth[i + 1]), 4.0 - 0.1) << i;
+  const std::vector<double> through =
+      SuccessiveDifferences(NosePathsOverDt(yaml, {1e-3, 5e-4}, 3.0));
+  EXPECT_GT(through[0], 100 * smooth[0]);  // the impact is in the window
+  EXPECT_LT(through[0], 1e-4);
 }
 
 TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
