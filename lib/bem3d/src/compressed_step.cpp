@@ -39,11 +39,10 @@ struct CompressedStep3::Impl {
     double value;
   };
   std::vector<Sample> last_robot;
-  // A rigid group's own layers (rows: the combined mesh's triangles s0 + its robot triangles)
-  // and its preconditioner blocks, with what they were made from.
+  // A rigid group's own layers (their rows: the group's triangles in the combined mesh) and its
+  // preconditioner blocks, with the corners and conditions they were made from.
   struct KeptGroup {
-    std::vector<int> triangles;  // robot triangles, ascending
-    std::vector<Vec3> corners;   // their vertices then, three per triangle
+    std::vector<Vec3> corners;  // the rows' vertices, three per triangle
     std::vector<ElementBc> bcs;
     detail::Layer G, H;
     std::vector<detail::NearCluster> clusters;
@@ -76,6 +75,21 @@ int KindOf(const Triangle& t) {
 
 bool SameBc(const ElementBc& a, const ElementBc& b) {
   return a.type == b.type && a.value == b.value && a.electrode == b.electrode;
+}
+
+// The vertices of the triangles `rows`, three per triangle, and their conditions.
+std::vector<Vec3> CornersOf(const Mesh& mesh, const std::vector<int>& rows) {
+  std::vector<Vec3> out;
+  out.reserve(3 * rows.size());
+  for (int m : rows)
+    for (int v : mesh.triangles[m].v) out.push_back(mesh.vertices[v]);
+  return out;
+}
+std::vector<ElementBc> BcsOf(const Mesh& mesh, const std::vector<int>& rows) {
+  std::vector<ElementBc> out;
+  out.reserve(rows.size());
+  for (int m : rows) out.push_back(mesh.triangles[m].bc);
+  return out;
 }
 
 // Whether `now` is `then` moved rigidly, to `tolerance` [m]: the motion from the frames of the
@@ -259,17 +273,12 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   for (auto it = s.kept.begin(); it != s.kept.end();) {
     const Impl::KeptGroup& k = it->second;
     const auto r = rows_of.find(it->first);
-    bool valid = same_layout && r != rows_of.end() && r->first >= 0;
-    std::vector<Vec3> corners;
+    bool valid = same_layout && r != rows_of.end() && r->first >= 0 && r->second == k.G.rows;
     if (valid) {
-      valid = r->second.size() == k.triangles.size();
-      for (std::size_t i = 0; valid && i < k.triangles.size(); ++i) {
-        const Triangle& t = mesh.triangles[r->second[i]];
-        valid = r->second[i] - s0 == k.triangles[i] && SameBc(t.bc, k.bcs[i]);
-        for (int v : t.v) corners.push_back(mesh.vertices[v]);
-      }
+      const std::vector<ElementBc> bcs = BcsOf(mesh, r->second);
+      valid = std::equal(bcs.begin(), bcs.end(), k.bcs.begin(), SameBc) &&
+              MovedRigidly(k.corners, CornersOf(mesh, r->second), tolerance);
     }
-    if (valid) valid = MovedRigidly(k.corners, corners, tolerance);
     it = valid ? std::next(it) : s.kept.erase(it);
   }
   auto t0 = std::chrono::steady_clock::now();
@@ -278,8 +287,8 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   // over the rest of the robot.
   std::vector<detail::Layer> made;  // this step's layers (addresses stable: reserved)
   made.reserve(4 * rows_of.size() + 4);
-  std::vector<const detail::Layer*> own_G, own_H;
-  std::map<int, const detail::Layer*> group_G, group_H;
+  std::vector<const detail::Layer*> robot_G, robot_H;
+  std::map<int, std::pair<const detail::Layer*, const detail::Layer*>> self;  // group -> G, H
   for (const auto& [g, group_rows] : rows_of) {
     const detail::Layer *Gg = nullptr, *Hg = nullptr;
     if (const auto found = s.kept.find(g); found != s.kept.end()) {
@@ -294,11 +303,8 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
       if (g >= 0) {
         Impl::KeptGroup& k = s.kept[g];
         k = {};
-        for (int m : group_rows) {
-          k.triangles.push_back(m - s0);
-          k.bcs.push_back(mesh.triangles[m].bc);
-          for (int v : mesh.triangles[m].v) k.corners.push_back(mesh.vertices[v]);
-        }
+        k.corners = CornersOf(mesh, group_rows);
+        k.bcs = BcsOf(mesh, group_rows);
         k.G = std::move(G);
         k.H = std::move(H);
         Gg = &k.G;
@@ -310,17 +316,16 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
         Hg = &made.back();
       }
     }
-    group_G[g] = Gg;
-    group_H[g] = Hg;
-    own_G.push_back(Gg);
-    own_H.push_back(Hg);
+    self[g] = {Gg, Hg};
+    robot_G.push_back(Gg);
+    robot_H.push_back(Hg);
     if (rows_of.size() > 1) {  // the group's rows over the other groups' columns
       made.push_back(
           detail::CompressLayer(facets, group_rows, nullptr, in_group(q_cols, g, false), false, o));
-      own_G.push_back(&made.back());
+      robot_G.push_back(&made.back());
       made.push_back(detail::CompressLayer(facets, group_rows, made.back().row_tree,
                                            in_group(phi_cols, g, false), true, o));
-      own_H.push_back(&made.back());
+      robot_H.push_back(&made.back());
     }
   }
   // The coupling with the scene, over a tree of all the robot's rows.
@@ -334,8 +339,8 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   const detail::Layer& H_sr = made.back();
   sys.G = {&s.G_ss, &G_sr, &G_rs};
   sys.H = {&s.H_ss, &H_sr, &H_rs};
-  sys.G.insert(sys.G.end(), own_G.begin(), own_G.end());
-  sys.H.insert(sys.H.end(), own_H.begin(), own_H.end());
+  sys.G.insert(sys.G.end(), robot_G.begin(), robot_G.end());
+  sys.H.insert(sys.H.end(), robot_H.begin(), robot_H.end());
   sys.G_inside = {&s.G_ss};  // the transmission bodies are the scene's
   sys.H_inside = {&s.H_ss};
   sys.FormRhs(facets, s.options);
@@ -366,7 +371,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
       continue;
     }
     std::vector<detail::NearCluster> made_here = detail::FactorClusters(
-        mesh, L, globals, *group_G.at(g), *group_H.at(g), s.compress.precondition_size);
+        mesh, L, globals, *self.at(g).first, *self.at(g).second, s.compress.precondition_size);
     for (detail::NearCluster& c : made_here) robot_clusters.push_back(std::move(c));
   }
   for (const detail::NearCluster& c : robot_clusters) clusters.push_back(&c);

@@ -53,53 +53,57 @@ BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, double axis_height
   // The nose at the origin heading +x: a vertex at (x, y) is s = -x behind it, y to its left.
   body_.reserve(straight_.vertices.size());
   for (const Vec3& v : straight_.vertices) body_.push_back(Vec2(-v.x(), v.y()));
-  const auto link_of = [&](double s) {
-    if (s <= j1 - d) return 0;
-    if (s >= j1 + d && s <= j2 - d) return 1;
-    if (s >= j2 + d) return 2;
-    return -1;
-  };
   link_.reserve(straight_.triangles.size());
   for (const bem3d::Triangle& t : straight_.triangles) {
-    int link = link_of(body_[t.v[0]].x());
+    int link = LinkOf(body_[t.v[0]].x());
     for (int k = 1; k < 3 && link >= 0; ++k)
-      if (link_of(body_[t.v[k]].x()) != link) link = -1;
+      if (LinkOf(body_[t.v[k]].x()) != link) link = -1;
     link_.push_back(link);
   }
 }
 
+int BentRobotMesh3::LinkOf(double s) const {
+  const double j1 = g_.joint1_m, j2 = g_.joint2_m;
+  if (s <= j1 - d_) return 0;
+  if (s >= j1 + d_ && s <= j2 - d_) return 1;
+  if (s >= j2 + d_) return 2;
+  return -1;
+}
+
 bem3d::Mesh BentRobotMesh3::At(const Pose2& nose, const std::array<double, 2>& q) const {
-  const double d = d_, j1 = g_.joint1_m, j2 = g_.joint2_m;
-  const double t0 = nose.theta, t1 = t0 + q[0], t2 = t1 + q[1];
-  const Vec2 J1 = nose.position - j1 * Heading(t0);
-  const Vec2 J2 = J1 - (j2 - j1) * Heading(t1);
+  const double d = d_;
+  // Each link's origin on the backbone (the nose, then the joint axes), its arclength there and
+  // its heading.
+  const std::array<double, 3> start = {0.0, g_.joint1_m, g_.joint2_m};
+  const std::array<double, 3> heading = {nose.theta, nose.theta + q[0], nose.theta + q[0] + q[1]};
+  std::array<Vec2, 3> origin;
+  origin[0] = nose.position;
+  for (int k = 1; k < 3; ++k)
+    origin[k] = origin[k - 1] - (start[k] - start[k - 1]) * Heading(heading[k - 1]);
   bem3d::Mesh mesh = straight_;
   for (std::size_t i = 0; i < body_.size(); ++i) {
     const double s = body_[i].x(), y = body_[i].y();
-    Vec2 p;
-    if (s <= j1 - d) {
-      p = nose.position - s * Heading(t0) + y * Left(t0);
-    } else if (s >= j1 + d && s <= j2 - d) {
-      p = J1 - (s - j1) * Heading(t1) + y * Left(t1);
-    } else if (s >= j2 + d) {
-      p = J2 - (s - j2) * Heading(t2) + y * Left(t2);
+    int link = LinkOf(s);
+    double a = 0.0;  // the heading of the skin's frame here
+    if (link >= 0) {
+      a = heading[link];
     } else {
       // In joint k's zone: turned about its axis by q_k times the smoothstep.
-      const bool first = s < j1 + d;
-      const double j = first ? j1 : j2, qk = first ? q[0] : q[1], base = first ? t0 : t1;
-      const double u = (s - (j - d)) / (2.0 * d);
+      link = s < g_.joint1_m + d ? 1 : 2;
+      const double qk = q[link - 1];
+      const double u = (s - (start[link] - d)) / (2.0 * d);
       // Along the skin the zone's length is scaled by 1 + y dalpha/ds (the inner side shrinks).
       const double scale = 1.0 + y * qk * SmoothSlope(u) / (2.0 * d);
       if (scale < 0.2) {
         std::ostringstream os;
-        os << "3-D bent robot mesh: joint angle q" << (first ? 1 : 2) << " = " << qk * 180.0 / kPi
+        os << "3-D bent robot mesh: joint angle q" << link << " = " << qk * 180.0 / kPi
            << " deg squeezes the inner skin of its bend zone (half length " << d << " m) to "
            << scale << " of its length (at least 0.2)";
         throw InputError(os.str());
       }
-      const double a = base + qk * Smooth(u);
-      p = (first ? J1 : J2) - (s - j) * Heading(a) + y * Left(a);
+      a = heading[link - 1] + qk * Smooth(u);
     }
+    const Vec2 p = origin[link] - (s - start[link]) * Heading(a) + y * Left(a);
     mesh.vertices[i].x() = p.x();
     mesh.vertices[i].y() = p.y();
   }

@@ -35,6 +35,8 @@ class BentRobotMesh3 {
   double bend_half_length_m() const { return d_; }
 
  private:
+  int LinkOf(double s) const;  // the link rigid at arclength s, or -1 (in a bend zone)
+
   RobotGeometry g_;
   double d_ = 0.0;
   bem3d::Mesh straight_;
