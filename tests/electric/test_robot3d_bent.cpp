@@ -112,9 +112,14 @@ TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
 }
 
 // The compressed step on the bent robot, keeping each link's own layers, against the dense
-// step solver of the same meshes along a swim: within 1e-6 at every step.
+// step solver of the same meshes along a swim, an insulating sphere beside the path: within 1e-6
+// at every step.
 TEST(BentRobotMesh3, TheCompressedStepKeepingTheLinksFollowsTheDenseStep) {
-  const Scene scene = SmallTank();
+  Scene scene = SmallTank();
+  SceneObject sphere{"S", Shape::Circle(Vec2(-0.15, -0.13), 0.04), Material::kInsulating, 0.0, {},
+                     {}};
+  sphere.sphere_z_m = 0.08;
+  scene.objects.push_back(sphere);
   Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;
   o.meshing.electrode_element_m = 0.01;
