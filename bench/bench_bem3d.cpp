@@ -276,6 +276,18 @@ void BM_Compressed3StepBent(benchmark::State& state) {
       state.range(1) ? bent.rigid_link() : none);
 }
 
+// The same bent robot in unbounded water with no scene (the free-space table's solves): range(1)
+// = 0 is a fresh compressed solve of the robot at every step, 1 keeps each link's own layers.
+void BM_Compressed3StepBentFree(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  CompressedStep3 step(Mesh{});
+  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  const std::vector<int> none;
+  StepAlongSwim(
+      state, step, [&](int k) { return BentSwimmingRobot(bent, k); },
+      state.range(1) ? bent.rigid_link() : none);
+}
+
 void BM_DenseStep3(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   StepSolver3 step(DefaultTank(m));
@@ -308,6 +320,11 @@ BENCHMARK(BM_Step)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(3
 BENCHMARK(BM_Compressed3Step)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(8);
 BENCHMARK(BM_Compressed3StepBent)
     ->Args({200, 1})
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8);
+BENCHMARK(BM_Compressed3StepBentFree)
     ->Args({100, 0})
     ->Args({100, 1})
     ->Unit(benchmark::kMillisecond)

@@ -236,23 +236,26 @@ TEST(CompressedStep3, MatchesAFreshDenseSolveAlongASwim) {
 // Rigid groups: each sphere of the moving robot moves rigidly (it translates), so its own layers
 // are kept after the first step; the three together do not (the line of centres turns while
 // each sphere's mesh does not), so a group of all three is found not rigid and remade. Both
-// follow the fresh dense solve.
+// follow the fresh dense solve. The same in unbounded water with no scene at all (the free-space
+// table's solves): the groups are kept there too.
 TEST(CompressedStep3, KeepsTheLayersOfRigidGroupsOnlyWhileTheyMoveRigidly) {
-  for (const bool per_sphere : {true, false}) {
-    CompressedStep3 step(StillScene(true, 1.0));
-    for (int k = 0; k < 3; ++k) {
-      const Mesh robot = MovingRobot(k, 1.0);
-      std::vector<int> groups(robot.size());
-      for (int m = 0; m < robot.size(); ++m)
-        groups[m] = per_sphere ? robot.triangles[m].boundary : 0;
-      StepStats3 st;
-      const Solution3 fast = step.Solve(robot, groups, &st);
-      EXPECT_EQ(st.kept_groups, k == 0 || !per_sphere ? 0 : 3) << k << " " << per_sphere;
-      EXPECT_LT(MaxCurrentError(step.combined(), fast, SolveDense(step.combined())), 1e-6)
-          << "step " << k << (per_sphere ? ", a group per sphere" : ", one group");
-      EXPECT_FALSE(st.fell_back) << k;
+  for (const bool empty : {false, true})
+    for (const bool per_sphere : {true, false}) {
+      CompressedStep3 step(empty ? Mesh{} : StillScene(true, 1.0));
+      const std::string where = empty ? " in empty water" : " in the tank";
+      for (int k = 0; k < 3; ++k) {
+        const Mesh robot = MovingRobot(k, 1.0);
+        std::vector<int> groups(robot.size());
+        for (int m = 0; m < robot.size(); ++m)
+          groups[m] = per_sphere ? robot.triangles[m].boundary : 0;
+        StepStats3 st;
+        const Solution3 fast = step.Solve(robot, groups, &st);
+        EXPECT_EQ(st.kept_groups, k == 0 || !per_sphere ? 0 : 3) << k << " " << per_sphere << where;
+        EXPECT_LT(MaxCurrentError(step.combined(), fast, SolveDense(step.combined())), 1e-6)
+            << "step " << k << (per_sphere ? ", a group per sphere" : ", one group") << where;
+        EXPECT_FALSE(st.fell_back) << k << where;
+      }
     }
-  }
   CompressedStep3 step(StillScene(true, 1.0));
   const Mesh robot = MovingRobot(0, 1.0);
   const std::vector<int> short_list(robot.size() - 1, 0);

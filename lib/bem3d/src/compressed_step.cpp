@@ -236,7 +236,9 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
     st.robot_bytes = static_cast<double>(st.solve.bytes + st.solve.preconditioner_bytes);
     st.check_residual = st.solve.residual;
   };
-  if (s.s0 == 0 || robot.size() == 0) {  // no scene or no robot: a solve of what there is
+  // No robot, or no scene and no rigid groups to keep: a fresh solve of what there is. (With
+  // groups and no scene, unbounded water, the step keeps the links as in a scene.)
+  if (robot.size() == 0 || (s.s0 == 0 && rigid.empty())) {
     s.kept.clear();
     fresh();
     return keep();
@@ -329,16 +331,18 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
     }
   }
   // The coupling with the scene, over a tree of all the robot's rows.
-  made.push_back(detail::CompressLayer(facets, rows, nullptr, s.G_ss.cols, false, o));
-  const detail::Layer& G_rs = made.back();
-  made.push_back(detail::CompressLayer(facets, rows, G_rs.row_tree, s.H_ss.cols, true, o));
-  const detail::Layer& H_rs = made.back();
-  made.push_back(detail::CompressLayer(facets, s.G_ss.rows, s.G_ss.row_tree, q_cols, false, o));
-  const detail::Layer& G_sr = made.back();
-  made.push_back(detail::CompressLayer(facets, s.H_ss.rows, s.G_ss.row_tree, phi_cols, true, o));
-  const detail::Layer& H_sr = made.back();
-  sys.G = {&s.G_ss, &G_sr, &G_rs};
-  sys.H = {&s.H_ss, &H_sr, &H_rs};
+  if (s0 > 0) {
+    made.push_back(detail::CompressLayer(facets, rows, nullptr, s.G_ss.cols, false, o));
+    const detail::Layer& G_rs = made.back();
+    made.push_back(detail::CompressLayer(facets, rows, G_rs.row_tree, s.H_ss.cols, true, o));
+    const detail::Layer& H_rs = made.back();
+    made.push_back(detail::CompressLayer(facets, s.G_ss.rows, s.G_ss.row_tree, q_cols, false, o));
+    const detail::Layer& G_sr = made.back();
+    made.push_back(detail::CompressLayer(facets, s.H_ss.rows, s.G_ss.row_tree, phi_cols, true, o));
+    const detail::Layer& H_sr = made.back();
+    sys.G = {&s.G_ss, &G_sr, &G_rs};
+    sys.H = {&s.H_ss, &H_sr, &H_rs};
+  }
   sys.G.insert(sys.G.end(), robot_G.begin(), robot_G.end());
   sys.H.insert(sys.H.end(), robot_H.begin(), robot_H.end());
   sys.G_inside = {&s.G_ss};  // the transmission bodies are the scene's
@@ -349,7 +353,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   t0 = std::chrono::steady_clock::now();
   const detail::Globals globals = detail::Globals::Of(L);
   const int ng = static_cast<int>(globals.which.size());
-  if (s.scene_globals != ng) {
+  if (s0 > 0 && s.scene_globals != ng) {
     s.scene_clusters =
         detail::FactorClusters(mesh, L, globals, s.G_ss, s.H_ss, s.compress.precondition_size);
     s.scene_globals = ng;
