@@ -109,6 +109,18 @@ TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
               Bem3dModel(SmallTank(), g, o);
             }).find("electric.mesh_3d.robot_mesh = bent: "),
             std::string::npos);
+  // A pose the bent mesh cannot take: the key and the other choice named, at the check and at
+  // the solve.
+  o = SmallTankOptions();
+  o.bent_robot = true;
+  Bem3dModel model(SmallTank(), RobotGeometry{}, o);
+  const RobotPose folded{Pose2{Vec2(0.2, 0.0), 0.0}, {1.8, 0.0}};  // 103 degrees
+  for (const std::string& m :
+       {MessageOf([&] { model.Check(folded); }), MessageOf([&] { model.Solve(folded); })}) {
+    EXPECT_NE(m.find("electric.mesh_3d.robot_mesh = bent: "), std::string::npos) << m;
+    EXPECT_NE(m.find("squeezes"), std::string::npos) << m;
+    EXPECT_NE(m.find("robot_mesh: remesh"), std::string::npos) << m;
+  }
 }
 
 // The compressed step on the bent robot, keeping each link's own layers, against the dense

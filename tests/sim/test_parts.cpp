@@ -65,6 +65,19 @@ TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
   EXPECT_NO_THROW(ControlPart{ClosedLoop("")});  // FlatTable(): no recipe line
 }
 
+// A 3-D table's recipe names the robot's mesh: a table of the bent robot is not one of the
+// re-meshed robot (their joints differ), so a run with the other mesh refuses it.
+TEST(ControlPart, TheThreeDTablesRecipeNamesTheRobotMesh) {
+  const auto recipe = [](const std::string& mesh) {
+    const Scenario sc = ParseScenario(
+        "schema_version: 1\nelectric: {model: 3d, mesh_3d: {robot_mesh: " + mesh + "}}\n",
+        "parts.yaml");
+    return FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc));
+  };
+  EXPECT_NE(recipe("bent").find("robot mesh bent"), std::string::npos) << recipe("bent");
+  EXPECT_NE(recipe("remesh").find("robot mesh remesh"), std::string::npos) << recipe("remesh");
+}
+
 // A loaded table must span the curvatures the run can command (control.max_curvature_deg):
 // beyond its ends the correction would hold the end values without a word.
 TEST(ControlPart, LoadedTableMustSpanTheCommandedCurvature) {

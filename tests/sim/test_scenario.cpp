@@ -185,14 +185,14 @@ TEST(Scenario, TheElectricStepFitsTheModel) {
   EXPECT_NE(bogus.find("reuse"), std::string::npos) << bogus;
 }
 
-// The 3-D robot's mesh: re-made at every pose by default, bent on request (the model's option),
+// The 3-D robot's mesh: bent by default, re-made at every pose on request (the model's option),
 // any other word refused with the key and the choices.
 TEST(Scenario, TheThreeDRobotMeshIsRemeshedOrBent) {
   const std::string three_d = "schema_version: 1\nelectric: {model: 3d}\n";
-  EXPECT_FALSE(Bem3dOptionsOf(ParseScenario(three_d, "s.yaml"), false).bent_robot);
-  EXPECT_TRUE(
-      Bem3dOptionsOf(ParseScenario(three_d, "s.yaml", {"electric.mesh_3d.robot_mesh=bent"}), false)
-          .bent_robot);
+  EXPECT_TRUE(Bem3dOptionsOf(ParseScenario(three_d, "s.yaml"), false).bent_robot);
+  EXPECT_FALSE(Bem3dOptionsOf(
+                   ParseScenario(three_d, "s.yaml", {"electric.mesh_3d.robot_mesh=remesh"}), false)
+                   .bent_robot);
   const std::string bogus = ErrorOf(three_d, {"electric.mesh_3d.robot_mesh=bend"});
   EXPECT_NE(bogus.find("electric.mesh_3d.robot_mesh"), std::string::npos) << bogus;
   EXPECT_NE(bogus.find("remesh"), std::string::npos) << bogus;

@@ -22,9 +22,19 @@ struct Bem3dModel::Impl {
   std::optional<BentRobotMesh3> bent;  // options.bent_robot
   Options options;
   bem3d::Mesh RobotAt(const RobotPose& pose) const {
-    return bent ? bent->At(pose.nose, pose.joints_rad)
-                : BuildRobotMesh3(*robot, pose.nose, pose.joints_rad, options.axis_height_m,
-                                  options.meshing);
+    if (!bent)
+      return BuildRobotMesh3(*robot, pose.nose, pose.joints_rad, options.axis_height_m,
+                             options.meshing);
+    try {
+      return bent->At(pose.nose, pose.joints_rad);
+    } catch (const InputError& e) {
+      throw InputError(BentError(e));
+    }
+  }
+  // A bent robot's error, with the key that chose it and the other choice.
+  static std::string BentError(const InputError& e) {
+    return std::string("electric.mesh_3d.robot_mesh = bent: ") + e.what() +
+           " (electric.mesh_3d.robot_mesh: remesh meshes every pose anew)";
   }
   std::optional<Shape> tank;
   std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
@@ -196,7 +206,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
       try {
         m.bent.emplace(*m.robot, options.axis_height_m, options.meshing);
       } catch (const InputError& e) {
-        throw InputError(std::string("electric.mesh_3d.robot_mesh = bent: ") + e.what());
+        throw InputError(Impl::BentError(e));
       }
     }
   }

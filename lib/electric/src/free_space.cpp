@@ -40,7 +40,8 @@ std::string Recipe(const RobotGeometry& g, const FreeSpaceOptions& o, int digits
     s << ", robot elements " << m.robot_element_m << " m, electrode elements "
       << m.electrode_element_m << " m ("
       << (m.electrodes == ElectrodeShape3::kPatch ? "patches" : "hemispheres") << "), accuracy "
-      << m.accuracy << "; gamma " << o.conductivity_S_m << " S/m";
+      << m.accuracy << ", robot mesh " << (m3->bent_robot ? "bent" : "remesh") << "; gamma "
+      << o.conductivity_S_m << " S/m";
   } else {
     s << "; robot elements " << o.meshing.robot_element_m << " m; gamma " << o.conductivity_S_m
       << " S/m; eta " << o.eta_m << " m";

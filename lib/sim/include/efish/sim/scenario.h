@@ -264,7 +264,7 @@ inline const schema::EnumTable<Solver3d> kSolvers3d = {{"compressed", Solver3d::
 /// Element sizes and the solver of the 3-D model (`electric.mesh_3d`).
 struct Mesh3dOptions {
   Electrode3dShape electrode_shape = Electrode3dShape::kHemisphere;
-  Robot3dMesh robot_mesh = Robot3dMesh::kRemesh;
+  Robot3dMesh robot_mesh = Robot3dMesh::kBent;
   double robot_element_size_m = 0.008;
   double electrode_element_size_m = 0.004;  ///< on the hemispherical electrodes and around them
   double tank_element_size_m = 0.12;
