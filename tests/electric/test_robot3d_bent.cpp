@@ -115,11 +115,11 @@ TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
   o.bent_robot = true;
   Bem3dModel model(SmallTank(), RobotGeometry{}, o);
   const RobotPose folded{Pose2{Vec2(0.2, 0.0), 0.0}, {1.8, 0.0}};  // 103 degrees
-  for (const std::string& m :
+  for (const std::string& message :
        {MessageOf([&] { model.Check(folded); }), MessageOf([&] { model.Solve(folded); })}) {
-    EXPECT_NE(m.find("electric.mesh_3d.robot_mesh = bent: "), std::string::npos) << m;
-    EXPECT_NE(m.find("squeezes"), std::string::npos) << m;
-    EXPECT_NE(m.find("robot_mesh: remesh"), std::string::npos) << m;
+    EXPECT_NE(message.find("electric.mesh_3d.robot_mesh = bent: "), std::string::npos) << message;
+    EXPECT_NE(message.find("squeezes"), std::string::npos) << message;
+    EXPECT_NE(message.find("robot_mesh: remesh"), std::string::npos) << message;
   }
 }
 
