@@ -12,20 +12,21 @@
 int main() {
   using namespace efish;
   const RobotGeometry robot;
-  dyn::Model model = AmphiBotChain(robot, 1000.0);
+  dynamics::Model model = AmphiBotChain(robot, 1000.0);
   hydro::Options fluid_options;  // water, the default coefficients
   hydro::Fluid fluid(AmphiBotHydro(robot), fluid_options);
   fluid.FoldAddedMass(model);
   control::Cpg cpg(control::CpgOptions{}, control::GaitCommand{});  // 25 deg, 0.8 Hz, k = 0.5
   const control::PdGains pd;
   Eigen::VectorXd q_d(2), qdot_d(2);
-  const dyn::ForceModel forces = [&](double, const dyn::State& s, const dyn::Data& data,
-                                     Eigen::VectorXd& tau, dyn::Wrenches& ext) {
+  const dynamics::ForceModel forces = [&](double, const dynamics::State& s,
+                                          const dynamics::Data& data, Eigen::VectorXd& tau,
+                                          dynamics::Wrenches& ext) {
     control::PdTorques(pd, q_d, qdot_d, s.q, s.qd, tau);
     fluid.AddWrenches(data, ext);
   };
-  dyn::Integrator integrator(model, forces, dyn::Scheme::kRK4);
-  dyn::State s = dyn::State::Zero(model);
+  dynamics::Integrator integrator(model, forces, dynamics::Scheme::kRK4);
+  dynamics::State s = dynamics::State::Zero(model);
   const double dt = 1e-3;
   for (int n = 0; n < 5000; ++n) {
     cpg.SetPoints(q_d, qdot_d);

@@ -127,10 +127,10 @@ class Dynamics {
   py::dict Forward(const py::array_t<double>& q, const py::array_t<double>& qd,
                    const py::array_t<double>& tau, const py::object& v0, const py::object& position,
                    const py::object& orientation) {
-    const efish::dyn::State s = StateOf(q, qd, v0, position, orientation);
+    const efish::dynamics::State s = StateOf(q, qd, v0, position, orientation);
     const std::vector<double> t = Values(tau, "tau", joints());
-    efish::dyn::ForwardDynamics(model_, s, Eigen::Map<const Eigen::VectorXd>(t.data(), joints()),
-                                {}, data_);
+    efish::dynamics::ForwardDynamics(
+        model_, s, Eigen::Map<const Eigen::VectorXd>(t.data(), joints()), {}, data_);
     py::dict d;
     d["a0"] = Array(std::vector<double>(data_.a0.data(), data_.a0.data() + 6));
     d["qdd"] = Array(std::vector<double>(data_.qdd.data(), data_.qdd.data() + joints()));
@@ -140,12 +140,12 @@ class Dynamics {
   py::dict Inverse(const py::array_t<double>& q, const py::array_t<double>& qd,
                    const py::array_t<double>& qdd, const py::object& v0, const py::object& position,
                    const py::object& orientation) {
-    const efish::dyn::State s = StateOf(q, qd, v0, position, orientation);
+    const efish::dynamics::State s = StateOf(q, qd, v0, position, orientation);
     const std::vector<double> a = Values(qdd, "qdd", joints());
-    efish::dyn::Vec6 a0;
+    efish::dynamics::Vec6 a0;
     Eigen::VectorXd tau;
-    efish::dyn::InverseDynamics(model_, s, Eigen::Map<const Eigen::VectorXd>(a.data(), joints()),
-                                {}, data_, a0, tau);
+    efish::dynamics::InverseDynamics(
+        model_, s, Eigen::Map<const Eigen::VectorXd>(a.data(), joints()), {}, data_, a0, tau);
     py::dict d;
     d["a0"] = Array(std::vector<double>(a0.data(), a0.data() + 6));
     d["tau"] = Array(std::vector<double>(tau.data(), tau.data() + joints()));
@@ -153,8 +153,8 @@ class Dynamics {
   }
 
   py::array_t<double> MassMatrix(const py::array_t<double>& q) {
-    const efish::dyn::State s = StateOf(q, py::none(), py::none(), py::none(), py::none());
-    const Eigen::MatrixXd h = efish::dyn::MassMatrix(model_, s, data_);
+    const efish::dynamics::State s = StateOf(q, py::none(), py::none(), py::none(), py::none());
+    const Eigen::MatrixXd h = efish::dynamics::MassMatrix(model_, s, data_);
     const auto n = static_cast<py::ssize_t>(h.rows());
     py::array_t<double> a({n, n});
     for (py::ssize_t i = 0; i < n; ++i)
@@ -164,15 +164,15 @@ class Dynamics {
 
   double KineticEnergy(const py::array_t<double>& q, const py::array_t<double>& qd,
                        const py::object& v0) {
-    const efish::dyn::State s = StateOf(q, qd, v0, py::none(), py::none());
-    return efish::dyn::KineticEnergy(model_, s, data_);
+    const efish::dynamics::State s = StateOf(q, qd, v0, py::none(), py::none());
+    return efish::dynamics::KineticEnergy(model_, s, data_);
   }
 
  private:
-  efish::dyn::State StateOf(const py::array_t<double>& q, const py::object& qd,
-                            const py::object& v0, const py::object& position,
-                            const py::object& orientation) const {
-    efish::dyn::State s = efish::dyn::State::Zero(model_);
+  efish::dynamics::State StateOf(const py::array_t<double>& q, const py::object& qd,
+                                 const py::object& v0, const py::object& position,
+                                 const py::object& orientation) const {
+    efish::dynamics::State s = efish::dynamics::State::Zero(model_);
     const std::vector<double> qv = Values(q, "q", joints());
     s.q = Eigen::Map<const Eigen::VectorXd>(qv.data(), joints());
     if (!qd.is_none()) {
@@ -181,7 +181,7 @@ class Dynamics {
     }
     if (!v0.is_none()) {
       const std::vector<double> v = Values(v0.cast<py::array_t<double>>(), "v0", 6);
-      s.v0 = Eigen::Map<const efish::dyn::Vec6>(v.data());
+      s.v0 = Eigen::Map<const efish::dynamics::Vec6>(v.data());
     }
     if (!position.is_none()) {
       const std::vector<double> v = Values(position.cast<py::array_t<double>>(), "position", 3);
@@ -199,8 +199,8 @@ class Dynamics {
     return s;
   }
 
-  efish::dyn::Model model_;
-  efish::dyn::Data data_;
+  efish::dynamics::Model model_;
+  efish::dynamics::Data data_;
 };
 
 }  // namespace

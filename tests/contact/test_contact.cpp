@@ -22,18 +22,18 @@ TEST(Contact, PointsCoverTheOutline) {
   const RobotGeometry g;
   const double spacing = 0.004;
   const std::vector<Point> points = OutlinePoints(g, spacing);
-  const dyn::Model model = AmphiBotChain(g, 1000.0);
-  dyn::Data data(model);
+  const dynamics::Model model = AmphiBotChain(g, 1000.0);
+  dynamics::Data data(model);
   for (const std::array<double, 2>& q :
        {std::array<double, 2>{0.0, 0.0}, {0.5, -0.6}, {-0.7, 0.7}}) {
-    dyn::State s = dyn::State::Zero(model);
+    dynamics::State s = dynamics::State::Zero(model);
     s.q << q[0], q[1];
-    dyn::Kinematics(model, s, data);
+    dynamics::Kinematics(model, s, data);
     std::vector<Vec2> world;
     for (const Point& p : points) {
       Mat3 R;
       Vec3 o;
-      dyn::BodyPose(s, data, p.body, R, o);
+      dynamics::BodyPose(s, data, p.body, R, o);
       world.push_back((o + R * p.r).head<2>());
     }
     const TaggedPolygon outline = RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, q);
@@ -65,14 +65,15 @@ Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstac
               const Options& o, const Vec2& start, double heading, const Vec2& velocity,
               double duration, double dt) {
   const RobotGeometry g;
-  const dyn::Model model = AmphiBotChain(g, 1000.0);
+  const dynamics::Model model = AmphiBotChain(g, 1000.0);
   const Contact contact(OutlinePoints(g), tank, obstacles, o);
-  const dyn::ForceModel forces = [&](double, const dyn::State& s, const dyn::Data& d,
-                                     Eigen::VectorXd&,
-                                     dyn::Wrenches& ext) { contact.AddWrenches(s, d, ext); };
-  dyn::Integrator integ(model, forces, dyn::Scheme::kRK4);
-  dyn::Data data(model);
-  dyn::State s = dyn::State::Zero(model);
+  const dynamics::ForceModel forces = [&](double, const dynamics::State& s, const dynamics::Data& d,
+                                          Eigen::VectorXd&, dynamics::Wrenches& ext) {
+    contact.AddWrenches(s, d, ext);
+  };
+  dynamics::Integrator integ(model, forces, dynamics::Scheme::kRK4);
+  dynamics::Data data(model);
+  dynamics::State s = dynamics::State::Zero(model);
   s.position = Vec3(start.x(), start.y(), 0.0);
   s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
   s.q << 0.2, -0.2;
@@ -80,12 +81,12 @@ Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstac
   s.v0(2) = 0.3;  // a little spin
   s.qd << 1.0, -1.0;
   auto energy = [&] {
-    const double ke = dyn::KineticEnergy(model, s, data);  // leaves data's kinematics at s
+    const double ke = dynamics::KineticEnergy(model, s, data);  // leaves data's kinematics at s
     return ke + contact.Energy(s, data);
   };
   Throw out;
   out.e0 = energy();
-  out.p0 = dyn::Momentum(model, s, data).tail<3>();
+  out.p0 = dynamics::Momentum(model, s, data).tail<3>();
   double e = out.e0;
   const long n = std::lround(duration / dt);
   for (long k = 0; k < n; ++k) {
@@ -98,7 +99,7 @@ Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstac
     out.min_clearance = std::min(out.min_clearance, t.clearance_m);
   }
   out.e_end = e;
-  out.p_end = dyn::Momentum(model, s, data).tail<3>();
+  out.p_end = dynamics::Momentum(model, s, data).tail<3>();
   return out;
 }
 

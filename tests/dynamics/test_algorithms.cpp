@@ -87,7 +87,7 @@ TEST(Dynamics, PlanarChainStaysPlanar) {
 }
 
 TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
-  const dyn::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
+  const dynamics::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
   ASSERT_EQ(m.joints(), 2);
   double mass = 0.0;
   for (const auto& b : m.bodies) mass += b.inertia(5, 5);
@@ -97,7 +97,7 @@ TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
   // The modules follow the joints: joint 1 at 0.20 m makes the head module 0-180 mm, m2 180-220.
   RobotGeometry g;
   g.joint1_m = 0.20;
-  const dyn::Model moved = AmphiBotChain(g, 1000.0);
+  const dynamics::Model moved = AmphiBotChain(g, 1000.0);
   EXPECT_NEAR(moved.bodies[0].inertia(5, 5), 1000.0 * 0.180 * 0.04 * 0.057, 1e-12);
   EXPECT_NEAR(moved.bodies[1].inertia(5, 5), 1000.0 * 0.040 * 0.04 * 0.057, 1e-12);
 }
@@ -105,9 +105,9 @@ TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
 TEST(Dynamics, RotatingFreeBodyKeepsAUnitQuaternion) {
   // A lone, asymmetric free body tumbling for 20 s: the orientation stays a rotation.
   std::mt19937 rng(5);
-  dyn::Model m = RandomChain(0, rng);
-  dyn::State s = RandomState(m, rng, 3.0);
-  dyn::Integrator integ(m, {}, dyn::Scheme::kRK4);
+  dynamics::Model m = RandomChain(0, rng);
+  dynamics::State s = RandomState(m, rng, 3.0);
+  dynamics::Integrator integ(m, {}, dynamics::Scheme::kRK4);
   for (int k = 0; k < 20000; ++k) integ.Step(k * 1e-3, 1e-3, s);
   EXPECT_NEAR(s.orientation.norm(), 1.0, 1e-15);
   const Mat3 R = s.R();

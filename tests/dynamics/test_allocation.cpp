@@ -55,18 +55,19 @@ TEST(Allocation, TheCounterSeesAllocations) {
 
 TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
   const RobotGeometry g;
-  dyn::Model model = AmphiBotChain(g, 1000.0);
+  dynamics::Model model = AmphiBotChain(g, 1000.0);
   const hydro::Fluid fluid(AmphiBotHydro(g), {});
   fluid.FoldAddedMass(model);
-  const dyn::ForceModel forces = [&](double t, const dyn::State&, const dyn::Data& data,
-                                     Eigen::VectorXd& tau, dyn::Wrenches& ext) {
+  const dynamics::ForceModel forces = [&](double t, const dynamics::State&,
+                                          const dynamics::Data& data, Eigen::VectorXd& tau,
+                                          dynamics::Wrenches& ext) {
     tau(0) = 0.05 * std::sin(5 * t);
     tau(1) = 0.05 * std::cos(5 * t);
     fluid.AddWrenches(data, ext);
   };
-  for (dyn::Scheme scheme : {dyn::Scheme::kRK4, dyn::Scheme::kSymplecticEuler}) {
-    dyn::Integrator integ(model, forces, scheme);
-    dyn::State s = dyn::State::Zero(model);
+  for (dynamics::Scheme scheme : {dynamics::Scheme::kRK4, dynamics::Scheme::kSymplecticEuler}) {
+    dynamics::Integrator integ(model, forces, scheme);
+    dynamics::State s = dynamics::State::Zero(model);
     s.v0(3) = 0.1;
     integ.Step(0.0, 1e-3, s);  // warm up
     const long before = g_allocations.load();

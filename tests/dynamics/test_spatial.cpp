@@ -6,7 +6,7 @@
 
 #include "efish_testing.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 namespace {
 
 Transform RandomTransform(std::mt19937& rng) {
@@ -63,4 +63,4 @@ TEST(Spatial, InertiaOfABoxAboutAnOffsetPoint) {
 }
 
 }  // namespace
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

@@ -26,9 +26,9 @@ const validation::HydroReport& Report() {
 TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
   const hydro::Fluid fluid(AmphiBotHydro(RobotGeometry{}), {});
   for (const auto& link : fluid.geometry().links) {
-    const dyn::Mat6 I = fluid.AddedInertia(link);
+    const dynamics::Mat6 I = fluid.AddedInertia(link);
     EXPECT_ALL_NEAR(I, I.transpose(), 1e-15);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<dyn::Mat6>(I).eigenvalues().minCoeff(), -1e-12);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<dynamics::Mat6>(I).eigenvalues().minCoeff(), -1e-12);
     EXPECT_EQ(I(3, 3), 0.0);  // nothing along the tangent
   }
   // Lateral added mass per length for the 57 mm height: C_A rho pi (0.0285)^2, rho pi b^2 =
@@ -57,9 +57,9 @@ TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
 // The AmphiBot chain (no added mass folded in) and its fluid with the given term switched off.
 struct Body {
   RobotGeometry g;
-  dyn::Model model = AmphiBotChain(g, 1000.0);
+  dynamics::Model model = AmphiBotChain(g, 1000.0);
   hydro::Fluid fluid;
-  dyn::Data data{model};
+  dynamics::Data data{model};
   explicit Body(hydro::Options opt) : fluid(AmphiBotHydro(g), opt) {}
 };
 hydro::Options Without(bool tail, bool resistive) {
@@ -71,17 +71,17 @@ hydro::Options Without(bool tail, bool resistive) {
 
 TEST(Fluid, ResistiveForcesOnlyDissipate) {
   Body b(Without(false, true));
-  const dyn::Model& model = b.model;
+  const dynamics::Model& model = b.model;
   const hydro::Fluid& fluid = b.fluid;
-  dyn::Data& data = b.data;
+  dynamics::Data& data = b.data;
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int k = 0; k < 50; ++k) {
-    dyn::State s = dyn::State::Zero(model);
+    dynamics::State s = dynamics::State::Zero(model);
     s.v0 << 0, 0, u(rng), u(rng), u(rng), 0;
     s.q << u(rng), u(rng);
     s.qd << u(rng), u(rng);
-    dyn::Kinematics(model, s, data);
+    dynamics::Kinematics(model, s, data);
     EXPECT_LE(fluid.Power(data), 0.0);
   }
 }
@@ -89,13 +89,13 @@ TEST(Fluid, ResistiveForcesOnlyDissipate) {
 TEST(Fluid, TailTermIsLighthillsAtTheTrailingEdge) {
   Body b(Without(true, false));
   const RobotGeometry& g = b.g;
-  const dyn::Model& model = b.model;
+  const dynamics::Model& model = b.model;
   const hydro::Fluid& fluid = b.fluid;
-  dyn::Data& data = b.data;
-  dyn::State s = dyn::State::Zero(model);
+  dynamics::Data& data = b.data;
+  dynamics::State s = dynamics::State::Zero(model);
   s.v0 << 0, 0, 0, 0.1, 0.3, 0;  // straight body: u = 0.1, w = 0.3 everywhere
-  dyn::Kinematics(model, s, data);
-  dyn::Wrenches w(3, dyn::Vec6::Zero());
+  dynamics::Kinematics(model, s, data);
+  dynamics::Wrenches w(3, dynamics::Vec6::Zero());
   fluid.AddWrenches(data, w);
   // m_n of the fin's section at the tail.
   const double m = fluid.LateralAddedMass(0.5 * g.height_m, fluid.geometry().tail_coefficient);

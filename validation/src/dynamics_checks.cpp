@@ -12,8 +12,8 @@
 
 namespace efish::validation {
 
-using dyn::Mat6;
-using dyn::Vec6;
+using dynamics::Mat6;
+using dynamics::Vec6;
 
 namespace {
 
@@ -29,21 +29,21 @@ Mat3 RandomRotation(std::mt19937& rng) {
 Mat6 RandomInertia(std::mt19937& rng, double mass) {
   const Mat3 R = RandomRotation(rng);
   const Vec3 size(U(rng, 0.05, 0.3), U(rng, 0.05, 0.3), U(rng, 0.05, 0.3));
-  const Mat3 Ic = R * dyn::BoxInertia(mass, size) * R.transpose();
-  return dyn::SpatialInertia(mass, Vec3(U(rng, -0.1, 0.1), U(rng, -0.1, 0.1), U(rng, -0.1, 0.1)),
-                             Ic);
+  const Mat3 Ic = R * dynamics::BoxInertia(mass, size) * R.transpose();
+  return dynamics::SpatialInertia(
+      mass, Vec3(U(rng, -0.1, 0.1), U(rng, -0.1, 0.1), U(rng, -0.1, 0.1)), Ic);
 }
 
 // Sinusoidal joint torques, the same for every check that needs torques.
-dyn::ForceModel SinusoidalTorques(int joints, const Eigen::VectorXd& amplitude) {
-  return [joints, amplitude](double t, const dyn::State&, const dyn::Data&, Eigen::VectorXd& tau,
-                             dyn::Wrenches&) {
+dynamics::ForceModel SinusoidalTorques(int joints, const Eigen::VectorXd& amplitude) {
+  return [joints, amplitude](double t, const dynamics::State&, const dynamics::Data&,
+                             Eigen::VectorXd& tau, dynamics::Wrenches&) {
     for (int i = 0; i < joints; ++i)
       tau(i) = amplitude(i) * std::sin((2.0 + 0.7 * i) * t + 0.3 * i);
   };
 }
 
-double StateDistance(const dyn::State& a, const dyn::State& b) {
+double StateDistance(const dynamics::State& a, const dynamics::State& b) {
   double d = (a.q - b.q).cwiseAbs().maxCoeff();
   d = std::max(d, (a.qd - b.qd).cwiseAbs().maxCoeff());
   d = std::max(d, (a.v0 - b.v0).cwiseAbs().maxCoeff());
@@ -52,18 +52,20 @@ double StateDistance(const dyn::State& a, const dyn::State& b) {
   return d;
 }
 
-dyn::State Integrate(const dyn::Model& model, dyn::State s, const dyn::ForceModel& f, double T,
-                     double dt, dyn::Scheme scheme) {
-  dyn::Integrator integ(model, f, scheme);
+dynamics::State Integrate(const dynamics::Model& model, dynamics::State s,
+                          const dynamics::ForceModel& f, double T, double dt,
+                          dynamics::Scheme scheme) {
+  dynamics::Integrator integ(model, f, scheme);
   const int steps = static_cast<int>(std::lround(T / dt));
   for (int k = 0; k < steps; ++k) integ.Step(k * dt, dt, s);
   return s;
 }
 
-double ObservedOrder(const dyn::Model& model, const dyn::State& s0, const dyn::ForceModel& f,
-                     dyn::Scheme scheme, const std::vector<double>& dts) {
+double ObservedOrder(const dynamics::Model& model, const dynamics::State& s0,
+                     const dynamics::ForceModel& f, dynamics::Scheme scheme,
+                     const std::vector<double>& dts) {
   const double T = 1.0;
-  const dyn::State ref = Integrate(model, s0, f, T, dts.back() / 8.0, dyn::Scheme::kRK4);
+  const dynamics::State ref = Integrate(model, s0, f, T, dts.back() / 8.0, dynamics::Scheme::kRK4);
   ConvergenceStudy study;
   for (double dt : dts) study.Add(dt, StateDistance(Integrate(model, s0, f, T, dt, scheme), ref));
   return study.PairwiseOrders().back();
@@ -71,18 +73,18 @@ double ObservedOrder(const dyn::Model& model, const dyn::State& s0, const dyn::F
 
 }  // namespace
 
-dyn::Model RandomChain(int links, std::mt19937& rng) {
-  dyn::Model m;
-  dyn::Body base;
+dynamics::Model RandomChain(int links, std::mt19937& rng) {
+  dynamics::Model m;
+  dynamics::Body base;
   base.name = "base";
   base.inertia = RandomInertia(rng, U(rng, 1.0, 3.0));
   m.bodies.push_back(base);
   for (int i = 1; i <= links; ++i) {
-    dyn::Body b;
+    dynamics::Body b;
     b.name = "link" + std::to_string(i);
     b.parent = i - 1;
-    b.tree = dyn::Transform{RandomRotation(rng),
-                            Vec3(U(rng, -0.2, 0.2), U(rng, -0.2, 0.2), U(rng, -0.2, 0.2))};
+    b.tree = dynamics::Transform{RandomRotation(rng),
+                                 Vec3(U(rng, -0.2, 0.2), U(rng, -0.2, 0.2), U(rng, -0.2, 0.2))};
     b.axis = Vec3(U(rng, -1, 1), U(rng, -1, 1), U(rng, -1, 1)).normalized();
     b.inertia = RandomInertia(rng, U(rng, 0.3, 2.0));
     m.bodies.push_back(b);
@@ -91,8 +93,8 @@ dyn::Model RandomChain(int links, std::mt19937& rng) {
   return m;
 }
 
-dyn::State RandomState(const dyn::Model& model, std::mt19937& rng, double speed) {
-  dyn::State s = dyn::State::Zero(model);
+dynamics::State RandomState(const dynamics::Model& model, std::mt19937& rng, double speed) {
+  dynamics::State s = dynamics::State::Zero(model);
   s.orientation = Eigen::Quaterniond(RandomRotation(rng));
   s.position = Vec3(U(rng, -1, 1), U(rng, -1, 1), U(rng, -1, 1));
   for (int k = 0; k < 6; ++k) s.v0(k) = speed * U(rng, -1, 1);
@@ -103,22 +105,22 @@ dyn::State RandomState(const dyn::Model& model, std::mt19937& rng, double speed)
   return s;
 }
 
-DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, bool planar,
+DynamicsReport CheckDynamics(const std::string& name, const dynamics::Model& model, bool planar,
                              unsigned seed) {
   std::mt19937 rng(seed);
   DynamicsReport r;
   r.model = name;
   const int n = model.joints();
-  dyn::Data data(model);
+  dynamics::Data data(model);
   // Torques scaled to each joint's own inertia (about 0.1 rad/s^2 of joint acceleration), so
   // that every model moves by a fraction of a radian rather than spinning.
   Eigen::VectorXd torque;
   {
-    const Eigen::MatrixXd H = dyn::MassMatrix(model, dyn::State::Zero(model), data);
+    const Eigen::MatrixXd H = dynamics::MassMatrix(model, dynamics::State::Zero(model), data);
     torque = 0.1 * H.diagonal().tail(n);
   }
   auto planar_state = [&](double speed) {
-    dyn::State s = RandomState(model, rng, speed);
+    dynamics::State s = RandomState(model, rng, speed);
     if (planar) {
       s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(U(rng, -3, 3), Vec3::UnitZ()));
       s.position.z() = 0;
@@ -129,25 +131,25 @@ DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, b
 
   // 1-2. Round trip and ABA against the mass matrix.
   for (int trial = 0; trial < 20; ++trial) {
-    const dyn::State s = RandomState(model, rng);
-    dyn::Wrenches f(model.bodies.size());
+    const dynamics::State s = RandomState(model, rng);
+    dynamics::Wrenches f(model.bodies.size());
     for (auto& w : f) {
       for (int k = 0; k < 6; ++k) w(k) = U(rng, -1, 1);
     }
     Eigen::VectorXd qdd(n), tau;
     for (int i = 0; i < n; ++i) qdd(i) = U(rng, -2, 2);
     Vec6 a0;
-    dyn::InverseDynamics(model, s, qdd, f, data, a0, tau);
-    dyn::ForwardDynamics(model, s, tau, f, data);
+    dynamics::InverseDynamics(model, s, qdd, f, data, a0, tau);
+    dynamics::ForwardDynamics(model, s, tau, f, data);
     r.roundtrip_error = std::max({r.roundtrip_error, (data.qdd - qdd).cwiseAbs().maxCoeff(),
                                   (data.a0 - a0).cwiseAbs().maxCoeff()});
-    const Eigen::MatrixXd H = dyn::MassMatrix(model, s, data);
+    const Eigen::MatrixXd H = dynamics::MassMatrix(model, s, data);
     const Eigen::VectorXd C =
-        dyn::GeneralizedForces(model, s, Vec6::Zero(), Eigen::VectorXd::Zero(n), f, data);
+        dynamics::GeneralizedForces(model, s, Vec6::Zero(), Eigen::VectorXd::Zero(n), f, data);
     Eigen::VectorXd rhs = -C;
     rhs.tail(n) += tau;
     const Eigen::VectorXd acc = H.partialPivLu().solve(rhs);
-    dyn::ForwardDynamics(model, s, tau, f, data);
+    dynamics::ForwardDynamics(model, s, tau, f, data);
     Eigen::VectorXd aba(6 + n);
     aba << data.a0, data.qdd;
     r.aba_vs_crba_error = std::max(
@@ -160,31 +162,31 @@ DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, b
 
   // 3. Vacuum, zero torques, 10 s.
   {
-    const dyn::State s0 = planar_state(1.0);
-    const double e0 = dyn::KineticEnergy(model, s0, data);
-    const Vec6 h0 = dyn::Momentum(model, s0, data);
-    const dyn::State s1 = Integrate(model, s0, {}, 10.0, 1e-3, dyn::Scheme::kRK4);
-    r.energy_drift = std::abs(dyn::KineticEnergy(model, s1, data) - e0) / e0;
-    r.momentum_drift = (dyn::Momentum(model, s1, data) - h0).norm() / h0.norm();
+    const dynamics::State s0 = planar_state(1.0);
+    const double e0 = dynamics::KineticEnergy(model, s0, data);
+    const Vec6 h0 = dynamics::Momentum(model, s0, data);
+    const dynamics::State s1 = Integrate(model, s0, {}, 10.0, 1e-3, dynamics::Scheme::kRK4);
+    r.energy_drift = std::abs(dynamics::KineticEnergy(model, s1, data) - e0) / e0;
+    r.momentum_drift = (dynamics::Momentum(model, s1, data) - h0).norm() / h0.norm();
   }
   // 4. Observed orders (with torques so that every term is exercised).
   {
-    const dyn::State s0 = planar_state(1.0);
+    const dynamics::State s0 = planar_state(1.0);
     const auto f = SinusoidalTorques(n, torque);
-    r.rk4_order = ObservedOrder(model, s0, f, dyn::Scheme::kRK4, {0.04, 0.02, 0.01, 0.005});
-    r.symplectic_order =
-        ObservedOrder(model, s0, f, dyn::Scheme::kSymplecticEuler, {0.004, 0.002, 0.001, 0.0005});
+    r.rk4_order = ObservedOrder(model, s0, f, dynamics::Scheme::kRK4, {0.04, 0.02, 0.01, 0.005});
+    r.symplectic_order = ObservedOrder(model, s0, f, dynamics::Scheme::kSymplecticEuler,
+                                       {0.004, 0.002, 0.001, 0.0005});
   }
   // 5. Work = change of kinetic energy, with torques.
   {
-    dyn::State s = planar_state(0.5);
+    dynamics::State s = planar_state(0.5);
     const auto f = SinusoidalTorques(n, torque);
-    dyn::Integrator integ(model, f, dyn::Scheme::kRK4);
+    dynamics::Integrator integ(model, f, dynamics::Scheme::kRK4);
     const double dt = 5e-4, T = 2.0;
-    const double e0 = dyn::KineticEnergy(model, s, data);
-    auto power = [&](double t, const dyn::State& st) {
+    const double e0 = dynamics::KineticEnergy(model, s, data);
+    auto power = [&](double t, const dynamics::State& st) {
       Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
-      dyn::Wrenches none;
+      dynamics::Wrenches none;
       f(t, st, data, tau, none);
       return tau.dot(st.qd);
     };
@@ -197,27 +199,27 @@ DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, b
       gross += 0.5 * dt * (std::abs(p_prev) + std::abs(p));
       p_prev = p;
     }
-    r.work_energy_error = std::abs(dyn::KineticEnergy(model, s, data) - e0 - work) / gross;
+    r.work_energy_error = std::abs(dynamics::KineticEnergy(model, s, data) - e0 - work) / gross;
   }
   // 6. From rest, internal torques only: the centre of mass does not move.
   {
-    dyn::State s = planar_state(0.0);
+    dynamics::State s = planar_state(0.0);
     s.v0.setZero();
     s.qd.setZero();
     const auto f = SinusoidalTorques(n, torque);
-    dyn::Integrator integ(model, f, dyn::Scheme::kRK4);
-    const Vec3 c0 = dyn::CenterOfMass(model, s, data);
+    dynamics::Integrator integ(model, f, dynamics::Scheme::kRK4);
+    const Vec3 c0 = dynamics::CenterOfMass(model, s, data);
     const double dt = 1e-3;
     for (int k = 0; k < 2000; ++k) {
       integ.Step(k * dt, dt, s);
-      r.com_drift_m = std::max(r.com_drift_m, (dyn::CenterOfMass(model, s, data) - c0).norm());
+      r.com_drift_m = std::max(r.com_drift_m, (dynamics::CenterOfMass(model, s, data) - c0).norm());
     }
   }
   // 7. Planar chain, planar forces: stays planar.
   if (planar) {
-    dyn::State s = planar_state(1.0);
+    dynamics::State s = planar_state(1.0);
     const auto f = SinusoidalTorques(n, torque);
-    dyn::Integrator integ(model, f, dyn::Scheme::kRK4);
+    dynamics::Integrator integ(model, f, dynamics::Scheme::kRK4);
     r.planarity_error = 0.0;
     const double dt = 1e-3;
     for (int k = 0; k < 10000; ++k) {

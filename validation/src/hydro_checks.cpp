@@ -16,7 +16,7 @@
 
 namespace efish::validation {
 
-using dyn::Vec6;
+using dynamics::Vec6;
 
 namespace {
 
@@ -30,9 +30,9 @@ std::string Number(double v) {
   return buf;
 }
 
-dyn::ForceModel FluidForces(const hydro::Fluid& fluid) {
-  return [&fluid](double, const dyn::State&, const dyn::Data& data, Eigen::VectorXd&,
-                  dyn::Wrenches& external) { fluid.AddWrenches(data, external); };
+dynamics::ForceModel FluidForces(const hydro::Fluid& fluid) {
+  return [&fluid](double, const dynamics::State&, const dynamics::Data& data, Eigen::VectorXd&,
+                  dynamics::Wrenches& external) { fluid.AddWrenches(data, external); };
 }
 
 // The test body of the travelling-wave checks: N equal box links of a 0.4 m x 20 mm x 40 mm
@@ -40,23 +40,23 @@ dyn::ForceModel FluidForces(const hydro::Fluid& fluid) {
 // forces only (no drag).
 constexpr double kWaveBodyLength = 0.4, kWaveBodyWidth = 0.02, kWaveBodyHeight = 0.04;
 struct WaveBody {
-  dyn::Model model;
+  dynamics::Model model;
   std::unique_ptr<hydro::Fluid> fluid;
 };
 WaveBody MakeWaveBody(int N) {
   const double L = kWaveBodyLength, ell = L / N, width = kWaveBodyWidth, height = kWaveBodyHeight,
                rho = 1000.0;
   WaveBody out;
-  dyn::Model& model = out.model;
+  dynamics::Model& model = out.model;
   hydro::Geometry geo;
   for (int i = 0; i < N; ++i) {
-    dyn::Body b;
+    dynamics::Body b;
     b.name = "link" + std::to_string(i);
     b.parent = i - 1;
-    if (i > 0) b.tree = dyn::Transform{Mat3::Identity(), Vec3(-ell, 0, 0)};
+    if (i > 0) b.tree = dynamics::Transform{Mat3::Identity(), Vec3(-ell, 0, 0)};
     const double m = rho * ell * width * height;
-    b.inertia =
-        dyn::SpatialInertia(m, Vec3(-ell / 2, 0, 0), dyn::BoxInertia(m, Vec3(ell, width, height)));
+    b.inertia = dynamics::SpatialInertia(m, Vec3(-ell / 2, 0, 0),
+                                         dynamics::BoxInertia(m, Vec3(ell, width, height)));
     model.bodies.push_back(b);
     hydro::LinkSlices ls{i, {}};
     for (int k = 0; k < 4; ++k) {
@@ -80,8 +80,8 @@ WaveBody MakeWaveBody(int N) {
 // `ell` (x from the head; the head link held straight): link angles theta = -dh/dx at each link's
 // middle, q_i = theta_i - theta_{i-1}. `envelope(x, e, de)` gives e and its slope.
 using Envelope = std::function<void(double x, double& e, double& de)>;
-dyn::JointTrajectory TravellingWave(int links, double ell, double H, double w, double kw,
-                                    Envelope envelope) {
+dynamics::JointTrajectory TravellingWave(int links, double ell, double H, double w, double kw,
+                                         Envelope envelope) {
   const auto theta = [=](int i, double t, double& th, double& thd, double& thdd) {
     const double x = (i + 0.5) * ell;
     double e, de;
@@ -115,24 +115,24 @@ dyn::JointTrajectory TravellingWave(int links, double ell, double H, double w, d
 ClosedFormPoint TowedClosedForm(int N, double Hrel, double slip) {
   const double L = kWaveBodyLength, ell = L / N, height = kWaveBodyHeight;
   WaveBody body = MakeWaveBody(N);
-  const dyn::Model& model = body.model;
+  const dynamics::Model& model = body.model;
   const hydro::Fluid& fluid = *body.fluid;
   const double nu = 1.0, w = 2 * kPi * nu, kw = 2 * kPi / L, H = Hrel * L;
   const double U = slip * w / kw;
-  const dyn::JointTrajectory traj =
+  const dynamics::JointTrajectory traj =
       TravellingWave(N, ell, H, w, kw, [L](double x, double& e, double& de) {
         e = (x / L) * (x / L);
         de = 2 * x / (L * L);
       });
-  dyn::Data data(model);
-  dyn::State s = dyn::State::Zero(model);
+  dynamics::Data data(model);
+  dynamics::State s = dynamics::State::Zero(model);
   Vec6 v0 = Vec6::Zero();
   v0(3) = U;
   const int samples = 400;
   double T = 0, P = 0;
   for (int j = 0; j < samples; ++j) {
     const double t = j / (nu * samples);
-    const Eigen::VectorXd F = dyn::TowForces(model, FluidForces(fluid), traj, t, v0, s, data);
+    const Eigen::VectorXd F = dynamics::TowForces(model, FluidForces(fluid), traj, t, v0, s, data);
     T += -F(3) / samples;
     P += F.tail(N - 1).dot(s.qd) / samples;
   }
@@ -151,7 +151,7 @@ ClosedFormPoint TowedClosedForm(int N, double Hrel, double slip) {
 }
 
 // q_i(t) = alpha + A sin(2 pi nu t - 2 pi k i / N), i = 0..N-1.
-dyn::JointTrajectory Gait(int n, double nu, double A, double k, double alpha) {
+dynamics::JointTrajectory Gait(int n, double nu, double A, double k, double alpha) {
   return {[=](double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
     const double w = 2 * kPi * nu;
     for (int i = 0; i < n; ++i) {
@@ -170,14 +170,14 @@ struct Trace {
 Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double duration, double dt,
                 const hydro::Options& opt = {}) {
   const RobotGeometry g;
-  dyn::Model model = AmphiBotChain(g, opt.density);
+  dynamics::Model model = AmphiBotChain(g, opt.density);
   const hydro::Fluid fluid(AmphiBotHydro(g), opt);
   fluid.FoldAddedMass(model);
   const auto gait = Gait(model.joints(), nu, DegToRad(A_deg), k, DegToRad(alpha_deg));
-  dyn::PrescribedIntegrator integ(model, FluidForces(fluid), gait);
-  dyn::State s = dyn::State::Zero(model);
+  dynamics::PrescribedIntegrator integ(model, FluidForces(fluid), gait);
+  dynamics::State s = dynamics::State::Zero(model);
   integ.SyncJoints(0.0, s);
-  dyn::Data data(model);
+  dynamics::Data data(model);
   Trace tr;
   const int steps = static_cast<int>(std::lround(duration / dt));
   for (int n = 0; n <= steps; ++n) {
@@ -187,10 +187,10 @@ Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double dura
     tr.x.push_back(s.position.x());
     tr.y.push_back(s.position.y());
     tr.theta.push_back(std::atan2(R(1, 0), R(0, 0)));
-    dyn::Kinematics(model, s, data);
+    dynamics::Kinematics(model, s, data);
     Mat3 Rt;
     Vec3 pt;
-    dyn::BodyPose(s, data, 2, Rt, pt);
+    dynamics::BodyPose(s, data, 2, Rt, pt);
     const Vec3 tail = pt + Rt * Vec3(g.joint2_m - g.length_m, 0, 0);
     tr.tail_x.push_back(tail.x());
     tr.tail_y.push_back(tail.y());
@@ -200,7 +200,7 @@ Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double dura
 
 // The AmphiBot with reactive forces only (added mass, optionally no tail term, no drag).
 struct ReactiveBody {
-  dyn::Model model;
+  dynamics::Model model;
   hydro::Fluid fluid;
   explicit ReactiveBody(const RobotGeometry& g)
       : model(AmphiBotChain(g, 1000.0)), fluid(AmphiBotHydro(g), ReactiveOnly()) {
@@ -277,11 +277,11 @@ PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
   // boxes' mass and yaw inertia about the nose plus the strip theory's added mass C_A rho pi b^2
   // per length (b: half the height) over the whole length, and none along the body.
   const RobotGeometry g;
-  dyn::Model model = AmphiBotChain(g, 1000.0);
+  dynamics::Model model = AmphiBotChain(g, 1000.0);
   const hydro::Fluid fluid(AmphiBotHydro(g, slices_per_module), ReactiveBody::ReactiveOnly());
   fluid.FoldAddedMass(model);
-  dyn::Data data(model);
-  const dyn::State s = dyn::State::Zero(model);
+  dynamics::Data data(model);
+  const dynamics::State s = dynamics::State::Zero(model);
   const double rho = 1000.0, L = g.length_m, H = g.height_m;
   const double mL = StripIntegral(fluid, g, 0), mL3 = StripIntegral(fluid, g, 2);
   const double m_box = rho * g.fin_start_m * g.width_m * H;
@@ -292,7 +292,8 @@ PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
   auto head_wrench = [&](int axis) {
     Vec6 a0 = Vec6::Zero();
     a0(axis) = 1.0;  // 1 rad/s^2 or 1 m/s^2
-    return dyn::GeneralizedForces(model, s, a0, Eigen::VectorXd::Zero(model.joints()), {}, data)
+    return dynamics::GeneralizedForces(model, s, a0, Eigen::VectorXd::Zero(model.joints()), {},
+                                       data)
         .head<6>()
         .eval();
   };
@@ -309,19 +310,19 @@ HydroReport CheckHydro(const HydroOptions& options) {
   // 1. Reactive only, no tail term, no torques: body + added-mass kinetic energy is conserved.
   {
     ReactiveBody body(g);
-    const dyn::Model& model = body.model;
+    const dynamics::Model& model = body.model;
     const hydro::Fluid& fluid = body.fluid;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-1, 1);
-    dyn::State s = dyn::State::Zero(model);
+    dynamics::State s = dynamics::State::Zero(model);
     s.v0 << 0, 0, u(rng), 0.2 * u(rng), 0.2 * u(rng), 0;
     s.q << 0.3 * u(rng), 0.3 * u(rng);
     s.qd << u(rng), u(rng);
-    dyn::Data data(model);
-    const double e0 = dyn::KineticEnergy(model, s, data);
-    dyn::Integrator integ(model, FluidForces(fluid), dyn::Scheme::kRK4);
+    dynamics::Data data(model);
+    const double e0 = dynamics::KineticEnergy(model, s, data);
+    dynamics::Integrator integ(model, FluidForces(fluid), dynamics::Scheme::kRK4);
     for (int n = 0; n < 10000; ++n) integ.Step(n * 1e-3, 1e-3, s);
-    r.energy_drift = std::abs(dyn::KineticEnergy(model, s, data) - e0) / e0;
+    r.energy_drift = std::abs(dynamics::KineticEnergy(model, s, data) - e0) / e0;
   }
   // 1b. Power balance with the whole fluid model over 10 s of PD-driven swimming: the joints'
   // work equals the change of the body + added-mass kinetic energy plus the work of the explicit
@@ -330,37 +331,37 @@ HydroReport CheckHydro(const HydroOptions& options) {
   // on the gait (no start-up transient). At dt = 2 ms this PD loop is unstable under RK4 (the
   // fast joint mode), so the balance is taken at 1, 0.5 and 0.25 ms.
   for (double dt : {1e-3, 5e-4, 2.5e-4}) {
-    dyn::Model model = AmphiBotChain(g, 1000.0);
+    dynamics::Model model = AmphiBotChain(g, 1000.0);
     const hydro::Fluid fluid(AmphiBotHydro(g), hydro::Options{});
     fluid.FoldAddedMass(model);
     const int n = model.joints();
     const double kp = 20.0, kd = 0.5;
-    const dyn::JointTrajectory gait = Gait(n, kNu, DegToRad(kA), kK, 0.0);
+    const dynamics::JointTrajectory gait = Gait(n, kNu, DegToRad(kA), kK, 0.0);
     Eigen::VectorXd q_d(n), qd_d(n), qdd_d(n);
-    auto torques = [&](double t, const dyn::State& st, Eigen::VectorXd& tau) {
+    auto torques = [&](double t, const dynamics::State& st, Eigen::VectorXd& tau) {
       gait.at(t, q_d, qd_d, qdd_d);
       tau = kp * (q_d - st.q) + kd * (qd_d - st.qd);
     };
-    dyn::Integrator integ(
+    dynamics::Integrator integ(
         model,
-        [&](double t, const dyn::State& st, const dyn::Data& data, Eigen::VectorXd& tau,
-            dyn::Wrenches& external) {
+        [&](double t, const dynamics::State& st, const dynamics::Data& data, Eigen::VectorXd& tau,
+            dynamics::Wrenches& external) {
           torques(t, st, tau);
           fluid.AddWrenches(data, external);
         },
-        dyn::Scheme::kRK4);
-    dyn::State s = dyn::State::Zero(model);
+        dynamics::Scheme::kRK4);
+    dynamics::State s = dynamics::State::Zero(model);
     gait.at(0.0, s.q, s.qd, qdd_d);  // on the gait at t = 0 (no start-up transient)
-    dyn::Data data(model);
+    dynamics::Data data(model);
     Eigen::VectorXd tau(n);
     double joint_work = 0, fluid_work = 0, joint_abs = 0, p_joint = 0, p_fluid = 0;
     auto powers = [&](double t) {
       torques(t, s, tau);
-      dyn::Kinematics(model, s, data);
+      dynamics::Kinematics(model, s, data);
       p_joint = tau.dot(s.qd);
       p_fluid = fluid.Power(data);
     };
-    const double e0 = dyn::KineticEnergy(model, s, data);
+    const double e0 = dynamics::KineticEnergy(model, s, data);
     const int steps = static_cast<int>(std::lround(10.0 / dt));
     powers(0.0);
     for (int k = 0; k < steps; ++k) {
@@ -371,23 +372,23 @@ HydroReport CheckHydro(const HydroOptions& options) {
       fluid_work += 0.5 * dt * (pf + p_fluid);
       joint_abs += 0.5 * dt * (std::abs(pj) + std::abs(p_joint));
     }
-    const double de = dyn::KineticEnergy(model, s, data) - e0;
+    const double de = dynamics::KineticEnergy(model, s, data) - e0;
     r.power_balance.push_back(
         {dt, joint_work, fluid_work, de, std::abs(joint_work + fluid_work - de) / joint_abs});
   }
   // 2. Steady translation at incidence (rigid, straight), reactive only: d'Alembert and Munk.
   {
     ReactiveBody body(g);
-    const dyn::Model& model = body.model;
+    const dynamics::Model& model = body.model;
     const hydro::Fluid& fluid = body.fluid;
-    dyn::Data data(model);
+    dynamics::Data data(model);
     const double U = 0.2, alpha = DegToRad(20.0);
-    dyn::State s = dyn::State::Zero(model);
+    dynamics::State s = dynamics::State::Zero(model);
     s.v0 << 0, 0, 0, U * std::cos(alpha), U * std::sin(alpha), 0;
     // All links move together (q = qd = 0): the wrench needed to keep the motion steady is the
     // negative of the fluid's reactive wrench.
     const Eigen::VectorXd need =
-        dyn::GeneralizedForces(model, s, Vec6::Zero(), Eigen::VectorXd::Zero(2), {}, data);
+        dynamics::GeneralizedForces(model, s, Vec6::Zero(), Eigen::VectorXd::Zero(2), {}, data);
     const double m22 = StripIntegral(fluid, g, 0);  // m_11 = 0: no added mass along the body
     const double munk = -m22 * U * U * std::sin(alpha) * std::cos(alpha);
     r.dalembert_force = need.segment<3>(3).norm() / (m22 * U * U);
@@ -405,28 +406,28 @@ HydroReport CheckHydro(const HydroOptions& options) {
     const int N = 20;
     const double L = kWaveBodyLength, ell = L / N, height = kWaveBodyHeight;
     WaveBody body = MakeWaveBody(N);
-    dyn::Model& model = body.model;
+    dynamics::Model& model = body.model;
     const hydro::Fluid& fluid = *body.fluid;
     const double nu = 1.0, w = 2 * kPi * nu, kw = 2 * kPi / L;
     for (double Hrel : {0.1, 0.05, 0.025, 0.0125}) {
       const double H = Hrel * L;
       // h(x, t) = H e(x) sin(k x - w t), e = ((x - ell) / (L - ell))^2 behind the head link;
       // link angles theta = -dh/dx at the link's middle, q_i = theta_i - theta_{i-1}.
-      dyn::JointTrajectory traj =
+      dynamics::JointTrajectory traj =
           TravellingWave(N, ell, H, w, kw, [ell, L](double x, double& e, double& de) {
             e = std::pow((x - ell) / (L - ell), 2);
             de = 2 * (x - ell) / std::pow(L - ell, 2);
           });
-      dyn::Data data(model);
-      dyn::State s = dyn::State::Zero(model);
+      dynamics::Data data(model);
+      dynamics::State s = dynamics::State::Zero(model);
       const int samples = 400;
       double thrust = 0.0, ymin = 1e9, ymax = -1e9;
       for (int j = 0; j < samples; ++j) {
         const double t = j / (nu * samples);
-        thrust += -dyn::TetherWrench(model, FluidForces(fluid), traj, t, s, data)(3) / samples;
+        thrust += -dynamics::TetherWrench(model, FluidForces(fluid), traj, t, s, data)(3) / samples;
         Mat3 R;
         Vec3 p;
-        dyn::BodyPose(s, data, N - 1, R, p);
+        dynamics::BodyPose(s, data, N - 1, R, p);
         const double y = (p + R * Vec3(-ell, 0, 0)).y();
         ymin = std::min(ymin, y);
         ymax = std::max(ymax, y);
@@ -446,9 +447,9 @@ HydroReport CheckHydro(const HydroOptions& options) {
         Eigen::VectorXd qdd(N - 1);
         auto tail = [&](double t, Vec3& p, Vec3& normal) {
           traj.at(t, s.q, s.qd, qdd);  // the kinematics at t
-          dyn::Kinematics(model, s, data);
+          dynamics::Kinematics(model, s, data);
           Mat3 R;
-          dyn::BodyPose(s, data, N - 1, R, p);
+          dynamics::BodyPose(s, data, N - 1, R, p);
           p += R * Vec3(-ell, 0, 0) + Vec3(U * t, 0, 0);  // the head moves at U along x
           normal = R.col(1);
         };
@@ -464,7 +465,8 @@ HydroReport CheckHydro(const HydroOptions& options) {
           PL += mt * U * wn * ht / samples;
           hmin = std::min(hmin, p.y());
           hmax = std::max(hmax, p.y());
-          const Eigen::VectorXd F = dyn::TowForces(model, FluidForces(fluid), traj, t, v0, s, data);
+          const Eigen::VectorXd F =
+              dynamics::TowForces(model, FluidForces(fluid), traj, t, v0, s, data);
           T += -F(3) / samples;
           P += F.tail(N - 1).dot(s.qd) / samples;
         }

@@ -71,12 +71,13 @@ Contact::Contact(std::vector<Point> points, std::optional<Shape> tank, std::vect
 }
 
 template <class F>
-void Contact::ForEachNear(const dyn::State& s, const dyn::Data& data, bool all, F&& f) const {
+void Contact::ForEachNear(const dynamics::State& s, const dynamics::Data& data, bool all,
+                          F&& f) const {
   const double skin = options_.skin_m;
   for (std::size_t b = 0; b < body_radius_.size(); ++b) {
     Mat3 R;
     Vec3 o;
-    dyn::BodyPose(s, data, static_cast<int>(b), R, o);
+    dynamics::BodyPose(s, data, static_cast<int>(b), R, o);
     const Vec2 origin = o.head<2>();
     for (std::size_t k = 0; k < shapes_.size(); ++k) {
       const Shape& shape = shapes_[k];
@@ -101,11 +102,12 @@ void Contact::ForEachNear(const dyn::State& s, const dyn::Data& data, bool all, 
   }
 }
 
-void Contact::AddWrenches(const dyn::State& s, const dyn::Data& data, dyn::Wrenches& out) const {
+void Contact::AddWrenches(const dynamics::State& s, const dynamics::Data& data,
+                          dynamics::Wrenches& out) const {
   const Options& o = options_;
   ForEachNear(s, data, false,
               [&](const Point& p, const Mat3& R, const Vec2&, const Vec2& n, double sd, int) {
-                const dyn::Vec6& v = data.v[p.body];
+                const dynamics::Vec6& v = data.v[p.body];
                 const Vec3 vb = v.tail<3>() + v.head<3>().cross(p.r);  // body coordinates
                 const Vec2 vw = (R * vb).head<2>();
                 const double vn = vw.dot(n);  // > 0: leaving the wall
@@ -118,13 +120,13 @@ void Contact::AddWrenches(const dyn::State& s, const dyn::Data& data, dyn::Wrenc
                                 vt;
                 const Vec2 fw = fn * n + ft;
                 const Vec3 fb = R.transpose() * Vec3(fw.x(), fw.y(), 0.0);
-                dyn::Vec6& w = out[p.body];
+                dynamics::Vec6& w = out[p.body];
                 w.head<3>() += p.r.cross(fb);
                 w.tail<3>() += fb;
               });
 }
 
-double Contact::Energy(const dyn::State& s, const dyn::Data& data) const {
+double Contact::Energy(const dynamics::State& s, const dynamics::Data& data) const {
   double e = 0.0;
   ForEachNear(s, data, false,
               [&](const Point& p, const Mat3&, const Vec2&, const Vec2&, double sd, int) {
@@ -134,7 +136,7 @@ double Contact::Energy(const dyn::State& s, const dyn::Data& data) const {
   return e;
 }
 
-Touch Contact::Probe(const dyn::State& s, const dyn::Data& data) const {
+Touch Contact::Probe(const dynamics::State& s, const dynamics::Data& data) const {
   Touch t;
   t.clearance_m = std::numeric_limits<double>::infinity();
   std::vector<double> force(shapes_.size(), 0.0);

@@ -5,7 +5,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 namespace {
 
@@ -47,7 +47,7 @@ void ForwardForces(const Model& model, const State& s, const Vec6& a0, const Eig
 void Kinematics(const Model& model, const State& s, Data& d) {
   const std::size_t n = model.bodies.size();
   if (static_cast<std::size_t>(s.q.size()) + 1 != n || s.qd.size() != s.q.size()) {
-    throw InternalError("dyn::Kinematics: state size does not match the model");
+    throw InternalError("dynamics::Kinematics: state size does not match the model");
   }
   d.X[0] = Transform{};
   d.X0[0] = Transform{};
@@ -205,4 +205,4 @@ Vec3 CenterOfMass(const Model& model, const State& s, Data& d) {
   return c / m;
 }
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

@@ -5,7 +5,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 void Model::Validate() const {
   if (bodies.empty()) throw InputError("chain: no body");
@@ -51,4 +51,4 @@ Data::Data(const Model& model) {
   qdd = Eigen::VectorXd::Zero(model.joints());
 }
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

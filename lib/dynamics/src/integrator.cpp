@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 namespace {
 
@@ -129,9 +129,9 @@ void Integrator::Step(double t, double dt, State& s) {
   AdvanceInto(s, sum_, dt, s);
 }
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 PrescribedIntegrator::PrescribedIntegrator(const Model& model, ForceModel forces,
                                            JointTrajectory joints)
@@ -213,4 +213,4 @@ Eigen::VectorXd TowForces(const Model& model, const ForceModel& forces,
   return GeneralizedForces(model, s, Vec6::Zero(), qdd, external, data);
 }
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

@@ -6,8 +6,8 @@
 
 namespace efish::hydro {
 
-using dyn::Mat6;
-using dyn::Vec6;
+using dynamics::Mat6;
+using dynamics::Vec6;
 
 Fluid::Fluid(Geometry geometry, Options options)
     : geometry_(std::move(geometry)), options_(options) {
@@ -41,7 +41,7 @@ Mat6 Fluid::AddedInertia(const LinkSlices& link) const {
     Mat3 M = Mat3::Zero();
     M(1, 1) = LateralAddedMass(s.half_height, s.lateral_coefficient) * s.length;
     M(2, 2) = options_.density * kPi * s.half_width * s.half_width * s.length;
-    const Mat3 rx = dyn::Skew(Vec3(s.x, 0, 0));
+    const Mat3 rx = dynamics::Skew(Vec3(s.x, 0, 0));
     I.topLeftCorner<3, 3>() += rx * M * rx.transpose();
     I.topRightCorner<3, 3>() += rx * M;
     I.bottomLeftCorner<3, 3>() += M * rx.transpose();
@@ -50,7 +50,7 @@ Mat6 Fluid::AddedInertia(const LinkSlices& link) const {
   return I;
 }
 
-void Fluid::FoldAddedMass(dyn::Model& model) const {
+void Fluid::FoldAddedMass(dynamics::Model& model) const {
   for (auto& b : model.bodies) b.added.setZero();
   if (!options_.added_mass) return;
   for (const auto& link : geometry_.links) {
@@ -75,7 +75,7 @@ inline Vec3 PointVelocity(const Vec6& v, const Vec3& r) {
 }
 }  // namespace
 
-void Fluid::AddWrenches(const dyn::Data& data, dyn::Wrenches& out) const {
+void Fluid::AddWrenches(const dynamics::Data& data, dynamics::Wrenches& out) const {
   const double rho = options_.density;
   if (options_.resistive) {
     for (const auto& link : geometry_.links) {
@@ -104,8 +104,8 @@ void Fluid::AddWrenches(const dyn::Data& data, dyn::Wrenches& out) const {
   }
 }
 
-double Fluid::Power(const dyn::Data& data) const {
-  dyn::Wrenches w(data.v.size(), Vec6::Zero());
+double Fluid::Power(const dynamics::Data& data) const {
+  dynamics::Wrenches w(data.v.size(), Vec6::Zero());
   AddWrenches(data, w);
   double p = 0.0;
   for (std::size_t i = 0; i < w.size(); ++i) p += w[i].dot(data.v[i]);

@@ -10,11 +10,11 @@ namespace efish {
 namespace {
 // Spatial inertia (in a frame whose origin is the joint at arclength s_joint, x forward) of the
 // uniform box between arclengths s0 < s1 behind the nose, of width w and height h.
-dyn::Mat6 Segment(double s0, double s1, double s_joint, double w, double h, double density) {
+dynamics::Mat6 Segment(double s0, double s1, double s_joint, double w, double h, double density) {
   const double len = s1 - s0;
   const double m = density * len * w * h;
   const Vec3 com(s_joint - 0.5 * (s0 + s1), 0.0, 0.0);
-  return dyn::SpatialInertia(m, com, dyn::BoxInertia(m, Vec3(len, w, h)));
+  return dynamics::SpatialInertia(m, com, dynamics::BoxInertia(m, Vec3(len, w, h)));
 }
 }  // namespace
 
@@ -33,26 +33,26 @@ MassSegments MassSegmentsOf(const RobotGeometry& g) {
   return seg;
 }
 
-dyn::Model AmphiBotChain(const RobotGeometry& g, double rho) {
+dynamics::Model AmphiBotChain(const RobotGeometry& g, double rho) {
   g.Validate();
   const MassSegments seg = MassSegmentsOf(g);
-  dyn::Model model;
-  dyn::Body head;
+  dynamics::Model model;
+  dynamics::Body head;
   head.name = "head";
   head.inertia = Segment(0.0, seg.head_end_m, 0.0, g.width_m, g.height_m, rho);
   model.bodies.push_back(head);
 
-  dyn::Body m2;
+  dynamics::Body m2;
   m2.name = "m2";
   m2.parent = 0;
-  m2.tree = dyn::Transform{Mat3::Identity(), Vec3(-g.joint1_m, 0, 0)};
+  m2.tree = dynamics::Transform{Mat3::Identity(), Vec3(-g.joint1_m, 0, 0)};
   m2.inertia = Segment(seg.head_end_m, seg.m2_end_m, g.joint1_m, g.width_m, g.height_m, rho);
   model.bodies.push_back(m2);
 
-  dyn::Body m3;
+  dynamics::Body m3;
   m3.name = "m3+fin";
   m3.parent = 1;
-  m3.tree = dyn::Transform{Mat3::Identity(), Vec3(-(g.joint2_m - g.joint1_m), 0, 0)};
+  m3.tree = dynamics::Transform{Mat3::Identity(), Vec3(-(g.joint2_m - g.joint1_m), 0, 0)};
   m3.inertia = Segment(seg.m2_end_m, g.fin_start_m, g.joint2_m, g.width_m, g.height_m, rho) +
                Segment(g.fin_start_m, g.length_m, g.joint2_m, g.fin_thickness_m, g.height_m, rho);
   model.bodies.push_back(m3);

@@ -170,14 +170,14 @@ FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
 
 double JointLoopRate(const Scenario& s) {
   const RobotGeometry g = RobotGeometryOf(s);
-  dyn::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  dynamics::Model model = AmphiBotChain(g, s.water.density_kg_m3);
   hydro::Options ho = s.hydro;
   ho.density = s.water.density_kg_m3;
   hydro::Fluid(AmphiBotHydro(g), ho).FoldAddedMass(model);
-  dyn::State st = dyn::State::Zero(model);
+  dynamics::State st = dynamics::State::Zero(model);
   st.q << DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1]);
-  dyn::Data data(model);
-  const Eigen::MatrixXd H = dyn::MassMatrix(model, st, data);
+  dynamics::Data data(model);
+  const Eigen::MatrixXd H = dynamics::MassMatrix(model, st, data);
   const int n = model.joints();
   // The joints' effective inertia with the head free: the Schur complement of the head block.
   const Eigen::MatrixXd Hq0 = H.bottomLeftCorner(n, 6);
@@ -197,9 +197,9 @@ double JointLoopRate(const Scenario& s) {
 
 double ContactRate(const Scenario& s) {
   const RobotGeometry g = RobotGeometryOf(s);
-  const dyn::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  const dynamics::Model model = AmphiBotChain(g, s.water.density_kg_m3);
   double mass = 0.0;
-  for (const dyn::Body& b : model.bodies) mass += b.inertia(5, 5);
+  for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
   const contact::Options& c = s.simulation.contact_forces;
   return std::max(std::sqrt(c.stiffness_N_m2 * g.length_m / mass),
                   c.damping_N_s_m2 * g.length_m / mass);

@@ -83,7 +83,7 @@ bool StopsAtContact(const Scenario& sc) {
 struct SwimPart::Impl {
   Scenario sc;
   RobotGeometry geometry;
-  dyn::Model model;
+  dynamics::Model model;
   std::unique_ptr<hydro::Fluid> fluid;
   // The scene's exact shapes for the contact checks: the tank (none: unbounded)
   // and the bodies in the water (objects and free-standing electrodes) with
@@ -93,13 +93,13 @@ struct SwimPart::Impl {
   std::vector<std::string> obstacle_names;
   // contact: slide: the contact forces, and a work space to probe them at the ticks.
   std::optional<contact::Contact> contact;
-  std::optional<dyn::Data> probe;
+  std::optional<dynamics::Data> probe;
   control::PdGains pd;
 
   // Run state.
   std::unique_ptr<control::Cpg> cpg;
-  std::unique_ptr<dyn::Integrator> integ;
-  dyn::State s;
+  std::unique_ptr<dynamics::Integrator> integ;
+  dynamics::State s;
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
   // The CPG's set points at the RK4 stages of the current step (stage 0: at its start, the
   // logged ones), and the stage the integrator is at: body and CPG advance as one RK4 step of
@@ -156,7 +156,7 @@ void SwimPart::Reset() {
   Impl& m = *impl_;
   const Scenario& sc = m.sc;
   m.cpg = std::make_unique<control::Cpg>(sc.control.cpg, CommandOf(sc.robot.gait));
-  m.s = dyn::State::Zero(m.model);
+  m.s = dynamics::State::Zero(m.model);
   m.s.position = Vec3(sc.robot.start.position_m.x(), sc.robot.start.position_m.y(), 0.0);
   m.s.orientation =
       Eigen::Quaterniond(Eigen::AngleAxisd(DegToRad(sc.robot.start.heading_deg), Vec3::UnitZ()));
@@ -164,14 +164,15 @@ void SwimPart::Reset() {
   m.tau.setZero();
   m.cpg->SetPoints(m.stages[0].q, m.stages[0].q_dot);
   for (int k = 1; k < 4; ++k) m.stages[k] = m.stages[0];
-  const dyn::ForceModel forces = [&m](double, const dyn::State& st, const dyn::Data& data,
-                                      Eigen::VectorXd& t, dyn::Wrenches& ext) {
+  const dynamics::ForceModel forces = [&m](double, const dynamics::State& st,
+                                           const dynamics::Data& data, Eigen::VectorXd& t,
+                                           dynamics::Wrenches& ext) {
     const control::SetPoint& p = m.stages[m.stage];
     control::PdTorques(m.pd, p.q, p.q_dot, st.q, st.qd, t);
     m.fluid->AddWrenches(data, ext);
     if (m.contact) m.contact->AddWrenches(st, data, ext);
   };
-  m.integ = std::make_unique<dyn::Integrator>(m.model, forces, dyn::Scheme::kRK4);
+  m.integ = std::make_unique<dynamics::Integrator>(m.model, forces, dynamics::Scheme::kRK4);
   m.integ->set_stage_observer([&m](int k) { m.stage = k; });
   m.n = 0;
   m.res = SimulationResult{};
@@ -212,7 +213,7 @@ SwimPart::Tick SwimPart::BeginTick() {
   }
   tick.crossing = !tick.contact.empty();
   if (m.contact) {  // slide: touching is pressing on a wall's skin
-    dyn::Kinematics(m.model, m.s, *m.probe);
+    dynamics::Kinematics(m.model, m.s, *m.probe);
     const contact::Touch touch = m.contact->Probe(m.s, *m.probe);
     if (std::isfinite(touch.clearance_m) &&
         !(touch.clearance_m >= m.res.min_clearance_m))  // NaN until the first

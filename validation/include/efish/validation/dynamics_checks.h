@@ -13,10 +13,10 @@ namespace efish::validation {
 
 /// A random serial chain of `links` bodies after the floating base: random joint axes, tree
 /// transforms, masses, centres of mass and inertias.
-dyn::Model RandomChain(int links, std::mt19937& rng);
+dynamics::Model RandomChain(int links, std::mt19937& rng);
 
 /// A random state (orientation, velocities, joint angles).
-dyn::State RandomState(const dyn::Model& model, std::mt19937& rng, double speed = 1.0);
+dynamics::State RandomState(const dynamics::Model& model, std::mt19937& rng, double speed = 1.0);
 
 struct DynamicsReport {
   std::string model;
@@ -34,7 +34,7 @@ struct DynamicsReport {
 };
 
 /// Runs every check on `model` (planar = joints about z and planar inertias).
-DynamicsReport CheckDynamics(const std::string& name, const dyn::Model& model, bool planar,
+DynamicsReport CheckDynamics(const std::string& name, const dynamics::Model& model, bool planar,
                              unsigned seed = 1);
 
 /// Each check against its bound (the ones the tests assert), named with the model.

@@ -61,12 +61,13 @@ class Contact {
           Options options);
 
   /// Adds the contact wrenches (body coordinates, about the body origins) at the state whose
-  /// kinematics `data` holds (dyn::Kinematics was called). Does not allocate.
-  void AddWrenches(const dyn::State& s, const dyn::Data& data, dyn::Wrenches& out) const;
+  /// kinematics `data` holds (dynamics::Kinematics was called). Does not allocate.
+  void AddWrenches(const dynamics::State& s, const dynamics::Data& data,
+                   dynamics::Wrenches& out) const;
   /// The springs' energy [J] (the conservative part of the forces).
-  double Energy(const dyn::State& s, const dyn::Data& data) const;
+  double Energy(const dynamics::State& s, const dynamics::Data& data) const;
   /// The contact at the state of `data`.
-  Touch Probe(const dyn::State& s, const dyn::Data& data) const;
+  Touch Probe(const dynamics::State& s, const dynamics::Data& data) const;
 
   const Options& options() const { return options_; }
   const std::vector<Point>& points() const { return points_; }
@@ -75,7 +76,7 @@ class Contact {
   // Calls f(point, world position, outward-to-water normal, signed distance, shape index) for
   // every point within the skin (or, with all = true, near any shape).
   template <class F>
-  void ForEachNear(const dyn::State& s, const dyn::Data& data, bool all, F&& f) const;
+  void ForEachNear(const dynamics::State& s, const dynamics::Data& data, bool all, F&& f) const;
 
   std::vector<Point> points_;
   std::vector<Shape> shapes_;  // the tank first (if any), then the obstacles

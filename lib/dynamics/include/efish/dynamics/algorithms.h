@@ -7,7 +7,7 @@
 
 #include "efish/dynamics/chain.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 /// Joint transforms and body velocities (fills data.X, data.X0, data.v).
 void Kinematics(const Model& model, const State& s, Data& data);
@@ -43,4 +43,4 @@ Vec3 CenterOfMass(const Model& model, const State& s, Data& data);
 /// World pose of body i: rotation (body axes in world coordinates) and origin.
 void BodyPose(const State& s, const Data& data, int i, Mat3& R, Vec3& p);
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

@@ -9,7 +9,7 @@
 
 #include "efish/dynamics/spatial.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 struct Body {
   std::string name;
@@ -58,4 +58,4 @@ struct Data {
 /// External (fluid) wrenches, one per body, in body coordinates [N m, N].
 using Wrenches = std::vector<Vec6>;
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

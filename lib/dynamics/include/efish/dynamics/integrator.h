@@ -10,7 +10,7 @@
 
 #include "efish/dynamics/algorithms.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 /// Fills the joint torques and the external wrenches (body coordinates) at time t for state s.
 /// `data` holds the kinematics of s (Kinematics() was called) for the callback to use.
@@ -64,9 +64,9 @@ void AdvanceInto(const State& s, const StateRate& rate, double h, State& out);
 /// linearly. Used by both schemes.
 State Advance(const State& s, const StateRate& rate, double h);
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 /// Prescribed joint motion q(t), qd(t), qdd(t) (kinematically driven joints, e.g. imposed gaits).
 struct JointTrajectory {
@@ -110,4 +110,4 @@ Eigen::VectorXd TowForces(const Model& model, const ForceModel& forces,
                           const JointTrajectory& joints, double t, const Vec6& head_velocity,
                           State& s, Data& data);
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

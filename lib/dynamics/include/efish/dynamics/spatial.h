@@ -8,7 +8,7 @@
 
 #include "efish/core/types.h"
 
-namespace efish::dyn {
+namespace efish::dynamics {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
@@ -108,4 +108,4 @@ inline Mat3 BoxInertia(double m, const Vec3& size) {
   return (m / 12.0) * Vec3(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()).asDiagonal();
 }
 
-}  // namespace efish::dyn
+}  // namespace efish::dynamics

@@ -83,17 +83,17 @@ class Fluid {
   Fluid(Geometry geometry, Options options);
 
   /// The 6x6 added inertia of `link` (body coordinates) from its slices.
-  dyn::Mat6 AddedInertia(const LinkSlices& link) const;
+  dynamics::Mat6 AddedInertia(const LinkSlices& link) const;
 
   /// Sets each body's `added` inertia (zero when options.added_mass is off).
-  void FoldAddedMass(dyn::Model& model) const;
+  void FoldAddedMass(dynamics::Model& model) const;
 
   /// Adds the explicit fluid wrenches (tail term, resistive) for the body velocities in
-  /// data.v (call dyn::Kinematics first) to `out` (body coordinates).
-  void AddWrenches(const dyn::Data& data, dyn::Wrenches& out) const;
+  /// data.v (call dynamics::Kinematics first) to `out` (body coordinates).
+  void AddWrenches(const dynamics::Data& data, dynamics::Wrenches& out) const;
 
   /// Power the explicit fluid wrenches deliver to the bodies [W] (negative: dissipated).
-  double Power(const dyn::Data& data) const;
+  double Power(const dynamics::Data& data) const;
 
   const Geometry& geometry() const { return geometry_; }
   const Options& options() const { return options_; }

@@ -22,7 +22,7 @@ struct MassSegments {
 /// unless joint1_m > 0.02 m.
 MassSegments MassSegmentsOf(const RobotGeometry& geometry);
 
-dyn::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3);
+dynamics::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m3);
 
 /// The slices of the same segments on the same bodies (box sections width x height, the fin a
 /// thin plate of the full height), `slices_per_module` per module, the trailing edge at the tail
