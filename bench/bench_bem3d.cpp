@@ -276,6 +276,19 @@ void BM_Compressed3StepBent(benchmark::State& state) {
       state.range(1) ? bent.rigid_link() : none);
 }
 
+// The bent robot's step with its links kept at other settings: range(1) the preconditioner's
+// cluster size (default 256), range(2) -log10 of GMRES's tolerance (default 10).
+void BM_Compressed3StepBentSettings(benchmark::State& state) {
+  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  CompressOptions3 o;
+  o.precondition_size = static_cast<int>(state.range(1));
+  o.gmres_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
+  CompressedStep3 step(DefaultTank(m), {}, o);
+  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  StepAlongSwim(
+      state, step, [&](int k) { return BentSwimmingRobot(bent, k); }, bent.rigid_link());
+}
+
 // The same bent robot in unbounded water with no scene (the free-space table's solves): range(1)
 // = 0 is a fresh compressed solve of the robot at every step, 1 keeps each link's own layers.
 void BM_Compressed3StepBentFree(benchmark::State& state) {
@@ -322,6 +335,13 @@ BENCHMARK(BM_Compressed3StepBent)
     ->Args({200, 1})
     ->Args({100, 0})
     ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8);
+BENCHMARK(BM_Compressed3StepBentSettings)
+    ->Args({100, 256, 10})
+    ->Args({100, 512, 10})
+    ->Args({100, 1024, 10})
+    ->Args({100, 256, 8})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(8);
 BENCHMARK(BM_Compressed3StepBentFree)
