@@ -47,6 +47,28 @@ TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
   }
 }
 
+// What the model draws for scene.json: the scene's outlines before a solve; after one, the robot
+// too, as the solve meshed it (its boundary's nodes at the pose).
+TEST(Bem2dModel, LastOutlinesAddTheRobotAsTheSolveMeshedIt) {
+  Bem2dModel model(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
+  const auto names = [](const std::vector<SceneOutline>& outlines) {
+    std::vector<std::string> out;
+    for (const SceneOutline& o : outlines) out.push_back(o.name);
+    return out;
+  };
+  const std::vector<std::string> scene = {"tank", "object 'A'"};
+  EXPECT_EQ(names(model.Outlines()), scene);
+  EXPECT_EQ(names(model.LastOutlines()), scene);
+  const RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.3}, {0.2, -0.1}};
+  model.Solve(pose);
+  const std::vector<SceneOutline> last = model.LastOutlines();
+  ASSERT_EQ(names(last), (std::vector<std::string>{"tank", "object 'A'", "robot"}));
+  EXPECT_EQ(names(model.Outlines()), scene);
+  // The robot's outline lies around its nose: every node within a body length of it.
+  for (const Vec2& p : last[2].vertices_m) EXPECT_LT((p - pose.nose.position).norm(), 0.4);
+  EXPECT_GT(last[2].vertices_m.size(), 20u);
+}
+
 // The default scenario's scene: the 2 m x 1.5 m tank and the cylinder of radius 5 cm.
 Scene DefaultScene() {
   Scene scene;

@@ -301,6 +301,28 @@ TEST(Bem3dModel, CompressedStepFollowsTheDenseSolveAlongASwim) {
   SwimAgainstTheDenseStep(20);
 }
 
+// What the model draws for scene.json: the scene's outlines; after a solve with the robot, its
+// 2-D outline at that pose too (what the 3-D surface is made from); after a solve without it, not.
+TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
+  Bem3dModel::Options o = SmallTankOptions();
+  o.meshing.robot_element_m = 0.03;
+  o.meshing.electrode_element_m = 0.01;
+  Bem3dModel model(SmallTank(), RobotGeometry{}, o);
+  ASSERT_EQ(model.Outlines().size(), 1u);
+  EXPECT_EQ(model.LastOutlines().size(), 1u);
+  const RobotPose pose{Pose2{Vec2(0.15, 0.02), 0.2}, {0.3, -0.2}};
+  model.Solve(pose);
+  const std::vector<SceneOutline> last = model.LastOutlines();
+  ASSERT_EQ(last.size(), 2u);
+  EXPECT_EQ(last[1].name, "robot");
+  const TaggedPolygon outline = RobotOutline(RobotGeometry{}, pose.nose, pose.joints_rad);
+  ASSERT_EQ(last[1].vertices_m.size(), outline.vertices.size());
+  for (std::size_t k = 0; k < outline.vertices.size(); ++k)
+    EXPECT_EQ(last[1].vertices_m[k], outline.vertices[k]) << k;
+  model.Solve(std::nullopt);
+  EXPECT_EQ(model.LastOutlines().size(), 1u);
+}
+
 TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
   Scene scene;
   scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));

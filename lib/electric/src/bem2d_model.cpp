@@ -95,12 +95,21 @@ std::vector<FieldValue> Bem2dModel::Field(const std::vector<Vec3>& points) const
   return out;
 }
 
-std::vector<SceneOutline> Bem2dModel::Outlines() const {
-  const bem::Mesh& mesh = impl_->scene;
+namespace {
+std::vector<SceneOutline> OutlinesOf(const bem::Mesh& mesh) {
   std::vector<SceneOutline> out;
   for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b)
     out.push_back({mesh.boundaries[b].name, mesh.boundaries[b].outer, mesh.BoundaryVertices(b)});
   return out;
+}
+}  // namespace
+
+std::vector<SceneOutline> Bem2dModel::Outlines() const {
+  return OutlinesOf(impl_->scene);
+}
+std::vector<SceneOutline> Bem2dModel::LastOutlines() const {
+  const bem::Mesh& last = impl_->Last();  // empty before the first solve
+  return last.boundaries.empty() ? Outlines() : OutlinesOf(last);
 }
 
 const bem::Mesh& Bem2dModel::scene_mesh() const {

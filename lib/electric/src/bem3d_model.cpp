@@ -18,6 +18,7 @@ namespace efish {
 struct Bem3dModel::Impl {
   double gamma = 0.0;
   std::vector<SceneOutline> outlines;
+  std::optional<RobotPose> last_pose;  // of the last solve
   std::optional<RobotGeometry> robot;
   std::optional<BentRobotMesh3> bent;  // options.bent_robot
   Options options;
@@ -260,6 +261,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
 
 ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const CoresFree&) {
   Impl& m = *impl_;
+  m.last_pose.reset();
   bem3d::Mesh robot;
   if (pose) {
     if (!m.robot) throw InternalError("Bem3dModel: a robot pose for a scene without the robot");
@@ -282,6 +284,7 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const C
     bem3d::Append(m.dense_mesh, robot);
     m.solution = bem3d::SolveDense(m.dense_mesh);
   }
+  m.last_pose = pose;
   ElectricSolution out;
   const bem3d::Mesh& mesh = m.Last();
   out.currents_A = bem3d::ElectrodeCurrents(mesh, m.solution, m.gamma);
@@ -319,6 +322,14 @@ std::vector<FieldValue> Bem3dModel::Field(const std::vector<Vec3>& points) const
 
 std::vector<SceneOutline> Bem3dModel::Outlines() const {
   return impl_->outlines;
+}
+std::vector<SceneOutline> Bem3dModel::LastOutlines() const {
+  const Impl& m = *impl_;
+  std::vector<SceneOutline> out = m.outlines;
+  if (m.last_pose && m.robot)  // the 2-D outline the 3-D robot is extruded or bent from
+    out.push_back({"robot", false,
+                   RobotOutline(*m.robot, m.last_pose->nose, m.last_pose->joints_rad).vertices});
+  return out;
 }
 
 const bem3d::Mesh& Bem3dModel::last_mesh() const {

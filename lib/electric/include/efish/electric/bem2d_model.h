@@ -41,6 +41,7 @@ class Bem2dModel : public ElectricModel {
   std::vector<FieldValue> Field(const std::vector<Vec3>& points) const override;
   /// The boundaries of the scene mesh (the walls and bodies as meshed).
   std::vector<SceneOutline> Outlines() const override;
+  std::vector<SceneOutline> LastOutlines() const override;
 
   /// The scene's mesh, and the mesh of the last solve (scene then robot).
   const bem::Mesh& scene_mesh() const;

@@ -49,6 +49,7 @@ class Bem3dModel : public ElectricModel {
   /// The tank, and each object and free-standing electrode in plan view (a sphere or a column its
   /// circle, a Gmsh body its hull).
   std::vector<SceneOutline> Outlines() const override;
+  std::vector<SceneOutline> LastOutlines() const override;
 
   /// The last solve's mesh (tank first).
   const bem3d::Mesh& last_mesh() const;

@@ -72,6 +72,9 @@ class ElectricModel {
   virtual std::vector<FieldValue> Field(const std::vector<Vec3>& points) const = 0;
   /// The scene's bodies in the plane, as this model holds them.
   virtual std::vector<SceneOutline> Outlines() const = 0;
+  /// Outlines() and, after a solve with the robot, the robot's outline at that solve's pose
+  /// (named "robot"; 2-D: its mesh's boundary, 3-D: the outline its surface is made from).
+  virtual std::vector<SceneOutline> LastOutlines() const = 0;
 };
 
 }  // namespace efish
