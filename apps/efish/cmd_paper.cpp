@@ -29,7 +29,7 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--scenarios", args->dir, "Folder of the paper's scenario files")
       ->capture_default_str();
   cmd->add_flag("--quick", args->quick, "Skip the ten fig. 16 runs (the slowest part)");
-  cmd->add_flag(
+  auto* report_only = cmd->add_flag(
       "--report-only", args->report_only,
       "Run nothing: measure the report and draw the figures of the runs already in --out");
   cmd->add_option("--study", args->study,
@@ -40,8 +40,9 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--runs", args->runs, "survival: start poses per condition (1 to 10000)")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
-  cmd->add_option("--set", args->overrides,
-                  "survival: override a scenario key of every run (repeatable)");
+  report_only->excludes(
+      cmd->add_option("--set", args->overrides,
+                      "Override a scenario key of every run, e.g. electric.model=3d (repeatable)"));
   cmd->add_option("--duration", args->duration, "survival: seconds per run (0.05 to 36000)")
       ->capture_default_str()
       ->check(CLI::Range(0.05, 36000.0));
@@ -58,7 +59,7 @@ void AddPaper(CLI::App& app) {
         std::printf("[survival] figure: %s\n", (out / "survival.png").c_str());
       return;
     }
-    if (!args->report_only) studies::RunPaper({dir, args->quick}, out);
+    if (!args->report_only) studies::RunPaper({dir, args->quick, args->overrides}, out);
     studies::WritePaperReport(out, studies::MeasurePaperReport(out));
     RunPlotScript("paper_figures.py", {out.string()});
     std::printf("[paper] figures and report in %s\n", out.c_str());

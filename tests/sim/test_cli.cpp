@@ -570,6 +570,25 @@ TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
   EXPECT_NE(bad.output.find("--condition"), std::string::npos) << bad.output;
 }
 
+// `efish paper --set` reaches every study's runs (the 3-D run of them: test_paper_report.py,
+// label validation): a key no scenario has is one line naming it before any run; --set with
+// --report-only (which runs nothing) is refused.
+TEST(Cli, PaperSetsAKeyOfEveryRun) {
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("efish_cli_paper_set_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const auto bad = efish::testing::RunEfish("paper --quick --out " + out.string() +
+                                            " --set electric.no_such_key=1");
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("electric.no_such_key"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "straight" / "summary.json"));
+  const auto report = efish::testing::RunEfish("paper --report-only --out " + out.string() +
+                                               " --set simulation.duration_s=1");
+  EXPECT_NE(report.status, 0);
+  EXPECT_NE(report.output.find("--report-only excludes --set"), std::string::npos) << report.output;
+  std::filesystem::remove_all(out);
+}
+
 // A CAD body from a Gmsh file next to the scenario (an octahedron of 40 mm in millimetres): the
 // 3-D currents see it; a bad surface is one line naming the key and the file's problem, exit 1,
 // and no output folder.

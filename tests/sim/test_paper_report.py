@@ -86,5 +86,45 @@ class PaperReport(unittest.TestCase):
         self.assertFalse(any(n.endswith(".tmp") for n in os.listdir(self.out)))
 
 
+# The same studies on the 3-D model (`--set electric.model=3d`), coarse and short (0.3 s a run:
+# about 2.5 min on two cores, the fig. 12 table most of it): every run, the field map around A
+# in the plane of the robot's axis, the 3-D free-space table and the figures are written; what
+# 0.3 s cannot measure is n/a in the report, never NaN.
+COARSE_3D = ["electric.model=3d", "electric.mesh_3d.robot_element_size_m=0.02",
+             "electric.mesh_3d.electrode_element_size_m=0.008", "electric.mesh_3d.accuracy=0.04",
+             "electric.mesh_3d.tank_element_size_m=0.1", "simulation.duration_s=0.3"]
+
+
+class PaperIn3d(unittest.TestCase):
+    def test_every_study_runs_on_the_3d_model(self):
+        with tempfile.TemporaryDirectory(prefix="efish_paper3d_") as out:
+            sets = [a for kv in COARSE_3D for a in ("--set", kv)]
+            subprocess.run([EFISH, "paper", "--quick", "--out", out,
+                            "--scenarios", os.path.join(SRC, "paper")] + sets, check=True)
+            for run in ("straight", "straight_free", "corner_turn", "corner_turn_free",
+                        "corner_avoidance"):
+                with open(os.path.join(out, run, "summary.json")) as fh:
+                    summary = json.load(fh)
+                self.assertEqual(summary.get("model"), "3d", run)
+                self.assertAlmostEqual(summary["sim_time_s"], 0.3, places=6)
+            with open(os.path.join(out, "free_space.csv")) as fh:
+                self.assertIn("3-D model, compressed", fh.read())
+            with open(os.path.join(out, "field", "scene.json")) as fh:
+                names = [b["name"] for b in json.load(fh)["boundaries"]]
+            self.assertIn("robot", names)
+            self.assertIn("object 'A'", names)
+            with open(os.path.join(out, "field", "field.csv")) as fh:
+                rows = [line.split(",") for line in fh if line[0] not in "#x"]
+            self.assertEqual(len(rows), 101 * 101)
+            phi = [float(r[2]) for r in rows]
+            self.assertTrue(all(abs(v) < 10.0 for v in phi))  # within the electrodes' +-5 V
+            self.assertGreater(max(phi) - min(phi), 1e-3)
+            with open(os.path.join(out, "report.md")) as fh:
+                report = fh.read()
+            self.assertNotIn("nan", report)
+            self.assertNotIn("inf |", report)
+            self.assertGreater(os.path.getsize(os.path.join(out, "fig08_field_around_A.png")), 1000)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -10,7 +10,6 @@
 #include "efish/core/error.h"
 #include "efish/core/io.h"
 #include "efish/core/statistics.h"
-#include "efish/electric/bem2d_model.h"
 #include "efish/electric/free_space.h"
 #include "efish/sim/mapping.h"
 #include "efish/studies/field_map.h"
@@ -96,15 +95,17 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   // The nose just past A (on the robot's right), as the robot swims by it.
   const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m.xy;
   s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
-  Bem2dModel model(SceneOf(s), RobotGeometryOf(s),
-                   {MeshingOf(s), s.electric.eta_m, Bem2dModel::Method::kDense});
+  // The scenario's electric model (2-D: its dense solve), the field in the plane of the robot's
+  // axis (2-D: the swimming plane).
+  const std::unique_ptr<ElectricModel> model = ElectricModelOf(s, /*dense=*/true);
   const RobotPose pose{Pose2{s.robot.start.position_m, 0.0}, {0, 0}};
-  model.Check(pose);
-  model.Solve(pose);
+  model->Check(pose);
+  model->Solve(pose);
   const int n = 101;
-  FieldOnGrid(model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n})
+  const double z = s.electric.model == ElectricModelKind::k3d ? AxisHeightOf(s) : 0.0;
+  FieldOnGrid(*model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}, z)
       .Save(out / "field" / "field.csv");
-  WriteJson(out / "field" / "scene.json", SceneJson(model.last_mesh()));
+  WriteJson(out / "field" / "scene.json", SceneJson(model->LastOutlines()));
 }
 
 // Robustness study: random start poses in the tank, with and without the object, closed loop.
@@ -291,7 +292,9 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
 
 void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   const std::filesystem::path& dir = options.dir;
-  auto load = [&](const std::string& name, const std::vector<std::string>& set = {}) {
+  // Each run's own overrides, then the options' (applied to every run).
+  auto load = [&](const std::string& name, std::vector<std::string> set = {}) {
+    set.insert(set.end(), options.overrides.begin(), options.overrides.end());
     return LoadScenario(dir / (name + ".yaml"), set);
   };
   const Scenario straight = load("straight");
@@ -312,13 +315,13 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   BuildFreeSpaceTable(geometry, fo)
       .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
   std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
-  RunScenario(LoadPaperRun(dir, "corner_avoidance"), out / "corner_avoidance");
+  RunScenario(LoadPaperRun(dir, "corner_avoidance", options.overrides), out / "corner_avoidance");
   if (!options.quick) {
     for (const char* kind : {"empty", "object"}) {
       for (int i = 1; i <= 5; ++i) {
         const std::string name = std::string("fig16_") + kind + "_" + std::to_string(i);
         std::printf("[paper] fig. 16: %s\n", name.c_str());
-        RunScenario(LoadPaperRun(dir, name), out / name);
+        RunScenario(LoadPaperRun(dir, name, options.overrides), out / name);
       }
     }
   }

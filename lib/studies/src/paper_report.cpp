@@ -91,8 +91,11 @@ const ObjectOptions& ObjectNamed(const Scenario& s, const std::string& name,
 
 std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
   std::vector<ReportEntry> report;
+  // A quantity its runs cannot give (a run too short for a period, a window with no samples:
+  // NaN or an infinite extreme) is n/a, never a number.
   auto q = [&](const std::string& quantity, std::optional<double> ours,
                nlohmann::ordered_json paper, const std::string& unit) {
+    if (ours && !std::isfinite(*ours)) ours.reset();
     report.push_back({quantity, ours, std::move(paper), unit});
   };
 

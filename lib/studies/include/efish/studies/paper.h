@@ -23,6 +23,8 @@ std::vector<std::string> PaperRunNames(const std::filesystem::path& dir);
 struct PaperOptions {
   std::filesystem::path dir;  ///< the scenario folder
   bool quick = false;         ///< skip the fig. 16 runs
+  /// Applied to every run after its own overrides (e.g. `electric.model=3d`).
+  std::vector<std::string> overrides;
 };
 
 /// Runs the sequence into `out` (one folder per run, field/, free_space.csv); the figures and
