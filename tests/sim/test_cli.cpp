@@ -372,7 +372,7 @@ TEST(Cli, TheOtherElectricModelsKeysAreRefused) {
        {std::pair<std::string, std::string>{"run " + two + " --set electric.mesh_3d.accuracy=0.02",
                                             "electric.mesh_3d.accuracy: a key of the 3-D model"},
         {"run " + two + " --set electric.mesh_3d.solver=dense", "electric.mesh_3d.solver"},
-        {"run " + two + " --set electric.mesh_3d.robot_mesh=bent", "electric.mesh_3d.robot_mesh"},
+        {"run " + two + " --set electric.mesh_3d.robot_mesh=remesh", "electric.mesh_3d.robot_mesh"},
         {"currents " + two + " --set electric.mesh_3d.robot_element_size_m=0.01",
          "electric.mesh_3d.robot_element_size_m"},
         {"run " + three + " --set electric.eta_m=0.02", "electric.eta_m: a key of the 2-D model"},

@@ -32,6 +32,14 @@ struct Bem3dModel::Impl {
       throw InputError(BentError(e));
     }
   }
+  // The robot's mesh cannot be made: its sizes and why.
+  std::string MeshError(const InputError& e) const {
+    std::ostringstream os;
+    os << "robot: its 3-D mesh (robot element " << options.meshing.robot_element_m
+       << " m, electrode element " << options.meshing.electrode_element_m
+       << " m) cannot be made: " << e.what();
+    return os.str();
+  }
   // A bent robot's error, with the key that chose it and the other choice.
   static std::string BentError(const InputError& e) {
     return std::string("electric.mesh_3d.robot_mesh = bent: ") + e.what() +
@@ -204,6 +212,13 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     const double z0 = options.axis_height_m - 0.5 * m.robot->height_m;
     m.bodies = scene.SectionsBetween(z0, z0 + m.robot->height_m);
     if (options.bent_robot) {
+      // The straight robot must mesh (a robot too coarse for its electrodes is the mesh's error,
+      // as at Check), then bend (the zones' errors are the bent mesh's).
+      try {
+        BuildRobotMesh3(*m.robot, Pose2{}, {0.0, 0.0}, options.axis_height_m, options.meshing);
+      } catch (const InputError& e) {
+        throw InputError(m.MeshError(e));
+      }
       try {
         m.bent.emplace(*m.robot, options.axis_height_m, options.meshing);
       } catch (const InputError& e) {
@@ -251,11 +266,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
   try {
     m.RobotAt(*pose);
   } catch (const InputError& e) {
-    std::ostringstream os;
-    os << "robot: its 3-D mesh (robot element " << m.options.meshing.robot_element_m
-       << " m, electrode element " << m.options.meshing.electrode_element_m
-       << " m) cannot be made: " << e.what();
-    throw InputError(os.str());
+    throw InputError(m.MeshError(e));
   }
 }
 
