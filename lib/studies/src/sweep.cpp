@@ -344,6 +344,7 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     row["safe_explore"] = r.exploration.safe_explore;
     row["electric_solves"] = r.electric_solves;
     row["elements"] = r.elements;
+    row["electric_model"] = s.electric.model == ElectricModelKind::k3d ? "3d" : "2d";
     row["error"] = "";
     if (plan.keep_path && rows) {  // the nose's path at 4 Hz and its last sample
       nlohmann::ordered_json path = nlohmann::ordered_json::array();
@@ -362,7 +363,7 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     for (const char* k :
          {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
           "final_heading_deg", "contact_s", "first_contact_s", "contacts", "coverage",
-          "path_length_m", "safe_explore", "electric_solves", "elements"})
+          "path_length_m", "safe_explore", "electric_solves", "elements", "electric_model"})
       row[k] = nullptr;
     row["error"] = dynamic_cast<const InputError*>(&e) ? std::string(e.what())
                                                        : std::string("internal error: ") + e.what();
