@@ -143,25 +143,22 @@ TEST(SweepRun, AFailingRunIsARowWithItsError) {
 // Each row names the electric model its run sensed with (the element counts of 2-D and 3-D
 // mean different things): a 2-D base, and a 3-D one at a coarse mesh.
 TEST(SweepRun, RowsNameTheElectricModel) {
-  const SweepPlan two =
-      ParseSweep("sweep_version: 1\nbase: base.yaml\ngrid: {robot.gait.frequency_hz: [0.8]}\n",
-                 "s.yaml", Base());
-  const auto row2 = RunSweepPoint(two, two.points[0]);
-  ASSERT_EQ(row2["status"], "ok") << row2["error"];
-  EXPECT_EQ(row2["electric_model"], "2d");
   WriteFileAtomic(Base() / "base3d.yaml",
                   "schema_version: 1\ntank: {size_m: [1.0, 0.6], depth_m: 0.2}\n"
                   "robot: {start: {position_m: [0.0, 0.0], depth_m: 0.08}}\n"
                   "electric: {model: 3d, mesh_3d: {robot_element_size_m: 0.03, "
                   "electrode_element_size_m: 0.01, accuracy: 0.05, tank_element_size_m: 0.3}}\n"
                   "simulation: {duration_s: 0.1}\ncontrol: {mode: open_loop}\n");
-  const SweepPlan three =
-      ParseSweep("sweep_version: 1\nbase: base3d.yaml\ngrid: {robot.gait.frequency_hz: [0.8]}\n",
-                 "s.yaml", Base());
-  const auto row3 = RunSweepPoint(three, three.points[0]);
-  ASSERT_EQ(row3["status"], "ok") << row3["error"];
-  EXPECT_EQ(row3["electric_model"], "3d");
-  EXPECT_GT(row3["elements"].get<int>(), 0);
+  for (const auto& [base, model] :
+       {std::pair<std::string, std::string>{"base.yaml", "2d"}, {"base3d.yaml", "3d"}}) {
+    const SweepPlan p =
+        ParseSweep("sweep_version: 1\nbase: " + base + "\ngrid: {robot.gait.frequency_hz: [0.8]}\n",
+                   "s.yaml", Base());
+    const auto row = RunSweepPoint(p, p.points[0]);
+    ASSERT_EQ(row["status"], "ok") << base << ": " << row["error"];
+    EXPECT_EQ(row["electric_model"], model) << base;
+    EXPECT_GT(row["elements"].get<int>(), 0) << base;
+  }
 }
 
 TEST(SweepRun, RowsDoNotDependOnTheThreadsAndResumeReusesOnlyTheSamePlan) {
