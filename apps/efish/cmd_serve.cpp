@@ -84,7 +84,11 @@ int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
       view ? view->Callback() : RowCallback{});
   progress.Finish();
   run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
-  studies::WriteRunOutputs(s, a.out, run.result, NetworkSummary(s, run.net));
+  nlohmann::json extra = NetworkSummary(s, run.net);
+  // A run that ended by itself gets what `efish run` adds (a signal or a lost peer: not worth
+  // another solve before the outputs are written).
+  if (run.exit_status == 0) extra.update(studies::CurrentsErrorEstimateJson(s));
+  studies::WriteRunOutputs(s, a.out, run.result, extra);
   if (view) view->End(std::filesystem::path(a.out) / "summary.json");
   if (!a.no_plot && run.result.series.rows() > 1) RunPlotScript("plot_run.py", {a.out});
   if (!a.no_plot && run.net.per_tick.rows() > 1) RunPlotScript("plot_network.py", {a.out});

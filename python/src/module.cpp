@@ -239,6 +239,7 @@ PYBIND11_MODULE(_efish, m) {
       [](const Scenario& s, bool progress) {
         efish::CheckModelKeys(s, s.name);  // as efish run
         efish::SimulationResult r;
+        nlohmann::json estimate;
         bool interrupted = false;
         {
           py::gil_scoped_release release;
@@ -256,12 +257,11 @@ PYBIND11_MODULE(_efish, m) {
                         py::gil_scoped_acquire acquire;
                         return interrupted = PyErr_CheckSignals() != 0;
                       });
+          if (!interrupted) estimate = efish::studies::CurrentsErrorEstimateJson(s);
         }
         if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt
         py::dict d;
-        d["summary_json"] =
-            efish::studies::RunSummaryJson(s, r, {{"pipeline_depth", s.electric.pipeline_depth}})
-                .dump();
+        d["summary_json"] = efish::studies::RunSummaryJson(s, r, estimate).dump();
         d["timeseries"] = Columns(r.series);
         return d;
       },

@@ -29,6 +29,9 @@ SRC = os.environ.get("EFISH_SOURCE_DIR", os.path.join(os.path.dirname(__file__),
 DEFAULT = os.path.join(SRC, "scenarios", "default.yaml")
 CONTROLLER = os.path.join(SRC, "examples", "avoid_controller.py")
 HANG_S = 500 * SCALE  # a process or a service taking longer is taken as hung (ctest: 600)
+COARSE_3D = ["electric.model=3d", "electric.mesh_3d.robot_element_size_m=0.02",
+             "electric.mesh_3d.electrode_element_size_m=0.008", "electric.mesh_3d.accuracy=0.04",
+             "electric.mesh_3d.tank_element_size_m=0.1"]
 COMPARED = ["x_m", "y_m", "heading_deg", "q1_deg", "q2_deg", "tau1_Nm", "tau2_Nm",
             "alpha_deg"] + [f"{p}{i}_A" for p in ("I", "Ibar", "Ic") for i in range(1, 6)]
 
@@ -215,11 +218,11 @@ class NetworkedRun(unittest.TestCase):
         if self.services:
             self.services.close()
 
-    def assertSameRun(self, ref_dir, net_dir, tol=1e-9):
+    def assertSameRun(self, ref_dir, net_dir, tol=1e-9, min_rows=150):
         a, b = read_csv(os.path.join(ref_dir, "timeseries.csv")), read_csv(
             os.path.join(net_dir, "timeseries.csv"))
         self.assertEqual(len(a), len(b))
-        self.assertGreater(len(a), 150)
+        self.assertGreater(len(a), min_rows)
         worst = 0.0
         for ra, rb in zip(a, b):
             for k in COMPARED:
@@ -246,6 +249,31 @@ class NetworkedRun(unittest.TestCase):
         summary = read_json(os.path.join(out, "summary.json"))
         self.assertEqual(summary["network"]["ticks"], len(rows))
         self.assertEqual(summary["network"]["clock"], "lockstep")
+
+    def test_lockstep_on_the_3d_model_reproduces_efish_run(self):
+        # The 3-D model at a coarse mesh, closed loop; the services use the reference run's
+        # 3-D free-space table (a table of the other model or mesh would be refused).
+        sv = self.services = Services(self, 27210, duration_s=2.6, extra=COARSE_3D)
+        ref = os.path.join(sv.tmp, "ref")
+        sv.run_inprocess(ref)
+        sv.sets.append("control.free_space_table=" + os.path.join(ref, "free_space.csv"))
+        el, co = sv.serve("electric"), sv.serve("control")
+        out = os.path.join(sv.tmp, "net")
+        sw = sv.serve("swim", "--out", out, "--no-plot")
+        self.assertEqual(sv.wait(sw), 0, sv.log(sw))
+        self.assertEqual(sv.wait(el), 0, sv.log(el))
+        self.assertEqual(sv.wait(co), 0, sv.log(co))
+        rows = self.assertSameRun(ref, out, min_rows=50)
+        # The looming law read the 3-D currents from its second period on (c_f: their change).
+        self.assertGreater(max(abs(float(r["c_f"])) for r in rows), 1e-4)
+        sa = read_json(os.path.join(ref, "summary.json"))
+        sb = read_json(os.path.join(out, "summary.json"))
+        for key in ("model", "elements", "current_error_estimate_relative",
+                    "current_error_estimate_elements"):
+            self.assertEqual(sa[key], sb[key], key)
+        self.assertEqual(sb["model"], "3d")
+        with open(os.path.join(out, "scene.json")) as f:
+            self.assertIn("robot_outlines", json.load(f))
 
     def python_controller_run(self, base_port, law, scenario_sets=()):
         sv = self.services = Services(self, base_port, extra=scenario_sets)

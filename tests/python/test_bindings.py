@@ -136,11 +136,10 @@ class Run(unittest.TestCase):
         self.assertIn("interrupted", out)
 
 
-    def test_run_gives_the_cli_summary_and_time_series(self):
-        set_ = ["simulation.duration_s=1.0"]
-        r = efish.run(DEFAULT, set=set_)
+    def check_run_against_cli(self, path, set_, rows):
+        r = efish.run(path, set=set_)
         with tempfile.TemporaryDirectory() as out:
-            cli("run", DEFAULT, "--set", set_[0], "--out", out, "--no-plot")
+            cli("run", path, *[a for kv in set_ for a in ("--set", kv)], "--out", out, "--no-plot")
             with open(os.path.join(out, "summary.json")) as f:
                 summary = json.load(f)
             columns, data = read_csv(os.path.join(out, "timeseries.csv"))
@@ -149,7 +148,18 @@ class Run(unittest.TestCase):
         self.assertEqual(list(r["timeseries"].keys()), columns)
         for c, name in enumerate(columns):
             np.testing.assert_array_equal(r["timeseries"][name], data[:, c], err_msg=name)
-        self.assertEqual(len(r["timeseries"]["t_s"]), 21)
+        self.assertEqual(len(r["timeseries"]["t_s"]), rows)
+        return r["summary"]
+
+    def test_run_gives_the_cli_summary_and_time_series(self):
+        summary = self.check_run_against_cli(DEFAULT, ["simulation.duration_s=1.0"], 21)
+        self.assertEqual(summary["model"], "2d")
+
+    def test_a_3d_run_gives_the_cli_summary_and_time_series(self):
+        summary = self.check_run_against_cli(CURRENTS_3D, COARSE_3D + ["simulation.duration_s=0.2"],
+                                             5)
+        self.assertEqual(summary["model"], "3d")
+        self.assertGreater(summary["current_error_estimate_relative"], 0.0)
 
     def test_a_scenario_object_and_overrides(self):
         s = efish.load_scenario(DEFAULT)

@@ -97,15 +97,7 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
   progress.Finish();
   const int signal = StopSignals::Caught();
   if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
-  nlohmann::json extra = {{"pipeline_depth", s.electric.pipeline_depth}};
-  if (s.electric.model == ElectricModelKind::k3d) extra["model"] = "3d";
-  if (!signal && s.electric.model == ElectricModelKind::k3d) {
-    // The 3-D currents' error estimate at the start pose (as `efish currents` gives it).
-    const nlohmann::json c = SolveCurrents(s, s.name).report;
-    for (const char* key : {"current_error_estimate_relative", "current_error_estimate_elements"})
-      extra[key] = c.at(key);
-  }
-  WriteRunOutputs(s, out, r, extra);
+  WriteRunOutputs(s, out, r, signal ? nlohmann::json::object() : CurrentsErrorEstimateJson(s));
   if (signal)
     throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) +
                                   " after " + std::to_string(r.sim_time_s) +
@@ -130,11 +122,22 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
   std::fflush(stdout);
 }
 
+nlohmann::json CurrentsErrorEstimateJson(const Scenario& s) {
+  nlohmann::json j = nlohmann::json::object();
+  if (s.electric.model != ElectricModelKind::k3d) return j;
+  const nlohmann::json c = SolveCurrents(s, s.name).report;
+  for (const char* key : {"current_error_estimate_relative", "current_error_estimate_elements"})
+    j[key] = c.at(key);
+  return j;
+}
+
 nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
                               const nlohmann::json& extra) {
   nlohmann::json j = {
       {"efish_version", Version()},
       {"scenario", s.name},
+      {"model", s.electric.model == ElectricModelKind::k3d ? "3d" : "2d"},
+      {"pipeline_depth", s.electric.pipeline_depth},
       {"end_reason", r.end_reason},
       {"sim_time_s", r.sim_time_s},
       {"mean_speed_m_s", r.mean_speed_m_s},

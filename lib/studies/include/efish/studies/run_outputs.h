@@ -25,9 +25,15 @@ nlohmann::json SceneJson(const bem::Mesh& mesh);
 /// figure). Empty for a series without the pose and joint columns.
 nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, double every_s);
 
-/// A run's summary.json: the scenario's name, how it ended, times, counts, rates, and `extra`.
+/// A run's summary.json: the scenario's name, its electric model (`model`: 2d | 3d) and
+/// pipeline depth, how it ended, times, counts, rates, and `extra`.
 nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
                               const nlohmann::json& extra);
+
+/// What a finished 3-D run adds to its summary: the currents' error estimate at the start pose
+/// (`current_error_estimate_relative` and `_elements`, as `efish currents` gives them: a second
+/// solve at a coarser mesh). Empty for the 2-D model.
+nlohmann::json CurrentsErrorEstimateJson(const Scenario& s);
 
 /// Writes a run's outputs into `out` (`extra` entries are added to summary.json) and prints its
 /// one-line summary.
