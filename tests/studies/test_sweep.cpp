@@ -187,6 +187,21 @@ TEST(SweepRun, RowsDoNotDependOnTheThreadsAndResumeReusesOnlyTheSamePlan) {
   EXPECT_EQ(resumed.reused, 7);
   EXPECT_EQ(resumed.computed, 1);
   EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+  // A kept run whose row lacks a column (written by an older efish): sweep.csv keeps the column,
+  // with an empty cell in that row.
+  {
+    const fs::path first = one / "runs" / "00000.json";
+    nlohmann::ordered_json kept = nlohmann::ordered_json::parse(ReadTextFile(first));
+    kept["row"].erase("electric_model");
+    WriteFileAtomic(first, kept.dump(2) + "\n");
+    EXPECT_EQ(RunSweep(p, one, ThreadExecutor(1), quiet).reused, 8);
+    const std::string old_row = ReadTextFile(one / "sweep.csv");
+    EXPECT_EQ(old_row.substr(0, old_row.find('\n')), csv.substr(0, csv.find('\n')));
+    EXPECT_NE(old_row.find(",,\n"), std::string::npos) << old_row;  // the empty cell, then error
+    fs::remove(first);
+    RunSweep(p, one, ThreadExecutor(1), quiet);
+    EXPECT_EQ(ReadTextFile(one / "sweep.csv"), csv);
+  }
   SweepPlan changed = p;
   changed.set.push_back("simulation.duration_s=0.1");
   EXPECT_EQ(RunSweep(changed, one, ThreadExecutor(2), quiet).reused, 0);

@@ -302,6 +302,17 @@ SweepPlan LoadSweep(const std::filesystem::path& file) {
   return ParseSweep(ReadTextFile(file), file.string(), file.parent_path());
 }
 
+namespace {
+
+// A row's result columns, in order, between `status` and `error` (docs/sweep.md): a run's row
+// sets each (null when the run failed), and sweep.csv has each, whatever rows it holds.
+constexpr const char* kResultColumns[] = {
+    "end_reason",        "sim_time_s",   "mean_speed_m_s",  "final_x_m", "final_y_m",
+    "final_heading_deg", "contact_s",    "first_contact_s", "contacts",  "coverage",
+    "path_length_m",     "safe_explore", "electric_solves", "elements",  "electric_model"};
+
+}  // namespace
+
 nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& point) {
   nlohmann::ordered_json row;
   row["index"] = point.index;
@@ -360,11 +371,7 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     }
   } catch (const std::exception& e) {
     row["status"] = "error";
-    for (const char* k :
-         {"end_reason", "sim_time_s", "mean_speed_m_s", "final_x_m", "final_y_m",
-          "final_heading_deg", "contact_s", "first_contact_s", "contacts", "coverage",
-          "path_length_m", "safe_explore", "electric_solves", "elements", "electric_model"})
-      row[k] = nullptr;
+    for (const char* k : kResultColumns) row[k] = nullptr;
     row["error"] = dynamic_cast<const InputError*>(&e) ? std::string(e.what())
                                                        : std::string("internal error: ") + e.what();
   }
@@ -457,11 +464,14 @@ void WriteOrderedJson(const std::filesystem::path& path, const nlohmann::ordered
 }
 
 // sweep.csv: one row per run, no wall-clock column (the file is the same however it was run).
-std::string SweepCsv(const std::vector<nlohmann::ordered_json>& rows) {
-  std::vector<std::string> cols;
-  for (const auto& [k, v] : rows.front().items()) {
-    if (k != "wall_time_s" && k != "nose_path_m" && k != "contact_points_m") cols.push_back(k);
-  }
+// The columns are the plan's and the fixed ones, not a row's keys: a row kept from an older
+// efish may lack one (an empty cell then).
+std::string SweepCsv(const SweepPlan& plan, const std::vector<nlohmann::ordered_json>& rows) {
+  std::vector<std::string> cols = {"index"};
+  cols.insert(cols.end(), plan.parameters.begin(), plan.parameters.end());
+  cols.push_back("status");
+  cols.insert(cols.end(), std::begin(kResultColumns), std::end(kResultColumns));
+  cols.push_back("error");
   std::string text;
   for (std::size_t c = 0; c < cols.size(); ++c) text += (c ? "," : "") + CsvCell(cols[c]);
   text += "\n";
@@ -555,7 +565,7 @@ SweepOutcome RunSweep(const SweepPlan& plan, const std::filesystem::path& out,
   }
   for (const auto& r : all) outcome.failed += r["status"] == "ok" ? 0 : 1;
   const int failed = outcome.failed;
-  WriteFileAtomic(out / "sweep.csv", SweepCsv(all));
+  WriteFileAtomic(out / "sweep.csv", SweepCsv(plan, all));
   nlohmann::ordered_json summary = {{"sweep", plan.source},
                                     {"base", plan.base.string()},
                                     {"set", plan.set},
