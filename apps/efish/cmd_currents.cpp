@@ -88,7 +88,6 @@ void AddCurrents(CLI::App& app) {
                          std::to_string(s.tank.depth_m) + " m), with electric.model 3d");
       }
     }
-    const bool three_d = s.electric.model == ElectricModelKind::k3d;
     studies::CurrentsSolve solve =
         studies::SolveCurrents(s, args->scenario, [](const std::string& line) {
           std::fprintf(stderr, "efish currents: %s\n", line.c_str());
@@ -97,8 +96,7 @@ void AddCurrents(CLI::App& app) {
     nlohmann::json& j = solve.report;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
-      const double z =
-          std::isnan(args->field_z) ? (three_d ? AxisHeightOf(s) : 0.0) : args->field_z;
+      const double z = FieldPlaneHeightOf(s, args->field_z);
       const CsvTable t = studies::FieldOnGrid(*model, {ax.lo, ax.hi - ax.lo, ax.n},
                                               {ay.lo, ay.hi - ay.lo, ay.n}, z);
       const std::filesystem::path out(args->out);

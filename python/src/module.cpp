@@ -286,9 +286,7 @@ PYBIND11_MODULE(_efish, m) {
                 ny > 2000 || nx != field[2] || ny != field[5])
               throw efish::InputError(
                   "field: expected x1 > x0, y1 > y0 and 2 <= nx, ny <= 2000 (integers)");
-            const bool three_d = s.electric.model == efish::ElectricModelKind::k3d;
-            const double z =
-                std::isnan(field_z) ? (three_d ? efish::AxisHeightOf(s) : 0.0) : field_z;
+            const double z = efish::FieldPlaneHeightOf(s, field_z);
             grid = efish::studies::FieldOnGrid(*solve->model, {field[0], field[1] - field[0], nx},
                                                {field[3], field[4] - field[3], ny}, z);
           }

@@ -214,13 +214,15 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     if (options.bent_robot) {
       // The straight robot must mesh (a robot too coarse for its electrodes is the mesh's error,
       // as at Check), then bend (the zones' errors are the bent mesh's).
+      bem3d::Mesh straight;
       try {
-        BuildRobotMesh3(*m.robot, Pose2{}, {0.0, 0.0}, options.axis_height_m, options.meshing);
+        straight = BuildRobotMesh3(*m.robot, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0},
+                                   options.axis_height_m, options.meshing);
       } catch (const InputError& e) {
         throw InputError(m.MeshError(e));
       }
       try {
-        m.bent.emplace(*m.robot, options.axis_height_m, options.meshing);
+        m.bent.emplace(*m.robot, std::move(straight));
       } catch (const InputError& e) {
         throw InputError(Impl::BentError(e));
       }

@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <sstream>
-#include <string>
+#include <utility>
 
 #include "efish/core/error.h"
 
@@ -29,7 +29,16 @@ Vec2 Left(double t) {
 
 BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, double axis_height_m,
                                const Meshing3& meshing, double bend_half_length_m)
-    : g_(geometry), d_(bend_half_length_m > 0 ? bend_half_length_m : 0.75 * geometry.width_m) {
+    : BentRobotMesh3(
+          geometry,
+          BuildRobotMesh3(geometry, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, axis_height_m, meshing),
+          bend_half_length_m) {}
+
+BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, bem3d::Mesh straight,
+                               double bend_half_length_m)
+    : g_(geometry),
+      d_(bend_half_length_m > 0 ? bend_half_length_m : 0.75 * geometry.width_m),
+      straight_(std::move(straight)) {
   if (!(bend_half_length_m >= 0))
     throw InputError("3-D bent robot mesh: the bend zones' half length must be positive");
   const double d = d_;
@@ -49,7 +58,6 @@ BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, double axis_height
     for (double j : {j1, j2})
       if (std::abs(s - j) < d + half) fail("reach electrode e" + std::to_string(e + 1) + "'s skin");
   }
-  straight_ = BuildRobotMesh3(g_, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, axis_height_m, meshing);
   // The nose at the origin heading +x: a vertex at (x, y) is s = -x behind it, y to its left.
   body_.reserve(straight_.vertices.size());
   for (const Vec3& v : straight_.vertices) body_.push_back(Vec2(-v.x(), v.y()));

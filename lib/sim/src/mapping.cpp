@@ -117,6 +117,11 @@ double AxisHeightOf(const Scenario& s) {
   return s.robot.start.depth_m.value_or(0.5 * s.tank.depth_m);
 }
 
+double FieldPlaneHeightOf(const Scenario& s, double z) {
+  if (!std::isnan(z)) return z;
+  return s.electric.model == ElectricModelKind::k3d ? AxisHeightOf(s) : 0.0;
+}
+
 Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
   Bem3dModel::Options o;
   o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch

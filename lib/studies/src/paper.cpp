@@ -102,8 +102,7 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   model->Check(pose);
   model->Solve(pose);
   const int n = 101;
-  const double z = s.electric.model == ElectricModelKind::k3d ? AxisHeightOf(s) : 0.0;
-  FieldOnGrid(*model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}, z)
+  FieldOnGrid(*model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}, FieldPlaneHeightOf(s))
       .Save(out / "field" / "field.csv");
   WriteJson(out / "field" / "scene.json", SceneJson(model->LastOutlines()));
 }

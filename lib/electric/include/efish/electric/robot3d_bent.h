@@ -23,6 +23,10 @@ class BentRobotMesh3 {
   /// the body's width) overlap each other, an electrode's skin or the fin, or reach the nose.
   BentRobotMesh3(const RobotGeometry& geometry, double axis_height_m, const Meshing3& meshing,
                  double bend_half_length_m = 0.0);
+  /// The same from the straight robot's mesh as BuildRobotMesh3 made it (nose at the origin,
+  /// heading +x, joints straight): for a caller that has it already.
+  BentRobotMesh3(const RobotGeometry& geometry, bem3d::Mesh straight,
+                 double bend_half_length_m = 0.0);
 
   /// The mesh at a pose: the straight mesh's triangles and boundaries, its vertices moved.
   /// Throws InputError when a joint angle squeezes the inner skin of a bend zone to less than a

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <memory>
 
 #include "efish/control/cpg.h"
@@ -44,6 +45,10 @@ double ContactRate(const Scenario& scenario);
 
 /// The robot's axis height above the floor for the 3-D model [m].
 double AxisHeightOf(const Scenario& scenario);
+
+/// The height of a field map's plane [m]: `z` when given (not NaN), else the robot's axis in 3-D
+/// and 0 in 2-D (the 2-D model has no height).
+double FieldPlaneHeightOf(const Scenario& scenario, double z = std::nan(""));
 
 /// The scenario's electric model (`electric.model`): the 2-D BEM or the 3-D one, on the scene
 /// and the robot (none without `robot.present`); `dense`: the reference solver at every solve,
