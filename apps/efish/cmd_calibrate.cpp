@@ -65,7 +65,7 @@ void PrepareCalibrationFolder(const std::filesystem::path& out) {
 void AddCalibrate(CLI::App& app) {
   struct Args {
     std::string data, config, out = "out/calibration";
-    bool synthesize = false, no_plot = false;
+    bool synthesize = false, no_plot = false, lab_error = false;
     std::string model = "2d";
     calibration::SynthesisOptions synth;
   };
@@ -103,6 +103,11 @@ void AddCalibrate(CLI::App& app) {
                       "configurations take them in turn")
           ->delimiter(',')
           ->capture_default_str();  // checked below, with NaN
+  cmd->add_flag("--lab-error", args->lab_error,
+                "synthesis with --model 3d: a lab that differs from what its data file says (the "
+                "fit is not told): conductivity within 5 %, potentials within 0.1 V, electrodes "
+                "within 2 mm along the body, drawn from --seed; written to DATA's stem + "
+                ".deviation.json");
   cmd->callback([args, depth] {
     if (args->data.empty())
       throw InputError("calibrate: give the data file (or the file to write with --synthesize)");
@@ -124,8 +129,22 @@ void AddCalibrate(CLI::App& app) {
         throw InputError(
             "calibrate --depth: the water's depth is --model 3d's (the 2-D model's currents are "
             "per metre of depth: it has no depth to set): add --model 3d, or leave --depth out");
+      if (args->lab_error && !args->synth.model_3d)
+        throw InputError(
+            "calibrate --lab-error: the lab's own deviations are --model 3d's (with the 2-D "
+            "model the data would be the fit's own): add --model 3d");
+      std::filesystem::path deviation_file;
+      if (args->lab_error) {
+        args->synth.lab = calibration::LabDeviation::Draw(args->synth.seed);
+        deviation_file = std::filesystem::path(args->data).replace_extension(".deviation.json");
+      }
       const auto data = calibration::Synthesize(args->synth, cfg);
       calibration::SaveLabData(data, args->data);
+      if (!deviation_file.empty()) {
+        WriteJson(deviation_file, args->synth.lab.ToJson());
+        std::printf("the lab's deviations from %s (the fit is not told): %s\n", args->data.c_str(),
+                    deviation_file.c_str());
+      }
       if (args->synth.model_3d) {
         std::string depths;
         for (double d : args->synth.depths_m)

@@ -706,10 +706,13 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
      << data.measurements.size() << " measurements, " << data.configurations.size()
      << " configurations; " << (r.converged ? "converged" : "NOT converged") << " in "
      << r.iterations << " iterations; reduced chi^2 = " << r.reduced_chi2 << ".\n\n"
-     << "**eta = " << r.eta_m << " m +- " << r.eta_std_error_m << "** (1 standard error); "
-     << 100 * r.within_10_percent
-     << " % of the measurements within 10 % of the model (paper: all within 10 % with "
-     << "eta = 16.5).\n\n";
+     << "**eta = " << r.eta_m << " m +- " << r.eta_std_error_m << "** (1 standard error), "
+     << "fitted to these measurements with the 2-D model's currents of their configurations. "
+     << "With it, the model is within 10 % of " << 100 * r.within_10_percent
+     << " % of the same measurements: a fit to its own data, not a prediction"
+     << (laws.empty() ? "" : " (the eta laws' held-out errors below are one)")
+     << ". The paper reports all of its measurements within 10 % "
+     << "of its model with eta = 16.5 mm, likewise fitted to them.\n\n";
   if (!r.failure.empty())
     os << "**The fit failed: " << r.failure << ". Its values below are not estimates.**\n\n";
   for (const std::string& b : r.on_bound)
@@ -767,6 +770,10 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
 
 LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
                    std::vector<std::array<double, 5>>* I2D_out) {
+  if (!o.model_3d && o.lab.Any())
+    throw InputError(
+        "synthesis: a lab that differs from its data file (conductivity, potentials, electrode "
+        "places) needs the 3-D model (--model 3d): the 2-D model's data are the fit's own");
   LabData data;
   std::mt19937 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -801,7 +808,7 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
     if (o.depths_m.empty()) throw InputError("synthesis: give at least one water depth");
     for (std::size_t k = 0; k < data.configurations.size(); ++k)
       data.configurations[k].water_depth_m = o.depths_m[k % o.depths_m.size()];
-    RedrawAround(data, SolveConfigurations3d(data, cfg, o.meshing_3d), o);
+    RedrawAround(data, SolveConfigurations3d(data, cfg, o.meshing_3d, o.lab), o);
   } else {
     Redraw(data, I2D, o);
   }
@@ -809,14 +816,46 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
   return data;
 }
 
+bool LabDeviation::Any() const {
+  if (conductivity_scale != 1.0) return true;
+  for (int e = 0; e < 5; ++e)
+    if (potential_offsets_V[e] != 0.0 || electrode_shifts_m[e] != 0.0) return true;
+  return false;
+}
+
+nlohmann::json LabDeviation::ToJson() const {
+  return {{"conductivity_scale", conductivity_scale},
+          {"potential_offsets_V", potential_offsets_V},
+          {"electrode_shifts_m", electrode_shifts_m}};
+}
+
+LabDeviation LabDeviation::Draw(unsigned seed) {
+  std::mt19937 rng(seed * 104729 + 7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  LabDeviation d;
+  d.conductivity_scale = 1.0 + 0.05 * u(rng);
+  for (int e = 0; e < 5; ++e) d.potential_offsets_V[e] = 0.1 * u(rng);
+  for (int e = 0; e < 5; ++e) d.electrode_shifts_m[e] = 0.002 * u(rng);
+  return d;
+}
+
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& cfg,
-                                                         const Meshing3& meshing) {
+                                                         const Meshing3& meshing,
+                                                         const LabDeviation& lab) {
+  if (!(lab.conductivity_scale > 0))
+    throw InputError("synthesis: the lab's conductivity scale must be positive");
+  CalibrationConfig in_lab = cfg;
+  in_lab.conductivity_S_m *= lab.conductivity_scale;
   std::vector<std::array<double, 5>> out(data.configurations.size());
   for (std::size_t k = 0; k < data.configurations.size(); ++k) {
     const Configuration& c = data.configurations[k];
-    const Scene scene = SceneOfConfiguration(c, cfg);
-    const RobotGeometry g = RobotOfConfiguration(c);
+    const Scene scene = SceneOfConfiguration(c, in_lab);
+    RobotGeometry g = RobotOfConfiguration(c);
+    for (int e = 0; e < 5; ++e) {
+      g.electrodes[e].potential_V += lab.potential_offsets_V[e];
+      g.electrodes[e].arclength_m += lab.electrode_shifts_m[e];
+    }
     Bem3dModel::Options o;
     o.meshing = meshing;
     o.depth_m = c.water_depth_m;

@@ -171,6 +171,71 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
   }
 }
 
+// A lab the fit is not told about (docs/calibration.md "A lab the fit does not know"): the 3-D
+// data made with the water 4 % more conductive than the data file says, the electrodes'
+// potentials off by up to 0.1 V and the electrodes up to 2 mm from their nominal places. The
+// targets, stated before the run: the fitted 2-D model within 10 % rms of every electrode (the
+// paper's claim for its own fit), eta moved by the conductivity's 4 % to within 3 % (what the
+// potentials and places may add), and the object-induced changes still overestimated (slope > 2:
+// no deviation of the lab repairs the 2-D model's dI/I).
+TEST(Calibration, ALabThatDiffersFromItsDataFileIsFittedWithinItsTargets) {
+  SynthesisOptions o = Noiseless3d(5);
+  std::vector<std::array<double, 5>> I2D;
+  const LabData nominal = Synthesize(o, Coarse(), &I2D);
+  o.lab.conductivity_scale = 1.04;
+  o.lab.potential_offsets_V = {0.08, -0.05, 0.03, -0.1, 0.06};
+  o.lab.electrode_shifts_m = {0.002, -0.0015, 0.001, -0.002, 0.0015};
+  const LabData lab = Synthesize(o, Coarse());
+  ASSERT_EQ(lab.measurements.size(), nominal.measurements.size());
+  // The data file says the same of both: the deviations are the lab's, not the file's.
+  for (std::size_t k = 0; k < lab.configurations.size(); ++k) {
+    EXPECT_EQ(lab.configurations[k].head_V, nominal.configurations[k].head_V);
+    EXPECT_EQ(lab.configurations[k].object_x_m, nominal.configurations[k].object_x_m);
+  }
+  const CalibrationResult rn = Fit(nominal, I2D, Coarse());
+  const CalibrationResult r = Fit(lab, I2D, Coarse());
+  ASSERT_TRUE(rn.converged && r.converged);
+  std::printf("eta nominal lab %.5f m, the deviating lab %.5f m (ratio %.4f); rms errors", rn.eta_m,
+              r.eta_m, r.eta_m / rn.eta_m);
+  for (double e : r.rms_relative_error) std::printf(" %.4f", e);
+  std::printf("\n");
+  EXPECT_NEAR(r.eta_m / rn.eta_m, 1.04, 0.03);
+  for (int e = 0; e < 5; ++e) EXPECT_LT(r.rms_relative_error[e], 0.10) << "e" << e + 1;
+  const ObjectChanges oc = CompareObjectChanges(r, lab);
+  for (int e = 0; e < 5; ++e) {
+    std::printf("e%d: measured dI/I rms %.4f, slope %.2f\n", e + 1, oc.measured_rms[e],
+                oc.slope[e]);
+    EXPECT_GT(oc.slope[e], 2.0) << "e" << e + 1;
+  }
+  // The deviations reach the 3-D solve: the currents differ from the nominal lab's.
+  double worst = 0.0;
+  for (std::size_t i = 0; i < lab.measurements.size(); ++i)
+    worst = std::max(
+        worst, std::abs(lab.measurements[i].current_A / nominal.measurements[i].current_A - 1.04));
+  EXPECT_GT(worst, 1e-3) << "potentials and places changed nothing beyond the conductivity";
+}
+
+TEST(Calibration, ALabDeviationNeedsThe3dModel) {
+  SynthesisOptions o;
+  o.configs = 2;
+  o.lab.conductivity_scale = 1.02;
+  try {
+    Synthesize(o, Coarse());
+    ADD_FAILURE() << "a deviating lab on the 2-D model was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the 3-D model"), std::string::npos) << e.what();
+  }
+  const LabDeviation a = LabDeviation::Draw(3), b = LabDeviation::Draw(3),
+                     c = LabDeviation::Draw(4);
+  EXPECT_EQ(a.ToJson(), b.ToJson());
+  EXPECT_NE(a.ToJson(), c.ToJson());
+  EXPECT_LE(std::abs(a.conductivity_scale - 1.0), 0.05);
+  for (int e = 0; e < 5; ++e) {
+    EXPECT_LE(std::abs(a.potential_offsets_V[e]), 0.1);
+    EXPECT_LE(std::abs(a.electrode_shifts_m[e]), 0.002);
+  }
+}
+
 // 3-D data at two water depths: eta depends on depth (docs/eta.md), so a law linear in depth
 // must be preferred, and its eta at each depth must be the least-squares eta of that depth's
 // configurations (what `efish eta` computes) to 5 %.

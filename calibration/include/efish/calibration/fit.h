@@ -168,12 +168,27 @@ nlohmann::json ToJson(const CalibrationResult& r, const LabData& data,
 std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
                        const std::vector<EtaLawScore>& laws = {});
 
+/// How a synthetic lab differs from what its data file says (and so from what the fit is told):
+/// the water's conductivity, each electrode's potential and its place along the body. The data
+/// file keeps the nominal values (docs/calibration.md "A lab the fit does not know").
+struct LabDeviation {
+  double conductivity_scale = 1.0;              ///< the lab's conductivity / the config's
+  std::array<double, 5> potential_offsets_V{};  ///< added to e1..e5's nominal potentials
+  std::array<double, 5> electrode_shifts_m{};   ///< added to e1..e5's arclength (backwards)
+  bool Any() const;
+  nlohmann::json ToJson() const;
+  /// A draw: conductivity within +-5 %, potentials within +-0.1 V (2 % of the 5 V drive),
+  /// electrodes within +-2 mm along the body, uniform, from `seed`.
+  static LabDeviation Draw(unsigned seed);
+};
+
 /// The same configurations solved by the 3-D model (docs/bem3d.md), in amperes: the tank a box of
 /// each configuration's water depth, the robot's axis at its height (default half way up), the
-/// object a column through the water column or a sphere.
+/// object a column through the water column or a sphere; the lab as `lab` makes it.
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& config,
-                                                         const Meshing3& meshing);
+                                                         const Meshing3& meshing,
+                                                         const LabDeviation& lab = {});
 
 /// A synthetic data set in the lab format from the model: a circular object (insulating) scanned
 /// at `configs` positions around the robot's head in a 2 m x 1.5 m tank, currents
@@ -190,6 +205,7 @@ struct SynthesisOptions {
   bool model_3d = false;
   std::vector<double> depths_m = {0.3};  ///< configuration k at depths_m[k % size] (3-D only)
   Meshing3 meshing_3d;
+  LabDeviation lab;  ///< 3-D only: the lab's own conductivity, potentials, electrode places
 };
 LabData Synthesize(const SynthesisOptions& options, const CalibrationConfig& config,
                    std::vector<std::array<double, 5>>* I2D_out = nullptr);
