@@ -758,6 +758,15 @@ TEST(Cli, CalibrateFitsTheChosenEtaLawAndComparesThem) {
             std::string::npos)
       << ignored.output;
   EXPECT_FALSE(std::filesystem::exists(two_d));
+  const efish::testing::CliResult lab_2d =
+      RunEfish("calibrate --synthesize " + two_d + " --configs 2 --lab-error");
+  EXPECT_EQ(lab_2d.status, 1) << lab_2d.output;
+  EXPECT_NE(lab_2d.output.find("efish: calibrate --lab-error: the lab's own deviations are "
+                               "--model 3d's"),
+            std::string::npos)
+      << lab_2d.output;
+  EXPECT_FALSE(std::filesystem::exists(two_d));
+  EXPECT_FALSE(std::filesystem::exists(dir / "two_d.deviation.json"));
   const efish::testing::CliResult folder =
       RunEfish("calibrate --synthesize " + dir.string() + " --configs 2");
   EXPECT_EQ(folder.status, 1) << folder.output;
