@@ -605,6 +605,11 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
   v.push_back(Below("paper gait: slip U / c", p.slip, 1.0));
   v.push_back(Below("paper gait: periodic change", p.periodic_change, 1e-3));
   v.push_back(Below("paper gait: heading drift [deg / period]", p.heading_drift_deg, 0.01));
+  // The default C_f is the laminar plate's at the Reynolds number of the speed it gives (a fixed
+  // point, docs/hydro.md): another gait, body or C_f default moves the speed off it.
+  const double laminar = hydro::LaminarSkinFriction(p.speed_m_s, RobotGeometry{}.length_m);
+  v.push_back(Below("paper gait: |default C_f / laminar C_f at the speed's Re - 1|",
+                    std::abs(hydro::Options{}.skin_friction / laminar - 1.0), 0.01));
   return v;
 }
 

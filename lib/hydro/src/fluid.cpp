@@ -9,6 +9,10 @@ namespace efish::hydro {
 using dynamics::Mat6;
 using dynamics::Vec6;
 
+double LaminarSkinFriction(double speed_m_s, double length_m, double viscosity_m2_s) {
+  return 1.328 / std::sqrt(speed_m_s * length_m / viscosity_m2_s);
+}
+
 Fluid::Fluid(Geometry geometry, Options options)
     : geometry_(std::move(geometry)), options_(options) {
   if (!(options_.density > 0) || options_.skin_friction < 0 || options_.cross_flow < 0 ||

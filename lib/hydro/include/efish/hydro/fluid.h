@@ -23,6 +23,14 @@
 
 namespace efish::hydro {
 
+/// Water's kinematic viscosity near 20 C [m^2/s].
+inline constexpr double kWaterKinematicViscosity_m2_s = 1e-6;
+
+/// The laminar flat plate's mean skin-friction coefficient (Blasius) 1.328 / sqrt(Re) at
+/// Re = U L / nu for a body of length L swimming at U.
+double LaminarSkinFriction(double speed_m_s, double length_m,
+                           double viscosity_m2_s = kWaterKinematicViscosity_m2_s);
+
 struct Slice {
   double x;            ///< position along the link's body x axis [m]
   double length;       ///< backbone length it stands for [m]
@@ -56,9 +64,10 @@ struct Options {
   bool added_mass = true;   ///< reactive: implicit added inertia
   bool tail_term = true;    ///< reactive: Lighthill's terminal term
   bool resistive = true;    ///< resistive drag
-  /// Skin friction: laminar flat plate 1.328 / sqrt(Re) at Re = U L / nu with U = 0.1 m/s,
-  /// L = 0.39 m, nu = 1e-6 m^2/s (Re = 39000): 0.0067.
-  double skin_friction = 0.0067;
+  /// Skin friction: LaminarSkinFriction at the swimming speed's fixed point (docs/hydro.md): the
+  /// paper's gait at this C_f swims U = 0.1826 m/s, L = 0.39 m, Re = 71200, 1.328 / sqrt(Re) =
+  /// 0.00498 (`efish validate hydro` checks the two agree).
+  double skin_friction = 0.00498;
   double cross_flow = 1.8;  ///< C_n: flat-faced box in cross flow (1.5-2)
   double nose_drag = 0.5;   ///< C_x: blunt nose
   /// The slices' own section coefficients C_A (Slice::lateral_coefficient); off: C_A = 1, the
