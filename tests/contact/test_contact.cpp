@@ -134,7 +134,16 @@ TEST(Contact, DampingAndFrictionOnlyTakeEnergy) {
                 t.e0, t.e_end, t.max_rise, 1e3 * t.max_depth);
     EXPECT_GT(t.max_depth, 5e-4);
     EXPECT_GT(t.min_clearance, 0.0);
-    EXPECT_LT(t.max_rise, 1e-8 * t.e0);
+    // A rise is the scheme's error (the forces only take energy): it falls with the step.
+    const Throw finer = ThrowAt(kTank, {}, o, Vec2(0.3, 0.0), 0.3, v, 2.0, 2.5e-5);
+    std::printf("damped: largest rise at dt 25 us %.2e J\n", finer.max_rise);
+    // (The damping grows from zero at the skin's edge, so the spring's scheme error there is not
+    // masked by a damper's jump; a damper giving energy would add ~1e-4 J a step.)
+    EXPECT_LT(t.max_rise, 1e-6 * t.e0);
+    EXPECT_LT(finer.max_rise, 1e-6 * t.e0);
+    if (t.max_rise > 1e-10 * t.e0) {
+      EXPECT_LT(finer.max_rise, t.max_rise / 8);
+    }
     EXPECT_LT(t.e_end, 0.9 * t.e0);
     std::printf("damped: momentum along the wall %.5f -> %.5f kg m/s\n", t.p0.y(), t.p_end.y());
     // Only friction changes it (it is kept to 1e-6 without, above).
@@ -163,6 +172,51 @@ TEST(Contact, CylinderIsSolid) {
   const Throw soft =
       ThrowAt(std::nullopt, {post}, o, Vec2(0.2, 0.0), 0.0, Vec2(0.0, 0.2), 1.0, 1e-4);
   EXPECT_LT(soft.min_clearance, 0.0);
+}
+
+// A side impact: the straight body broadside to the right wall at vn, sliding along it at vt,
+// friction on, for 0.6 s at dt. Returns the body's velocity along the wall at the end [m/s]
+// (from its linear momentum).
+double SideImpact(const Options& o, double dt, double vn, double vt) {
+  const RobotGeometry g;
+  const dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const Contact contact(OutlinePoints(g), kTank, {}, o);
+  const dynamics::ForceModel forces = [&](double, const dynamics::State& s, const dynamics::Data& d,
+                                          Eigen::VectorXd&, dynamics::Wrenches& ext) {
+    contact.AddWrenches(s, d, ext);
+  };
+  dynamics::Integrator integ(model, forces, dynamics::Scheme::kRK4);
+  dynamics::Data data(model);
+  dynamics::State s = dynamics::State::Zero(model);
+  // Nose at (0.44, -0.2) heading -y, the body behind it up to y = 0.19: its left side (x + b/2)
+  // is 3.2 cm from the wall at x = 0.5.
+  s.position = Vec3(0.44, -0.2, 0.0);
+  s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(-kPi / 2, Vec3::UnitZ()));
+  s.v0.tail<3>() = s.R().transpose() * Vec3(vn, vt, 0.0);
+  const long n = std::lround(0.6 / dt);
+  for (long k = 0; k < n; ++k) integ.Step(k * dt, dt, s);
+  double mass = 0.0;
+  for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
+  return dynamics::Momentum(model, s, data)(4) / mass;
+}
+
+// The friction's stiffness mu F_n / v_s is far beyond RK4's reach at 1 ms during an impact
+// (F_n ~ 100 N: 4e4 /s), but the friction saturates at mu F_n within the step and the impact
+// lasts milliseconds: at the default dt the slide along the wall after side impacts at about
+// and twice the swimming speed is that of dt = 25 us to 2.5 mm/s (measured: 0.02-1.7 mm/s).
+TEST(Contact, FrictionIsFollowedThroughASideImpactAtTheDefaultTimeStep) {
+  const Options o;  // the defaults
+  for (double vn : {0.2, 0.4}) {
+    for (double vt : {0.03, 0.1}) {
+      const double coarse = SideImpact(o, 1e-3, vn, vt), fine = SideImpact(o, 2.5e-5, vn, vt);
+      std::printf(
+          "side impact at %.2f m/s sliding %.2f m/s: %.3e m/s along the wall at 1 ms, "
+          "%.3e at 25 us\n",
+          vn, vt, coarse, fine);
+      EXPECT_LT(std::abs(coarse - fine), 2.5e-3) << vn << " " << vt;
+      EXPECT_LT(std::abs(fine), vt) << "the friction slowed the slide";
+    }
+  }
 }
 
 TEST(Contact, RefusesImpossibleOptions) {

@@ -305,6 +305,15 @@ TEST(Scenario, SlidingContactIsChecked) {
   EXPECT_NE(stiff.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
             std::string::npos)
       << stiff;
+  // The friction's stiffness counts too: mu 3 at a slip speed of 1 mm/s acts at 4100 /s on a body
+  // held against a wall.
+  const std::string rough =
+      ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false",
+                     "simulation.contact_friction=3"});
+  EXPECT_NE(rough.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
+            std::string::npos)
+      << rough;
+  EXPECT_NE(rough.find("contact_friction 3"), std::string::npos) << rough;
   EXPECT_NE(ErrorOf(base, {"simulation.contact=bounce"}).find("simulation.contact"),
             std::string::npos);
   EXPECT_NE(ErrorOf(base, {"simulation.contact_friction=-1"}).find("simulation.contact_friction"),

@@ -52,7 +52,9 @@ std::vector<std::vector<Vec2>> NosePathsOverDt(const std::string& yaml,
                                                std::vector<SimulationResult>* results = nullptr) {
   std::vector<std::vector<Vec2>> paths;
   for (double dt : dts) {
-    Scenario s = ParseScenario(yaml, "t.yaml", {"simulation.dt_s=" + std::to_string(dt)});
+    char set[64];
+    std::snprintf(set, sizeof set, "simulation.dt_s=%.17g", dt);  // to_string keeps 6 decimals
+    Scenario s = ParseScenario(yaml, "t.yaml", {set});
     const SimulationResult r = Simulator(s).Run();
     EXPECT_EQ(r.end_reason, "time limit") << dt;
     const std::size_t t = Col(r.series, "t_s"), x = Col(r.series, "x_m"), y = Col(r.series, "y_m");
@@ -131,14 +133,12 @@ TEST(Simulator, ClosedLoopSwimConvergesInTheTimeStep) {
     EXPECT_GT(std::log2(diff[i] / diff[i + 1]), 4.0 - 0.1) << i;
 }
 
-// `slide` contact (docs/contact.md, "Time steps"): the open-loop robot started 0.1 m from the
-// right wall heading into it, reaching the wall's 3 mm skin at 2.4 s and bouncing off it. Before
-// the impact the path converges at order 4 (to 2 s: 3.9, 4.0). Through it the differences do not
-// fall at an order: to 3 s, 4.3e-5, 3.8e-5, 2.0e-5, 8.9e-6, 7.0e-7 and 8.8e-7 m between dt = 1 ms
-// and 15.6 us halved (orders 0.2-3.7, then none): what makes the impact's error independent of dt
-// below 60 us is not found yet. The test asserts the smooth phase's order and, as a bound only,
-// that the 1 ms path stays within 1e-4 m of the 0.5 ms one through the impact.
-TEST(Simulator, SlideContactConvergesBeforeAnImpactAndStaysWithinABoundThroughIt) {
+// contact: slide, the open-loop robot started 0.1 m from the right wall heading 20 degrees into
+// it: before the wall the path converges at RK4's order 4; through the impact (its skin at 2.4 s)
+// the contact forces are continuous but not smooth (the spring and the damper grow from zero at
+// the skin's edge, with a kink there), so the order expected is 2: the least-squares order of the
+// differences over six halvings of dt from 1 ms must exceed 1.9.
+TEST(Simulator, SlideContactConvergesThroughAnImpact) {
   const std::string yaml =
       "schema_version: 1\nrobot: {start: {position_m: [0.9, 0.2], heading_deg: 20.0}}\n"
       "control: {mode: open_loop, correction: false}\n"
@@ -151,9 +151,23 @@ TEST(Simulator, SlideContactConvergesBeforeAnImpactAndStaysWithinABoundThroughIt
     EXPECT_LT(r.min_clearance_m, 0.004);
   for (std::size_t i = 0; i + 1 < smooth.size(); ++i)
     EXPECT_GT(std::log2(smooth[i] / smooth[i + 1]), 4.0 - 0.1) << i;
-  const std::vector<double> through =
-      SuccessiveDifferences(NosePathsOverDt(yaml, {1e-3, 5e-4}, 3.0));
+  const std::vector<double> through = SuccessiveDifferences(
+      NosePathsOverDt(yaml, {1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5, 1.5625e-5}, 3.0));
   EXPECT_GT(through[0], 100 * smooth[0]);  // the impact is in the window
+  // Least squares of log2(difference) against the halving's index: minus the order.
+  const double n = static_cast<double>(through.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < through.size(); ++i) {
+    const double x = static_cast<double>(i), y = std::log2(through[i]);
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  const double order = -(n * sxy - sx * sy) / (n * sxx - sx * sx);
+  std::printf("through the impact: least-squares order %.2f over %zu halvings\n", order,
+              through.size());
+  EXPECT_GT(order, 2.0 - 0.1);
   EXPECT_LT(through[0], 1e-4);
 }
 

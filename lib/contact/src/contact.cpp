@@ -105,25 +105,27 @@ void Contact::ForEachNear(const dynamics::State& s, const dynamics::Data& data, 
 void Contact::AddWrenches(const dynamics::State& s, const dynamics::Data& data,
                           dynamics::Wrenches& out) const {
   const Options& o = options_;
-  ForEachNear(s, data, false,
-              [&](const Point& p, const Mat3& R, const Vec2&, const Vec2& n, double sd, int) {
-                const dynamics::Vec6& v = data.v[p.body];
-                const Vec3 vb = v.tail<3>() + v.head<3>().cross(p.r);  // body coordinates
-                const Vec2 vw = (R * vb).head<2>();
-                const double vn = vw.dot(n);  // > 0: leaving the wall
-                const double depth = o.skin_m - sd;
-                const double fn =
-                    std::max(0.0, p.length_m * (o.stiffness_N_m2 * depth - o.damping_N_s_m2 * vn));
-                const Vec2 vt = vw - vn * n;
-                const Vec2 ft = -o.friction * fn /
-                                std::sqrt(vt.squaredNorm() + o.slip_speed_m_s * o.slip_speed_m_s) *
-                                vt;
-                const Vec2 fw = fn * n + ft;
-                const Vec3 fb = R.transpose() * Vec3(fw.x(), fw.y(), 0.0);
-                dynamics::Vec6& w = out[p.body];
-                w.head<3>() += p.r.cross(fb);
-                w.tail<3>() += fb;
-              });
+  ForEachNear(
+      s, data, false,
+      [&](const Point& p, const Mat3& R, const Vec2&, const Vec2& n, double sd, int) {
+        const dynamics::Vec6& v = data.v[p.body];
+        const Vec3 vb = v.tail<3>() + v.head<3>().cross(p.r);  // body coordinates
+        const Vec2 vw = (R * vb).head<2>();
+        const double vn = vw.dot(n);  // > 0: leaving the wall
+        const double depth = o.skin_m - sd;
+        // The damping grows with the depth (Hunt and Crossley): no jump in the force where
+        // a point enters the skin, so that RK4 converges through an impact.
+        const double fn = std::max(
+            0.0, p.length_m * depth * (o.stiffness_N_m2 - o.damping_N_s_m2 / o.skin_m * vn));
+        const Vec2 vt = vw - vn * n;
+        const Vec2 ft = -o.friction * fn /
+                        std::sqrt(vt.squaredNorm() + o.slip_speed_m_s * o.slip_speed_m_s) * vt;
+        const Vec2 fw = fn * n + ft;
+        const Vec3 fb = R.transpose() * Vec3(fw.x(), fw.y(), 0.0);
+        dynamics::Vec6& w = out[p.body];
+        w.head<3>() += p.r.cross(fb);
+        w.tail<3>() += fb;
+      });
 }
 
 double Contact::Energy(const dynamics::State& s, const dynamics::Data& data) const {

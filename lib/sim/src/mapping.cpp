@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "efish/core/error.h"
@@ -206,8 +207,14 @@ double ContactRate(const Scenario& s) {
   double mass = 0.0;
   for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
   const contact::Options& c = s.simulation.contact_forces;
-  return std::max(std::sqrt(c.stiffness_N_m2 * g.length_m / mass),
-                  c.damping_N_s_m2 * g.length_m / mass);
+  // The friction's stiffness mu F_n / v_s on the slide of the rigid mass, at the normal force of
+  // a body held against a wall for long (by its thrust, about 0.05 N: taken at 1 N). An impact's
+  // force is larger only for its few milliseconds, in which the friction saturates at mu F_n
+  // (docs/contact.md: RK4 at 1 ms follows side impacts to several times the swimming speed).
+  constexpr double kSustainedPush_N = 1.0;
+  return std::max({std::sqrt(c.stiffness_N_m2 * g.length_m / mass),
+                   c.damping_N_s_m2 * g.length_m / mass,
+                   c.friction * kSustainedPush_N / (c.slip_speed_m_s * mass)});
 }
 
 }  // namespace efish

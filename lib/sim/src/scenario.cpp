@@ -628,10 +628,10 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
       r.Fail("simulation.dt_s",
              Num(dt) + " s is too long for the contact forces (simulation.contact_stiffness_N_m2 " +
                  Num(sim.contact_forces.stiffness_N_m2) + ", contact_damping_N_s_m2 " +
-                 Num(sim.contact_forces.damping_N_s_m2) +
-                 "): with a side against a wall they act at " + Num(rate) +
-                 " /s, and RK4 follows them only for dt_s <= 2 / rate = " + Num(2.0 / rate) +
-                 " s; lower dt_s or the stiffness and damping",
+                 Num(sim.contact_forces.damping_N_s_m2) + ", contact_friction " +
+                 Num(sim.contact_forces.friction) + "): with a side against a wall they act at " +
+                 Num(rate) + " /s, and RK4 follows them only for dt_s <= 2 / rate = " +
+                 Num(2.0 / rate) + " s; lower dt_s or the stiffness, damping and friction",
              none);
     }
   }

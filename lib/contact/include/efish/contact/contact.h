@@ -2,7 +2,8 @@
 // the scene's exact shapes (the tank's walls, the objects' sections). The outline is sampled
 // into points fixed in the chain's bodies; a point closer to a wall than the skin feels a normal
 // force proportional to how far it is in the skin (a spring, whose energy is Energy()) plus a
-// damper, never pulling, and a regularised Coulomb friction against its sliding. The robot
+// damper that grows with the depth (Hunt and Crossley), never pulling, and a regularised Coulomb
+// friction against its sliding. The robot
 // swims level, so the forces lie in the horizontal plane.
 #pragma once
 
@@ -17,11 +18,13 @@
 namespace efish::contact {
 
 struct Options {
-  double stiffness_N_m2 = 1e6;    ///< normal force per metre of outline per metre in the skin
-  double damping_N_s_m2 = 1.5e3;  ///< normal damping per metre of outline [N s / m^2]
-  double friction = 0.3;          ///< Coulomb coefficient (0: frictionless)
-  double skin_m = 0.003;          ///< forces act within this distance of a wall [m]
-  double slip_speed_m_s = 1e-3;   ///< friction reaches its Coulomb value above this slip
+  double stiffness_N_m2 = 1e6;  ///< normal force per metre of outline per metre in the skin
+  /// Normal damping per metre of outline at the skin's full depth [N s / m^2]; a point at depth
+  /// delta feels c delta / skin (it grows from zero where the point enters the skin).
+  double damping_N_s_m2 = 1.5e3;
+  double friction = 0.3;         ///< Coulomb coefficient (0: frictionless)
+  double skin_m = 0.003;         ///< forces act within this distance of a wall [m]
+  double slip_speed_m_s = 1e-3;  ///< friction reaches its Coulomb value above this slip
   /// The scenario keys (in `simulation`, docs/scenario.md).
   template <class V>
   void Visit(V& v) {

@@ -38,9 +38,11 @@ control::GaitCommand CommandOf(const GaitOptions& gait);
 /// RK4 is stable for dt below 2.785 / rate; the scenario accepts dt up to 2 / rate.
 double JointLoopRate(const Scenario& scenario);
 
-/// contact: slide: the fastest rate [1/s] of the contact springs and dampers (simulation.contact_*)
-/// with one whole side of the robot in a wall's skin, on the robot's rigid mass (the larger of
-/// sqrt(k L / m) and c L / m; docs/contact.md). The scenario accepts dt up to 2 / rate.
+/// contact: slide: the fastest rate [1/s] of the contact springs, dampers and friction
+/// (simulation.contact_*) on the robot's rigid mass m: the springs and dampers of one whole side
+/// in a wall's skin (sqrt(k L / m), c L / m) and the friction's stiffness on a body held
+/// against a wall (mu F / (v_s m) at F = 1 N; docs/contact.md). The scenario accepts dt up to
+/// 2 / rate.
 double ContactRate(const Scenario& scenario);
 
 /// The robot's axis height above the floor for the 3-D model [m].
