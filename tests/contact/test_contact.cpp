@@ -61,18 +61,30 @@ struct Throw {
 
 // A free chain (no fluid, no torques) at `start` moving at `velocity` (world), integrated for
 // `duration` at dt with the contact forces alone. Energy = kinetic + springs.
+// The AmphiBot's chain with the contact forces alone (no fluid, no torques), integrated by RK4.
+struct FreeChain {
+  const RobotGeometry g;
+  const dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const Contact contact;
+  dynamics::Integrator integ;
+  dynamics::Data data{model};
+  FreeChain(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles, const Options& o)
+      : contact(OutlinePoints(g), tank, obstacles, o),
+        integ(
+            model,
+            [this](double, const dynamics::State& s, const dynamics::Data& d, Eigen::VectorXd&,
+                   dynamics::Wrenches& ext) { contact.AddWrenches(s, d, ext); },
+            dynamics::Scheme::kRK4) {}
+};
+
 Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles,
               const Options& o, const Vec2& start, double heading, const Vec2& velocity,
               double duration, double dt) {
-  const RobotGeometry g;
-  const dynamics::Model model = AmphiBotChain(g, 1000.0);
-  const Contact contact(OutlinePoints(g), tank, obstacles, o);
-  const dynamics::ForceModel forces = [&](double, const dynamics::State& s, const dynamics::Data& d,
-                                          Eigen::VectorXd&, dynamics::Wrenches& ext) {
-    contact.AddWrenches(s, d, ext);
-  };
-  dynamics::Integrator integ(model, forces, dynamics::Scheme::kRK4);
-  dynamics::Data data(model);
+  FreeChain chain(tank, obstacles, o);
+  const dynamics::Model& model = chain.model;
+  const Contact& contact = chain.contact;
+  dynamics::Integrator& integ = chain.integ;
+  dynamics::Data& data = chain.data;
   dynamics::State s = dynamics::State::Zero(model);
   s.position = Vec3(start.x(), start.y(), 0.0);
   s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
@@ -178,15 +190,8 @@ TEST(Contact, CylinderIsSolid) {
 // friction on, for 0.6 s at dt. Returns the body's velocity along the wall at the end [m/s]
 // (from its linear momentum).
 double SideImpact(const Options& o, double dt, double vn, double vt) {
-  const RobotGeometry g;
-  const dynamics::Model model = AmphiBotChain(g, 1000.0);
-  const Contact contact(OutlinePoints(g), kTank, {}, o);
-  const dynamics::ForceModel forces = [&](double, const dynamics::State& s, const dynamics::Data& d,
-                                          Eigen::VectorXd&, dynamics::Wrenches& ext) {
-    contact.AddWrenches(s, d, ext);
-  };
-  dynamics::Integrator integ(model, forces, dynamics::Scheme::kRK4);
-  dynamics::Data data(model);
+  FreeChain chain(kTank, {}, o);
+  const dynamics::Model& model = chain.model;
   dynamics::State s = dynamics::State::Zero(model);
   // Nose at (0.44, -0.2) heading -y, the body behind it up to y = 0.19: its left side (x + b/2)
   // is 3.2 cm from the wall at x = 0.5.
@@ -194,10 +199,10 @@ double SideImpact(const Options& o, double dt, double vn, double vt) {
   s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(-kPi / 2, Vec3::UnitZ()));
   s.v0.tail<3>() = s.R().transpose() * Vec3(vn, vt, 0.0);
   const long n = std::lround(0.6 / dt);
-  for (long k = 0; k < n; ++k) integ.Step(k * dt, dt, s);
+  for (long k = 0; k < n; ++k) chain.integ.Step(k * dt, dt, s);
   double mass = 0.0;
   for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
-  return dynamics::Momentum(model, s, data)(4) / mass;
+  return dynamics::Momentum(model, s, chain.data)(4) / mass;
 }
 
 // The friction's stiffness mu F_n / v_s is far beyond RK4's reach at 1 ms during an impact

@@ -299,20 +299,16 @@ TEST(Scenario, SlidingContactIsChecked) {
       base, "s.yaml", {"simulation.contact=slide", "simulation.stop_on_contact=false"});
   EXPECT_EQ(ok.simulation.contact, ContactMode::kSlide);
   EXPECT_LT(ContactRate(ok) * ok.simulation.dt_s, 2.0);
-  const std::string stiff =
-      ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false",
-                     "simulation.contact_stiffness_N_m2=1e8"});
-  EXPECT_NE(stiff.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
-            std::string::npos)
-      << stiff;
-  // The friction's stiffness counts too: mu 3 at a slip speed of 1 mm/s acts at 4100 /s on a body
-  // held against a wall.
-  const std::string rough =
-      ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false",
-                     "simulation.contact_friction=3"});
-  EXPECT_NE(rough.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
-            std::string::npos)
-      << rough;
+  // Too stiff a spring, or (its stiffness counts too) a friction of mu 3 at a slip speed of
+  // 1 mm/s: 4100 /s on a body held against a wall.
+  const auto slide_error = [&](const std::string& key) {
+    return ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false", key});
+  };
+  const std::string rough = slide_error("simulation.contact_friction=3");
+  for (const std::string& e : {slide_error("simulation.contact_stiffness_N_m2=1e8"), rough})
+    EXPECT_NE(e.find("simulation.dt_s: 0.001 s is too long for the contact forces"),
+              std::string::npos)
+        << e;
   EXPECT_NE(rough.find("contact_friction 3"), std::string::npos) << rough;
   EXPECT_NE(ErrorOf(base, {"simulation.contact=bounce"}).find("simulation.contact"),
             std::string::npos);
