@@ -608,7 +608,7 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
   // The default C_f is the laminar plate's at the Reynolds number of the speed it gives (a fixed
   // point, docs/hydro.md): another gait, body or C_f default moves the speed off it.
   const double laminar = hydro::LaminarSkinFriction(p.speed_m_s, RobotGeometry{}.length_m);
-  v.push_back(Below("paper gait: |default C_f / laminar C_f at the speed's Re - 1|",
+  v.push_back(Below("paper gait: |default C_f / Blasius' laminar plate C_f at the speed's Re - 1|",
                     std::abs(hydro::Options{}.skin_friction / laminar - 1.0), 0.01));
   return v;
 }
