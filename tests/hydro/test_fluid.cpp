@@ -227,6 +227,20 @@ TEST(Hydro, PrescribedAccelerationNeedsTheTextbookAddedMass) {
   for (std::size_t i = 0; i + 1 < yaw.size(); ++i) EXPECT_GT(std::log2(yaw[i] / yaw[i + 1]), 1.9);
 }
 
+// The resistive terms through the whole chain against a drag integrated by hand from the body's
+// dimensions (validation::TowedRigid): forward, sideways (force and moment about the nose) and
+// Lighthill's tail term, at a slow and a fast tow (the drag is quadratic in the speed).
+TEST(Hydro, TowedRigidBodyFeelsTheDragIntegratedByHand) {
+  for (double U : {0.05, 0.2, 0.5}) {
+    const validation::TowedRigidErrors e = validation::TowedRigid(U);
+    EXPECT_LT(e.axial, 1e-12) << U;
+    EXPECT_LT(e.lateral, 1e-12) << U;
+    EXPECT_LT(e.moment, 1e-12) << U;
+    EXPECT_LT(e.tail, 1e-12) << U;
+  }
+  EXPECT_LT(Report().towed_axial_error, 1e-9);
+}
+
 TEST(Hydro, MirroredGaitMirrorsTheTrajectory) {
   EXPECT_LT(Report().mirror_error, 1e-9);
 }

@@ -304,6 +304,43 @@ PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
   return e;
 }
 
+TowedRigidErrors TowedRigid(double U) {
+  const RobotGeometry g;
+  dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const hydro::Options o;  // every term, the default coefficients
+  const hydro::Fluid fluid(AmphiBotHydro(g), o);
+  fluid.FoldAddedMass(model);
+  const int joints = model.joints();
+  const dynamics::JointTrajectory still{
+      [joints](double, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+        q = qd = qdd = Eigen::VectorXd::Zero(joints);
+      }};
+  dynamics::Data data(model);
+  dynamics::State s = dynamics::State::Zero(model);
+  auto tow = [&](int axis) {
+    Vec6 v0 = Vec6::Zero();
+    v0(axis) = U;  // head coordinates: 3 forward, 4 to the left
+    return dynamics::TowForces(model, FluidForces(fluid), still, 0.0, v0, s, data).head<6>().eval();
+  };
+  // By hand: the modules (rounded boxes w x h, taken with the sharp box's perimeter 2 (w + h),
+  // as the model's sections) from the nose to the fin, the fin (thickness t) to the tail.
+  const double rho = o.density, L = g.length_m, s0 = g.fin_start_m, h = g.height_m;
+  const double wetted = 2 * (g.width_m + h) * s0 + 2 * (g.fin_thickness_m + h) * (L - s0);
+  const double axial = 0.5 * rho * U * U * (o.skin_friction * wetted + o.nose_drag * g.width_m * h);
+  const double q = 0.5 * rho * o.cross_flow * h * U * U;  // sideways drag per metre of length
+  const double tail = 0.5 * fluid.TailAddedMass() * U * U;
+  const Vec6 fa = tow(3), fl = tow(4);
+  TowedRigidErrors e;
+  e.axial = std::abs(fa(3) - axial) / axial;
+  e.lateral = std::abs(fl(4) - q * L) / (q * L);
+  // Sideways the load q over s = 0..L behind the nose turns the body about it by q L^2 / 2;
+  // the tail term acts along the axis through the nose: no moment, and the tow holds it with
+  // F_x = -1/2 m_n U^2 (the fluid pushes the body forward).
+  e.moment = std::abs(std::abs(fl(2)) - 0.5 * q * L * L) / (0.5 * q * L * L);
+  e.tail = std::abs(fl(3) + tail) / tail;
+  return e;
+}
+
 HydroReport CheckHydro(const HydroOptions& options) {
   HydroReport r;
   const RobotGeometry g;
@@ -400,6 +437,11 @@ HydroReport CheckHydro(const HydroOptions& options) {
     r.added_lateral_error = e.lateral;
     r.added_axial_error = e.axial;
     r.added_yaw_error = e.yaw;
+    const TowedRigidErrors t = TowedRigid();
+    r.towed_axial_error = t.axial;
+    r.towed_lateral_error = t.lateral;
+    r.towed_moment_error = t.moment;
+    r.towed_tail_error = t.tail;
   }
   // 3. Tethered small-amplitude travelling wave on a 20-link body: Lighthill's thrust.
   {
@@ -531,7 +573,14 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
             r.added_lateral_error, 1e-9),
       Below("prescribed axial acceleration: no added mass (constructive: the model's choice)",
             r.added_axial_error, 1e-9),
-      Below("prescribed yaw acceleration: moment vs textbook", r.added_yaw_error, 1e-3)};
+      Below("prescribed yaw acceleration: moment vs textbook", r.added_yaw_error, 1e-3),
+      Below("towed rigid at 0.2 m/s forward: force vs the drag integrated by hand",
+            r.towed_axial_error, 1e-9),
+      Below("towed rigid at 0.2 m/s sideways: force vs the drag integrated by hand",
+            r.towed_lateral_error, 1e-9),
+      Below("towed rigid sideways: moment about the nose vs q L^2 / 2", r.towed_moment_error, 1e-9),
+      Below("towed rigid sideways: axial force vs Lighthill's tail term 1/2 m_n U^2",
+            r.towed_tail_error, 1e-9)};
   // The power balance closes at the integration's accuracy. Not the trapezoid's second order:
   // the 10 s window holds whole gait periods, over which the trapezoid integrates a periodic
   // power to spectral accuracy, so the residual is RK4's, measured falling at order 5.1 then 5.8
@@ -665,6 +714,10 @@ nlohmann::json ToJson(const HydroReport& r) {
   j["added_mass_prescribed_acceleration"] = {{"lateral_error", r.added_lateral_error},
                                              {"axial_error", r.added_axial_error},
                                              {"yaw_error", r.added_yaw_error}};
+  j["towed_rigid_drag"] = {{"axial_error", r.towed_axial_error},
+                           {"lateral_error", r.towed_lateral_error},
+                           {"moment_error", r.towed_moment_error},
+                           {"tail_error", r.towed_tail_error}};
   j["mirror_error"] = r.mirror_error;
   j["paper_gait"] = SwimJson(r.paper_gait);
   j["speed_vs_frequency"] = nlohmann::json::array();

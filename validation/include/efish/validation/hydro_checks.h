@@ -73,6 +73,10 @@ struct HydroReport {
   /// Prescribed acceleration from rest of the rigid straight body: the chain's force / moment
   /// against the textbook mass + added mass, relative to the added part.
   double added_lateral_error = 0, added_axial_error = 0, added_yaw_error = 0;
+  /// Towed rigid at 0.2 m/s, forward and sideways, every fluid term on: the tow force against
+  /// the drag integrated by hand over the body's sections, relative errors (TowedRigid).
+  double towed_axial_error = 0, towed_lateral_error = 0, towed_moment_error = 0,
+         towed_tail_error = 0;
   std::vector<LighthillPoint> lighthill;
   std::vector<TowedPoint> towed;
   /// Per U / c (0.3, 0.6): N = 20 ... 320 links with H / L = 0.04 ... 0.0025 (both halved).
@@ -99,6 +103,17 @@ struct PrescribedAccelerationErrors {
   double lateral = 0, axial = 0, yaw = 0;
 };
 PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module = 8);
+
+/// The straight AmphiBot held rigid and towed at `speed_m_s`, forward (along its axis) and
+/// sideways, through the whole fluid model (default options): the tow force and, sideways, its
+/// moment about the nose, against the resistive drag integrated by hand from the body's
+/// dimensions (RobotGeometry: the modules' section 2 (w + h) around and h tall, the fin's, the
+/// blunt nose's w h) and, sideways, Lighthill's tail term 1/2 m_n U^2 along the body. Relative
+/// errors.
+struct TowedRigidErrors {
+  double axial = 0, lateral = 0, moment = 0, tail = 0;
+};
+TowedRigidErrors TowedRigid(double speed_m_s = 0.2);
 
 /// Free swimming from rest with prescribed joints for `duration` seconds (RK4, dt = 1 ms).
 SwimPoint Swim(double frequency_hz, double amplitude_deg, double wave_number, double duration_s);
