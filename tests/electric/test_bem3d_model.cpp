@@ -199,7 +199,7 @@ TEST(RobotMesh3, HemisphereMeshesHaveNoSlivers) {
   EXPECT_GT(worst, 3.0);
 }
 
-TEST(Bem3dModel, UnboundedRobotConservesAndHasThePapersSigns) {
+TEST(Bem3dModel, UnboundedRobotHasThePapersSignsAndItsConstructiveZeroSum) {
   Bem3dModel::Options o;
   o.meshing = Coarse();
   o.method = Bem3dModel::Method::kDense;
