@@ -200,9 +200,7 @@ double SideImpact(const Options& o, double dt, double vn, double vt) {
   s.v0.tail<3>() = s.R().transpose() * Vec3(vn, vt, 0.0);
   const long n = std::lround(0.6 / dt);
   for (long k = 0; k < n; ++k) chain.integ.Step(k * dt, dt, s);
-  double mass = 0.0;
-  for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
-  return dynamics::Momentum(model, s, chain.data)(4) / mass;
+  return dynamics::Momentum(model, s, chain.data)(4) / dynamics::TotalMass(model);
 }
 
 // The friction's stiffness mu F_n / v_s is far beyond RK4's reach at 1 ms during an impact

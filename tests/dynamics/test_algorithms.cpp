@@ -89,10 +89,9 @@ TEST(Dynamics, PlanarChainStaysPlanar) {
 TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
   const dynamics::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
   ASSERT_EQ(m.joints(), 2);
-  double mass = 0.0;
-  for (const auto& b : m.bodies) mass += b.inertia(5, 5);
   // 310 mm of 40 x 57 mm modules + an 80 x 4 x 57 mm fin, at 1000 kg/m^3.
-  EXPECT_NEAR(mass, 1000.0 * (0.310 * 0.04 * 0.057 + 0.080 * 0.004 * 0.057), 1e-12);
+  EXPECT_NEAR(dynamics::TotalMass(m), 1000.0 * (0.310 * 0.04 * 0.057 + 0.080 * 0.004 * 0.057),
+              1e-12);
   EXPECT_NEAR(m.bodies[0].inertia(5, 5), 1000.0 * 0.130 * 0.04 * 0.057, 1e-12);  // head 0-130 mm
   // The modules follow the joints: joint 1 at 0.20 m makes the head module 0-180 mm, m2 180-220.
   RobotGeometry g;

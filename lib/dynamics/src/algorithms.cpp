@@ -187,6 +187,12 @@ Vec6 Momentum(const Model& model, const State& s, Data& d) {
   return h;
 }
 
+double TotalMass(const Model& model) {
+  double m = 0.0;
+  for (const Body& b : model.bodies) m += b.inertia(5, 5);
+  return m;
+}
+
 Vec3 CenterOfMass(const Model& model, const State& s, Data& d) {
   Kinematics(model, s, d);
   double m = 0.0;

@@ -204,8 +204,7 @@ double JointLoopRate(const Scenario& s) {
 double ContactRate(const Scenario& s) {
   const RobotGeometry g = RobotGeometryOf(s);
   const dynamics::Model model = AmphiBotChain(g, s.water.density_kg_m3);
-  double mass = 0.0;
-  for (const dynamics::Body& b : model.bodies) mass += b.inertia(5, 5);
+  const double mass = dynamics::TotalMass(model);
   const contact::Options& c = s.simulation.contact_forces;
   // The friction's stiffness mu F_n / v_s on the slide of the rigid mass, at the normal force of
   // a body held against a wall for long (by its thrust, about 0.05 N: taken at 1 N). An impact's

@@ -136,7 +136,7 @@ nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
   nlohmann::json j = {
       {"efish_version", Version()},
       {"scenario", s.name},
-      {"model", s.electric.model == ElectricModelKind::k3d ? "3d" : "2d"},
+      {"model", ToString(s.electric.model)},
       {"pipeline_depth", s.electric.pipeline_depth},
       {"end_reason", r.end_reason},
       {"sim_time_s", r.sim_time_s},

@@ -355,7 +355,7 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     row["safe_explore"] = r.exploration.safe_explore;
     row["electric_solves"] = r.electric_solves;
     row["elements"] = r.elements;
-    row["electric_model"] = s.electric.model == ElectricModelKind::k3d ? "3d" : "2d";
+    row["electric_model"] = ToString(s.electric.model);
     row["error"] = "";
     if (plan.keep_path && rows) {  // the nose's path at 4 Hz and its last sample
       nlohmann::ordered_json path = nlohmann::ordered_json::array();

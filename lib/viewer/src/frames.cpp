@@ -131,9 +131,8 @@ Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
   for (std::size_t i = 0; i < m.geometry.electrodes.size(); ++i)
     electrodes.push_back({{"name", "e" + std::to_string(i + 1)},
                           {"potential_V", m.geometry.electrodes[i].potential_V}});
-  const bool three_d = s.electric.model == ElectricModelKind::k3d;
   m.header = {{"name", s.name},
-              {"model", three_d ? "3d" : "2d"},
+              {"model", ToString(s.electric.model)},
               {"scene", outlines},
               {"electrodes", electrodes},
               {"traces", TraceColumns()},

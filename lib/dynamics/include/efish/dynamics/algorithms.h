@@ -37,6 +37,9 @@ double KineticEnergy(const Model& model, const State& s, Data& data);
 /// Total spatial momentum [angular about the world origin; linear] in world coordinates.
 Vec6 Momentum(const Model& model, const State& s, Data& data);
 
+/// The bodies' rigid mass [kg] (no added mass).
+double TotalMass(const Model& model);
+
 /// Centre of mass in world coordinates (rigid-body masses only) [m].
 Vec3 CenterOfMass(const Model& model, const State& s, Data& data);
 

@@ -231,6 +231,10 @@ struct ElectrodeBodyOptions {
 enum class ElectricModelKind { k2d, k3d };
 inline const schema::EnumTable<ElectricModelKind> kElectricModels = {
     {"2d", ElectricModelKind::k2d}, {"3d", ElectricModelKind::k3d}};
+/// The model's name as `electric.model` writes it (2d | 3d): what the outputs call it.
+inline const char* ToString(ElectricModelKind kind) {
+  return kind == ElectricModelKind::k3d ? "3d" : "2d";
+}
 
 /// How each electric step is solved (docs/bem.md): `reuse`, the scene factored once and a Schur
 /// complement on the robot (the reference the fast step is tested against); `fast` (2-D only),
