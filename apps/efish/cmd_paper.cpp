@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.h"
+#include "efish/core/error.h"
 #include "efish/studies/paper.h"
 #include "efish/studies/paper_report.h"
 #include "plots.h"
@@ -19,7 +20,7 @@ void AddPaper(CLI::App& app) {
     unsigned seed = 2011;
     double duration = 120.0;
     std::string condition = "both";
-    std::vector<std::string> overrides;
+    std::vector<std::string> overrides, scenes;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("paper",
@@ -47,14 +48,27 @@ void AddPaper(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.05, 36000.0));
   cmd->add_option("--condition", args->condition,
-                  "survival: the tank without the object, with it, or both")
+                  "survival: the tank without the object, with it, both, or none (only the "
+                  "--scene conditions)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"empty", "object", "both"}));
+      ->check(CLI::IsMember({"empty", "object", "both", "none"}));
+  cmd->add_option("--scene", args->scenes,
+                  "survival: a scenario file whose tank and objects make one more condition, "
+                  "named by its `name` (repeatable), e.g. scenarios/three_objects.yaml")
+      ->check(CLI::ExistingFile);
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
+    if (args->study != "survival" && !args->scenes.empty())
+      throw InputError("paper: --scene is an option of --study survival");
     if (args->study == "survival") {
-      studies::RunSurvival(
-          {dir, args->runs, args->duration, args->seed, args->condition, args->overrides}, out);
+      studies::RunSurvival({dir,
+                            args->runs,
+                            args->duration,
+                            args->seed,
+                            args->condition,
+                            {args->scenes.begin(), args->scenes.end()},
+                            args->overrides},
+                           out);
       if (RunPlotScript("plot_survival.py", {(out / "survival.json").string()}))
         std::printf("[survival] figure: %s\n", (out / "survival.png").c_str());
       return;

@@ -570,6 +570,71 @@ TEST(Cli, SurvivalStudyRunsTheChosenCondition) {
   EXPECT_NE(bad.output.find("--condition"), std::string::npos) << bad.output;
 }
 
+// Scenes as conditions: each scene file's tank and objects in its runs, named by the file's
+// `name`, the runs on solid walls (slide); what cannot make a condition is one line naming it.
+TEST(Cli, SurvivalStudyRunsTheScenesItIsGiven) {
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_survival_scenes";
+  std::filesystem::remove_all(out);
+  const std::string src(EFISH_SOURCE_DIR), paper = " --scenarios " + src + "/paper";
+  const auto r =
+      efish::testing::RunEfish("paper --study survival --condition object --scene " + src +
+                               "/scenarios/conductor.yaml --scene " + src +
+                               "/scenarios/corridor.yaml --runs 2 --duration 0.3 --seed 5" + paper +
+                               " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("[survival] conductor: 2 of 2 runs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[survival] corridor: 2 of 2 runs"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("[survival] empty"), std::string::npos) << r.output;
+  const nlohmann::json study = nlohmann::json::parse(efish::ReadTextFile(out / "survival.json"));
+  EXPECT_EQ(study["conditions"], nlohmann::json({"object", "conductor", "corridor"}));
+  ASSERT_EQ(study["runs"].size(), 6u);
+  // The corridor's island is in its runs' scene, the conductor's metal cylinder in its own.
+  EXPECT_EQ(study["scenes"]["corridor"]["boundaries"].size(), 2u);
+  const std::string kept2 = efish::ReadTextFile(out / "survival_runs" / "runs" / "00002.json");
+  EXPECT_NE(kept2.find("material: conducting"), std::string::npos) << kept2;
+  EXPECT_NE(kept2.find("simulation.contact=slide"), std::string::npos) << kept2;
+  const std::string kept4 = efish::ReadTextFile(out / "survival_runs" / "runs" / "00004.json");
+  EXPECT_NE(kept4.find("name: island"), std::string::npos) << kept4;
+  // The same draws in every condition: the conductor is the object's cylinder in metal, so
+  // its runs start where the object's do.
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(study["runs"][i]["kind"], "object");
+    EXPECT_EQ(study["runs"][2 + i]["kind"], "conductor");
+    EXPECT_EQ(study["runs"][i]["start_m"], study["runs"][2 + i]["start_m"]);
+  }
+
+  const auto none = efish::testing::RunEfish("paper --study survival --condition none" + paper);
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.output.find("no condition to run"), std::string::npos) << none.output;
+  const auto twice = efish::testing::RunEfish("paper --study survival --condition none --scene " +
+                                              src + "/scenarios/corridor.yaml --scene " + src +
+                                              "/scenarios/corridor.yaml" + paper);
+  EXPECT_NE(twice.status, 0);
+  EXPECT_NE(twice.output.find("corridor.yaml: name: the survival study has a condition named "
+                              "'corridor' already"),
+            std::string::npos)
+      << twice.output;
+  // A scene with no room for a start pose 0.15 m clear of everything.
+  const auto small = std::filesystem::temp_directory_path() / "efish_cli_small_scene.yaml";
+  efish::WriteFileAtomic(small,
+                         "schema_version: 1\nname: small\ntank: {size_m: [0.5, 0.5]}\n"
+                         "robot: {start: {position_m: [-0.2, 0.0]}}\n");
+  const auto cramped = efish::testing::RunEfish(
+      "paper --study survival --condition none --runs 1 --scene " + small.string() + paper);
+  EXPECT_NE(cramped.status, 0);
+  EXPECT_NE(cramped.output.find("survival: small: no start pose in 1000 draws"), std::string::npos)
+      << cramped.output;
+  const auto alone = efish::testing::RunEfish("paper --quick --scene " + src +
+                                              "/scenarios/corridor.yaml --out " + out.string());
+  EXPECT_NE(alone.status, 0);
+  EXPECT_NE(alone.output.find("--scene is an option of --study survival"), std::string::npos)
+      << alone.output;
+  const auto missing =
+      efish::testing::RunEfish("paper --study survival --scene /nonexistent/scene.yaml" + paper);
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("/nonexistent/scene.yaml"), std::string::npos) << missing.output;
+}
+
 // `efish paper --set` reaches every study's runs (the 3-D run of them: test_paper_report.py,
 // label validation): a key no scenario has is one line naming it before any run; --set with
 // --report-only (which runs nothing) is refused.

@@ -187,6 +187,25 @@ TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
   EXPECT_DOUBLE_EQ(r.series.at(r.series.rows() - 1, nu), 1.5);
 }
 
+// Head first into an object, the nose can get inside between two ticks with no contact tick
+// before: that end is a contact all the same, and a run that ends early never explores safely.
+TEST(Simulator, TheHeadRunningIntoAnObjectIsAContact) {
+  const Scenario s = ParseScenario(
+      "schema_version: 1\nrobot: {start: {position_m: [-0.5, 0.0]}}\n"
+      "objects: [{shape: circle, center_m: [0.3, 0.0], radius_m: 0.05}]\n"
+      "control: {mode: open_loop, correction: false}\n"
+      "simulation: {duration_s: 20.0, stop_on_contact: false}\n"
+      "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
+      "t.yaml");
+  const SimulationResult r = Simulator(s).Run();
+  ASSERT_EQ(r.end_reason, "head inside object 'object'");
+  EXPECT_EQ(r.exploration.contacts, 1);
+  ASSERT_TRUE(r.exploration.first_contact_s.has_value());
+  EXPECT_LE(*r.exploration.first_contact_s, r.sim_time_s + 0.05 + 1e-9);
+  EXPECT_LE(r.first_contact_s, r.sim_time_s + 0.05 + 1e-9);
+  EXPECT_FALSE(r.exploration.safe_explore);
+}
+
 // The sensorimotor loop end to end: swimming at a wall 0.7 m ahead, the open-loop robot's head
 // leaves the tank; with the looming law (as in paper/fig16_*.yaml) it turns away and stays in.
 TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {

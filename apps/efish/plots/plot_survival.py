@@ -55,7 +55,7 @@ def covered_cells(ax, runs, scene, cell):
 def main(path):
     with open(path) as fh:
         study = json.load(fh)
-    kinds = [k for k in ("empty", "object") if k in study]
+    kinds = study.get("conditions") or [k for k in ("empty", "object") if k in study]
     fig, axes = plt.subplots(2, len(kinds), figsize=(7.5 * len(kinds), 9.5), squeeze=False,
                              gridspec_kw={"height_ratios": [3, 1]})
     for col, kind in enumerate(kinds):
@@ -82,7 +82,8 @@ def main(path):
                         label=None if "contact" in seen else "contact")
                 seen.add("contact")
         s = study[kind]
-        title = (f"{kind} tank: {100 * s['survived_fraction']:.0f} % of {s['runs']} runs "
+        where = f"{kind} tank" if kind in ("empty", "object") else kind
+        title = (f"{where}: {100 * s['survived_fraction']:.0f} % of {s['runs']} runs "
                  f"lasted {study['duration_s']:.0f} s (seed {study['seed']})")
         if "safe_explore_fraction" in s:
             lo, hi = s["safe_explore_ci95"]

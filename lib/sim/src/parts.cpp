@@ -185,17 +185,20 @@ SwimPart::Tick SwimPart::BeginTick() {
   Impl& m = *impl_;
   Tick tick;
   const Pose2 nose = m.Nose();
-  if (m.tank && !m.tank->Contains(nose.position)) {
-    m.res.end_reason = "left the tank";
+  // The nose across a wall or into an object ends the run, and is a contact: the body crossed
+  // the boundary (head first, it may do so between two ticks with no contact tick before). The
+  // tick has no row, so it is not one of the contact ticks.
+  auto crossed = [&](const std::string& reason) {
+    m.res.end_reason = reason;
+    if (std::isnan(m.res.first_contact_s)) m.res.first_contact_s = time();
+    m.explored->Add(time(), nose.position, true);
     tick.run_ended = true;
     return tick;
-  }
+  };
+  if (m.tank && !m.tank->Contains(nose.position)) return crossed("left the tank");
   for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
-    if (m.obstacles[o].Contains(nose.position)) {  // the head ran into an object
-      m.res.end_reason = "head inside " + m.obstacle_names[o];
-      tick.run_ended = true;
-      return tick;
-    }
+    if (m.obstacles[o].Contains(nose.position))  // the head ran into an object
+      return crossed("head inside " + m.obstacle_names[o]);
   }
   // Beyond the joint range the outline is tested for, its currents would not be trusted.
   if (const std::string why = JointRangeProblem({m.s.q(0), m.s.q(1)}); !why.empty()) {
@@ -311,6 +314,8 @@ SimulationResult SwimPart::Result() const {
   SimulationResult r = m.res;
   r.sim_time_s = r.series.rows() ? r.series.at(r.series.rows() - 1, 0) : 0.0;
   r.exploration = m.explored->Result();
+  // Exploring safely asks for the whole duration: a run that ended early does not pass.
+  if (r.end_reason != "time limit") r.exploration.safe_explore = false;
   r.mean_speed_m_s = r.sim_time_s > 0 ? r.exploration.path_length_m / r.sim_time_s : 0.0;
   return r;
 }

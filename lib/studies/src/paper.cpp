@@ -107,7 +107,25 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   WriteJson(out / "field" / "scene.json", SceneJson(model->LastOutlines()));
 }
 
-// Robustness study: random start poses in the tank, with and without the object, closed loop.
+// Robustness study: random start poses in the tank, with and without the object or in other
+// scenes, closed loop.
+
+// The overrides that put the tank and objects of scenario file `path` in a survival run: the
+// file is loaded (and so validated) whole, and its resolved tank and objects are written back as
+// flow YAML, every default visible.
+std::vector<std::string> SceneOverrides(const std::filesystem::path& path) {
+  const YAML::Node resolved = YAML::Load(ScenarioToYaml(LoadScenario(path)));
+  auto flow = [](const YAML::Node& node) {
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out.SetMapFormat(YAML::Flow);
+    out.SetSeqFormat(YAML::Flow);
+    out << node;
+    return std::string(out.c_str());
+  };
+  return {"tank=" + flow(resolved["tank"]), "objects=" + flow(resolved["objects"])};
+}
+
 }  // namespace
 
 nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem::path& out) {
@@ -117,13 +135,44 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   const unsigned seed = options.seed;
   const std::string& condition = options.condition;
   const std::vector<std::string>& overrides = options.overrides;
+  if (condition != "empty" && condition != "object" && condition != "both" && condition != "none")
+    throw InputError("survival: --condition must be empty, object, both or none, got '" +
+                     condition + "'");
+  // A condition: the paper's run it starts from, and the overrides that make its scene.
+  struct Condition {
+    std::string name, paper_run;
+    std::vector<std::string> scene;
+  };
+  std::vector<Condition> conditions;
+  for (const char* kind : {"empty", "object"}) {
+    if (condition == "both" || condition == kind)
+      conditions.push_back({kind, std::string("fig16_") + kind + "_1", {}});
+  }
+  for (const std::filesystem::path& path : options.scenes) {
+    Condition c{LoadScenario(path).name, "fig16_empty_1", SceneOverrides(path)};
+    for (const char* key : {"conditions", "duration_s", "seed", "safe_explore_coverage",
+                            "coverage_cell_m", "runs", "scenes"}) {  // survival.json's own keys
+      if (c.name == key)
+        throw InputError(path.string() + ": name: '" + c.name +
+                         "' is a key of survival.json; a scene needs another name");
+    }
+    for (const Condition& other : conditions) {
+      if (other.name == c.name)
+        throw InputError(path.string() + ": name: the survival study has a condition named '" +
+                         c.name + "' already (a scene is named by its `name`)");
+    }
+    conditions.push_back(std::move(c));
+  }
+  if (conditions.empty())
+    throw InputError("survival: no condition to run (--condition none and no --scene)");
   struct Job {
     std::string kind;
     int index;
     Scenario scenario;
   };
-  // Each run is the paper's run fig16_<kind>_1 (its base and overrides), then the options'
-  // overrides, then its duration, start pose and name: a point of a sweep.
+  // Each run is the paper's run fig16_<kind>_1 (its base and overrides), then its scene's
+  // overrides, then the options' overrides, then its duration, start pose and name: a point of
+  // a sweep.
   const PaperRuns paper_runs = LoadRuns(dir);
   SweepPlan plan;
   plan.source = "survival study";
@@ -131,17 +180,28 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   plan.kind = "random";
   plan.parameters = {"robot.start.position_m", "robot.start.heading_deg"};
   plan.keep_path = true;
-  auto wanted = [&](const std::string& kind) { return condition == "both" || condition == kind; };
+  // Solid walls and objects (simulation.contact: slide): a touch is counted and the run goes on,
+  // its currents solved at every tick; `--set simulation.contact=stop` gives the paper's runs,
+  // which end when the nose leaves the tank or enters an object.
+  auto run_overrides = [&](const Condition& c) {
+    std::vector<std::string> set = c.scene;
+    set.push_back("simulation.contact=slide");
+    set.insert(set.end(), overrides.begin(), overrides.end());
+    return set;
+  };
   std::vector<Job> jobs;
   constexpr double kStartClearance = 0.15;  // [m]
+  constexpr int kStartDraws = 1000;
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
-  for (const char* kind : {"empty", "object"}) {
-    if (!wanted(kind)) continue;
-    std::mt19937 same(seed);  // the same start poses for both kinds
+  for (const Condition& c : conditions) {
+    // The same draws for every condition; a draw its scene refuses is drawn again, so two
+    // conditions start from the same poses only where their scenes refuse the same draws.
+    std::mt19937 same(seed);
     for (int i = 0; i < runs; ++i) {
-      Scenario s = LoadPaperRun(dir, std::string("fig16_") + kind + "_1", overrides);
+      Scenario s = LoadPaperRun(dir, c.paper_run, run_overrides(c));
       s.simulation.duration_s = duration;
-      for (int attempt = 0; attempt < 1000; ++attempt) {
+      bool placed = false;
+      for (int attempt = 0; attempt < kStartDraws && !placed; ++attempt) {
         s.robot.start.position_m = Vec2(ux(same), uy(same));
         s.robot.start.heading_deg = uh(same);
         try {  // a start pose must fit in the tank, clear of the object
@@ -159,20 +219,27 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
             for (const Vec2& p : outline)
               clearance = std::min(clearance, DistanceToPolygon(p, poly));
           }
-          if (clearance >= kStartClearance) break;
+          placed = clearance >= kStartClearance;
         } catch (const InputError&) {
         }
       }
-      s.name = std::string("survival_") + kind + "_" + std::to_string(i);
-      jobs.push_back({kind, i, s});
+      if (!placed)
+        throw InputError("survival: " + c.name + ": no start pose in " +
+                         std::to_string(kStartDraws) + " draws (x in [-0.55, 0.6] m, y in " +
+                         "[-0.45, 0.45] m, any heading) leaves the whole body " +
+                         std::to_string(kStartClearance).substr(0, 4) +
+                         " m clear of every wall and object");
+      s.name = "survival_" + c.name + "_" + std::to_string(i);
+      jobs.push_back({c.name, i, s});
     }
   }
   for (const Job& job : jobs) {
     const Scenario& js = job.scenario;
     SweepPoint p;
     p.index = static_cast<int>(plan.points.size());
-    p.overrides =
-        PaperRunOverrides(paper_runs, dir, std::string("fig16_") + job.kind + "_1", overrides);
+    const Condition& c = *std::find_if(conditions.begin(), conditions.end(),
+                                       [&](const Condition& x) { return x.name == job.kind; });
+    p.overrides = PaperRunOverrides(paper_runs, dir, c.paper_run, run_overrides(c));
     const std::string position = "[" + SweepNumber(js.robot.start.position_m.x()) + ", " +
                                  SweepNumber(js.robot.start.position_m.y()) + "]";
     const std::string heading = SweepNumber(js.robot.start.heading_deg);
@@ -232,8 +299,10 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
       scenes[job.kind] = SceneJson(ElectricModelOf(job.scenario, /*dense=*/true)->Outlines());
     }
   }
-  for (const char* kind : {"empty", "object"}) {
-    if (!wanted(kind)) continue;
+  nlohmann::json names = nlohmann::json::array();
+  for (const Condition& c : conditions) {
+    const char* kind = c.name.c_str();
+    names.push_back(c.name);
     int survived = 0, untouched = 0, safe = 0, n = 0;
     double t_sum = 0, contact_sum = 0, reach_sum = 0, coverage_sum = 0, contacts_sum = 0;
     for (const auto& r : results) {
@@ -268,8 +337,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                      {"mean_contacts", n ? contacts_sum / n : 0.0},
                      {"mean_coverage", n ? coverage_sum / n : 0.0}};
     std::printf(
-        "[survival] %s: %d of %d runs kept the head in the tank %.0f s (%.0f %%, Wilson 95 %% "
-        "interval %.0f-%.0f %%), mean time %.1f s; %d of %d never touched a wall or the object, "
+        "[survival] %s: %d of %d runs kept the head in the tank %g s (%.0f %%, Wilson 95 %% "
+        "interval %.0f-%.0f %%), mean time %.1f s; %d of %d never touched a wall or an object, "
         "mean contact time %.1f s; the nose got %.2f m from its start on average; safe "
         "exploration (no contact, >= %.0f %% of the tank covered) %d of %d (Wilson 95 %% "
         "interval %.0f-%.0f %%), mean coverage %.1f %%\n",
@@ -278,6 +347,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
         100 * kSafeExploreCoverage, safe, n, 100 * safe_ci.lo, 100 * safe_ci.hi,
         n ? 100 * coverage_sum / n : 0.0);
   }
+  summary["conditions"] = names;
   summary["duration_s"] = duration;
   summary["seed"] = seed;
   summary["safe_explore_coverage"] = kSafeExploreCoverage;

@@ -96,7 +96,10 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
                                [] { return StopSignals::Caught() != 0; }, recorded);
   progress.Finish();
   const int signal = StopSignals::Caught();
-  if (signal) r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
+  if (signal) {
+    r.end_reason = std::string("interrupted (") + StopSignals::Name(signal) + ")";
+    r.exploration.safe_explore = false;  // the criterion asks for the whole duration
+  }
   WriteRunOutputs(s, out, r, signal ? nlohmann::json::object() : CurrentsErrorEstimateJson(s));
   if (signal)
     throw Interrupted(signal, std::string("interrupted by ") + StopSignals::Name(signal) +

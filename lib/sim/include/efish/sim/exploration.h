@@ -27,7 +27,8 @@ struct Exploration {
   long free_cells = 0, visited_cells = 0;
   double path_length_m = 0.0;
   double mean_speed_m_s = 0.0;
-  /// No contact and coverage >= kSafeExploreCoverage (false in unbounded water).
+  /// No contact and coverage >= kSafeExploreCoverage (false in unbounded water); the run's
+  /// result also asks that it lasted its duration (SwimPart::Result).
   bool safe_explore = false;
 };
 

@@ -35,8 +35,11 @@ struct SurvivalOptions {
   std::filesystem::path dir;  ///< the scenario folder (the runs fig16_empty_1, fig16_object_1)
   int runs = 20;              ///< start poses per condition
   double duration_s = 120.0;
-  unsigned seed = 2011;                ///< of the start poses
-  std::string condition = "both";      ///< empty | object | both
+  unsigned seed = 2011;            ///< of the start poses
+  std::string condition = "both";  ///< empty | object | both | none
+  /// Scenario files, each one more condition (named by its `name`): its tank and objects in
+  /// place of the paper's, the rest of the run as the empty condition's.
+  std::vector<std::filesystem::path> scenes;
   std::vector<std::string> overrides;  ///< applied to every run
 };
 
