@@ -32,4 +32,7 @@ control:
 simulation:
   duration_s: 60.0
   dt_s: 0.001
-  stop_on_contact: false  # contacts are counted; the run ends if the head leaves the tank
+  # Solid walls and object (docs/contact.md): a touch is counted and the run goes on, the
+  # currents solved at every tick. `contact: stop` is the paper's (the body passes through).
+  contact: slide
+  stop_on_contact: false

@@ -254,9 +254,22 @@ class NetworkedRun(unittest.TestCase):
         # The 3-D model at a coarse mesh, closed loop; the services use the reference run's
         # 3-D free-space table (a table of the other model or mesh would be refused).
         sv = self.services = Services(self, 27210, duration_s=2.6, extra=COARSE_3D)
+        # A coarse 3-D table for both runs (3 curvatures x 4 phases, not a run's 13 x 20: its
+        # solves were most of the test's time), built from the resolved scenario they run.
+        resolved = subprocess.run([EFISH, "run", "--check", DEFAULT, *sv.set_args()],
+                                  capture_output=True, text=True)
+        self.assertEqual(resolved.returncode, 0, resolved.stderr)
+        scenario = os.path.join(sv.tmp, "coarse_3d.yaml")
+        with open(scenario, "w") as f:
+            f.write(resolved.stdout)
+        table = os.path.join(sv.tmp, "fs_3d.csv")
+        built = subprocess.run([EFISH, "table", "free-space", "--scenario", scenario,
+                                "--alphas", "-60:60:3", "--samples", "4", "--out", table],
+                               capture_output=True, text=True)
+        self.assertEqual(built.returncode, 0, built.stderr)
+        sv.sets.append("control.free_space_table=" + table)
         ref = os.path.join(sv.tmp, "ref")
         sv.run_inprocess(ref)
-        sv.sets.append("control.free_space_table=" + os.path.join(ref, "free_space.csv"))
         el, co = sv.serve("electric"), sv.serve("control")
         out = os.path.join(sv.tmp, "net")
         sw = sv.serve("swim", "--out", out, "--no-plot")

@@ -316,5 +316,32 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
   EXPECT_LT(passes.sim_time_s, 10.0);
 }
 
+// The default scenario's currents are solved at every electric tick, touching ones included: no
+// two consecutive ticks with the same currents while the robot swims. With contact: stop (the
+// paper's, as the scenario had it) the ticks with the outline across the object hold the last
+// currents (the check can fail).
+TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
+  const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  auto held = [](const SimulationResult& r) {
+    const std::size_t i1 = Col(r.series, "I1_A");
+    int repeated = 0;
+    for (std::size_t k = 1; k < r.series.rows(); ++k) {
+      bool same = true;
+      for (std::size_t j = 0; j < 5; ++j)
+        same = same && r.series.at(k, i1 + j) == r.series.at(k - 1, i1 + j);
+      repeated += same ? 1 : 0;
+    }
+    return repeated;
+  };
+  const SimulationResult r = Simulator(LoadScenario(file)).Run();
+  EXPECT_EQ(r.end_reason, "time limit");
+  EXPECT_EQ(r.crossing_ticks, 0);
+  EXPECT_EQ(r.electric_solves, static_cast<int>(r.series.rows()));
+  EXPECT_EQ(held(r), 0);
+  const SimulationResult stop = Simulator(LoadScenario(file, {"simulation.contact=stop"})).Run();
+  EXPECT_GT(stop.crossing_ticks, 0);
+  EXPECT_GT(held(stop), 0);
+}
+
 }  // namespace
 }  // namespace efish

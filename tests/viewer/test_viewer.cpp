@@ -25,8 +25,10 @@ namespace fs = std::filesystem;
 const fs::path& DefaultRun() {
   static const fs::path dir = [] {
     const fs::path d = fs::temp_directory_path() / ("efish_viewer_run_" + std::to_string(getpid()));
+    // contact: stop, the paper's: the body brushes the object in the first 20 s, so the page
+    // has contact marks to draw (with the scenario's solid walls the first touch is later).
     Scenario s = LoadScenario(fs::path(EFISH_SOURCE_DIR) / "scenarios/default.yaml",
-                              {"simulation.duration_s=20"});
+                              {"simulation.duration_s=20", "simulation.contact=stop"});
     studies::RunScenario(s, d);
     return d;
   }();
