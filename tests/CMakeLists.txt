@@ -11,7 +11,7 @@ if(EFISH_SANITIZE)
 else()
   set(EFISH_TIMEOUT_SCALE 1)
 endif()
-foreach(t 600 900 1800)
+foreach(t 600 900 1800 3600)
   math(EXPR EFISH_TIMEOUT_${t} "${t} * ${EFISH_TIMEOUT_SCALE}")
 endforeach()
 

@@ -20,7 +20,7 @@ void AddPaper(CLI::App& app) {
     unsigned seed = 2011;
     double duration = 120.0;
     std::string condition = "both";
-    std::vector<std::string> overrides, scenes;
+    std::vector<std::string> overrides, scenes, overrides_2d, overrides_3d;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("paper",
@@ -34,8 +34,9 @@ void AddPaper(CLI::App& app) {
       "--report-only", args->report_only,
       "Run nothing: measure the report and draw the figures of the runs already in --out");
   cmd->add_option("--study", args->study,
-                  "Run one study instead: survival (random starts, closed loop)")
-      ->check(CLI::IsMember({"survival"}));
+                  "Run one study instead: survival (random starts, closed loop) or models (the "
+                  "open-loop runs of figs. 7-13 on the 2-D and the 3-D model, side by side)")
+      ->check(CLI::IsMember({"survival", "models"}));
   cmd->add_option("--seed", args->seed, "survival: seed of the random start poses")
       ->capture_default_str();
   cmd->add_option("--runs", args->runs, "survival: start poses per condition (1 to 10000)")
@@ -56,10 +57,28 @@ void AddPaper(CLI::App& app) {
                   "survival: a scenario file whose tank and objects make one more condition, "
                   "named by its `name` (repeatable), e.g. scenarios/three_objects.yaml")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--set-2d", args->overrides_2d,
+                  "models: override a key of the 2-D runs only (repeatable)");
+  cmd->add_option("--set-3d", args->overrides_3d,
+                  "models: override a key of the 3-D runs only, e.g. "
+                  "electric.mesh_3d.accuracy=0.02 (repeatable)");
   cmd->callback([args] {
     const std::filesystem::path out(args->out), dir(args->dir);
     if (args->study != "survival" && !args->scenes.empty())
       throw InputError("paper: --scene is an option of --study survival");
+    if (args->study != "models" && !(args->overrides_2d.empty() && args->overrides_3d.empty()))
+      throw InputError("paper: --set-2d and --set-3d are options of --study models");
+    if (args->study == "models") {
+      if (args->report_only && !(args->overrides_2d.empty() && args->overrides_3d.empty()))
+        throw InputError("paper: --report-only runs nothing: --set-2d and --set-3d do not apply");
+      if (!args->report_only)
+        studies::RunModels({dir, args->overrides, args->overrides_2d, args->overrides_3d}, out);
+      studies::WriteModelsReport(out);
+      if (RunPlotScript("plot_models.py", {out.string()}))
+        std::printf("[models] figures: %s\n", (out / "models_fig09.png").c_str());
+      std::printf("[models] report: %s\n", (out / "models.md").c_str());
+      return;
+    }
     if (args->study == "survival") {
       studies::RunSurvival({dir,
                             args->runs,

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "efish/core/io.h"
+#include "efish/studies/paper_report.h"
 #include "efish_cli.h"
 
 namespace {
@@ -652,6 +653,84 @@ TEST(Cli, PaperSetsAKeyOfEveryRun) {
   EXPECT_NE(report.status, 0);
   EXPECT_NE(report.output.find("--report-only excludes --set"), std::string::npos) << report.output;
   std::filesystem::remove_all(out);
+}
+
+// `efish paper --study models`: the open-loop runs of figs. 7-13 on both models (coarse and
+// short here; the drops' physics at 3.5 s: test_paper_report.py ModelsSideBySide), the table of
+// the two and the three figures; a key the 3-D model refuses stops it before any run, and a
+// folder whose runs are not both models' is refused, never compared.
+TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
+  const auto out =
+      std::filesystem::temp_directory_path() / ("efish_cli_models_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const std::string src(EFISH_SOURCE_DIR), paper = " --scenarios " + src + "/paper";
+  std::string coarse;
+  for (const char* kv : {"robot_element_size_m=0.02", "electrode_element_size_m=0.008",
+                         "accuracy=0.04", "tank_element_size_m=0.1"})
+    coarse += std::string(" --set-3d electric.mesh_3d.") + kv;
+  const auto r = efish::testing::RunEfish("paper --study models --set simulation.duration_s=0.3" +
+                                          coarse + paper + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* model : {"2d", "3d"})
+    for (const char* run : {"straight", "straight_free", "corner_turn", "corner_turn_free"}) {
+      const nlohmann::json s =
+          nlohmann::json::parse(efish::ReadTextFile(out / model / run / "summary.json"));
+      EXPECT_EQ(s["model"], model) << run;
+      EXPECT_NEAR(s["sim_time_s"].get<double>(), 0.3, 1e-9) << run;
+    }
+  const nlohmann::json j = nlohmann::json::parse(efish::ReadTextFile(out / "models.json"));
+  const auto open_loop = efish::studies::MeasureOpenLoopReport(out / "2d");
+  ASSERT_EQ(j["rows"].size(), open_loop.size());
+  for (std::size_t k = 0; k < open_loop.size(); ++k) {  // the 2-D column: the report's measure
+    EXPECT_EQ(j["rows"][k]["quantity"], open_loop[k].quantity);
+    EXPECT_EQ(j["rows"][k]["2d"].is_null(), !open_loop[k].ours) << open_loop[k].quantity;
+    if (open_loop[k].ours) {
+      EXPECT_EQ(j["rows"][k]["2d"].get<double>(), *open_loop[k].ours);
+    }
+  }
+  EXPECT_EQ(j["rows"][0]["quantity"], "I1 drop near B (left), mean currents");
+  EXPECT_TRUE(j["rows"][0]["3d"].is_null());  // 0.3 s reaches neither object: n/a, not a number
+  EXPECT_GT(j["models"]["3d"]["straight"]["elements"].get<int>(),
+            j["models"]["2d"]["straight"]["elements"].get<int>());
+  const std::string md = efish::ReadTextFile(out / "models.md");
+  EXPECT_NE(md.find("| quantity | 2-D | 3-D | 3-D / 2-D | paper | unit |"), std::string::npos);
+  for (const char* fig : {"models_fig09.png", "models_fig11.png", "models_fig13.png"})
+    EXPECT_GT(std::filesystem::file_size(out / fig), 1000u) << fig;
+
+  // A key the 3-D runs refuse: one line naming it, before the 2-D runs.
+  const auto fresh = out.string() + "_bad";
+  std::filesystem::remove_all(fresh);
+  const auto bad = efish::testing::RunEfish(
+      "paper --study models --set-3d electric.mesh_3d.no_such_key=1" + paper + " --out " + fresh);
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
+  EXPECT_NE(bad.output.find("electric.mesh_3d.no_such_key"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(fresh + "/2d"));
+  const auto elsewhere = efish::testing::RunEfish("paper --quick --set-3d x=1" + paper);
+  EXPECT_EQ(elsewhere.status, 1);
+  EXPECT_NE(elsewhere.output.find("--set-2d and --set-3d are options of --study models"),
+            std::string::npos)
+      << elsewhere.output;
+  // The report of folders that are not both models' runs.
+  const auto missing =
+      efish::testing::RunEfish("paper --study models --report-only --out " + (out / "3d").string());
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find((out / "3d" / "2d" / "straight" / "summary.json").string()),
+            std::string::npos)
+      << missing.output;
+  const auto swapped = out.string() + "_swapped";
+  std::filesystem::remove_all(swapped);
+  std::filesystem::create_directories(swapped);
+  std::filesystem::create_directory_symlink(out / "3d", swapped + "/2d");
+  std::filesystem::create_directory_symlink(out / "2d", swapped + "/3d");
+  const auto other =
+      efish::testing::RunEfish("paper --study models --report-only --out " + swapped);
+  EXPECT_EQ(other.status, 1);
+  EXPECT_NE(other.output.find("2d/straight/summary.json: model: '3d', expected '2d'"),
+            std::string::npos)
+      << other.output;
+  EXPECT_FALSE(std::filesystem::exists(swapped + "/models.json"));
+  for (const auto& d : {out.string(), fresh, swapped}) std::filesystem::remove_all(d);
 }
 
 // A CAD body from a Gmsh file next to the scenario (an octahedron of 40 mm in millimetres): the

@@ -15,6 +15,15 @@ std::string EmitYaml(const YAML::Node& node) {
   return std::string(out.c_str()) + "\n";
 }
 
+std::string EmitFlowYaml(const YAML::Node& node) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out.SetMapFormat(YAML::Flow);
+  out.SetSeqFormat(YAML::Flow);
+  out << node;
+  return out.c_str();
+}
+
 void CheckUniqueKeys(const YAML::Node& node, const std::string& path, const std::string& source) {
   std::map<std::string, int> first_line;
   for (const auto& kv : node) {

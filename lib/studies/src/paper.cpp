@@ -110,20 +110,13 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
 // Robustness study: random start poses in the tank, with and without the object or in other
 // scenes, closed loop.
 
-// The overrides that put the tank and objects of scenario file `path` in a survival run: the
-// file is loaded (and so validated) whole, and its resolved tank and objects are written back as
-// flow YAML, every default visible.
-std::vector<std::string> SceneOverrides(const std::filesystem::path& path) {
-  const YAML::Node resolved = YAML::Load(ScenarioToYaml(LoadScenario(path)));
-  auto flow = [](const YAML::Node& node) {
-    YAML::Emitter out;
-    out.SetDoublePrecision(17);
-    out.SetMapFormat(YAML::Flow);
-    out.SetSeqFormat(YAML::Flow);
-    out << node;
-    return std::string(out.c_str());
-  };
-  return {"tank=" + flow(resolved["tank"]), "objects=" + flow(resolved["objects"])};
+// The overrides that put the tank and objects of a scene (a scenario file, loaded and so
+// validated whole) in a survival run: its resolved tank and objects written back as flow YAML,
+// every default visible.
+std::vector<std::string> SceneOverrides(const Scenario& scene) {
+  const YAML::Node resolved = YAML::Load(ScenarioToYaml(scene));
+  return {"tank=" + schema::EmitFlowYaml(resolved["tank"]),
+          "objects=" + schema::EmitFlowYaml(resolved["objects"])};
 }
 
 }  // namespace
@@ -149,7 +142,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
       conditions.push_back({kind, std::string("fig16_") + kind + "_1", {}});
   }
   for (const std::filesystem::path& path : options.scenes) {
-    Condition c{LoadScenario(path).name, "fig16_empty_1", SceneOverrides(path)};
+    const Scenario scene = LoadScenario(path);
+    Condition c{scene.name, "fig16_empty_1", SceneOverrides(scene)};
     for (const char* key : {"conditions", "duration_s", "seed", "safe_explore_coverage",
                             "coverage_cell_m", "runs", "scenes"}) {  // survival.json's own keys
       if (c.name == key)
@@ -166,7 +160,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   if (conditions.empty())
     throw InputError("survival: no condition to run (--condition none and no --scene)");
   struct Job {
-    std::string kind;
+    std::string kind;  // its condition's name
+    int condition;     // in `conditions`
     int index;
     Scenario scenario;
   };
@@ -193,7 +188,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   constexpr double kStartClearance = 0.15;  // [m]
   constexpr int kStartDraws = 1000;
   std::uniform_real_distribution<double> ux(-0.55, 0.6), uy(-0.45, 0.45), uh(-180.0, 180.0);
-  for (const Condition& c : conditions) {
+  for (int ci = 0; ci < static_cast<int>(conditions.size()); ++ci) {
+    const Condition& c = conditions[ci];
     // The same draws for every condition; a draw its scene refuses is drawn again, so two
     // conditions start from the same poses only where their scenes refuse the same draws.
     std::mt19937 same(seed);
@@ -230,15 +226,14 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
                          std::to_string(kStartClearance).substr(0, 4) +
                          " m clear of every wall and object");
       s.name = "survival_" + c.name + "_" + std::to_string(i);
-      jobs.push_back({c.name, i, s});
+      jobs.push_back({c.name, ci, i, s});
     }
   }
   for (const Job& job : jobs) {
     const Scenario& js = job.scenario;
     SweepPoint p;
     p.index = static_cast<int>(plan.points.size());
-    const Condition& c = *std::find_if(conditions.begin(), conditions.end(),
-                                       [&](const Condition& x) { return x.name == job.kind; });
+    const Condition& c = conditions[job.condition];
     p.overrides = PaperRunOverrides(paper_runs, dir, c.paper_run, run_overrides(c));
     const std::string position = "[" + SweepNumber(js.robot.start.position_m.x()) + ", " +
                                  SweepNumber(js.robot.start.position_m.y()) + "]";
@@ -359,24 +354,44 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   return summary;
 }
 
+namespace {
+
+// The open-loop scenarios of `dir` (straight, corner_turn): each with its own overrides, then
+// `overrides`.
+struct OpenLoopRuns {
+  std::filesystem::path dir;
+  std::vector<std::string> overrides;
+  Scenario Load(const std::string& name, std::vector<std::string> set = {}) const {
+    set.insert(set.end(), overrides.begin(), overrides.end());
+    return LoadScenario(dir / (name + ".yaml"), set);
+  }
+  // Figs. 7, 9: the straight swim past A and B, and the same swim without objects.
+  void Straight(const std::filesystem::path& out, const std::string& tag) const {
+    std::printf("[%s] fig. 7, 9: straight swim past A and B, and the same swim without objects\n",
+                tag.c_str());
+    RunScenario(Load("straight"), out / "straight");
+    RunScenario(Load("straight", {"objects=[]", "name=straight_free"}), out / "straight_free");
+  }
+  // Figs. 10, 11, 13: the preset corner turn, and the same turn in unbounded water (what the
+  // curvature alone does to the currents).
+  void Corner(const std::filesystem::path& out, const std::string& tag) const {
+    std::printf("[%s] fig. 10, 11, 13: preset corner turn\n", tag.c_str());
+    RunScenario(Load("corner_turn"), out / "corner_turn");
+    RunScenario(Load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}),
+                out / "corner_turn_free");
+  }
+};
+
+}  // namespace
+
 void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   const std::filesystem::path& dir = options.dir;
-  // Each run's own overrides, then the options' (applied to every run).
-  auto load = [&](const std::string& name, std::vector<std::string> set = {}) {
-    set.insert(set.end(), options.overrides.begin(), options.overrides.end());
-    return LoadScenario(dir / (name + ".yaml"), set);
-  };
-  const Scenario straight = load("straight");
-  std::printf("[paper] fig. 7, 9: straight swim past A and B, and the same swim without objects\n");
-  RunScenario(straight, out / "straight");
-  RunScenario(load("straight", {"objects=[]", "name=straight_free"}), out / "straight_free");
+  const OpenLoopRuns runs{dir, options.overrides};
+  runs.Straight(out, "paper");
   std::printf("[paper] fig. 8: field around A\n");
+  const Scenario straight = runs.Load("straight");
   FieldAroundA(straight, out);
-  std::printf("[paper] fig. 10, 11, 13: preset corner turn\n");
-  RunScenario(load("corner_turn"), out / "corner_turn");
-  // The same preset turn in unbounded water: what the curvature alone does to the currents.
-  RunScenario(load("corner_turn", {"tank.shape=none", "name=corner_turn_free"}),
-              out / "corner_turn_free");
+  runs.Corner(out, "paper");
   std::printf("[paper] fig. 12: free-space table\n");
   FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
   for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
@@ -393,6 +408,30 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
         RunScenario(LoadPaperRun(dir, name, options.overrides), out / name);
       }
     }
+  }
+}
+
+void RunModels(const ModelsOptions& options, const std::filesystem::path& out) {
+  std::vector<std::pair<std::string, OpenLoopRuns>> models;
+  for (const std::string model : {"2d", "3d"}) {
+    std::vector<std::string> set = options.overrides;
+    set.push_back("electric.model=" + model);
+    const std::vector<std::string>& own =
+        model == "2d" ? options.overrides_2d : options.overrides_3d;
+    set.insert(set.end(), own.begin(), own.end());
+    models.emplace_back(model, OpenLoopRuns{options.dir, set});
+  }
+  // Every scenario of both models is loaded (and so checked) before the first run starts: a key
+  // the 3-D model refuses stops the study before the 2-D runs, not after them.
+  for (const auto& [model, runs] : models) {
+    for (const char* name : {"straight", "corner_turn"}) runs.Load(name);
+    runs.Load("straight", {"objects=[]"});
+    runs.Load("corner_turn", {"tank.shape=none"});
+  }
+  for (const auto& [model, runs] : models) {
+    const std::string tag = "models, " + model;
+    runs.Straight(out / model, tag);
+    runs.Corner(out / model, tag);
   }
 }
 

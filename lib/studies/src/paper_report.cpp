@@ -87,17 +87,34 @@ const ObjectOptions& ObjectNamed(const Scenario& s, const std::string& name,
   throw InputError(source.string() + ": objects: no object named '" + name + "'");
 }
 
-}  // namespace
-
-std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
-  std::vector<ReportEntry> report;
-  // A quantity its runs cannot give (a run too short for a period, a window with no samples:
-  // NaN or an infinite extreme) is n/a, never a number.
-  auto q = [&](const std::string& quantity, std::optional<double> ours,
-               nlohmann::ordered_json paper, const std::string& unit) {
+// Adds a row to `report`. A quantity its runs cannot give (a run too short for a period, a
+// window with no samples: NaN or an infinite extreme) is n/a, never a number.
+auto Adder(std::vector<ReportEntry>& report) {
+  return [&report](const std::string& quantity, std::optional<double> ours,
+                   nlohmann::ordered_json paper, const std::string& unit) {
     if (ours && !std::isfinite(*ours)) ours.reset();
     report.push_back({quantity, ours, std::move(paper), unit});
   };
+}
+
+// A measured value as the reports print it, and the paper's.
+std::string Printed(std::optional<double> v) {
+  char buf[32] = "n/a";
+  if (v) std::snprintf(buf, sizeof buf, "%.3g", *v);
+  return buf;
+}
+std::string Printed(const nlohmann::ordered_json& paper) {
+  return paper.is_null() ? "-" : paper.is_string() ? paper.get<std::string>() : paper.dump();
+}
+nlohmann::ordered_json Json(std::optional<double> v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+
+}  // namespace
+
+std::vector<ReportEntry> MeasureOpenLoopReport(const fs::path& out) {
+  std::vector<ReportEntry> report;
+  const auto q = Adder(report);
 
   // ---- figs. 7, 9: the straight swim past A (right) and B (left), with and without them ----
   const fs::path straight_yaml = out / "straight" / "scenario.resolved.yaml";
@@ -249,6 +266,13 @@ std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
     }
   }
 
+  return report;
+}
+
+std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
+  std::vector<ReportEntry> report = MeasureOpenLoopReport(out);
+  const auto q = Adder(report);
+
   // ---- figs. 14, 15: closed-loop corner avoidance ----
   const nlohmann::json avoidance = ReadJson(out / "corner_avoidance" / "summary.json");
   q("closed-loop corner scenario: time with the head in the tank",
@@ -291,19 +315,74 @@ void WritePaperReport(const fs::path& out, const std::vector<ReportEntry>& repor
       "| quantity | ours | paper | unit |\n|---|---|---|---|\n";
   for (const ReportEntry& r : report) {
     j.push_back(
-        {{"quantity", r.quantity},
-         {"ours", r.ours ? nlohmann::ordered_json(*r.ours) : nlohmann::ordered_json(nullptr)},
-         {"paper", r.paper},
-         {"unit", r.unit}});
-    char ours[32] = "n/a";
-    if (r.ours) std::snprintf(ours, sizeof ours, "%.3g", *r.ours);
-    const std::string paper = r.paper.is_null()     ? "-"
-                              : r.paper.is_string() ? r.paper.get<std::string>()
-                                                    : r.paper.dump();
-    md += "| " + r.quantity + " | " + ours + " | " + paper + " | " + r.unit + " |\n";
+        {{"quantity", r.quantity}, {"ours", Json(r.ours)}, {"paper", r.paper}, {"unit", r.unit}});
+    md += "| " + r.quantity + " | " + Printed(r.ours) + " | " + Printed(r.paper) + " | " + r.unit +
+          " |\n";
   }
   WriteFileAtomic(out / "report.json", j.dump(2) + "\n");
   WriteFileAtomic(out / "report.md", md);
+}
+
+nlohmann::ordered_json WriteModelsReport(const fs::path& out) {
+  nlohmann::ordered_json models = nlohmann::ordered_json::object();
+  std::vector<std::vector<ReportEntry>> reports;
+  for (const std::string model : {"2d", "3d"}) {
+    // Each run's own summary says which model made it: a folder of the other model (or of
+    // `efish paper`, with no 2d/ and 3d/) is refused, never compared.
+    nlohmann::ordered_json runs = nlohmann::ordered_json::object();
+    for (const char* run : {"straight", "straight_free", "corner_turn", "corner_turn_free"}) {
+      const fs::path path = out / model / run / "summary.json";
+      const nlohmann::json summary = ReadJson(path);
+      const std::string made = summary.value("model", "");
+      if (made != model)
+        throw InputError(path.string() + ": model: '" + made + "', expected '" + model +
+                         "' (the runs of `efish paper --study models`)");
+      runs[run] = {{"elements", summary.at("elements")},
+                   {"current_error_estimate_relative",
+                    summary.value("current_error_estimate_relative", nlohmann::json())},
+                   {"electric_time_s", summary.at("electric_time_s")}};
+    }
+    models[model] = runs;
+    reports.push_back(MeasureOpenLoopReport(out / model));
+  }
+  const std::vector<ReportEntry>&two = reports[0], &three = reports[1];
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  std::string md =
+      "# The paper's open-loop figures on both electric models\n\n"
+      "`efish paper --study models`: the straight swim past A and B and the preset corner turn "
+      "(figs. 7-13), each with its reference run, on the 2-D model (2d/) and on the 3-D model "
+      "(3d/). 3-D / 2-D is the ratio of the two columns.\n\n";
+  for (const char* model : {"2d", "3d"}) {
+    const nlohmann::ordered_json& s = models[model]["straight"];
+    md += std::string("- ") + model + ": " + std::to_string(s["elements"].get<long>()) +
+          " elements in the straight swim";
+    if (!s["current_error_estimate_relative"].is_null()) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, ", the currents' error estimate %.2g",
+                    s["current_error_estimate_relative"].get<double>());
+      md += buf;
+    }
+    md += "\n";
+  }
+  md += "\n| quantity | 2-D | 3-D | 3-D / 2-D | paper | unit |\n|---|---|---|---|---|---|\n";
+  for (std::size_t k = 0; k < two.size(); ++k) {
+    if (k >= three.size() || three[k].quantity != two[k].quantity)
+      throw InternalError("models report: the two models' rows differ");
+    std::optional<double> ratio;
+    if (two[k].ours && three[k].ours && *two[k].ours != 0.0) ratio = *three[k].ours / *two[k].ours;
+    rows.push_back({{"quantity", two[k].quantity},
+                    {"2d", Json(two[k].ours)},
+                    {"3d", Json(three[k].ours)},
+                    {"ratio_3d_2d", Json(ratio)},
+                    {"paper", two[k].paper},
+                    {"unit", two[k].unit}});
+    md += "| " + two[k].quantity + " | " + Printed(two[k].ours) + " | " + Printed(three[k].ours) +
+          " | " + Printed(ratio) + " | " + Printed(two[k].paper) + " | " + two[k].unit + " |\n";
+  }
+  nlohmann::ordered_json j = {{"models", models}, {"rows", rows}};
+  WriteFileAtomic(out / "models.json", j.dump(2) + "\n");
+  WriteFileAtomic(out / "models.md", md);
+  return j;
 }
 
 }  // namespace efish::studies

@@ -283,6 +283,9 @@ class Writer {
 
 /// Emits a node as YAML text with full double precision.
 std::string EmitYaml(const YAML::Node& node);
+/// The same on one line, every map and sequence in flow style (`{a: 1, b: [2, 3]}`): the value
+/// of a `key=value` override. No final newline.
+std::string EmitFlowYaml(const YAML::Node& node);
 
 /// Applies `key.path=value` overrides (from `--set`) to a parsed document; the value is parsed
 /// as YAML (so `[1, 2]` and `true` work). Throws InputError on a malformed override.

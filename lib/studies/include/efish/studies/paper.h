@@ -31,6 +31,18 @@ struct PaperOptions {
 /// the report are drawn from those files.
 void RunPaper(const PaperOptions& options, const std::filesystem::path& out);
 
+struct ModelsOptions {
+  std::filesystem::path dir;           ///< the scenario folder (straight.yaml, corner_turn.yaml)
+  std::vector<std::string> overrides;  ///< applied to every run
+  /// Applied to the runs of one model only (a key of that model's mesh, say).
+  std::vector<std::string> overrides_2d, overrides_3d;
+};
+
+/// The open-loop runs of figs. 7-13 (the straight swim and the preset corner turn, each with its
+/// reference run: no objects, unbounded water) on the 2-D and on the 3-D model, into `out`/2d
+/// and `out`/3d, the same folders as `RunPaper`'s.
+void RunModels(const ModelsOptions& options, const std::filesystem::path& out);
+
 struct SurvivalOptions {
   std::filesystem::path dir;  ///< the scenario folder (the runs fig16_empty_1, fig16_object_1)
   int runs = 20;              ///< start poses per condition

@@ -22,6 +22,16 @@ struct ReportEntry {
 /// rows only when those runs are there). Throws InputError naming a missing or bad file.
 std::vector<ReportEntry> MeasurePaperReport(const std::filesystem::path& out);
 
+/// The rows of figs. 7-13 alone (the straight swim and the preset corner turn, with their
+/// reference runs), the first rows of MeasurePaperReport.
+std::vector<ReportEntry> MeasureOpenLoopReport(const std::filesystem::path& out);
+
+/// The open-loop rows of `out`/2d and `out`/3d (`RunModels`) side by side with their ratio and
+/// the paper's values, written to `out`/models.json ({"models": each run's elements and error
+/// estimate, "rows": [{"quantity", "2d", "3d", "ratio_3d_2d", "paper", "unit"}]}) and
+/// `out`/models.md, and returned. Throws InputError naming a run whose summary says another model.
+nlohmann::ordered_json WriteModelsReport(const std::filesystem::path& out);
+
 /// Writes `out`/report.json ([{"quantity", "ours", "paper", "unit"}]) and `out`/report.md.
 void WritePaperReport(const std::filesystem::path& out, const std::vector<ReportEntry>& report);
 
