@@ -62,8 +62,16 @@ void AddPaper(CLI::App& app) {
   cmd->add_option("--set-3d", args->overrides_3d,
                   "models: override a key of the 3-D runs only, e.g. "
                   "electric.mesh_3d.accuracy=0.02 (repeatable)");
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
     const std::filesystem::path out(args->out), dir(args->dir);
+    // An option of another study is refused, never ignored.
+    const auto given = [cmd](const char* name) { return cmd->count(name) > 0; };
+    for (const char* name : {"--seed", "--runs", "--duration", "--condition"})
+      if (given(name) && args->study != "survival")
+        throw InputError(std::string("paper: ") + name + " is an option of --study survival");
+    if (given("--quick") && !args->study.empty())
+      throw InputError("paper: --quick is an option of the paper's sequence, not of --study " +
+                       args->study);
     if (args->study != "survival" && !args->scenes.empty())
       throw InputError("paper: --scene is an option of --study survival");
     if (args->study != "models" && !(args->overrides_2d.empty() && args->overrides_3d.empty()))

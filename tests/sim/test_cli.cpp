@@ -711,6 +711,15 @@ TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
   EXPECT_NE(elsewhere.output.find("--set-2d and --set-3d are options of --study models"),
             std::string::npos)
       << elsewhere.output;
+  // Another study's options are refused, never ignored.
+  const auto runs = efish::testing::RunEfish("paper --study models --runs 3" + paper);
+  EXPECT_EQ(runs.status, 1);
+  EXPECT_NE(runs.output.find("--runs is an option of --study survival"), std::string::npos)
+      << runs.output;
+  const auto quick = efish::testing::RunEfish("paper --study survival --quick" + paper);
+  EXPECT_EQ(quick.status, 1);
+  EXPECT_NE(quick.output.find("--quick is an option of the paper's sequence"), std::string::npos)
+      << quick.output;
   // The report of folders that are not both models' runs.
   const auto missing =
       efish::testing::RunEfish("paper --study models --report-only --out " + (out / "3d").string());

@@ -354,8 +354,8 @@ nlohmann::ordered_json WriteModelsReport(const fs::path& out) {
       "(3d/). 3-D / 2-D is the ratio of the two columns.\n\n";
   for (const char* model : {"2d", "3d"}) {
     const nlohmann::ordered_json& s = models[model]["straight"];
-    md += std::string("- ") + model + ": " + std::to_string(s["elements"].get<long>()) +
-          " elements in the straight swim";
+    md += std::string("- ") + (model == std::string("2d") ? "2-D" : "3-D") +
+          " model: " + std::to_string(s["elements"].get<long>()) + " elements in the straight swim";
     if (!s["current_error_estimate_relative"].is_null()) {
       char buf[64];
       std::snprintf(buf, sizeof buf, ", the currents' error estimate %.2g",
