@@ -668,8 +668,11 @@ TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
   for (const char* kv : {"robot_element_size_m=0.02", "electrode_element_size_m=0.008",
                          "accuracy=0.04", "tank_element_size_m=0.1"})
     coarse += std::string(" --set-3d electric.mesh_3d.") + kv;
-  const auto r = efish::testing::RunEfish("paper --study models --set simulation.duration_s=0.3" +
-                                          coarse + paper + " --out " + out.string());
+  // Without the correction: the 3-D corner turn would build a free-space table first (most of
+  // the time; the correction in 3-D: PaperIn3d and paper_models, label validation).
+  const auto r = efish::testing::RunEfish(
+      "paper --study models --set simulation.duration_s=0.3 --set control.correction=false" +
+      coarse + paper + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* model : {"2d", "3d"})
     for (const char* run : {"straight", "straight_free", "corner_turn", "corner_turn_free"}) {
@@ -711,6 +714,12 @@ TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
   EXPECT_NE(elsewhere.output.find("--set-2d and --set-3d are options of --study models"),
             std::string::npos)
       << elsewhere.output;
+  const auto model = efish::testing::RunEfish("paper --study models --set electric.model=3d" +
+                                              paper + " --out " + fresh);
+  EXPECT_EQ(model.status, 1);
+  EXPECT_NE(model.output.find("electric.model is the study's own"), std::string::npos)
+      << model.output;
+  EXPECT_FALSE(std::filesystem::exists(fresh + "/2d"));
   // Another study's options are refused, never ignored.
   const auto runs = efish::testing::RunEfish("paper --study models --runs 3" + paper);
   EXPECT_EQ(runs.status, 1);

@@ -412,6 +412,11 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
 }
 
 void RunModels(const ModelsOptions& options, const std::filesystem::path& out) {
+  for (const auto* list : {&options.overrides, &options.overrides_2d, &options.overrides_3d})
+    for (const std::string& kv : *list)
+      if (kv.rfind("electric.model=", 0) == 0)
+        throw InputError("models: " + kv +
+                         ": electric.model is the study's own (2d, then 3d), not an override");
   std::vector<std::pair<std::string, OpenLoopRuns>> models;
   for (const std::string model : {"2d", "3d"}) {
     std::vector<std::string> set = options.overrides;
