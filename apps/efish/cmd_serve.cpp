@@ -173,6 +173,7 @@ void AddServe(CLI::App& app) {
                       "Save the free-space table built at start-up (CSV)");
   control->callback([co] {
     const Scenario s = LoadScenario(co->scenario, co->overrides);
+    CheckModelKeys(s, co->scenario);
     net::InstallStopSignals();
     ExitStatus() = net::ServeControl(s, co->free_space_out);
   });

@@ -1,5 +1,6 @@
 // End-to-end checks of the efish tool's error handling (runs the built binary).
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -709,6 +710,15 @@ TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
   EXPECT_EQ(CountLines(bad.output), 1) << bad.output;
   EXPECT_NE(bad.output.find("electric.mesh_3d.no_such_key"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(fresh + "/2d"));
+  // The other model's key in one model's runs, as efish run refuses it (it was accepted).
+  const auto other_key = efish::testing::RunEfish(
+      "paper --study models --set-2d electric.mesh_3d.accuracy=0.02" + paper + " --out " + fresh);
+  EXPECT_EQ(other_key.status, 1) << other_key.output;
+  EXPECT_EQ(CountLines(other_key.output), 1) << other_key.output;
+  EXPECT_NE(other_key.output.find("electric.mesh_3d.accuracy: a key of the 3-D model"),
+            std::string::npos)
+      << other_key.output;
+  EXPECT_FALSE(std::filesystem::exists(fresh + "/2d"));
   const auto elsewhere = efish::testing::RunEfish("paper --quick --set-3d x=1" + paper);
   EXPECT_EQ(elsewhere.status, 1);
   EXPECT_NE(elsewhere.output.find("--set-2d and --set-3d are options of --study models"),
@@ -749,6 +759,39 @@ TEST(Cli, ModelsStudyPutsBothElectricModelsSideBySide) {
       << other.output;
   EXPECT_FALSE(std::filesystem::exists(swapped + "/models.json"));
   for (const auto& d : {out.string(), fresh, swapped}) std::filesystem::remove_all(d);
+}
+
+// A user's objects (or tank) in the study's runs never reach the reference runs the drops are
+// measured against: straight_free has no objects and corner_turn_free no tank whatever --set
+// says (the user's override came after the reference's and put them back).
+TEST(Cli, ModelsStudyKeepsItsReferenceRunsFree) {
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("efish_cli_models_free_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const std::string src(EFISH_SOURCE_DIR);
+  const auto r = efish::testing::RunEfish(
+      "paper --study models --set simulation.duration_s=0.05 --set control.correction=false "
+      "--set-2d 'objects=[{name: A, shape: circle, center_m: [0.6, -0.5], radius_m: 0.03}, "
+      "{name: B, shape: circle, center_m: [0.6, 0.5], radius_m: 0.03}]' "
+      "--set-3d 'objects=[{name: A, shape: sphere, center_m: [0.6, -0.5, 0.15], radius_m: 0.03}, "
+      "{name: B, shape: sphere, center_m: [0.6, 0.5, 0.15], radius_m: 0.03}]' "
+      "--set tank.shape=rectangle --set-3d electric.mesh_3d.robot_element_size_m=0.02 "
+      "--set-3d electric.mesh_3d.electrode_element_size_m=0.008 --set-3d "
+      "electric.mesh_3d.accuracy=0.04 --set-3d electric.mesh_3d.tank_element_size_m=0.1 "
+      "--scenarios " +
+      src + "/paper --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* model : {"2d", "3d"}) {
+    auto resolved = [&](const char* run) {
+      return YAML::LoadFile((out / model / run / "scenario.resolved.yaml").string());
+    };
+    EXPECT_EQ(resolved("straight")["objects"].size(), 2u) << model;
+    EXPECT_EQ(resolved("straight")["objects"][0]["center_m"][1].as<double>(), -0.5) << model;
+    EXPECT_EQ(resolved("straight_free")["objects"].size(), 0u) << model;
+    EXPECT_EQ(resolved("corner_turn")["tank"]["shape"].as<std::string>(), "rectangle") << model;
+    EXPECT_EQ(resolved("corner_turn_free")["tank"]["shape"].as<std::string>(), "none") << model;
+  }
+  std::filesystem::remove_all(out);
 }
 
 // A CAD body from a Gmsh file next to the scenario (an octahedron of 40 mm in millimetres): the

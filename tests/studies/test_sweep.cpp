@@ -101,6 +101,13 @@ TEST(SweepPlan, BadFilesAreRefusedNamingTheLineAndKey) {
   EXPECT_NE(ErrorOf(head + "set: [tank.size_m=-1]\ngrid: {name: [a]}\n")
                 .find("s.yaml:3: set: the base scenario with these overrides is refused"),
             std::string::npos);
+  // The other electric model's key, as efish run refuses it (the runs went ahead with it).
+  EXPECT_NE(ErrorOf(head + "set: [electric.mesh_3d.accuracy=0.02]\ngrid: {name: [a]}\n")
+                .find("s.yaml:3: set: the base scenario with these overrides is refused: " +
+                      (Base() / "base.yaml").string() +
+                      ": electric.mesh_3d.accuracy: a key of the 3-D model"),
+            std::string::npos)
+      << ErrorOf(head + "set: [electric.mesh_3d.accuracy=0.02]\ngrid: {name: [a]}\n");
   EXPECT_EQ(ErrorOf(head + "random: {samples: 0, uniform: {robot.start.heading_deg: [0, 1]}}\n"),
             "s.yaml:3: random.samples: expected an integer from 1 to 100000");
   EXPECT_EQ(ErrorOf(head + "random: {samples: 2, uniform: {robot.start.heading_deg: [1, 0]}}\n"),
@@ -138,6 +145,15 @@ TEST(SweepRun, AFailingRunIsARowWithItsError) {
   EXPECT_NE(row["error"].get<std::string>().find("robot.gait.frequency_hz"), std::string::npos)
       << row["error"];
   EXPECT_TRUE(row["sim_time_s"].is_null());
+  // A swept key of the other electric model: the run's row refuses it, as efish run does.
+  const SweepPlan other =
+      ParseSweep("sweep_version: 1\nbase: base.yaml\ngrid: {electric.mesh_3d.accuracy: [0.02]}\n",
+                 "s.yaml", Base());
+  const auto refused = RunSweepPoint(other, other.points[0]);
+  EXPECT_EQ(refused["status"], "error");
+  EXPECT_NE(refused["error"].get<std::string>().find("electric.mesh_3d.accuracy: a key of the 3-D"),
+            std::string::npos)
+      << refused["error"];
 }
 
 // Each row names the electric model its run sensed with (the element counts of 2-D and 3-D

@@ -195,6 +195,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     std::mt19937 same(seed);
     for (int i = 0; i < runs; ++i) {
       Scenario s = LoadPaperRun(dir, c.paper_run, run_overrides(c));
+      if (i == 0) CheckModelKeys(s, "survival: " + c.name);
       s.simulation.duration_s = duration;
       bool placed = false;
       for (int attempt = 0; attempt < kStartDraws && !placed; ++attempt) {
@@ -356,14 +357,26 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
 
 namespace {
 
-// The open-loop scenarios of `dir` (straight, corner_turn): each with its own overrides, then
-// `overrides`.
+// The open-loop scenarios of `dir` (straight, corner_turn): each with `overrides`, then a
+// reference run's own (`reference`: no objects, no tank), last, so that a user's `objects=` or
+// `tank.` override never puts them back into the run the drops are measured against.
 struct OpenLoopRuns {
   std::filesystem::path dir;
   std::vector<std::string> overrides;
-  Scenario Load(const std::string& name, std::vector<std::string> set = {}) const {
-    set.insert(set.end(), overrides.begin(), overrides.end());
-    return LoadScenario(dir / (name + ".yaml"), set);
+  Scenario Load(const std::string& name, const std::vector<std::string>& reference = {}) const {
+    std::vector<std::string> set = overrides;
+    set.insert(set.end(), reference.begin(), reference.end());
+    const std::filesystem::path path = dir / (name + ".yaml");
+    Scenario s = LoadScenario(path, set);
+    CheckModelKeys(s, path.string());  // each run solves with one model, as efish run's
+    return s;
+  }
+  // Every run of Straight() and Corner(), loaded (and so checked) before the first one starts.
+  void CheckAll() const {
+    Load("straight");
+    Load("straight", {"objects=[]"});
+    Load("corner_turn");
+    Load("corner_turn", {"tank.shape=none"});
   }
   // Figs. 7, 9: the straight swim past A and B, and the same swim without objects.
   void Straight(const std::filesystem::path& out, const std::string& tag) const {
@@ -387,6 +400,19 @@ struct OpenLoopRuns {
 void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   const std::filesystem::path& dir = options.dir;
   const OpenLoopRuns runs{dir, options.overrides};
+  // Every run's scenario is loaded and checked before the first run starts (an override that
+  // one of them refuses stops the study before anything is written).
+  runs.CheckAll();
+  std::vector<std::string> closed_loop = {"corner_avoidance"};
+  if (!options.quick) {
+    for (const char* kind : {"empty", "object"})
+      for (int i = 1; i <= 5; ++i)
+        closed_loop.push_back(std::string("fig16_") + kind + "_" + std::to_string(i));
+  }
+  for (const std::string& name : closed_loop) {
+    CheckModelKeys(LoadPaperRun(dir, name, options.overrides),
+                   (dir / "runs.yaml").string() + ": " + name);
+  }
   runs.Straight(out, "paper");
   std::printf("[paper] fig. 8: field around A\n");
   const Scenario straight = runs.Load("straight");
@@ -400,14 +426,10 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
       .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
   std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
   RunScenario(LoadPaperRun(dir, "corner_avoidance", options.overrides), out / "corner_avoidance");
-  if (!options.quick) {
-    for (const char* kind : {"empty", "object"}) {
-      for (int i = 1; i <= 5; ++i) {
-        const std::string name = std::string("fig16_") + kind + "_" + std::to_string(i);
-        std::printf("[paper] fig. 16: %s\n", name.c_str());
-        RunScenario(LoadPaperRun(dir, name, options.overrides), out / name);
-      }
-    }
+  for (const std::string& name : closed_loop) {
+    if (name == "corner_avoidance") continue;
+    std::printf("[paper] fig. 16: %s\n", name.c_str());
+    RunScenario(LoadPaperRun(dir, name, options.overrides), out / name);
   }
 }
 
@@ -428,11 +450,7 @@ void RunModels(const ModelsOptions& options, const std::filesystem::path& out) {
   }
   // Every scenario of both models is loaded (and so checked) before the first run starts: a key
   // the 3-D model refuses stops the study before the 2-D runs, not after them.
-  for (const auto& [model, runs] : models) {
-    for (const char* name : {"straight", "corner_turn"}) runs.Load(name);
-    runs.Load("straight", {"objects=[]"});
-    runs.Load("corner_turn", {"tank.shape=none"});
-  }
+  for (const auto& [model, runs] : models) runs.CheckAll();
   for (const auto& [model, runs] : models) {
     const std::string tag = "models, " + model;
     runs.Straight(out / model, tag);

@@ -180,8 +180,8 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
       plan.set.push_back(set[i].Scalar());
     }
   }
-  try {  // the common overrides must make a valid scenario
-    LoadScenario(plan.base, plan.set);
+  try {  // the common overrides must make a valid scenario, of one electric model (a run's)
+    CheckModelKeys(LoadScenario(plan.base, plan.set), plan.base.string());
   } catch (const InputError& e) {
     r.Fail(root["set"] ? root["set"] : base, root["set"] ? "set" : "base",
            std::string("the base scenario with these overrides is refused: ") + e.what());
@@ -325,6 +325,7 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
     std::vector<std::string> set = plan.set;
     set.insert(set.end(), point.overrides.begin(), point.overrides.end());
     const Scenario s = LoadScenario(plan.base, set);
+    CheckModelKeys(s, plan.base.string());
     Simulator sim(s);
     const SimulationResult r = sim.Run();
     const auto& cols = r.series.columns();

@@ -495,10 +495,10 @@ Scenario LoadScenario(const std::filesystem::path& path,
 void CheckStartBody(const Scenario& scenario, const std::string& source);
 
 /// The other electric model's keys, set away from their defaults, where the run solves with one
-/// model only (`efish run`, `serve`, `currents`, the Python module's run and currents, at --check
-/// too): electric.mesh_3d.* in a 2-D run; electric.eta_m and the 2-D mesh sizes in a 3-D run. An
-/// InputError naming `source` and the first such key. (Commands that use both models, `efish
-/// eta` and the calibration, take both.)
+/// model only (`efish run`, `serve`, `currents`, `paper` and its studies, `sweep`, the Python
+/// module's run and currents, at --check too): electric.mesh_3d.* in a 2-D run; electric.eta_m and
+/// the 2-D mesh sizes in a 3-D run. An InputError naming `source` and the first such key. (Commands
+/// that use both models, `efish eta` and the calibration, take both.)
 void CheckModelKeys(const Scenario& scenario, const std::string& source);
 
 /// What is wrong with the robot's body at nose pose `nose` and joint angles `q_rad` in the
