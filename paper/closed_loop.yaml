@@ -17,5 +17,8 @@ control:
   max_curvature_deg: 60
   hold_turn_periods: 1
   dead_zone: 0.05
-# Runs end when the head leaves the tank (the paper), not when the body touches a wall.
-simulation: {duration_s: 60.0, stop_on_contact: false}
+# Solid walls and objects (docs/contact.md): a touch is counted and the run goes on, its currents
+# solved at every tick. The paper's runs end when the head leaves the tank; with `contact: stop`
+# (no contact forces) a run here ends at the first touch, as a body across a wall has no
+# electric solution.
+simulation: {duration_s: 60.0, contact: slide}

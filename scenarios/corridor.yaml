@@ -19,4 +19,3 @@ control:
 simulation:
   duration_s: 60.0
   contact: slide
-  stop_on_contact: false

@@ -33,6 +33,5 @@ simulation:
   duration_s: 60.0
   dt_s: 0.001
   # Solid walls and object (docs/contact.md): a touch is counted and the run goes on, the
-  # currents solved at every tick. `contact: stop` is the paper's (the body passes through).
+  # currents solved at every tick. `contact: stop` is the paper's (the run ends at a touch).
   contact: slide
-  stop_on_contact: false

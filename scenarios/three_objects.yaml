@@ -22,4 +22,3 @@ control:
 simulation:
   duration_s: 60.0
   contact: slide
-  stop_on_contact: false

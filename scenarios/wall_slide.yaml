@@ -28,4 +28,3 @@ simulation:
   duration_s: 60.0
   dt_s: 0.001
   contact: slide
-  stop_on_contact: false  # with slide the run goes on through contacts

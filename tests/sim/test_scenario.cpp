@@ -287,22 +287,27 @@ TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
             JointLoopRate(ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
 }
 
-// contact: slide makes the walls solid for the run to go on: stop_on_contact: true contradicts it;
-// a time step the contact springs cannot be followed at is refused like the PD loop's; the keys
-// are checked.
+// simulation.contact alone says what a touch does: the retired stop_on_contact (which let a stop
+// run go on with the body across an object, its currents held) is one line saying so, from the
+// file or from --set; a time step the contact springs cannot be followed at is refused like the
+// PD loop's; the keys are checked.
 TEST(Scenario, SlidingContactIsChecked) {
   const std::string base = "schema_version: 1\n";
-  EXPECT_NE(ErrorOf(base, {"simulation.contact=slide"})
-                .find("simulation.stop_on_contact: true ends the run at the first touch"),
-            std::string::npos);
-  const Scenario ok = ParseScenario(
-      base, "s.yaml", {"simulation.contact=slide", "simulation.stop_on_contact=false"});
+  EXPECT_EQ(ErrorOf(base + "simulation: {contact: stop, stop_on_contact: false}\n").substr(0, 54),
+            "scenario.yaml:2: simulation.stop_on_contact: no longer");
+  EXPECT_NE(
+      ErrorOf(base, {"simulation.stop_on_contact=true"})
+          .find("scenario.yaml: --set simulation.stop_on_contact=true: simulation.stop_on_contact: "
+                "no longer a key: simulation.contact alone says what a touch does"),
+      std::string::npos)
+      << ErrorOf(base, {"simulation.stop_on_contact=true"});
+  const Scenario ok = ParseScenario(base, "s.yaml", {"simulation.contact=slide"});
   EXPECT_EQ(ok.simulation.contact, ContactMode::kSlide);
   EXPECT_LT(ContactRate(ok) * ok.simulation.dt_s, 2.0);
   // Too stiff a spring, or (its stiffness counts too) a friction of mu 3 at a slip speed of
   // 1 mm/s: 4100 /s on a body held against a wall.
   const auto slide_error = [&](const std::string& key) {
-    return ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=false", key});
+    return ErrorOf(base, {"simulation.contact=slide", key});
   };
   const std::string rough = slide_error("simulation.contact_friction=3");
   for (const std::string& e : {slide_error("simulation.contact_stiffness_N_m2=1e8"), rough})
@@ -316,7 +321,7 @@ TEST(Scenario, SlidingContactIsChecked) {
             std::string::npos);
   EXPECT_NE(ErrorOf(base, {"simulation.contact_skin_m=0"}).find("simulation.contact_skin_m"),
             std::string::npos);
-  // stop (the default) with the paper's stop_on_contact is as before.
+  // stop (the default) is as before.
   EXPECT_NO_THROW(ParseScenario(base, "s.yaml"));
 }
 
@@ -430,8 +435,7 @@ TEST(Scenario, ASlidingStartInsideTheContactSkinIsRefused) {
   auto start_error = [](const std::vector<std::string>& sets) {
     try {
       CheckStartBody(
-          ParseScenario("schema_version: 1\nsimulation: {contact: slide, stop_on_contact: false}\n",
-                        "s.yaml", sets),
+          ParseScenario("schema_version: 1\nsimulation: {contact: slide}\n", "s.yaml", sets),
           "s.yaml");
     } catch (const InputError& e) {
       return std::string(e.what());
@@ -449,8 +453,7 @@ TEST(Scenario, ASlidingStartInsideTheContactSkinIsRefused) {
                 .find("from objects[0] ('A'), inside the contact skin"),
             std::string::npos);
   EXPECT_EQ(start_error({"robot.start.position_m=[0.0, 0.725]"}), "(no error)");
-  EXPECT_EQ(start_error({"simulation.contact=stop", "simulation.stop_on_contact=true",
-                         "robot.start.position_m=[0.0, 0.729]"}),
+  EXPECT_EQ(start_error({"simulation.contact=stop", "robot.start.position_m=[0.0, 0.729]"}),
             "(no error)");  // stop: the skin is not used
 }
 

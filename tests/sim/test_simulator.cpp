@@ -109,17 +109,18 @@ TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
 
 // The closed loop (the default scenario's looming law: turns latched from the sensed drop, a dead
 // zone) converges at RK4's order too: its commands change only at electric ticks, and as long as
-// no sensed value sits on a threshold at a tick the same ticks switch at every dt. Over 20 s with
-// four turns: measured orders 4.3 and 4.1, the 1 ms path 7e-8 m from the 0.5 ms one (60 s of the
-// default scenario at its own mesh: the same orders). The test asserts the law did switch.
+// no sensed value sits on a threshold at a tick the same ticks switch at every dt. Over 15 s past
+// an object it senses and turns from (at 19 s it touches it, which ends a run with contact: stop;
+// the object once 0.13 m nearer was touched at 7 s, and the run went on with held currents).
+// The test asserts the law did switch, and no run touched.
 TEST(Simulator, ClosedLoopSwimConvergesInTheTimeStep) {
   std::vector<SimulationResult> runs;
   const auto paths = NosePathsOverDt(
-      "schema_version: 1\nobjects: [{name: A, shape: circle, center_m: [0.1, -0.12], radius_m: "
+      "schema_version: 1\nobjects: [{name: A, shape: circle, center_m: [0.2, -0.25], radius_m: "
       "0.05, material: insulating}]\n"
       "control: {mode: closed_loop, baseline: lagged, front_term: contrast, beta_h: -14000, "
       "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n"
-      "simulation: {duration_s: 20.0, stop_on_contact: false}\n"
+      "simulation: {duration_s: 15.0}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
       {1e-3, 5e-4, 2.5e-4, 1.25e-4}, 1e300, &runs);
   // The law switched: alpha changed value at several ticks.
@@ -142,7 +143,7 @@ TEST(Simulator, SlideContactConvergesThroughAnImpact) {
   const std::string yaml =
       "schema_version: 1\nrobot: {start: {position_m: [0.9, 0.2], heading_deg: 20.0}}\n"
       "control: {mode: open_loop, correction: false}\n"
-      "simulation: {duration_s: 3.0, contact: slide, stop_on_contact: false}\n"
+      "simulation: {duration_s: 3.0, contact: slide}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n";
   std::vector<SimulationResult> runs;
   const std::vector<double> dts = {1e-3, 5e-4, 2.5e-4, 1.25e-4};
@@ -194,7 +195,7 @@ TEST(Simulator, TheHeadRunningIntoAnObjectIsAContact) {
       "schema_version: 1\nrobot: {start: {position_m: [-0.5, 0.0]}}\n"
       "objects: [{shape: circle, center_m: [0.3, 0.0], radius_m: 0.05}]\n"
       "control: {mode: open_loop, correction: false}\n"
-      "simulation: {duration_s: 20.0, stop_on_contact: false}\n"
+      "simulation: {duration_s: 20.0}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
       "t.yaml");
   const SimulationResult r = Simulator(s).Run();
@@ -207,16 +208,17 @@ TEST(Simulator, TheHeadRunningIntoAnObjectIsAContact) {
 }
 
 // The sensorimotor loop end to end: swimming at a wall 0.7 m ahead, the open-loop robot's head
-// leaves the tank; with the looming law (as in paper/fig16_*.yaml) it turns away and stays in.
+// touches the wall (which ends a run with contact: stop); with the looming law (as in
+// paper/fig16_*.yaml) it turns away and stays in.
 TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
   const std::string base =
       "schema_version: 1\nrobot: {start: {position_m: [0.3, -0.1], heading_deg: 10}}\n"
-      "simulation: {duration_s: 20.0, stop_on_contact: false}\n";
+      "simulation: {duration_s: 20.0}\n";
   const SimulationResult open =
       Simulator(
           ParseScenario(base + "control: {mode: open_loop, correction: false}\n", "open.yaml"))
           .Run();
-  EXPECT_EQ(open.end_reason, "left the tank");
+  EXPECT_EQ(open.end_reason, "contact with tank");  // the body touches before the head leaves
   EXPECT_LT(open.sim_time_s, 8.0);
   const SimulationResult closed =
       Simulator(ParseScenario(base +
@@ -312,14 +314,15 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
   std::vector<std::string> stop = coarse;
   stop.push_back("simulation.contact=stop");
   const SimulationResult passes = Simulator(LoadScenario(file, stop)).Run();
-  EXPECT_EQ(passes.end_reason, "left the tank");
+  EXPECT_EQ(passes.end_reason, "contact with tank");  // at the first touch
+  EXPECT_EQ(passes.crossing_ticks, 1);
   EXPECT_LT(passes.sim_time_s, 10.0);
 }
 
 // The default scenario's currents are solved at every electric tick, touching ones included: no
 // two consecutive ticks with the same currents while the robot swims. With contact: stop (the
-// paper's, as the scenario had it) the ticks with the outline across the object hold the last
-// currents (the check can fail).
+// paper's) the run ends at the first touch, with no row for it: the ticks with the outline across
+// the object held the last currents when the run went on through them.
 TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
   const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
   auto held = [](const SimulationResult& r) {
@@ -339,8 +342,11 @@ TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
   EXPECT_EQ(r.electric_solves, static_cast<int>(r.series.rows()));
   EXPECT_EQ(held(r), 0);
   const SimulationResult stop = Simulator(LoadScenario(file, {"simulation.contact=stop"})).Run();
-  EXPECT_GT(stop.crossing_ticks, 0);
-  EXPECT_GT(held(stop), 0);
+  EXPECT_EQ(stop.end_reason.rfind("contact with ", 0), 0u) << stop.end_reason;
+  EXPECT_EQ(stop.crossing_ticks, 1);
+  EXPECT_LT(stop.sim_time_s, 60.0);
+  EXPECT_EQ(stop.electric_solves, static_cast<int>(stop.series.rows()));
+  EXPECT_EQ(held(stop), 0);
 }
 
 }  // namespace

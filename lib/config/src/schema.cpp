@@ -97,7 +97,7 @@ std::string Prefix(const std::vector<Step>& steps, std::size_t n) {
 
 void ApplyOverride(YAML::Node& root, const std::string& assignment) {
   auto fail = [&](const std::string& why) -> void {
-    throw InputError("--set " + assignment + ": " + why);
+    throw InputError("--set " + assignment + ": " + why, InputCause::kBadOverride);
   };
   if (const auto bad = FindNonUtf8(assignment))
     fail("not UTF-8 text (" + bad->what + "; the terminal's encoding is not UTF-8?)");

@@ -155,13 +155,13 @@ class CoupledLoop::MotionAhead {
     job_ = worker_.Submit([this] { return shadow_.Advance(); });
     started_ = true;
   }
-  /// After the tick's command is set, if the run goes on (`wanted`): the shadow's period if one
+  /// After the tick's command is set: the shadow's period if one
   /// was started at this tick on that command and is done (`swim` then takes its motion);
   /// nothing otherwise, or if it threw (`swim` integrates the period itself, and meets the same
   /// error).
-  std::optional<bool> Take(SwimPart& swim, bool wanted) {
+  std::optional<bool> Take(SwimPart& swim) {
     const bool started = std::exchange(started_, false);  // a period of an earlier tick: stale
-    if (!wanted || !started || !SameBits(command_, swim.command()) || !(wait_ || Ready())) {
+    if (!started || !SameBits(command_, swim.command()) || !(wait_ || Ready())) {
       return std::nullopt;
     }
     try {
@@ -214,7 +214,7 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     // so, or no solve: the loop integrates the period itself, below).
     const CoresFree start_ahead =
         ahead_ ? CoresFree([this] { ahead_->Start(swim_); }) : CoresFree();
-    solved = electric_.Exchange(tick.crossing ? nullptr : &info.body, start_ahead);
+    solved = electric_.Exchange(&info.body, start_ahead);
     if (solved) {
       ++solves_;
       elements_ = std::max(elements_, solved->elements);
@@ -224,12 +224,12 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     const ControlReport report =
         control_.Update(info.body, swim_.command(), solved ? &*solved : nullptr);
     info.exchange_s = SecondsSince(x0);
-    const bool stop = swim_.EndTick(tick, report);
+    swim_.EndTick(tick, report);
     if (hooks.progress) hooks.progress(info.body.t_s);
     if (hooks.recorded) hooks.recorded(swim_.series());
-    const std::optional<bool> ahead = ahead_ ? ahead_->Take(swim_, !stop) : std::nullopt;
+    const std::optional<bool> ahead = ahead_ ? ahead_->Take(swim_) : std::nullopt;
     if (ahead) ++periods_ahead_;
-    info.more = !stop && (ahead ? *ahead : swim_.Advance());
+    info.more = ahead ? *ahead : swim_.Advance();
     if (hooks.after_tick) hooks.after_tick(info);
     if (!info.more) break;
   }

@@ -70,9 +70,10 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
                path.c_str());
 }
 
-// A touch ends the run: the paper's criterion (contact: stop, with stop_on_contact).
+// A touch ends the run with contact: stop (no contact forces: the body would go on across the
+// boundary, where the electric problem has no solution); with slide the run goes on.
 bool StopsAtContact(const Scenario& sc) {
-  return sc.simulation.contact == ContactMode::kStop && sc.simulation.stop_on_contact;
+  return sc.simulation.contact == ContactMode::kStop;
 }
 
 }  // namespace
@@ -214,7 +215,18 @@ SwimPart::Tick SwimPart::BeginTick() {
       tick.contact = m.obstacle_names[o];
     }
   }
-  tick.crossing = !tick.contact.empty();
+  // The outline across a wall or an object: the electric problem has no solution there (the
+  // boundaries would cross), so the run ends at this tick, with no row and no held currents. With
+  // stop that is the first touch; with slide the contact skin keeps the body out, and a crossing
+  // means an impact broke through it.
+  if (!tick.contact.empty()) {
+    ++m.res.crossing_ticks;
+    return crossed(StopsAtContact(m.sc)
+                       ? "contact with " + tick.contact
+                       : "crossed " + tick.contact +
+                             " through the contact skin (too soft a simulation.contact_"
+                             "stiffness_N_m2 for this impact)");
+  }
   if (m.contact) {  // slide: touching is pressing on a wall's skin
     dynamics::Kinematics(m.model, m.s, *m.probe);
     const contact::Touch touch = m.contact->Probe(m.s, *m.probe);
@@ -224,11 +236,9 @@ SwimPart::Tick SwimPart::BeginTick() {
     if (tick.contact.empty() && touch.shape == 0) tick.contact = "tank";
     if (tick.contact.empty() && touch.shape > 0) tick.contact = m.obstacle_names[touch.shape - 1];
   }
-  if (tick.crossing) ++m.res.crossing_ticks;
-  if (!tick.contact.empty()) {
+  if (!tick.contact.empty()) {  // slide: the body on a wall's skin
     ++m.res.contact_ticks;
     if (std::isnan(m.res.first_contact_s)) m.res.first_contact_s = time();
-    if (StopsAtContact(m.sc)) m.res.end_reason = "contact with " + tick.contact;
   }
   return tick;
 }
@@ -238,7 +248,7 @@ BodySample SwimPart::Body() const {
   return {m.n * m.sc.simulation.dt_s, m.Nose(), {m.s.q(0), m.s.q(1)}, -0.5 * (m.s.q(0) + m.s.q(1))};
 }
 
-bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
+void SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   Impl& m = *impl_;
   m.cpg->SetCommand(r.command);
   const Pose2 nose = m.Nose();
@@ -263,7 +273,6 @@ bool SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   for (const auto* v : {&r.I, &r.Ibar, &r.Ic}) row.insert(row.end(), v->begin(), v->end());
   row.insert(row.end(), {r.c_f, r.c_h, RadToDeg(r.command.curvature_rad)});
   m.res.series.AddRow(row);
-  return !tick.contact.empty() && StopsAtContact(m.sc);
 }
 
 bool SwimPart::Advance() {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "efish/bem3d/meshes.h"
 #include "efish/core/io.h"
@@ -616,12 +617,6 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
     }
   }
   const SimulationOptions& sim = s.simulation;
-  if (sim.contact == ContactMode::kSlide && sim.stop_on_contact) {
-    r.Fail("simulation.stop_on_contact",
-           "true ends the run at the first touch, and simulation.contact: slide makes the walls "
-           "solid for the run to go on: set simulation.stop_on_contact: false with slide",
-           none);
-  }
   if (sim.contact == ContactMode::kSlide && s.robot.present) {
     const double rate = ContactRate(s), dt = sim.dt_s;
     if (dt * rate > 2.0) {
@@ -736,6 +731,15 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
   Scenario s;
   schema::Reader reader(root, "", source);
   reader.SetOverrides(overrides);
+  // A retired key gets its own line, not "unknown key": what replaced it.
+  if (const YAML::Node& sim = std::as_const(root)["simulation"];
+      sim && sim.IsMap() && sim["stop_on_contact"]) {
+    reader.Fail("simulation.stop_on_contact",
+                "no longer a key: simulation.contact alone says what a touch does (stop: the run "
+                "ends at the first touch, since a body across a wall or an object has no electric "
+                "solution; slide: walls and objects are solid and the run goes on): remove it",
+                sim["stop_on_contact"]);
+  }
   s.Visit(reader);
   reader.Finish();
   // Files the scenario names are relative to its folder (`source`'s), resolved before the

@@ -177,7 +177,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   plan.keep_path = true;
   // Solid walls and objects (simulation.contact: slide): a touch is counted and the run goes on,
   // its currents solved at every tick; `--set simulation.contact=stop` gives the paper's runs,
-  // which end when the nose leaves the tank or enters an object.
+  // which end at the first touch (no contact forces: a body across a boundary has no electric
+  // solution).
   auto run_overrides = [&](const Condition& c) {
     std::vector<std::string> set = c.scene;
     set.push_back("simulation.contact=slide");

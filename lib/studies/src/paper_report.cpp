@@ -295,12 +295,16 @@ std::vector<ReportEntry> MeasurePaperReport(const fs::path& out) {
     for (const fs::path& r : runs) {
       const bool object = r.filename().string().find("object") != std::string::npos;
       if (object != (std::string(kind) == "object")) continue;
-      sum += ReadJson(r / "summary.json").at("sim_time_s").get<double>();
+      // Until the first touch of a wall or the object (the runs slide along them after it),
+      // or the end of the run.
+      const nlohmann::json summary = ReadJson(r / "summary.json");
+      const nlohmann::json& first = summary.at("first_contact_s");
+      sum += first.is_null() ? summary.at("sim_time_s").get<double>() : first.get<double>();
       ++count;
     }
     if (count) {
-      q(std::string("fig. 16 runs (") + kind + "): mean time in the tank (60 s max)", sum / count,
-        "quite long", "s");
+      q(std::string("fig. 16 runs (") + kind + "): mean time before the first touch (60 s max)",
+        sum / count, "quite long", "s");
     }
   }
   return report;

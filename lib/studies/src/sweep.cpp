@@ -92,9 +92,8 @@ void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
   try {
     LoadScenario(plan.base, set);
   } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.find("unknown key") != std::string::npos || what.rfind("--set ", 0) == 0)
-      r.Fail(key_node, key, "not a key of the base scenario: " + what);
+    if (e.cause() == InputCause::kUnknownKey || e.cause() == InputCause::kBadOverride)
+      r.Fail(key_node, key, "not a key of the base scenario: " + std::string(e.what()));
   }
 }
 

@@ -108,22 +108,23 @@ class Reader {
       if (!consumed_.count(k)) {
         std::string known;
         for (const auto& c : consumed_) known += (known.empty() ? "" : ", ") + c;
-        Fail(Child(k.c_str()), "unknown key (known keys here: " + known + ")", kv.first);
+        Fail(Child(k.c_str()), "unknown key (known keys here: " + known + ")", kv.first,
+             InputCause::kUnknownKey);
       }
     }
   }
 
   /// Throws the one-line InputError for `path`.
-  [[noreturn]] void Fail(const std::string& path, const std::string& what,
-                         const YAML::Node& at) const {
+  [[noreturn]] void Fail(const std::string& path, const std::string& what, const YAML::Node& at,
+                         InputCause cause = InputCause::kOther) const {
     std::string where = source_;
     if (const std::string* set = OverrideOf(path)) {
       where += ": --set " + *set;
     } else if (at && at.Mark().line >= 0) {
       where += ":" + std::to_string(at.Mark().line + 1);
     }
-    throw InputError(where + ": " + (path.empty() ? std::string("(top level)") : path) + ": " +
-                     what);
+    throw InputError(
+        where + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + what, cause);
   }
 
  private:

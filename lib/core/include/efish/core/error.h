@@ -8,10 +8,22 @@
 
 namespace efish {
 
+/// What kind of bad input, where a caller acts on it (never by matching the message's text).
+enum class InputCause {
+  kOther,
+  kUnknownKey,   ///< a key that no field of the file's schema has
+  kBadOverride,  ///< a --set assignment that cannot be applied (its path, its value's syntax)
+};
+
 /// Bad user input: a scenario file, a CLI flag, a data file, an impossible geometry.
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& what) : std::runtime_error(what) {}
+  explicit InputError(const std::string& what, InputCause cause = InputCause::kOther)
+      : std::runtime_error(what), cause_(cause) {}
+  InputCause cause() const { return cause_; }
+
+ private:
+  InputCause cause_;
 };
 
 /// A broken internal invariant (a bug in efish, not in the user's input).

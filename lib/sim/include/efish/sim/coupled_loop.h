@@ -80,7 +80,7 @@ class CoupledLoop {
   ~CoupledLoop();
 
   /// Ticks until the swimming part ends the run (time limit, the head out of the tank, contact
-  /// with stop_on_contact) or `before_tick` says stop. Exceptions of the links propagate; the
+  /// with contact: stop) or `before_tick` says stop. Exceptions of the links propagate; the
   /// result so far stays available.
   void Run(const LoopHooks& hooks = {});
 

@@ -43,10 +43,10 @@ using ControlReport = control::SensorimotorReport;
 
 struct SimulationResult {
   /// "time limit", "left the tank" (the nose), "head inside <object>", "contact with <body>"
-  /// (with stop_on_contact), or a networked run's own reasons.
+  /// (with contact: stop), or a networked run's own reasons.
   std::string end_reason;
   long contact_ticks = 0;   ///< sensor ticks with the body touching a wall or an object
-  long crossing_ticks = 0;  ///< sensor ticks with the outline across a wall or an object
+  long crossing_ticks = 0;  ///< 1 when the run ended with the outline across a wall or object
   /// contact: slide: the smallest distance of the outline to a wall or an object over the ticks
   /// (NaN: never within 5 cm, or contact: stop) [m].
   double min_clearance_m = std::numeric_limits<double>::quiet_NaN();
@@ -79,20 +79,18 @@ class SwimPart {
   void Reset();
 
   struct Tick {
-    /// The nose is outside the tank or inside an object: the run ends here, no row.
+    /// The run ends here, with no row: the nose is outside the tank or inside an object, or the
+    /// outline crosses a wall or an object (the electric model has no solution there; with
+    /// contact: stop every touch is a crossing, with slide the contact forces keep the outline
+    /// out of the shapes).
     bool run_ended = false;
-    std::string contact;  ///< the body touched (empty: none)
-    /// The outline crosses a wall or an object (the electric model cannot be solved there).
-    /// With contact: stop every touch is a crossing; with slide the contact forces keep the
-    /// outline out of the shapes, and touching is being in a wall's skin.
-    bool crossing = false;
+    std::string contact;  ///< slide: the body is in a wall's or an object's skin (empty: none)
   };
   /// Geometry checks at the current tick (records the end reason).
   Tick BeginTick();
   BodySample Body() const;
-  /// Applies the command to the CPG and records the tick's row. Returns true when the run must
-  /// stop here (contact with stop_on_contact).
-  bool EndTick(const Tick& tick, const ControlReport& report);
+  /// Applies the command to the CPG and records the tick's row.
+  void EndTick(const Tick& tick, const ControlReport& report);
   /// Integrates to the next tick; false when the run ends before another tick.
   bool Advance();
   /// Takes the state Advance integrates (body, CPG with its command, set points, torques, step

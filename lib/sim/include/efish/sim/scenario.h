@@ -329,16 +329,16 @@ struct ElectricOptions {
 };
 
 /// What touching a wall or an object does (docs/contact.md): `stop` is the paper's (no contact
-/// forces: the body would pass through; `stop_on_contact` ends the run or counts the touch),
-/// `slide` makes walls and objects solid (penalty contact with friction) and the run goes on.
+/// forces: the run ends at the first touch, as a body across a boundary has no electric
+/// solution), `slide` makes walls and objects solid (penalty contact with friction) and the run
+/// goes on, its currents solved at every tick.
 enum class ContactMode { kStop, kSlide };
 inline const schema::EnumTable<ContactMode> kContactModes = {{"stop", ContactMode::kStop},
                                                              {"slide", ContactMode::kSlide}};
 
 struct SimulationOptions {
-  double duration_s = 60.0;     ///< simulated time [s]
-  double dt_s = 1e-3;           ///< dynamics step [s]
-  bool stop_on_contact = true;  ///< contact: stop: end the run when the robot touches
+  double duration_s = 60.0;  ///< simulated time [s]
+  double dt_s = 1e-3;        ///< dynamics step [s]
   ContactMode contact = ContactMode::kStop;
   contact::Options contact_forces;  ///< contact: slide (keys contact_stiffness_N_m2, ...)
 
@@ -346,7 +346,6 @@ struct SimulationOptions {
   void Visit(V& v) {
     v("duration_s", duration_s, schema::Positive());
     v("dt_s", dt_s, schema::Range(1e-6, 0.1));
-    v("stop_on_contact", stop_on_contact);
     v.Enum("contact", contact, kContactModes);
     contact_forces.Visit(v);
   }
