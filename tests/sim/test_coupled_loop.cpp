@@ -18,10 +18,9 @@ namespace {
 // Records what the loop asks; answers with fixed currents.
 class FakeElectric : public ElectricLink {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
-    asked.push_back(body ? body->t_s : -1.0);
-    if (!body) return std::nullopt;
-    return ElectricSample{body->t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
+  std::optional<ElectricSample> Exchange(const BodySample& body, const CoresFree&) override {
+    asked.push_back(body.t_s);
+    return ElectricSample{body.t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
   }
   void Finish() override { ++finished; }
   std::vector<double> asked;
@@ -92,7 +91,7 @@ TEST(CoupledLoop, BeforeTickCanStopTheRun) {
 // every third tick (a solve that never says so, like a tick without a solve).
 class CoresFreeingElectric : public FakeElectric {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample* body,
+  std::optional<ElectricSample> Exchange(const BodySample& body,
                                          const CoresFree& cores_free) override {
     if (++n % 3 != 0) {
       if (cores_free) cores_free();
@@ -192,8 +191,10 @@ TEST(SwimPart, ContactIsCheckedOnTheExactCircle) {
   for (const double h : {0.05, 0.002}) {
     SwimPart swim(SideAgainstCylinder(1e-3, h));
     const SwimPart::Tick tick = swim.BeginTick();
-    EXPECT_FALSE(tick.run_ended);
+    EXPECT_TRUE(tick.run_ended);  // contact: stop: the first touch ends the run
     EXPECT_EQ(tick.contact, "object 'A'") << "element size " << h;
+    EXPECT_EQ(swim.Result().end_reason, "contact with object 'A'");
+    EXPECT_EQ(swim.Result().crossing_ticks, 1);
     SwimPart clear(SideAgainstCylinder(-1e-3, h));  // 1 mm apart
     EXPECT_EQ(clear.BeginTick().contact, "") << "element size " << h;
   }

@@ -289,18 +289,25 @@ TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
 
 // simulation.contact alone says what a touch does: the retired stop_on_contact (which let a stop
 // run go on with the body across an object, its currents held) is one line saying so, from the
-// file or from --set; a time step the contact springs cannot be followed at is refused like the
-// PD loop's; the keys are checked.
+// file or from --set, unless it says what the mode does anyway (older files and runs' resolved
+// scenarios); a time step the contact springs cannot be followed at is refused like the PD
+// loop's; the keys are checked.
 TEST(Scenario, SlidingContactIsChecked) {
   const std::string base = "schema_version: 1\n";
   EXPECT_EQ(ErrorOf(base + "simulation: {contact: stop, stop_on_contact: false}\n").substr(0, 54),
             "scenario.yaml:2: simulation.stop_on_contact: no longer");
-  EXPECT_NE(
-      ErrorOf(base, {"simulation.stop_on_contact=true"})
-          .find("scenario.yaml: --set simulation.stop_on_contact=true: simulation.stop_on_contact: "
-                "no longer a key: simulation.contact alone says what a touch does"),
-      std::string::npos)
-      << ErrorOf(base, {"simulation.stop_on_contact=true"});
+  const std::string set =
+      ErrorOf(base, {"simulation.contact=slide", "simulation.stop_on_contact=true"});
+  EXPECT_NE(set.find("scenario.yaml: --set simulation.stop_on_contact=true: "
+                     "simulation.stop_on_contact: no longer a key: simulation.contact alone says "
+                     "what a touch does"),
+            std::string::npos)
+      << set;
+  EXPECT_NE(ErrorOf(base, {"simulation.stop_on_contact=yes"}).find("no longer a key"),
+            std::string::npos);
+  for (const char* same : {"simulation: {contact: stop, stop_on_contact: true}\n",
+                           "simulation: {contact: slide, stop_on_contact: false}\n"})
+    EXPECT_EQ(ErrorOf(base + same), "(no error)") << same;
   const Scenario ok = ParseScenario(base, "s.yaml", {"simulation.contact=slide"});
   EXPECT_EQ(ok.simulation.contact, ContactMode::kSlide);
   EXPECT_LT(ContactRate(ok) * ok.simulation.dt_s, 2.0);

@@ -322,7 +322,8 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
 // The default scenario's currents are solved at every electric tick, touching ones included: no
 // two consecutive ticks with the same currents while the robot swims. With contact: stop (the
 // paper's) the run ends at the first touch, with no row for it: the ticks with the outline across
-// the object held the last currents when the run went on through them.
+// the object held the last currents when the run went on through them. A brush shorter than a
+// tick's period counts as a contact.
 TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
   const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
   auto held = [](const SimulationResult& r) {
@@ -347,6 +348,13 @@ TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
   EXPECT_LT(stop.sim_time_s, 60.0);
   EXPECT_EQ(stop.electric_solves, static_cast<int>(stop.series.rows()));
   EXPECT_EQ(held(stop), 0);
+  // Up to that touch both runs are the same; on solid walls the body brushes the object there
+  // for less than a tick's period, and the touch counts (sampled at the ticks alone, the first
+  // contact was at 43.2 s).
+  EXPECT_LE(r.first_contact_s, stop.sim_time_s + 0.05 + 1e-9);
+  EXPECT_EQ(r.contact_times_s.size(), static_cast<std::size_t>(r.contact_ticks));
+  ASSERT_FALSE(r.contact_times_s.empty());
+  EXPECT_EQ(r.contact_times_s.front(), r.first_contact_s);
 }
 
 }  // namespace

@@ -21,14 +21,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 20 s default run (its cylinder is touched from 8.2 s on), made once.
+// A 20 s default run (its cylinder is brushed at 7 s), made once.
 const fs::path& DefaultRun() {
   static const fs::path dir = [] {
     const fs::path d = fs::temp_directory_path() / ("efish_viewer_run_" + std::to_string(getpid()));
-    // contact: stop, the paper's: the body brushes the object in the first 20 s, so the page
-    // has contact marks to draw (with the scenario's solid walls the first touch is later).
+    // On the scenario's solid walls the body brushes the object at 7 s, so the page has contact
+    // marks to draw (with contact: stop the run would end there).
     Scenario s = LoadScenario(fs::path(EFISH_SOURCE_DIR) / "scenarios/default.yaml",
-                              {"simulation.duration_s=20", "simulation.contact=stop"});
+                              {"simulation.duration_s=20"});
     studies::RunScenario(s, d);
     return d;
   }();
@@ -86,7 +86,7 @@ TEST(LoadRun, DrawsTheRobotAtTheRunsNoseAndMarksItsContactTicks) {
     EXPECT_EQ(run.at("tags")[k].get<std::string>().size(), outline.size() / 2);
     EXPECT_EQ(run.at("series").at("x_m")[k].get<double>(), x);
   }
-  // The ticks the page marks as contact are the ticks the simulator counted (48 in this run).
+  // The ticks the page marks as contact are the ticks the simulator counted.
   int marked = 0;
   for (const auto& c : run.at("contact")) marked += c.get<int>();
   EXPECT_GT(marked, 0);

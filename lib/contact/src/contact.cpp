@@ -102,12 +102,18 @@ void Contact::ForEachNear(const dynamics::State& s, const dynamics::Data& data, 
   }
 }
 
-void Contact::AddWrenches(const dynamics::State& s, const dynamics::Data& data,
-                          dynamics::Wrenches& out) const {
+int Contact::AddWrenches(const dynamics::State& s, const dynamics::Data& data,
+                         dynamics::Wrenches& out) const {
   const Options& o = options_;
+  int deepest = -1;
+  double deepest_sd = o.skin_m;
   ForEachNear(
       s, data, false,
-      [&](const Point& p, const Mat3& R, const Vec2&, const Vec2& n, double sd, int) {
+      [&](const Point& p, const Mat3& R, const Vec2&, const Vec2& n, double sd, int k) {
+        if (sd < deepest_sd) {
+          deepest_sd = sd;
+          deepest = k;
+        }
         const dynamics::Vec6& v = data.v[p.body];
         const Vec3 vb = v.tail<3>() + v.head<3>().cross(p.r);  // body coordinates
         const Vec2 vw = (R * vb).head<2>();
@@ -126,6 +132,8 @@ void Contact::AddWrenches(const dynamics::State& s, const dynamics::Data& data,
         w.head<3>() += p.r.cross(fb);
         w.tail<3>() += fb;
       });
+  if (deepest >= 0 && !has_tank_) ++deepest;  // 0 is the tank's even without one
+  return deepest;
 }
 
 double Contact::Energy(const dynamics::State& s, const dynamics::Data& data) const {

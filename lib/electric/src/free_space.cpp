@@ -65,6 +65,28 @@ std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
   return Recipe(g, o, 10);
 }
 
+std::string FreeSpaceRecipeDifference(const std::string& theirs, const std::string& ours) {
+  // Recipe's parts, after its prefix, are "; "-separated.
+  auto parts = [](const std::string& line) {
+    const std::string body =
+        line.rfind(kRecipePrefix, 0) == 0 ? line.substr(kRecipePrefix.size()) : line;
+    std::vector<std::string> out;
+    std::size_t from = 0;
+    for (std::size_t at; (at = body.find("; ", from)) != std::string::npos; from = at + 2)
+      out.push_back(body.substr(from, at - from));
+    out.push_back(body.substr(from));
+    return out;
+  };
+  const std::vector<std::string> a = parts(theirs), b = parts(ours);
+  std::string diff;
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
+    const std::string x = i < a.size() ? a[i] : "(nothing)";
+    const std::string y = i < b.size() ? b[i] : "(nothing)";
+    if (x != y) diff += (diff.empty() ? "" : ", ") + ("'" + x + "' where this run has '" + y + "'");
+  }
+  return diff;
+}
+
 control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
                                              const FreeSpaceOptions& o,
                                              const std::function<void(double)>& progress) {

@@ -48,10 +48,9 @@ const char* StateName(RunState s) {
 class RemoteElectric : public ElectricLink {
  public:
   RemoteElectric(Peer& peer, const NetworkOptions& o) : peer_(peer), o_(o) {}
-  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
-    if (!body) return std::nullopt;
+  std::optional<ElectricSample> Exchange(const BodySample& body, const CoresFree&) override {
     Json solve = Message("solve");
-    solve["body"] = ToJson(*body);
+    solve["body"] = ToJson(body);
     const Json r = peer_.Call(solve, o_.timeout_s);
     try {
       return ElectricFromJson(Object(r, "currents", "currents"), "currents");

@@ -69,10 +69,9 @@ class Worker {
 class SequentialElectric : public ElectricLink {
  public:
   explicit SequentialElectric(ElectricPart& part) : part_(part) {}
-  std::optional<ElectricSample> Exchange(const BodySample* body,
+  std::optional<ElectricSample> Exchange(const BodySample& body,
                                          const CoresFree& cores_free) override {
-    if (!body) return std::nullopt;
-    return part_.Solve(*body, cores_free);
+    return part_.Solve(body, cores_free);
   }
 
  private:
@@ -83,17 +82,14 @@ class PipelinedElectric : public ElectricLink {
  public:
   explicit PipelinedElectric(ElectricPart& part) : part_(part) {}
   ~PipelinedElectric() override { Finish(); }
-  std::optional<ElectricSample> Exchange(const BodySample* body, const CoresFree&) override {
+  std::optional<ElectricSample> Exchange(const BodySample& body, const CoresFree&) override {
     std::optional<ElectricSample> solved;
     if (pending_.valid()) {
       const auto w0 = std::chrono::steady_clock::now();
       solved = pending_.get();
       wait_s_ += SecondsSince(w0);
     }
-    if (body) {
-      const BodySample b = *body;
-      pending_ = worker_.Submit([this, b] { return part_.Solve(b); });
-    }
+    pending_ = worker_.Submit([this, b = body] { return part_.Solve(b); });
     return solved;
   }
   void Finish() override {
@@ -214,7 +210,7 @@ void CoupledLoop::Run(const LoopHooks& hooks) {
     // so, or no solve: the loop integrates the period itself, below).
     const CoresFree start_ahead =
         ahead_ ? CoresFree([this] { ahead_->Start(swim_); }) : CoresFree();
-    solved = electric_.Exchange(&info.body, start_ahead);
+    solved = electric_.Exchange(info.body, start_ahead);
     if (solved) {
       ++solves_;
       elements_ = std::max(elements_, solved->elements);

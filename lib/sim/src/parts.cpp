@@ -40,25 +40,7 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
   for (const std::string& note : table.notes()) {
     if (note.rfind(kRecipePrefix, 0) != 0) continue;
     if (note == recipe) return;
-    // Name the parts that differ ("; "-separated: robot, electrodes, gait,
-    // mesh, water, eta).
-    auto parts = [](const std::string& line) {
-      std::vector<std::string> out;
-      std::size_t from = 0;
-      for (std::size_t at; (at = line.find("; ", from)) != std::string::npos; from = at + 2)
-        out.push_back(line.substr(from, at - from));
-      out.push_back(line.substr(from));
-      return out;
-    };
-    const auto theirs = parts(note.substr(kRecipePrefix.size()));
-    const auto ours = parts(recipe.substr(kRecipePrefix.size()));
-    std::string diff;
-    for (std::size_t i = 0; i < std::max(theirs.size(), ours.size()); ++i) {
-      const std::string a = i < theirs.size() ? theirs[i] : "(nothing)";
-      const std::string b = i < ours.size() ? ours[i] : "(nothing)";
-      if (a != b)
-        diff += (diff.empty() ? "" : ", ") + ("'" + a + "' where this run has '" + b + "'");
-    }
+    const std::string diff = FreeSpaceRecipeDifference(note, recipe);
     throw InputError("control.free_space_table " + path +
                      ": built for another robot, gait or water: " + diff +
                      " (make one with: efish table free-space --scenario SCENARIO.yaml)");
@@ -109,6 +91,9 @@ struct SwimPart::Impl {
   int stage = 0;
   long n = 0, total_steps = 0;
   int steps_per_tick = 1;
+  // slide: the shape the body was in the skin of at a step since the last tick (-1: none, else
+  // as contact::Touch::shape): a touch shorter than a tick's period counts too.
+  int touched = -1;
   std::optional<ExplorationMeter> explored;  // contacts, coverage, the nose's path length
   SimulationResult res;
 
@@ -171,11 +156,16 @@ void SwimPart::Reset() {
     const control::SetPoint& p = m.stages[m.stage];
     control::PdTorques(m.pd, p.q, p.q_dot, st.q, st.qd, t);
     m.fluid->AddWrenches(data, ext);
-    if (m.contact) m.contact->AddWrenches(st, data, ext);
+    if (m.contact) {
+      const int shape = m.contact->AddWrenches(st, data, ext);
+      // At a step's own state (its first stage), not at RK4's trial states.
+      if (shape >= 0 && m.stage == 0 && m.touched < 0) m.touched = shape;
+    }
   };
   m.integ = std::make_unique<dynamics::Integrator>(m.model, forces, dynamics::Scheme::kRK4);
   m.integ->set_stage_observer([&m](int k) { m.stage = k; });
   m.n = 0;
+  m.touched = -1;
   m.res = SimulationResult{};
   m.res.series = CsvTable(Columns());
   m.explored.emplace(m.tank, m.obstacles, m.geometry.width_m);
@@ -233,8 +223,11 @@ SwimPart::Tick SwimPart::BeginTick() {
     if (std::isfinite(touch.clearance_m) &&
         !(touch.clearance_m >= m.res.min_clearance_m))  // NaN until the first
       m.res.min_clearance_m = touch.clearance_m;
-    if (tick.contact.empty() && touch.shape == 0) tick.contact = "tank";
-    if (tick.contact.empty() && touch.shape > 0) tick.contact = m.obstacle_names[touch.shape - 1];
+    // In the skin now, or at a step since the last tick (a brush shorter than a tick's period).
+    const int shape = touch.shape >= 0 ? touch.shape : m.touched;
+    m.touched = -1;
+    if (tick.contact.empty() && shape == 0) tick.contact = "tank";
+    if (tick.contact.empty() && shape > 0) tick.contact = m.obstacle_names[shape - 1];
   }
   if (!tick.contact.empty()) {  // slide: the body on a wall's skin
     ++m.res.contact_ticks;
@@ -253,6 +246,7 @@ void SwimPart::EndTick(const Tick& tick, const ControlReport& r) {
   m.cpg->SetCommand(r.command);
   const Pose2 nose = m.Nose();
   m.explored->Add(time(), nose.position, !tick.contact.empty());
+  if (!tick.contact.empty()) m.res.contact_times_s.push_back(time());
   const double wall = m.tank ? m.tank->DistanceToBoundary(nose.position) : std::nan("");
   const control::GaitCommand& c = m.cpg->command();
   std::vector<double> row = {time(),
@@ -302,6 +296,7 @@ void SwimPart::CopyMotionFrom(const SwimPart& other) {
   m.stage = o.stage;
   m.tau = o.tau;
   m.n = o.n;
+  m.touched = o.touched;
 }
 
 double SwimPart::time() const {

@@ -731,16 +731,27 @@ Scenario ParseScenario(const std::string& text, const std::string& source,
   Scenario s;
   schema::Reader reader(root, "", source);
   reader.SetOverrides(overrides);
-  // A retired key gets its own line, not "unknown key": what replaced it.
-  if (const YAML::Node& sim = std::as_const(root)["simulation"];
-      sim && sim.IsMap() && sim["stop_on_contact"]) {
-    reader.Fail("simulation.stop_on_contact",
-                "no longer a key: simulation.contact alone says what a touch does (stop: the run "
-                "ends at the first touch, since a body across a wall or an object has no electric "
-                "solution; slide: walls and objects are solid and the run goes on): remove it",
-                sim["stop_on_contact"]);
+  // The retired simulation.stop_on_contact: simulation.contact alone says what a touch does.
+  // Older files (and the runs' scenario.resolved.yaml) have it; where it says what the contact
+  // mode does anyway (true with stop, false with slide) it is taken out, else refused.
+  std::optional<YAML::Node> retired;  // (const lookups: the non-const operator[] adds the key)
+  if (const YAML::Node sim = std::as_const(root)["simulation"];
+      sim && sim.IsMap() && std::as_const(sim)["stop_on_contact"]) {
+    retired = std::as_const(sim)["stop_on_contact"];
+    YAML::Node(sim).remove("stop_on_contact");
   }
   s.Visit(reader);
+  if (retired) {
+    const bool stop = s.simulation.contact == ContactMode::kStop;
+    if (!retired->IsScalar() || retired->Scalar() != (stop ? "true" : "false")) {
+      reader.Fail("simulation.stop_on_contact",
+                  "no longer a key: simulation.contact alone says what a touch does (stop: the "
+                  "run ends at the first touch, since a body across a wall or an object has no "
+                  "electric solution; slide: walls and objects are solid and the run goes on): "
+                  "remove it",
+                  *retired);
+    }
+  }
   reader.Finish();
   // Files the scenario names are relative to its folder (`source`'s), resolved before the
   // checks that read them (a Gmsh body's hull against the other bodies).

@@ -249,7 +249,7 @@ nlohmann::json LoadRun(const std::filesystem::path& dir, const std::filesystem::
   std::vector<nlohmann::json> traces(names.size(), nlohmann::json::array());
   nlohmann::json outlines = nlohmann::json::array(), tags = nlohmann::json::array(),
                  contact = nlohmann::json::array();
-  std::vector<double> row(d.columns.size());
+  std::vector<double> row(d.columns.size()), times;
   double t_last = -std::numeric_limits<double>::infinity();
   for (std::size_t r = 0; r < d.cells.size(); ++r) {
     for (std::size_t c = 0; c < row.size(); ++c)  // the drawn columns must be finite
@@ -258,12 +258,27 @@ nlohmann::json LoadRun(const std::filesystem::path& dir, const std::filesystem::
       throw InputError(series_path + ": line " + std::to_string(d.line_numbers[r]) +
                        ": t_s does not increase");
     t_last = row[0];
+    times.push_back(row[0]);
     const std::vector<double> v = frames.Traces(row);
     for (std::size_t i = 0; i < v.size(); ++i) traces[i].push_back(v[i]);
     Frames::Frame f = frames.Outline(row);
     outlines.push_back(std::move(f.outline));
     tags.push_back(std::move(f.tags));
     contact.push_back(f.contact ? 1 : 0);
+  }
+  // The ticks the run counted as contacts, where its summary lists them (a brush between two
+  // ticks counts at the next: the outline alone would not show it); older runs: the outline's.
+  if (const auto it = out["summary"].find("contact_times_s");
+      it != out["summary"].end() && it->is_array()) {
+    std::size_t k = 0;
+    for (std::size_t r = 0; r < times.size(); ++r) {
+      const double t = times[r];
+      while (k < it->size() && (*it)[k].is_number() && (*it)[k].get<double>() < t - 1e-6) ++k;
+      contact[r] =
+          k < it->size() && (*it)[k].is_number() && std::abs((*it)[k].get<double>() - t) <= 1e-6
+              ? 1
+              : 0;
+    }
   }
   nlohmann::json series;
   for (std::size_t i = 0; i < names.size(); ++i) series[names[i]] = std::move(traces[i]);

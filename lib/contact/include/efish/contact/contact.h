@@ -64,9 +64,11 @@ class Contact {
           Options options);
 
   /// Adds the contact wrenches (body coordinates, about the body origins) at the state whose
-  /// kinematics `data` holds (dynamics::Kinematics was called). Does not allocate.
-  void AddWrenches(const dynamics::State& s, const dynamics::Data& data,
-                   dynamics::Wrenches& out) const;
+  /// kinematics `data` holds (dynamics::Kinematics was called). Does not allocate. Returns the
+  /// shape of the deepest point in the skin (as Touch::shape: 0 the tank, k obstacle k-1), -1
+  /// when no point is: a touch between two probes is seen where the forces act.
+  int AddWrenches(const dynamics::State& s, const dynamics::Data& data,
+                  dynamics::Wrenches& out) const;
   /// The springs' energy [J] (the conservative part of the forces).
   double Energy(const dynamics::State& s, const dynamics::Data& data) const;
   /// The contact at the state of `data`.

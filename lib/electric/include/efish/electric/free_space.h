@@ -48,6 +48,10 @@ std::array<double, 2> SteadyJoints(const control::GaitCommand& gait, double phi)
 inline constexpr std::string_view kRecipePrefix = "built for: ";
 std::string FreeSpaceRecipe(const RobotGeometry& geometry, const FreeSpaceOptions& options);
 
+/// Where two recipe lines differ, part by part (robot, electrodes, gait, mesh, water, eta):
+/// "'theirs' where this run has 'ours'", comma-separated; empty when they are the same.
+std::string FreeSpaceRecipeDifference(const std::string& theirs, const std::string& ours);
+
 control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
                                             const FreeSpaceOptions& options,
                                             const std::function<void(double)>& progress = {});

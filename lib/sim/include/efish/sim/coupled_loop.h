@@ -18,11 +18,12 @@ namespace efish {
 class ElectricLink {
  public:
   virtual ~ElectricLink() = default;
-  /// One tick: `body` is to be solved (nullptr: no solve at this tick). Returns the solve whose
-  /// currents the controller gets at this tick (nothing: none). `cores_free`: called, once, if
-  /// this tick's solve goes on alone on the loop's thread (ElectricModel::Solve); a link whose
-  /// solve runs elsewhere never calls it.
-  virtual std::optional<ElectricSample> Exchange(const BodySample* body,
+  /// One tick: `body` is to be solved (every tick is: a run ends at a tick whose body cannot
+  /// be). Returns the solve whose currents the controller gets at this tick (nothing: none yet,
+  /// a pipelined link's first tick). `cores_free`: called, once, if this tick's solve goes on
+  /// alone on the loop's thread (ElectricModel::Solve); a link whose solve runs elsewhere never
+  /// calls it.
+  virtual std::optional<ElectricSample> Exchange(const BodySample& body,
                                                  const CoresFree& cores_free) = 0;
   /// The run is over: wait for (and drop) a solve still under way.
   virtual void Finish() {}

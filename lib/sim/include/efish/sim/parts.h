@@ -45,7 +45,9 @@ struct SimulationResult {
   /// "time limit", "left the tank" (the nose), "head inside <object>", "contact with <body>"
   /// (with contact: stop), or a networked run's own reasons.
   std::string end_reason;
-  long contact_ticks = 0;   ///< sensor ticks with the body touching a wall or an object
+  long contact_ticks = 0;  ///< sensor ticks with the body touching a wall or an object
+  /// The times of those ticks [s] (slide: in the skin at the tick or at a step since the last).
+  std::vector<double> contact_times_s;
   long crossing_ticks = 0;  ///< 1 when the run ended with the outline across a wall or object
   /// contact: slide: the smallest distance of the outline to a wall or an object over the ticks
   /// (NaN: never within 5 cm, or contact: stop) [m].
@@ -94,8 +96,9 @@ class SwimPart {
   /// Integrates to the next tick; false when the run ends before another tick.
   bool Advance();
   /// Takes the state Advance integrates (body, CPG with its command, set points, torques, step
-  /// count) from another SwimPart of the same scenario: a copy advanced elsewhere then carries
-  /// on this run exactly as if this one had advanced (CoupledLoop's motion ahead).
+  /// count, a touch since the last tick) from another SwimPart of the same scenario: a copy
+  /// advanced elsewhere then carries on this run exactly as if this one had advanced (CoupledLoop's
+  /// motion ahead).
   void CopyMotionFrom(const SwimPart& other);
 
   double time() const;
