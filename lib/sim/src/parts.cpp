@@ -214,8 +214,8 @@ SwimPart::Tick SwimPart::BeginTick() {
     return crossed(StopsAtContact(m.sc)
                        ? "contact with " + tick.contact
                        : "crossed " + tick.contact +
-                             " through the contact skin (too soft a simulation.contact_"
-                             "stiffness_N_m2 for this impact)");
+                             " through the contact skin (the contact forces, "
+                             "simulation.contact_stiffness_N_m2, did not hold the body out)");
   }
   if (m.contact) {  // slide: touching is pressing on a wall's skin
     dynamics::Kinematics(m.model, m.s, *m.probe);
