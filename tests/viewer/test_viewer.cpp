@@ -145,6 +145,19 @@ TEST(LoadRun, NamesTheFileLineAndColumnOfAMalformedTimeSeries) {
   std::ofstream(d2 / "timeseries.csv") << t2;
   EXPECT_NE(MessageOf([&] { LoadRun(d2, {}); }).find("no column 'c_h'"), std::string::npos);
 
+  // The summary's contact ticks must be a list of increasing times (a bad entry was skipped).
+  const fs::path d3 = CopyOfRun("efish_viewer_bad_contacts");
+  for (const char* bad : {"[1.0, \"x\"]", "[2.0, 1.0]", "3"}) {
+    nlohmann::json s = nlohmann::json::parse(ReadTextFile(d3 / "summary.json"));
+    s["contact_times_s"] = nlohmann::json::parse(bad);
+    std::ofstream(d3 / "summary.json") << s.dump();
+    EXPECT_NE(MessageOf([&] {
+                LoadRun(d3, {});
+              }).find("summary.json: contact_times_s: expected a list of increasing times"),
+              std::string::npos)
+        << bad;
+  }
+
   std::ofstream(d2 / "summary.json") << "{\"end_reason\": ";
   EXPECT_NE(MessageOf([&] { LoadRun(d2, {}); }).find("summary.json: not JSON"), std::string::npos);
 }

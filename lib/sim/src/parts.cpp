@@ -226,8 +226,8 @@ SwimPart::Tick SwimPart::BeginTick() {
     // In the skin now, or at a step since the last tick (a brush shorter than a tick's period).
     const int shape = touch.shape >= 0 ? touch.shape : m.touched;
     m.touched = -1;
-    if (tick.contact.empty() && shape == 0) tick.contact = "tank";
-    if (tick.contact.empty() && shape > 0) tick.contact = m.obstacle_names[shape - 1];
+    if (shape == 0) tick.contact = "tank";
+    if (shape > 0) tick.contact = m.obstacle_names[shape - 1];
   }
   if (!tick.contact.empty()) {  // slide: the body on a wall's skin
     ++m.res.contact_ticks;

@@ -268,16 +268,21 @@ nlohmann::json LoadRun(const std::filesystem::path& dir, const std::filesystem::
   }
   // The ticks the run counted as contacts, where its summary lists them (a brush between two
   // ticks counts at the next: the outline alone would not show it); older runs: the outline's.
-  if (const auto it = out["summary"].find("contact_times_s");
-      it != out["summary"].end() && it->is_array()) {
-    std::size_t k = 0;
+  if (const auto it = out["summary"].find("contact_times_s"); it != out["summary"].end()) {
+    std::vector<double> touched;
+    const bool list = it->is_array();
+    for (std::size_t k = 0; list && k < it->size(); ++k) {
+      if (!(*it)[k].is_number() || (!touched.empty() && (*it)[k].get<double>() <= touched.back()))
+        break;
+      touched.push_back((*it)[k].get<double>());
+    }
+    if (!list || touched.size() != it->size())
+      throw InputError((dir / "summary.json").string() +
+                       ": contact_times_s: expected a list of increasing times [s]");
+    std::size_t k = 0;  // both lists increase: one pass
     for (std::size_t r = 0; r < times.size(); ++r) {
-      const double t = times[r];
-      while (k < it->size() && (*it)[k].is_number() && (*it)[k].get<double>() < t - 1e-6) ++k;
-      contact[r] =
-          k < it->size() && (*it)[k].is_number() && std::abs((*it)[k].get<double>() - t) <= 1e-6
-              ? 1
-              : 0;
+      while (k < touched.size() && touched[k] < times[r] - 1e-6) ++k;
+      contact[r] = k < touched.size() && std::abs(touched[k] - times[r]) <= 1e-6 ? 1 : 0;
     }
   }
   nlohmann::json series;
