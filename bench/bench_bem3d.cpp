@@ -78,8 +78,8 @@ void BM_DenseAssembly(benchmark::State& state) {
   for (auto _ : state) {
     A.setZero();
     b.setZero();
-    Block3 block{A, b, 0, 0};
-    AddElementPairs3(mesh, L, facets, {}, 0, mesh.size(), 0, mesh.size(), block);
+    Block block{A, b, 0, 0};
+    AddElementPairs(mesh, L, facets, {}, 0, mesh.size(), 0, mesh.size(), block);
     benchmark::DoNotOptimize(A.data());
   }
   state.counters["triangles"] = mesh.size();
@@ -94,7 +94,7 @@ void BM_DenseSolve(benchmark::State& state) {
 void BM_StepSetup(benchmark::State& state) {
   const Mesh scene = Scene(ScaleFor(static_cast<int>(state.range(0))));
   for (auto _ : state) {
-    StepSolver3 step(scene);
+    StepSolver step(scene);
     benchmark::DoNotOptimize(&step);
   }
   state.counters["scene_triangles"] = scene.size();
@@ -102,7 +102,7 @@ void BM_StepSetup(benchmark::State& state) {
 
 void BM_Step(benchmark::State& state) {
   const Mesh scene = Scene(ScaleFor(static_cast<int>(state.range(0))));
-  StepSolver3 step(scene);
+  StepSolver step(scene);
   int k = 0;
   for (auto _ : state) benchmark::DoNotOptimize(step.Solve(Robot(k++ % 8)).q.data());
   state.counters["robot_triangles"] = Robot(0).size();
@@ -153,7 +153,7 @@ void BM_Compressed3Solve(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   const Mesh& mesh = Sized(k);
   const std::vector<double>& dense = DenseCurrents(k);
-  CompressedStats3 st;
+  CompressedStats st;
   std::vector<double> I;
   for (auto _ : state) I = ElectrodeCurrents(mesh, SolveCompressed(mesh, {}, {}, &st), 0.04);
   state.counters["triangles"] = mesh.size();
@@ -172,7 +172,7 @@ void BM_Compressed3Solve(benchmark::State& state) {
 
 void BM_Compressed3Matvec(benchmark::State& state) {
   const Mesh& mesh = Sized(static_cast<int>(state.range(0)));
-  const CompressedSystem3 system(mesh, {}, {});
+  const CompressedSystem system(mesh, {}, {});
   const Eigen::VectorXd x = Eigen::VectorXd::Ones(system.layout().size);
   Eigen::VectorXd y;
   for (auto _ : state) {
@@ -220,13 +220,13 @@ Mesh BentSwimmingRobot(const BentRobotMesh3& bent, int k) {
 // The steps of `step` along the swim `robot(k)` (the first, from zero, before the timed ones),
 // with the rigid groups given, and their counters: the mean iterations, initial residual, kept
 // groups and phases, the memory, and the last step's currents against a dense solve of its mesh.
-void StepAlongSwim(benchmark::State& state, CompressedStep3& step,
+void StepAlongSwim(benchmark::State& state, CompressedStep& step,
                    const std::function<Mesh(int)>& robot, std::span<const int> groups) {
   int k = 0;
-  StepStats3 st;
+  StepStats st;
   double iterations = 0, fell_back = 0, compress = 0, precondition = 0, gmres = 0, kept = 0,
          initial = 0;
-  Solution3 last = step.Solve(robot(k++), groups);
+  Solution last = step.Solve(robot(k++), groups);
   for (auto _ : state) {
     last = step.Solve(robot(k++), groups, &st);
     benchmark::DoNotOptimize(last.q.data());
@@ -259,7 +259,7 @@ void StepAlongSwim(benchmark::State& state, CompressedStep3& step,
 
 void BM_Compressed3Step(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  CompressedStep3 step(DefaultTank(m));
+  CompressedStep step(DefaultTank(m));
   StepAlongSwim(state, step, [&](int k) { return SwimmingRobot(k, m); }, {});
 }
 
@@ -268,7 +268,7 @@ void BM_Compressed3Step(benchmark::State& state) {
 // (0: every layer made at every step, the reference for the keeping's gain).
 void BM_Compressed3StepBent(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  CompressedStep3 step(DefaultTank(m));
+  CompressedStep step(DefaultTank(m));
   const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
@@ -280,10 +280,10 @@ void BM_Compressed3StepBent(benchmark::State& state) {
 // cluster size (default 256), range(2) -log10 of GMRES's tolerance (default 10).
 void BM_Compressed3StepBentSettings(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  CompressOptions3 o;
+  CompressOptions o;
   o.precondition_size = static_cast<int>(state.range(1));
   o.gmres_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
-  CompressedStep3 step(DefaultTank(m), {}, o);
+  CompressedStep step(DefaultTank(m), {}, o);
   const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); }, bent.rigid_link());
@@ -293,7 +293,7 @@ void BM_Compressed3StepBentSettings(benchmark::State& state) {
 // = 0 is a fresh compressed solve of the robot at every step, 1 keeps each link's own layers.
 void BM_Compressed3StepBentFree(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  CompressedStep3 step(Mesh{});
+  CompressedStep step(Mesh{});
   const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
@@ -303,7 +303,7 @@ void BM_Compressed3StepBentFree(benchmark::State& state) {
 
 void BM_DenseStep3(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
-  StepSolver3 step(DefaultTank(m));
+  StepSolver step(DefaultTank(m));
   int k = 0;
   for (auto _ : state) benchmark::DoNotOptimize(step.Solve(SwimmingRobot(k++, m)).q.data());
   state.counters["triangles"] = step.combined().size();

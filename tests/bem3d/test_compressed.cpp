@@ -46,18 +46,18 @@ Mesh Scene(bool tank, double scale) {
   return mesh;
 }
 
-Eigen::MatrixXd DenseMatrix(const Mesh& mesh, const SolveOptions3& options, Eigen::VectorXd& b) {
+Eigen::MatrixXd DenseMatrix(const Mesh& mesh, const SolveOptions& options, Eigen::VectorXd& b) {
   const Layout L = LayoutOf(mesh, options);
   const std::vector<Facet> facets = FacetsOf(mesh);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
   b = Eigen::VectorXd::Zero(L.size);
-  Block3 block{A, b, 0, 0};
-  AddElementPairs3(mesh, L, facets, options, 0, mesh.size(), 0, mesh.size(), block);
-  AddGlobalEntries3(mesh, L, facets, 0, mesh.size(), 0, mesh.size(), block);
+  Block block{A, b, 0, 0};
+  AddElementPairs(mesh, L, facets, options, 0, mesh.size(), 0, mesh.size(), block);
+  AddGlobalEntries(mesh, L, facets, 0, mesh.size(), 0, mesh.size(), block);
   return A;
 }
 
-double MaxCurrentError(const Mesh& mesh, const Solution3& a, const Solution3& b) {
+double MaxCurrentError(const Mesh& mesh, const Solution& a, const Solution& b) {
   const auto Ia = ElectrodeCurrents(mesh, a, kGamma), Ib = ElectrodeCurrents(mesh, b, kGamma);
   double worst = 0.0;
   for (std::size_t i = 0; i < Ia.size(); ++i)
@@ -65,15 +65,15 @@ double MaxCurrentError(const Mesh& mesh, const Solution3& a, const Solution3& b)
   return worst;
 }
 
-TEST(CompressedSystem3, ProductAndRightHandSideMatchTheDenseAssembly) {
+TEST(CompressedSystem, ProductAndRightHandSideMatchTheDenseAssembly) {
   for (const bool tank : {true, false}) {
     const Mesh mesh = Scene(tank, 1.0);
-    const SolveOptions3 options;
+    const SolveOptions options;
     Eigen::VectorXd b;
     const Eigen::MatrixXd A = DenseMatrix(mesh, options, b);
-    CompressOptions3 c;
+    CompressOptions c;
     c.hmatrix.tolerance = 1e-8;
-    const CompressedSystem3 system(mesh, options, c);
+    const CompressedSystem system(mesh, options, c);
     ASSERT_EQ(system.layout().size, A.rows());
     std::mt19937 rng(11);
     std::normal_distribution<double> g;
@@ -82,7 +82,7 @@ TEST(CompressedSystem3, ProductAndRightHandSideMatchTheDenseAssembly) {
     system.Apply(x, y);
     const double err = (y - A * x).norm() / (A * x).norm();
     const double rhs_err = (system.rhs() - b).norm() / b.norm();
-    const CompressedStats3 st = system.Stats();
+    const CompressedStats st = system.Stats();
     std::printf("%s: %d triangles, product error %.2e, rhs error %.2e, %.1f of %.1f MB\n",
                 tank ? "tank" : "unbounded", mesh.size(), err, rhs_err, st.bytes / 1e6,
                 2.0 * st.dense_bytes / 1e6);
@@ -99,9 +99,9 @@ TEST(CompressedSystem3, ProductAndRightHandSideMatchTheDenseAssembly) {
 // misses 1e-6).
 TEST(SolveCompressed3, CurrentsMatchTheDenseSolve) {
   const Mesh mesh = Scene(true, 0.8);
-  const Solution3 dense = SolveDense(mesh);
-  CompressedStats3 st;
-  const Solution3 fast = SolveCompressed(mesh, {}, {}, &st);
+  const Solution dense = SolveDense(mesh);
+  CompressedStats st;
+  const Solution fast = SolveCompressed(mesh, {}, {}, &st);
   const double err = MaxCurrentError(mesh, fast, dense);
   std::printf("%d triangles: current error %.2e, %d iterations, residual %.1e, ranks <= %d\n",
               mesh.size(), err, st.iterations, st.residual, st.max_rank);
@@ -110,8 +110,8 @@ TEST(SolveCompressed3, CurrentsMatchTheDenseSolve) {
   EXPECT_LT(st.iterations, 60);
   EXPECT_NEAR(fast.floating_potential[1], dense.floating_potential[1],
               1e-5 * std::abs(dense.floating_potential[1]));
-  CompressOptions3 loose;
-  loose.hmatrix.tolerance = 100 * CompressOptions3{}.hmatrix.tolerance;
+  CompressOptions loose;
+  loose.hmatrix.tolerance = 100 * CompressOptions{}.hmatrix.tolerance;
   const double loose_err = MaxCurrentError(mesh, SolveCompressed(mesh, {}, loose), dense);
   std::printf("tolerance x100: current error %.2e\n", loose_err);
   EXPECT_GT(loose_err, 10 * err);
@@ -121,7 +121,7 @@ TEST(SolveCompressed3, UnboundedWaterAndAGaugedTank) {
   // Unbounded: both conditions at infinity.
   for (const Infinity inf : {Infinity::kZeroCurrent, Infinity::kGrounded}) {
     const Mesh mesh = Scene(false, 1.0);
-    SolveOptions3 o;
+    SolveOptions o;
     o.infinity = inf;
     const double err = MaxCurrentError(mesh, SolveCompressed(mesh, o), SolveDense(mesh, o));
     EXPECT_LT(err, 1e-6) << static_cast<int>(inf);
@@ -141,7 +141,7 @@ TEST(SolveCompressed3, UnboundedWaterAndAGaugedTank) {
       t.bc = ElementBc{Bc::kNeumann, c.x() > 0.1 ? 1.0 : (c.x() < -0.1 ? -1.0 : 0.0), -1};
     }
   }
-  const Solution3 dense = SolveDense(mesh), fast = SolveCompressed(mesh);
+  const Solution dense = SolveDense(mesh), fast = SolveCompressed(mesh);
   const double scale = dense.phi.cwiseAbs().maxCoeff();
   EXPECT_GT(scale, 0.0);
   EXPECT_LT((fast.phi - dense.phi).cwiseAbs().maxCoeff(), 1e-6 * scale);
@@ -149,7 +149,7 @@ TEST(SolveCompressed3, UnboundedWaterAndAGaugedTank) {
 
 TEST(SolveCompressed3, BadOptionsAndAnUnconvergedSolveAreOneClearError) {
   const Mesh mesh = Scene(true, 1.0);
-  const auto message = [&](const CompressOptions3& c) -> std::string {
+  const auto message = [&](const CompressOptions& c) -> std::string {
     try {
       SolveCompressed(mesh, {}, c);
     } catch (const InputError& e) {
@@ -157,7 +157,7 @@ TEST(SolveCompressed3, BadOptionsAndAnUnconvergedSolveAreOneClearError) {
     }
     return "";
   };
-  CompressOptions3 c;
+  CompressOptions c;
   c.hmatrix.tolerance = 0.0;
   EXPECT_NE(message(c).find("tolerance must lie in (0, 1)"), std::string::npos);
   c.hmatrix.tolerance = 1.0;
@@ -205,20 +205,20 @@ Mesh MovingRobot(int k, double scale) {
   return robot;
 }
 
-TEST(CompressedStep3, MatchesAFreshDenseSolveAlongASwim) {
+TEST(CompressedStep, MatchesAFreshDenseSolveAlongASwim) {
   for (const bool tank : {true, false}) {
-    CompressedStep3 step(StillScene(tank, 1.0));
+    CompressedStep step(StillScene(tank, 1.0));
     std::vector<int> iterations;
     double worst = 0.0;
     for (int k = 0; k < 6; ++k) {
-      StepStats3 st;
-      const Solution3 fast = step.Solve(MovingRobot(k, 1.0), &st);
+      StepStats st;
+      const Solution fast = step.Solve(MovingRobot(k, 1.0), &st);
       const Mesh& mesh = step.combined();
       const double err = MaxCurrentError(mesh, fast, SolveDense(mesh));
       worst = std::max(worst, err);
       EXPECT_LT(err, 1e-6) << "step " << k << (tank ? " in the tank" : " unbounded");
       EXPECT_FALSE(st.fell_back) << k;
-      EXPECT_LT(st.check_residual, 10 * CompressOptions3{}.gmres_tolerance) << k;
+      EXPECT_LT(st.check_residual, 10 * CompressOptions{}.gmres_tolerance) << k;
       iterations.push_back(st.solve.iterations);
       // The first step starts from zero, the others from the last step's unknowns.
       if (k == 0) {
@@ -238,41 +238,41 @@ TEST(CompressedStep3, MatchesAFreshDenseSolveAlongASwim) {
 // each sphere's mesh does not), so a group of all three is found not rigid and remade. Both
 // follow the fresh dense solve. The same in unbounded water with no scene at all (the free-space
 // table's solves): the groups are kept there too.
-TEST(CompressedStep3, KeepsTheLayersOfRigidGroupsOnlyWhileTheyMoveRigidly) {
+TEST(CompressedStep, KeepsTheLayersOfRigidGroupsOnlyWhileTheyMoveRigidly) {
   for (const bool empty : {false, true})
     for (const bool per_sphere : {true, false}) {
-      CompressedStep3 step(empty ? Mesh{} : StillScene(true, 1.0));
+      CompressedStep step(empty ? Mesh{} : StillScene(true, 1.0));
       const std::string where = empty ? " in empty water" : " in the tank";
       for (int k = 0; k < 3; ++k) {
         const Mesh robot = MovingRobot(k, 1.0);
         std::vector<int> groups(robot.size());
         for (int m = 0; m < robot.size(); ++m)
           groups[m] = per_sphere ? robot.triangles[m].boundary : 0;
-        StepStats3 st;
-        const Solution3 fast = step.Solve(robot, groups, &st);
+        StepStats st;
+        const Solution fast = step.Solve(robot, groups, &st);
         EXPECT_EQ(st.kept_groups, k == 0 || !per_sphere ? 0 : 3) << k << " " << per_sphere << where;
         EXPECT_LT(MaxCurrentError(step.combined(), fast, SolveDense(step.combined())), 1e-6)
             << "step " << k << (per_sphere ? ", a group per sphere" : ", one group") << where;
         EXPECT_FALSE(st.fell_back) << k << where;
       }
     }
-  CompressedStep3 step(StillScene(true, 1.0));
+  CompressedStep step(StillScene(true, 1.0));
   const Mesh robot = MovingRobot(0, 1.0);
   const std::vector<int> short_list(robot.size() - 1, 0);
   EXPECT_THROW(step.Solve(robot, short_list), InputError);
 }
 
-TEST(CompressedStep3, FallsBackToAFreshSolveWhenItsBudgetIsMissed) {
-  CompressedStep3 step(StillScene(true, 1.0), {}, {}, /*step_iterations=*/1);
-  StepStats3 st;
-  const Solution3 x = step.Solve(MovingRobot(0, 1.0), &st);
+TEST(CompressedStep, FallsBackToAFreshSolveWhenItsBudgetIsMissed) {
+  CompressedStep step(StillScene(true, 1.0), {}, {}, /*step_iterations=*/1);
+  StepStats st;
+  const Solution x = step.Solve(MovingRobot(0, 1.0), &st);
   EXPECT_TRUE(st.fell_back);
   EXPECT_LT(MaxCurrentError(step.combined(), x, SolveDense(step.combined())), 1e-6);
   // A robot with a floating body is not a step's robot.
   Mesh robot = MovingRobot(1, 1.0);
   robot.boundaries[1].kind = BoundaryKind::kFloating;
   EXPECT_THROW(step.Solve(robot), InputError);
-  EXPECT_THROW(CompressedStep3(StillScene(true, 1.0), {}, {}, 0), InputError);
+  EXPECT_THROW(CompressedStep(StillScene(true, 1.0), {}, {}, 0), InputError);
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST(Gmsh, ReadsAClosedSurfaceAndTurnsItToFaceTheWater) {
     EXPECT_LT(f.normal.dot(f.centroid), 0.0);
   }
   // An electrode to infinity: the current of a body of about the sphere's size.
-  SolveOptions3 o;
+  SolveOptions o;
   o.infinity = Infinity::kGrounded;
   const double I = -ElectrodeCurrents(mesh, SolveDense(mesh, o), 1.0)[0];
   EXPECT_GT(I, 4 * kPi * 0.5);  // between the inscribed and the circumscribed spheres'

@@ -29,9 +29,9 @@ TEST(TriangleLayers, MatchQuadratureOffTheTriangle) {
       // Over the triangle and beside it, at the given height above its plane.
       const Vec3 in_plane = c + 0.9 * Vec3(u(rng), u(rng), u(rng));
       const Vec3 x = in_plane - (in_plane - c).dot(n) * n + height * n;
-      const Layers3 exact = TriangleLayers(x, kTri);
+      const Layers exact = TriangleLayers(x, kTri);
       const int levels = std::abs(height) < 0.1 ? 5 : 3;
-      const Layers3 quad = TriangleLayersByQuadrature(x, kTri, 12, levels);
+      const Layers quad = TriangleLayersByQuadrature(x, kTri, 12, levels);
       EXPECT_NEAR(exact.single, quad.single, 1e-9 * std::abs(quad.single)) << height;
       EXPECT_NEAR(exact.dbl, quad.dbl, 1e-8 * std::abs(quad.dbl) + 1e-12) << height;
       ++checked;
@@ -91,7 +91,7 @@ TEST(TriangleLayers, SelfAndInPlaneValuesAreExact) {
   const Vec3 n = Normal(kTri), c = Centroid(kTri);
   const Vec3 outside = kTri[1] + 0.4 * (kTri[1] - c);
   for (const Vec3& x : {c, Vec3(0.7 * kTri[0] + 0.2 * kTri[1] + 0.1 * kTri[2]), outside}) {
-    const Layers3 k = TriangleLayers(x, kTri);
+    const Layers k = TriangleLayers(x, kTri);
     EXPECT_NEAR(k.single, SingleLayerInPlane(x, kTri), 1e-12);
     EXPECT_EQ(k.dbl, 0.0);
     // Continuous across the plane (S), jump of the solid angle (D): +1/2 above, -1/2 below.

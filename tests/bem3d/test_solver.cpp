@@ -84,15 +84,15 @@ TEST(RingSurface, IsClosedFacesTheWaterAndPutsRimsOnRings) {
 TEST(SolveDense3, SphereElectrodeToInfinity) {
   const double a = 0.01, V = 2.0;
   const Mesh mesh = SphereElectrode(a, V, 16);
-  SolveOptions3 o;
+  SolveOptions o;
   o.infinity = Infinity::kGrounded;
-  const Solution3 s = SolveDense(mesh, o);
+  const Solution s = SolveDense(mesh, o);
   const double I = ElectrodeCurrents(mesh, s, kGamma)[0];
   // Out of the electrode at +2 V: the current into it is negative; I = 4 pi gamma a V.
   EXPECT_NEAR(-I / (4 * kPi * kGamma * a * V), 1.0, 0.01);
   // With zero total current instead, a lone electrode carries none and sits at infinity's
   // potential.
-  const Solution3 z = SolveDense(mesh);
+  const Solution z = SolveDense(mesh);
   EXPECT_NEAR(ElectrodeCurrents(mesh, z, kGamma)[0], 0.0, 1e-12);
   EXPECT_NEAR(z.constant, V, 1e-9);
 }
@@ -121,9 +121,9 @@ TEST(SolveDense3, FloatingConductorInAUniformFieldStaysAtZeroAndCarriesNoNetCurr
   RingSurface s = Sphere(Vec3::Zero(), 0.05, 12);
   s.kind = BoundaryKind::kFloating;
   AddRingSurface(mesh, s);
-  SolveOptions3 o;
+  SolveOptions o;
   o.incident = [](const Vec3& x) { return -x.z(); };  // E0 = 1 V/m along +z
-  const Solution3 sol = SolveDense(mesh, o);
+  const Solution sol = SolveDense(mesh, o);
   // Zero by symmetry; the ring mesh is symmetric under z -> -z only to within its zipper
   // pattern, so to O(h^2) of E0 a.
   EXPECT_NEAR(sol.floating_potential[0], 0.0, 1e-3 * 0.05);
@@ -173,9 +173,9 @@ Manufactured BoxWithSphere(double scale, bool conserve = true) {
     t.bc = ElementBc{Bc::kDirichlet, phi(body.FacetOf(&t - &body.triangles[0]).centroid), 0};
   Append(mesh, body);
   ValidateMesh(mesh);
-  SolveOptions3 options;
+  SolveOptions options;
   options.conserve = conserve;
-  const Solution3 sol = SolveDense(mesh, options);
+  const Solution sol = SolveDense(mesh, options);
   Manufactured r{};
   r.current_error = std::abs(ElectrodeCurrents(mesh, sol, kGamma)[0] + q1) / q1;
   double scale_phi = 0.0;
@@ -337,7 +337,7 @@ double ColumnCurrentError(double scale) {
   for (int t = mesh.boundaries[1].first; t < mesh.size(); ++t)
     mesh.triangles[t].bc = ElementBc{Bc::kDirichlet, phi(mesh.FacetOf(t).centroid), 0};
   ValidateMesh(mesh);
-  const Solution3 sol = SolveDense(mesh);
+  const Solution sol = SolveDense(mesh);
   return std::abs(ElectrodeCurrents(mesh, sol, kGamma)[0] - exact) / std::abs(exact);
 }
 
@@ -363,7 +363,7 @@ Mesh TwoElectrodeRobot(const Vec3& at) {
   return robot;
 }
 
-TEST(StepSolver3, MatchesTheDenseSolveAsTheRobotMoves) {
+TEST(StepSolver, MatchesTheDenseSolveAsTheRobotMoves) {
   for (const bool tank : {true, false}) {
     Mesh scene;
     if (tank) {
@@ -380,13 +380,13 @@ TEST(StepSolver3, MatchesTheDenseSolveAsTheRobotMoves) {
     body.kind = BoundaryKind::kTransmission;
     body.conductivity_ratio = 3.0;
     AddRingSurface(scene, body);
-    StepSolver3 step(scene);
+    StepSolver step(scene);
     for (int k = 0; k < 3; ++k) {
       const Mesh robot = TwoElectrodeRobot(Vec3(-0.02 + 0.02 * k, 0.01 * k, 0.075));
-      const Solution3 fast = step.Solve(robot);
+      const Solution fast = step.Solve(robot);
       Mesh all = scene;
       Append(all, robot);
-      const Solution3 dense = SolveDense(all);
+      const Solution dense = SolveDense(all);
       const auto If = ElectrodeCurrents(step.combined(), fast, kGamma);
       const auto Id = ElectrodeCurrents(all, dense, kGamma);
       for (int i = 0; i < 2; ++i) EXPECT_NEAR(If[i], Id[i], 1e-10 * std::abs(Id[i])) << tank << k;

@@ -30,7 +30,7 @@ struct Errors {
 };
 
 // The dense reference path, or the compressed solve (docs/bem3d.md "The compressed solve").
-bem3d::Solution3 Solve(const bem3d::Mesh& mesh, const bem3d::SolveOptions3& o, bool compressed) {
+bem3d::Solution Solve(const bem3d::Mesh& mesh, const bem3d::SolveOptions& o, bool compressed) {
   return compressed ? bem3d::SolveCompressed(mesh, o) : bem3d::SolveDense(mesh, o);
 }
 
@@ -89,7 +89,7 @@ Errors ManufacturedErrors(bem3d::Mesh& mesh, const PointSources& src, bool compr
     bc.value = bc.type == Bc::kDirichlet ? src.Phi(f.centroid) : src.Grad(f.centroid).dot(f.normal);
   }
   bem3d::ValidateMesh(mesh);
-  const bem3d::Solution3 sol = Solve(mesh, {}, compressed);
+  const bem3d::Solution sol = Solve(mesh, {}, compressed);
   const std::vector<double> I = bem3d::ElectrodeCurrents(mesh, sol, kGamma);
   std::vector<double> exact(I.size(), 0.0);
   double phi_scale = 0.0, phi_error = 0.0;
@@ -208,8 +208,8 @@ bem3d::Mesh SphereInField(int rings, BoundaryKind kind, double ratio) {
   return mesh;
 }
 
-bem3d::SolveOptions3 UniformField() {
-  bem3d::SolveOptions3 o;
+bem3d::SolveOptions UniformField() {
+  bem3d::SolveOptions o;
   o.incident = [](const Vec3& x) { return -kE0 * x.z(); };
   return o;
 }
@@ -217,7 +217,7 @@ bem3d::SolveOptions3 UniformField() {
 // phi and q on a sphere in a uniform field: outside phi = -E0 cos t (r - K a^3 / r^2).
 Errors SphereFieldErrors(int rings, BoundaryKind kind, double k, bool compressed) {
   const bem3d::Mesh mesh = SphereInField(rings, kind, k);
-  const bem3d::Solution3 s = Solve(mesh, UniformField(), compressed);
+  const bem3d::Solution s = Solve(mesh, UniformField(), compressed);
   const double K = kind == BoundaryKind::kFloating ? 1.0
                    : kind == BoundaryKind::kMixed  ? -0.5
                                                    : (k - 1) / (k + 2);
@@ -247,9 +247,9 @@ std::vector<Case3> Cases(bool compressed) {
                      bem3d::RingSurface s = bem3d::Sphere(Vec3::Zero(), kA, rings);
                      s.bc = [](const Vec3&, double) { return ElementBc{Bc::kDirichlet, 1.0, 0}; };
                      bem3d::AddRingSurface(mesh, s);
-                     bem3d::SolveOptions3 o;
+                     bem3d::SolveOptions o;
                      o.infinity = bem3d::Infinity::kGrounded;
-                     const bem3d::Solution3 sol = Solve(mesh, o, compressed);
+                     const bem3d::Solution sol = Solve(mesh, o, compressed);
                      const double I = -bem3d::ElectrodeCurrents(mesh, sol, kGamma)[0];
                      Errors e;
                      e.current = std::abs(I / (4 * kPi * kGamma * kA) - 1);
@@ -292,7 +292,7 @@ std::vector<Case3> Cases(bool compressed) {
            s.bc = [v, i](const Vec3&, double) { return ElementBc{Bc::kDirichlet, v, i}; };
            bem3d::AddRingSurface(mesh, s);
          }
-         const bem3d::Solution3 sol = Solve(mesh, {}, compressed);
+         const bem3d::Solution sol = Solve(mesh, {}, compressed);
          const double I = bem3d::ElectrodeCurrents(mesh, sol, kGamma)[1];
          Errors e;
          e.current = std::abs(I / TwoSpheresCurrent(kA, 4 * kA, 1.0, kGamma) - 1);
@@ -306,7 +306,7 @@ std::vector<Case3> Cases(bool compressed) {
                      const double a = 2 * kA, b = kA;
                      bem3d::Mesh mesh;
                      bem3d::AddRingSurface(mesh, bem3d::Spheroid(Vec3::Zero(), a, b, rings));
-                     const bem3d::Solution3 sol = Solve(mesh, UniformField(), compressed);
+                     const bem3d::Solution sol = Solve(mesh, UniformField(), compressed);
                      const double Ein = kE0 / (1 - ProlateDepolarisation(a, b));
                      Errors e;
                      for (int m = 0; m < mesh.size(); ++m) {

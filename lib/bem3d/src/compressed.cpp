@@ -13,7 +13,7 @@ namespace efish::bem3d {
 
 using detail::Seconds;
 
-void CheckCompressOptions(const CompressOptions3& c) {
+void CheckCompressOptions(const CompressOptions& c) {
   const auto fail = [](const std::string& what) {
     throw InputError("3-D compressed solve: " + what);
   };
@@ -29,25 +29,25 @@ void CheckCompressOptions(const CompressOptions3& c) {
     fail("gmres_restart and gmres_max_iterations must be at least 1");
 }
 
-struct CompressedSystem3::Impl {
+struct CompressedSystem::Impl {
   const Mesh& mesh;
-  SolveOptions3 options;
-  CompressOptions3 compress;
+  SolveOptions options;
+  CompressOptions compress;
   Layout L;
   std::vector<Facet> facets;
   detail::Layer G, H;  // over every row, each over its layer's columns
   detail::LayeredSystem system;
   std::vector<detail::NearCluster> clusters;
   std::unique_ptr<detail::NearPreconditioner> preconditioner;
-  CompressedStats3 stats;
+  CompressedStats stats;
 
-  Impl(const Mesh& m, const SolveOptions3& o, const CompressOptions3& c)
+  Impl(const Mesh& m, const SolveOptions& o, const CompressOptions& c)
       : mesh(m), options(o), compress(c) {}
 
   void Build();
 };
 
-void CompressedSystem3::Impl::Build() {
+void CompressedSystem::Impl::Build() {
   const int n = mesh.size();
   facets = FacetsOf(mesh);
   L = LayoutOf(mesh, options);
@@ -90,8 +90,8 @@ void CompressedSystem3::Impl::Build() {
   stats.dense_bytes = sizeof(double) * static_cast<std::size_t>(L.size) * L.size;
 }
 
-CompressedSystem3::CompressedSystem3(const Mesh& mesh, const SolveOptions3& options,
-                                     const CompressOptions3& compress)
+CompressedSystem::CompressedSystem(const Mesh& mesh, const SolveOptions& options,
+                                   const CompressOptions& compress)
     : impl_(std::make_unique<Impl>(mesh, options, compress)) {
   CheckCompressOptions(compress);
   if (mesh.triangles.empty()) throw InputError("the 3-D BEM mesh is empty");
@@ -100,36 +100,36 @@ CompressedSystem3::CompressedSystem3(const Mesh& mesh, const SolveOptions3& opti
   impl_->Build();
 }
 
-CompressedSystem3::~CompressedSystem3() = default;
+CompressedSystem::~CompressedSystem() = default;
 
-const Layout& CompressedSystem3::layout() const {
+const Layout& CompressedSystem::layout() const {
   return impl_->L;
 }
-const Eigen::VectorXd& CompressedSystem3::rhs() const {
+const Eigen::VectorXd& CompressedSystem::rhs() const {
   return impl_->system.b;
 }
-const hmatrix::HMatrix& CompressedSystem3::single_layer() const {
-  if (!impl_->G.h) throw InternalError("CompressedSystem3: no triangle carries a flux");
+const hmatrix::HMatrix& CompressedSystem::single_layer() const {
+  if (!impl_->G.h) throw InternalError("CompressedSystem: no triangle carries a flux");
   return *impl_->G.h;
 }
-const hmatrix::HMatrix& CompressedSystem3::double_layer() const {
-  if (!impl_->H.h) throw InternalError("CompressedSystem3: no triangle carries a potential");
+const hmatrix::HMatrix& CompressedSystem::double_layer() const {
+  if (!impl_->H.h) throw InternalError("CompressedSystem: no triangle carries a potential");
   return *impl_->H.h;
 }
-CompressedStats3 CompressedSystem3::Stats() const {
+CompressedStats CompressedSystem::Stats() const {
   return impl_->stats;
 }
 
-void CompressedSystem3::Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+void CompressedSystem::Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   impl_->system.Apply(x, y);
 }
 
-void CompressedSystem3::Precondition(Eigen::VectorXd& v) const {
+void CompressedSystem::Precondition(Eigen::VectorXd& v) const {
   impl_->preconditioner->Apply(v);
 }
 
-Eigen::VectorXd CompressedSystem3::Solve(const Eigen::VectorXd& guess,
-                                         CompressedStats3* stats) const {
+Eigen::VectorXd CompressedSystem::Solve(const Eigen::VectorXd& guess,
+                                        CompressedStats* stats) const {
   const Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   Eigen::VectorXd x = guess.size() == s.L.size ? guess : Eigen::VectorXd::Zero(s.L.size);
@@ -137,7 +137,7 @@ Eigen::VectorXd CompressedSystem3::Solve(const Eigen::VectorXd& guess,
   const auto precondition = [&](Eigen::VectorXd& v) { Precondition(v); };
   const GmresResult r = Gmres(apply, precondition, s.system.b, s.compress.gmres_tolerance,
                               s.compress.gmres_restart, s.compress.gmres_max_iterations, x);
-  CompressedStats3 st = s.stats;
+  CompressedStats st = s.stats;
   detail::Record(r, st);
   st.solve_s = Seconds(t0);
   if (stats) *stats = st;
@@ -151,9 +151,9 @@ Eigen::VectorXd CompressedSystem3::Solve(const Eigen::VectorXd& guess,
   return x;
 }
 
-Solution3 SolveCompressed(const Mesh& mesh, const SolveOptions3& options,
-                          const CompressOptions3& compress, CompressedStats3* stats) {
-  const CompressedSystem3 system(mesh, options, compress);
+Solution SolveCompressed(const Mesh& mesh, const SolveOptions& options,
+                         const CompressOptions& compress, CompressedStats* stats) {
+  const CompressedSystem system(mesh, options, compress);
   const Eigen::VectorXd x = system.Solve({}, stats);
   return Unpack(mesh, system.layout(), x);
 }

@@ -99,7 +99,7 @@ void LayeredSystem::Layers(const std::vector<const Layer*>& G, const std::vector
   for (const Layer* g : G) g->AddProduct(q, Gq);
 }
 
-void LayeredSystem::FormRhs(const std::vector<Facet>& facets, const SolveOptions3& options) {
+void LayeredSystem::FormRhs(const std::vector<Facet>& facets, const SolveOptions& options) {
   const int n = mesh->size();
   transmission_bodies.clear();
   for (std::size_t bi = 0; bi < mesh->boundaries.size(); ++bi)

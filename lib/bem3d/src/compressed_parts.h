@@ -22,7 +22,7 @@ inline double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 // GMRES's account of a solve into its statistics.
-inline void Record(const GmresResult& r, CompressedStats3& st) {
+inline void Record(const GmresResult& r, CompressedStats& st) {
   st.iterations = r.iterations;
   st.cycles = r.cycles;
   st.residual = r.residual;
@@ -99,7 +99,7 @@ struct LayeredSystem {
                      Eigen::VectorXd& Gq);
   // d, transmission_bodies, global_rows and b (phi_inc - H phi_known + G q_known on the BIE
   // rows, C's row from the Neumann data), the layers set.
-  void FormRhs(const std::vector<Facet>& facets, const SolveOptions3& options);
+  void FormRhs(const std::vector<Facet>& facets, const SolveOptions& options);
   void Apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
 };
 

@@ -14,10 +14,10 @@ namespace efish::bem3d {
 
 using detail::Seconds;
 
-struct CompressedStep3::Impl {
+struct CompressedStep::Impl {
   Mesh scene, combined;
-  SolveOptions3 options;
-  CompressOptions3 compress;
+  SolveOptions options;
+  CompressOptions compress;
   int step_iterations = 200;
   std::vector<Facet> scene_facets;
   int s0 = 0;  // the scene's triangles
@@ -56,7 +56,7 @@ struct CompressedStep3::Impl {
   void Keep(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& x);
 };
 
-void CompressedStep3::Impl::CompressScene() {
+void CompressedStep::Impl::CompressScene() {
   const Layout L = LayoutOf(scene, options);
   scene_unknowns = L.size - (L.constant >= 0 ? 1 : 0);
   const detail::Densities d = detail::Densities::Of(scene, L);
@@ -115,7 +115,7 @@ bool MovedRigidly(const std::vector<Vec3>& then, const std::vector<Vec3>& now, d
 // The last step's unknowns where they mean the same now: the scene's (numbered first in every
 // combined layout) and C (last); each robot triangle's from the last step's nearest triangle of
 // its kind (the robot moves a little between steps and its triangulation may change).
-Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout& L) const {
+Eigen::VectorXd CompressedStep::Impl::Guess(const Mesh& mesh, const Layout& L) const {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(L.size);
   if (last.size() == 0) return x;
   x.head(scene_unknowns) = last.head(scene_unknowns);
@@ -175,7 +175,7 @@ Eigen::VectorXd CompressedStep3::Impl::Guess(const Mesh& mesh, const Layout& L) 
   return x;
 }
 
-void CompressedStep3::Impl::Keep(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& x) {
+void CompressedStep::Impl::Keep(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& x) {
   last = x;
   last_constant = L.constant;
   last_robot.clear();
@@ -183,8 +183,8 @@ void CompressedStep3::Impl::Keep(const Mesh& mesh, const Layout& L, const Eigen:
     last_robot.push_back({mesh.FacetOf(m).centroid, KindOf(mesh.triangles[m]), x(L.primary[m])});
 }
 
-CompressedStep3::CompressedStep3(Mesh scene, SolveOptions3 options, CompressOptions3 compress,
-                                 int step_iterations)
+CompressedStep::CompressedStep(Mesh scene, SolveOptions options, CompressOptions compress,
+                               int step_iterations)
     : impl_(std::make_unique<Impl>()) {
   CheckCompressOptions(compress);
   if (step_iterations < 1) throw InputError("3-D compressed step: step_iterations must be >= 1");
@@ -198,13 +198,13 @@ CompressedStep3::CompressedStep3(Mesh scene, SolveOptions3 options, CompressOpti
   if (s.s0 > 0) s.CompressScene();
 }
 
-CompressedStep3::~CompressedStep3() = default;
+CompressedStep::~CompressedStep() = default;
 
-const Mesh& CompressedStep3::combined() const {
+const Mesh& CompressedStep::combined() const {
   return impl_->combined;
 }
 
-Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, StepStats3* stats) {
+Solution CompressedStep::Solve(const Mesh& robot, std::span<const int> rigid, StepStats* stats) {
   Impl& s = *impl_;
   for (const Boundary& b : robot.boundaries)
     if (b.kind != BoundaryKind::kMixed)
@@ -219,7 +219,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   Append(s.combined, robot);
   const Mesh& mesh = s.combined;
   const Layout L = LayoutOf(mesh, s.options);
-  StepStats3 st;
+  StepStats st;
   Eigen::VectorXd x = s.Guess(mesh, L);
   const auto keep = [&] {
     s.Keep(mesh, L, x);
@@ -228,7 +228,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   };
   // A fresh compressed solve of the whole mesh (from x), its statistics the step's.
   const auto fresh = [&] {
-    const CompressedSystem3 system(mesh, s.options, s.compress);
+    const CompressedSystem system(mesh, s.options, s.compress);
     x = system.Solve(x, &st.solve);
     st.compress_s = st.solve.compress_s;
     st.precondition_s = st.solve.precondition_s;
@@ -384,7 +384,7 @@ Solution3 CompressedStep3::Solve(const Mesh& robot, std::span<const int> rigid, 
   const detail::NearPreconditioner P(std::move(clusters), mesh, L, facets, globals);
   st.precondition_s = Seconds(t0);
   // Memory: the scene's layers and clusters (kept) and the robot's (kept or the step's).
-  CompressedStats3& cs = st.solve;
+  CompressedStats& cs = st.solve;
   std::size_t robot_bytes = 0, robot_cluster_bytes = 0;
   std::vector<const detail::Layer*> layers = {&s.G_ss, &s.H_ss};
   for (const detail::Layer& l : made) layers.push_back(&l);

@@ -35,7 +35,7 @@ void GaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
 
 void Quadrature(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n,
                 const std::vector<double>& gx, const std::vector<double>& gw, int levels,
-                Layers3& out) {
+                Layers& out) {
   if (levels > 0) {
     const Vec3 ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
     Quadrature(x, a, ab, ca, n, gx, gw, levels - 1, out);
@@ -100,7 +100,7 @@ double TriangleDoubleLayer(const Vec3& x, const std::array<Vec3, 3>& p) {
   return -kInv4Pi * SeenFrom(x, p).omega;
 }
 
-Layers3 TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p) {
+Layers TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p) {
   const Seen g = SeenFrom(x, p);
   const Vec3& n = g.n;
   const auto& R = g.R;
@@ -124,17 +124,17 @@ Layers3 TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p) {
         lp + lm >= 0 ? std::log((r[j] + lp) / (r[i] + lm)) : std::log((r[i] - lm) / (r[j] - lp));
     edges += t0 * f;
   }
-  Layers3 out;
+  Layers out;
   out.single = kInv4Pi * (edges - std::abs(d) * std::abs(omega));
   out.dbl = -kInv4Pi * omega;
   return out;
 }
 
-Layers3 TriangleLayersByQuadrature(const Vec3& x, const std::array<Vec3, 3>& p, int n, int levels) {
+Layers TriangleLayersByQuadrature(const Vec3& x, const std::array<Vec3, 3>& p, int n, int levels) {
   std::vector<double> gx, gw;
   GaussLegendre(n, gx, gw);
   const Vec3 N = (p[1] - p[0]).cross(p[2] - p[0]);
-  Layers3 out;
+  Layers out;
   Quadrature(x, p[0], p[1], p[2], N / N.norm(), gx, gw, levels, out);
   return out;
 }

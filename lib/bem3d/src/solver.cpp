@@ -11,7 +11,7 @@
 
 namespace efish::bem3d {
 
-Layout LayoutOf(const Mesh& mesh, const SolveOptions3& options) {
+Layout LayoutOf(const Mesh& mesh, const SolveOptions& options) {
   return bem_base::LayoutOf(
       mesh.triangles, mesh.boundaries,
       bem_base::ConstantRule{.bounded = options.conserve,
@@ -21,7 +21,7 @@ Layout LayoutOf(const Mesh& mesh, const SolveOptions3& options) {
 namespace {
 // add(row, col, v) and rhs(row, v) into the block's entries and right-hand side; rows and columns
 // outside it are skipped.
-auto WritersOf(Block3& block) {
+auto WritersOf(Block& block) {
   const auto add = [&block](int row, int col, double v) {
     const int r = row - block.row0, c = col - block.col0;
     if (r >= 0 && r < block.A.rows() && c >= 0 && c < block.A.cols()) block.A(r, c) += v;
@@ -34,8 +34,8 @@ auto WritersOf(Block3& block) {
 }
 }  // namespace
 
-void AddElementPairs3(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets,
-                      const SolveOptions3& options, int l0, int l1, int m0, int m1, Block3& block) {
+void AddElementPairs(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets,
+                     const SolveOptions& options, int l0, int l1, int m0, int m1, Block& block) {
   const auto [add, rhs] = WritersOf(block);
   // Each row l is written by one thread only (its BIE and, on a transmission body, its inside
   // BIE), so the rows fill in parallel.
@@ -45,7 +45,7 @@ void AddElementPairs3(const Mesh& mesh, const Layout& L, const std::vector<Facet
     carry.Run([&] {
       const Vec3 x = facets[l].centroid;
       for (int m = m0; m < m1; ++m) {
-        const Layers3 k = TriangleLayers(x, facets[m].p);
+        const Layers k = TriangleLayers(x, facets[m].p);
         // Flat triangles: no self double layer, the jump 1/2 on the diagonal.
         PairEntries(mesh, L, l, m, k.single, l == m ? 0.0 : k.dbl, l == m ? 0.5 : 0.0, add, rhs);
       }
@@ -54,8 +54,8 @@ void AddElementPairs3(const Mesh& mesh, const Layout& L, const std::vector<Facet
   carry.Rethrow();
 }
 
-void AddGlobalEntries3(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets, int l0,
-                       int l1, int m0, int m1, Block3& block) {
+void AddGlobalEntries(const Mesh& mesh, const Layout& L, const std::vector<Facet>& facets, int l0,
+                      int l1, int m0, int m1, Block& block) {
   const auto [add, rhs] = WritersOf(block);
   GlobalEntries(mesh, L, facets, l0, l1, m0, m1, add, rhs);
 }
@@ -66,10 +66,10 @@ std::vector<Facet> FacetsOf(const Mesh& mesh) {
   return facets;
 }
 
-Solution3 Unpack(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& sol) {
+Solution Unpack(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& sol) {
   if (!sol.allFinite()) throw InternalError("3-D BEM solve produced non-finite values");
   const int n = mesh.size();
-  Solution3 s;
+  Solution s;
   s.phi.resize(n);
   s.q.resize(n);
   s.floating_potential.assign(mesh.boundaries.size(), std::numeric_limits<double>::quiet_NaN());
@@ -98,7 +98,7 @@ Solution3 Unpack(const Mesh& mesh, const Layout& L, const Eigen::VectorXd& sol) 
   return s;
 }
 
-Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
+Solution SolveDense(const Mesh& mesh, const SolveOptions& options) {
   if (mesh.triangles.empty()) throw InputError("the 3-D BEM mesh is empty");
   if (options.incident && mesh.Bounded())
     throw InputError("an incident field is only meaningful in unbounded water");
@@ -107,13 +107,13 @@ Solution3 SolveDense(const Mesh& mesh, const SolveOptions3& options) {
   const std::vector<Facet> facets = FacetsOf(mesh);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(L.size, L.size);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(L.size);
-  Block3 block{A, b, 0, 0};
-  AddElementPairs3(mesh, L, facets, options, 0, n, 0, n, block);
-  AddGlobalEntries3(mesh, L, facets, 0, n, 0, n, block);
+  Block block{A, b, 0, 0};
+  AddElementPairs(mesh, L, facets, options, 0, n, 0, n, block);
+  AddGlobalEntries(mesh, L, facets, 0, n, 0, n, block);
   return Unpack(mesh, L, A.partialPivLu().solve(b));
 }
 
-std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution3& s, double conductivity) {
+std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution& s, double conductivity) {
   std::vector<double> I(mesh.ElectrodeCount(), 0.0);
   for (int m = 0; m < mesh.size(); ++m) {
     const int id = mesh.triangles[m].bc.electrode;
@@ -122,24 +122,24 @@ std::vector<double> ElectrodeCurrents(const Mesh& mesh, const Solution3& s, doub
   return I;
 }
 
-double ConservationResidual(const Mesh& mesh, const Solution3& s, double conductivity) {
+double ConservationResidual(const Mesh& mesh, const Solution& s, double conductivity) {
   double sum = 0.0;
   for (int m = 0; m < mesh.size(); ++m) sum += s.q(m) * mesh.FacetOf(m).area;
   return -conductivity * sum;
 }
 
-double BoundaryCurrent(const Mesh& mesh, const Solution3& s, double conductivity, int b) {
+double BoundaryCurrent(const Mesh& mesh, const Solution& s, double conductivity, int b) {
   const Boundary& bd = mesh.boundaries[b];
   double sum = 0.0;
   for (int m = bd.first; m < bd.first + bd.count; ++m) sum += s.q(m) * mesh.FacetOf(m).area;
   return -conductivity * sum;
 }
 
-double PotentialInWater(const Mesh& mesh, const Solution3& s, const Vec3& x,
-                        const SolveOptions3& options) {
+double PotentialInWater(const Mesh& mesh, const Solution& s, const Vec3& x,
+                        const SolveOptions& options) {
   double phi = s.constant + (options.incident ? options.incident(x) : 0.0);
   for (int m = 0; m < mesh.size(); ++m) {
-    const Layers3 k = TriangleLayers(x, mesh.FacetOf(m).p);
+    const Layers k = TriangleLayers(x, mesh.FacetOf(m).p);
     phi += k.single * s.q(m) - k.dbl * s.phi(m);
   }
   return phi;

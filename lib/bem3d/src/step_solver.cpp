@@ -17,7 +17,7 @@ int StaticUnknowns(const Mesh& scene, const Layout& L) {
 }
 }  // namespace
 
-StepSolver3::StepSolver3(Mesh scene, SolveOptions3 options)
+StepSolver::StepSolver(Mesh scene, SolveOptions options)
     : scene_(std::move(scene)), options_(std::move(options)) {
   scene_facets_ = FacetsOf(scene_);
   if (scene_.size() == 0) return;
@@ -25,15 +25,15 @@ StepSolver3::StepSolver3(Mesh scene, SolveOptions3 options)
   n_static_ = StaticUnknowns(scene_, L);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_static_, n_static_);
   b_static_ = Eigen::VectorXd::Zero(n_static_);
-  Block3 block{A, b_static_, 0, 0};
-  AddElementPairs3(scene_, L, scene_facets_, options_, 0, scene_.size(), 0, scene_.size(), block);
-  AddGlobalEntries3(scene_, L, scene_facets_, 0, scene_.size(), 0, scene_.size(), block);
+  Block block{A, b_static_, 0, 0};
+  AddElementPairs(scene_, L, scene_facets_, options_, 0, scene_.size(), 0, scene_.size(), block);
+  AddGlobalEntries(scene_, L, scene_facets_, 0, scene_.size(), 0, scene_.size(), block);
   A.array() += 1.0 / n_static_;  // + u v^T with u = v = 1 / sqrt(n)
   lu_.compute(A);
   Minv_u_ = lu_.solve(Eigen::VectorXd::Constant(n_static_, 1.0 / std::sqrt(n_static_)));
 }
 
-Solution3 StepSolver3::Solve(const Mesh& robot) {
+Solution StepSolver::Solve(const Mesh& robot) {
   combined_ = scene_;
   Append(combined_, robot);
   if (n_static_ == 0) return SolveDense(combined_, options_);
@@ -46,12 +46,12 @@ Solution3 StepSolver3::Solve(const Mesh& robot) {
   // right-hand side from every triangle's known data, the incident field and C's row).
   Eigen::MatrixXd A_SD = Eigen::MatrixXd::Zero(nS, nD), A_D = Eigen::MatrixXd::Zero(nD, L.size);
   Eigen::VectorXd b_S = b_static_, b_D = Eigen::VectorXd::Zero(nD);
-  Block3 sd{A_SD, b_S, 0, nS};
-  AddElementPairs3(combined_, L, facets, options_, 0, s0, s0, n, sd);
-  AddGlobalEntries3(combined_, L, facets, 0, s0, s0, n, sd);  // C's column in the scene's rows
-  Block3 d{A_D, b_D, nS, 0};
-  AddElementPairs3(combined_, L, facets, options_, s0, n, 0, n, d);
-  AddGlobalEntries3(combined_, L, facets, s0, n, 0, n, d);
+  Block sd{A_SD, b_S, 0, nS};
+  AddElementPairs(combined_, L, facets, options_, 0, s0, s0, n, sd);
+  AddGlobalEntries(combined_, L, facets, 0, s0, s0, n, sd);  // C's column in the scene's rows
+  Block d{A_D, b_D, nS, 0};
+  AddElementPairs(combined_, L, facets, options_, s0, n, 0, n, d);
+  AddGlobalEntries(combined_, L, facets, s0, n, 0, n, d);
   const auto A_DS = A_D.leftCols(nS);
   const auto A_DD = A_D.rightCols(nD);
   // Bordered Schur complement: x_S = M^-1 (b_S - A_SD x_D + u w), w = v^T x_S.

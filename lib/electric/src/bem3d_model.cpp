@@ -48,14 +48,14 @@ struct Bem3dModel::Impl {
   std::optional<Shape> tank;
   std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
   bem3d::Mesh scene;
-  std::unique_ptr<bem3d::StepSolver3> step;
-  std::unique_ptr<bem3d::CompressedStep3> compressed;
+  std::unique_ptr<bem3d::StepSolver> step;
+  std::unique_ptr<bem3d::CompressedStep> compressed;
   bem3d::Mesh dense_mesh;  // kDense: the last solve's mesh (else the step solver's)
   const bem3d::Mesh& Last() const {
     return step ? step->combined() : compressed ? compressed->combined() : dense_mesh;
   }
-  bem3d::Solution3 solution;
-  bem3d::CompressedStats3 compressed_stats;
+  bem3d::Solution solution;
+  bem3d::CompressedStats compressed_stats;
 };
 
 Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
@@ -281,13 +281,13 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const C
     robot = m.RobotAt(*pose);
   }
   if (m.options.method == Method::kStep) {
-    if (!m.step) m.step = std::make_unique<bem3d::StepSolver3>(m.scene);
+    if (!m.step) m.step = std::make_unique<bem3d::StepSolver>(m.scene);
     m.solution = m.step->Solve(robot);
   } else if (m.options.method == Method::kCompressed) {
     if (!m.compressed)
-      m.compressed = std::make_unique<bem3d::CompressedStep3>(m.scene, bem3d::SolveOptions3{},
-                                                              m.options.compress);
-    bem3d::StepStats3 st;
+      m.compressed = std::make_unique<bem3d::CompressedStep>(m.scene, bem3d::SolveOptions{},
+                                                             m.options.compress);
+    bem3d::StepStats st;
     m.solution = m.compressed->Solve(
         robot, m.bent && pose ? std::span<const int>(m.bent->rigid_link()) : std::span<const int>(),
         &st);
@@ -304,7 +304,7 @@ ElectricSolution Bem3dModel::Solve(const std::optional<RobotPose>& pose, const C
   out.conservation_residual_A = bem3d::ConservationResidual(mesh, m.solution, m.gamma);
   out.elements = mesh.size();
   if (m.options.method == Method::kCompressed) {
-    const bem3d::CompressedStats3& st = m.compressed_stats;
+    const bem3d::CompressedStats& st = m.compressed_stats;
     out.iterative = ElectricSolution::Iterative{
         st.iterations, st.residual, static_cast<double>(st.bytes + st.preconditioner_bytes)};
   }
@@ -349,7 +349,7 @@ const bem3d::Mesh& Bem3dModel::last_mesh() const {
   return impl_->Last();
 }
 
-const bem3d::CompressedStats3& Bem3dModel::last_compressed_stats() const {
+const bem3d::CompressedStats& Bem3dModel::last_compressed_stats() const {
   return impl_->compressed_stats;
 }
 

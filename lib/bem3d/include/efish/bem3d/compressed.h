@@ -13,7 +13,7 @@
 
 namespace efish::bem3d {
 
-struct CompressOptions3 {
+struct CompressOptions {
   /// Tolerance, admissibility, leaf size, float factors (at tolerances >= 1e-6). At 1e-6 the
   /// default robot's currents in its tank are within 4e-7 of the dense solve's (docs/bem3d.md
   /// "The compressed solve").
@@ -25,7 +25,7 @@ struct CompressOptions3 {
   int gmres_max_iterations = 800;
 };
 
-struct CompressedStats3 {
+struct CompressedStats {
   int triangles = 0, unknowns = 0;
   int iterations = 0, cycles = 0;
   double residual = 0.0;          ///< |b - A x| / |b| (of the compressed operator)
@@ -40,15 +40,14 @@ struct CompressedStats3 {
 };
 
 /// Checks the options; throws InputError naming the option and the rule.
-void CheckCompressOptions(const CompressOptions3& options);
+void CheckCompressOptions(const CompressOptions& options);
 
 /// The system of one mesh, compressed: its product, right-hand side and preconditioner. It keeps
 /// a reference to `mesh`, which must outlive it.
-class CompressedSystem3 {
+class CompressedSystem {
  public:
-  CompressedSystem3(const Mesh& mesh, const SolveOptions3& options,
-                    const CompressOptions3& compress);
-  ~CompressedSystem3();
+  CompressedSystem(const Mesh& mesh, const SolveOptions& options, const CompressOptions& compress);
+  ~CompressedSystem();
 
   const Layout& layout() const;
   const Eigen::VectorXd& rhs() const;
@@ -62,9 +61,9 @@ class CompressedSystem3 {
 
   /// GMRES from `guess` (zero when empty). Throws InputError when it does not converge in
   /// gmres_max_iterations.
-  Eigen::VectorXd Solve(const Eigen::VectorXd& guess, CompressedStats3* stats) const;
+  Eigen::VectorXd Solve(const Eigen::VectorXd& guess, CompressedStats* stats) const;
   /// The statistics of the compression and the preconditioner (no solve).
-  CompressedStats3 Stats() const;
+  CompressedStats Stats() const;
 
  private:
   struct Impl;
@@ -72,7 +71,7 @@ class CompressedSystem3 {
 };
 
 /// The compressed counterpart of SolveDense.
-Solution3 SolveCompressed(const Mesh& mesh, const SolveOptions3& options = {},
-                          const CompressOptions3& compress = {}, CompressedStats3* stats = nullptr);
+Solution SolveCompressed(const Mesh& mesh, const SolveOptions& options = {},
+                         const CompressOptions& compress = {}, CompressedStats* stats = nullptr);
 
 }  // namespace efish::bem3d

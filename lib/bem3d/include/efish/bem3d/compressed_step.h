@@ -13,8 +13,8 @@
 
 namespace efish::bem3d {
 
-struct StepStats3 {
-  CompressedStats3 solve;       ///< of the step's GMRES (or of the fresh solve it fell back to)
+struct StepStats {
+  CompressedStats solve;        ///< of the step's GMRES (or of the fresh solve it fell back to)
   double scene_bytes = 0.0;     ///< the scene's layers and preconditioner, kept across steps
   double robot_bytes = 0.0;     ///< the step's layers and robot preconditioner blocks
   double check_residual = 0.0;  ///< |b - A x| / |b| recomputed after GMRES
@@ -23,14 +23,14 @@ struct StepStats3 {
   double compress_s = 0.0, precondition_s = 0.0, gmres_s = 0.0;
 };
 
-class CompressedStep3 {
+class CompressedStep {
  public:
   /// `scene`: the fixed boundaries (may be empty: then each step is a fresh compressed solve).
   /// `step_iterations`: GMRES's budget in a step before the fallback (the fresh solve has
   /// compress.gmres_max_iterations).
-  CompressedStep3(Mesh scene, SolveOptions3 options = {}, CompressOptions3 compress = {},
-                  int step_iterations = 200);
-  ~CompressedStep3();
+  CompressedStep(Mesh scene, SolveOptions options = {}, CompressOptions compress = {},
+                 int step_iterations = 200);
+  ~CompressedStep();
 
   /// Solves scene + robot, starting from the last step's unknowns where the layout allows; the
   /// solution indexes combined(): the scene's triangles first. The robot's boundaries must be
@@ -42,10 +42,8 @@ class CompressedStep3 {
   /// the same conditions, and the step finds them moved rigidly (checked, to 1e-9 of the robot's
   /// size; recomputed otherwise). A robot of the same triangle count and kinds starts from the
   /// last step's unknowns by index (its triangulation the same), else by nearest triangle.
-  Solution3 Solve(const Mesh& robot, StepStats3* stats = nullptr) {
-    return Solve(robot, {}, stats);
-  }
-  Solution3 Solve(const Mesh& robot, std::span<const int> rigid, StepStats3* stats = nullptr);
+  Solution Solve(const Mesh& robot, StepStats* stats = nullptr) { return Solve(robot, {}, stats); }
+  Solution Solve(const Mesh& robot, std::span<const int> rigid, StepStats* stats = nullptr);
 
   const Mesh& combined() const;
 

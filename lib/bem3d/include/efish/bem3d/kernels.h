@@ -15,19 +15,19 @@
 
 namespace efish::bem3d {
 
-struct Layers3 {
+struct Layers {
   double single = 0.0;  ///< S [m] (the integral of 1 / (4 pi r): a length)
   double dbl = 0.0;     ///< D [-]
 };
 
 /// Both layers of the triangle p0 p1 p2 (normal (p1 - p0) x (p2 - p0), normalised) at x.
-Layers3 TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p);
+Layers TriangleLayers(const Vec3& x, const std::array<Vec3, 3>& p);
 /// TriangleLayers(x, p).dbl alone (the same bits), without the single layer's logarithms.
 double TriangleDoubleLayer(const Vec3& x, const std::array<Vec3, 3>& p);
 
 /// Gauss-Legendre quadrature (n x n points on the collapsed square of each sub-triangle) over a
 /// subdivision of the triangle into 4^levels: the slow, obviously correct reference the closed
 /// forms are tested against, for points off the triangle.
-Layers3 TriangleLayersByQuadrature(const Vec3& x, const std::array<Vec3, 3>& p, int n, int levels);
+Layers TriangleLayersByQuadrature(const Vec3& x, const std::array<Vec3, 3>& p, int n, int levels);
 
 }  // namespace efish::bem3d

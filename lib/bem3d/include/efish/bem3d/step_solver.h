@@ -14,20 +14,20 @@
 
 namespace efish::bem3d {
 
-class StepSolver3 {
+class StepSolver {
  public:
   /// `scene`: the fixed boundaries (may be empty: unbounded water with the robot only).
-  explicit StepSolver3(Mesh scene, SolveOptions3 options = {});
+  explicit StepSolver(Mesh scene, SolveOptions options = {});
 
   /// Solves scene + robot; the solution indexes combined(): the scene's triangles first.
-  Solution3 Solve(const Mesh& robot);
+  Solution Solve(const Mesh& robot);
 
   const Mesh& combined() const { return combined_; }
   int static_unknowns() const { return n_static_; }
 
  private:
   Mesh scene_, combined_;
-  SolveOptions3 options_;
+  SolveOptions options_;
   std::vector<Facet> scene_facets_;
   int n_static_ = 0;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  // of A_SS + u v^T

@@ -18,16 +18,16 @@ namespace efish {
 
 class Bem3dModel : public ElectricModel {
  public:
-  /// kDense: SolveDense of the whole mesh; kStep: the scene factored once (StepSolver3);
+  /// kDense: SolveDense of the whole mesh; kStep: the scene factored once (StepSolver);
   /// kCompressed: the scene compressed once, each pose's robot layers compressed and GMRES run
-  /// from the last solution (CompressedStep3).
+  /// from the last solution (CompressedStep).
   enum class Method { kDense, kStep, kCompressed };
   struct Options {
     Meshing3 meshing;
     double depth_m = 0.3;         ///< water depth: the box spans z in [0, depth]
     double axis_height_m = 0.15;  ///< the robot's axis above the floor
     Method method = Method::kStep;
-    bem3d::CompressOptions3 compress;  ///< kCompressed
+    bem3d::CompressOptions compress;  ///< kCompressed
     /// The robot's mesh: re-made from its outline at every pose (false), or one triangulation
     /// bent at the joints (BentRobotMesh3), whose links' own layers the compressed step keeps.
     bool bent_robot = false;
@@ -54,7 +54,7 @@ class Bem3dModel : public ElectricModel {
   /// The last solve's mesh (tank first).
   const bem3d::Mesh& last_mesh() const;
   /// kCompressed: the last solve's statistics (iterations, residual, memory).
-  const bem3d::CompressedStats3& last_compressed_stats() const;
+  const bem3d::CompressedStats& last_compressed_stats() const;
 
  private:
   struct Impl;

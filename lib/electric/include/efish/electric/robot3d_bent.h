@@ -3,7 +3,7 @@
 // link's rigid motion, except in a bend zone of half length d about each joint axis, where the
 // skin turns about the axis by the joint angle times a smoothstep of the position along it. The
 // triangles outside the zones move rigidly with their link, so their mutual BEM entries stay the
-// same from pose to pose (what the compressed step keeps: bem3d::CompressedStep3).
+// same from pose to pose (what the compressed step keeps: bem3d::CompressedStep).
 //
 // It differs from BuildRobotMesh3 at a bent pose in the joints' skin only: there the re-meshed
 // robot's outer side is an arc about the axis and its inner side a corner, this one's a smooth
