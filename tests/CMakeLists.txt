@@ -34,6 +34,7 @@ if(EFISH_SANITIZE)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(bem)
 add_subdirectory(hmatrix)

@@ -11,7 +11,7 @@
 #include "efish/core/error.h"
 #include "efish/core/io.h"
 #include "efish/electric/meshing.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/studies/currents.h"
 #include "efish/studies/field_map.h"
 

@@ -10,7 +10,7 @@
 #include "efish/core/progress.h"
 #include "efish/core/version.h"
 #include "efish/electric/free_space.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish::cli {
 

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "efish/scenario/scenario.h"
 #include "efish/sim/parts.h"
-#include "efish/sim/scenario.h"
 #include "efish/sim/simulator.h"
 
 namespace efish::cli {

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/simulator.h"
 #include "efish/viewer/server.h"
 

@@ -4,7 +4,7 @@
 #include <exception>
 
 #include "efish/core/error.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/simulator.h"
 
 int main(int argc, char** argv) {

@@ -1,4 +1,5 @@
-# Scenario files -> model values, the three parts of the coupled simulator and its loop.
+# The three parts of the coupled simulator (swimming, electric, sensorimotor) and its loop, built
+# from a scenario.
 efish_module(sim
-  SOURCES src/scenario.cpp src/mapping.cpp src/parts.cpp src/coupled_loop.cpp src/simulator.cpp src/exploration.cpp
-  DEPS efish::bem efish::config efish::model efish::contact efish::electric efish::dynamics efish::hydro efish::control)
+  SOURCES src/parts.cpp src/coupled_loop.cpp src/simulator.cpp src/exploration.cpp
+  DEPS efish::scenario efish::bem efish::config efish::model efish::contact efish::electric efish::dynamics efish::hydro efish::control)

@@ -2,6 +2,7 @@
 // chain.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "efish/dynamics/algorithms.h"
@@ -99,6 +100,24 @@ TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
   const dynamics::Model moved = AmphiBotChain(g, 1000.0);
   EXPECT_NEAR(moved.bodies[0].inertia(5, 5), 1000.0 * 0.180 * 0.04 * 0.057, 1e-12);
   EXPECT_NEAR(moved.bodies[1].inertia(5, 5), 1000.0 * 0.040 * 0.04 * 0.057, 1e-12);
+}
+
+// The PD loop's rate: with kd = 0 the loop oscillates at the square roots of kp M^-1's
+// eigenvalues (the rate scales as sqrt(kp)), with kp = 0 it decays at kd M^-1's (linear in kd);
+// and a free head makes the joints lighter than with the head held (H_qq): a faster rate.
+TEST(Dynamics, JointLoopRateFollowsTheGainsAndTheFreeHead) {
+  const dynamics::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
+  dynamics::State s = dynamics::State::Zero(m);
+  s.q << 0.2, -0.1;
+  const double w = dynamics::JointLoopRate(m, s, 20.0, 0.0);
+  EXPECT_NEAR(dynamics::JointLoopRate(m, s, 80.0, 0.0), 2.0 * w, 1e-9 * w);
+  const double d = dynamics::JointLoopRate(m, s, 0.0, 0.5);
+  EXPECT_NEAR(dynamics::JointLoopRate(m, s, 0.0, 1.5), 3.0 * d, 1e-9 * d);
+  dynamics::Data data(m);
+  const Eigen::MatrixXd H = dynamics::MassMatrix(m, s, data);
+  const Eigen::MatrixXd Hqq = H.bottomRightCorner(2, 2);
+  const double held = 0.5 * Hqq.inverse().eigenvalues().cwiseAbs().maxCoeff();
+  EXPECT_GT(d, 1.01 * held);
 }
 
 TEST(Dynamics, RotatingFreeBodyKeepsAUnitQuaternion) {

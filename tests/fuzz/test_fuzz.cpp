@@ -12,7 +12,7 @@
 #include "efish/core/error.h"
 #include "efish/core/io.h"
 #include "efish/net/protocol.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 #include "efish/studies/sweep.h"
 #include "mutator.h"
 

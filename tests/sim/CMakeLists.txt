@@ -1,4 +1,4 @@
-efish_test(sim SOURCES test_scenario.cpp test_cli.cpp test_electric_scene.cpp test_simulator.cpp test_parts.cpp test_coupled_loop.cpp test_exploration.cpp DEPS efish::sim efish::studies LABELS unit)
+efish_test(sim SOURCES test_cli.cpp test_electric_scene.cpp test_simulator.cpp test_parts.cpp test_coupled_loop.cpp test_exploration.cpp DEPS efish::sim efish::studies LABELS unit)
 target_compile_definitions(test_sim PRIVATE ${EFISH_TEST_DEFS})
 add_dependencies(test_sim efish)
 

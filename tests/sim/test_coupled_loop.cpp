@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "efish/core/threads.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish {
 namespace {

@@ -8,7 +8,7 @@
 #include "efish/bem/solver.h"
 #include "efish/bem/step_solver.h"
 #include "efish/core/error.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish {
 namespace {

@@ -2,7 +2,7 @@
 // scenario's, the electric part solves the scenario's electrodes. (The controller's logic is
 // tested in tests/control/test_sensorimotor.cpp, the coupled loop in test_simulator.cpp and
 // test_coupled_loop.cpp.)
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/sim/parts.h"
 
 #include <gtest/gtest.h>

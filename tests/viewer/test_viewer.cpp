@@ -9,7 +9,7 @@
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/studies/run_outputs.h"
 #include "efish/viewer/frames.h"
 #include "efish/viewer/server.h"

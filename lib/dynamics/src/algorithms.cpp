@@ -1,7 +1,10 @@
 #include "efish/dynamics/algorithms.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 #include "efish/core/error.h"
 
@@ -209,6 +212,26 @@ Vec3 CenterOfMass(const Model& model, const State& s, Data& d) {
     m += mi;
   }
   return c / m;
+}
+
+double JointLoopRate(const Model& model, const State& s, double kp, double kd) {
+  Data data(model);
+  const Eigen::MatrixXd H = MassMatrix(model, s, data);
+  const int n = model.joints();
+  // The joints' effective inertia with the head free: the Schur complement of the head block.
+  const Eigen::MatrixXd Hq0 = H.bottomLeftCorner(n, 6);
+  const Eigen::MatrixXd M =
+      H.bottomRightCorner(n, n) - Hq0 * H.topLeftCorner(6, 6).lu().solve(Hq0.transpose());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n).setIdentity();
+  const Eigen::MatrixXd Minv = M.inverse();
+  A.bottomLeftCorner(n, n) = -kp * Minv;
+  A.bottomRightCorner(n, n) = -kd * Minv;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(A, /*computeEigenvectors=*/false);
+  double rate = 0.0;
+  for (Eigen::Index k = 0; k < eigen.eigenvalues().size(); ++k)
+    rate = std::max(rate, std::abs(eigen.eigenvalues()(k)));
+  return rate;
 }
 
 }  // namespace efish::dynamics

@@ -7,7 +7,7 @@
 #include "efish/model/robot_geometry.h"
 #include "efish/net/protocol.h"
 #include "efish/net/services.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "server.h"
 
 namespace efish::net {

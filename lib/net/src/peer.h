@@ -7,7 +7,7 @@
 #include <zmq.hpp>
 
 #include "efish/net/protocol.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 #include "transport.h"
 
 namespace efish::net {

@@ -9,7 +9,7 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish::net {
 

@@ -15,7 +15,7 @@
 #include "efish/electric/bem2d_model.h"
 #include "efish/hydro/fluid.h"
 #include "efish/model/amphibot.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish {
 

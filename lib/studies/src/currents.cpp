@@ -9,7 +9,7 @@
 
 #include "efish/core/error.h"
 #include "efish/electric/meshing.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish::studies {
 

@@ -11,7 +11,7 @@
 #include "efish/core/progress.h"
 #include "efish/electric/bem2d_model.h"
 #include "efish/electric/meshing.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/studies/currents.h"
 
 namespace efish::studies {

@@ -11,7 +11,7 @@
 #include "efish/core/io.h"
 #include "efish/core/statistics.h"
 #include "efish/electric/free_space.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/studies/field_map.h"
 #include "efish/studies/run_outputs.h"
 #include "efish/studies/sweep.h"

@@ -7,7 +7,7 @@
 
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish::studies {
 

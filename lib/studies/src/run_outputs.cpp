@@ -10,7 +10,7 @@
 #include "efish/core/stop_signals.h"
 #include "efish/core/version.h"
 #include "efish/electric/meshing.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 #include "efish/sim/simulator.h"
 #include "efish/studies/currents.h"
 

@@ -16,7 +16,7 @@
 #include "efish/config/schema.h"
 #include "efish/core/error.h"
 #include "efish/core/io.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/simulator.h"
 
 namespace efish::studies {

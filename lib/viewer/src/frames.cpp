@@ -10,7 +10,7 @@
 #include "efish/core/io.h"
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish::viewer {
 

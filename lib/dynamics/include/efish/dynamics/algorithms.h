@@ -37,6 +37,12 @@ double KineticEnergy(const Model& model, const State& s, Data& data);
 /// Total spatial momentum [angular about the world origin; linear] in world coordinates.
 Vec6 Momentum(const Model& model, const State& s, Data& data);
 
+/// The fastest rate [1/s] of the joints' PD loop tau = -kp q - kd qd at state s with the head
+/// free: the largest |eigenvalue| of [0 I; -kp M^-1 -kd M^-1], M the joints' effective inertia
+/// (the Schur complement of the head block of the mass matrix, added inertia included). What an
+/// explicit integrator's step must resolve (docs/simulator.md, "The time step").
+double JointLoopRate(const Model& model, const State& s, double kp, double kd);
+
 /// The bodies' rigid mass [kg] (no added mass).
 double TotalMass(const Model& model);
 

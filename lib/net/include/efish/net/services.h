@@ -7,8 +7,8 @@
 #include <functional>
 #include <string>
 
+#include "efish/scenario/scenario.h"
 #include "efish/sim/parts.h"
-#include "efish/sim/scenario.h"
 
 namespace efish::net {
 

@@ -16,8 +16,8 @@
 #include "efish/control/sensing.h"
 #include "efish/control/sensorimotor.h"
 #include "efish/core/io.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/exploration.h"
-#include "efish/sim/scenario.h"
 
 namespace efish {
 

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "efish/core/io.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/parts.h"
-#include "efish/sim/scenario.h"
 
 namespace efish {
 

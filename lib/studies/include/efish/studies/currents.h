@@ -9,7 +9,7 @@
 #include <string>
 
 #include "efish/electric/electric_model.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish::studies {
 

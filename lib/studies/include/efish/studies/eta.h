@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish::studies {
 

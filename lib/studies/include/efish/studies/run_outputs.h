@@ -9,8 +9,8 @@
 
 #include "efish/bem/mesh.h"
 #include "efish/electric/electric_model.h"
+#include "efish/scenario/scenario.h"
 #include "efish/sim/parts.h"
-#include "efish/sim/scenario.h"
 #include "efish/sim/simulator.h"
 
 namespace efish::studies {

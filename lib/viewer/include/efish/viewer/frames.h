@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish::viewer {
 

@@ -12,7 +12,7 @@
 #include "efish/electric/meshing.h"
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 namespace efish {
 

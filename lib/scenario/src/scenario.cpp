@@ -1,4 +1,4 @@
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include "efish/core/io.h"
 #include "efish/core/polyline.h"
 #include "efish/model/amphibot.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish {
 

@@ -1,11 +1,11 @@
-#include "efish/sim/scenario.h"
+#include "efish/scenario/scenario.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
 #include "efish/core/error.h"
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
 namespace efish {
 namespace {

@@ -1,7 +1,5 @@
-#include "efish/sim/mapping.h"
+#include "efish/scenario/mapping.h"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -182,23 +180,7 @@ double JointLoopRate(const Scenario& s) {
   hydro::Fluid(AmphiBotHydro(g), ho).FoldAddedMass(model);
   dynamics::State st = dynamics::State::Zero(model);
   st.q << DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1]);
-  dynamics::Data data(model);
-  const Eigen::MatrixXd H = dynamics::MassMatrix(model, st, data);
-  const int n = model.joints();
-  // The joints' effective inertia with the head free: the Schur complement of the head block.
-  const Eigen::MatrixXd Hq0 = H.bottomLeftCorner(n, 6);
-  const Eigen::MatrixXd M =
-      H.bottomRightCorner(n, n) - Hq0 * H.topLeftCorner(6, 6).lu().solve(Hq0.transpose());
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-  A.topRightCorner(n, n).setIdentity();
-  const Eigen::MatrixXd Minv = M.inverse();
-  A.bottomLeftCorner(n, n) = -s.control.pd.kp * Minv;
-  A.bottomRightCorner(n, n) = -s.control.pd.kd * Minv;
-  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(A, /*computeEigenvectors=*/false);
-  double rate = 0.0;
-  for (Eigen::Index k = 0; k < eigen.eigenvalues().size(); ++k)
-    rate = std::max(rate, std::abs(eigen.eigenvalues()(k)));
-  return rate;
+  return dynamics::JointLoopRate(model, st, s.control.pd.kp, s.control.pd.kd);
 }
 
 double ContactRate(const Scenario& s) {
