@@ -109,12 +109,54 @@ TEST(SweepPlan, BadFilesAreRefusedNamingTheLineAndKey) {
             std::string::npos)
       << ErrorOf(head + "set: [electric.mesh_3d.accuracy=0.02]\ngrid: {name: [a]}\n");
   EXPECT_EQ(ErrorOf(head + "random: {samples: 0, uniform: {robot.start.heading_deg: [0, 1]}}\n"),
-            "s.yaml:3: random.samples: expected an integer from 1 to 100000");
+            "s.yaml:3: random.samples: expected a number in [1, 100000], got 0");
   EXPECT_EQ(ErrorOf(head + "random: {samples: 2, uniform: {robot.start.heading_deg: [1, 0]}}\n"),
             "s.yaml:3: random.uniform.robot.start.heading_deg: expected low <= high");
   EXPECT_EQ(
       ErrorOf(head + "random: {samples: 2, uniform: {robot.start.position_m: [[0, 0], 1]}}\n"),
       "s.yaml:3: random.uniform.robot.start.position_m: low and high must have the same shape");
+  // Every key of the plan, read by the scenario's schema reader: its kind of line.
+  EXPECT_EQ(ErrorOf("base: base.yaml\ngrid: {name: [a]}\n"),
+            "s.yaml: sweep_version: is required but missing");
+  EXPECT_EQ(ErrorOf("sweep_version: one\nbase: base.yaml\n"),
+            "s.yaml:1: sweep_version: expected a positive number, got 'one'");
+  EXPECT_EQ(ErrorOf("sweep_version: 1\ngrid: {name: [a]}\n"),
+            "s.yaml: base: is required but missing");
+  EXPECT_EQ(ErrorOf("sweep_version: 1\nbase: [a, b]\n"),
+            "s.yaml:2: base: expected a string, got a list");
+  EXPECT_EQ(ErrorOf(head + "set: tank.size_m=1\ngrid: {name: [a]}\n"),
+            "s.yaml:3: set: expected a list, got 'tank.size_m=1'");
+  EXPECT_EQ(ErrorOf(head + "set: [[a]]\ngrid: {name: [a]}\n"),
+            "s.yaml:3: set[0]: expected a string, got a list");
+  EXPECT_EQ(ErrorOf(head + "keep_path: sometimes\ngrid: {name: [a]}\n"),
+            "s.yaml:3: keep_path: expected true or false, got 'sometimes'");
+  EXPECT_EQ(ErrorOf(head + "grid: [a, b]\n"),
+            "s.yaml:3: grid: expected a map: scenario key -> list of values");
+  EXPECT_EQ(ErrorOf(head + "random: [a]\n"), "s.yaml:3: random: expected a map of keys");
+  EXPECT_EQ(ErrorOf(head + "random: {seed: 1, uniform: {robot.start.heading_deg: [0, 1]}}\n"),
+            "s.yaml: random.samples: is required but missing");
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 2, seed: -1, uniform: {robot.start.heading_deg: [0, "
+                           "1]}}\n"),
+            "s.yaml:3: random.seed: expected a number >= 0, got -1");
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 2, seed: 4294967296, uniform: "
+                           "{robot.start.heading_deg: [0, 1]}}\n"),
+            "s.yaml:3: random.seed: expected an integer from 0 to 4294967295");
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 2}\n"),
+            "s.yaml:3: random.uniform: expected a map: scenario key -> [low, high] (numbers, or "
+            "lists of one length)");
+  EXPECT_EQ(ErrorOf(head + "random: {samples: 2, uniform: {robot.start.heading_deg: [0, x]}}\n"),
+            "s.yaml:3: random.uniform.robot.start.heading_deg[1]: expected a finite number");
+  EXPECT_NE(
+      ErrorOf(head + "random: {samples: 2, sed: 1, uniform: {robot.start.heading_deg: [0, "
+                     "1]}}\n")
+          .find("s.yaml:3: random.sed: unknown key (known keys here: samples, seed, uniform)"),
+      std::string::npos);
+  EXPECT_EQ(
+      ErrorOf(head + "random:\n  samples: 2\n  uniform:\n    robot.start.heading_deg: [0, 1]\n"
+                     "    robot.start.heading_deg: [1, 2]\n"),
+      "s.yaml:7: random.uniform.robot.start.heading_deg: duplicate key (first at line 6)");
+  EXPECT_EQ(ErrorOf(head + "base: base.yaml\ngrid: {name: [a]}\n"),
+            "s.yaml:3: base: duplicate key (first at line 2)");
   // Keys that set one value: a key and its part, a swept key also fixed in `set` (the later
   // override won in silence; the table showed a value the run did not use).
   EXPECT_EQ(ErrorOf(head + "grid:\n  objects[0].center_m: [[0.5, 0.2]]\n"

@@ -7,11 +7,11 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <optional>
 #include <random>
-#include <set>
 
 #include "efish/config/schema.h"
 #include "efish/core/error.h"
@@ -35,57 +35,56 @@ std::string FlowText(const YAML::Node& n) {
   return out.c_str();
 }
 
-class SweepReader {
- public:
-  explicit SweepReader(std::string source) : source_(std::move(source)) {}
-  const std::string& source() const { return source_; }
-  [[noreturn]] void Fail(const YAML::Node& at, const std::string& key,
-                         const std::string& what) const {
-    std::string where = source_;
-    if (at && at.Mark().line >= 0) where += ":" + std::to_string(at.Mark().line + 1);
-    throw InputError(where + ": " + key + ": " + what);
+// The plan's own keys, read by the schema (docs/sweep.md): `grid` and `random.uniform` are maps
+// from scenario keys, read below once the schema has checked everything else.
+struct RandomKeys {
+  std::int64_t samples = 0;
+  std::int64_t seed = 1;
+  std::optional<YAML::Node> uniform;
+  template <class V>
+  void Visit(V& v) {
+    v("samples", samples, schema::Range(1, static_cast<double>(kMaxRuns)).Required());
+    v("seed", seed, schema::NonNegative());
+    v("uniform", uniform);
   }
-  double Real(const YAML::Node& n, const std::string& key) const {
-    const std::optional<double> x = schema::FiniteNumber(n);
-    if (!x) Fail(n, key, "expected a finite number");
-    return *x;
-  }
-  long Integer(const YAML::Node& n, const std::string& key, long lo, long hi) const {
-    const double x = Real(n, key);
-    if (x != std::floor(x) || x < lo || x > hi)
-      Fail(n, key, "expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
-    return static_cast<long>(x);
-  }
-  // A number or a list of numbers.
-  std::vector<double> Reals(const YAML::Node& n, const std::string& key) const {
-    if (n.IsScalar()) return {Real(n, key)};
-    if (!n.IsSequence() || n.size() == 0) Fail(n, key, "expected a number or a list of numbers");
-    std::vector<double> v;
-    for (std::size_t i = 0; i < n.size(); ++i)
-      v.push_back(Real(n[i], key + "[" + std::to_string(i) + "]"));
-    return v;
-  }
-
- private:
-  std::string source_;
 };
 
-void CheckKeys(const SweepReader& r, const YAML::Node& map, const std::string& where,
-               const std::set<std::string>& known) {
-  schema::CheckUniqueKeys(map, where, r.source());
-  for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
-    if (known.count(k)) continue;
-    std::string list;
-    for (const auto& c : known) list += (list.empty() ? "" : ", ") + c;
-    r.Fail(kv.first, where.empty() ? k : where + "." + k,
-           "unknown key (known keys here: " + list + ")");
+struct SweepKeys {
+  int sweep_version = 0;
+  std::string base;
+  std::vector<std::string> set;
+  bool keep_path = false;
+  std::optional<YAML::Node> grid;
+  std::optional<RandomKeys> random;
+  template <class V>
+  void Visit(V& v) {
+    v("sweep_version", sweep_version, schema::Positive().Required());
+    v("base", base, schema::Any().Required());
+    v("set", set);
+    v("keep_path", keep_path);
+    v("grid", grid);
+    v("random", random);
   }
+};
+
+// A finite number, or a list of them.
+std::vector<double> Reals(const schema::Reader& r, const YAML::Node& n, const std::string& key) {
+  auto real = [&](const YAML::Node& x, const std::string& k) {
+    const std::optional<double> v = schema::FiniteNumber(x);
+    if (!v) r.Fail(k, "expected a finite number", x);
+    return *v;
+  };
+  if (n.IsScalar()) return {real(n, key)};
+  if (!n.IsSequence() || n.size() == 0) r.Fail(key, "expected a number or a list of numbers", n);
+  std::vector<double> v;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(real(n[i], key + "[" + std::to_string(i) + "]"));
+  return v;
 }
 
 // A swept key must name a scenario key: the base with that key set to its first value must not
 // be refused for an unknown key (other refusals are the run's own, reported in its row).
-void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Node& key_node,
+void CheckParameter(const schema::Reader& r, const SweepPlan& plan, const YAML::Node& key_node,
                     const std::string& key, const std::string& first) {
   std::vector<std::string> set = plan.set;
   set.push_back(key + "=" + first);
@@ -93,7 +92,7 @@ void CheckParameter(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
     LoadScenario(plan.base, set);
   } catch (const InputError& e) {
     if (e.cause() == InputCause::kUnknownKey || e.cause() == InputCause::kBadOverride)
-      r.Fail(key_node, key, "not a key of the base scenario: " + std::string(e.what()));
+      r.Fail(key, "not a key of the base scenario: " + std::string(e.what()), key_node);
   }
 }
 
@@ -110,7 +109,7 @@ bool KeysOverlap(const std::string& a, const std::string& b) {
 
 // The swept keys (`map`'s keys, in plan.parameters' order) must not overlap one another or a
 // key of `set`.
-void CheckKeysApart(const SweepReader& r, const SweepPlan& plan, const YAML::Node& map,
+void CheckKeysApart(const schema::Reader& r, const SweepPlan& plan, const YAML::Node& map,
                     const std::string& where) {
   std::vector<std::string> set_keys;
   for (const std::string& item : plan.set) {
@@ -123,15 +122,17 @@ void CheckKeysApart(const SweepReader& r, const SweepPlan& plan, const YAML::Nod
     const std::string& key = plan.parameters[k];
     for (std::size_t i = 0; i < k; ++i) {
       if (KeysOverlap(key, plan.parameters[i]))
-        r.Fail(kv.first, where + "." + key,
+        r.Fail(where + "." + key,
                "overlaps " + where + "." + plan.parameters[i] +
-                   " (both set the same value): sweep each value by one key");
+                   " (both set the same value): sweep each value by one key",
+               kv.first);
     }
     for (std::size_t i = 0; i < set_keys.size(); ++i) {
       if (KeysOverlap(key, set_keys[i]))
-        r.Fail(kv.first, where + "." + key,
+        r.Fail(where + "." + key,
                "overlaps set[" + std::to_string(i) + "] ('" + plan.set[i] +
-                   "'): a key is either fixed in set or swept, not both");
+                   "'): a key is either fixed in set or swept, not both",
+               kv.first);
     }
     ++k;
   }
@@ -147,58 +148,47 @@ std::string SweepNumber(double x) {
 
 SweepPlan ParseSweep(const std::string& text, const std::string& source,
                      const std::filesystem::path& dir) {
-  const SweepReader r(source);
-  YAML::Node root;
+  YAML::Node doc;
   try {
-    root = YAML::Load(text);
+    doc = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (!root || !root.IsMap())
-    throw InputError(source + ": expected a map of keys at the top level");
-  CheckKeys(r, root, "", {"sweep_version", "base", "set", "grid", "random", "keep_path"});
-  if (!root["sweep_version"]) r.Fail(root, "sweep_version", "is required but missing");
-  if (r.Integer(root["sweep_version"], "sweep_version", 1, 1000) != kSweepVersion)
-    r.Fail(root["sweep_version"], "sweep_version",
-           "this efish reads version " + std::to_string(kSweepVersion));
+  if (!doc || !doc.IsMap()) throw InputError(source + ": expected a map of keys at the top level");
+  const YAML::Node root = doc;  // read only: a non-const node's [] would add the key
+  schema::Reader r(doc, "", source);
+  SweepKeys keys;
+  keys.Visit(r);
+  r.Finish();
+  if (keys.sweep_version != kSweepVersion)
+    r.Fail("sweep_version", "this efish reads version " + std::to_string(kSweepVersion),
+           root["sweep_version"]);
   SweepPlan plan;
   plan.source = source;
   const YAML::Node base = root["base"];
-  if (!base || !base.IsScalar() || base.Scalar().empty())
-    r.Fail(base ? base : root, "base", "expected the base scenario's file (relative to this file)");
-  plan.base = std::filesystem::path(base.Scalar()).is_relative()
-                  ? (dir / base.Scalar()).lexically_normal()
-                  : std::filesystem::path(base.Scalar());
+  if (keys.base.empty())
+    r.Fail("base", "expected the base scenario's file (relative to this file)", base);
+  plan.base = std::filesystem::path(keys.base).is_relative() ? (dir / keys.base).lexically_normal()
+                                                             : std::filesystem::path(keys.base);
   if (!std::filesystem::is_regular_file(plan.base))
-    r.Fail(base, "base", "no such file: " + plan.base.string());
-  if (const YAML::Node set = root["set"]) {
-    if (!set.IsSequence()) r.Fail(set, "set", "expected a list of key.path=value strings");
-    for (std::size_t i = 0; i < set.size(); ++i) {
-      if (!set[i].IsScalar())
-        r.Fail(set[i], "set[" + std::to_string(i) + "]", "expected key.path=value");
-      plan.set.push_back(set[i].Scalar());
-    }
-  }
+    r.Fail("base", "no such file: " + plan.base.string(), base);
+  plan.set = keys.set;
   try {  // the common overrides must make a valid scenario, of one electric model (a run's)
     CheckModelKeys(LoadScenario(plan.base, plan.set), plan.base.string());
   } catch (const InputError& e) {
-    r.Fail(root["set"] ? root["set"] : base, root["set"] ? "set" : "base",
-           std::string("the base scenario with these overrides is refused: ") + e.what());
+    const bool set = static_cast<bool>(root["set"]);
+    r.Fail(set ? "set" : "base",
+           std::string("the base scenario with these overrides is refused: ") + e.what(),
+           set ? root["set"] : base);
   }
-  if (const YAML::Node keep = root["keep_path"]) {
-    try {
-      plan.keep_path = keep.as<bool>();
-    } catch (const YAML::Exception&) {
-      r.Fail(keep, "keep_path", "expected true or false");
-    }
-  }
-  const YAML::Node grid = root["grid"], random = root["random"];
-  if (!!grid == !!random)
-    r.Fail(root, grid ? "random" : "grid", "give exactly one of grid and random");
-  if (grid) {
+  plan.keep_path = keys.keep_path;
+  if (keys.grid.has_value() == keys.random.has_value())
+    r.Fail(keys.grid ? "random" : "grid", "give exactly one of grid and random", root);
+  if (keys.grid) {
+    const YAML::Node grid = *keys.grid;
     plan.kind = "grid";
     if (!grid.IsMap() || grid.size() == 0)
-      r.Fail(grid, "grid", "expected a map: scenario key -> list of values");
+      r.Fail("grid", "expected a map: scenario key -> list of values", grid);
     schema::CheckUniqueKeys(grid, "grid", source);
     std::vector<std::vector<std::string>> values;
     std::size_t total = 1;
@@ -206,16 +196,16 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
       const std::string key = kv.first.as<std::string>();
       const std::string where = "grid." + key;
       if (!kv.second.IsSequence() || kv.second.size() == 0)
-        r.Fail(kv.second, where, "expected a non-empty list of values");
+        r.Fail(where, "expected a non-empty list of values", kv.second);
       std::vector<std::string> v;
       for (const auto& x : kv.second) {
-        if (x.IsNull()) r.Fail(x, where, "a value is empty");
+        if (x.IsNull()) r.Fail(where, "a value is empty", x);
         v.push_back(FlowText(x));
       }
       CheckParameter(r, plan, kv.first, key, v.front());
       total *= v.size();
       if (total > kMaxRuns)
-        r.Fail(kv.first, where, "the grid has more than " + std::to_string(kMaxRuns) + " runs");
+        r.Fail(where, "the grid has more than " + std::to_string(kMaxRuns) + " runs", kv.first);
       plan.parameters.push_back(key);
       values.push_back(std::move(v));
     }
@@ -238,15 +228,16 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     }
   } else {
     plan.kind = "random";
-    if (!random.IsMap()) r.Fail(random, "random", "expected a map (samples, seed, uniform)");
-    CheckKeys(r, random, "random", {"samples", "seed", "uniform"});
-    if (!random["samples"]) r.Fail(random, "random.samples", "is required but missing");
-    const long samples = r.Integer(random["samples"], "random.samples", 1, kMaxRuns);
-    const long seed = random["seed"] ? r.Integer(random["seed"], "random.seed", 0, 4294967295L) : 1;
-    const YAML::Node uniform = random["uniform"];
-    if (!uniform || !uniform.IsMap() || uniform.size() == 0)
-      r.Fail(uniform ? uniform : random, "random.uniform",
-             "expected a map: scenario key -> [low, high] (numbers, or lists of one length)");
+    const RandomKeys& random = *keys.random;
+    const YAML::Node at = root["random"];
+    const std::int64_t samples = random.samples, seed = random.seed;
+    if (seed > 4294967295LL)
+      r.Fail("random.seed", "expected an integer from 0 to 4294967295", at["seed"]);
+    if (!random.uniform || !random.uniform->IsMap() || random.uniform->size() == 0)
+      r.Fail("random.uniform",
+             "expected a map: scenario key -> [low, high] (numbers, or lists of one length)",
+             random.uniform ? *random.uniform : at);
+    const YAML::Node uniform = *random.uniform;
     schema::CheckUniqueKeys(uniform, "random.uniform", source);
     struct Range {
       std::vector<double> lo, hi;
@@ -257,13 +248,13 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
       const std::string key = kv.first.as<std::string>();
       const std::string where = "random.uniform." + key;
       if (!kv.second.IsSequence() || kv.second.size() != 2)
-        r.Fail(kv.second, where, "expected [low, high]");
-      Range range{r.Reals(kv.second[0], where + "[0]"), r.Reals(kv.second[1], where + "[1]"),
+        r.Fail(where, "expected [low, high]", kv.second);
+      Range range{Reals(r, kv.second[0], where + "[0]"), Reals(r, kv.second[1], where + "[1]"),
                   kv.second[0].IsScalar()};
       if (range.lo.size() != range.hi.size() || kv.second[0].IsScalar() != kv.second[1].IsScalar())
-        r.Fail(kv.second, where, "low and high must have the same shape");
+        r.Fail(where, "low and high must have the same shape", kv.second);
       for (std::size_t c = 0; c < range.lo.size(); ++c) {
-        if (!(range.lo[c] <= range.hi[c])) r.Fail(kv.second, where, "expected low <= high");
+        if (!(range.lo[c] <= range.hi[c])) r.Fail(where, "expected low <= high", kv.second);
       }
       plan.parameters.push_back(key);
       ranges.push_back(range);
@@ -271,7 +262,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     CheckKeysApart(r, plan, uniform, "random.uniform");
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (long i = 0; i < samples; ++i) {
+    for (std::int64_t i = 0; i < samples; ++i) {
       SweepPoint p;
       p.index = static_cast<int>(i);
       for (std::size_t k = 0; k < ranges.size(); ++k) {

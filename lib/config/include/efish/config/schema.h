@@ -185,6 +185,8 @@ class Reader {
     if (!n.IsScalar()) Fail(path, "expected a string, got " + Show(n), n);
     v = n.Scalar();
   }
+  // A map or a list that the caller reads itself (the sweep plan's maps from scenario keys).
+  void Parse(const YAML::Node& n, const std::string&, YAML::Node& v, const Rule&) const { v = n; }
   void Parse(const YAML::Node& n, const std::string& path, Vec2& v, const Rule& rule) const {
     if (!n.IsSequence() || n.size() != 2) Fail(path, "expected a pair [x, y], got " + Show(n), n);
     for (int i = 0; i < 2; ++i) v[i] = Number(n[i], path + "[" + std::to_string(i) + "]", rule);
