@@ -23,34 +23,6 @@ namespace efish::calibration {
 
 namespace {
 
-struct ConfigFile {
-  bool fit_eta = true, fit_gains = false, fit_offsets = false, fit_contact = false;
-  std::string loss = "none";
-  double loss_scale = 2.0, eta_initial_m = 0.01, eta_min_m = 1e-4, eta_max_m = 1.0;
-  double relative_sigma = 0.01, conductivity_S_m = kWaterConductivity_S_m, scene_element_m = 0.02,
-         robot_element_m = 0.006;
-  std::string eta_law = "one";
-  bool compare_eta_laws = true;
-  template <class V>
-  void Visit(V& v) {
-    v("fit_eta", fit_eta);
-    v("fit_gains", fit_gains);
-    v("fit_offsets", fit_offsets);
-    v("fit_contact", fit_contact);
-    v("loss", loss);
-    v("loss_scale", loss_scale, schema::Positive());
-    v("eta_initial_m", eta_initial_m, schema::Positive());
-    v("eta_min_m", eta_min_m, schema::Positive());
-    v("eta_max_m", eta_max_m, schema::Positive());
-    v("relative_sigma", relative_sigma, schema::Positive());
-    v("conductivity_S_m", conductivity_S_m, schema::Positive());
-    v("scene_element_m", scene_element_m, schema::Positive());
-    v("robot_element_m", robot_element_m, schema::Positive());
-    v("eta_law", eta_law);
-    v("compare_eta_laws", compare_eta_laws);
-  }
-};
-
 struct Residual {
   double I2D, measured, sigma;
   template <class T>
@@ -140,15 +112,22 @@ void CheckFreeParameters(const CalibrationConfig& cfg) {
 
 }  // namespace
 
+const schema::EnumTable<Loss>& LossNames() {
+  static const schema::EnumTable<Loss> t = {
+      {"none", Loss::kNone}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}};
+  return t;
+}
+
+const schema::EnumTable<EtaLaw>& EtaLawNames() {
+  static const schema::EnumTable<EtaLaw> t = {{"one", EtaLaw::kOne},
+                                              {"per_electrode", EtaLaw::kPerElectrode},
+                                              {"linear_in_depth", EtaLaw::kLinearInDepth}};
+  return t;
+}
+
 const char* ToString(EtaLaw law) {
-  switch (law) {
-    case EtaLaw::kOne:
-      return "one";
-    case EtaLaw::kPerElectrode:
-      return "per_electrode";
-    case EtaLaw::kLinearInDepth:
-      return "linear_in_depth";
-  }
+  for (const auto& [name, v] : EtaLawNames())
+    if (v == law) return name;
   return "?";
 }
 
@@ -180,50 +159,28 @@ CalibrationConfig CalibrationConfig::Parse(const std::string& text, const std::s
   } catch (const YAML::ParserException& e) {
     throw InputError(src + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  ConfigFile f;
-  schema::Reader reader(root, "", src);
-  f.Visit(reader);
-  reader.Finish();
   CalibrationConfig c;
   c.source = src;
-  if (f.eta_law == "one") {
-    c.eta_law = EtaLaw::kOne;
-  } else if (f.eta_law == "per_electrode") {
-    c.eta_law = EtaLaw::kPerElectrode;
-  } else if (f.eta_law == "linear_in_depth") {
-    c.eta_law = EtaLaw::kLinearInDepth;
-  } else {
-    throw InputError(src +
-                     ": eta_law: expected one of {one, per_electrode, linear_in_depth}, got '" +
-                     f.eta_law + "'");
-  }
-  c.compare_eta_laws = f.compare_eta_laws;
-  c.fit_eta = f.fit_eta;
-  c.fit_gains = f.fit_gains;
-  c.fit_offsets = f.fit_offsets;
-  c.fit_contact = f.fit_contact;
-  if (f.loss == "none") {
-    c.loss = Loss::kNone;
-  } else if (f.loss == "huber") {
-    c.loss = Loss::kHuber;
-  } else if (f.loss == "cauchy") {
-    c.loss = Loss::kCauchy;
-  } else {
-    throw InputError(src + ": loss: expected one of {none, huber, cauchy}, got '" + f.loss + "'");
-  }
-  if (!(f.eta_min_m < f.eta_max_m) || f.eta_initial_m < f.eta_min_m ||
-      f.eta_initial_m > f.eta_max_m) {
-    throw InputError(src +
-                     ": need eta_min_m <= eta_initial_m <= eta_max_m and eta_min_m < eta_max_m");
-  }
-  c.loss_scale = f.loss_scale;
-  c.eta_initial_m = f.eta_initial_m;
-  c.eta_min_m = f.eta_min_m;
-  c.eta_max_m = f.eta_max_m;
-  c.relative_sigma = f.relative_sigma;
-  c.conductivity_S_m = f.conductivity_S_m;
-  c.scene_element_m = f.scene_element_m;
-  c.robot_element_m = f.robot_element_m;
+  schema::Reader reader(root, "", src);
+  c.Visit(reader);
+  reader.Finish();
+  // The bounds and the start span three keys: the line is the key that breaks the order.
+  auto num = [](double x) {
+    std::ostringstream os;
+    os << x;
+    return os.str();
+  };
+  const YAML::Node& at = root;
+  const std::string bounds = " (eta_min_m " + num(c.eta_min_m) + ", eta_initial_m " +
+                             num(c.eta_initial_m) + ", eta_max_m " + num(c.eta_max_m) + ")";
+  if (!(c.eta_min_m < c.eta_max_m))
+    reader.Fail("eta_min_m", "must be below eta_max_m" + bounds,
+                at["eta_min_m"] ? at["eta_min_m"] : at["eta_max_m"]);
+  if (c.eta_initial_m < c.eta_min_m || c.eta_initial_m > c.eta_max_m)
+    reader.Fail("eta_initial_m", "must lie in [eta_min_m, eta_max_m]" + bounds,
+                at["eta_initial_m"]
+                    ? at["eta_initial_m"]
+                    : (c.eta_initial_m < c.eta_min_m ? at["eta_min_m"] : at["eta_max_m"]));
   return c;
 }
 

@@ -449,6 +449,53 @@ std::string ErrorOf(const std::string& text) {
   return "(no error)";
 }
 
+// Every key of the calibration file, read by the scenario's schema reader: one line naming the
+// file, the line and the key, with the rule.
+TEST(Calibration, EachKeyOfABadCalibrationFileIsNamedWithItsLine) {
+  auto error = [](const std::string& text) {
+    try {
+      CalibrationConfig::Parse(text, "calib.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  for (const char* key : {"fit_eta", "fit_gains", "fit_offsets", "fit_contact", "compare_eta_laws"})
+    EXPECT_EQ(error(std::string("relative_sigma: 0.02\n") + key + ": perhaps\n"),
+              std::string("calib.yaml:2: ") + key + ": expected true or false, got 'perhaps'");
+  for (const char* key : {"loss_scale", "eta_initial_m", "eta_min_m", "eta_max_m", "relative_sigma",
+                          "conductivity_S_m", "scene_element_m", "robot_element_m"}) {
+    EXPECT_EQ(error(std::string("fit_eta: true\n") + key + ": 0\n"),
+              std::string("calib.yaml:2: ") + key + ": expected a positive number, got 0");
+    EXPECT_EQ(error(std::string(key) + ": [1]\n"),
+              std::string("calib.yaml:1: ") + key + ": expected a positive number, got a list");
+  }
+  EXPECT_EQ(error("loss: l1\n"),
+            "calib.yaml:1: loss: expected one of {none, huber, cauchy}, got 'l1'");
+  EXPECT_EQ(error("fit_eta: true\neta_law: two\n"),
+            "calib.yaml:2: eta_law: expected one of {one, per_electrode, linear_in_depth}, got "
+            "'two'");
+  EXPECT_EQ(error("eta_min_m: 0.5\neta_max_m: 0.1\n"),
+            "calib.yaml:1: eta_min_m: must be below eta_max_m (eta_min_m 0.5, eta_initial_m 0.01, "
+            "eta_max_m 0.1)");
+  EXPECT_EQ(error("eta_min_m: 0.001\neta_initial_m: 2\n"),
+            "calib.yaml:2: eta_initial_m: must lie in [eta_min_m, eta_max_m] (eta_min_m 0.001, "
+            "eta_initial_m 2, eta_max_m 1)");
+  EXPECT_EQ(error("eta_min_m: 0.02\n"),
+            "calib.yaml:1: eta_initial_m: must lie in [eta_min_m, eta_max_m] (eta_min_m 0.02, "
+            "eta_initial_m 0.01, eta_max_m 1)");
+  EXPECT_NE(error("fit_eta: true\nfit_gain: true\n")
+                .find("calib.yaml:2: fit_gain: unknown key (known keys here: "),
+            std::string::npos);
+  EXPECT_EQ(error("loss: huber\nloss: cauchy\n"),
+            "calib.yaml:2: loss: duplicate key (first at line 1)");
+  const CalibrationConfig c =
+      CalibrationConfig::Parse("loss: cauchy\neta_law: per_electrode\n", "c");
+  EXPECT_EQ(c.loss, Loss::kCauchy);
+  EXPECT_EQ(c.eta_law, EtaLaw::kPerElectrode);
+  EXPECT_STREQ(ToString(EtaLaw::kLinearInDepth), "linear_in_depth");
+}
+
 TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {
   const std::string row = "a,2,1.5,0,0,0,0,0,circle,0.1,0.1,0.02,insulating,e1,-5,5,1.2,mA\n";
   const LabData d = ParseLabData(Header() + row, "lab.csv");

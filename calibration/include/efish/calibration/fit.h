@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "efish/calibration/lab_data.h"
+#include "efish/core/rules.h"
 #include "efish/electric/meshing.h"
 #include "efish/electric/robot3d.h"
 
@@ -27,6 +28,10 @@ enum class Loss { kNone, kHuber, kCauchy };
 enum class EtaLaw { kOne, kPerElectrode, kLinearInDepth };
 const char* ToString(EtaLaw law);  ///< one | per_electrode | linear_in_depth
 
+/// The names of the calibration file's enumerations (its keys `loss` and `eta_law`).
+const schema::EnumTable<Loss>& LossNames();
+const schema::EnumTable<EtaLaw>& EtaLawNames();
+
 struct CalibrationConfig {
   bool fit_eta = true, fit_gains = false, fit_offsets = false, fit_contact = false;
   Loss loss = Loss::kNone;
@@ -38,6 +43,26 @@ struct CalibrationConfig {
   EtaLaw eta_law = EtaLaw::kOne;
   bool compare_eta_laws = true;  ///< score every law the data can identify (CompareEtaLaws)
   std::string source = "calibration options";  ///< named in errors (the file when loaded)
+
+  /// The file's keys (docs/calibration.md), read by the scenario's schema reader.
+  template <class V>
+  void Visit(V& v) {
+    v("fit_eta", fit_eta);
+    v("fit_gains", fit_gains);
+    v("fit_offsets", fit_offsets);
+    v("fit_contact", fit_contact);
+    v.Enum("loss", loss, LossNames());
+    v("loss_scale", loss_scale, schema::Positive());
+    v("eta_initial_m", eta_initial_m, schema::Positive());
+    v("eta_min_m", eta_min_m, schema::Positive());
+    v("eta_max_m", eta_max_m, schema::Positive());
+    v("relative_sigma", relative_sigma, schema::Positive());
+    v("conductivity_S_m", conductivity_S_m, schema::Positive());
+    v("scene_element_m", scene_element_m, schema::Positive());
+    v("robot_element_m", robot_element_m, schema::Positive());
+    v.Enum("eta_law", eta_law, EtaLawNames());
+    v("compare_eta_laws", compare_eta_laws);
+  }
 
   /// Reads calib.yaml (keys as above, see docs); unknown keys are errors.
   static CalibrationConfig Load(const std::filesystem::path& path);
