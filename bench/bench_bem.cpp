@@ -27,17 +27,21 @@ struct Setup {
 const Setup& GetSetup() {
   static const Setup setup = [] {
     Setup s;
-    Scene scene;  // the default 2 m x 1.5 m tank with one insulating cylinder
-    scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-    scene.objects.push_back(
-        {"A", Shape::Circle(Vec2(0.2, -0.15), 0.05), Material::kInsulating, 0.0, {}, {}});
+    model::Scene scene;  // the default 2 m x 1.5 m tank with one insulating cylinder
+    scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+    scene.objects.push_back({"A",
+                             model::Shape::Circle(Vec2(0.2, -0.15), 0.05),
+                             model::Material::kInsulating,
+                             0.0,
+                             {},
+                             {}});
     ElectricMeshing m;
     m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
     m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges
     s.scene = BuildSceneMesh(scene, m);
     // The default gait (25 deg at 0.8 Hz) sampled at the electric rate, 20 Hz, for 3.2 s of a
     // swim at 0.13 m/s on a gentle curve, past the cylinder; the cycle then jumps back.
-    RobotGeometry g;
+    model::RobotGeometry g;
     for (int k = 0; k < 64; ++k) {
       const double t = 0.05 * k, w = 2 * kPi * 0.8, a = 25.0 * kPi / 180;
       const Pose2 nose{Vec2(-0.3 + 0.13 * t, 0.02 * std::sin(0.5 * t)), 0.01 * std::cos(0.5 * t)};
@@ -121,8 +125,8 @@ BENCHMARK(BM_ReuseSetup)->Unit(benchmark::kMillisecond)->Iterations(3);
 // radius 5 mm, 0.3 m apart, in the 2 m x 1.5 m insulating tank, from the scene to the current,
 // with 5 cm walls and 128 chords per electrode (within 1e-4 of the converged current).
 void BM_ElectrodePair(benchmark::State& state) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   scene.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
   scene.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
   ElectricMeshing m;

@@ -208,7 +208,7 @@ Mesh DefaultTank(const Meshing3& m) {
 Mesh SwimmingRobot(int k, const Meshing3& m) {
   const double t = 0.05 * k, w = 2 * 3.141592653589793 * 0.8;
   const Pose2 nose{Vec2(-0.6 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)};
-  return BuildRobotMesh3(RobotGeometry{}, nose,
+  return BuildRobotMesh3(model::RobotGeometry{}, nose,
                          {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}, 0.15, m);
 }
 Mesh BentSwimmingRobot(const BentRobotMesh3& bent, int k) {
@@ -269,7 +269,7 @@ void BM_Compressed3Step(benchmark::State& state) {
 void BM_Compressed3StepBent(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressedStep step(DefaultTank(m));
-  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); },
@@ -284,7 +284,7 @@ void BM_Compressed3StepBentSettings(benchmark::State& state) {
   o.precondition_size = static_cast<int>(state.range(1));
   o.gmres_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
   CompressedStep step(DefaultTank(m), {}, o);
-  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); }, bent.rigid_link());
 }
@@ -294,7 +294,7 @@ void BM_Compressed3StepBentSettings(benchmark::State& state) {
 void BM_Compressed3StepBentFree(benchmark::State& state) {
   const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressedStep step(Mesh{});
-  const BentRobotMesh3 bent(RobotGeometry{}, 0.15, m);
+  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); },

@@ -12,7 +12,7 @@ namespace {
 using namespace efish;
 
 dynamics::Model MakeModel(int which) {
-  if (which == 0) return AmphiBotChain(RobotGeometry{}, 1000.0);
+  if (which == 0) return model::AmphiBotChain(model::RobotGeometry{}, 1000.0);
   std::mt19937 rng(7);
   return validation::RandomChain(12, rng);
 }

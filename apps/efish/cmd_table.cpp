@@ -66,7 +66,7 @@ void AddTable(CLI::App& app) {
       throw InputError(flag + "curvatures must lie in [-90, 90] degrees (the joints' range)");
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
-    const RobotGeometry geometry = RobotGeometryOf(s);
+    const model::RobotGeometry geometry = RobotGeometryOf(s);
     const auto table = BuildFreeSpaceTable(geometry, o, [&](double f) { progress.Update(f); });
     progress.Finish();
     std::ostringstream comment;

@@ -57,7 +57,8 @@ void AddValidate(CLI::App& app) {
     }
     std::mt19937 rng(3);
     const std::vector<validation::DynamicsReport> reports = {
-        validation::CheckDynamics("amphibot", AmphiBotChain(RobotGeometry{}, 1000.0), true),
+        validation::CheckDynamics("amphibot", model::AmphiBotChain(model::RobotGeometry{}, 1000.0),
+                                  true),
         validation::CheckDynamics("random10", validation::RandomChain(10, rng), false)};
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : reports) j.push_back(validation::ToJson(r));

@@ -186,23 +186,24 @@ CalibrationConfig CalibrationConfig::Parse(const std::string& text, const std::s
 
 namespace {
 // The lab tank (a rectangle centred at the origin) with the configuration's object.
-Scene SceneOfConfiguration(const Configuration& c, const CalibrationConfig& cfg) {
-  Scene scene;
+model::Scene SceneOfConfiguration(const Configuration& c, const CalibrationConfig& cfg) {
+  model::Scene scene;
   scene.conductivity_S_m = cfg.conductivity_S_m;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(c.tank_width_m, c.tank_height_m));
   if (c.has_object) {
-    SceneObject object;
+    model::SceneObject object;
     object.name = "object";
-    object.shape = Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m);
-    object.material = c.object_conducting ? Material::kPerfectConductor : Material::kInsulating;
+    object.shape = model::Shape::Circle(Vec2(c.object_x_m, c.object_y_m), c.object_radius_m);
+    object.material =
+        c.object_conducting ? model::Material::kPerfectConductor : model::Material::kInsulating;
     object.sphere_z_m = c.object_z_m;
     scene.objects.push_back(object);
   }
   return scene;
 }
 
-RobotGeometry RobotOfConfiguration(const Configuration& c) {
-  RobotGeometry g;
+model::RobotGeometry RobotOfConfiguration(const Configuration& c) {
+  model::RobotGeometry g;
   for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e < 3 ? c.head_V : c.tail_V;
   return g;
 }
@@ -232,8 +233,8 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
       stop = hooks.stop && hooks.stop();
       if (stop) return;
       const Configuration& c = data.configurations[k];
-      const Scene scene = SceneOfConfiguration(c, cfg);
-      const RobotGeometry g = RobotOfConfiguration(c);
+      const model::Scene scene = SceneOfConfiguration(c, cfg);
+      const model::RobotGeometry g = RobotOfConfiguration(c);
       // Per metre of depth: eta 1 m, the fit's eta multiplies them.
       Bem2dModel model(scene, g, {meshing, /*eta_m=*/1.0, Bem2dModel::Method::kDense});
       const RobotPose pose{Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
@@ -743,8 +744,8 @@ LabData Synthesize(const SynthesisOptions& o, const CalibrationConfig& cfg,
     // changes); the others an insulating cylinder scanned around the head.
     const std::size_t references = o.model_3d ? std::max<std::size_t>(1, o.depths_m.size()) : 1;
     if (static_cast<std::size_t>(k) >= references) {
-      const TaggedPolygon outline =
-          RobotOutline(RobotGeometry{}, Pose2{Vec2(c.robot_x_m, c.robot_y_m), 0.0}, {0, 0});
+      const TaggedPolygon outline = model::RobotOutline(
+          model::RobotGeometry{}, Pose2{Vec2(c.robot_x_m, c.robot_y_m), 0.0}, {0, 0});
       for (int attempt = 0; attempt < 1000; ++attempt) {
         const Vec2 p(c.robot_x_m - 0.15 + 0.35 * u(rng), -0.15 + 0.3 * u(rng));
         const double radius = 0.02 + 0.02 * u(rng);
@@ -807,8 +808,8 @@ std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
   std::vector<std::array<double, 5>> out(data.configurations.size());
   for (std::size_t k = 0; k < data.configurations.size(); ++k) {
     const Configuration& c = data.configurations[k];
-    const Scene scene = SceneOfConfiguration(c, in_lab);
-    RobotGeometry g = RobotOfConfiguration(c);
+    const model::Scene scene = SceneOfConfiguration(c, in_lab);
+    model::RobotGeometry g = RobotOfConfiguration(c);
     for (int e = 0; e < 5; ++e) {
       g.electrodes[e].potential_V += lab.potential_offsets_V[e];
       g.electrodes[e].arclength_m += lab.electrode_shifts_m[e];
@@ -867,7 +868,7 @@ void CheckCalibration(const LabData& data, const CalibrationConfig& config) {
   // any mesh is made: a tiny element size would otherwise run for hours or exhaust the memory.
   double largest = 0.0;
   for (const Configuration& c : data.configurations) {
-    const RobotGeometry g = RobotOfConfiguration(c);
+    const model::RobotGeometry g = RobotOfConfiguration(c);
     double n = 2 * (c.tank_width_m + c.tank_height_m) / config.scene_element_m +
                2 * (g.length_m + g.width_m) / config.robot_element_m;
     if (c.has_object) n += 2 * kPi * c.object_radius_m / config.scene_element_m;

@@ -96,7 +96,7 @@ LabData ParseLabData(const std::string& text, const std::string& source) {
     c.robot_heading_deg = number("robot_heading_deg");
     c.q1_deg = number("q1_deg");
     c.q2_deg = number("q2_deg");
-    if (const std::string why = JointRangeProblem({DegToRad(c.q1_deg), DegToRad(c.q2_deg)});
+    if (const std::string why = model::JointRangeProblem({DegToRad(c.q1_deg), DegToRad(c.q2_deg)});
         !why.empty())
       throw InputError(where + ": q1_deg, q2_deg: " + why);
     // The optional 3-D columns: empty or absent cells keep the defaults.

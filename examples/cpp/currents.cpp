@@ -7,18 +7,18 @@
 
 int main() {
   using namespace efish;
-  Scene scene;  // water of 0.04 S/m
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  model::Scene scene;  // water of 0.04 S/m
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   const RobotPose pose{Pose2{Vec2(-0.2, 0.0), 0.0}, {0.0, 0.0}};
   Bem2dModel::Options options;  // default element sizes and eta, the step solver
   double without[5];
   {
-    Bem2dModel model(scene, RobotGeometry{}, options);
+    Bem2dModel model(scene, model::RobotGeometry{}, options);
     const ElectricSolution s = model.Solve(pose);
     for (int i = 0; i < 5; ++i) without[i] = s.currents_A[i];
   }
-  scene.objects.push_back({"cylinder", Shape::Circle(Vec2(-0.27, -0.09), 0.04)});
-  Bem2dModel model(scene, RobotGeometry{}, options);
+  scene.objects.push_back({"cylinder", model::Shape::Circle(Vec2(-0.27, -0.09), 0.04)});
+  Bem2dModel model(scene, model::RobotGeometry{}, options);
   model.Check(pose);  // the robot must not cross the scene
   const ElectricSolution s = model.Solve(pose);
   std::printf("electrode  current [uA]  change due to the cylinder [%%]\n");

@@ -11,10 +11,10 @@
 
 int main() {
   using namespace efish;
-  const RobotGeometry robot;
-  dynamics::Model model = AmphiBotChain(robot, 1000.0);
+  const model::RobotGeometry robot;
+  dynamics::Model model = model::AmphiBotChain(robot, 1000.0);
   hydro::Options fluid_options;  // water, the default coefficients
-  hydro::Fluid fluid(AmphiBotHydro(robot), fluid_options);
+  hydro::Fluid fluid(model::AmphiBotHydro(robot), fluid_options);
   fluid.FoldAddedMass(model);
   control::Cpg cpg(control::CpgOptions{}, control::GaitCommand{});  // 25 deg, 0.8 Hz, k = 0.5
   const control::PdGains pd;

@@ -119,7 +119,7 @@ py::dict MeshOf(const efish::ElectricModel& model) {
 class Dynamics {
  public:
   explicit Dynamics(const Scenario& s)
-      : model_(efish::AmphiBotChain(efish::RobotGeometryOf(s), s.water.density_kg_m3)),
+      : model_(efish::model::AmphiBotChain(efish::RobotGeometryOf(s), s.water.density_kg_m3)),
         data_(model_) {}
 
   int joints() const { return model_.joints(); }

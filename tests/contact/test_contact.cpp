@@ -19,10 +19,10 @@ namespace {
 // and no contact point lies outside the outline by more than the sagitta of its arcs' chords
 // (the points are on the exact arcs).
 TEST(Contact, PointsCoverTheOutline) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const double spacing = 0.004;
   const std::vector<Point> points = OutlinePoints(g, spacing);
-  const dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const dynamics::Model model = model::AmphiBotChain(g, 1000.0);
   dynamics::Data data(model);
   for (const std::array<double, 2>& q :
        {std::array<double, 2>{0.0, 0.0}, {0.5, -0.6}, {-0.7, 0.7}}) {
@@ -36,7 +36,7 @@ TEST(Contact, PointsCoverTheOutline) {
       dynamics::BodyPose(s, data, p.body, R, o);
       world.push_back((o + R * p.r).head<2>());
     }
-    const TaggedPolygon outline = RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, q);
+    const TaggedPolygon outline = model::RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, q);
     double worst = 0.0;
     for (const Vec2& v : outline.vertices) {
       double best = 1e9;
@@ -63,12 +63,13 @@ struct Throw {
 // `duration` at dt with the contact forces alone. Energy = kinetic + springs.
 // The AmphiBot's chain with the contact forces alone (no fluid, no torques), integrated by RK4.
 struct FreeChain {
-  const RobotGeometry g;
-  const dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const model::RobotGeometry g;
+  const dynamics::Model model = model::AmphiBotChain(g, 1000.0);
   const Contact contact;
   dynamics::Integrator integ;
   dynamics::Data data{model};
-  FreeChain(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles, const Options& o)
+  FreeChain(const std::optional<model::Shape>& tank, const std::vector<model::Shape>& obstacles,
+            const Options& o)
       : contact(OutlinePoints(g), tank, obstacles, o),
         integ(
             model,
@@ -77,7 +78,7 @@ struct FreeChain {
             dynamics::Scheme::kRK4) {}
 };
 
-Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles,
+Throw ThrowAt(const std::optional<model::Shape>& tank, const std::vector<model::Shape>& obstacles,
               const Options& o, const Vec2& start, double heading, const Vec2& velocity,
               double duration, double dt) {
   FreeChain chain(tank, obstacles, o);
@@ -115,7 +116,7 @@ Throw ThrowAt(const std::optional<Shape>& tank, const std::vector<Shape>& obstac
   return out;
 }
 
-const Shape kTank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 1.0));
+const model::Shape kTank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 1.0));
 
 // Undamped and frictionless, a throw at the wall gives back its energy (to the time step's
 // error); the body bounces, never crossing the wall; the springs did work (they were pressed).
@@ -171,7 +172,7 @@ TEST(Contact, CylinderIsSolid) {
   Options o;
   o.damping_N_s_m2 = 0.0;
   o.friction = 0.0;
-  const Shape post = Shape::Circle(Vec2(0.0, 0.12), 0.05);
+  const model::Shape post = model::Shape::Circle(Vec2(0.0, 0.12), 0.05);
   const Throw t = ThrowAt(std::nullopt, {post}, o, Vec2(0.2, 0.0), 0.0, Vec2(0.0, 0.2), 1.0, 1e-4);
   std::printf("cylinder: depth %.2f mm, clearance %.2f mm, energy %.2e, momentum y %.4f -> %.4f\n",
               1e3 * t.max_depth, 1e3 * t.min_clearance, (t.e_end - t.e0) / t.e0, t.p0.y(),

@@ -129,7 +129,7 @@ TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
   o.alphas_deg = {-20, -10, 0, 10, 20};
   o.samples_per_period = 8;
   o.meshing.robot_element_m = 0.006;
-  const FreeSpaceTable t = BuildFreeSpaceTable(RobotGeometry{}, o);
+  const FreeSpaceTable t = BuildFreeSpaceTable(model::RobotGeometry{}, o);
   const auto& m = t.means();
   for (int k = 0; k < 5; ++k) {
     const auto& a = m[k];
@@ -158,7 +158,7 @@ TEST(FreeSpaceTable, ThreeDimensionalTableIsTheMeanOfDirectSolves) {
   m3.meshing.electrode_element_m = 0.012;
   m3.method = Bem3dModel::Method::kCompressed;
   o.model_3d = m3;
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const FreeSpaceTable t = BuildFreeSpaceTable(g, o);
   const auto model = FreeSpaceModel(g, o);
   for (std::size_t k = 0; k < o.alphas_deg.size(); ++k) {
@@ -188,11 +188,11 @@ TEST(FreeSpaceTable, SharedTablesAreTheBuiltOnesPerInput) {
   o.alphas_deg = {-20, 0, 20};
   o.samples_per_period = 4;
   o.meshing.robot_element_m = 0.007;
-  const FreeSpaceTable built = BuildFreeSpaceTable(RobotGeometry{}, o);
+  const FreeSpaceTable built = BuildFreeSpaceTable(model::RobotGeometry{}, o);
   std::vector<FreeSpaceTable> shared(4, FreeSpaceTable({0.0}, {Constant(0.0)}));
   std::vector<std::thread> threads;
   for (auto& t : shared)
-    threads.emplace_back([&] { t = SharedFreeSpaceTable(RobotGeometry{}, o); });
+    threads.emplace_back([&] { t = SharedFreeSpaceTable(model::RobotGeometry{}, o); });
   for (auto& t : threads) t.join();
   for (const auto& t : shared) {
     ASSERT_EQ(t.alphas(), built.alphas());
@@ -201,7 +201,7 @@ TEST(FreeSpaceTable, SharedTablesAreTheBuiltOnesPerInput) {
   }
   FreeSpaceOptions other = o;
   other.eta_m *= 2.0;  // currents scale with eta: a different table, not the cached one
-  const FreeSpaceTable doubled = SharedFreeSpaceTable(RobotGeometry{}, other);
+  const FreeSpaceTable doubled = SharedFreeSpaceTable(model::RobotGeometry{}, other);
   EXPECT_DOUBLE_EQ(doubled.means()[1][0], 2.0 * built.means()[1][0]);
 }
 

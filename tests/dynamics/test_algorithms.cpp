@@ -16,7 +16,7 @@ namespace {
 
 const DynamicsReport& AmphiBot() {
   static const DynamicsReport r =
-      CheckDynamics("amphibot", AmphiBotChain(RobotGeometry{}, 1000.0), true);
+      CheckDynamics("amphibot", model::AmphiBotChain(model::RobotGeometry{}, 1000.0), true);
   return r;
 }
 const DynamicsReport& Random10() {
@@ -88,16 +88,16 @@ TEST(Dynamics, PlanarChainStaysPlanar) {
 }
 
 TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
-  const dynamics::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
+  const dynamics::Model m = model::AmphiBotChain(model::RobotGeometry{}, 1000.0);
   ASSERT_EQ(m.joints(), 2);
   // 310 mm of 40 x 57 mm modules + an 80 x 4 x 57 mm fin, at 1000 kg/m^3.
   EXPECT_NEAR(dynamics::TotalMass(m), 1000.0 * (0.310 * 0.04 * 0.057 + 0.080 * 0.004 * 0.057),
               1e-12);
   EXPECT_NEAR(m.bodies[0].inertia(5, 5), 1000.0 * 0.130 * 0.04 * 0.057, 1e-12);  // head 0-130 mm
   // The modules follow the joints: joint 1 at 0.20 m makes the head module 0-180 mm, m2 180-220.
-  RobotGeometry g;
+  model::RobotGeometry g;
   g.joint1_m = 0.20;
-  const dynamics::Model moved = AmphiBotChain(g, 1000.0);
+  const dynamics::Model moved = model::AmphiBotChain(g, 1000.0);
   EXPECT_NEAR(moved.bodies[0].inertia(5, 5), 1000.0 * 0.180 * 0.04 * 0.057, 1e-12);
   EXPECT_NEAR(moved.bodies[1].inertia(5, 5), 1000.0 * 0.040 * 0.04 * 0.057, 1e-12);
 }
@@ -106,7 +106,7 @@ TEST(Dynamics, AmphiBotIsNeutrallyBuoyantBoxes) {
 // eigenvalues (the rate scales as sqrt(kp)), with kp = 0 it decays at kd M^-1's (linear in kd);
 // and a free head makes the joints lighter than with the head held (H_qq): a faster rate.
 TEST(Dynamics, JointLoopRateFollowsTheGainsAndTheFreeHead) {
-  const dynamics::Model m = AmphiBotChain(RobotGeometry{}, 1000.0);
+  const dynamics::Model m = model::AmphiBotChain(model::RobotGeometry{}, 1000.0);
   dynamics::State s = dynamics::State::Zero(m);
   s.q << 0.2, -0.1;
   const double w = dynamics::JointLoopRate(m, s, 20.0, 0.0);

@@ -54,9 +54,9 @@ TEST(Allocation, TheCounterSeesAllocations) {
 }
 
 TEST(Allocation, IntegratorStepWithFluidForcesDoesNotAllocate) {
-  const RobotGeometry g;
-  dynamics::Model model = AmphiBotChain(g, 1000.0);
-  const hydro::Fluid fluid(AmphiBotHydro(g), {});
+  const model::RobotGeometry g;
+  dynamics::Model model = model::AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(model::AmphiBotHydro(g), {});
   fluid.FoldAddedMass(model);
   const dynamics::ForceModel forces = [&](double t, const dynamics::State&,
                                           const dynamics::Data& data, Eigen::VectorXd& tau,

@@ -22,9 +22,9 @@ inline Meshing3 Coarse() {
 }
 
 // A 1 x 0.6 x 0.2 m tank and the robot's axis 8 cm above its floor, on the coarse mesh.
-inline Scene SmallTank() {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
+inline model::Scene SmallTank() {
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   return scene;
 }
 inline Bem3dModel::Options SmallTankOptions() {
@@ -47,14 +47,14 @@ inline RobotPose SwimPose(int k) {
 // undulating): every step within 1e-6 of the dense step solver (itself the dense solve to
 // round-off), each from the last step's unknowns.
 inline void SwimAgainstTheDenseStep(int steps) {
-  const Scene scene = SmallTank();
+  const model::Scene scene = SmallTank();
   Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;  // ~1.6k triangles in all
   o.meshing.electrode_element_m = 0.01;
   o.method = Bem3dModel::Method::kStep;
-  Bem3dModel dense(scene, RobotGeometry{}, o);
+  Bem3dModel dense(scene, model::RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, RobotGeometry{}, o);
+  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   double worst = 0.0;
   int elements_min = 1 << 30, elements_max = 0;
   for (int k = 0; k < steps; ++k) {

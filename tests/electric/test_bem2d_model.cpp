@@ -15,11 +15,15 @@
 namespace efish {
 namespace {
 
-Scene TankWithCylinder() {
-  Scene s;
-  s.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.8));
-  s.objects.push_back(
-      {"A", Shape::Circle(Vec2(0.0, -0.12), 0.04), Material::kInsulating, 0.0, {}, {}});
+model::Scene TankWithCylinder() {
+  model::Scene s;
+  s.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.8));
+  s.objects.push_back({"A",
+                       model::Shape::Circle(Vec2(0.0, -0.12), 0.04),
+                       model::Material::kInsulating,
+                       0.0,
+                       {},
+                       {}});
   return s;
 }
 
@@ -31,8 +35,8 @@ Bem2dModel::Options Coarse(Bem2dModel::Method method) {
 }
 
 TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
-  Bem2dModel dense(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
-  Bem2dModel step(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
+  Bem2dModel dense(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
+  Bem2dModel step(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
   for (int k = 0; k < 4; ++k) {
     const RobotPose pose{Pose2{Vec2(-0.1 + 0.05 * k, 0.02 * k), 0.1 * k}, {0.3, -0.2 * k}};
     const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose);
@@ -50,7 +54,7 @@ TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
 // What the model draws for scene.json: the scene's outlines before a solve; after one, the robot
 // too, as the solve meshed it (its boundary's nodes at the pose).
 TEST(Bem2dModel, LastOutlinesAddTheRobotAsTheSolveMeshedIt) {
-  Bem2dModel model(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
+  Bem2dModel model(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
   const auto names = [](const std::vector<SceneOutline>& outlines) {
     std::vector<std::string> out;
     for (const SceneOutline& o : outlines) out.push_back(o.name);
@@ -70,11 +74,15 @@ TEST(Bem2dModel, LastOutlinesAddTheRobotAsTheSolveMeshedIt) {
 }
 
 // The default scenario's scene: the 2 m x 1.5 m tank and the cylinder of radius 5 cm.
-Scene DefaultScene() {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-  scene.objects.push_back(
-      {"A", Shape::Circle(Vec2(0.1, -0.12), 0.05), Material::kInsulating, 0.0, {}, {}});
+model::Scene DefaultScene() {
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  scene.objects.push_back({"A",
+                           model::Shape::Circle(Vec2(0.1, -0.12), 0.05),
+                           model::Material::kInsulating,
+                           0.0,
+                           {},
+                           {}});
   return scene;
 }
 // The default element sizes, solved by `method`.
@@ -89,9 +97,9 @@ Bem2dModel::Options Defaults(Bem2dModel::Method method) {
 // swim that passes the cylinder 2 cm off, noses up to the right wall (2 cm) and runs along the
 // top wall (1.5-5 cm, as the tail swings), the joints swinging as in the gait.
 TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
-  const Scene scene = DefaultScene();
-  Bem2dModel dense(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
-  Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  const model::Scene scene = DefaultScene();
+  Bem2dModel dense(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
+  Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
   std::vector<Pose2> noses;
   for (int k = 0; k < 6; ++k) noses.push_back({Vec2(-0.2 + 0.1 * k, -0.03), 0.0});  // the object
   for (double x : {0.6, 0.8, 0.95, 0.98}) noses.push_back({Vec2(x, 0.35), 0.0});    // the wall
@@ -119,9 +127,9 @@ TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
 // fast step reuses earlier factors (its mesh changes near the joints from step to step), and
 // every step's currents stay within 1e-8 of the dense solve.
 TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
-  const Scene scene = DefaultScene();
-  Bem2dModel dense(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
-  Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  const model::Scene scene = DefaultScene();
+  Bem2dModel dense(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
+  Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
   const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
   std::vector<RobotPose> poses;
   for (int k = 0; k < 12; ++k) {  // past the cylinder
@@ -169,7 +177,7 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
 // one and on two OpenMP threads gives the same currents to the last bit, so a closed-loop run,
 // which carries every bit along, is the same run on any machine's number of cores.
 TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
-  const Scene scene = DefaultScene();
+  const model::Scene scene = DefaultScene();
   const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
   std::vector<RobotPose> poses;
   for (int k = 0; k < 6; ++k) {  // past the cylinder, then by the right wall
@@ -181,7 +189,7 @@ TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
   std::vector<std::vector<ElectricSolution>> runs;
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    Bem2dModel fast(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+    Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
     std::vector<ElectricSolution> run;
     for (const RobotPose& pose : poses) run.push_back(fast.Solve(pose));
     EXPECT_GE(fast.fast_stats()->iterated, 3);  // GMRES steps as well as factored ones
@@ -201,9 +209,9 @@ TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
 // what the others do) and changes no number: the same currents, bit for bit, as a model that
 // factors at its first solve.
 TEST(Bem2dModel, PrepareFactorsTheSceneBeforeTheFirstSolveAndChangesNoNumber) {
-  const Scene scene = DefaultScene();
-  Bem2dModel prepared(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
-  Bem2dModel lazy(scene, RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  const model::Scene scene = DefaultScene();
+  Bem2dModel prepared(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  Bem2dModel lazy(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
   prepared.Prepare();
   ASSERT_NE(prepared.fast_stats(), nullptr);  // the fast step's solver, its scene factored
   EXPECT_EQ(prepared.fast_stats()->steps, 0);
@@ -217,9 +225,9 @@ TEST(Bem2dModel, PrepareFactorsTheSceneBeforeTheFirstSolveAndChangesNoNumber) {
 
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
   Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
-  Bem2dModel a(TankWithCylinder(), RobotGeometry{}, o);
+  Bem2dModel a(TankWithCylinder(), model::RobotGeometry{}, o);
   o.eta_m *= 2;
-  Bem2dModel b(TankWithCylinder(), RobotGeometry{}, o);
+  Bem2dModel b(TankWithCylinder(), model::RobotGeometry{}, o);
   const RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.0}, {0.0, 0.0}};
   const ElectricSolution sa = a.Solve(pose), sb = b.Solve(pose);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(sb.currents_A[i], 2 * sa.currents_A[i], 1e-12);
@@ -233,14 +241,14 @@ TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
 }
 
 TEST(Bem2dModel, CheckRefusesARobotAcrossTheScene) {
-  Bem2dModel m(TankWithCylinder(), RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
+  Bem2dModel m(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
   EXPECT_NO_THROW(m.Check(RobotPose{Pose2{Vec2(0.2, 0.1), 0.0}, {0, 0}}));
   EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.1, -0.12), 0.0}, {0, 0}}), InputError);
   EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.6, 0.0), 0.0}, {0, 0}}), InputError);
 }
 
 TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
-  Scene s;  // unbounded water, two electrodes
+  model::Scene s;  // unbounded water, two electrodes
   s.electrodes.push_back({"a", Vec2(-0.1, 0.0), 0.01, 1.0, {}});
   s.electrodes.push_back({"b", Vec2(0.1, 0.0), 0.01, -1.0, {}});
   Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
@@ -259,8 +267,8 @@ TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
 // sizes"), in unbounded water or a 2 m x 1.5 m insulating tank. Returns the current into the +1 V
 // one per metre of depth (eta = 1) with walls of `wall` m and electrode chords of `electrode` m.
 double PairCurrent(bool tank, double wall, double electrode, int* elements = nullptr) {
-  Scene s;
-  if (tank) s.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+  model::Scene s;
+  if (tank) s.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   s.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
   s.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
   Bem2dModel::Options o;
@@ -277,7 +285,7 @@ double PairCurrent(bool tank, double wall, double electrode, int* elements = nul
 // The electrodes' own element size sets their accuracy: second order against the exact
 // conductance of two cylinders, with the walls' size irrelevant.
 TEST(Bem2dModel, SmallElectrodesConvergeAtSecondOrderInTheirOwnElementSize) {
-  const double gamma = Scene{}.conductivity_S_m;
+  const double gamma = model::Scene{}.conductivity_S_m;
   const double exact = -2.0 * kPi * gamma / std::acosh(0.3 / 0.01);  // into the +1 V electrode
   ConvergenceStudy study;
   for (int n : {16, 32, 64, 128}) {

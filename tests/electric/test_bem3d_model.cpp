@@ -21,7 +21,7 @@ namespace efish {
 namespace {
 
 TEST(RobotMesh3, IsClosedWithFifteenMillimetrePatches) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   Meshing3 patches = Coarse();
   patches.electrodes = ElectrodeShape3::kPatch;
   for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
@@ -47,7 +47,7 @@ TEST(RobotMesh3, IsClosedWithFifteenMillimetrePatches) {
 // the sphere of radius 7.5 mm about its centre on the skin, and the dome's area converges to
 // 2 pi a^2 at second order (an inscribed polyhedron); the nose's dome stands on the curved nose.
 TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const double a = 0.0075, exact = 2 * kPi * a * a;
   std::vector<double> hs, errors;
   for (double h : {0.5 * kPi * a / 3, 0.5 * kPi * a / 6, 0.5 * kPi * a / 12}) {  // 3, 6, 12 rings
@@ -60,7 +60,7 @@ TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
       std::array<double, 5> area{};
       std::array<double, 5> radius_error{};
       // The centres: each electrode's place on the 2-D outline, at the axis height.
-      const TaggedPolygon outline = RobotOutline(g, nose, q);
+      const TaggedPolygon outline = model::RobotOutline(g, nose, q);
       std::array<Vec3, 5> centre{};
       for (int e = 0; e < 5; ++e) {
         double len = 0.0;
@@ -110,7 +110,7 @@ TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
 // cap is the outline moved in by r; the fin's vertices keep its half thickness. With r = 0 the
 // body is the plain extrusion. Mesh-closed at straight and bent joints, at each element size.
 TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
-  RobotGeometry g;
+  model::RobotGeometry g;
   const double zc = 0.15, H2 = 0.5 * g.height_m, W2 = 0.5 * g.width_m;
   const Pose2 nose{Vec2(0.2, 0.0), 0.0};
   for (double r : {0.0, 0.005, 0.010, 0.017}) {
@@ -170,7 +170,7 @@ TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
 // no triangle of the sides and the electrodes is a sliver (measured: 4.8 degrees at worst, from
 // the fans between a fine rim and a coarse square).
 TEST(RobotMesh3, HemisphereMeshesHaveNoSlivers) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   double worst = 180.0;
   for (double h : {0.015, 0.012, 0.010, 0.008, 0.0075, 0.006}) {
     for (double he : {0.005, 0.004, 0.00375, 0.0025, 0.002}) {
@@ -203,7 +203,7 @@ TEST(Bem3dModel, UnboundedRobotHasThePapersSignsAndItsConstructiveZeroSum) {
   Bem3dModel::Options o;
   o.meshing = Coarse();
   o.method = Bem3dModel::Method::kDense;
-  Bem3dModel model(Scene{}, RobotGeometry{}, o);
+  Bem3dModel model(model::Scene{}, model::RobotGeometry{}, o);
   const ElectricSolution s = model.Solve(RobotPose{Pose2{}, {0, 0}});
   ASSERT_EQ(s.currents_A.size(), 5u);
   for (int i : {0, 1, 2}) EXPECT_GT(s.currents_A[i], 0.0) << i;  // -5 V measurement electrodes
@@ -239,9 +239,9 @@ TEST(Bem3dModel, TheConductanceMatrixIsReciprocal) {
     std::array<std::array<double, 5>, 5> G{};
     int elements = 0;
     for (int j = 0; j < 5; ++j) {
-      RobotGeometry g;
+      model::RobotGeometry g;
       for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e == j ? 1.0 : 0.0;
-      Bem3dModel model(Scene{}, g, o);
+      Bem3dModel model(model::Scene{}, g, o);
       const ElectricSolution s = model.Solve(RobotPose{Pose2{}, {0.3, -0.2}});
       for (int i = 0; i < 5; ++i) G[i][j] = s.currents_A[i];
       elements = s.elements;
@@ -261,18 +261,18 @@ TEST(Bem3dModel, TheConductanceMatrixIsReciprocal) {
 }
 
 TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
-  const Scene scene = SmallTank();
+  const model::Scene scene = SmallTank();
   Bem3dModel::Options o = SmallTankOptions();
   o.method = Bem3dModel::Method::kDense;
-  Bem3dModel dense(scene, RobotGeometry{}, o);
+  Bem3dModel dense(scene, model::RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kStep;
-  Bem3dModel step(scene, RobotGeometry{}, o);
+  Bem3dModel step(scene, model::RobotGeometry{}, o);
   // The compressed solver at its default tolerance, and at 100 times it (which misses 1e-6:
   // the bound can fail).
   o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, RobotGeometry{}, o);
+  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   o.compress.hmatrix.tolerance *= 100;
-  Bem3dModel loose(scene, RobotGeometry{}, o);
+  Bem3dModel loose(scene, model::RobotGeometry{}, o);
   double worst = 0.0, worst_loose = 0.0;
   for (int k = 0; k < 2; ++k) {
     const RobotPose pose{Pose2{Vec2(0.1 + 0.05 * k, 0.02 * k), 0.2 * k}, {0.2 * k, -0.1}};
@@ -307,7 +307,7 @@ TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
   Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;
   o.meshing.electrode_element_m = 0.01;
-  Bem3dModel model(SmallTank(), RobotGeometry{}, o);
+  Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
   ASSERT_EQ(model.Outlines().size(), 1u);
   EXPECT_EQ(model.LastOutlines().size(), 1u);
   const RobotPose pose{Pose2{Vec2(0.15, 0.02), 0.2}, {0.3, -0.2}};
@@ -315,7 +315,8 @@ TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
   const std::vector<SceneOutline> last = model.LastOutlines();
   ASSERT_EQ(last.size(), 2u);
   EXPECT_EQ(last[1].name, "robot");
-  const TaggedPolygon outline = RobotOutline(RobotGeometry{}, pose.nose, pose.joints_rad);
+  const TaggedPolygon outline =
+      model::RobotOutline(model::RobotGeometry{}, pose.nose, pose.joints_rad);
   ASSERT_EQ(last[1].vertices_m.size(), outline.vertices.size());
   for (std::size_t k = 0; k < outline.vertices.size(); ++k)
     EXPECT_EQ(last[1].vertices_m[k], outline.vertices[k]) << k;
@@ -324,37 +325,39 @@ TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
 }
 
 TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   Bem3dModel::Options o;
   o.meshing = Coarse();
   o.depth_m = 0.05;  // shallower than the body
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   o.depth_m = 0.3;
   // Columns that 3-D does not hold: a rectangle, a finite conductor, one in unbounded water.
   scene.objects.push_back({"A",
-                           Shape::Rectangle(Vec2(0.2, 0.1), Vec2(0.05, 0.05)),
-                           Material::kInsulating,
+                           model::Shape::Rectangle(Vec2(0.2, 0.1), Vec2(0.05, 0.05)),
+                           model::Material::kInsulating,
                            0.0,
                            {},
                            {}});
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
-  scene.objects[0] = {"A", Shape::Circle(Vec2(0.2, 0.1), 0.05), Material::kFiniteConductor, 0.1, {},
-                      {}};
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
-  scene.objects[0].material = Material::kInsulating;
-  EXPECT_THROW(Bem3dModel(Scene{{}, {}, scene.objects, {}}, RobotGeometry{}, o), InputError);
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  scene.objects[0] = {
+      "A", model::Shape::Circle(Vec2(0.2, 0.1), 0.05), model::Material::kFiniteConductor, 0.1, {},
+      {}};
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  scene.objects[0].material = model::Material::kInsulating;
+  EXPECT_THROW(Bem3dModel(model::Scene{{}, {}, scene.objects, {}}, model::RobotGeometry{}, o),
+               InputError);
   // A sphere through the floor, and a free-standing electrode without a height.
   scene.objects[0].sphere_z_m = 0.03;
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.objects.clear();
   scene.electrodes.push_back({"a", Vec2(0.3, 0.1), 0.01, 1.0, {}});
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.electrodes.clear();
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6), 0.3);  // not axis-aligned
-  EXPECT_THROW(Bem3dModel(scene, RobotGeometry{}, o), InputError);
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel model(scene, RobotGeometry{}, o);
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6), 0.3);  // not axis-aligned
+  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
+  Bem3dModel model(scene, model::RobotGeometry{}, o);
   EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.52, 0.0), 0.0}, {0, 0}}),
                InputError);  // nose out
   EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.0, 0.29), 0.0}, {0, 0}}), InputError);  // side
@@ -368,7 +371,7 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
     EXPECT_EQ(std::string(e.what()), "robot: electrode e1 (a hemisphere) reaches out of the tank");
   }
   o.meshing.electrodes = ElectrodeShape3::kPatch;  // flat patches: the skin alone counts
-  EXPECT_NO_THROW(Bem3dModel(scene, RobotGeometry{}, o).Check(near_wall));
+  EXPECT_NO_THROW(Bem3dModel(scene, model::RobotGeometry{}, o).Check(near_wall));
 }
 
 // Objects near the left electrode e1, against the 2-D model with the same objects: an insulating
@@ -378,8 +381,8 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
 TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
   const RobotPose pose{Pose2{Vec2(0.1, 0.0), 0.0}, {0, 0}};
   const Vec2 at(0.0, 0.09);  // beside e1, 4 cm from the skin
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   Bem3dModel::Options o;
   o.meshing = Coarse();
   o.meshing.object_element_m = 0.015;
@@ -389,17 +392,17 @@ TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
   o2.meshing.scene_element_m = 0.02;
   o2.meshing.robot_element_m = 0.006;
   o2.method = Bem2dModel::Method::kDense;
-  auto change = [&](std::optional<SceneObject> object, bool three) {
-    Scene s = scene;
+  auto change = [&](std::optional<model::SceneObject> object, bool three) {
+    model::Scene s = scene;
     if (object) s.objects.push_back(*object);
     double base = 0.0, with = 0.0;
     for (int k = 0; k < 2; ++k) {
-      Scene sk = k ? s : scene;
+      model::Scene sk = k ? s : scene;
       std::unique_ptr<ElectricModel> model;
       if (three)
-        model = std::make_unique<Bem3dModel>(sk, RobotGeometry{}, o);
+        model = std::make_unique<Bem3dModel>(sk, model::RobotGeometry{}, o);
       else
-        model = std::make_unique<Bem2dModel>(sk, RobotGeometry{}, o2);
+        model = std::make_unique<Bem2dModel>(sk, model::RobotGeometry{}, o2);
       model->Check(pose);
       const ElectricSolution sol = model->Solve(pose);
       if (three) {
@@ -412,10 +415,11 @@ TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
     }
     return with / base - 1.0;
   };
-  const SceneObject insulating{"A", Shape::Circle(at, 0.03), Material::kInsulating, 0.0, {}, {}};
-  SceneObject conducting = insulating;
-  conducting.material = Material::kPerfectConductor;
-  SceneObject sphere = insulating;
+  const model::SceneObject insulating{
+      "A", model::Shape::Circle(at, 0.03), model::Material::kInsulating, 0.0, {}, {}};
+  model::SceneObject conducting = insulating;
+  conducting.material = model::Material::kPerfectConductor;
+  model::SceneObject sphere = insulating;
   sphere.sphere_z_m = 0.1;
   const double ins3 = change(insulating, true), ins2 = change(insulating, false);
   const double con3 = change(conducting, true), con2 = change(conducting, false);
@@ -431,17 +435,17 @@ TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
   EXPECT_LT(sph3, 0.0);
   EXPECT_LT(std::abs(sph3), std::abs(ins3));
   scene.objects.push_back(insulating);
-  Bem3dModel model(scene, RobotGeometry{}, o);
+  Bem3dModel model(scene, model::RobotGeometry{}, o);
   EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}), InputError);
   scene.objects[0].sphere_z_m = 0.16;  // above the body (its top at 0.1 + 0.0275)
-  Bem3dModel above(scene, RobotGeometry{}, o);
+  Bem3dModel above(scene, model::RobotGeometry{}, o);
   EXPECT_NO_THROW(above.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}));
 }
 
 // Two free-standing sphere electrodes in unbounded water, without the robot: their currents are
 // equal and opposite and match the bispherical series.
 TEST(Bem3dModel, FreeStandingSphereElectrodesMatchTheBisphericalSeries) {
-  Scene scene;
+  model::Scene scene;
   const double a = 0.01, d = 0.05;
   scene.electrodes.push_back({"a", Vec2(-0.5 * d, 0.0), a, 1.0, 0.0});
   scene.electrodes.push_back({"b", Vec2(0.5 * d, 0.0), a, -1.0, 0.0});
@@ -461,9 +465,9 @@ TEST(Bem3dModel, FreeStandingSphereElectrodesMatchTheBisphericalSeries) {
 // currents are the 2-D currents per metre (two circles in the same rectangle) times the depth.
 // Independent meshes and solvers: 2-D segments against 3-D triangles.
 TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
-  const double depth = 0.06, r = 0.02, gamma = kWaterConductivity_S_m;
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(0.6, 0.4));
+  const double depth = 0.06, r = 0.02, gamma = model::kWaterConductivity_S_m;
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(0.6, 0.4));
   scene.electrodes.push_back({"a", Vec2(-0.1, 0.03), r, 1.0, {}});
   scene.electrodes.push_back({"b", Vec2(0.12, -0.02), r, -1.0, {}});
   Bem2dModel::Options o2;
@@ -503,7 +507,7 @@ TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
 // solves them all. The robot's rounded edges (10 mm) were refused at some of them ("the outline
 // moved in by it is not simple").
 TEST(RobotMesh3, MeshesAtEveryPoseTheLoopCanCommand) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const Meshing3 m = Coarse();
   int failures = 0;
   std::string first;

@@ -38,9 +38,10 @@ Vec3 ElectrodeCentre(const bem3d::Mesh& mesh, int e) {
 
 TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
   const Meshing3 m = Coarse();
-  const BentRobotMesh3 bent(RobotGeometry{}, 0.1, m);
+  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
   const bem3d::Mesh a = bent.At(Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0});
-  const bem3d::Mesh b = BuildRobotMesh3(RobotGeometry{}, Pose2{Vec2::Zero(), 0.0}, {0, 0}, 0.1, m);
+  const bem3d::Mesh b =
+      BuildRobotMesh3(model::RobotGeometry{}, Pose2{Vec2::Zero(), 0.0}, {0, 0}, 0.1, m);
   ASSERT_EQ(a.vertices.size(), b.vertices.size());
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.vertices.size(); ++i) EXPECT_EQ(a.vertices[i], b.vertices[i]);
@@ -48,7 +49,7 @@ TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
   // itself may differ a little with the heading).
   const Pose2 nose{Vec2(0.3, -0.2), 0.7};
   const bem3d::Mesh c = bent.At(nose, {0.0, 0.0});
-  const bem3d::Mesh d = BuildRobotMesh3(RobotGeometry{}, nose, {0, 0}, 0.1, m);
+  const bem3d::Mesh d = BuildRobotMesh3(model::RobotGeometry{}, nose, {0, 0}, 0.1, m);
   for (int e = 0; e < 5; ++e)
     EXPECT_LT((ElectrodeCentre(c, e) - ElectrodeCentre(d, e)).norm(), 1e-9) << e;
   // Every triangle outside the zones is rigid with a link; some lie in the zones.
@@ -60,13 +61,13 @@ TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
 
 TEST(BentRobotMesh3, BentPosesAreClosedSurfacesWithTheLinksWhereTheKinematicsPutThem) {
   const Meshing3 m = Coarse();
-  const BentRobotMesh3 bent(RobotGeometry{}, 0.1, m);
+  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
   const Pose2 nose{Vec2(0.1, 0.05), -0.4};
   for (const std::array<double, 2> q :
        {std::array<double, 2>{0.35, -0.3}, {-1.2, 0.9}, {kPi / 2, kPi / 2}}) {
     const bem3d::Mesh a = bent.At(nose, q);
     EXPECT_NO_THROW(bem3d::ValidateMesh(a)) << q[0] << " " << q[1];
-    const bem3d::Mesh b = BuildRobotMesh3(RobotGeometry{}, nose, q, 0.1, m);
+    const bem3d::Mesh b = BuildRobotMesh3(model::RobotGeometry{}, nose, q, 0.1, m);
     for (int e = 0; e < 5; ++e)
       EXPECT_LT((ElectrodeCentre(a, e) - ElectrodeCentre(b, e)).norm(), 1e-9)
           << "electrode e" << e + 1 << " at q = " << q[0] << ", " << q[1];
@@ -91,14 +92,15 @@ TEST(BentRobotMesh3, BentPosesAreClosedSurfacesWithTheLinksWhereTheKinematicsPut
 
 TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
   const Meshing3 m = Coarse();
-  EXPECT_NE(
-      MessageOf([&] { BentRobotMesh3(RobotGeometry{}, 0.1, m, 0.05); }).find("overlap each other"),
-      std::string::npos);
-  RobotGeometry g;
+  EXPECT_NE(MessageOf([&] {
+              BentRobotMesh3(model::RobotGeometry{}, 0.1, m, 0.05);
+            }).find("overlap each other"),
+            std::string::npos);
+  model::RobotGeometry g;
   g.electrodes[3].arclength_m = 0.275;  // e4 beside joint 2's zone
   EXPECT_NE(MessageOf([&] { BentRobotMesh3(g, 0.1, m); }).find("reach electrode e4"),
             std::string::npos);
-  const BentRobotMesh3 narrow(RobotGeometry{}, 0.1, m, 0.016);
+  const BentRobotMesh3 narrow(model::RobotGeometry{}, 0.1, m, 0.016);
   EXPECT_NO_THROW(narrow.At(Pose2{}, {0.3, 0.0}));
   const std::string squeezed = MessageOf([&] { narrow.At(Pose2{}, {kPi / 2, 0.0}); });
   EXPECT_NE(squeezed.find("joint angle q1 = 90 deg squeezes"), std::string::npos) << squeezed;
@@ -113,7 +115,7 @@ TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
   // the solve.
   o = SmallTankOptions();
   o.bent_robot = true;
-  Bem3dModel model(SmallTank(), RobotGeometry{}, o);
+  Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
   const RobotPose folded{Pose2{Vec2(0.2, 0.0), 0.0}, {1.8, 0.0}};  // 103 degrees
   for (const std::string& message :
        {MessageOf([&] { model.Check(folded); }), MessageOf([&] { model.Solve(folded); })}) {
@@ -127,9 +129,10 @@ TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
 // step solver of the same meshes along a swim, an insulating sphere beside the path: within 1e-6
 // at every step.
 TEST(BentRobotMesh3, TheCompressedStepKeepingTheLinksFollowsTheDenseStep) {
-  Scene scene = SmallTank();
-  SceneObject sphere{"S", Shape::Circle(Vec2(-0.15, -0.13), 0.04), Material::kInsulating, 0.0, {},
-                     {}};
+  model::Scene scene = SmallTank();
+  model::SceneObject sphere{
+      "S", model::Shape::Circle(Vec2(-0.15, -0.13), 0.04), model::Material::kInsulating, 0.0, {},
+      {}};
   sphere.sphere_z_m = 0.08;
   scene.objects.push_back(sphere);
   Bem3dModel::Options o = SmallTankOptions();
@@ -137,9 +140,9 @@ TEST(BentRobotMesh3, TheCompressedStepKeepingTheLinksFollowsTheDenseStep) {
   o.meshing.electrode_element_m = 0.01;
   o.bent_robot = true;
   o.method = Bem3dModel::Method::kStep;
-  Bem3dModel dense(scene, RobotGeometry{}, o);
+  Bem3dModel dense(scene, model::RobotGeometry{}, o);
   o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, RobotGeometry{}, o);
+  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   double worst = 0.0;
   for (int k = 0; k < 6; ++k) {
     const RobotPose pose = SwimPose(k);

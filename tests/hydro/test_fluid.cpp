@@ -24,7 +24,7 @@ const validation::HydroReport& Report() {
 }
 
 TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
-  const hydro::Fluid fluid(AmphiBotHydro(RobotGeometry{}), {});
+  const hydro::Fluid fluid(model::AmphiBotHydro(model::RobotGeometry{}), {});
   for (const auto& link : fluid.geometry().links) {
     const dynamics::Mat6 I = fluid.AddedInertia(link);
     EXPECT_ALL_NEAR(I, I.transpose(), 1e-15);
@@ -48,7 +48,7 @@ TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
   // With the sections' coefficients off: the ellipse's rho pi b^2 over the whole length.
   hydro::Options off;
   off.section_added_mass = false;
-  const hydro::Fluid ellipse(AmphiBotHydro(RobotGeometry{}), off);
+  const hydro::Fluid ellipse(model::AmphiBotHydro(model::RobotGeometry{}), off);
   double plain = 0.0;
   for (const auto& link : ellipse.geometry().links) plain += ellipse.AddedInertia(link)(4, 4);
   EXPECT_NEAR(plain, 2.5518 * 0.390, 1e-3);
@@ -56,11 +56,11 @@ TEST(Fluid, AddedInertiaIsSymmetricPositiveSemidefiniteWithTheSliceMasses) {
 
 // The AmphiBot chain (no added mass folded in) and its fluid with the given term switched off.
 struct Body {
-  RobotGeometry g;
-  dynamics::Model model = AmphiBotChain(g, 1000.0);
+  model::RobotGeometry g;
+  dynamics::Model model = model::AmphiBotChain(g, 1000.0);
   hydro::Fluid fluid;
   dynamics::Data data{model};
-  explicit Body(hydro::Options opt) : fluid(AmphiBotHydro(g), opt) {}
+  explicit Body(hydro::Options opt) : fluid(model::AmphiBotHydro(g), opt) {}
 };
 hydro::Options Without(bool tail, bool resistive) {
   hydro::Options opt;
@@ -88,7 +88,7 @@ TEST(Fluid, ResistiveForcesOnlyDissipate) {
 
 TEST(Fluid, TailTermIsLighthillsAtTheTrailingEdge) {
   Body b(Without(true, false));
-  const RobotGeometry& g = b.g;
+  const model::RobotGeometry& g = b.g;
   const dynamics::Model& model = b.model;
   const hydro::Fluid& fluid = b.fluid;
   dynamics::Data& data = b.data;

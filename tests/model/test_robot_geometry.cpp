@@ -23,7 +23,7 @@ std::vector<Case> Cases() {
 
 // Built from the description (backbone along each link's heading, lateral to its left).
 TEST(ToBody, APointBesideALinkKeepsItsLinkAndItsCoordinates) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const std::array<Vec2, 3> local = {Vec2(0.08, 0.02), Vec2(0.2, -0.015), Vec2(0.36, 0.002)};
   for (const Case& c : Cases()) {
     const std::array<double, 3> th = {c.nose.theta, c.nose.theta + c.q[0],
@@ -35,10 +35,10 @@ TEST(ToBody, APointBesideALinkKeepsItsLinkAndItsCoordinates) {
         c.nose.position - local[0].x() * h(0) + local[0].y() * Perp(h(0)),
         j1 - (local[1].x() - g.joint1_m) * h(1) + local[1].y() * Perp(h(1)),
         j2 - (local[2].x() - g.joint2_m) * h(2) + local[2].y() * Perp(h(2))};
-    const std::vector<BodyPoint> all = ToBody(g, c.nose, c.q, p);  // the frames once
+    const std::vector<model::BodyPoint> all = model::ToBody(g, c.nose, c.q, p);  // the frames once
     ASSERT_EQ(all.size(), 3u);
     for (int i = 0; i < 3; ++i) {
-      const BodyPoint b = ToBody(g, c.nose, c.q, p[i]);
+      const model::BodyPoint b = model::ToBody(g, c.nose, c.q, p[i]);
       EXPECT_EQ(b.link, i);
       EXPECT_NEAR(b.local.x(), local[i].x(), 1e-12) << i;
       EXPECT_NEAR(b.local.y(), local[i].y(), 1e-12) << i;
@@ -51,16 +51,16 @@ TEST(ToBody, APointBesideALinkKeepsItsLinkAndItsCoordinates) {
 // The outline's fin step and tail end are corners of the tail module: every pose has outline
 // vertices at their body coordinates.
 TEST(ToBody, TheOutlinesTailCornersSitAtTheSameBodyCoordinatesInEveryPose) {
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const double r = g.width_m / 2, f = g.fin_thickness_m / 2;
   const std::vector<Vec2> corners = {{g.fin_start_m, r}, {g.fin_start_m, f},  {g.length_m, f},
                                      {g.length_m, -f},   {g.fin_start_m, -f}, {g.fin_start_m, -r}};
   for (const Case& c : Cases()) {
-    const TaggedPolygon outline = RobotOutline(g, c.nose, c.q);
+    const TaggedPolygon outline = model::RobotOutline(g, c.nose, c.q);
     for (const Vec2& corner : corners) {
       bool found = false;
       for (const Vec2& v : outline.vertices) {
-        const BodyPoint b = ToBody(g, c.nose, c.q, v);
+        const model::BodyPoint b = model::ToBody(g, c.nose, c.q, v);
         found = found || (b.link == 2 && (b.local - corner).norm() < 1e-12);
       }
       EXPECT_TRUE(found) << corner.transpose();

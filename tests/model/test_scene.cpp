@@ -20,7 +20,7 @@ TEST(Shape, NearestBoundaryPointAndOutwardNormal) {
   for (bool ccw : {true, false}) {
     std::vector<Vec2> v = Square(Vec2(0.0, 0.0), 1.0);
     if (!ccw) std::reverse(v.begin(), v.end());
-    const Shape sq = Shape::Polygon(v);
+    const model::Shape sq = model::Shape::Polygon(v);
     auto near = sq.NearestBoundary(Vec2(0.9, 0.2));  // inside, near the right side
     EXPECT_NEAR((near.point - Vec2(1.0, 0.2)).norm(), 0.0, 1e-15);
     EXPECT_NEAR((near.outward - Vec2(1.0, 0.0)).norm(), 0.0, 1e-15);
@@ -33,7 +33,7 @@ TEST(Shape, NearestBoundaryPointAndOutwardNormal) {
     EXPECT_NEAR((near.point - Vec2(1.0, 1.0)).norm(), 0.0, 1e-15);
     EXPECT_NEAR((near.outward - Vec2(0.3, 0.4).normalized()).norm(), 0.0, 1e-15);
   }
-  const Shape c = Shape::Circle(Vec2(1.0, 2.0), 0.5);
+  const model::Shape c = model::Shape::Circle(Vec2(1.0, 2.0), 0.5);
   for (const Vec2& p : {Vec2(1.0, 2.1), Vec2(1.0, 3.0), Vec2(1.0, 2.5)}) {
     const auto near = c.NearestBoundary(p);
     EXPECT_NEAR((near.point - Vec2(1.0, 2.5)).norm(), 0.0, 1e-15);
@@ -42,7 +42,7 @@ TEST(Shape, NearestBoundaryPointAndOutwardNormal) {
 }
 
 TEST(Shape, CircleIsExact) {
-  const Shape c = Shape::Circle(Vec2(1.0, 2.0), 0.5);
+  const model::Shape c = model::Shape::Circle(Vec2(1.0, 2.0), 0.5);
   EXPECT_TRUE(c.Contains(Vec2(1.0, 2.499)));
   EXPECT_FALSE(c.Contains(Vec2(1.0, 2.501)));
   EXPECT_NEAR(c.DistanceToBoundary(Vec2(1.0, 3.0)), 0.5, 1e-15);
@@ -60,7 +60,7 @@ TEST(Shape, CircleIsExact) {
 }
 
 TEST(Shape, RectangleIsRotatedAboutItsCentre) {
-  const Shape r = Shape::Rectangle(Vec2(0.0, 0.0), Vec2(2.0, 1.0), kPi / 2);
+  const model::Shape r = model::Shape::Rectangle(Vec2(0.0, 0.0), Vec2(2.0, 1.0), kPi / 2);
   EXPECT_TRUE(r.Contains(Vec2(0.0, 0.9)));   // the long side is along y now
   EXPECT_FALSE(r.Contains(Vec2(0.9, 0.0)));  // and the short one along x
   EXPECT_NEAR(r.DistanceToBoundary(Vec2(0.0, 0.0)), 0.5, 1e-12);

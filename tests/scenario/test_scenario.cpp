@@ -42,7 +42,7 @@ robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
   EXPECT_EQ(s.tank.shape, TankShape::kPolygon);
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].name, "A");
-  EXPECT_EQ(s.objects[0].material, Material::kPerfectConductor);
+  EXPECT_EQ(s.objects[0].material, model::Material::kPerfectConductor);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), 0.2);
   EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
   EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);
@@ -104,7 +104,7 @@ TEST(Scenario, CrossFieldRules) {
 
 TEST(Scenario, RobotDescriptionDefaultsToTheElectroAmphiBot) {
   const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml");
-  const RobotGeometry g = RobotGeometryOf(s), d;
+  const model::RobotGeometry g = RobotGeometryOf(s), d;
   EXPECT_EQ(g.length_m, d.length_m);
   EXPECT_EQ(g.joint2_m, d.joint2_m);
   ASSERT_EQ(s.robot.electrodes.size(), d.electrodes.size());
@@ -126,10 +126,11 @@ TEST(Scenario, RobotDescriptionIsRead) {
       "    - {arclength_m: 0.40, side: left, potential_V: 5}\n"
       "    - {arclength_m: 0.40, side: right, potential_V: 5}\n",
       "s.yaml");
-  const RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = RobotGeometryOf(s);
   EXPECT_DOUBLE_EQ(g.length_m, 0.45);
   EXPECT_DOUBLE_EQ(g.fin_start_m, 0.36);
-  EXPECT_DOUBLE_EQ(g.width_m, RobotGeometry{}.width_m);  // unchanged keys keep their defaults
+  EXPECT_DOUBLE_EQ(g.width_m,
+                   model::RobotGeometry{}.width_m);  // unchanged keys keep their defaults
   EXPECT_EQ(g.electrodes[0].side, +1);
   EXPECT_EQ(g.electrodes[1].side, 0);
   EXPECT_EQ(g.electrodes[2].side, -1);
@@ -138,7 +139,7 @@ TEST(Scenario, RobotDescriptionIsRead) {
   EXPECT_DOUBLE_EQ(g.electrodes[3].arclength_m, 0.40);
   // The outline follows: the tail tip is 0.45 m behind the nose.
   double tail = 0;
-  for (const Vec2& v : RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, {0, 0}).vertices)
+  for (const Vec2& v : model::RobotOutline(g, Pose2{Vec2::Zero(), 0.0}, {0, 0}).vertices)
     tail = std::max(tail, -v.x());
   EXPECT_NEAR(tail, 0.45, 1e-9);
 }
@@ -495,9 +496,9 @@ TEST(Scenario, JointSetPointsBeyondTheOutlinesTestedRangeAreRefused) {
       << ErrorOf(schedule);
   EXPECT_EQ(ErrorOf(base, {"robot.gait.amplitude_deg=45", "robot.gait.curvature_deg=45"}),
             "(no error)");
-  EXPECT_EQ(JointRangeProblem({0.0, DegToRad(-95.0)}),
+  EXPECT_EQ(model::JointRangeProblem({0.0, DegToRad(-95.0)}),
             "joint angle q2 = -95 deg is outside the +-90 deg the robot's outline is tested for");
-  EXPECT_EQ(JointRangeProblem({DegToRad(90.0), DegToRad(-90.0)}), "");
+  EXPECT_EQ(model::JointRangeProblem({DegToRad(90.0), DegToRad(-90.0)}), "");
 }
 
 // A mesh that cannot fit in memory is refused before anything is allocated (it ended in

@@ -24,12 +24,12 @@ ElectricMeshing DefaultMeshing() {
 }
 
 TEST(RobotOutline, StaysASimpleContourOverTheJointRange) {
-  RobotGeometry g;
+  model::RobotGeometry g;
   g.Validate();
   for (double q1 = -90; q1 <= 90; q1 += 7.5) {
     for (double q2 = -90; q2 <= 90; q2 += 7.5) {
       const Pose2 nose{Vec2(0.1, -0.2), 0.7};
-      const TaggedPolygon p = RobotOutline(g, nose, {DegToRad(q1), DegToRad(q2)});
+      const TaggedPolygon p = model::RobotOutline(g, nose, {DegToRad(q1), DegToRad(q2)});
       EXPECT_FALSE(FindSelfIntersection(p.vertices).has_value()) << q1 << " " << q2;
       EXPECT_GT(SignedArea(p.vertices), 0.0);
       const bem::Mesh m = BuildRobotMesh(g, nose, {DegToRad(q1), DegToRad(q2)}, DefaultMeshing());
@@ -39,8 +39,8 @@ TEST(RobotOutline, StaysASimpleContourOverTheJointRange) {
 }
 
 TEST(RobotOutline, ElectrodesHaveTheirSizeAndPlace) {
-  RobotGeometry g;
-  const TaggedPolygon p = RobotOutline(g, Pose2{}, {0.0, 0.0});
+  model::RobotGeometry g;
+  const TaggedPolygon p = model::RobotOutline(g, Pose2{}, {0.0, 0.0});
   double length[6] = {0, 0, 0, 0, 0, 0};
   Vec2 centre[6];
   for (auto& c : centre) c.setZero();
@@ -63,7 +63,7 @@ TEST(RobotOutline, ElectrodesHaveTheirSizeAndPlace) {
   // The outline encloses the body: 40 mm modules to the fin, then the 4 mm fin (the nose arc's
   // chords lose ~ pi r^2 (pi/n)^2 / 12 of its half disc: fine chords here).
   g.arc_segment_m = 0.0005;
-  const TaggedPolygon fine = RobotOutline(g, Pose2{}, {0.0, 0.0});
+  const TaggedPolygon fine = model::RobotOutline(g, Pose2{}, {0.0, 0.0});
   const double area = 0.04 * (0.310 - 0.020) + 0.5 * kPi * 0.02 * 0.02 + 0.004 * 0.080;
   EXPECT_NEAR(SignedArea(fine.vertices), area, 1e-7);
 }
@@ -72,7 +72,7 @@ TEST(RobotOutline, ElectrodesHaveTheirSizeAndPlace) {
 // zones: the electrodes and the elements within the graded zones at their edges are those of
 // the uniform mesh, element for element, and the skin between them is cut at the coarser size.
 TEST(RobotMesh, ACoarserSkinKeepsTheElectrodesAndTheGradedZones) {
-  RobotGeometry g;
+  model::RobotGeometry g;
   const Pose2 nose{Vec2(0.1, -0.2), 0.7};
   const std::array<double, 2> q = {DegToRad(20.0), DegToRad(-15.0)};
   const ElectricMeshing uniform = DefaultMeshing();
@@ -133,7 +133,7 @@ TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
   s.objects.clear();
   const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   const bem::Mesh robot =
-      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
+      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
   bem::Append(all, robot);
   const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
@@ -147,8 +147,8 @@ TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
   Scenario s = Default();
   const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   // Object A at (0.1, -0.12); the robot passes above it, so A is on its right.
-  const bem::Mesh robot =
-      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0}, {0, 0}, DefaultMeshing());
+  const bem::Mesh robot = BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0},
+                                         {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
   bem::Append(all, robot);
   const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
@@ -158,8 +158,8 @@ TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
 TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
   const Scenario s = Default();
   const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
-  const bem::Mesh robot =
-      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4}, {0.3, -0.2}, DefaultMeshing());
+  const bem::Mesh robot = BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4},
+                                         {0.3, -0.2}, DefaultMeshing());
   bem::Mesh m = scene;
   bem::Append(m, robot);
   bem::Mesh mm = m;
@@ -179,7 +179,7 @@ TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
   for (int k = 0; k < 6; ++k) {
     const Pose2 nose{Vec2(-0.6 + 0.12 * k, 0.03 * k), 0.1 * k};
     const bem::Mesh robot = BuildRobotMesh(
-        RobotGeometry{}, nose, {0.4 * std::sin(k), 0.4 * std::cos(k)}, DefaultMeshing());
+        model::RobotGeometry{}, nose, {0.4 * std::sin(k), 0.4 * std::cos(k)}, DefaultMeshing());
     ValidateElectricScene(scene, robot);
     const bem::Solution sol = solver.Solve(robot);
     const auto I = bem::ElectrodeCurrents(solver.combined(), sol, 0.04, 0.0165);
@@ -198,10 +198,10 @@ TEST(ElectricScene, BadGeometryIsAnInputError) {
   Scenario s = Default();
   const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
   const bem::Mesh on_object =
-      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
+      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(ValidateElectricScene(scene, on_object), InputError);
   const bem::Mesh outside =
-      BuildRobotMesh(RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
+      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(ValidateElectricScene(scene, outside), InputError);
   s.objects.push_back(s.objects[0]);  // two identical objects overlap
   EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}),

@@ -13,7 +13,7 @@ namespace {
 
 // A 2 m x 1.5 m tank centred at the origin; with 5 cm cells: 40 x 30 cells, every centre
 // strictly inside, 1200 free cells.
-const Shape kTank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+const model::Shape kTank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
 constexpr double kCell = 0.05;
 
 // Samples of a straight swim from a to b, `step` apart, at speed v from t = 0.
@@ -46,7 +46,7 @@ TEST(Exploration, AStraightLineCoversItsRowOfCells) {
 TEST(Exploration, APathThroughAnObjectIsOneContactAndItsCellsAreNotFree) {
   // A circle of 0.1 m at (0.5, 0): the centres within it are (0.475 | 0.525, +-0.025) at
   // 0.035 m and the eight at 0.079 m: 12 cells; 1188 free.
-  const Shape object = Shape::Circle(Vec2(0.5, 0.0), 0.1);
+  const model::Shape object = model::Shape::Circle(Vec2(0.5, 0.0), 0.1);
   ExplorationMeter m(kTank, {object}, kCell);
   Straight(Vec2(-0.95, 0.01), Vec2(0.95, 0.01), 0.004, 0.1,
            [&](double t, const Vec2& p) { m.Add(t, p, object.Contains(p)); });
@@ -105,7 +105,7 @@ TEST(Exploration, UnboundedWaterHasNoCoverage) {
 // free-swimming speed) sampled at 20 Hz. The circling that met the paper's criterion covers less
 // than kSafeExploreCoverage; a wall follower and a random walk cover more.
 TEST(Exploration, ThresholdLiesBetweenCirclingAndAWallFollowerOrARandomWalk) {
-  const Shape object = Shape::Circle(Vec2(0.1, -0.12), 0.05);
+  const model::Shape object = model::Shape::Circle(Vec2(0.1, -0.12), 0.05);
   const double v = 0.09, dt = 0.05, T = 120.0, cell = 0.04;
   auto coverage_of = [&](auto&& path) {
     ExplorationMeter m(kTank, {object}, cell);

@@ -121,13 +121,13 @@ std::vector<Manufactured3> ManufacturedCases(bool compressed) {
   // The robot in a close box: 30 mm patches (each cut into 2, 3 and 4 pieces) or the paper's
   // 15 mm hemispheres.
   auto robot_in_tank = [compressed](double scale, bool hemispheres) {
-    RobotGeometry g;
+    model::RobotGeometry g;
     Meshing3 m;
     m.robot_element_m = 0.015 * scale;
     if (hemispheres) {
       m.electrode_element_m = 0.0075 * scale;
     } else {
-      for (ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
+      for (model::ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
       g.Validate();
       m.electrodes = ElectrodeShape3::kPatch;
     }
@@ -145,7 +145,7 @@ std::vector<Manufactured3> ManufacturedCases(bool compressed) {
     PointSources src;
     src.at = {Vec3(0.17, 0.0, axis), Vec3(0.0, 0.0, axis + 0.01), Vec3(0.5, 0.2, 0.2)};
     src.q = {2e-3, -1.5e-3, -5e-3};
-    const TaggedPolygon outline = RobotOutline(g, nose, q);
+    const TaggedPolygon outline = model::RobotOutline(g, nose, q);
     for (int k = 0; k < 2; ++k) {
       if (!PointInPolygon(src.at[k].head<2>(), outline.vertices))
         throw InternalError("manufactured_robot_in_tank: a source is not inside the body");

@@ -169,9 +169,9 @@ struct Trace {
 
 Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double duration, double dt,
                 const hydro::Options& opt = {}) {
-  const RobotGeometry g;
-  dynamics::Model model = AmphiBotChain(g, opt.density);
-  const hydro::Fluid fluid(AmphiBotHydro(g), opt);
+  const model::RobotGeometry g;
+  dynamics::Model model = model::AmphiBotChain(g, opt.density);
+  const hydro::Fluid fluid(model::AmphiBotHydro(g), opt);
   fluid.FoldAddedMass(model);
   const auto gait = Gait(model.joints(), nu, DegToRad(A_deg), k, DegToRad(alpha_deg));
   dynamics::PrescribedIntegrator integ(model, FluidForces(fluid), gait);
@@ -202,8 +202,8 @@ Trace SwimTrace(double nu, double A_deg, double k, double alpha_deg, double dura
 struct ReactiveBody {
   dynamics::Model model;
   hydro::Fluid fluid;
-  explicit ReactiveBody(const RobotGeometry& g)
-      : model(AmphiBotChain(g, 1000.0)), fluid(AmphiBotHydro(g), ReactiveOnly()) {
+  explicit ReactiveBody(const model::RobotGeometry& g)
+      : model(model::AmphiBotChain(g, 1000.0)), fluid(model::AmphiBotHydro(g), ReactiveOnly()) {
     fluid.FoldAddedMass(model);
   }
   static hydro::Options ReactiveOnly() {
@@ -219,7 +219,7 @@ struct ReactiveBody {
 SwimPoint Swim(double nu, double A_deg, double k, double duration) {
   const double dt = 1e-3;
   const Trace tr = SwimTrace(nu, A_deg, k, 0.0, duration, dt);
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   const int per = static_cast<int>(std::lround(1.0 / (nu * dt)));
   const int n = static_cast<int>(tr.t.size()) - 1;
   auto disp = [&](int a, int b) { return std::hypot(tr.x[b] - tr.x[a], tr.y[b] - tr.y[a]); };
@@ -260,7 +260,7 @@ namespace {
 // The strip theory's lateral added mass of the straight AmphiBot, int m_n x^power dx from the nose
 // (x = 0) to the tail: the modules' section coefficient over [0, fin start], the fin's behind it
 // (each C_A rho pi b^2, b half the height; C_A = 1 with section_added_mass off).
-double StripIntegral(const hydro::Fluid& fluid, const RobotGeometry& g, int power) {
+double StripIntegral(const hydro::Fluid& fluid, const model::RobotGeometry& g, int power) {
   const hydro::Geometry& h = fluid.geometry();
   const double b = 0.5 * g.height_m, s0 = g.fin_start_m, L = g.length_m;
   const double module =
@@ -276,9 +276,10 @@ PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
   // head wrench the chain needs (folded added mass, inverse dynamics) against the textbook: the
   // boxes' mass and yaw inertia about the nose plus the strip theory's added mass C_A rho pi b^2
   // per length (b: half the height) over the whole length, and none along the body.
-  const RobotGeometry g;
-  dynamics::Model model = AmphiBotChain(g, 1000.0);
-  const hydro::Fluid fluid(AmphiBotHydro(g, slices_per_module), ReactiveBody::ReactiveOnly());
+  const model::RobotGeometry g;
+  dynamics::Model model = model::AmphiBotChain(g, 1000.0);
+  const hydro::Fluid fluid(model::AmphiBotHydro(g, slices_per_module),
+                           ReactiveBody::ReactiveOnly());
   fluid.FoldAddedMass(model);
   dynamics::Data data(model);
   const dynamics::State s = dynamics::State::Zero(model);
@@ -305,10 +306,10 @@ PrescribedAccelerationErrors PrescribedAcceleration(int slices_per_module) {
 }
 
 TowedRigidErrors TowedRigid(double U) {
-  const RobotGeometry g;
-  dynamics::Model model = AmphiBotChain(g, 1000.0);
+  const model::RobotGeometry g;
+  dynamics::Model model = model::AmphiBotChain(g, 1000.0);
   const hydro::Options o;  // every term, the default coefficients
-  const hydro::Fluid fluid(AmphiBotHydro(g), o);
+  const hydro::Fluid fluid(model::AmphiBotHydro(g), o);
   fluid.FoldAddedMass(model);
   const int joints = model.joints();
   const dynamics::JointTrajectory still{
@@ -343,7 +344,7 @@ TowedRigidErrors TowedRigid(double U) {
 
 HydroReport CheckHydro(const HydroOptions& options) {
   HydroReport r;
-  const RobotGeometry g;
+  const model::RobotGeometry g;
   // 1. Reactive only, no tail term, no torques: body + added-mass kinetic energy is conserved.
   {
     ReactiveBody body(g);
@@ -368,8 +369,8 @@ HydroReport CheckHydro(const HydroOptions& options) {
   // on the gait (no start-up transient). At dt = 2 ms this PD loop is unstable under RK4 (the
   // fast joint mode), so the balance is taken at 1, 0.5 and 0.25 ms.
   for (double dt : {1e-3, 5e-4, 2.5e-4}) {
-    dynamics::Model model = AmphiBotChain(g, 1000.0);
-    const hydro::Fluid fluid(AmphiBotHydro(g), hydro::Options{});
+    dynamics::Model model = model::AmphiBotChain(g, 1000.0);
+    const hydro::Fluid fluid(model::AmphiBotHydro(g), hydro::Options{});
     fluid.FoldAddedMass(model);
     const int n = model.joints();
     const double kp = 20.0, kd = 0.5;
@@ -656,7 +657,7 @@ std::vector<Verdict> Verdicts(const HydroReport& r) {
   v.push_back(Below("paper gait: heading drift [deg / period]", p.heading_drift_deg, 0.01));
   // The default C_f is the laminar plate's at the Reynolds number of the speed it gives (a fixed
   // point, docs/hydro.md): another gait, body or C_f default moves the speed off it.
-  const double laminar = hydro::LaminarSkinFriction(p.speed_m_s, RobotGeometry{}.length_m);
+  const double laminar = hydro::LaminarSkinFriction(p.speed_m_s, model::RobotGeometry{}.length_m);
   v.push_back(Below("paper gait: |default C_f / Blasius' laminar plate C_f at the speed's Re - 1|",
                     std::abs(hydro::Options{}.skin_friction / laminar - 1.0), 0.01));
   return v;

@@ -14,13 +14,13 @@ namespace efish::validation {
 namespace {
 
 // The default scenario's scene (scenarios/default.yaml), with or without its column A.
-Scene DefaultScene(bool with_object) {
-  Scene scene;
-  scene.tank = Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
+model::Scene DefaultScene(bool with_object) {
+  model::Scene scene;
+  scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   if (with_object) {
-    SceneObject a;
+    model::SceneObject a;
     a.name = "A";
-    a.shape = Shape::Circle(Vec2(0.1, -0.12), 0.05);
+    a.shape = model::Shape::Circle(Vec2(0.1, -0.12), 0.05);
     scene.objects.push_back(a);
   }
   return scene;
@@ -82,7 +82,7 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
   const std::vector<Where> where = {
       {"column beside e3 (5 cm gap)", {Vec2(0.165, 0.0), 0.0}},
       {"column ahead of the nose (5 cm gap)", {Vec2(0.0, -0.12), 0.0}}};
-  const Scene with = DefaultScene(true), without = DefaultScene(false);
+  const model::Scene with = DefaultScene(true), without = DefaultScene(false);
   const std::size_t default_level = DefaultLevel(study.scales);
   // I1..I3 with the object, dI/I of e1..e3, and the element count, at one pose and meshing.
   struct Solved {
@@ -93,7 +93,7 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
     Bem2dModel::Options o;
     o.meshing = meshing;
     o.method = Bem2dModel::Method::kDense;
-    Bem2dModel obj(with, RobotGeometry{}, o), free(without, RobotGeometry{}, o);
+    Bem2dModel obj(with, model::RobotGeometry{}, o), free(without, model::RobotGeometry{}, o);
     const RobotPose at{nose, {0.0, 0.0}};
     obj.Check(at);
     const ElectricSolution a = obj.Solve(at), b = free.Solve(at);

@@ -34,16 +34,16 @@ bem::Mesh RobotInTankMesh(double robot_h, bool manufactured) {
   tank_meshing.grading = bem::Grading::kAlgebraic;
   bem::AddPolygon(
       mesh, tank, true, [](int) { return bem::ElementBc{}; }, tank_meshing, "tank");
-  RobotGeometry geometry;
+  model::RobotGeometry geometry;
   geometry.arc_segment_m = robot_h;  // the arcs are refined with the mesh (vertices on the curve)
-  const TaggedPolygon outline = RobotOutline(geometry, kNose, kJoints);
+  const TaggedPolygon outline = model::RobotOutline(geometry, kNose, kJoints);
   bem::Meshing robot_meshing = tank_meshing;
   robot_meshing.element_size = robot_h;
   bem::AddPolygon(
       mesh, outline, false,
       [](int tag) {
-        return tag == kSkinTag ? bem::ElementBc{}
-                               : bem::ElementBc{bem::Bc::kDirichlet, 0.0, tag - 1};
+        return tag == model::kSkinTag ? bem::ElementBc{}
+                                      : bem::ElementBc{bem::Bc::kDirichlet, 0.0, tag - 1};
       },
       robot_meshing, "robot");
   if (manufactured) {

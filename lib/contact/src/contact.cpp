@@ -9,7 +9,7 @@
 
 namespace efish::contact {
 
-std::vector<Point> OutlinePoints(const RobotGeometry& g, double spacing) {
+std::vector<Point> OutlinePoints(const model::RobotGeometry& g, double spacing) {
   g.Validate();
   if (!(spacing > 0)) throw InputError("contact: the outline's point spacing must be positive");
   const double r = g.width_m / 2;
@@ -53,8 +53,8 @@ std::vector<Point> OutlinePoints(const RobotGeometry& g, double spacing) {
   return out;
 }
 
-Contact::Contact(std::vector<Point> points, std::optional<Shape> tank, std::vector<Shape> obstacles,
-                 Options options)
+Contact::Contact(std::vector<Point> points, std::optional<model::Shape> tank,
+                 std::vector<model::Shape> obstacles, Options options)
     : points_(std::move(points)), has_tank_(tank.has_value()), options_(options) {
   if (!(options_.stiffness_N_m2 > 0) || !(options_.damping_N_s_m2 >= 0) ||
       !(options_.friction >= 0) || !(options_.skin_m > 0) || !(options_.slip_speed_m_s > 0)) {
@@ -62,7 +62,7 @@ Contact::Contact(std::vector<Point> points, std::optional<Shape> tank, std::vect
         "contact: stiffness, skin and slip speed must be positive, damping and friction >= 0");
   }
   if (tank) shapes_.push_back(std::move(*tank));
-  for (Shape& o : obstacles) shapes_.push_back(std::move(o));
+  for (model::Shape& o : obstacles) shapes_.push_back(std::move(o));
   for (const Point& p : points_) {
     if (p.body < 0) throw InputError("contact: a point's body index is negative");
     if (static_cast<std::size_t>(p.body) >= body_radius_.size()) body_radius_.resize(p.body + 1);
@@ -80,7 +80,7 @@ void Contact::ForEachNear(const dynamics::State& s, const dynamics::Data& data, 
     dynamics::BodyPose(s, data, static_cast<int>(b), R, o);
     const Vec2 origin = o.head<2>();
     for (std::size_t k = 0; k < shapes_.size(); ++k) {
-      const Shape& shape = shapes_[k];
+      const model::Shape& shape = shapes_[k];
       const bool water_inside = has_tank_ && k == 0;
       // No point of this body can be within the skin: skip it (a cheap bound per body).
       const bool inside = shape.Contains(origin);
@@ -91,7 +91,7 @@ void Contact::ForEachNear(const dynamics::State& s, const dynamics::Data& data, 
       for (const Point& p : points_) {
         if (p.body != static_cast<int>(b)) continue;
         const Vec2 x = origin + (R * p.r).head<2>();
-        const Shape::Nearest near = shape.NearestBoundary(x);
+        const model::Shape::Nearest near = shape.NearestBoundary(x);
         const double outward = (x - near.point).dot(near.outward);  // > 0 outside the shape
         const double sd = water_inside ? -outward : outward;        // > 0 in the water
         if (!all && sd >= skin) continue;

@@ -8,7 +8,7 @@ namespace efish {
 
 struct Bem2dModel::Impl {
   double gamma = 0.0;
-  std::optional<RobotGeometry> robot;
+  std::optional<model::RobotGeometry> robot;
   Options options;
   bem::Mesh scene;
   std::unique_ptr<bem::StepSolver> step;      // kStep
@@ -27,7 +27,7 @@ struct Bem2dModel::Impl {
   // (Before the first solve both are empty: Field then has nothing to evaluate.)
 };
 
-Bem2dModel::Bem2dModel(const Scene& scene, std::optional<RobotGeometry> robot,
+Bem2dModel::Bem2dModel(const model::Scene& scene, std::optional<model::RobotGeometry> robot,
                        const Options& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;

@@ -19,7 +19,7 @@ struct Bem3dModel::Impl {
   double gamma = 0.0;
   std::vector<SceneOutline> outlines;
   std::optional<RobotPose> last_pose;  // of the last solve
-  std::optional<RobotGeometry> robot;
+  std::optional<model::RobotGeometry> robot;
   std::optional<BentRobotMesh3> bent;  // options.bent_robot
   Options options;
   bem3d::Mesh RobotAt(const RobotPose& pose) const {
@@ -45,8 +45,8 @@ struct Bem3dModel::Impl {
     return std::string("electric.mesh_3d.robot_mesh = bent: ") + e.what() +
            " (electric.mesh_3d.robot_mesh: remesh meshes every pose anew)";
   }
-  std::optional<Shape> tank;
-  std::vector<NamedShape> bodies;  // their sections within the robot's height (Check)
+  std::optional<model::Shape> tank;
+  std::vector<model::NamedShape> bodies;  // their sections within the robot's height (Check)
   bem3d::Mesh scene;
   std::unique_ptr<bem3d::StepSolver> step;
   std::unique_ptr<bem3d::CompressedStep> compressed;
@@ -58,7 +58,7 @@ struct Bem3dModel::Impl {
   bem3d::CompressedStats compressed_stats;
 };
 
-Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
+Bem3dModel::Bem3dModel(const model::Scene& scene, std::optional<model::RobotGeometry> robot,
                        const Options& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -67,8 +67,8 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   m.options = options;
   m.tank = scene.tank;
   // The plan view for figures: circles as 64-gons.
-  const auto polygon = [](const Shape& shape) {
-    if (shape.kind != Shape::Kind::kCircle) return shape.vertices;
+  const auto polygon = [](const model::Shape& shape) {
+    if (shape.kind != model::Shape::Kind::kCircle) return shape.vertices;
     std::vector<Vec2> v;
     for (int k = 0; k < 64; ++k)
       v.push_back(shape.center +
@@ -76,11 +76,11 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     return v;
   };
   if (scene.tank) m.outlines.push_back({"tank", true, polygon(*scene.tank)});
-  for (const SceneObject& o : scene.objects)
+  for (const model::SceneObject& o : scene.objects)
     m.outlines.push_back({"object '" + o.name + "'", false, polygon(o.shape)});
-  for (const SceneElectrode& e : scene.electrodes)
+  for (const model::SceneElectrode& e : scene.electrodes)
     m.outlines.push_back(
-        {"electrode '" + e.name + "'", false, polygon(Shape::Circle(e.center, e.radius_m))});
+        {"electrode '" + e.name + "'", false, polygon(model::Shape::Circle(e.center, e.radius_m))});
   if (!(options.depth_m > 0)) throw InputError("tank.depth_m: expected a positive number");
   const double h_object = options.meshing.object_element_m;
   if (!(h_object > 0))
@@ -108,7 +108,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   std::vector<bem3d::RingSurface> spheres;
   std::vector<bem3d::BoxSurface::Column> columns;
   std::vector<bem3d::Mesh> bodies;
-  for (const SceneObject& o : scene.objects) {
+  for (const model::SceneObject& o : scene.objects) {
     const std::string name = "object '" + o.name + "'";
     if (o.mesh) {
       bodies.push_back(
@@ -128,9 +128,9 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     }
     if (o.sphere_z_m) {
       bem3d::RingSurface s = sphere(name, o.shape.center, *o.sphere_z_m, o.shape.radius);
-      if (o.material == Material::kInsulating) {
+      if (o.material == model::Material::kInsulating) {
         s.bc = [insulating](const Vec3&, double) { return insulating; };
-      } else if (o.material == Material::kPerfectConductor) {
+      } else if (o.material == model::Material::kPerfectConductor) {
         s.kind = bem3d::BoundaryKind::kFloating;
       } else {
         s.kind = bem3d::BoundaryKind::kTransmission;
@@ -139,7 +139,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
       spheres.push_back(std::move(s));
       continue;
     }
-    if (o.shape.kind != Shape::Kind::kCircle)
+    if (o.shape.kind != model::Shape::Kind::kCircle)
       throw InputError(name +
                        ": electric.model 3d holds circle columns and spheres; rectangle and "
                        "polygon columns are not modelled in 3-D yet");
@@ -147,7 +147,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
       throw InputError(name +
                        ": a circle column spans the water from the floor to the free surface; in "
                        "unbounded water use a sphere");
-    if (o.material == Material::kFiniteConductor)
+    if (o.material == model::Material::kFiniteConductor)
       throw InputError(name +
                        ": a conductive (finite conductivity) column is not modelled in 3-D "
                        "yet: use a sphere, or an insulating or conducting column");
@@ -156,16 +156,16 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
     c.radius = o.shape.radius;
     c.element_m = h_object;
     c.name = name;
-    if (o.material == Material::kPerfectConductor)
+    if (o.material == model::Material::kPerfectConductor)
       c.kind = bem3d::BoundaryKind::kFloating;
     else
       c.bc = insulating;
     columns.push_back(c);
   }
   // Free-standing electrodes are spheres, numbered after the robot's (as in 2-D).
-  const int first_id = static_cast<int>(RobotGeometry{}.electrodes.size());
+  const int first_id = static_cast<int>(model::RobotGeometry{}.electrodes.size());
   for (std::size_t i = 0; i < scene.electrodes.size(); ++i) {
-    const SceneElectrode& e = scene.electrodes[i];
+    const model::SceneElectrode& e = scene.electrodes[i];
     const std::string name = "electrode '" + e.name + "'";
     if (!e.z_m)
       throw InputError(name +
@@ -189,7 +189,7 @@ Bem3dModel::Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot,
   }
   if (m.tank) {
     const auto& v = m.tank->vertices;
-    const bool box = m.tank->kind == Shape::Kind::kPolygon && v.size() == 4 &&
+    const bool box = m.tank->kind == model::Shape::Kind::kPolygon && v.size() == 4 &&
                      v[0].y() == v[1].y() && v[1].x() == v[2].x() && v[2].y() == v[3].y() &&
                      v[3].x() == v[0].x();
     if (!box)
@@ -235,7 +235,7 @@ Bem3dModel::~Bem3dModel() = default;
 void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
   const Impl& m = *impl_;
   if (!pose || !m.robot) return;
-  const TaggedPolygon outline = RobotOutline(*m.robot, pose->nose, pose->joints_rad);
+  const TaggedPolygon outline = model::RobotOutline(*m.robot, pose->nose, pose->joints_rad);
   if (m.tank) {
     for (const Vec2& p : outline.vertices) {
       if (!m.tank->Contains(p)) throw InputError("robot: the body is not inside the tank");
@@ -243,7 +243,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
     if (m.tank->Crosses(outline.vertices))
       throw InputError("robot: the body crosses the tank's wall");
   }
-  for (const NamedShape& b : m.bodies) {
+  for (const model::NamedShape& b : m.bodies) {
     if (b.shape.Crosses(outline.vertices) ||
         PointInPolygon(b.shape.BoundaryPoint(), outline.vertices) ||
         b.shape.Contains(outline.vertices[0]))
@@ -256,7 +256,7 @@ void Bem3dModel::Check(const std::optional<RobotPose>& pose) const {
       const std::string name = "robot: electrode e" + std::to_string(e + 1) + " (a hemisphere)";
       for (const Vec2& p : domes[e]) {
         if (m.tank && !m.tank->Contains(p)) throw InputError(name + " reaches out of the tank");
-        for (const NamedShape& b : m.bodies) {
+        for (const model::NamedShape& b : m.bodies) {
           if (b.shape.Contains(p)) throw InputError(name + " overlaps " + b.name);
         }
       }
@@ -340,8 +340,9 @@ std::vector<SceneOutline> Bem3dModel::LastOutlines() const {
   const Impl& m = *impl_;
   std::vector<SceneOutline> out = m.outlines;
   if (m.last_pose && m.robot)  // the 2-D outline the 3-D robot is extruded or bent from
-    out.push_back({"robot", false,
-                   RobotOutline(*m.robot, m.last_pose->nose, m.last_pose->joints_rad).vertices});
+    out.push_back(
+        {"robot", false,
+         model::RobotOutline(*m.robot, m.last_pose->nose, m.last_pose->joints_rad).vertices});
   return out;
 }
 

@@ -19,7 +19,7 @@ std::array<double, 2> SteadyJoints(const control::GaitCommand& g, double phi) {
 }
 
 namespace {
-std::string Recipe(const RobotGeometry& g, const FreeSpaceOptions& o, int digits) {
+std::string Recipe(const model::RobotGeometry& g, const FreeSpaceOptions& o, int digits) {
   std::ostringstream s;
   s.precision(digits);
   s << kRecipePrefix << "robot length " << g.length_m << " width " << g.width_m << " joints "
@@ -50,16 +50,16 @@ std::string Recipe(const RobotGeometry& g, const FreeSpaceOptions& o, int digits
 }
 }  // namespace
 
-std::unique_ptr<ElectricModel> FreeSpaceModel(const RobotGeometry& geometry,
+std::unique_ptr<ElectricModel> FreeSpaceModel(const model::RobotGeometry& geometry,
                                               const FreeSpaceOptions& o) {
-  Scene water;  // unbounded: no tank, no objects
+  model::Scene water;  // unbounded: no tank, no objects
   water.conductivity_S_m = o.conductivity_S_m;
   if (o.model_3d) return std::make_unique<Bem3dModel>(water, geometry, *o.model_3d);
   return std::make_unique<Bem2dModel>(
       water, geometry, Bem2dModel::Options{o.meshing, o.eta_m, Bem2dModel::Method::kDense});
 }
 
-std::string FreeSpaceRecipe(const RobotGeometry& g, const FreeSpaceOptions& o) {
+std::string FreeSpaceRecipe(const model::RobotGeometry& g, const FreeSpaceOptions& o) {
   // Ten significant digits: the same value always prints the same, and round trips through
   // degrees and radians do not show.
   return Recipe(g, o, 10);
@@ -87,7 +87,7 @@ std::string FreeSpaceRecipeDifference(const std::string& theirs, const std::stri
   return diff;
 }
 
-control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
+control::FreeSpaceTable SharedFreeSpaceTable(const model::RobotGeometry& geometry,
                                              const FreeSpaceOptions& o,
                                              const std::function<void(double)>& progress) {
   // Every input the table depends on, to the last bit: the recipe at 17 digits and the grid.
@@ -123,7 +123,7 @@ control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
   return table.get();  // the builder's exception, if it failed
 }
 
-control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
+control::FreeSpaceTable BuildFreeSpaceTable(const model::RobotGeometry& geometry,
                                             const FreeSpaceOptions& o,
                                             const std::function<void(double)>& progress) {
   if (o.alphas_deg.empty()) throw InputError("free-space table: no alpha");

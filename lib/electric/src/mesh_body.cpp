@@ -7,12 +7,12 @@
 
 namespace efish {
 
-bem3d::Mesh ReadMeshBody(const MeshBody& body, Material material, double conductivity_ratio,
-                         const std::string& name) {
+bem3d::Mesh ReadMeshBody(const model::MeshBody& body, model::Material material,
+                         double conductivity_ratio, const std::string& name) {
   bem3d::GroupSpec spec;
   spec.bc = bem3d::ElementBc{bem3d::Bc::kNeumann, 0.0, -1};
-  if (material == Material::kPerfectConductor) spec.kind = bem3d::BoundaryKind::kFloating;
-  if (material == Material::kFiniteConductor) {
+  if (material == model::Material::kPerfectConductor) spec.kind = bem3d::BoundaryKind::kFloating;
+  if (material == model::Material::kFiniteConductor) {
     spec.kind = bem3d::BoundaryKind::kTransmission;
     spec.conductivity_ratio = conductivity_ratio;
   }
@@ -34,7 +34,7 @@ bem3d::Mesh ReadMeshBody(const MeshBody& body, Material material, double conduct
   return mesh;
 }
 
-Shape PlanHull(const bem3d::Mesh& mesh) {
+model::Shape PlanHull(const bem3d::Mesh& mesh) {
   std::vector<Vec2> p;
   for (const Vec3& v : mesh.vertices) p.push_back(v.head<2>());
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
@@ -56,7 +56,7 @@ Shape PlanHull(const bem3d::Mesh& mesh) {
     hull[k++] = p[i - 1];
   }
   hull.resize(k - 1);
-  return Shape::Polygon(hull);
+  return model::Shape::Polygon(hull);
 }
 
 }  // namespace efish

@@ -226,7 +226,7 @@ OnSkin ElectrodeOnSkin(const TaggedPolygon& outline, const Arclength& arc, int e
 // within the fin's half thickness of link 3's axis. (The second condition matters when the body
 // folds: at joints of 70-85 degrees the head lies behind the step along link 3's axis too, and
 // was taken for the fin, its edges left square.)
-bool OnFin(const RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
+bool OnFin(const model::RobotGeometry& g, const Pose2& nose, const std::array<double, 2>& q,
            const Vec2& p) {
   auto heading = [](double t) { return Vec2(std::cos(t), std::sin(t)); };
   const Vec2 h0 = heading(nose.theta), h1 = heading(nose.theta + q[0]),
@@ -249,9 +249,10 @@ Vec2 Inset(const Vec2& P, const Vec2& n1, double d1, const Vec2& n2, double d2) 
 
 }  // namespace
 
-std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& g, const Pose2& nose,
+std::array<std::vector<Vec2>, 5> HemisphereSections(const model::RobotGeometry& g,
+                                                    const Pose2& nose,
                                                     const std::array<double, 2>& joints) {
-  const TaggedPolygon outline = RobotOutline(g, nose, joints);
+  const TaggedPolygon outline = model::RobotOutline(g, nose, joints);
   const Arclength arc(outline.vertices);
   std::array<std::vector<Vec2>, 5> out;
   for (int e = 0; e < 5; ++e) {
@@ -266,7 +267,7 @@ std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& g, cons
   return out;
 }
 
-bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
+bem3d::Mesh BuildRobotMesh3(const model::RobotGeometry& g, const Pose2& nose,
                             const std::array<double, 2>& joints, double zc, const Meshing3& m) {
   const double h = m.robot_element_m;
   if (!(h > 0)) throw InputError("3-D robot mesh: the element size must be positive");
@@ -280,9 +281,9 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
     const int rings = (bem3d::RingsForAccuracy(m.accuracy) + 1) / 2;
     for (const auto& e : g.electrodes) he = std::min(he, 0.5 * kPi * 0.5 * e.size_m / rings);
   }
-  RobotGeometry geometry = g;
+  model::RobotGeometry geometry = g;
   geometry.arc_segment_m = std::min(g.arc_segment_m, h);
-  const TaggedPolygon outline = RobotOutline(geometry, nose, joints);
+  const TaggedPolygon outline = model::RobotOutline(geometry, nose, joints);
   const Arclength arc(outline.vertices);
   // Hemispheres: each on a square of skin of side 3 radii about its outline piece's centre.
   std::vector<Block> blocks;
@@ -517,9 +518,10 @@ bem3d::Mesh BuildRobotMesh3(const RobotGeometry& g, const Pose2& nose,
       bem3d::ElementBc bc = skin;
       if (hemispheres) {
         if (block_of(k, j) >= 0) continue;
-        if (t != kSkinTag && std::abs(0.5 * (z[j] + z[j + 1])) < g.electrodes[t - 1].size_m / 2)
+        if (t != model::kSkinTag &&
+            std::abs(0.5 * (z[j] + z[j + 1])) < g.electrodes[t - 1].size_m / 2)
           throw InternalError("3-D robot mesh: an electrode's skin outside its square");
-      } else if (t != kSkinTag) {
+      } else if (t != model::kSkinTag) {
         const auto& e = g.electrodes[t - 1];
         const double mid = 0.5 * (z[j] + z[j + 1]);
         if (std::abs(mid) < 0.5 * e.size_m) bc = {bem3d::Bc::kDirichlet, e.potential_V, t - 1};

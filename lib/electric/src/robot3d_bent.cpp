@@ -28,14 +28,14 @@ Vec2 Left(double t) {
 
 }  // namespace
 
-BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, double axis_height_m,
+BentRobotMesh3::BentRobotMesh3(const model::RobotGeometry& geometry, double axis_height_m,
                                const Meshing3& meshing, double bend_half_length_m)
     : BentRobotMesh3(
           geometry,
           BuildRobotMesh3(geometry, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, axis_height_m, meshing),
           bend_half_length_m) {}
 
-BentRobotMesh3::BentRobotMesh3(const RobotGeometry& geometry, bem3d::Mesh straight,
+BentRobotMesh3::BentRobotMesh3(const model::RobotGeometry& geometry, bem3d::Mesh straight,
                                double bend_half_length_m)
     : g_(geometry),
       d_(bend_half_length_m > 0 ? bend_half_length_m : 0.75 * geometry.width_m),

@@ -5,7 +5,7 @@
 #include "efish/bem/added_mass.h"
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::model {
 
 namespace {
 // Spatial inertia (in a frame whose origin is the joint at arclength s_joint, x forward) of the
@@ -108,4 +108,4 @@ hydro::Geometry AmphiBotHydro(const RobotGeometry& g, int n) {
   return h;
 }
 
-}  // namespace efish
+}  // namespace efish::model

@@ -9,7 +9,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::model {
 
 void RobotGeometry::Validate() const {
   auto fail = [](const std::string& what) { throw InputError("robot geometry: " + what); };
@@ -239,4 +239,4 @@ std::string JointRangeProblem(const std::array<double, 2>& q_rad) {
   return "";
 }
 
-}  // namespace efish
+}  // namespace efish::model

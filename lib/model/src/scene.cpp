@@ -6,7 +6,7 @@
 
 #include "efish/core/polyline.h"
 
-namespace efish {
+namespace efish::model {
 
 Shape Shape::Circle(const Vec2& center, double radius) {
   Shape s;
@@ -123,4 +123,4 @@ std::vector<NamedShape> Scene::SectionsBetween(double z0, double z1) const {
   return out;
 }
 
-}  // namespace efish
+}  // namespace efish::model

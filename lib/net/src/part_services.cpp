@@ -41,7 +41,7 @@ int ServeElectric(const Scenario& s) {
                  0.0});
     return part;
   });
-  const RobotGeometry geometry = RobotGeometryOf(s);
+  const model::RobotGeometry geometry = RobotGeometryOf(s);
   auto ready = [&] { return prepared.Ready(); };
   return server.Run(
       [&](const Json& req) -> Json {
@@ -52,7 +52,7 @@ int ServeElectric(const Scenario& s) {
         const BodySample body = BodyFromJson(Object(req, "body", "solve"), "solve.body");
         // The bodies `efish currents` refuses: joint angles the outline is not tested for, a
         // body across the tank's wall or an object.
-        if (const std::string why = JointRangeProblem(body.q_rad); !why.empty())
+        if (const std::string why = model::JointRangeProblem(body.q_rad); !why.empty())
           throw ProtocolError("bad_field", "solve.body.q_rad: " + why);
         if (const std::string why = BodyPlacementProblem(s, body.nose, body.q_rad); !why.empty())
           throw ProtocolError("bad_field", "solve.body: the robot's body " + why);
@@ -63,7 +63,7 @@ int ServeElectric(const Scenario& s) {
           throw ProtocolError("bad_field", "solve.contour: expected true or false");
         if (contour != req.end() && contour->get<bool>()) {
           Json c = Json::array();
-          for (const Vec2& p : RobotOutline(geometry, body.nose, body.q_rad).vertices)
+          for (const Vec2& p : model::RobotOutline(geometry, body.nose, body.q_rad).vertices)
             c.push_back({p.x(), p.y()});
           reply["contour_m"] = c;
         }

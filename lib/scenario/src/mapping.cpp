@@ -19,9 +19,9 @@ int SideOf(ElectrodeSide side) {
 }
 }  // namespace
 
-RobotGeometry RobotGeometryOf(const Scenario& scenario) {
+model::RobotGeometry RobotGeometryOf(const Scenario& scenario) {
   const RobotOptions& r = scenario.robot;
-  RobotGeometry g;
+  model::RobotGeometry g;
   g.length_m = r.body.length_m;
   g.width_m = r.body.width_m;
   g.height_m = r.body.height_m;
@@ -41,26 +41,27 @@ RobotGeometry RobotGeometryOf(const Scenario& scenario) {
   return g;
 }
 
-Scene SceneOf(const Scenario& s) {
-  Scene scene;
+model::Scene SceneOf(const Scenario& s) {
+  model::Scene scene;
   scene.conductivity_S_m = s.water.conductivity_S_m;
   switch (s.tank.shape) {
     case TankShape::kRectangle:
-      scene.tank = Shape::Rectangle(s.tank.center_m, s.tank.size_m);
+      scene.tank = model::Shape::Rectangle(s.tank.center_m, s.tank.size_m);
       break;
     case TankShape::kPolygon:
-      scene.tank = Shape::Polygon(s.tank.vertices_m);
+      scene.tank = model::Shape::Polygon(s.tank.vertices_m);
       break;
     case TankShape::kNone:
       break;
   }
   for (std::size_t i = 0; i < s.objects.size(); ++i) {
     const ObjectOptions& o = s.objects[i];
-    SceneObject obj{o.name, {}, o.material, o.conductivity_S_m, {}, {}};
+    model::SceneObject obj{o.name, {}, o.material, o.conductivity_S_m, {}, {}};
     switch (o.shape) {
       case ObjectShape::kMesh: {
-        MeshBody body{o.mesh_file, o.mesh_group, o.mesh_scale,
-                      Vec3(o.center_m.xy.x(), o.center_m.xy.y(), o.center_m.z.value_or(0.0))};
+        model::MeshBody body{
+            o.mesh_file, o.mesh_group, o.mesh_scale,
+            Vec3(o.center_m.xy.x(), o.center_m.xy.y(), o.center_m.z.value_or(0.0))};
         try {
           const bem3d::Mesh mesh = ReadMeshBody(body, o.material, 1.0, o.name);
           obj.shape = PlanHull(mesh);
@@ -76,17 +77,17 @@ Scene SceneOf(const Scenario& s) {
         break;
       }
       case ObjectShape::kCircle:
-        obj.shape = Shape::Circle(o.center_m.xy, o.radius_m);
+        obj.shape = model::Shape::Circle(o.center_m.xy, o.radius_m);
         break;
       case ObjectShape::kSphere:
-        obj.shape = Shape::Circle(o.center_m.xy, o.radius_m);
+        obj.shape = model::Shape::Circle(o.center_m.xy, o.radius_m);
         obj.sphere_z_m = o.center_m.z;
         break;
       case ObjectShape::kRectangle:
-        obj.shape = Shape::Rectangle(o.center_m.xy, o.size_m, DegToRad(o.angle_deg));
+        obj.shape = model::Shape::Rectangle(o.center_m.xy, o.size_m, DegToRad(o.angle_deg));
         break;
       case ObjectShape::kPolygon:
-        obj.shape = Shape::Polygon(o.vertices_m);
+        obj.shape = model::Shape::Polygon(o.vertices_m);
         break;
     }
     scene.objects.push_back(std::move(obj));
@@ -147,7 +148,7 @@ Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
 }
 
 std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
-  std::optional<RobotGeometry> robot;
+  std::optional<model::RobotGeometry> robot;
   if (s.robot.present) robot = RobotGeometryOf(s);
   if (s.electric.model == ElectricModelKind::k3d)
     return std::make_unique<Bem3dModel>(SceneOf(s), robot, Bem3dOptionsOf(s, dense));
@@ -173,19 +174,19 @@ FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
 }
 
 double JointLoopRate(const Scenario& s) {
-  const RobotGeometry g = RobotGeometryOf(s);
-  dynamics::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  const model::RobotGeometry g = RobotGeometryOf(s);
+  dynamics::Model model = model::AmphiBotChain(g, s.water.density_kg_m3);
   hydro::Options ho = s.hydro;
   ho.density = s.water.density_kg_m3;
-  hydro::Fluid(AmphiBotHydro(g), ho).FoldAddedMass(model);
+  hydro::Fluid(model::AmphiBotHydro(g), ho).FoldAddedMass(model);
   dynamics::State st = dynamics::State::Zero(model);
   st.q << DegToRad(s.robot.joints_deg[0]), DegToRad(s.robot.joints_deg[1]);
   return dynamics::JointLoopRate(model, st, s.control.pd.kp, s.control.pd.kd);
 }
 
 double ContactRate(const Scenario& s) {
-  const RobotGeometry g = RobotGeometryOf(s);
-  const dynamics::Model model = AmphiBotChain(g, s.water.density_kg_m3);
+  const model::RobotGeometry g = RobotGeometryOf(s);
+  const dynamics::Model model = model::AmphiBotChain(g, s.water.density_kg_m3);
   const double mass = dynamics::TotalMass(model);
   const contact::Options& c = s.simulation.contact_forces;
   // The friction's stiffness mu F_n / v_s on the slide of the rigid mass, at the normal force of

@@ -19,8 +19,9 @@ namespace efish {
 
 namespace {
 
-double ShapePerimeter(const Shape& shape) {
-  return shape.kind == Shape::Kind::kCircle ? 2 * kPi * shape.radius : Perimeter(shape.vertices);
+double ShapePerimeter(const model::Shape& shape) {
+  return shape.kind == model::Shape::Kind::kCircle ? 2 * kPi * shape.radius
+                                                   : Perimeter(shape.vertices);
 }
 
 std::string Num(double x) {
@@ -88,7 +89,7 @@ void CheckBodiesIn3d(const Scenario& s, const schema::Reader& r) {
              "a circle column spans the water from the floor to the free surface: in 3-D it "
              "needs a tank (tank.shape: rectangle); in unbounded water use a sphere",
              {});
-    if (o.material == Material::kFiniteConductor)
+    if (o.material == model::Material::kFiniteConductor)
       r.Fail(path + ".material",
              "a conductive (finite conductivity) column is not modelled in 3-D yet: use a "
              "sphere, or an insulating or conducting column",
@@ -180,8 +181,8 @@ void CheckEndpoints(const Scenario& s, const schema::Reader& r) {
 // factors, 16 bytes per pair of elements) would not fit in this machine's memory.
 void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
-  Scene scene;
-  RobotGeometry g;
+  model::Scene scene;
+  model::RobotGeometry g;
   try {
     scene = SceneOf(s);
     g = RobotGeometryOf(s);
@@ -202,9 +203,9 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     Part objects{0.0, m.object_element_m ? "electric.object_element_size_m" : walls.key};
     Part electrodes{0.0, m.electrode_element_m ? "electric.electrode_element_size_m" : walls.key};
     if (scene.tank) walls.elements = ShapePerimeter(*scene.tank) / m.scene_element_m;
-    for (const SceneObject& o : scene.objects)
+    for (const model::SceneObject& o : scene.objects)
       objects.elements += ShapePerimeter(o.shape) / m.ObjectElement();
-    for (const SceneElectrode& e : scene.electrodes)
+    for (const model::SceneElectrode& e : scene.electrodes)
       electrodes.elements += CircleChords(e.radius_m, m.ElectrodeElement());
     scene_parts = {walls, objects, electrodes};
     robot.key = "electric.robot_element_size_m";
@@ -213,7 +214,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     } else if (s.robot.present) {
       // The electrodes and the nose arc at robot_element_size_m, the sides at the skin's size.
       double fine = kPi * g.width_m / 2;
-      for (const ElectrodeSpec& e : g.electrodes) fine += e.size_m;
+      for (const model::ElectrodeSpec& e : g.electrodes) fine += e.size_m;
       const double coarse = 2 * g.length_m / *m.robot_skin_element_m;
       robot.elements = fine / m.robot_element_m + coarse;
       if (coarse > fine / m.robot_element_m) robot.key = "electric.robot_skin_element_size_m";
@@ -235,7 +236,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
       const double a = std::abs(SignedArea(scene.tank->vertices));
       tank.elements = triangles(p * d + 2 * a, m.tank_element_size_m);
     }
-    for (const SceneObject& o : scene.objects) {
+    for (const model::SceneObject& o : scene.objects) {
       if (o.mesh) continue;  // read from its file
       const double area = o.sphere_z_m ? 4 * kPi * o.shape.radius * o.shape.radius
                                        : ShapePerimeter(o.shape) * s.tank.depth_m;
@@ -283,17 +284,17 @@ std::string NameSuffix(const ObjectOptions& o) {
 }
 
 // Two of the scene's shapes share some area (their contours cross, or one holds the other).
-bool Overlap(const Shape& a, const Shape& b) {
-  if (a.kind == Shape::Kind::kCircle && b.kind == Shape::Kind::kCircle)
+bool Overlap(const model::Shape& a, const model::Shape& b) {
+  if (a.kind == model::Shape::Kind::kCircle && b.kind == model::Shape::Kind::kCircle)
     return (a.center - b.center).norm() < a.radius + b.radius;
-  if (a.kind == Shape::Kind::kCircle) return Overlap(b, a);
+  if (a.kind == model::Shape::Kind::kCircle) return Overlap(b, a);
   return b.Crosses(a.vertices) || b.Contains(a.vertices.front()) ||
          PointInPolygon(b.BoundaryPoint(), a.vertices);
 }
 
 // One shape lies inside the tank, clear of its wall.
-bool InsideTank(const Shape& tank, const Shape& body) {
-  if (body.kind == Shape::Kind::kCircle)
+bool InsideTank(const model::Shape& tank, const model::Shape& body) {
+  if (body.kind == model::Shape::Kind::kCircle)
     return tank.Contains(body.center) && tank.DistanceToBoundary(body.center) > body.radius;
   return !tank.Crosses(body.vertices) && tank.Contains(body.vertices.front());
 }
@@ -303,7 +304,7 @@ bool InsideTank(const Shape& tank, const Shape& body) {
 // by the objects' names; the robot's start body is CheckStartBody's.)
 void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
-  Scene scene;
+  model::Scene scene;
   try {
     scene = SceneOf(s);
   } catch (const InputError&) {
@@ -312,12 +313,12 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   auto key = [](std::size_t i) { return "objects[" + std::to_string(i) + "]"; };
   auto named = [&](std::size_t i) { return NameSuffix(s.objects[i]); };
   auto path = [&](std::size_t i) { return key(i) + named(i); };
-  if (scene.tank && scene.tank->kind == Shape::Kind::kPolygon) {
+  if (scene.tank && scene.tank->kind == model::Shape::Kind::kPolygon) {
     if (auto why = FindSelfIntersection(scene.tank->vertices))
       r.Fail("tank.vertices_m", "the tank's polygon crosses itself: " + *why, none);
   }
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const Shape& shape = scene.objects[i].shape;
+    const model::Shape& shape = scene.objects[i].shape;
     if (s.objects[i].shape == ObjectShape::kPolygon) {
       if (auto why = FindSelfIntersection(shape.vertices))
         r.Fail(key(i) + ".vertices_m", "the polygon crosses itself: " + *why, none);
@@ -346,13 +347,13 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   // current). Columns span the water, spheres [z - r, z + r].
   struct Extent {
     std::string key, label;
-    Shape plan;
+    model::Shape plan;
     double z0, z1;
   };
   std::vector<Extent> extents;
   const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const SceneObject& o = scene.objects[i];
+    const model::SceneObject& o = scene.objects[i];
     const double radius = o.shape.radius;
     if (o.mesh) {
       extents.push_back(
@@ -365,11 +366,11 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
     }
   }
   for (std::size_t i = 0; i < scene.electrodes.size() && i < s.electric.electrodes.size(); ++i) {
-    const SceneElectrode& e = scene.electrodes[i];
+    const model::SceneElectrode& e = scene.electrodes[i];
     const double z0 = e.z_m ? *e.z_m - e.radius_m : -inf, z1 = e.z_m ? *e.z_m + e.radius_m : inf;
     extents.push_back({"electric.electrodes[" + std::to_string(i) + "].center_m",
-                       "the electrode '" + e.name + "'", Shape::Circle(e.center, e.radius_m), z0,
-                       z1});
+                       "the electrode '" + e.name + "'", model::Shape::Circle(e.center, e.radius_m),
+                       z0, z1});
   }
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     if (!scene.objects[i].mesh) continue;
@@ -388,22 +389,23 @@ void CheckSceneGeometry(const Scenario& s, const schema::Reader& r) {
   // another, as the electric model requires when it is built (3-D spheres among themselves and
   // against columns: CheckBodiesApartIn3d).
   for (std::size_t j = 0; j < scene.electrodes.size() && j < s.electric.electrodes.size(); ++j) {
-    const SceneElectrode& e = scene.electrodes[j];
-    const Shape circle = Shape::Circle(e.center, e.radius_m);
+    const model::SceneElectrode& e = scene.electrodes[j];
+    const model::Shape circle = model::Shape::Circle(e.center, e.radius_m);
     const std::string at = "electric.electrodes[" + std::to_string(j) + "]";
     const std::string label = "the electrode '" + e.name + "'";
     if (scene.tank && !InsideTank(*scene.tank, circle))
       r.Fail(at + ".center_m",
              label + " is not inside the tank (it crosses the wall or lies outside)", none);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      if (!prism(i) || (e.z_m && scene.objects[i].shape.kind == Shape::Kind::kCircle)) continue;
+      if (!prism(i) || (e.z_m && scene.objects[i].shape.kind == model::Shape::Kind::kCircle))
+        continue;
       if (Overlap(scene.objects[i].shape, circle))
         r.Fail(at + ".center_m",
                label + " overlaps " + path(i) + " (one lies inside or across the other)", none);
     }
     for (std::size_t i = 0; i < j && !e.z_m; ++i) {
-      const SceneElectrode& o = scene.electrodes[i];
-      if (!o.z_m && Overlap(Shape::Circle(o.center, o.radius_m), circle))
+      const model::SceneElectrode& o = scene.electrodes[i];
+      if (!o.z_m && Overlap(model::Shape::Circle(o.center, o.radius_m), circle))
         r.Fail(
             at + ".center_m",
             label + " overlaps electric.electrodes[" + std::to_string(i) + "] ('" + o.name + "')",
@@ -463,14 +465,14 @@ void CheckBodiesApartIn3d(const Scenario& s, const schema::Reader& r) {
 // CPG's amplitude and offset approach their commands critically damped, docs/control.md).
 void CheckJointRange(const Scenario& s, const schema::Reader& r) {
   const YAML::Node none;
-  const double limit = kOutlineJointRangeDeg;
+  const double limit = model::kOutlineJointRangeDeg;
   auto format = [](double x) {
     std::ostringstream m;
     m << x;
     return m.str();
   };
   if (s.robot.joints_deg.size() == 2) {
-    const std::string why = JointRangeProblem(StartJointsOf(s));
+    const std::string why = model::JointRangeProblem(StartJointsOf(s));
     if (!why.empty()) r.Fail("robot.joints_deg", why, none);
   }
   if (!s.robot.present) return;
@@ -520,7 +522,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
           "a polygon object needs at least 3 vertices, got " + std::to_string(o.vertices_m.size()),
           none);
     }
-    if (o.material == Material::kFiniteConductor && !(o.conductivity_S_m > 0.0)) {
+    if (o.material == model::Material::kFiniteConductor && !(o.conductivity_S_m > 0.0)) {
       r.Fail(path + ".conductivity_S_m", "a 'conductive' object needs a positive conductivity_S_m",
              none);
     }
@@ -537,7 +539,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
            none);
   }
   CheckJointRange(s, r);
-  if (s.robot.electrodes.size() != RobotGeometry{}.electrodes.size()) {
+  if (s.robot.electrodes.size() != model::RobotGeometry{}.electrodes.size()) {
     r.Fail("robot.electrodes",
            "expected 5 electrodes (e1 left, e2 front, e3 right, e4, e5), got " +
                std::to_string(s.robot.electrodes.size()),
@@ -597,7 +599,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
     }
   }
   try {
-    MassSegmentsOf(RobotGeometryOf(s));
+    model::MassSegmentsOf(RobotGeometryOf(s));
   } catch (const InputError& e) {
     r.Fail("robot", e.what(), none);  // body and electrodes together
   }
@@ -696,7 +698,7 @@ void CheckShapeKeys(const Scenario& s, const YAML::Node& root, const schema::Rea
     }
     const std::string path = "objects[" + std::to_string(i) + "]";
     check(objects[i], path, what, ignored);
-    if (o.material != Material::kFiniteConductor)
+    if (o.material != model::Material::kFiniteConductor)
       check(objects[i], path, "this material (conductivity_S_m needs material: conductive)",
             {{"conductivity_S_m", o.conductivity_S_m == o0.conductivity_S_m}});
   }
@@ -706,7 +708,7 @@ void CheckShapeKeys(const Scenario& s, const YAML::Node& root, const schema::Rea
 
 std::vector<RobotElectrodeOptions> DefaultRobotElectrodes() {
   std::vector<RobotElectrodeOptions> out;
-  for (const ElectrodeSpec& e : RobotGeometry{}.electrodes) {
+  for (const model::ElectrodeSpec& e : model::RobotGeometry{}.electrodes) {
     out.push_back({e.arclength_m, e.size_m,
                    e.side > 0   ? ElectrodeSide::kLeft
                    : e.side < 0 ? ElectrodeSide::kRight
@@ -772,13 +774,13 @@ Scenario LoadScenario(const std::filesystem::path& path,
 
 std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,
                                  const std::array<double, 2>& q_rad) {
-  Scene scene;
+  model::Scene scene;
   TaggedPolygon outline;
-  RobotGeometry g;
+  model::RobotGeometry g;
   try {
     scene = SceneOf(s);
     g = RobotGeometryOf(s);
-    outline = RobotOutline(g, nose, q_rad);
+    outline = model::RobotOutline(g, nose, q_rad);
   } catch (const InputError&) {
     return "";  // an object or a robot that cannot be built: their own checks name them
   }
@@ -787,7 +789,7 @@ std::string BodyPlacementProblem(const Scenario& s, const Pose2& nose,
     return "is not inside the tank (it crosses the wall or lies outside)";
   }
   const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
-  auto overlaps = [&](const std::optional<Shape>& section) {
+  auto overlaps = [&](const std::optional<model::Shape>& section) {
     return section &&
            (section->Crosses(outline.vertices) || section->Contains(outline.vertices.front()) ||
             PointInPolygon(section->BoundaryPoint(), outline.vertices));
@@ -842,7 +844,7 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
   std::string problem;
   try {
     const std::array<double, 2> q = StartJointsOf(s);
-    if (!JointRangeProblem(q).empty()) return;  // robot.joints_deg's own check names it
+    if (!model::JointRangeProblem(q).empty()) return;  // robot.joints_deg's own check names it
     problem = BodyPlacementProblem(s, StartPoseOf(s), q);
   } catch (const InputError&) {
     return;  // the start pose's or the joints' own check names it
@@ -855,9 +857,9 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
   // the default skin: the nose at 0.59 m/s in the first half second, 4x its swimming speed).
   if (s.simulation.contact != ContactMode::kSlide) return;
   const double skin = s.simulation.contact_forces.skin_m;
-  const Scene scene = SceneOf(s);
-  const RobotGeometry g = RobotGeometryOf(s);
-  const TaggedPolygon outline = RobotOutline(g, StartPoseOf(s), StartJointsOf(s));
+  const model::Scene scene = SceneOf(s);
+  const model::RobotGeometry g = RobotGeometryOf(s);
+  const TaggedPolygon outline = model::RobotOutline(g, StartPoseOf(s), StartJointsOf(s));
   const double z0 = AxisHeightOf(s) - 0.5 * g.height_m;
   double nearest = std::numeric_limits<double>::infinity();
   std::string what;
@@ -870,7 +872,7 @@ void CheckStartBody(const Scenario& s, const std::string& source) {
     const int parts = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.1 * skin))));
     for (int k = 0; k < parts; ++k) points.push_back(a + (b - a) * (double(k) / parts));
   }
-  auto consider = [&](const Shape& shape, const std::string& name) {
+  auto consider = [&](const model::Shape& shape, const std::string& name) {
     for (const Vec2& p : points) {
       const double d = shape.DistanceToBoundary(p);
       if (d < nearest) {

@@ -8,13 +8,13 @@
 
 namespace efish {
 
-ExplorationMeter::ExplorationMeter(const std::optional<Shape>& tank,
-                                   const std::vector<Shape>& obstacles, double cell_m)
+ExplorationMeter::ExplorationMeter(const std::optional<model::Shape>& tank,
+                                   const std::vector<model::Shape>& obstacles, double cell_m)
     : tank_(tank), cell_(cell_m) {
   if (!(cell_m > 0)) throw InputError("exploration grid: the cell size must be positive");
   if (!tank_) return;  // unbounded water: no area to cover
   Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  if (tank_->kind == Shape::Kind::kCircle) {
+  if (tank_->kind == model::Shape::Kind::kCircle) {
     lo = tank_->center - Vec2::Constant(tank_->radius);
     hi = tank_->center + Vec2::Constant(tank_->radius);
   } else {
@@ -32,7 +32,7 @@ ExplorationMeter::ExplorationMeter(const std::optional<Shape>& tank,
     for (int i = 0; i < nx_; ++i) {
       const Vec2 c = origin_ + cell_ * Vec2(i + 0.5, j + 0.5);
       bool free = tank_->Contains(c);
-      for (const Shape& o : obstacles) free = free && !o.Contains(c);
+      for (const model::Shape& o : obstacles) free = free && !o.Contains(c);
       free_[static_cast<std::size_t>(j) * nx_ + i] = free;
       free_cells_ += free;
     }

@@ -65,14 +65,14 @@ bool StopsAtContact(const Scenario& sc) {
 
 struct SwimPart::Impl {
   Scenario sc;
-  RobotGeometry geometry;
+  model::RobotGeometry geometry;
   dynamics::Model model;
   std::unique_ptr<hydro::Fluid> fluid;
   // The scene's exact shapes for the contact checks: the tank (none: unbounded)
   // and the bodies in the water (objects and free-standing electrodes) with
   // their names.
-  std::optional<Shape> tank;
-  std::vector<Shape> obstacles;
+  std::optional<model::Shape> tank;
+  std::vector<model::Shape> obstacles;
   std::vector<std::string> obstacle_names;
   // contact: slide: the contact forces, and a work space to probe them at the ticks.
   std::optional<contact::Contact> contact;
@@ -109,16 +109,16 @@ SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.sc = scenario;
   m.geometry = RobotGeometryOf(scenario);
-  m.model = AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
+  m.model = model::AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
   hydro::Options ho = scenario.hydro;
   ho.density = scenario.water.density_kg_m3;
-  m.fluid = std::make_unique<hydro::Fluid>(AmphiBotHydro(m.geometry), ho);
+  m.fluid = std::make_unique<hydro::Fluid>(model::AmphiBotHydro(m.geometry), ho);
   m.fluid->FoldAddedMass(m.model);
-  const Scene scene = SceneOf(scenario);
+  const model::Scene scene = SceneOf(scenario);
   m.tank = scene.tank;
   // A sphere counts by its widest section within the body's height (it swims level).
   const double z0 = AxisHeightOf(scenario) - 0.5 * m.geometry.height_m;
-  for (NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m)) {
+  for (model::NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m)) {
     m.obstacles.push_back(std::move(body.shape));
     m.obstacle_names.push_back(std::move(body.name));
   }
@@ -192,12 +192,12 @@ SwimPart::Tick SwimPart::BeginTick() {
       return crossed("head inside " + m.obstacle_names[o]);
   }
   // Beyond the joint range the outline is tested for, its currents would not be trusted.
-  if (const std::string why = JointRangeProblem({m.s.q(0), m.s.q(1)}); !why.empty()) {
+  if (const std::string why = model::JointRangeProblem({m.s.q(0), m.s.q(1)}); !why.empty()) {
     m.res.end_reason = "joint range: " + why;
     tick.run_ended = true;
     return tick;
   }
-  const TaggedPolygon outline = RobotOutline(m.geometry, nose, {m.s.q(0), m.s.q(1)});
+  const TaggedPolygon outline = model::RobotOutline(m.geometry, nose, {m.s.q(0), m.s.q(1)});
   if (m.tank && m.tank->Crosses(outline.vertices)) tick.contact = "tank";
   for (std::size_t o = 0; o < m.obstacles.size() && tick.contact.empty(); ++o) {
     if (m.obstacles[o].Crosses(outline.vertices) ||
@@ -413,7 +413,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
   if (UsesFreeSpaceTable(c)) {
-    const RobotGeometry geometry = RobotGeometryOf(sc);
+    const model::RobotGeometry geometry = RobotGeometryOf(sc);
     FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
     const std::string recipe = FreeSpaceRecipe(geometry, fo);
     if (auto loaded = LoadFreeSpaceTableOf(sc)) {

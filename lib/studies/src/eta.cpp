@@ -122,7 +122,7 @@ EtaFit MeasureEta(const Scenario& scenario) {
   // origin in unbounded water), no objects.
   Scenario neutral = scenario;
   neutral.objects.clear();
-  const RobotGeometry g = RobotGeometryOf(neutral);
+  const model::RobotGeometry g = RobotGeometryOf(neutral);
   const Vec2 c = neutral.tank.shape == TankShape::kNone ? Vec2::Zero() : neutral.tank.center_m;
   const RobotPose middle{Pose2{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0}, {0.0, 0.0}};
   const Pair n = SolveBoth(neutral, {middle}, {});
@@ -175,7 +175,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
     throw InputError("tank.shape: the eta study needs a rectangle tank (its walls are a factor)");
   Scenario s = base;
   s.objects.clear();
-  const RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = RobotGeometryOf(s);
   const Vec2 c = s.tank.center_m, half = 0.5 * s.tank.size_m;
   // The robot swims along +x with its middle at the tank's centre.
   const Pose2 centre{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0};
@@ -269,10 +269,11 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   for (double gap : gaps)
     near_poses.push_back({Pose2{centre.position + (far - gap) * left, 0.0}, straight});
   const Pair none = SolveBoth(s, near_poses, progress);
-  for (const Material m : {Material::kInsulating, Material::kPerfectConductor}) {
+  for (const model::Material m :
+       {model::Material::kInsulating, model::Material::kPerfectConductor}) {
     Scenario v = s;
     ObjectOptions obj;
-    obj.name = m == Material::kInsulating ? "insulating" : "conducting";
+    obj.name = m == model::Material::kInsulating ? "insulating" : "conducting";
     obj.center_m.xy = object_at;
     obj.radius_m = radius;
     obj.material = m;

@@ -206,11 +206,11 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
           const ElectricMeshing m = MeshingOf(s);
           const bem::Mesh scene = BuildSceneMesh(SceneOf(s), m);
           const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
-          const RobotGeometry geometry = RobotGeometryOf(s);
+          const model::RobotGeometry geometry = RobotGeometryOf(s);
           ValidateElectricScene(scene, BuildRobotMesh(geometry, pose, {0, 0}, m));
           // ... with room to sense before touching: the body at least kStartClearance from
           // every wall and object (the mean currents need a period to build up).
-          const std::vector<Vec2> outline = RobotOutline(geometry, pose, {0, 0}).vertices;
+          const std::vector<Vec2> outline = model::RobotOutline(geometry, pose, {0, 0}).vertices;
           double clearance = 1e9;
           for (int b = 0; b < static_cast<int>(scene.boundaries.size()); ++b) {
             const std::vector<Vec2> poly = scene.BoundaryVertices(b);
@@ -422,7 +422,7 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   std::printf("[paper] fig. 12: free-space table\n");
   FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
   for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
-  const RobotGeometry geometry = RobotGeometryOf(straight);
+  const model::RobotGeometry geometry = RobotGeometryOf(straight);
   BuildFreeSpaceTable(geometry, fo)
       .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
   std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");

@@ -44,7 +44,7 @@ nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, doub
   const std::size_t x = index("x_m"), y = index("y_m"), h = index("heading_deg"),
                     q1 = index("q1_deg"), q2 = index("q2_deg");
   if (q2 >= cols.size() || series.rows() == 0) return out;
-  const RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = RobotGeometryOf(s);
   double next = 0.0;
   for (std::size_t r = 0; r < series.rows(); ++r) {
     const double t = series.at(r, 0);
@@ -52,8 +52,8 @@ nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, doub
     next = t + every_s;
     const double deg = M_PI / 180.0;
     const TaggedPolygon p =
-        RobotOutline(g, {Vec2(series.at(r, x), series.at(r, y)), series.at(r, h) * deg},
-                     {series.at(r, q1) * deg, series.at(r, q2) * deg});
+        model::RobotOutline(g, {Vec2(series.at(r, x), series.at(r, y)), series.at(r, h) * deg},
+                            {series.at(r, q1) * deg, series.at(r, q2) * deg});
     nlohmann::json v = nlohmann::json::array();
     for (const Vec2& q : p.vertices) v.push_back({q.x(), q.y()});
     out.push_back({{"t_s", t}, {"heading_deg", series.at(r, h)}, {"vertices_m", v}});

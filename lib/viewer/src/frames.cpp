@@ -55,12 +55,12 @@ const std::vector<std::string>& TraceColumns() {
 
 struct Frames::Impl {
   Scenario scenario;
-  RobotGeometry geometry;
+  model::RobotGeometry geometry;
   std::vector<std::size_t> trace_index;  // TraceColumns() -> row
   std::size_t x = 0, y = 0, heading = 0, q1 = 0, q2 = 0;
   bool bound = false;  // BindColumns called
-  std::optional<Shape> tank;
-  std::vector<Shape> obstacles;
+  std::optional<model::Shape> tank;
+  std::vector<model::Shape> obstacles;
   double skin_m = 0.0;  // 0: contact stop (a touch is a crossing)
   nlohmann::json header;
 };
@@ -96,10 +96,10 @@ Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
   m.geometry = RobotGeometryOf(s);
 
   // The shapes the body can touch, as the swimming part sees them (lib/sim/src/parts.cpp).
-  const Scene scene = SceneOf(s);
+  const model::Scene scene = SceneOf(s);
   m.tank = scene.tank;
   const double z0 = AxisHeightOf(s) - 0.5 * m.geometry.height_m;
-  for (NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m))
+  for (model::NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m))
     m.obstacles.push_back(std::move(body.shape));
   if (s.simulation.contact == ContactMode::kSlide) m.skin_m = s.simulation.contact_forces.skin_m;
 
@@ -170,7 +170,8 @@ Frames::Frame Frames::Outline(std::span<const double> row) const {
   const Impl& m = *impl_;
   constexpr double kDeg = M_PI / 180.0;
   const Pose2 nose{Vec2(row[m.x], row[m.y]), row[m.heading] * kDeg};
-  const TaggedPolygon poly = RobotOutline(m.geometry, nose, {row[m.q1] * kDeg, row[m.q2] * kDeg});
+  const TaggedPolygon poly =
+      model::RobotOutline(m.geometry, nose, {row[m.q1] * kDeg, row[m.q2] * kDeg});
   Frame f;
   f.outline.reserve(2 * poly.vertices.size());
   for (const Vec2& p : poly.vertices) {
@@ -179,7 +180,7 @@ Frames::Frame Frames::Outline(std::span<const double> row) const {
   }
   for (int tag : poly.tags) f.tags.push_back(static_cast<char>('0' + std::clamp(tag, 0, 9)));
   // Touching, as the swimming part counts it: across a shape or (slide) within its skin.
-  auto touches = [&](const Shape& shape) {
+  auto touches = [&](const model::Shape& shape) {
     if (shape.Crosses(poly.vertices)) return true;
     if (m.skin_m <= 0) return false;
     for (const Vec2& p : poly.vertices)

@@ -38,7 +38,7 @@ struct CalibrationConfig {
   double loss_scale = 2.0;  ///< in units of the residual's sigma
   double eta_initial_m = 0.01, eta_min_m = 1e-4, eta_max_m = 1.0;
   double relative_sigma = 0.01;  ///< sigma = this * |I| for rows without current_std
-  double conductivity_S_m = kWaterConductivity_S_m;
+  double conductivity_S_m = model::kWaterConductivity_S_m;
   double scene_element_m = 0.02, robot_element_m = 0.006;  ///< BEM mesh of the configurations
   EtaLaw eta_law = EtaLaw::kOne;
   bool compare_eta_laws = true;  ///< score every law the data can identify (CompareEtaLaws)

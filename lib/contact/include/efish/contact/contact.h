@@ -47,7 +47,7 @@ struct Point {
 /// frame at the nose, the modules' at their joints, x forward): the nose arc, both sides of each
 /// link (the fin's thinner), the tail end, and a circle of the body's half width about each
 /// joint axis (the outer side of a bent joint follows it). At most `spacing_m` apart.
-std::vector<Point> OutlinePoints(const RobotGeometry& geometry, double spacing_m = 0.004);
+std::vector<Point> OutlinePoints(const model::RobotGeometry& geometry, double spacing_m = 0.004);
 
 /// What the contact forces did at one state.
 struct Touch {
@@ -60,8 +60,8 @@ struct Touch {
 class Contact {
  public:
   /// `tank`: water inside (none: unbounded); `obstacles`: water outside.
-  Contact(std::vector<Point> points, std::optional<Shape> tank, std::vector<Shape> obstacles,
-          Options options);
+  Contact(std::vector<Point> points, std::optional<model::Shape> tank,
+          std::vector<model::Shape> obstacles, Options options);
 
   /// Adds the contact wrenches (body coordinates, about the body origins) at the state whose
   /// kinematics `data` holds (dynamics::Kinematics was called). Does not allocate. Returns the
@@ -84,7 +84,7 @@ class Contact {
   void ForEachNear(const dynamics::State& s, const dynamics::Data& data, bool all, F&& f) const;
 
   std::vector<Point> points_;
-  std::vector<Shape> shapes_;  // the tank first (if any), then the obstacles
+  std::vector<model::Shape> shapes_;  // the tank first (if any), then the obstacles
   bool has_tank_;
   std::vector<double> body_radius_;  // points' largest distance from their body's origin
   Options options_;

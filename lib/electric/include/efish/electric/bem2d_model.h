@@ -30,7 +30,8 @@ class Bem2dModel : public ElectricModel {
   };
 
   /// `robot`: nothing when the scene has no robot. Throws InputError for a bad scene.
-  Bem2dModel(const Scene& scene, std::optional<RobotGeometry> robot, const Options& options);
+  Bem2dModel(const model::Scene& scene, std::optional<model::RobotGeometry> robot,
+             const Options& options);
   ~Bem2dModel() override;
 
   void Check(const std::optional<RobotPose>& pose) const override;

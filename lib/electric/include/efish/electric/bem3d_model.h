@@ -37,7 +37,8 @@ class Bem3dModel : public ElectricModel {
   /// rectangle, a column that is not a circle or is a finite conductor or stands in unbounded
   /// water, a free-standing electrode without a height, a body that does not fit between the
   /// floor and the free surface.
-  Bem3dModel(const Scene& scene, std::optional<RobotGeometry> robot, const Options& options);
+  Bem3dModel(const model::Scene& scene, std::optional<model::RobotGeometry> robot,
+             const Options& options);
   ~Bem3dModel() override;
 
   void Check(const std::optional<RobotPose>& pose) const override;

@@ -26,7 +26,7 @@ struct FreeSpaceOptions {
   std::vector<double> alphas_deg;  ///< the grid (sorted)
   int samples_per_period = 40;     ///< even, so that alpha and -alpha sample mirror shapes
   ElectricMeshing meshing;         ///< the 2-D model's
-  double conductivity_S_m = kWaterConductivity_S_m;
+  double conductivity_S_m = model::kWaterConductivity_S_m;
   double eta_m = kPaperEta_m;  ///< the 2-D model's
   /// The 3-D model's meshing and solver: the table is built in 3-D (amperes, no eta; the depth
   /// and the axis height play no part in unbounded water). Nothing: in 2-D.
@@ -35,7 +35,7 @@ struct FreeSpaceOptions {
 
 /// The electric model the table is solved with: the robot alone in unbounded water of the
 /// options' conductivity, in 2-D (dense solves) or in 3-D (`model_3d`'s solver).
-std::unique_ptr<ElectricModel> FreeSpaceModel(const RobotGeometry& geometry,
+std::unique_ptr<ElectricModel> FreeSpaceModel(const model::RobotGeometry& geometry,
                                               const FreeSpaceOptions& options);
 
 /// Steady CPG joint angles at phase phi (of joint 1): q_i = -alpha + A cos(phi - 2 pi k i / N).
@@ -46,13 +46,13 @@ std::array<double, 2> SteadyJoints(const control::GaitCommand& gait, double phi)
 /// for: ...". Written into
 /// every table efish saves and compared when a scenario loads one.
 inline constexpr std::string_view kRecipePrefix = "built for: ";
-std::string FreeSpaceRecipe(const RobotGeometry& geometry, const FreeSpaceOptions& options);
+std::string FreeSpaceRecipe(const model::RobotGeometry& geometry, const FreeSpaceOptions& options);
 
 /// Where two recipe lines differ, part by part (robot, electrodes, gait, mesh, water, eta):
 /// "'theirs' where this run has 'ours'", comma-separated; empty when they are the same.
 std::string FreeSpaceRecipeDifference(const std::string& theirs, const std::string& ours);
 
-control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
+control::FreeSpaceTable BuildFreeSpaceTable(const model::RobotGeometry& geometry,
                                             const FreeSpaceOptions& options,
                                             const std::function<void(double)>& progress = {});
 
@@ -60,7 +60,7 @@ control::FreeSpaceTable BuildFreeSpaceTable(const RobotGeometry& geometry,
 /// bit) and shared: the runs of a study that need the same table wait for the first to build it.
 /// The values are BuildFreeSpaceTable's (the build is deterministic); `progress` hears the build
 /// of the caller that builds it.
-control::FreeSpaceTable SharedFreeSpaceTable(const RobotGeometry& geometry,
+control::FreeSpaceTable SharedFreeSpaceTable(const model::RobotGeometry& geometry,
                                              const FreeSpaceOptions& options,
                                              const std::function<void(double)>& progress = {});
 

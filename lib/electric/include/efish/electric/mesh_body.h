@@ -10,10 +10,10 @@ namespace efish {
 
 /// The placed surface: insulating (Neumann), floating (perfect conductor) or transmission.
 /// Throws InputError naming the file (and its line, group or edge) for a bad surface.
-bem3d::Mesh ReadMeshBody(const MeshBody& body, Material material, double conductivity_ratio,
-                         const std::string& name);
+bem3d::Mesh ReadMeshBody(const model::MeshBody& body, model::Material material,
+                         double conductivity_ratio, const std::string& name);
 
 /// The convex hull of the surface's vertices seen from above (counter-clockwise).
-Shape PlanHull(const bem3d::Mesh& mesh);
+model::Shape PlanHull(const bem3d::Mesh& mesh);
 
 }  // namespace efish

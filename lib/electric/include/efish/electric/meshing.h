@@ -54,16 +54,16 @@ int CircleChords(double radius, double element_size);
 
 /// Tank + objects + free-standing electrodes (the part that never moves). The free-standing
 /// electrodes get ids after the robot's five (5, 6, ...). Throws InputError for bad geometry.
-bem::Mesh BuildSceneMesh(const Scene& scene, const ElectricMeshing& meshing);
+bem::Mesh BuildSceneMesh(const model::Scene& scene, const ElectricMeshing& meshing);
 
 /// The robot's contour: skin Neumann (insulating), electrode i Dirichlet at its potential.
-bem::Mesh BuildRobotMesh(const RobotGeometry& geometry, const Pose2& nose,
+bem::Mesh BuildRobotMesh(const model::RobotGeometry& geometry, const Pose2& nose,
                          const std::array<double, 2>& joints, const ElectricMeshing& meshing);
 
 /// Where each element of `robot` (BuildRobotMesh at this pose) sits on the body: ToBody of its
 /// midpoint, and of its ends when all three lie beside the same link. The fast step pairs the
 /// elements of two steps by these keys.
-std::vector<bem::BodyKey> RobotBodyKeys(const RobotGeometry& geometry, const Pose2& nose,
+std::vector<bem::BodyKey> RobotBodyKeys(const model::RobotGeometry& geometry, const Pose2& nose,
                                         const std::array<double, 2>& joints,
                                         const bem::Mesh& robot);
 

@@ -38,13 +38,13 @@ struct Meshing3 {
 };
 
 /// The robot's closed surface: electrode i Dirichlet at its potential with id i, skin Neumann.
-bem3d::Mesh BuildRobotMesh3(const RobotGeometry& geometry, const Pose2& nose,
+bem3d::Mesh BuildRobotMesh3(const model::RobotGeometry& geometry, const Pose2& nose,
                             const std::array<double, 2>& joints, double axis_height_m,
                             const Meshing3& meshing);
 
 /// The hemispherical electrodes' sections at the axis height: half circles of their radius
 /// standing on the skin (polylines from skin to skin), for overlap checks in the plane.
-std::array<std::vector<Vec2>, 5> HemisphereSections(const RobotGeometry& geometry,
+std::array<std::vector<Vec2>, 5> HemisphereSections(const model::RobotGeometry& geometry,
                                                     const Pose2& nose,
                                                     const std::array<double, 2>& joints);
 

@@ -21,11 +21,11 @@ class BentRobotMesh3 {
  public:
   /// Throws InputError when the bend zones (half length `bend_half_length_m`, default 0.75 of
   /// the body's width) overlap each other, an electrode's skin or the fin, or reach the nose.
-  BentRobotMesh3(const RobotGeometry& geometry, double axis_height_m, const Meshing3& meshing,
-                 double bend_half_length_m = 0.0);
+  BentRobotMesh3(const model::RobotGeometry& geometry, double axis_height_m,
+                 const Meshing3& meshing, double bend_half_length_m = 0.0);
   /// The same from the straight robot's mesh as BuildRobotMesh3 made it (nose at the origin,
   /// heading +x, joints straight): for a caller that has it already.
-  BentRobotMesh3(const RobotGeometry& geometry, bem3d::Mesh straight,
+  BentRobotMesh3(const model::RobotGeometry& geometry, bem3d::Mesh straight,
                  double bend_half_length_m = 0.0);
 
   /// The mesh at a pose: the straight mesh's triangles and boundaries, its vertices moved.
@@ -41,7 +41,7 @@ class BentRobotMesh3 {
  private:
   int LinkOf(double s) const;  // the link rigid at arclength s, or -1 (in a bend zone)
 
-  RobotGeometry g_;
+  model::RobotGeometry g_;
   double d_ = 0.0;
   bem3d::Mesh straight_;
   std::vector<Vec2> body_;  // per vertex: arclength behind the nose, lateral offset (left)

@@ -11,7 +11,7 @@
 #include "efish/hydro/fluid.h"
 #include "efish/model/robot_geometry.h"
 
-namespace efish {
+namespace efish::model {
 
 struct MassSegments {
   double head_end_m;  ///< end of the head module behind the nose: joint1 - 0.02 m
@@ -29,4 +29,4 @@ dynamics::Model AmphiBotChain(const RobotGeometry& geometry, double density_kg_m
 /// tip, the nose at the head's origin.
 hydro::Geometry AmphiBotHydro(const RobotGeometry& geometry, int slices_per_module = 8);
 
-}  // namespace efish
+}  // namespace efish::model

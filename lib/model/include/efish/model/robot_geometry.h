@@ -13,7 +13,7 @@
 #include "efish/core/polyline.h"
 #include "efish/core/types.h"
 
-namespace efish {
+namespace efish::model {
 
 struct ElectrodeSpec {
   double arclength_m;  ///< centre position: distance behind the nose along the backbone [m]
@@ -82,4 +82,4 @@ BodyPoint ToBody(const RobotGeometry& geometry, const Pose2& nose,
 std::vector<BodyPoint> ToBody(const RobotGeometry& geometry, const Pose2& nose,
                               const std::array<double, 2>& joints, std::span<const Vec2> points);
 
-}  // namespace efish
+}  // namespace efish::model

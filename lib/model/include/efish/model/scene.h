@@ -10,7 +10,7 @@
 
 #include "efish/core/types.h"
 
-namespace efish {
+namespace efish::model {
 
 /// The water of the Electro-AmphiBot's tank: gamma [S/m] (docs/physics.md section 1).
 inline constexpr double kWaterConductivity_S_m = 0.04;
@@ -110,4 +110,4 @@ struct Scene {
   std::vector<NamedShape> SectionsBetween(double z0, double z1) const;
 };
 
-}  // namespace efish
+}  // namespace efish::model

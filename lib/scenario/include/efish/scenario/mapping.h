@@ -18,10 +18,10 @@ namespace efish {
 
 /// The robot description of `robot.body` and `robot.electrodes`, validated (InputError naming
 /// the rule; ParseScenario has already checked it for a parsed scenario).
-RobotGeometry RobotGeometryOf(const Scenario& scenario);
+model::RobotGeometry RobotGeometryOf(const Scenario& scenario);
 
 /// The water, tank, objects and free-standing electrodes as exact shapes.
-Scene SceneOf(const Scenario& scenario);
+model::Scene SceneOf(const Scenario& scenario);
 
 /// The scenario's element sizes (tank and objects, robot).
 ElectricMeshing MeshingOf(const Scenario& scenario);

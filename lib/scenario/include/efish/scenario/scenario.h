@@ -28,9 +28,9 @@ namespace efish {
 inline constexpr int kScenarioSchemaVersion = 1;
 
 struct WaterOptions {
-  double conductivity_S_m = kWaterConductivity_S_m;  ///< gamma [S/m]
-  double density_kg_m3 = 1000.0;                     ///< rho [kg/m^3]
-  double kinematic_viscosity_m2_s = 1e-6;            ///< nu [m^2/s]
+  double conductivity_S_m = model::kWaterConductivity_S_m;  ///< gamma [S/m]
+  double density_kg_m3 = 1000.0;                            ///< rho [kg/m^3]
+  double kinematic_viscosity_m2_s = 1e-6;                   ///< nu [m^2/s]
 
   template <class V>
   void Visit(V& v) {
@@ -70,9 +70,10 @@ inline const schema::EnumTable<ObjectShape> kObjectShapes = {{"circle", ObjectSh
                                                              {"sphere", ObjectShape::kSphere},
                                                              {"mesh", ObjectShape::kMesh}};
 
-inline const schema::EnumTable<Material> kMaterials = {{"insulating", Material::kInsulating},
-                                                       {"conducting", Material::kPerfectConductor},
-                                                       {"conductive", Material::kFiniteConductor}};
+inline const schema::EnumTable<model::Material> kMaterials = {
+    {"insulating", model::Material::kInsulating},
+    {"conducting", model::Material::kPerfectConductor},
+    {"conductive", model::Material::kFiniteConductor}};
 
 /// A fixed object in the tank. `conducting` = perfect conductor at a floating potential;
 /// `conductive` = finite conductivity `conductivity_S_m`. Circles, rectangles and polygons are
@@ -88,7 +89,7 @@ struct ObjectOptions {
   Vec2 size_m = Vec2(0.1, 0.1);  ///< rectangle extent (before rotation)
   double angle_deg = 0.0;        ///< rectangle rotation, counter-clockwise
   std::vector<Vec2> vertices_m;  ///< polygon (absolute coordinates)
-  Material material = Material::kInsulating;
+  model::Material material = model::Material::kInsulating;
   double conductivity_S_m = 0.0;  ///< only for `conductive`
   std::string mesh_file;          ///< mesh
   std::string mesh_group;         ///< mesh
@@ -164,14 +165,14 @@ struct RobotElectrodeOptions {
 
 /// The body's dimensions (defaults: the Electro-AmphiBot, RobotGeometry's defaults).
 struct RobotBodyOptions {
-  double length_m = RobotGeometry{}.length_m;
-  double width_m = RobotGeometry{}.width_m;
-  double height_m = RobotGeometry{}.height_m;
-  double joint1_m = RobotGeometry{}.joint1_m;
-  double joint2_m = RobotGeometry{}.joint2_m;
-  double fin_start_m = RobotGeometry{}.fin_start_m;
-  double fin_thickness_m = RobotGeometry{}.fin_thickness_m;
-  double edge_radius_m = RobotGeometry{}.edge_radius_m;  ///< 3-D only: rounded module edges
+  double length_m = model::RobotGeometry{}.length_m;
+  double width_m = model::RobotGeometry{}.width_m;
+  double height_m = model::RobotGeometry{}.height_m;
+  double joint1_m = model::RobotGeometry{}.joint1_m;
+  double joint2_m = model::RobotGeometry{}.joint2_m;
+  double fin_start_m = model::RobotGeometry{}.fin_start_m;
+  double fin_thickness_m = model::RobotGeometry{}.fin_thickness_m;
+  double edge_radius_m = model::RobotGeometry{}.edge_radius_m;  ///< 3-D only: rounded module edges
 
   template <class V>
   void Visit(V& v) {

@@ -38,15 +38,15 @@ struct Exploration {
 /// electric rate the nose moves a few millimetres between samples, far less than a cell).
 class ExplorationMeter {
  public:
-  ExplorationMeter(const std::optional<Shape>& tank, const std::vector<Shape>& obstacles,
-                   double cell_m);
+  ExplorationMeter(const std::optional<model::Shape>& tank,
+                   const std::vector<model::Shape>& obstacles, double cell_m);
 
   /// One tick: its time, the nose's position, and whether the body touches a wall or an object.
   void Add(double t, const Vec2& nose, bool touching);
   Exploration Result() const;
 
  private:
-  std::optional<Shape> tank_;
+  std::optional<model::Shape> tank_;
   double cell_ = 0.0;
   Vec2 origin_ = Vec2::Zero();
   int nx_ = 0, ny_ = 0;
