@@ -35,10 +35,10 @@ const Setup& GetSetup() {
                              0.0,
                              {},
                              {}});
-    ElectricMeshing m;
+    electric::ElectricMeshing m;
     m.scene_element_m = 0.0093;  // ~760 tank elements + ~34 on the object
     m.robot_element_m = 0.0052;  // ~200 robot elements with the graded electrode edges
-    s.scene = BuildSceneMesh(scene, m);
+    s.scene = electric::BuildSceneMesh(scene, m);
     // The default gait (25 deg at 0.8 Hz) sampled at the electric rate, 20 Hz, for 3.2 s of a
     // swim at 0.13 m/s on a gentle curve, past the cylinder; the cycle then jumps back.
     model::RobotGeometry g;
@@ -46,8 +46,8 @@ const Setup& GetSetup() {
       const double t = 0.05 * k, w = 2 * kPi * 0.8, a = 25.0 * kPi / 180;
       const Pose2 nose{Vec2(-0.3 + 0.13 * t, 0.02 * std::sin(0.5 * t)), 0.01 * std::cos(0.5 * t)};
       const std::array<double, 2> q = {a * std::sin(w * t), a * std::sin(w * t - 1.0)};
-      s.robots.push_back(BuildRobotMesh(g, nose, q, m));
-      s.keys.push_back(RobotBodyKeys(g, nose, q, s.robots.back()));
+      s.robots.push_back(electric::BuildRobotMesh(g, nose, q, m));
+      s.keys.push_back(electric::RobotBodyKeys(g, nose, q, s.robots.back()));
     }
     std::fprintf(stderr, "scene %d elements, robot %d elements, M = %d\n", s.scene.size(),
                  s.robots[0].size(), s.scene.size() + s.robots[0].size());
@@ -129,12 +129,12 @@ void BM_ElectrodePair(benchmark::State& state) {
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   scene.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
   scene.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
-  ElectricMeshing m;
+  electric::ElectricMeshing m;
   m.scene_element_m = 0.05;
   m.electrode_element_m = 2 * kPi * 0.005 / 128;
   int elements = 0;
   for (auto _ : state) {
-    const bem::Mesh mesh = BuildSceneMesh(scene, m);
+    const bem::Mesh mesh = electric::BuildSceneMesh(scene, m);
     elements = mesh.size();
     benchmark::DoNotOptimize(bem::ElectrodeCurrents(mesh, bem::SolveDense(mesh), 1.0, 1.0)[5]);
   }

@@ -183,8 +183,8 @@ void BM_Compressed3Matvec(benchmark::State& state) {
 }
 
 // The default robot and tank (docs/scenario.md's mesh_3d defaults), element sizes times `scale`.
-Meshing3 DefaultMeshing(double scale) {
-  Meshing3 m;
+electric::Meshing3 DefaultMeshing(double scale) {
+  electric::Meshing3 m;
   m.robot_element_m *= scale;
   m.electrode_element_m *= scale;
   m.tank_element_m *= scale;
@@ -192,7 +192,7 @@ Meshing3 DefaultMeshing(double scale) {
   return m;
 }
 
-Mesh DefaultTank(const Meshing3& m) {
+Mesh DefaultTank(const electric::Meshing3& m) {
   Mesh scene;
   BoxSurface box;
   box.lo = Vec3(-1.0, -0.75, 0.0);
@@ -205,13 +205,13 @@ Mesh DefaultTank(const Meshing3& m) {
 }
 
 // Step k of a swim sampled at 20 Hz: the nose advancing 4 mm a step, the joints at 0.8 Hz.
-Mesh SwimmingRobot(int k, const Meshing3& m) {
+Mesh SwimmingRobot(int k, const electric::Meshing3& m) {
   const double t = 0.05 * k, w = 2 * 3.141592653589793 * 0.8;
   const Pose2 nose{Vec2(-0.6 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)};
-  return BuildRobotMesh3(model::RobotGeometry{}, nose,
-                         {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}, 0.15, m);
+  return electric::BuildRobotMesh3(model::RobotGeometry{}, nose,
+                                   {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}, 0.15, m);
 }
-Mesh BentSwimmingRobot(const BentRobotMesh3& bent, int k) {
+Mesh BentSwimmingRobot(const electric::BentRobotMesh3& bent, int k) {
   const double t = 0.05 * k, w = 2 * 3.141592653589793 * 0.8;
   const Pose2 nose{Vec2(-0.6 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)};
   return bent.At(nose, {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)});
@@ -258,7 +258,7 @@ void StepAlongSwim(benchmark::State& state, CompressedStep& step,
 }
 
 void BM_Compressed3Step(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  const electric::Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressedStep step(DefaultTank(m));
   StepAlongSwim(state, step, [&](int k) { return SwimmingRobot(k, m); }, {});
 }
@@ -267,9 +267,9 @@ void BM_Compressed3Step(benchmark::State& state) {
 // index; range(1) = 1: each link's own layers and preconditioner blocks kept from the first step
 // (0: every layer made at every step, the reference for the keeping's gain).
 void BM_Compressed3StepBent(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  const electric::Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressedStep step(DefaultTank(m));
-  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
+  const electric::BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); },
@@ -279,12 +279,12 @@ void BM_Compressed3StepBent(benchmark::State& state) {
 // The bent robot's step with its links kept at other settings: range(1) the preconditioner's
 // cluster size (default 256), range(2) -log10 of GMRES's tolerance (default 10).
 void BM_Compressed3StepBentSettings(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  const electric::Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressOptions o;
   o.precondition_size = static_cast<int>(state.range(1));
   o.gmres_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
   CompressedStep step(DefaultTank(m), {}, o);
-  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
+  const electric::BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); }, bent.rigid_link());
 }
@@ -292,9 +292,9 @@ void BM_Compressed3StepBentSettings(benchmark::State& state) {
 // The same bent robot in unbounded water with no scene (the free-space table's solves): range(1)
 // = 0 is a fresh compressed solve of the robot at every step, 1 keeps each link's own layers.
 void BM_Compressed3StepBentFree(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  const electric::Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   CompressedStep step(Mesh{});
-  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
+  const electric::BentRobotMesh3 bent(model::RobotGeometry{}, 0.15, m);
   const std::vector<int> none;
   StepAlongSwim(
       state, step, [&](int k) { return BentSwimmingRobot(bent, k); },
@@ -302,7 +302,7 @@ void BM_Compressed3StepBentFree(benchmark::State& state) {
 }
 
 void BM_DenseStep3(benchmark::State& state) {
-  const Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
+  const electric::Meshing3 m = DefaultMeshing(state.range(0) / 100.0);
   StepSolver step(DefaultTank(m));
   int k = 0;
   for (auto _ : state) benchmark::DoNotOptimize(step.Solve(SwimmingRobot(k++, m)).q.data());

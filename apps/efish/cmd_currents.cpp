@@ -92,7 +92,7 @@ void AddCurrents(CLI::App& app) {
         studies::SolveCurrents(s, args->scenario, [](const std::string& line) {
           std::fprintf(stderr, "efish currents: %s\n", line.c_str());
         });
-    const ElectricModel* model = solve.model.get();
+    const electric::ElectricModel* model = solve.model.get();
     nlohmann::json& j = solve.report;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;

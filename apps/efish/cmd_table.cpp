@@ -45,7 +45,7 @@ void AddTable(CLI::App& app) {
       throw InputError("--alphas: the value is empty (give first:last:count, or leave it out)");
     Scenario s = args->scenario.empty() ? ParseScenario("schema_version: 1\n", "(defaults)")
                                         : LoadScenario(args->scenario);
-    FreeSpaceOptions o = FreeSpaceOptionsOf(s);
+    electric::FreeSpaceOptions o = FreeSpaceOptionsOf(s);
     o.samples_per_period = args->samples;
     if (args->alphas.empty()) {  // what a run would build: it spans the commanded curvature
       const double m = std::max(30.0, s.control.avoidance.max_curvature_deg);
@@ -67,7 +67,8 @@ void AddTable(CLI::App& app) {
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
     const model::RobotGeometry geometry = RobotGeometryOf(s);
-    const auto table = BuildFreeSpaceTable(geometry, o, [&](double f) { progress.Update(f); });
+    const auto table =
+        electric::BuildFreeSpaceTable(geometry, o, [&](double f) { progress.Update(f); });
     progress.Finish();
     std::ostringstream comment;
     comment << "efish " << Version()
@@ -80,7 +81,7 @@ void AddTable(CLI::App& app) {
       comment << "the 2-D model, eta = " << o.eta_m << " m; robot elements "
               << o.meshing.robot_element_m << " m";
     comment << "; " << o.samples_per_period << " samples per period\n"
-            << FreeSpaceRecipe(geometry, o);
+            << electric::FreeSpaceRecipe(geometry, o);
     table.Save(args->out, comment.str());
     std::printf("free-space table: %d alphas written to %s\n", n, args->out.c_str());
   });

@@ -217,7 +217,7 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
   std::vector<std::array<double, 5>> out(data.configurations.size(), nan);
   const int total = static_cast<int>(data.configurations.size());
   int done = 0;
-  const ElectricMeshing meshing{cfg.scene_element_m, cfg.robot_element_m};
+  const electric::ElectricMeshing meshing{cfg.scene_element_m, cfg.robot_element_m};
   for (const Configuration& c : data.configurations) {  // before the parallel loop: no throws in it
     if (c.object_z_m)
       throw InputError("config '" + c.id +
@@ -236,9 +236,11 @@ std::vector<std::array<double, 5>> SolveConfigurations(const LabData& data,
       const model::Scene scene = SceneOfConfiguration(c, cfg);
       const model::RobotGeometry g = RobotOfConfiguration(c);
       // Per metre of depth: eta 1 m, the fit's eta multiplies them.
-      Bem2dModel model(scene, g, {meshing, /*eta_m=*/1.0, Bem2dModel::Method::kDense});
-      const RobotPose pose{Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
-                           {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}};
+      electric::Bem2dModel model(scene, g,
+                                 {meshing, /*eta_m=*/1.0, electric::Bem2dModel::Method::kDense});
+      const electric::RobotPose pose{
+          Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
+          {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}};
       model.Check(pose);
       const std::vector<double> I = model.Solve(pose).currents_A;
       for (int e = 0; e < 5; ++e) out[k][e] = I[e];
@@ -799,7 +801,7 @@ LabDeviation LabDeviation::Draw(unsigned seed) {
 
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& cfg,
-                                                         const Meshing3& meshing,
+                                                         const electric::Meshing3& meshing,
                                                          const LabDeviation& lab) {
   if (!(lab.conductivity_scale > 0))
     throw InputError("synthesis: the lab's conductivity scale must be positive");
@@ -814,16 +816,17 @@ std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
       g.electrodes[e].potential_V += lab.potential_offsets_V[e];
       g.electrodes[e].arclength_m += lab.electrode_shifts_m[e];
     }
-    Bem3dModel::Options o;
+    electric::Bem3dModel::Options o;
     o.meshing = meshing;
     o.depth_m = c.water_depth_m;
     o.axis_height_m = c.robot_axis_height_m.value_or(0.5 * c.water_depth_m);
-    o.method = Bem3dModel::Method::kDense;
-    Bem3dModel model(scene, g, o);
-    const RobotPose pose{Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
-                         {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}};
+    o.method = electric::Bem3dModel::Method::kDense;
+    electric::Bem3dModel model(scene, g, o);
+    const electric::RobotPose pose{
+        Pose2{Vec2(c.robot_x_m, c.robot_y_m), DegToRad(c.robot_heading_deg)},
+        {DegToRad(c.q1_deg), DegToRad(c.q2_deg)}};
     model.Check(pose);
-    const ElectricSolution s = model.Solve(pose);
+    const electric::ElectricSolution s = model.Solve(pose);
     for (int e = 0; e < 5; ++e) out[k][e] = s.currents_A[e];
   }
   return out;

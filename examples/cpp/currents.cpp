@@ -9,18 +9,18 @@ int main() {
   using namespace efish;
   model::Scene scene;  // water of 0.04 S/m
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
-  const RobotPose pose{Pose2{Vec2(-0.2, 0.0), 0.0}, {0.0, 0.0}};
-  Bem2dModel::Options options;  // default element sizes and eta, the step solver
+  const electric::RobotPose pose{Pose2{Vec2(-0.2, 0.0), 0.0}, {0.0, 0.0}};
+  electric::Bem2dModel::Options options;  // default element sizes and eta, the step solver
   double without[5];
   {
-    Bem2dModel model(scene, model::RobotGeometry{}, options);
-    const ElectricSolution s = model.Solve(pose);
+    electric::Bem2dModel model(scene, model::RobotGeometry{}, options);
+    const electric::ElectricSolution s = model.Solve(pose);
     for (int i = 0; i < 5; ++i) without[i] = s.currents_A[i];
   }
   scene.objects.push_back({"cylinder", model::Shape::Circle(Vec2(-0.27, -0.09), 0.04)});
-  Bem2dModel model(scene, model::RobotGeometry{}, options);
+  electric::Bem2dModel model(scene, model::RobotGeometry{}, options);
   model.Check(pose);  // the robot must not cross the scene
-  const ElectricSolution s = model.Solve(pose);
+  const electric::ElectricSolution s = model.Solve(pose);
   std::printf("electrode  current [uA]  change due to the cylinder [%%]\n");
   for (int i = 0; i < 5; ++i) {
     std::printf("e%d  %12.3f  %8.3f\n", i + 1, 1e6 * s.currents_A[i],

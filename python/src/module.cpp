@@ -74,9 +74,9 @@ std::vector<double> Values(const py::array_t<double, py::array::c_style | py::ar
 }
 
 // The mesh of the last solve as arrays.
-py::dict MeshOf(const efish::ElectricModel& model) {
+py::dict MeshOf(const efish::electric::ElectricModel& model) {
   py::dict d;
-  if (const auto* m2 = dynamic_cast<const efish::Bem2dModel*>(&model)) {
+  if (const auto* m2 = dynamic_cast<const efish::electric::Bem2dModel*>(&model)) {
     const efish::bem::Mesh& mesh = m2->last_mesh();
     std::vector<double> seg;
     std::vector<int> boundary, electrode;
@@ -92,7 +92,7 @@ py::dict MeshOf(const efish::ElectricModel& model) {
     py::list names;
     for (const auto& b : mesh.boundaries) names.append(b.name);
     d["boundary_names"] = names;
-  } else if (const auto* m3 = dynamic_cast<const efish::Bem3dModel*>(&model)) {
+  } else if (const auto* m3 = dynamic_cast<const efish::electric::Bem3dModel*>(&model)) {
     const efish::bem3d::Mesh& mesh = m3->last_mesh();
     std::vector<double> vertices;
     for (const auto& p : mesh.vertices) vertices.insert(vertices.end(), {p.x(), p.y(), p.z()});

@@ -146,7 +146,7 @@ TEST(Calibration, FitsDataFromThe3dModelWithThe3dEta) {
               r.eta_std_error_m, eta_ls);
   for (double e : r.rms_relative_error) std::printf(" %.3f", e);
   EXPECT_NEAR(r.eta_m / eta_ls, 1.0, 0.05);
-  EXPECT_GT(r.eta_m, 2 * kPaperEta_m);  // far from the 2-D synthesizer's default
+  EXPECT_GT(r.eta_m, 2 * electric::kPaperEta_m);  // far from the 2-D synthesizer's default
   // Held out: fit on configurations 0-3, predict 4.
   LabData train = data;
   train.measurements.clear();

@@ -125,11 +125,11 @@ TEST(FreeSpaceTable, InterpolatesAndRejectsBadFiles) {
 }
 
 TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
-  FreeSpaceOptions o;
+  electric::FreeSpaceOptions o;
   o.alphas_deg = {-20, -10, 0, 10, 20};
   o.samples_per_period = 8;
   o.meshing.robot_element_m = 0.006;
-  const FreeSpaceTable t = BuildFreeSpaceTable(model::RobotGeometry{}, o);
+  const FreeSpaceTable t = electric::BuildFreeSpaceTable(model::RobotGeometry{}, o);
   const auto& m = t.means();
   for (int k = 0; k < 5; ++k) {
     const auto& a = m[k];
@@ -150,33 +150,34 @@ TEST(FreeSpaceTable, BuiltTableIsMirrorSymmetric) {
 // and it is the 3-D model's, not the 2-D one times a factor (the 2-D/3-D ratio differs per
 // electrode).
 TEST(FreeSpaceTable, ThreeDimensionalTableIsTheMeanOfDirectSolves) {
-  FreeSpaceOptions o;
+  electric::FreeSpaceOptions o;
   o.alphas_deg = {-30, 0, 30};
   o.samples_per_period = 4;
-  Bem3dModel::Options m3;
+  electric::Bem3dModel::Options m3;
   m3.meshing.robot_element_m = 0.03;
   m3.meshing.electrode_element_m = 0.012;
-  m3.method = Bem3dModel::Method::kCompressed;
+  m3.method = electric::Bem3dModel::Method::kCompressed;
   o.model_3d = m3;
   const model::RobotGeometry g;
-  const FreeSpaceTable t = BuildFreeSpaceTable(g, o);
-  const auto model = FreeSpaceModel(g, o);
+  const FreeSpaceTable t = electric::BuildFreeSpaceTable(g, o);
+  const auto model = electric::FreeSpaceModel(g, o);
   for (std::size_t k = 0; k < o.alphas_deg.size(); ++k) {
     GaitCommand gait = o.gait;
     gait.curvature_rad = DegToRad(o.alphas_deg[k]);
     Currents direct{};
     for (int j = 0; j < o.samples_per_period; ++j) {
       const auto I =
-          model->Solve(RobotPose{Pose2{}, SteadyJoints(gait, 2 * kPi * j / 4)}).currents_A;
+          model->Solve(electric::RobotPose{Pose2{}, electric::SteadyJoints(gait, 2 * kPi * j / 4)})
+              .currents_A;
       for (int i = 0; i < kElectrodes; ++i) direct[i] += I[i] / 4;
     }
     for (int i = 0; i < kElectrodes; ++i)
       EXPECT_NEAR(t.means()[k][i] / direct[i], 1.0, 1e-3) << o.alphas_deg[k] << " e" << i + 1;
   }
   EXPECT_GT(t.means()[2][0], t.means()[1][0]);  // bending left raises the left current
-  FreeSpaceOptions o2 = o;
+  electric::FreeSpaceOptions o2 = o;
   o2.model_3d.reset();
-  const FreeSpaceTable t2 = BuildFreeSpaceTable(g, o2);
+  const FreeSpaceTable t2 = electric::BuildFreeSpaceTable(g, o2);
   const double r1 = t.means()[1][0] / t2.means()[1][0], r4 = t.means()[1][3] / t2.means()[1][3];
   EXPECT_GT(std::abs(r1 / r4 - 1.0), 1e-3) << r1 << " " << r4;
 }
@@ -184,24 +185,24 @@ TEST(FreeSpaceTable, ThreeDimensionalTableIsTheMeanOfDirectSolves) {
 // The table a study's runs share: built once for the same inputs (threads asking at once wait for
 // it), bit for bit the table BuildFreeSpaceTable makes, and a new one when any input differs.
 TEST(FreeSpaceTable, SharedTablesAreTheBuiltOnesPerInput) {
-  FreeSpaceOptions o;
+  electric::FreeSpaceOptions o;
   o.alphas_deg = {-20, 0, 20};
   o.samples_per_period = 4;
   o.meshing.robot_element_m = 0.007;
-  const FreeSpaceTable built = BuildFreeSpaceTable(model::RobotGeometry{}, o);
+  const FreeSpaceTable built = electric::BuildFreeSpaceTable(model::RobotGeometry{}, o);
   std::vector<FreeSpaceTable> shared(4, FreeSpaceTable({0.0}, {Constant(0.0)}));
   std::vector<std::thread> threads;
   for (auto& t : shared)
-    threads.emplace_back([&] { t = SharedFreeSpaceTable(model::RobotGeometry{}, o); });
+    threads.emplace_back([&] { t = electric::SharedFreeSpaceTable(model::RobotGeometry{}, o); });
   for (auto& t : threads) t.join();
   for (const auto& t : shared) {
     ASSERT_EQ(t.alphas(), built.alphas());
     for (std::size_t k = 0; k < built.means().size(); ++k)
       for (int i = 0; i < kElectrodes; ++i) EXPECT_EQ(t.means()[k][i], built.means()[k][i]);
   }
-  FreeSpaceOptions other = o;
+  electric::FreeSpaceOptions other = o;
   other.eta_m *= 2.0;  // currents scale with eta: a different table, not the cached one
-  const FreeSpaceTable doubled = SharedFreeSpaceTable(model::RobotGeometry{}, other);
+  const FreeSpaceTable doubled = electric::SharedFreeSpaceTable(model::RobotGeometry{}, other);
   EXPECT_DOUBLE_EQ(doubled.means()[1][0], 2.0 * built.means()[1][0]);
 }
 

@@ -13,8 +13,8 @@
 
 namespace efish {
 
-inline Meshing3 Coarse() {
-  Meshing3 m;
+inline electric::Meshing3 Coarse() {
+  electric::Meshing3 m;
   m.robot_element_m = 0.012;
   m.tank_element_m = 0.25;
   m.tank_focus_element_m = 0.06;
@@ -27,8 +27,8 @@ inline model::Scene SmallTank() {
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
   return scene;
 }
-inline Bem3dModel::Options SmallTankOptions() {
-  Bem3dModel::Options o;
+inline electric::Bem3dModel::Options SmallTankOptions() {
+  electric::Bem3dModel::Options o;
   o.meshing = Coarse();
   o.depth_m = 0.2;
   o.axis_height_m = 0.08;
@@ -37,7 +37,7 @@ inline Bem3dModel::Options SmallTankOptions() {
 
 // Step k of a swim at 20 Hz in the small tank: the nose advancing 4 mm a step, the body
 // undulating at 0.8 Hz.
-inline RobotPose SwimPose(int k) {
+inline electric::RobotPose SwimPose(int k) {
   const double t = 0.05 * k, w = 2 * kPi * 0.8;
   return {Pose2{Vec2(-0.25 + 0.004 * k, 0.01 * std::sin(w * t)), 0.1 * std::sin(w * t)},
           {0.35 * std::sin(w * t), 0.35 * std::sin(w * t - 1.2)}};
@@ -48,18 +48,18 @@ inline RobotPose SwimPose(int k) {
 // round-off), each from the last step's unknowns.
 inline void SwimAgainstTheDenseStep(int steps) {
   const model::Scene scene = SmallTank();
-  Bem3dModel::Options o = SmallTankOptions();
+  electric::Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;  // ~1.6k triangles in all
   o.meshing.electrode_element_m = 0.01;
-  o.method = Bem3dModel::Method::kStep;
-  Bem3dModel dense(scene, model::RobotGeometry{}, o);
-  o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kStep;
+  electric::Bem3dModel dense(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kCompressed;
+  electric::Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   double worst = 0.0;
   int elements_min = 1 << 30, elements_max = 0;
   for (int k = 0; k < steps; ++k) {
-    const RobotPose pose = SwimPose(k);
-    const ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
+    const electric::RobotPose pose = SwimPose(k);
+    const electric::ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
     ASSERT_EQ(a.elements, c.elements);
     elements_min = std::min(elements_min, a.elements);
     elements_max = std::max(elements_max, a.elements);

@@ -27,19 +27,22 @@ model::Scene TankWithCylinder() {
   return s;
 }
 
-Bem2dModel::Options Coarse(Bem2dModel::Method method) {
-  Bem2dModel::Options o;
+electric::Bem2dModel::Options Coarse(electric::Bem2dModel::Method method) {
+  electric::Bem2dModel::Options o;
   o.meshing = {0.02, 0.008};
   o.method = method;
   return o;
 }
 
 TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
-  Bem2dModel dense(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
-  Bem2dModel step(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
+  electric::Bem2dModel dense(TankWithCylinder(), model::RobotGeometry{},
+                             Coarse(electric::Bem2dModel::Method::kDense));
+  electric::Bem2dModel step(TankWithCylinder(), model::RobotGeometry{},
+                            Coarse(electric::Bem2dModel::Method::kStep));
   for (int k = 0; k < 4; ++k) {
-    const RobotPose pose{Pose2{Vec2(-0.1 + 0.05 * k, 0.02 * k), 0.1 * k}, {0.3, -0.2 * k}};
-    const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose);
+    const electric::RobotPose pose{Pose2{Vec2(-0.1 + 0.05 * k, 0.02 * k), 0.1 * k},
+                                   {0.3, -0.2 * k}};
+    const electric::ElectricSolution a = dense.Solve(pose), b = step.Solve(pose);
     ASSERT_EQ(a.elements, b.elements);
     ASSERT_EQ(a.currents_A.size(), 5u);
     for (int i = 0; i < 5; ++i)
@@ -54,18 +57,19 @@ TEST(Bem2dModel, StepSolverMatchesTheDenseSolveAlongAPath) {
 // What the model draws for scene.json: the scene's outlines before a solve; after one, the robot
 // too, as the solve meshed it (its boundary's nodes at the pose).
 TEST(Bem2dModel, LastOutlinesAddTheRobotAsTheSolveMeshedIt) {
-  Bem2dModel model(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kDense));
-  const auto names = [](const std::vector<SceneOutline>& outlines) {
+  electric::Bem2dModel model(TankWithCylinder(), model::RobotGeometry{},
+                             Coarse(electric::Bem2dModel::Method::kDense));
+  const auto names = [](const std::vector<electric::SceneOutline>& outlines) {
     std::vector<std::string> out;
-    for (const SceneOutline& o : outlines) out.push_back(o.name);
+    for (const electric::SceneOutline& o : outlines) out.push_back(o.name);
     return out;
   };
   const std::vector<std::string> scene = {"tank", "object 'A'"};
   EXPECT_EQ(names(model.Outlines()), scene);
   EXPECT_EQ(names(model.LastOutlines()), scene);
-  const RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.3}, {0.2, -0.1}};
+  const electric::RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.3}, {0.2, -0.1}};
   model.Solve(pose);
-  const std::vector<SceneOutline> last = model.LastOutlines();
+  const std::vector<electric::SceneOutline> last = model.LastOutlines();
   ASSERT_EQ(names(last), (std::vector<std::string>{"tank", "object 'A'", "robot"}));
   EXPECT_EQ(names(model.Outlines()), scene);
   // The robot's outline lies around its nose: every node within a body length of it.
@@ -86,8 +90,8 @@ model::Scene DefaultScene() {
   return scene;
 }
 // The default element sizes, solved by `method`.
-Bem2dModel::Options Defaults(Bem2dModel::Method method) {
-  Bem2dModel::Options o;
+electric::Bem2dModel::Options Defaults(electric::Bem2dModel::Method method) {
+  electric::Bem2dModel::Options o;
   o.method = method;
   return o;
 }
@@ -98,8 +102,10 @@ Bem2dModel::Options Defaults(Bem2dModel::Method method) {
 // top wall (1.5-5 cm, as the tail swings), the joints swinging as in the gait.
 TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
   const model::Scene scene = DefaultScene();
-  Bem2dModel dense(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
-  Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  electric::Bem2dModel dense(scene, model::RobotGeometry{},
+                             Defaults(electric::Bem2dModel::Method::kDense));
+  electric::Bem2dModel fast(scene, model::RobotGeometry{},
+                            Defaults(electric::Bem2dModel::Method::kFast));
   std::vector<Pose2> noses;
   for (int k = 0; k < 6; ++k) noses.push_back({Vec2(-0.2 + 0.1 * k, -0.03), 0.0});  // the object
   for (double x : {0.6, 0.8, 0.95, 0.98}) noses.push_back({Vec2(x, 0.35), 0.0});    // the wall
@@ -107,9 +113,10 @@ TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
   int near = 0;
   for (std::size_t k = 0; k < noses.size(); ++k) {
     const double phase = 1.3 * static_cast<double>(k);
-    const RobotPose pose{noses[k], {0.15 * std::sin(phase), 0.15 * std::sin(phase - 1.5)}};
+    const electric::RobotPose pose{noses[k],
+                                   {0.15 * std::sin(phase), 0.15 * std::sin(phase - 1.5)}};
     dense.Check(pose);  // a real pose: in the water, clear of the cylinder
-    const ElectricSolution a = dense.Solve(pose), b = fast.Solve(pose);
+    const electric::ElectricSolution a = dense.Solve(pose), b = fast.Solve(pose);
     ASSERT_EQ(a.elements, b.elements);
     for (int i = 0; i < 5; ++i)
       EXPECT_NEAR(b.currents_A[i], a.currents_A[i], 1e-8 * std::abs(a.currents_A[i]))
@@ -128,10 +135,12 @@ TEST(Bem2dModel, FastStepMatchesTheDenseSolveAlongASwimPastAnObjectAndWalls) {
 // every step's currents stay within 1e-8 of the dense solve.
 TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
   const model::Scene scene = DefaultScene();
-  Bem2dModel dense(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kDense));
-  Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  electric::Bem2dModel dense(scene, model::RobotGeometry{},
+                             Defaults(electric::Bem2dModel::Method::kDense));
+  electric::Bem2dModel fast(scene, model::RobotGeometry{},
+                            Defaults(electric::Bem2dModel::Method::kFast));
   const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
-  std::vector<RobotPose> poses;
+  std::vector<electric::RobotPose> poses;
   for (int k = 0; k < 12; ++k) {  // past the cylinder
     const double t = 0.05 * k;
     poses.push_back({Pose2{Vec2(0.05 + 0.0065 * k, -0.03), 0.0},
@@ -146,7 +155,7 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
   double worst = 0.0;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     dense.Check(poses[k]);  // a real pose: in the water, clear of the cylinder and the wall
-    const ElectricSolution ref = dense.Solve(poses[k]), got = fast.Solve(poses[k]);
+    const electric::ElectricSolution ref = dense.Solve(poses[k]), got = fast.Solve(poses[k]);
     ASSERT_EQ(ref.elements, got.elements);
     sizes.insert(got.elements);
     for (int i = 0; i < 5; ++i) {
@@ -179,19 +188,20 @@ TEST(Bem2dModel, FastStepsOnEarlierFactorsMatchTheDenseSolveAlongASwim) {
 TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
   const model::Scene scene = DefaultScene();
   const double a = 25.0 * kPi / 180, w = 2 * kPi * 0.8;
-  std::vector<RobotPose> poses;
+  std::vector<electric::RobotPose> poses;
   for (int k = 0; k < 6; ++k) {  // past the cylinder, then by the right wall
     const double t = 0.05 * k;
     const Vec2 nose = k < 3 ? Vec2(0.05 + 0.0065 * k, -0.03) : Vec2(0.908 + 0.0065 * k, 0.3);
     poses.push_back({Pose2{nose, 0.0}, {a * std::sin(w * t), a * std::sin(w * t - 1.0)}});
   }
   const int team = omp_get_max_threads();
-  std::vector<std::vector<ElectricSolution>> runs;
+  std::vector<std::vector<electric::ElectricSolution>> runs;
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    Bem2dModel fast(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
-    std::vector<ElectricSolution> run;
-    for (const RobotPose& pose : poses) run.push_back(fast.Solve(pose));
+    electric::Bem2dModel fast(scene, model::RobotGeometry{},
+                              Defaults(electric::Bem2dModel::Method::kFast));
+    std::vector<electric::ElectricSolution> run;
+    for (const electric::RobotPose& pose : poses) run.push_back(fast.Solve(pose));
     EXPECT_GE(fast.fast_stats()->iterated, 3);  // GMRES steps as well as factored ones
     runs.push_back(std::move(run));
   }
@@ -210,26 +220,28 @@ TEST(Bem2dModel, FastStepGivesTheSameBitsOnOneAndTwoThreads) {
 // factors at its first solve.
 TEST(Bem2dModel, PrepareFactorsTheSceneBeforeTheFirstSolveAndChangesNoNumber) {
   const model::Scene scene = DefaultScene();
-  Bem2dModel prepared(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
-  Bem2dModel lazy(scene, model::RobotGeometry{}, Defaults(Bem2dModel::Method::kFast));
+  electric::Bem2dModel prepared(scene, model::RobotGeometry{},
+                                Defaults(electric::Bem2dModel::Method::kFast));
+  electric::Bem2dModel lazy(scene, model::RobotGeometry{},
+                            Defaults(electric::Bem2dModel::Method::kFast));
   prepared.Prepare();
   ASSERT_NE(prepared.fast_stats(), nullptr);  // the fast step's solver, its scene factored
   EXPECT_EQ(prepared.fast_stats()->steps, 0);
   EXPECT_EQ(lazy.fast_stats(), nullptr);
-  const RobotPose pose{Pose2{Vec2(0.05, -0.03), 0.0}, {0.2, -0.1}};
-  const ElectricSolution a = prepared.Solve(pose), b = lazy.Solve(pose);
+  const electric::RobotPose pose{Pose2{Vec2(0.05, -0.03), 0.0}, {0.2, -0.1}};
+  const electric::ElectricSolution a = prepared.Solve(pose), b = lazy.Solve(pose);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(a.currents_A[i], b.currents_A[i]) << i;
   prepared.Prepare();  // again: keeps what it made
   EXPECT_EQ(prepared.fast_stats()->steps, 1);
 }
 
 TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
-  Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
-  Bem2dModel a(TankWithCylinder(), model::RobotGeometry{}, o);
+  electric::Bem2dModel::Options o = Coarse(electric::Bem2dModel::Method::kDense);
+  electric::Bem2dModel a(TankWithCylinder(), model::RobotGeometry{}, o);
   o.eta_m *= 2;
-  Bem2dModel b(TankWithCylinder(), model::RobotGeometry{}, o);
-  const RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.0}, {0.0, 0.0}};
-  const ElectricSolution sa = a.Solve(pose), sb = b.Solve(pose);
+  electric::Bem2dModel b(TankWithCylinder(), model::RobotGeometry{}, o);
+  const electric::RobotPose pose{Pose2{Vec2(0.1, 0.05), 0.0}, {0.0, 0.0}};
+  const electric::ElectricSolution sa = a.Solve(pose), sb = b.Solve(pose);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(sb.currents_A[i], 2 * sa.currents_A[i], 1e-12);
   EXPECT_GT(sa.currents_A[1], 0.0);  // into the -5 V nose electrode
   EXPECT_LT(sa.currents_A[3], 0.0);  // out of the +5 V fin electrode
@@ -241,21 +253,22 @@ TEST(Bem2dModel, CurrentsScaleWithEtaAndTheFieldIsFiniteInTheWater) {
 }
 
 TEST(Bem2dModel, CheckRefusesARobotAcrossTheScene) {
-  Bem2dModel m(TankWithCylinder(), model::RobotGeometry{}, Coarse(Bem2dModel::Method::kStep));
-  EXPECT_NO_THROW(m.Check(RobotPose{Pose2{Vec2(0.2, 0.1), 0.0}, {0, 0}}));
-  EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.1, -0.12), 0.0}, {0, 0}}), InputError);
-  EXPECT_THROW(m.Check(RobotPose{Pose2{Vec2(0.6, 0.0), 0.0}, {0, 0}}), InputError);
+  electric::Bem2dModel m(TankWithCylinder(), model::RobotGeometry{},
+                         Coarse(electric::Bem2dModel::Method::kStep));
+  EXPECT_NO_THROW(m.Check(electric::RobotPose{Pose2{Vec2(0.2, 0.1), 0.0}, {0, 0}}));
+  EXPECT_THROW(m.Check(electric::RobotPose{Pose2{Vec2(0.1, -0.12), 0.0}, {0, 0}}), InputError);
+  EXPECT_THROW(m.Check(electric::RobotPose{Pose2{Vec2(0.6, 0.0), 0.0}, {0, 0}}), InputError);
 }
 
 TEST(Bem2dModel, FreeStandingElectrodesWithoutTheRobot) {
   model::Scene s;  // unbounded water, two electrodes
   s.electrodes.push_back({"a", Vec2(-0.1, 0.0), 0.01, 1.0, {}});
   s.electrodes.push_back({"b", Vec2(0.1, 0.0), 0.01, -1.0, {}});
-  Bem2dModel::Options o = Coarse(Bem2dModel::Method::kDense);
+  electric::Bem2dModel::Options o = Coarse(electric::Bem2dModel::Method::kDense);
   o.meshing.scene_element_m = 0.001;
   o.eta_m = 1.0;  // per metre of depth
-  Bem2dModel m(s, std::nullopt, o);
-  const ElectricSolution sol = m.Solve(std::nullopt);
+  electric::Bem2dModel m(s, std::nullopt, o);
+  const electric::ElectricSolution sol = m.Solve(std::nullopt);
   ASSERT_EQ(sol.currents_A.size(), 7u);  // ids 0-4 are the robot's (absent), 5 and 6 these
   // Two cylinders at +-1 V: conductance per metre pi gamma / arccosh(d / 2a) (docs/physics.md 2).
   const double expected = 2.0 * kPi * s.conductivity_S_m / std::acosh(0.2 / 0.02);
@@ -271,13 +284,13 @@ double PairCurrent(bool tank, double wall, double electrode, int* elements = nul
   if (tank) s.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(2.0, 1.5));
   s.electrodes.push_back({"a", Vec2(-0.15, 0.0), 0.005, 1.0, {}});
   s.electrodes.push_back({"b", Vec2(0.15, 0.0), 0.005, -1.0, {}});
-  Bem2dModel::Options o;
+  electric::Bem2dModel::Options o;
   o.meshing.scene_element_m = wall;
   o.meshing.electrode_element_m = electrode;
-  o.method = Bem2dModel::Method::kDense;
+  o.method = electric::Bem2dModel::Method::kDense;
   o.eta_m = 1.0;
-  Bem2dModel m(s, std::nullopt, o);
-  const ElectricSolution sol = m.Solve(std::nullopt);
+  electric::Bem2dModel m(s, std::nullopt, o);
+  const electric::ElectricSolution sol = m.Solve(std::nullopt);
   if (elements) *elements = sol.elements;
   return sol.currents_A[5];
 }

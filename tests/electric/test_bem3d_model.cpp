@@ -22,10 +22,11 @@ namespace {
 
 TEST(RobotMesh3, IsClosedWithFifteenMillimetrePatches) {
   const model::RobotGeometry g;
-  Meshing3 patches = Coarse();
-  patches.electrodes = ElectrodeShape3::kPatch;
+  electric::Meshing3 patches = Coarse();
+  patches.electrodes = electric::ElectrodeShape3::kPatch;
   for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
-    const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{Vec2(0.1, -0.2), 0.3}, q, 0.15, patches);
+    const bem3d::Mesh mesh =
+        electric::BuildRobotMesh3(g, Pose2{Vec2(0.1, -0.2), 0.3}, q, 0.15, patches);
     EXPECT_NO_THROW(bem3d::ValidateMesh(mesh));
     std::array<double, 5> area{};
     for (int t = 0; t < mesh.size(); ++t) {
@@ -51,11 +52,11 @@ TEST(RobotMesh3, HemisphericalElectrodesAreClosedDomesOfTheirDiameter) {
   const double a = 0.0075, exact = 2 * kPi * a * a;
   std::vector<double> hs, errors;
   for (double h : {0.5 * kPi * a / 3, 0.5 * kPi * a / 6, 0.5 * kPi * a / 12}) {  // 3, 6, 12 rings
-    Meshing3 m = Coarse();
+    electric::Meshing3 m = Coarse();
     m.electrode_element_m = h;
     for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
       const Pose2 nose{Vec2(0.1, -0.2), 0.3};
-      const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, q, 0.15, m);
+      const bem3d::Mesh mesh = electric::BuildRobotMesh3(g, nose, q, 0.15, m);
       EXPECT_NO_THROW(bem3d::ValidateMesh(mesh)) << h;
       std::array<double, 5> area{};
       std::array<double, 5> radius_error{};
@@ -116,13 +117,13 @@ TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
   for (double r : {0.0, 0.005, 0.010, 0.017}) {
     g.edge_radius_m = r;
     for (double h : {0.008, 0.004}) {
-      Meshing3 m = Coarse();
+      electric::Meshing3 m = Coarse();
       m.robot_element_m = h;
       for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.5, -0.4}}) {
-        const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, q, zc, m);
+        const bem3d::Mesh mesh = electric::BuildRobotMesh3(g, nose, q, zc, m);
         EXPECT_NO_THROW(bem3d::ValidateMesh(mesh)) << r << " " << h;
       }
-      const bem3d::Mesh mesh = BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, m);
+      const bem3d::Mesh mesh = electric::BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, m);
       int on_profile = 0, on_fillet = 0, on_fin = 0;
       double profile_error = 0.0, fin_error = 0.0, cap_width = 0.0;
       for (const Vec3& v : mesh.vertices) {
@@ -154,7 +155,7 @@ TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
   // Too round for the hemispheres' flat squares (1.5 a = 11.25 mm above and below the axis).
   g.edge_radius_m = 0.018;
   try {
-    BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse());
+    electric::BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse());
     ADD_FAILURE() << "a radius that leaves 10.5 mm of flat side was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("robot.body.edge_radius_m"), std::string::npos)
@@ -162,7 +163,7 @@ TEST(RobotMesh3, ModulesHaveRoundedEdgesAndTheFinSquareOnes) {
     EXPECT_NE(std::string(e.what()).find("electrode e1"), std::string::npos) << e.what();
   }
   g.edge_radius_m = 0.02;  // the nose's radius: the cap would vanish
-  EXPECT_THROW(BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse()), InputError);
+  EXPECT_THROW(electric::BuildRobotMesh3(g, nose, {0.0, 0.0}, zc, Coarse()), InputError);
 }
 
 // Over the robot and electrode element sizes in use (the manufactured case's 15 mm robot
@@ -174,11 +175,12 @@ TEST(RobotMesh3, HemisphereMeshesHaveNoSlivers) {
   double worst = 180.0;
   for (double h : {0.015, 0.012, 0.010, 0.008, 0.0075, 0.006}) {
     for (double he : {0.005, 0.004, 0.00375, 0.0025, 0.002}) {
-      Meshing3 m;
+      electric::Meshing3 m;
       m.robot_element_m = h;
       m.electrode_element_m = he;
       for (const auto& q : {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{0.15, -0.1}}) {
-        const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{Vec2(0.2, 0.0), 0.0}, q, 0.06, m);
+        const bem3d::Mesh mesh =
+            electric::BuildRobotMesh3(g, Pose2{Vec2(0.2, 0.0), 0.0}, q, 0.06, m);
         ASSERT_NO_THROW(bem3d::ValidateMesh(mesh)) << h << " " << he;
         for (int t = 0; t < mesh.size(); ++t) {
           if (mesh.triangles[t].bc.electrode < 0 && mesh.FacetOf(t).area > 0 &&
@@ -200,11 +202,11 @@ TEST(RobotMesh3, HemisphereMeshesHaveNoSlivers) {
 }
 
 TEST(Bem3dModel, UnboundedRobotHasThePapersSignsAndItsConstructiveZeroSum) {
-  Bem3dModel::Options o;
+  electric::Bem3dModel::Options o;
   o.meshing = Coarse();
-  o.method = Bem3dModel::Method::kDense;
-  Bem3dModel model(model::Scene{}, model::RobotGeometry{}, o);
-  const ElectricSolution s = model.Solve(RobotPose{Pose2{}, {0, 0}});
+  o.method = electric::Bem3dModel::Method::kDense;
+  electric::Bem3dModel model(model::Scene{}, model::RobotGeometry{}, o);
+  const electric::ElectricSolution s = model.Solve(electric::RobotPose{Pose2{}, {0, 0}});
   ASSERT_EQ(s.currents_A.size(), 5u);
   for (int i : {0, 1, 2}) EXPECT_GT(s.currents_A[i], 0.0) << i;  // -5 V measurement electrodes
   for (int i : {3, 4}) EXPECT_LT(s.currents_A[i], 0.0) << i;     // +5 V discharge electrodes
@@ -231,18 +233,18 @@ TEST(Bem3dModel, UnboundedRobotHasThePapersSignsAndItsConstructiveZeroSum) {
 // scaled by its own area.
 TEST(Bem3dModel, TheConductanceMatrixIsReciprocal) {
   auto asymmetry = [](double scale) {
-    Bem3dModel::Options o;
+    electric::Bem3dModel::Options o;
     o.meshing = Coarse();
     o.meshing.robot_element_m *= scale;
     o.meshing.electrode_element_m *= scale;
-    o.method = Bem3dModel::Method::kCompressed;  // its 1e-7 is far below the asymmetry
+    o.method = electric::Bem3dModel::Method::kCompressed;  // its 1e-7 is far below the asymmetry
     std::array<std::array<double, 5>, 5> G{};
     int elements = 0;
     for (int j = 0; j < 5; ++j) {
       model::RobotGeometry g;
       for (int e = 0; e < 5; ++e) g.electrodes[e].potential_V = e == j ? 1.0 : 0.0;
-      Bem3dModel model(model::Scene{}, g, o);
-      const ElectricSolution s = model.Solve(RobotPose{Pose2{}, {0.3, -0.2}});
+      electric::Bem3dModel model(model::Scene{}, g, o);
+      const electric::ElectricSolution s = model.Solve(electric::RobotPose{Pose2{}, {0.3, -0.2}});
       for (int i = 0; i < 5; ++i) G[i][j] = s.currents_A[i];
       elements = s.elements;
     }
@@ -262,22 +264,23 @@ TEST(Bem3dModel, TheConductanceMatrixIsReciprocal) {
 
 TEST(Bem3dModel, StepAndCompressedMatchDenseInTheTank) {
   const model::Scene scene = SmallTank();
-  Bem3dModel::Options o = SmallTankOptions();
-  o.method = Bem3dModel::Method::kDense;
-  Bem3dModel dense(scene, model::RobotGeometry{}, o);
-  o.method = Bem3dModel::Method::kStep;
-  Bem3dModel step(scene, model::RobotGeometry{}, o);
+  electric::Bem3dModel::Options o = SmallTankOptions();
+  o.method = electric::Bem3dModel::Method::kDense;
+  electric::Bem3dModel dense(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kStep;
+  electric::Bem3dModel step(scene, model::RobotGeometry{}, o);
   // The compressed solver at its default tolerance, and at 100 times it (which misses 1e-6:
   // the bound can fail).
-  o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kCompressed;
+  electric::Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   o.compress.hmatrix.tolerance *= 100;
-  Bem3dModel loose(scene, model::RobotGeometry{}, o);
+  electric::Bem3dModel loose(scene, model::RobotGeometry{}, o);
   double worst = 0.0, worst_loose = 0.0;
   for (int k = 0; k < 2; ++k) {
-    const RobotPose pose{Pose2{Vec2(0.1 + 0.05 * k, 0.02 * k), 0.2 * k}, {0.2 * k, -0.1}};
-    const ElectricSolution a = dense.Solve(pose), b = step.Solve(pose), c = compressed.Solve(pose);
-    const ElectricSolution d = loose.Solve(pose);
+    const electric::RobotPose pose{Pose2{Vec2(0.1 + 0.05 * k, 0.02 * k), 0.2 * k}, {0.2 * k, -0.1}};
+    const electric::ElectricSolution a = dense.Solve(pose), b = step.Solve(pose),
+                                     c = compressed.Solve(pose);
+    const electric::ElectricSolution d = loose.Solve(pose);
     ASSERT_EQ(a.elements, b.elements);
     ASSERT_EQ(a.elements, c.elements);
     for (int i = 0; i < 5; ++i) {
@@ -304,15 +307,15 @@ TEST(Bem3dModel, CompressedStepFollowsTheDenseSolveAlongASwim) {
 // What the model draws for scene.json: the scene's outlines; after a solve with the robot, its
 // 2-D outline at that pose too (what the 3-D surface is made from); after a solve without it, not.
 TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
-  Bem3dModel::Options o = SmallTankOptions();
+  electric::Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;
   o.meshing.electrode_element_m = 0.01;
-  Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
+  electric::Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
   ASSERT_EQ(model.Outlines().size(), 1u);
   EXPECT_EQ(model.LastOutlines().size(), 1u);
-  const RobotPose pose{Pose2{Vec2(0.15, 0.02), 0.2}, {0.3, -0.2}};
+  const electric::RobotPose pose{Pose2{Vec2(0.15, 0.02), 0.2}, {0.3, -0.2}};
   model.Solve(pose);
-  const std::vector<SceneOutline> last = model.LastOutlines();
+  const std::vector<electric::SceneOutline> last = model.LastOutlines();
   ASSERT_EQ(last.size(), 2u);
   EXPECT_EQ(last[1].name, "robot");
   const TaggedPolygon outline =
@@ -327,10 +330,10 @@ TEST(Bem3dModel, LastOutlinesAddTheRobotAtTheLastPose) {
 TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
   model::Scene scene;
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel::Options o;
+  electric::Bem3dModel::Options o;
   o.meshing = Coarse();
   o.depth_m = 0.05;  // shallower than the body
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   o.depth_m = 0.3;
   // Columns that 3-D does not hold: a rectangle, a finite conductor, one in unbounded water.
   scene.objects.push_back({"A",
@@ -339,39 +342,41 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
                            0.0,
                            {},
                            {}});
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.objects[0] = {
       "A", model::Shape::Circle(Vec2(0.2, 0.1), 0.05), model::Material::kFiniteConductor, 0.1, {},
       {}};
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.objects[0].material = model::Material::kInsulating;
-  EXPECT_THROW(Bem3dModel(model::Scene{{}, {}, scene.objects, {}}, model::RobotGeometry{}, o),
-               InputError);
+  EXPECT_THROW(
+      electric::Bem3dModel(model::Scene{{}, {}, scene.objects, {}}, model::RobotGeometry{}, o),
+      InputError);
   // A sphere through the floor, and a free-standing electrode without a height.
   scene.objects[0].sphere_z_m = 0.03;
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.objects.clear();
   scene.electrodes.push_back({"a", Vec2(0.3, 0.1), 0.01, 1.0, {}});
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.electrodes.clear();
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6), 0.3);  // not axis-aligned
-  EXPECT_THROW(Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
+  EXPECT_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o), InputError);
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel model(scene, model::RobotGeometry{}, o);
-  EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.52, 0.0), 0.0}, {0, 0}}),
+  electric::Bem3dModel model(scene, model::RobotGeometry{}, o);
+  EXPECT_THROW(model.Check(electric::RobotPose{Pose2{Vec2(0.52, 0.0), 0.0}, {0, 0}}),
                InputError);  // nose out
-  EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.0, 0.29), 0.0}, {0, 0}}), InputError);  // side
-  EXPECT_NO_THROW(model.Check(RobotPose{Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}}));
+  EXPECT_THROW(model.Check(electric::RobotPose{Pose2{Vec2(0.0, 0.29), 0.0}, {0, 0}}),
+               InputError);  // side
+  EXPECT_NO_THROW(model.Check(electric::RobotPose{Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}}));
   // The skin 4 mm from the wall, the left electrode's hemisphere (7.5 mm) through it.
-  const RobotPose near_wall{Pose2{Vec2(0.0, 0.276), 0.0}, {0, 0}};
+  const electric::RobotPose near_wall{Pose2{Vec2(0.0, 0.276), 0.0}, {0, 0}};
   try {
     model.Check(near_wall);
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "robot: electrode e1 (a hemisphere) reaches out of the tank");
   }
-  o.meshing.electrodes = ElectrodeShape3::kPatch;  // flat patches: the skin alone counts
-  EXPECT_NO_THROW(Bem3dModel(scene, model::RobotGeometry{}, o).Check(near_wall));
+  o.meshing.electrodes = electric::ElectrodeShape3::kPatch;  // flat patches: the skin alone counts
+  EXPECT_NO_THROW(electric::Bem3dModel(scene, model::RobotGeometry{}, o).Check(near_wall));
 }
 
 // Objects near the left electrode e1, against the 2-D model with the same objects: an insulating
@@ -379,32 +384,32 @@ TEST(Bem3dModel, RefusesWhatItDoesNotHold) {
 // at the axis height changes I1 the same way but less (it fills less of the water column); the
 // robot overlapping a column is refused.
 TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
-  const RobotPose pose{Pose2{Vec2(0.1, 0.0), 0.0}, {0, 0}};
+  const electric::RobotPose pose{Pose2{Vec2(0.1, 0.0), 0.0}, {0, 0}};
   const Vec2 at(0.0, 0.09);  // beside e1, 4 cm from the skin
   model::Scene scene;
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(1.0, 0.6));
-  Bem3dModel::Options o;
+  electric::Bem3dModel::Options o;
   o.meshing = Coarse();
   o.meshing.object_element_m = 0.015;
   o.depth_m = 0.2;
   o.axis_height_m = 0.1;
-  Bem2dModel::Options o2;
+  electric::Bem2dModel::Options o2;
   o2.meshing.scene_element_m = 0.02;
   o2.meshing.robot_element_m = 0.006;
-  o2.method = Bem2dModel::Method::kDense;
+  o2.method = electric::Bem2dModel::Method::kDense;
   auto change = [&](std::optional<model::SceneObject> object, bool three) {
     model::Scene s = scene;
     if (object) s.objects.push_back(*object);
     double base = 0.0, with = 0.0;
     for (int k = 0; k < 2; ++k) {
       model::Scene sk = k ? s : scene;
-      std::unique_ptr<ElectricModel> model;
+      std::unique_ptr<electric::ElectricModel> model;
       if (three)
-        model = std::make_unique<Bem3dModel>(sk, model::RobotGeometry{}, o);
+        model = std::make_unique<electric::Bem3dModel>(sk, model::RobotGeometry{}, o);
       else
-        model = std::make_unique<Bem2dModel>(sk, model::RobotGeometry{}, o2);
+        model = std::make_unique<electric::Bem2dModel>(sk, model::RobotGeometry{}, o2);
       model->Check(pose);
-      const ElectricSolution sol = model->Solve(pose);
+      const electric::ElectricSolution sol = model->Solve(pose);
       if (three) {
         double largest = 0.0;
         for (double I : sol.currents_A) largest = std::max(largest, std::abs(I));
@@ -435,11 +440,11 @@ TEST(Bem3dModel, ObjectsChangeTheCurrentsAsIn2d) {
   EXPECT_LT(sph3, 0.0);
   EXPECT_LT(std::abs(sph3), std::abs(ins3));
   scene.objects.push_back(insulating);
-  Bem3dModel model(scene, model::RobotGeometry{}, o);
-  EXPECT_THROW(model.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}), InputError);
+  electric::Bem3dModel model(scene, model::RobotGeometry{}, o);
+  EXPECT_THROW(model.Check(electric::RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}), InputError);
   scene.objects[0].sphere_z_m = 0.16;  // above the body (its top at 0.1 + 0.0275)
-  Bem3dModel above(scene, model::RobotGeometry{}, o);
-  EXPECT_NO_THROW(above.Check(RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}));
+  electric::Bem3dModel above(scene, model::RobotGeometry{}, o);
+  EXPECT_NO_THROW(above.Check(electric::RobotPose{Pose2{Vec2(0.05, 0.08), 0.0}, {0, 0}}));
 }
 
 // Two free-standing sphere electrodes in unbounded water, without the robot: their currents are
@@ -449,11 +454,11 @@ TEST(Bem3dModel, FreeStandingSphereElectrodesMatchTheBisphericalSeries) {
   const double a = 0.01, d = 0.05;
   scene.electrodes.push_back({"a", Vec2(-0.5 * d, 0.0), a, 1.0, 0.0});
   scene.electrodes.push_back({"b", Vec2(0.5 * d, 0.0), a, -1.0, 0.0});
-  Bem3dModel::Options o;
+  electric::Bem3dModel::Options o;
   o.meshing.object_element_m = 0.0015;
-  o.method = Bem3dModel::Method::kDense;
-  Bem3dModel model(scene, std::nullopt, o);
-  const ElectricSolution s = model.Solve(std::nullopt);
+  o.method = electric::Bem3dModel::Method::kDense;
+  electric::Bem3dModel model(scene, std::nullopt, o);
+  const electric::ElectricSolution s = model.Solve(std::nullopt);
   ASSERT_EQ(s.currents_A.size(), 7u);  // ids after the robot's five
   const double exact = validation::TwoSpheresCurrent(a, d, 1.0, scene.conductivity_S_m);
   EXPECT_NEAR(s.currents_A[6], -s.currents_A[5], 1e-10 * exact);
@@ -470,11 +475,12 @@ TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
   scene.tank = model::Shape::Rectangle(Vec2::Zero(), Vec2(0.6, 0.4));
   scene.electrodes.push_back({"a", Vec2(-0.1, 0.03), r, 1.0, {}});
   scene.electrodes.push_back({"b", Vec2(0.12, -0.02), r, -1.0, {}});
-  Bem2dModel::Options o2;
+  electric::Bem2dModel::Options o2;
   o2.meshing.scene_element_m = 0.004;
   o2.eta_m = 1.0;  // per metre
-  o2.method = Bem2dModel::Method::kDense;
-  const ElectricSolution two = Bem2dModel(scene, std::nullopt, o2).Solve(std::nullopt);
+  o2.method = electric::Bem2dModel::Method::kDense;
+  const electric::ElectricSolution two =
+      electric::Bem2dModel(scene, std::nullopt, o2).Solve(std::nullopt);
   bem3d::BoxSurface box;
   box.lo = Vec3(-0.3, -0.2, 0.0);
   box.hi = Vec3(0.3, 0.2, depth);
@@ -508,13 +514,14 @@ TEST(Bem3dModel, ColumnsThroughTheWaterColumnGiveEtaEqualToTheDepth) {
 // moved in by it is not simple").
 TEST(RobotMesh3, MeshesAtEveryPoseTheLoopCanCommand) {
   const model::RobotGeometry g;
-  const Meshing3 m = Coarse();
+  const electric::Meshing3 m = Coarse();
   int failures = 0;
   std::string first;
   for (int a = -85; a <= 85; a += 5) {
     for (int b = -85; b <= 85; b += 5) {
       try {
-        const bem3d::Mesh mesh = BuildRobotMesh3(g, Pose2{}, {DegToRad(a), DegToRad(b)}, 0.15, m);
+        const bem3d::Mesh mesh =
+            electric::BuildRobotMesh3(g, Pose2{}, {DegToRad(a), DegToRad(b)}, 0.15, m);
         bem3d::ValidateMesh(mesh);
       } catch (const std::exception& e) {
         if (failures++ == 0) first = std::to_string(a) + ", " + std::to_string(b) + ": " + e.what();

@@ -37,11 +37,11 @@ Vec3 ElectrodeCentre(const bem3d::Mesh& mesh, int e) {
 }
 
 TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
-  const Meshing3 m = Coarse();
-  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
+  const electric::Meshing3 m = Coarse();
+  const electric::BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
   const bem3d::Mesh a = bent.At(Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0});
   const bem3d::Mesh b =
-      BuildRobotMesh3(model::RobotGeometry{}, Pose2{Vec2::Zero(), 0.0}, {0, 0}, 0.1, m);
+      electric::BuildRobotMesh3(model::RobotGeometry{}, Pose2{Vec2::Zero(), 0.0}, {0, 0}, 0.1, m);
   ASSERT_EQ(a.vertices.size(), b.vertices.size());
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.vertices.size(); ++i) EXPECT_EQ(a.vertices[i], b.vertices[i]);
@@ -49,7 +49,7 @@ TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
   // itself may differ a little with the heading).
   const Pose2 nose{Vec2(0.3, -0.2), 0.7};
   const bem3d::Mesh c = bent.At(nose, {0.0, 0.0});
-  const bem3d::Mesh d = BuildRobotMesh3(model::RobotGeometry{}, nose, {0, 0}, 0.1, m);
+  const bem3d::Mesh d = electric::BuildRobotMesh3(model::RobotGeometry{}, nose, {0, 0}, 0.1, m);
   for (int e = 0; e < 5; ++e)
     EXPECT_LT((ElectrodeCentre(c, e) - ElectrodeCentre(d, e)).norm(), 1e-9) << e;
   // Every triangle outside the zones is rigid with a link; some lie in the zones.
@@ -60,14 +60,14 @@ TEST(BentRobotMesh3, TheStraightPoseIsTheRemeshedRobot) {
 }
 
 TEST(BentRobotMesh3, BentPosesAreClosedSurfacesWithTheLinksWhereTheKinematicsPutThem) {
-  const Meshing3 m = Coarse();
-  const BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
+  const electric::Meshing3 m = Coarse();
+  const electric::BentRobotMesh3 bent(model::RobotGeometry{}, 0.1, m);
   const Pose2 nose{Vec2(0.1, 0.05), -0.4};
   for (const std::array<double, 2> q :
        {std::array<double, 2>{0.35, -0.3}, {-1.2, 0.9}, {kPi / 2, kPi / 2}}) {
     const bem3d::Mesh a = bent.At(nose, q);
     EXPECT_NO_THROW(bem3d::ValidateMesh(a)) << q[0] << " " << q[1];
-    const bem3d::Mesh b = BuildRobotMesh3(model::RobotGeometry{}, nose, q, 0.1, m);
+    const bem3d::Mesh b = electric::BuildRobotMesh3(model::RobotGeometry{}, nose, q, 0.1, m);
     for (int e = 0; e < 5; ++e)
       EXPECT_LT((ElectrodeCentre(a, e) - ElectrodeCentre(b, e)).norm(), 1e-9)
           << "electrode e" << e + 1 << " at q = " << q[0] << ", " << q[1];
@@ -91,32 +91,32 @@ TEST(BentRobotMesh3, BentPosesAreClosedSurfacesWithTheLinksWhereTheKinematicsPut
 }
 
 TEST(BentRobotMesh3, ZonesThatDoNotFitAndASqueezedJointAreOneClearError) {
-  const Meshing3 m = Coarse();
+  const electric::Meshing3 m = Coarse();
   EXPECT_NE(MessageOf([&] {
-              BentRobotMesh3(model::RobotGeometry{}, 0.1, m, 0.05);
+              electric::BentRobotMesh3(model::RobotGeometry{}, 0.1, m, 0.05);
             }).find("overlap each other"),
             std::string::npos);
   model::RobotGeometry g;
   g.electrodes[3].arclength_m = 0.275;  // e4 beside joint 2's zone
-  EXPECT_NE(MessageOf([&] { BentRobotMesh3(g, 0.1, m); }).find("reach electrode e4"),
+  EXPECT_NE(MessageOf([&] { electric::BentRobotMesh3(g, 0.1, m); }).find("reach electrode e4"),
             std::string::npos);
-  const BentRobotMesh3 narrow(model::RobotGeometry{}, 0.1, m, 0.016);
+  const electric::BentRobotMesh3 narrow(model::RobotGeometry{}, 0.1, m, 0.016);
   EXPECT_NO_THROW(narrow.At(Pose2{}, {0.3, 0.0}));
   const std::string squeezed = MessageOf([&] { narrow.At(Pose2{}, {kPi / 2, 0.0}); });
   EXPECT_NE(squeezed.find("joint angle q1 = 90 deg squeezes"), std::string::npos) << squeezed;
   // Through the model: the key named.
-  Bem3dModel::Options o = SmallTankOptions();
+  electric::Bem3dModel::Options o = SmallTankOptions();
   o.bent_robot = true;
   EXPECT_NE(MessageOf([&] {
-              Bem3dModel(SmallTank(), g, o);
+              electric::Bem3dModel(SmallTank(), g, o);
             }).find("electric.mesh_3d.robot_mesh = bent: "),
             std::string::npos);
   // A pose the bent mesh cannot take: the key and the other choice named, at the check and at
   // the solve.
   o = SmallTankOptions();
   o.bent_robot = true;
-  Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
-  const RobotPose folded{Pose2{Vec2(0.2, 0.0), 0.0}, {1.8, 0.0}};  // 103 degrees
+  electric::Bem3dModel model(SmallTank(), model::RobotGeometry{}, o);
+  const electric::RobotPose folded{Pose2{Vec2(0.2, 0.0), 0.0}, {1.8, 0.0}};  // 103 degrees
   for (const std::string& message :
        {MessageOf([&] { model.Check(folded); }), MessageOf([&] { model.Solve(folded); })}) {
     EXPECT_NE(message.find("electric.mesh_3d.robot_mesh = bent: "), std::string::npos) << message;
@@ -135,18 +135,18 @@ TEST(BentRobotMesh3, TheCompressedStepKeepingTheLinksFollowsTheDenseStep) {
       {}};
   sphere.sphere_z_m = 0.08;
   scene.objects.push_back(sphere);
-  Bem3dModel::Options o = SmallTankOptions();
+  electric::Bem3dModel::Options o = SmallTankOptions();
   o.meshing.robot_element_m = 0.03;
   o.meshing.electrode_element_m = 0.01;
   o.bent_robot = true;
-  o.method = Bem3dModel::Method::kStep;
-  Bem3dModel dense(scene, model::RobotGeometry{}, o);
-  o.method = Bem3dModel::Method::kCompressed;
-  Bem3dModel compressed(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kStep;
+  electric::Bem3dModel dense(scene, model::RobotGeometry{}, o);
+  o.method = electric::Bem3dModel::Method::kCompressed;
+  electric::Bem3dModel compressed(scene, model::RobotGeometry{}, o);
   double worst = 0.0;
   for (int k = 0; k < 6; ++k) {
-    const RobotPose pose = SwimPose(k);
-    const ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
+    const electric::RobotPose pose = SwimPose(k);
+    const electric::ElectricSolution a = dense.Solve(pose), c = compressed.Solve(pose);
     ASSERT_EQ(a.elements, c.elements);
     double err = 0.0;
     for (int i = 0; i < 5; ++i)

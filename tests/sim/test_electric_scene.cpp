@@ -19,7 +19,7 @@ Scenario Default() {
       "t.yaml");
 }
 
-ElectricMeshing DefaultMeshing() {
+electric::ElectricMeshing DefaultMeshing() {
   return {0.01, 0.004};
 }
 
@@ -32,7 +32,8 @@ TEST(RobotOutline, StaysASimpleContourOverTheJointRange) {
       const TaggedPolygon p = model::RobotOutline(g, nose, {DegToRad(q1), DegToRad(q2)});
       EXPECT_FALSE(FindSelfIntersection(p.vertices).has_value()) << q1 << " " << q2;
       EXPECT_GT(SignedArea(p.vertices), 0.0);
-      const bem::Mesh m = BuildRobotMesh(g, nose, {DegToRad(q1), DegToRad(q2)}, DefaultMeshing());
+      const bem::Mesh m =
+          electric::BuildRobotMesh(g, nose, {DegToRad(q1), DegToRad(q2)}, DefaultMeshing());
       EXPECT_NO_THROW(bem::ValidateMesh(m)) << q1 << " " << q2;
     }
   }
@@ -75,10 +76,11 @@ TEST(RobotMesh, ACoarserSkinKeepsTheElectrodesAndTheGradedZones) {
   model::RobotGeometry g;
   const Pose2 nose{Vec2(0.1, -0.2), 0.7};
   const std::array<double, 2> q = {DegToRad(20.0), DegToRad(-15.0)};
-  const ElectricMeshing uniform = DefaultMeshing();
-  ElectricMeshing coarse = uniform;
+  const electric::ElectricMeshing uniform = DefaultMeshing();
+  electric::ElectricMeshing coarse = uniform;
   coarse.robot_skin_element_m = 0.008;
-  const bem::Mesh a = BuildRobotMesh(g, nose, q, uniform), b = BuildRobotMesh(g, nose, q, coarse);
+  const bem::Mesh a = electric::BuildRobotMesh(g, nose, q, uniform),
+                  b = electric::BuildRobotMesh(g, nose, q, coarse);
   EXPECT_NO_THROW(bem::ValidateMesh(b));
   // The electrodes' edges; the graded zones reach 3 x 4 mm from them.
   std::vector<Vec2> edges;
@@ -114,7 +116,7 @@ TEST(RobotMesh, ACoarserSkinKeepsTheElectrodesAndTheGradedZones) {
   EXPECT_LT(b.size(), 0.85 * a.size());  // ...with fewer elements
   EXPECT_EQ(b.ElectrodeCount(), a.ElectrodeCount());
   coarse.robot_skin_element_m = uniform.robot_element_m;  // the same size: the same mesh
-  const bem::Mesh c = BuildRobotMesh(g, nose, q, coarse);
+  const bem::Mesh c = electric::BuildRobotMesh(g, nose, q, coarse);
   ASSERT_EQ(c.size(), a.size());
   for (int i = 0; i < a.size(); ++i) {
     EXPECT_EQ(c.elements[i].a, a.elements[i].a);
@@ -131,9 +133,9 @@ double Largest(const std::vector<double>& I) {
 TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
   Scenario s = Default();
   s.objects.clear();
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
-  const bem::Mesh robot =
-      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
+  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh robot = electric::BuildRobotMesh(
+      model::RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
   bem::Append(all, robot);
   const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
@@ -145,10 +147,10 @@ TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
 
 TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
   Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
   // Object A at (0.1, -0.12); the robot passes above it, so A is on its right.
-  const bem::Mesh robot = BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0},
-                                         {0, 0}, DefaultMeshing());
+  const bem::Mesh robot = electric::BuildRobotMesh(
+      model::RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0}, {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
   bem::Append(all, robot);
   const auto I = bem::ElectrodeCurrents(all, bem::SolveDense(all), 0.04, 0.0165);
@@ -157,9 +159,9 @@ TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
 
 TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
   const Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
-  const bem::Mesh robot = BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4},
-                                         {0.3, -0.2}, DefaultMeshing());
+  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh robot = electric::BuildRobotMesh(
+      model::RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4}, {0.3, -0.2}, DefaultMeshing());
   bem::Mesh m = scene;
   bem::Append(m, robot);
   bem::Mesh mm = m;
@@ -174,13 +176,13 @@ TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
 
 TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
   const Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
   bem::StepSolver solver(scene);
   for (int k = 0; k < 6; ++k) {
     const Pose2 nose{Vec2(-0.6 + 0.12 * k, 0.03 * k), 0.1 * k};
-    const bem::Mesh robot = BuildRobotMesh(
+    const bem::Mesh robot = electric::BuildRobotMesh(
         model::RobotGeometry{}, nose, {0.4 * std::sin(k), 0.4 * std::cos(k)}, DefaultMeshing());
-    ValidateElectricScene(scene, robot);
+    electric::ValidateElectricScene(scene, robot);
     const bem::Solution sol = solver.Solve(robot);
     const auto I = bem::ElectrodeCurrents(solver.combined(), sol, 0.04, 0.0165);
     const double residual = bem::ConservationResidual(solver.combined(), sol, 0.04, 0.0165);
@@ -196,15 +198,16 @@ TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
 
 TEST(ElectricScene, BadGeometryIsAnInputError) {
   Scenario s = Default();
-  const bem::Mesh scene = BuildSceneMesh(SceneOf(s), DefaultMeshing());
-  const bem::Mesh on_object =
-      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
-  EXPECT_THROW(ValidateElectricScene(scene, on_object), InputError);
-  const bem::Mesh outside =
-      BuildRobotMesh(model::RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
-  EXPECT_THROW(ValidateElectricScene(scene, outside), InputError);
+  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh on_object = electric::BuildRobotMesh(
+      model::RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
+  EXPECT_THROW(electric::ValidateElectricScene(scene, on_object), InputError);
+  const bem::Mesh outside = electric::BuildRobotMesh(
+      model::RobotGeometry{}, Pose2{Vec2(3.0, 0.0), 0}, {0, 0}, DefaultMeshing());
+  EXPECT_THROW(electric::ValidateElectricScene(scene, outside), InputError);
   s.objects.push_back(s.objects[0]);  // two identical objects overlap
-  EXPECT_THROW(ValidateElectricScene(BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}),
+  EXPECT_THROW(electric::ValidateElectricScene(
+                   electric::BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}),
                InputError);
 }
 

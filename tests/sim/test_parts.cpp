@@ -40,7 +40,8 @@ TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
   control::FreeSpaceTable(std::vector<double>{-1.0, 1.0},
                           std::vector<control::Currents>(
                               2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
-      .Save(path, "test\n" + FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+      .Save(path,
+            "test\n" + electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
   auto with = [&](const std::string& extra) {
     return ParseScenario("schema_version: 1\n" + extra +
                              "control: {mode: closed_loop, free_space_table: " + path.string() +
@@ -72,7 +73,7 @@ TEST(ControlPart, TheThreeDTablesRecipeNamesTheRobotMesh) {
     const Scenario sc = ParseScenario(
         "schema_version: 1\nelectric: {model: 3d, mesh_3d: {robot_mesh: " + mesh + "}}\n",
         "parts.yaml");
-    return FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc));
+    return electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc));
   };
   EXPECT_NE(recipe("bent").find("robot mesh bent"), std::string::npos) << recipe("bent");
   EXPECT_NE(recipe("remesh").find("robot mesh remesh"), std::string::npos) << recipe("remesh");
@@ -87,7 +88,8 @@ TEST(ControlPart, LoadedTableMustSpanTheCommandedCurvature) {
   control::FreeSpaceTable(std::vector<double>{-ten, ten},
                           std::vector<control::Currents>(
                               2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
-      .Save(path, "test\n" + FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+      .Save(path,
+            "test\n" + electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
   auto with = [&](const std::string& extra) {
     return ParseScenario(
         "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + path.string() +

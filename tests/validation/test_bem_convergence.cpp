@@ -43,7 +43,7 @@ TEST(ProductionMesh, DefaultSizesResolveTheObjectSignalsToATenth) {
   EXPECT_NE(missed[0].find("beside e3 (5 cm gap), e3: dI/I error at the defaults / |dI/I| = 0.2"),
             std::string::npos)
       << missed[0];
-  ElectricMeshing coarse;
+  electric::ElectricMeshing coarse;
   coarse.scene_element_m *= 4;
   coarse.robot_element_m *= 4;
   const std::vector<std::string> coarse_failed =

@@ -122,14 +122,14 @@ std::vector<Manufactured3> ManufacturedCases(bool compressed) {
   // 15 mm hemispheres.
   auto robot_in_tank = [compressed](double scale, bool hemispheres) {
     model::RobotGeometry g;
-    Meshing3 m;
+    electric::Meshing3 m;
     m.robot_element_m = 0.015 * scale;
     if (hemispheres) {
       m.electrode_element_m = 0.0075 * scale;
     } else {
       for (model::ElectrodeSpec& e : g.electrodes) e.size_m = 0.03;
       g.Validate();
-      m.electrodes = ElectrodeShape3::kPatch;
+      m.electrodes = electric::ElectrodeShape3::kPatch;
     }
     const Pose2 nose{Vec2(0.2, 0.0), 0.0};
     const std::array<double, 2> q = {0.15, -0.1};
@@ -141,7 +141,7 @@ std::vector<Manufactured3> ManufacturedCases(bool compressed) {
     box.element_m = 0.03 * scale;
     box.bc = [](const Vec3&, const Vec3&) { return ElementBc{Bc::kNeumann, 0.0, -1}; };
     bem3d::AddBox(mesh, box);
-    bem3d::Append(mesh, BuildRobotMesh3(g, nose, q, axis, m));
+    bem3d::Append(mesh, electric::BuildRobotMesh3(g, nose, q, axis, m));
     PointSources src;
     src.at = {Vec3(0.17, 0.0, axis), Vec3(0.0, 0.0, axis + 0.01), Vec3(0.5, 0.2, 0.2)};
     src.q = {2e-3, -1.5e-3, -5e-3};

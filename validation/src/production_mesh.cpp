@@ -69,7 +69,7 @@ std::string Sci(double v, const char* format = "%.3e") {
 
 }  // namespace
 
-ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& defaults) {
+ProductionMeshStudy RunProductionMeshStudy(bool quick, const electric::ElectricMeshing& defaults) {
   ProductionMeshStudy study;
   study.defaults = defaults;
   study.scales =
@@ -89,14 +89,15 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
     int elements = 0;
     std::array<double, 3> current{}, change{};
   };
-  auto solve = [&](const Pose2& nose, const ElectricMeshing& meshing) {
-    Bem2dModel::Options o;
+  auto solve = [&](const Pose2& nose, const electric::ElectricMeshing& meshing) {
+    electric::Bem2dModel::Options o;
     o.meshing = meshing;
-    o.method = Bem2dModel::Method::kDense;
-    Bem2dModel obj(with, model::RobotGeometry{}, o), free(without, model::RobotGeometry{}, o);
-    const RobotPose at{nose, {0.0, 0.0}};
+    o.method = electric::Bem2dModel::Method::kDense;
+    electric::Bem2dModel obj(with, model::RobotGeometry{}, o),
+        free(without, model::RobotGeometry{}, o);
+    const electric::RobotPose at{nose, {0.0, 0.0}};
     obj.Check(at);
-    const ElectricSolution a = obj.Solve(at), b = free.Solve(at);
+    const electric::ElectricSolution a = obj.Solve(at), b = free.Solve(at);
     Solved out;
     out.elements = a.elements;
     for (int e = 0; e < 3; ++e) {
@@ -109,7 +110,7 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
     ProductionPose pose;
     pose.name = w.name;
     for (double s : study.scales) {
-      ElectricMeshing m;
+      electric::ElectricMeshing m;
       m.scene_element_m = study.defaults.scene_element_m * s;
       m.robot_element_m = study.defaults.robot_element_m * s;
       const Solved got = solve(w.nose, m);
@@ -128,7 +129,7 @@ ProductionMeshStudy RunProductionMeshStudy(bool quick, const ElectricMeshing& de
   if (!quick) {
     for (double factor : {1.5, 2.0, 3.0}) {
       SkinVariant v;
-      ElectricMeshing m;
+      electric::ElectricMeshing m;
       m.scene_element_m = study.defaults.scene_element_m;
       m.robot_element_m = study.defaults.robot_element_m;
       m.robot_skin_element_m = v.skin_m = factor * study.defaults.robot_element_m;

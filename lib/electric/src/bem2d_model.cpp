@@ -4,7 +4,7 @@
 #include "efish/core/error.h"
 #include "efish/core/parallel.h"
 
-namespace efish {
+namespace efish::electric {
 
 struct Bem2dModel::Impl {
   double gamma = 0.0;
@@ -122,4 +122,4 @@ const bem::FastStepStats* Bem2dModel::fast_stats() const {
   return impl_->fast ? &impl_->fast->stats() : nullptr;
 }
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -13,7 +13,7 @@
 #include "efish/electric/mesh_body.h"
 #include "efish/electric/robot3d_bent.h"
 
-namespace efish {
+namespace efish::electric {
 
 struct Bem3dModel::Impl {
   double gamma = 0.0;
@@ -354,4 +354,4 @@ const bem3d::CompressedStats& Bem3dModel::last_compressed_stats() const {
   return impl_->compressed_stats;
 }
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -10,7 +10,7 @@
 #include "efish/core/error.h"
 #include "efish/electric/bem2d_model.h"
 
-namespace efish {
+namespace efish::electric {
 
 std::array<double, 2> SteadyJoints(const control::GaitCommand& g, double phi) {
   const double lag = 2 * kPi * g.wave_number / 2;
@@ -197,4 +197,4 @@ control::FreeSpaceTable BuildFreeSpaceTable(const model::RobotGeometry& geometry
   return control::FreeSpaceTable(std::move(alphas), std::move(means));
 }
 
-}  // namespace efish
+}  // namespace efish::electric

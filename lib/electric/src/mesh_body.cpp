@@ -5,7 +5,7 @@
 #include "efish/bem3d/gmsh.h"
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::electric {
 
 bem3d::Mesh ReadMeshBody(const model::MeshBody& body, model::Material material,
                          double conductivity_ratio, const std::string& name) {
@@ -59,4 +59,4 @@ model::Shape PlanHull(const bem3d::Mesh& mesh) {
   return model::Shape::Polygon(hull);
 }
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -4,7 +4,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::electric {
 
 namespace {
 bem::ElementBc Insulating() {
@@ -132,4 +132,4 @@ void ValidateElectricScene(const bem::Mesh& scene, const bem::Mesh& robot) {
   bem::ValidateMesh(all);
 }
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -11,7 +11,7 @@
 #include "efish/bem3d/meshes.h"
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::electric {
 
 namespace {
 
@@ -652,4 +652,4 @@ bem3d::Mesh BuildRobotMesh3(const model::RobotGeometry& g, const Pose2& nose,
   return mesh;
 }
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -7,7 +7,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::electric {
 
 namespace {
 
@@ -119,4 +119,4 @@ bem3d::Mesh BentRobotMesh3::At(const Pose2& nose, const std::array<double, 2>& q
   return mesh;
 }
 
-}  // namespace efish
+}  // namespace efish::electric

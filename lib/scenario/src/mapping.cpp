@@ -63,8 +63,8 @@ model::Scene SceneOf(const Scenario& s) {
             o.mesh_file, o.mesh_group, o.mesh_scale,
             Vec3(o.center_m.xy.x(), o.center_m.xy.y(), o.center_m.z.value_or(0.0))};
         try {
-          const bem3d::Mesh mesh = ReadMeshBody(body, o.material, 1.0, o.name);
-          obj.shape = PlanHull(mesh);
+          const bem3d::Mesh mesh = electric::ReadMeshBody(body, o.material, 1.0, o.name);
+          obj.shape = electric::PlanHull(mesh);
           body.z_min = body.z_max = mesh.vertices[0].z();
           for (const Vec3& v : mesh.vertices) {
             body.z_min = std::min(body.z_min, v.z());
@@ -97,7 +97,7 @@ model::Scene SceneOf(const Scenario& s) {
   return scene;
 }
 
-ElectricMeshing MeshingOf(const Scenario& s) {
+electric::ElectricMeshing MeshingOf(const Scenario& s) {
   return s.electric.meshing;
 }
 
@@ -122,11 +122,11 @@ double FieldPlaneHeightOf(const Scenario& s, double z) {
   return s.electric.model == ElectricModelKind::k3d ? AxisHeightOf(s) : 0.0;
 }
 
-Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
-  Bem3dModel::Options o;
+electric::Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
+  electric::Bem3dModel::Options o;
   o.meshing.electrodes = s.electric.mesh_3d.electrode_shape == Electrode3dShape::kPatch
-                             ? ElectrodeShape3::kPatch
-                             : ElectrodeShape3::kHemisphere;
+                             ? electric::ElectrodeShape3::kPatch
+                             : electric::ElectrodeShape3::kHemisphere;
   const Mesh3dOptions& m = s.electric.mesh_3d;
   const double scale = m.SizeScale();
   o.meshing.robot_element_m = scale * m.robot_element_size_m;
@@ -139,29 +139,30 @@ Bem3dModel::Options Bem3dOptionsOf(const Scenario& s, bool dense) {
   o.depth_m = s.tank.depth_m;
   o.axis_height_m = AxisHeightOf(s);
   if (s.electric.mesh_3d.solver == Solver3d::kCompressed) {
-    o.method = Bem3dModel::Method::kCompressed;
+    o.method = electric::Bem3dModel::Method::kCompressed;
     o.compress.hmatrix.tolerance = s.electric.mesh_3d.tolerance;
   } else {
-    o.method = dense ? Bem3dModel::Method::kDense : Bem3dModel::Method::kStep;
+    o.method = dense ? electric::Bem3dModel::Method::kDense : electric::Bem3dModel::Method::kStep;
   }
   return o;
 }
 
-std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
+std::unique_ptr<electric::ElectricModel> ElectricModelOf(const Scenario& s, bool dense) {
   std::optional<model::RobotGeometry> robot;
   if (s.robot.present) robot = RobotGeometryOf(s);
   if (s.electric.model == ElectricModelKind::k3d)
-    return std::make_unique<Bem3dModel>(SceneOf(s), robot, Bem3dOptionsOf(s, dense));
-  return std::make_unique<Bem2dModel>(
+    return std::make_unique<electric::Bem3dModel>(SceneOf(s), robot, Bem3dOptionsOf(s, dense));
+  return std::make_unique<electric::Bem2dModel>(
       SceneOf(s), robot,
-      Bem2dModel::Options{MeshingOf(s), s.electric.eta_m,
-                          dense                                     ? Bem2dModel::Method::kDense
-                          : s.electric.step == ElectricStep::kReuse ? Bem2dModel::Method::kStep
-                                                                    : Bem2dModel::Method::kFast});
+      electric::Bem2dModel::Options{MeshingOf(s), s.electric.eta_m,
+                                    dense ? electric::Bem2dModel::Method::kDense
+                                    : s.electric.step == ElectricStep::kReuse
+                                        ? electric::Bem2dModel::Method::kStep
+                                        : electric::Bem2dModel::Method::kFast});
 }
 
-FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
-  FreeSpaceOptions fo;
+electric::FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& sc) {
+  electric::FreeSpaceOptions fo;
   fo.gait = CommandOf(sc.robot.gait);
   fo.gait.curvature_rad = 0.0;  // swept
   fo.meshing = MeshingOf(sc);

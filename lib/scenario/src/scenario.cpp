@@ -198,7 +198,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
   std::vector<Part> scene_parts;
   Part robot;
   if (s.electric.model == ElectricModelKind::k2d) {
-    const ElectricMeshing& m = s.electric.meshing;
+    const electric::ElectricMeshing& m = s.electric.meshing;
     Part walls{0.0, "electric.element_size_m"};
     Part objects{0.0, m.object_element_m ? "electric.object_element_size_m" : walls.key};
     Part electrodes{0.0, m.electrode_element_m ? "electric.electrode_element_size_m" : walls.key};
@@ -206,7 +206,7 @@ void CheckMeshSize(const Scenario& s, const schema::Reader& r) {
     for (const model::SceneObject& o : scene.objects)
       objects.elements += ShapePerimeter(o.shape) / m.ObjectElement();
     for (const model::SceneElectrode& e : scene.electrodes)
-      electrodes.elements += CircleChords(e.radius_m, m.ElectrodeElement());
+      electrodes.elements += electric::CircleChords(e.radius_m, m.ElectrodeElement());
     scene_parts = {walls, objects, electrodes};
     robot.key = "electric.robot_element_size_m";
     if (s.robot.present && !m.robot_skin_element_m) {

@@ -38,9 +38,9 @@ std::vector<std::string> Columns() {
 void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& path,
                       const std::string& recipe) {
   for (const std::string& note : table.notes()) {
-    if (note.rfind(kRecipePrefix, 0) != 0) continue;
+    if (note.rfind(electric::kRecipePrefix, 0) != 0) continue;
     if (note == recipe) return;
-    const std::string diff = FreeSpaceRecipeDifference(note, recipe);
+    const std::string diff = electric::FreeSpaceRecipeDifference(note, recipe);
     throw InputError("control.free_space_table " + path +
                      ": built for another robot, gait or water: " + diff +
                      " (make one with: efish table free-space --scenario SCENARIO.yaml)");
@@ -328,12 +328,12 @@ SimulationResult SwimPart::Result() const {
 // Electric part.
 
 struct ElectricPart::Impl {
-  std::unique_ptr<ElectricModel> model;
+  std::unique_ptr<electric::ElectricModel> model;
 };
 
 ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   impl_->model = ElectricModelOf(sc, /*dense=*/false);
-  impl_->model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+  impl_->model->Check(electric::RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
   impl_->model->Prepare();  // the scene factored here, not at the loop's first tick
 }
 
@@ -341,7 +341,8 @@ ElectricPart::~ElectricPart() = default;
 
 ElectricSample ElectricPart::Solve(const BodySample& body, const CoresFree& cores_free) {
   const auto e0 = std::chrono::steady_clock::now();
-  const ElectricSolution sol = impl_->model->Solve(RobotPose{body.nose, body.q_rad}, cores_free);
+  const electric::ElectricSolution sol =
+      impl_->model->Solve(electric::RobotPose{body.nose, body.q_rad}, cores_free);
   ElectricSample out{body.t_s, body.alpha_body_rad, {}, sol.elements, 0.0};
   for (int i = 0; i < control::kElectrodes; ++i) out.I[i] = sol.currents_A[i];
   out.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
@@ -363,7 +364,7 @@ std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) 
   if (c.free_space_table.empty() || !UsesFreeSpaceTable(c)) return std::nullopt;
   control::FreeSpaceTable table = control::FreeSpaceTable::Load(c.free_space_table);
   CheckTableRecipe(table, c.free_space_table,
-                   FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+                   electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
   // Beyond its curvatures the table would hold its end values: a correction that looks
   // right and is not. It must span the curvatures the run can command.
   const double lo = RadToDeg(table.alphas().front()), hi = RadToDeg(table.alphas().back());
@@ -383,8 +384,8 @@ std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) 
 
 void CheckElectricModelOf(const Scenario& sc, const std::string& source) {
   try {
-    const std::unique_ptr<ElectricModel> model = ElectricModelOf(sc, /*dense=*/true);
-    if (sc.robot.present) model->Check(RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+    const std::unique_ptr<electric::ElectricModel> model = ElectricModelOf(sc, /*dense=*/true);
+    if (sc.robot.present) model->Check(electric::RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
   } catch (const InputError& e) {
     throw InputError(source + ": " + e.what());
   }
@@ -414,8 +415,8 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   control::FreeSpaceTable table;
   if (UsesFreeSpaceTable(c)) {
     const model::RobotGeometry geometry = RobotGeometryOf(sc);
-    FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
-    const std::string recipe = FreeSpaceRecipe(geometry, fo);
+    electric::FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
+    const std::string recipe = electric::FreeSpaceRecipe(geometry, fo);
     if (auto loaded = LoadFreeSpaceTableOf(sc)) {
       table = std::move(*loaded);
     } else {
@@ -425,7 +426,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
       // A 3-D table is minutes of solves (13 x 20 at these defaults): say so as it goes.
       std::optional<Progress> progress;
       if (fo.model_3d) progress.emplace("free-space table (3-D model)", 1.0);
-      table = SharedFreeSpaceTable(geometry, fo, [&](double f) {
+      table = electric::SharedFreeSpaceTable(geometry, fo, [&](double f) {
         if (progress) progress->Update(f);
         // Ctrl-C / SIGTERM (caught by the command's StopSignals) between two solves: a 3-D
         // table would otherwise finish first, minutes later. Nothing has been written yet.

@@ -19,7 +19,7 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 // "120916 elements in 47.2 s (compressed: 34 GMRES iterations, 3.42 GB)".
-std::string SolveLine(const ElectricSolution& s, double seconds) {
+std::string SolveLine(const electric::ElectricSolution& s, double seconds) {
   char line[200];
   std::snprintf(line, sizeof line, "%d elements in %.1f s", s.elements, seconds);
   std::string out = line;
@@ -43,8 +43,8 @@ EstimateMesh EstimateMeshOf(const Scenario& s) {
 
 CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
                             const CurrentsProgress& progress) {
-  std::optional<RobotPose> pose;
-  if (s.robot.present) pose = RobotPose{StartPoseOf(s), StartJointsOf(s)};
+  std::optional<electric::RobotPose> pose;
+  if (s.robot.present) pose = electric::RobotPose{StartPoseOf(s), StartJointsOf(s)};
   if (!s.robot.present && s.electric.electrodes.empty())
     throw InputError(source + ": no electrode (no robot, no electric.electrodes)");
   const bool three_d = s.electric.model == ElectricModelKind::k3d;
@@ -54,7 +54,7 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
   // In 3-D the currents' error estimate solves again on the mesh of twice the accuracy (element
   // sizes sqrt(2) larger): that mesh is checked here too, before either solve.
   const EstimateMesh coarse = EstimateMeshOf(s);
-  std::unique_ptr<ElectricModel> coarse_model;
+  std::unique_ptr<electric::ElectricModel> coarse_model;
   if (three_d) {
     try {
       coarse_model = ElectricModelOf(coarse.scenario, /*dense=*/true);
@@ -69,7 +69,7 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
     }
   }
   auto t0 = std::chrono::steady_clock::now();
-  const ElectricSolution solution = out.model->Solve(pose);
+  const electric::ElectricSolution solution = out.model->Solve(pose);
   if (progress && three_d) progress("solved " + SolveLine(solution, SecondsSince(t0)));
   const std::vector<double>& I = solution.currents_A;
   nlohmann::json& j = out.report;
@@ -80,7 +80,7 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
     const bool is_robot = static_cast<int>(i) < 5;
     if (is_robot && i >= static_cast<std::size_t>(robot_electrodes)) continue;
     const std::string name =
-        is_robot ? ElectrodeName(static_cast<int>(i)) : s.electric.electrodes[i - 5].name;
+        is_robot ? electric::ElectrodeName(static_cast<int>(i)) : s.electric.electrodes[i - 5].name;
     j["currents_A"][name] = I[i];
     largest = std::max(largest, std::abs(I[i]));
   }
@@ -98,7 +98,7 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
     // The currents' error from the second solve: Richardson at the currents' order 2,
     // |I_h - I_H| / ((H / h)^2 - 1).
     t0 = std::chrono::steady_clock::now();
-    const ElectricSolution c = coarse_model->Solve(pose);
+    const electric::ElectricSolution c = coarse_model->Solve(pose);
     if (progress) progress("the error estimate's mesh: " + SolveLine(c, SecondsSince(t0)));
     double diff = 0.0;
     for (std::size_t i = 0; i < I.size() && i < c.currents_A.size(); ++i)

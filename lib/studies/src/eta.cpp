@@ -21,13 +21,13 @@ namespace {
 constexpr int kRobotElectrodes = 5;
 
 // The scenario as the 2-D model with eta = 1 m (currents per metre) or as the 3-D model.
-std::unique_ptr<ElectricModel> ModelOf(Scenario s, bool three_d) {
+std::unique_ptr<electric::ElectricModel> ModelOf(Scenario s, bool three_d) {
   s.electric.model = three_d ? ElectricModelKind::k3d : ElectricModelKind::k2d;
   s.electric.eta_m = 1.0;
   return ElectricModelOf(s, /*dense=*/false);
 }
 
-std::vector<double> RobotCurrents(const ElectricSolution& s) {
+std::vector<double> RobotCurrents(const electric::ElectricSolution& s) {
   return {s.currents_A.begin(), s.currents_A.begin() + kRobotElectrodes};
 }
 
@@ -51,14 +51,14 @@ struct Pair {
   int elements_2d = 0, elements_3d = 0;
 };
 
-Pair SolveBoth(const Scenario& s, const std::vector<RobotPose>& poses,
+Pair SolveBoth(const Scenario& s, const std::vector<electric::RobotPose>& poses,
                const std::function<void()>& tick) {
   Pair out;
   for (int three = 0; three < 2; ++three) {
     const auto model = ModelOf(s, three == 1);
-    for (const RobotPose& pose : poses) {
+    for (const electric::RobotPose& pose : poses) {
       model->Check(pose);
-      const ElectricSolution sol = model->Solve(pose);
+      const electric::ElectricSolution sol = model->Solve(pose);
       (three ? out.i3 : out.i2).push_back(RobotCurrents(sol));
       (three ? out.elements_3d : out.elements_2d) = sol.elements;
       if (tick && three) tick();
@@ -98,7 +98,7 @@ EtaFit FitEta(const std::vector<double>& i2, const std::vector<double>& i3) {
 
 EtaFit MeasureEta(const Scenario& scenario) {
   CheckComparable(scenario);
-  const RobotPose pose{StartPoseOf(scenario), StartJointsOf(scenario)};
+  const electric::RobotPose pose{StartPoseOf(scenario), StartJointsOf(scenario)};
   const Pair p = SolveBoth(scenario, {pose}, {});
   EtaFit f = FitEta(p.i2[0], p.i3[0]);
   f.elements_2d = p.elements_2d;
@@ -114,7 +114,7 @@ EtaFit MeasureEta(const Scenario& scenario) {
                      "at twice the accuracy, which cannot be made: " + e.what() +
                      " (make the mesh finer: a smaller electric.mesh_3d.accuracy or element size)");
   }
-  const ElectricSolution c3 = coarse_model->Solve(pose);
+  const electric::ElectricSolution c3 = coarse_model->Solve(pose);
   const double eta_coarse = FitEta(p.i2[0], RobotCurrents(c3)).eta_m;
   f.uncertainty_m = coarse.Estimate(std::abs(f.eta_m - eta_coarse));
   f.uncertainty_elements_3d = c3.elements;
@@ -124,7 +124,7 @@ EtaFit MeasureEta(const Scenario& scenario) {
   neutral.objects.clear();
   const model::RobotGeometry g = RobotGeometryOf(neutral);
   const Vec2 c = neutral.tank.shape == TankShape::kNone ? Vec2::Zero() : neutral.tank.center_m;
-  const RobotPose middle{Pose2{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0}, {0.0, 0.0}};
+  const electric::RobotPose middle{Pose2{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0}, {0.0, 0.0}};
   const Pair n = SolveBoth(neutral, {middle}, {});
   f.neutral_m = FitEta(n.i2[0], n.i3[0]).eta_m;
   return f;
@@ -135,7 +135,7 @@ nlohmann::json ToJson(const EtaFit& f) {
   j["eta_m"] = f.eta_m;
   j["misfit_relative"] = f.misfit_relative;
   for (int i = 0; i < static_cast<int>(f.per_electrode_m.size()); ++i) {
-    const std::string e = ElectrodeName(i);
+    const std::string e = electric::ElectrodeName(i);
     j["per_electrode_m"][e] = f.per_electrode_m[i];
     j["currents_2d_A_per_m"][e] = f.currents_2d_A_per_m[i];
     j["currents_3d_A"][e] = f.currents_3d_A[i];
@@ -145,7 +145,7 @@ nlohmann::json ToJson(const EtaFit& f) {
   j["eta_uncertainty_m"] = f.uncertainty_m;
   j["eta_uncertainty_elements_3d"] = f.uncertainty_elements_3d;
   j["eta_neutral_m"] = f.neutral_m;
-  j["paper_eta_m"] = kPaperEta_m;
+  j["paper_eta_m"] = electric::kPaperEta_m;
   return j;
 }
 
@@ -155,14 +155,16 @@ std::string ToMarkdown(const EtaFit& f, const std::string& name) {
      << "eta = " << Num(1e3 * f.eta_m) << " +- " << Num(1e3 * f.uncertainty_m, 2)
      << " mm (least squares over the five electrodes; the uncertainty is the 3-D mesh's, from a "
      << "second mesh of " << f.uncertainty_elements_3d << " triangles at twice the accuracy; the "
-     << "paper's value is " << Num(1e3 * kPaperEta_m) << " mm). With one eta the 2-D currents "
+     << "paper's value is " << Num(1e3 * electric::kPaperEta_m)
+     << " mm). With one eta the 2-D currents "
      << "miss the 3-D ones by " << Num(100 * f.misfit_relative, 3) << " % (rms). At the "
      << "neutral pose (the straight robot's middle at the tank's centre, no objects): eta = "
      << Num(1e3 * f.neutral_m) << " mm.\n\n"
      << "| electrode | 2-D [A/m] | 3-D [A] | I3 / I2 [mm] |\n|---|---|---|---|\n";
   for (std::size_t i = 0; i < f.per_electrode_m.size(); ++i) {
-    md << "| " << ElectrodeName(static_cast<int>(i)) << " | " << Num(f.currents_2d_A_per_m[i], 6)
-       << " | " << Num(f.currents_3d_A[i], 6) << " | " << Num(1e3 * f.per_electrode_m[i]) << " |\n";
+    md << "| " << electric::ElectrodeName(static_cast<int>(i)) << " | "
+       << Num(f.currents_2d_A_per_m[i], 6) << " | " << Num(f.currents_3d_A[i], 6) << " | "
+       << Num(1e3 * f.per_electrode_m[i]) << " |\n";
   }
   md << "\n2-D: " << f.elements_2d << " elements; 3-D: " << f.elements_3d << " triangles.\n";
   return md.str();
@@ -231,7 +233,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   }
   // Joint angles and the distance to the wall on the robot's left, in the base scene; the
   // wall's relative changes against the robot at the tank's centre.
-  std::vector<RobotPose> poses;
+  std::vector<electric::RobotPose> poses;
   for (double a : bends) poses.push_back({centre, {a, -a}});
   for (double w : walls)
     poses.push_back(
@@ -247,7 +249,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
       nlohmann::json r;
       r["cause"] = cause;
       r["gap_m"] = gap;
-      r["electrode"] = ElectrodeName(e);
+      r["electrode"] = electric::ElectrodeName(e);
       r["change_2d"] = with2[e] / ref2[e] - 1.0;
       r["change_3d"] = with3[e] / ref3[e] - 1.0;
       r["error"] = r["change_2d"].get<double>() - r["change_3d"].get<double>();
@@ -265,7 +267,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   const Vec2 e1(centre.position.x() - g.electrodes[0].arclength_m, c.y());
   const double far = gaps.back();
   const Vec2 object_at = e1 + (0.5 * g.width_m + far + radius) * left;
-  std::vector<RobotPose> near_poses;
+  std::vector<electric::RobotPose> near_poses;
   for (double gap : gaps)
     near_poses.push_back({Pose2{centre.position + (far - gap) * left, 0.0}, straight});
   const Pair none = SolveBoth(s, near_poses, progress);
@@ -284,7 +286,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   }
   nlohmann::json j;
   j["scenario"] = base.name;
-  j["paper_eta_m"] = kPaperEta_m;
+  j["paper_eta_m"] = electric::kPaperEta_m;
   j["elements_2d"] = base_pair.elements_2d;
   j["elements_3d"] = base_pair.elements_3d;
   j["eta"] = rows;
@@ -296,7 +298,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   md << "# eta study: " << base.name << "\n\n"
      << "eta [mm] (least squares over the five electrodes) and its spread over the electrodes, "
      << "one factor at a time (the others at the scenario's values; the paper's eta is "
-     << Num(1e3 * kPaperEta_m) << " mm).\n\n"
+     << Num(1e3 * electric::kPaperEta_m) << " mm).\n\n"
      << "| factor | value | eta [mm] | e1 | e2 | e3 | e4 | e5 | misfit [%] |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {

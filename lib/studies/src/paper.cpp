@@ -97,8 +97,8 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
   s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
   // The scenario's electric model (2-D: its dense solve), the field in the plane of the robot's
   // axis (2-D: the swimming plane).
-  const std::unique_ptr<ElectricModel> model = ElectricModelOf(s, /*dense=*/true);
-  const RobotPose pose{Pose2{s.robot.start.position_m, 0.0}, {0, 0}};
+  const std::unique_ptr<electric::ElectricModel> model = ElectricModelOf(s, /*dense=*/true);
+  const electric::RobotPose pose{Pose2{s.robot.start.position_m, 0.0}, {0, 0}};
   model->Check(pose);
   model->Solve(pose);
   const int n = 101;
@@ -203,11 +203,12 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
         s.robot.start.position_m = Vec2(ux(same), uy(same));
         s.robot.start.heading_deg = uh(same);
         try {  // a start pose must fit in the tank, clear of the object
-          const ElectricMeshing m = MeshingOf(s);
-          const bem::Mesh scene = BuildSceneMesh(SceneOf(s), m);
+          const electric::ElectricMeshing m = MeshingOf(s);
+          const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), m);
           const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
           const model::RobotGeometry geometry = RobotGeometryOf(s);
-          ValidateElectricScene(scene, BuildRobotMesh(geometry, pose, {0, 0}, m));
+          electric::ValidateElectricScene(scene,
+                                          electric::BuildRobotMesh(geometry, pose, {0, 0}, m));
           // ... with room to sense before touching: the body at least kStartClearance from
           // every wall and object (the mean currents need a period to build up).
           const std::vector<Vec2> outline = model::RobotOutline(geometry, pose, {0, 0}).vertices;
@@ -420,11 +421,12 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
   FieldAroundA(straight, out);
   runs.Corner(out, "paper");
   std::printf("[paper] fig. 12: free-space table\n");
-  FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
+  electric::FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
   for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
   const model::RobotGeometry geometry = RobotGeometryOf(straight);
-  BuildFreeSpaceTable(geometry, fo)
-      .Save(out / "free_space.csv", "fig. 12 free-space table\n" + FreeSpaceRecipe(geometry, fo));
+  electric::BuildFreeSpaceTable(geometry, fo)
+      .Save(out / "free_space.csv",
+            "fig. 12 free-space table\n" + electric::FreeSpaceRecipe(geometry, fo));
   std::printf("[paper] fig. 14, 15: closed-loop corner avoidance\n");
   RunScenario(LoadPaperRun(dir, "corner_avoidance", options.overrides), out / "corner_avoidance");
   for (const std::string& name : closed_loop) {

@@ -17,17 +17,17 @@
 namespace efish::studies {
 
 nlohmann::json SceneJson(const bem::Mesh& mesh) {
-  std::vector<SceneOutline> outlines;
+  std::vector<electric::SceneOutline> outlines;
   for (int b = 0; b < static_cast<int>(mesh.boundaries.size()); ++b)
     outlines.push_back(
         {mesh.boundaries[b].name, mesh.boundaries[b].outer, mesh.BoundaryVertices(b)});
   return SceneJson(outlines);
 }
 
-nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines) {
+nlohmann::json SceneJson(const std::vector<electric::SceneOutline>& outlines) {
   nlohmann::json scene;
   scene["boundaries"] = nlohmann::json::array();
-  for (const SceneOutline& o : outlines) {
+  for (const electric::SceneOutline& o : outlines) {
     nlohmann::json v = nlohmann::json::array();
     for (const Vec2& p : o.vertices_m) v.push_back({p.x(), p.y()});
     scene["boundaries"].push_back({{"name", o.name}, {"tank", o.tank}, {"vertices_m", v}});

@@ -105,7 +105,7 @@ Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
 
   // The scene as the scenario's electric model draws it (scene.json).
   nlohmann::json outlines = nlohmann::json::array();
-  for (const SceneOutline& o : ElectricModelOf(s, /*dense=*/true)->Outlines()) {
+  for (const electric::SceneOutline& o : ElectricModelOf(s, /*dense=*/true)->Outlines()) {
     nlohmann::json v = nlohmann::json::array();
     for (const Vec2& p : o.vertices_m) {
       v.push_back(Round(p.x(), 1e-5));

@@ -212,7 +212,7 @@ struct LabDeviation {
 /// object a column through the water column or a sphere; the lab as `lab` makes it.
 std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
                                                          const CalibrationConfig& config,
-                                                         const Meshing3& meshing,
+                                                         const electric::Meshing3& meshing,
                                                          const LabDeviation& lab = {});
 
 /// A synthetic data set in the lab format from the model: a circular object (insulating) scanned
@@ -220,7 +220,7 @@ std::vector<std::array<double, 5>> SolveConfigurations3d(const LabData& data,
 /// eta * gain * I2D with relative Gaussian noise and a fraction of gross outliers (x 1.5).
 struct SynthesisOptions {
   int configs = 24;
-  double eta_m = kPaperEta_m;
+  double eta_m = electric::kPaperEta_m;
   std::array<double, 5> gains = {1, 1, 1, 1, 1};
   double noise = 0.01, outliers = 0.0;
   unsigned seed = 1;
@@ -229,7 +229,7 @@ struct SynthesisOptions {
   /// eta * I2D, so that the 2-D calibration fits data it did not make.
   bool model_3d = false;
   std::vector<double> depths_m = {0.3};  ///< configuration k at depths_m[k % size] (3-D only)
-  Meshing3 meshing_3d;
+  electric::Meshing3 meshing_3d;
   LabDeviation lab;  ///< 3-D only: the lab's own conductivity, potentials, electrode places
 };
 LabData Synthesize(const SynthesisOptions& options, const CalibrationConfig& config,

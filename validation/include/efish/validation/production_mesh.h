@@ -41,7 +41,7 @@ struct SkinVariant {
 };
 
 struct ProductionMeshStudy {
-  ElectricMeshing defaults;    ///< the scenario's default element sizes
+  electric::ElectricMeshing defaults;  ///< the scenario's default element sizes
   std::vector<double> scales;  ///< element sizes / the defaults, coarse to fine (1 is the default)
   std::vector<ProductionPose> poses;
   std::vector<SkinVariant> skins;  ///< skin 1.5, 2 and 3 times robot_element_m (not in quick)
@@ -49,7 +49,7 @@ struct ProductionMeshStudy {
 
 /// Scales {2, 1, 1/2, 1/4} of `defaults` (quick: {1, 1/2, 1/4}, no skin variants); dense solves.
 ProductionMeshStudy RunProductionMeshStudy(bool quick = false,
-                                           const ElectricMeshing& defaults = {});
+                                           const electric::ElectricMeshing& defaults = {});
 
 /// Per pose, for each of e1..e3 with an object signal |dI/I| of at least 0.5 %: the error of
 /// dI/I at the defaults below a tenth of the signal, with an observed order in [0.5, 4] (a

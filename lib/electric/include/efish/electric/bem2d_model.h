@@ -12,7 +12,7 @@
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::electric {
 
 class Bem2dModel : public ElectricModel {
  public:
@@ -55,4 +55,4 @@ class Bem2dModel : public ElectricModel {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -14,7 +14,7 @@
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::electric {
 
 class Bem3dModel : public ElectricModel {
  public:
@@ -62,4 +62,4 @@ class Bem3dModel : public ElectricModel {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace efish
+}  // namespace efish::electric

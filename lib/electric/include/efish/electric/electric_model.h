@@ -13,7 +13,7 @@
 #include "efish/core/threads.h"
 #include "efish/core/types.h"
 
-namespace efish {
+namespace efish::electric {
 
 /// Where the robot is: the nose (head frame) pose in the tank and the joint angles [rad].
 struct RobotPose {
@@ -77,4 +77,4 @@ class ElectricModel {
   virtual std::vector<SceneOutline> LastOutlines() const = 0;
 };
 
-}  // namespace efish
+}  // namespace efish::electric

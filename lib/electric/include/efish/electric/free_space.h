@@ -19,7 +19,7 @@
 #include "efish/electric/bem3d_model.h"
 #include "efish/electric/meshing.h"
 
-namespace efish {
+namespace efish::electric {
 
 struct FreeSpaceOptions {
   control::GaitCommand gait;       ///< A, nu, k (alpha is swept)
@@ -64,4 +64,4 @@ control::FreeSpaceTable SharedFreeSpaceTable(const model::RobotGeometry& geometr
                                              const FreeSpaceOptions& options,
                                              const std::function<void(double)>& progress = {});
 
-}  // namespace efish
+}  // namespace efish::electric

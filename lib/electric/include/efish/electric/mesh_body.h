@@ -6,7 +6,7 @@
 #include "efish/bem3d/mesh.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::electric {
 
 /// The placed surface: insulating (Neumann), floating (perfect conductor) or transmission.
 /// Throws InputError naming the file (and its line, group or edge) for a bad surface.
@@ -16,4 +16,4 @@ bem3d::Mesh ReadMeshBody(const model::MeshBody& body, model::Material material,
 /// The convex hull of the surface's vertices seen from above (counter-clockwise).
 model::Shape PlanHull(const bem3d::Mesh& mesh);
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -14,7 +14,7 @@
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::electric {
 
 /// The 2-D -> 3-D coefficient eta [m]: the paper's 16.5, read as millimetres (docs/physics.md
 /// section 2).
@@ -74,4 +74,4 @@ void ValidateElectricScene(const bem::Mesh& scene, const bem::Mesh& robot);
 /// Electrode names e1..e5 in the order of RobotGeometry::electrodes.
 std::string ElectrodeName(int index);
 
-}  // namespace efish
+}  // namespace efish::electric

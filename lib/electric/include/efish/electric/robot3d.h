@@ -13,7 +13,7 @@
 #include "efish/bem3d/mesh.h"
 #include "efish/model/robot_geometry.h"
 
-namespace efish {
+namespace efish::electric {
 
 enum class ElectrodeShape3 {
   kHemisphere,  ///< a hemisphere of diameter size_m on the skin (the Electro-AmphiBot's)
@@ -48,4 +48,4 @@ std::array<std::vector<Vec2>, 5> HemisphereSections(const model::RobotGeometry& 
                                                     const Pose2& nose,
                                                     const std::array<double, 2>& joints);
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -15,7 +15,7 @@
 
 #include "efish/electric/robot3d.h"
 
-namespace efish {
+namespace efish::electric {
 
 class BentRobotMesh3 {
  public:
@@ -48,4 +48,4 @@ class BentRobotMesh3 {
   std::vector<int> link_;
 };
 
-}  // namespace efish
+}  // namespace efish::electric

@@ -24,7 +24,7 @@ model::RobotGeometry RobotGeometryOf(const Scenario& scenario);
 model::Scene SceneOf(const Scenario& scenario);
 
 /// The scenario's element sizes (tank and objects, robot).
-ElectricMeshing MeshingOf(const Scenario& scenario);
+electric::ElectricMeshing MeshingOf(const Scenario& scenario);
 
 /// The start pose of the nose and the start joint angles [rad].
 Pose2 StartPoseOf(const Scenario& scenario);
@@ -55,13 +55,13 @@ double FieldPlaneHeightOf(const Scenario& scenario, double z = std::nan(""));
 /// The scenario's electric model (`electric.model`): the 2-D BEM or the 3-D one, on the scene
 /// and the robot (none without `robot.present`); `dense`: the reference solver at every solve,
 /// else the step solver (the scene factored once).
-std::unique_ptr<ElectricModel> ElectricModelOf(const Scenario& scenario, bool dense);
+std::unique_ptr<electric::ElectricModel> ElectricModelOf(const Scenario& scenario, bool dense);
 /// The 3-D model's options of ElectricModelOf (`electric.mesh_3d`, the tank's depth, the axis).
-Bem3dModel::Options Bem3dOptionsOf(const Scenario& scenario, bool dense);
+electric::Bem3dModel::Options Bem3dOptionsOf(const Scenario& scenario, bool dense);
 
 /// The scenario's free-space table options: its gait, its electric model's mesh sizes (and
 /// solver in 3-D), conductivity and eta (the alpha grid is left empty for the caller, samples per
 /// period at the default).
-FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
+electric::FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
 
 }  // namespace efish

@@ -306,9 +306,9 @@ struct ElectricOptions {
   /// surface in a box tank of tank.depth_m, currents in amperes (docs/bem3d.md).
   ElectricModelKind model = ElectricModelKind::k2d;
   Mesh3dOptions mesh_3d;
-  double eta_m = kPaperEta_m;  ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
-  double rate_hz = 20.0;       ///< electric solves per second of simulated time
-  ElectricMeshing meshing;     ///< element sizes (keys element_size_m, robot_element_size_m)
+  double eta_m = electric::kPaperEta_m;  ///< 2-D/3-D coefficient eta [m] (paper: 16.5 mm)
+  double rate_hz = 20.0;                 ///< electric solves per second of simulated time
+  electric::ElectricMeshing meshing;  ///< element sizes (keys element_size_m, robot_element_size_m)
   std::vector<ElectrodeBodyOptions> electrodes;  ///< free-standing electrodes (besides the robot's)
   /// 0: each electric solve is used at once (sequential). 1: the solve runs in a worker thread
   /// in parallel with the swimming integration and its currents reach the controller one

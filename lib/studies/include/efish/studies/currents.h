@@ -14,7 +14,7 @@
 namespace efish::studies {
 
 struct CurrentsSolve {
-  std::unique_ptr<ElectricModel> model;  ///< holds the solve (for the field and the mesh)
+  std::unique_ptr<electric::ElectricModel> model;  ///< holds the solve (for the field and the mesh)
   /// {"currents_A": {name: I}, "conservation_residual_A", "conservation_residual_relative",
   ///  "elements", "eta_m" (2-D) or "model": "3d" with "current_error_estimate_relative" (the
   ///  largest current's error from a second solve at twice the accuracy, relative to the

@@ -14,7 +14,7 @@ struct GridAxis {
 
 /// x_m, y_m, phi_V, Ex_V_m, Ey_V_m on the grid (x fastest) at height z_m, for the model's last
 /// solve.
-CsvTable FieldOnGrid(const ElectricModel& model, const GridAxis& x, const GridAxis& y,
+CsvTable FieldOnGrid(const electric::ElectricModel& model, const GridAxis& x, const GridAxis& y,
                      double z_m = 0.0);
 
 }  // namespace efish::studies

@@ -16,7 +16,7 @@
 namespace efish::studies {
 
 /// The scene's outlines as JSON (`scene.json`, read by the figure scripts).
-nlohmann::json SceneJson(const std::vector<SceneOutline>& outlines);
+nlohmann::json SceneJson(const std::vector<electric::SceneOutline>& outlines);
 /// The polygons of a 2-D BEM mesh's boundaries (the robot's too, if it holds it).
 nlohmann::json SceneJson(const bem::Mesh& mesh);
 
