@@ -72,16 +72,16 @@ void AddCurrents(CLI::App& app) {
       "3-D: height of the field's horizontal plane above the floor [m] (default: the robot's "
       "axis)");
   cmd->callback([args, field_z] {
-    const Scenario s = LoadScenario(args->scenario, args->overrides);
-    CheckStartBody(s, args->scenario);
-    CheckModelKeys(s, args->scenario);
+    const scenario::Scenario s = scenario::LoadScenario(args->scenario, args->overrides);
+    scenario::CheckStartBody(s, args->scenario);
+    scenario::CheckModelKeys(s, args->scenario);
     std::pair<Axis, Axis> grid;
     if (!args->field.empty()) grid = ParseGrid(args->field);  // fail before solving
-    if (field_z->count() > 0 && s.electric.model != ElectricModelKind::k3d)
+    if (field_z->count() > 0 && s.electric.model != scenario::ElectricModelKind::k3d)
       throw InputError("--field-z: needs electric.model 3d (the 2-D field has no height)");
     if (field_z->count() > 0) {
-      const bool in_water = s.electric.model == ElectricModelKind::k3d && args->field_z > 0.0 &&
-                            args->field_z < s.tank.depth_m;
+      const bool in_water = s.electric.model == scenario::ElectricModelKind::k3d &&
+                            args->field_z > 0.0 && args->field_z < s.tank.depth_m;
       if (!in_water) {
         throw InputError("--field-z " + std::to_string(args->field_z) +
                          ": expected a height inside the water, 0 < z < tank.depth_m (" +
@@ -96,7 +96,7 @@ void AddCurrents(CLI::App& app) {
     nlohmann::json& j = solve.report;
     if (!args->field.empty()) {
       const auto [ax, ay] = grid;
-      const double z = FieldPlaneHeightOf(s, args->field_z);
+      const double z = scenario::FieldPlaneHeightOf(s, args->field_z);
       const CsvTable t = studies::FieldOnGrid(*model, {ax.lo, ax.hi - ax.lo, ax.n},
                                               {ay.lo, ay.hi - ay.lo, ay.n}, z);
       const std::filesystem::path out(args->out);

@@ -33,7 +33,7 @@ void AddEta(CLI::App& app) {
   cmd->add_flag("--quick", args->quick, "The study with two values per factor (a smoke run)");
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw the study's PNG");
   cmd->callback([args] {
-    const Scenario s = LoadScenario(args->scenario, args->overrides);
+    const scenario::Scenario s = scenario::LoadScenario(args->scenario, args->overrides);
     const std::filesystem::path out(args->out);
     const studies::EtaFit fit = studies::MeasureEta(s);
     nlohmann::json j = studies::ToJson(fit);

@@ -43,17 +43,17 @@ void AddRun(CLI::App& app) {
   cmd->add_option("--port", args->port, "--view: port on 127.0.0.1 (0: any free port)")
       ->capture_default_str();
   cmd->callback([args] {
-    const Scenario s = LoadScenario(args->scenario, args->overrides);
+    const scenario::Scenario s = scenario::LoadScenario(args->scenario, args->overrides);
     if (!s.robot.present)
-      throw InputError(args->scenario + ": robot.present: false: " + kNoRobotToSwim);
-    CheckStartBody(s, args->scenario);
-    CheckModelKeys(s, args->scenario);
+      throw InputError(args->scenario + ": robot.present: false: " + sim::kNoRobotToSwim);
+    scenario::CheckStartBody(s, args->scenario);
+    scenario::CheckModelKeys(s, args->scenario);
     studies::CheckRunFolderKeepsInput(args->scenario, args->out);
     // The electric model as the run builds it, with the file named (milliseconds: meshes only).
-    CheckElectricModelOf(s, args->scenario);
+    sim::CheckElectricModelOf(s, args->scenario);
     if (args->check_only) {
-      LoadFreeSpaceTableOf(s);  // a table the run would refuse is refused here too
-      std::fputs(ScenarioToYaml(s).c_str(), stdout);
+      sim::LoadFreeSpaceTableOf(s);  // a table the run would refuse is refused here too
+      std::fputs(scenario::ScenarioToYaml(s).c_str(), stdout);
       return;
     }
     const std::filesystem::path out(args->out);
@@ -72,9 +72,9 @@ void AddRun(CLI::App& app) {
   });
 }
 
-void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots,
-                 const RowCallback& recorded) {
-  const SimulationResult r = studies::RunScenario(s, out, recorded);
+void RunScenario(const scenario::Scenario& s, const std::filesystem::path& out, bool plots,
+                 const sim::RowCallback& recorded) {
+  const sim::SimulationResult r = studies::RunScenario(s, out, recorded);
   if (plots && r.series.rows() > 1) RunPlotScript("plot_run.py", {out.string()});
 }
 

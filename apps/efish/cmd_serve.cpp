@@ -58,7 +58,7 @@ void AddOutputOptions(CLI::App* cmd, ServeArgs& a) {
       ->capture_default_str();
 }
 
-nlohmann::json NetworkSummary(const Scenario& s, const net::NetworkStats& n) {
+nlohmann::json NetworkSummary(const scenario::Scenario& s, const net::NetworkStats& n) {
   return {{"mode", "networked"},
           {"network",
            {{"protocol_version", 1},
@@ -75,13 +75,13 @@ nlohmann::json NetworkSummary(const Scenario& s, const net::NetworkStats& n) {
             {"control_endpoint", s.network.control_endpoint}}}};
 }
 
-int RunSwim(const Scenario& s, const ServeArgs& a, bool shutdown_peers) {
+int RunSwim(const scenario::Scenario& s, const ServeArgs& a, bool shutdown_peers) {
   std::unique_ptr<LiveView> view;
   if (a.view) view = std::make_unique<LiveView>(s, a.port);
   Progress progress("efish serve swim " + s.name, s.simulation.duration_s);
   const net::SwimRun run = net::ServeSwim(
       s, [&](double t) { progress.Update(t); }, shutdown_peers,
-      view ? view->Callback() : RowCallback{});
+      view ? view->Callback() : sim::RowCallback{});
   progress.Finish();
   run.net.per_tick.Save(std::filesystem::path(a.out) / "network.csv");
   nlohmann::json extra = NetworkSummary(s, run.net);
@@ -147,8 +147,8 @@ void AddServe(CLI::App& app) {
   swim->add_flag("--keep-peers", sw->keep_peers,
                  "Do not send `shutdown` to the other services at the end");
   swim->callback([sw] {
-    const Scenario s = LoadScenario(sw->scenario, sw->overrides);
-    CheckModelKeys(s, sw->scenario);
+    const scenario::Scenario s = scenario::LoadScenario(sw->scenario, sw->overrides);
+    scenario::CheckModelKeys(s, sw->scenario);
     studies::CheckRunFolderKeepsInput(sw->scenario, sw->out);
     net::InstallStopSignals();
     ExitStatus() = RunSwim(s, *sw, !sw->keep_peers);
@@ -158,8 +158,8 @@ void AddServe(CLI::App& app) {
   auto* electric = AddService(*serve, "electric",
                               "The electric service: BEM currents for each body it is sent", el);
   electric->callback([el] {
-    const Scenario s = LoadScenario(el->scenario, el->overrides);
-    CheckModelKeys(s, el->scenario);
+    const scenario::Scenario s = scenario::LoadScenario(el->scenario, el->overrides);
+    scenario::CheckModelKeys(s, el->scenario);
     net::InstallStopSignals();
     ExitStatus() = net::ServeElectric(s);
   });
@@ -172,8 +172,8 @@ void AddServe(CLI::App& app) {
   control->add_option("--free-space-out", co->free_space_out,
                       "Save the free-space table built at start-up (CSV)");
   control->callback([co] {
-    const Scenario s = LoadScenario(co->scenario, co->overrides);
-    CheckModelKeys(s, co->scenario);
+    const scenario::Scenario s = scenario::LoadScenario(co->scenario, co->overrides);
+    scenario::CheckModelKeys(s, co->scenario);
     net::InstallStopSignals();
     ExitStatus() = net::ServeControl(s, co->free_space_out);
   });
@@ -185,8 +185,9 @@ void AddServe(CLI::App& app) {
                          al);
   AddOutputOptions(all, *al);
   all->callback([al] {
-    const Scenario s = LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
-    CheckModelKeys(s, al->scenario);
+    const scenario::Scenario s =
+        scenario::LoadScenario(al->scenario, al->overrides);  // fail here, not in a child
+    scenario::CheckModelKeys(s, al->scenario);
     studies::CheckRunFolderKeepsInput(al->scenario, al->out);
     net::InstallStopSignals();
     std::vector<pid_t> children;

@@ -43,9 +43,10 @@ void AddTable(CLI::App& app) {
   cmd->callback([args, alphas] {
     if (alphas->count() > 0 && args->alphas.empty())
       throw InputError("--alphas: the value is empty (give first:last:count, or leave it out)");
-    Scenario s = args->scenario.empty() ? ParseScenario("schema_version: 1\n", "(defaults)")
-                                        : LoadScenario(args->scenario);
-    electric::FreeSpaceOptions o = FreeSpaceOptionsOf(s);
+    scenario::Scenario s = args->scenario.empty()
+                               ? scenario::ParseScenario("schema_version: 1\n", "(defaults)")
+                               : scenario::LoadScenario(args->scenario);
+    electric::FreeSpaceOptions o = scenario::FreeSpaceOptionsOf(s);
     o.samples_per_period = args->samples;
     if (args->alphas.empty()) {  // what a run would build: it spans the commanded curvature
       const double m = std::max(30.0, s.control.avoidance.max_curvature_deg);
@@ -66,7 +67,7 @@ void AddTable(CLI::App& app) {
       throw InputError(flag + "curvatures must lie in [-90, 90] degrees (the joints' range)");
     for (int k = 0; k < n; ++k) o.alphas_deg.push_back(n == 1 ? lo : lo + (hi - lo) * k / (n - 1));
     Progress progress("free-space table", 1.0);
-    const model::RobotGeometry geometry = RobotGeometryOf(s);
+    const model::RobotGeometry geometry = scenario::RobotGeometryOf(s);
     const auto table =
         electric::BuildFreeSpaceTable(geometry, o, [&](double f) { progress.Update(f); });
     progress.Finish();

@@ -109,7 +109,7 @@ void Screenshot(const std::string& url, const std::filesystem::path& png, int wi
 
 }  // namespace
 
-LiveView::LiveView(const Scenario& s, int port)
+LiveView::LiveView(const scenario::Scenario& s, int port)
     : frames_(std::make_unique<viewer::Frames>(s)),
       server_(std::make_unique<viewer::ViewServer>(ViewerAssets(), port)) {
   server_->ExpectLive();
@@ -118,7 +118,7 @@ LiveView::LiveView(const Scenario& s, int port)
 
 LiveView::~LiveView() = default;
 
-RowCallback LiveView::Callback() {
+sim::RowCallback LiveView::Callback() {
   return [this](const CsvTable& series) {
     if (frames_) {  // the scene drawn before the run; the frames' columns are the series' own
       frames_->BindColumns(series.columns(), "the run's time series");

@@ -25,8 +25,8 @@ void AddRun(CLI::App& app);
 /// Runs one scenario into `out` (timeseries.csv, summary.json, scene.json, resolved scenario)
 /// and draws its figures.
 /// `recorded`: after each tick (the live viewer).
-void RunScenario(const Scenario& s, const std::filesystem::path& out, bool plots,
-                 const RowCallback& recorded = {});
+void RunScenario(const scenario::Scenario& s, const std::filesystem::path& out, bool plots,
+                 const sim::RowCallback& recorded = {});
 void AddConvergence(CLI::App& app);
 void AddCurrents(CLI::App& app);
 void AddEta(CLI::App& app);

@@ -17,9 +17,9 @@ inline constexpr int kDefaultViewPort = 8710;
 /// published through Callback() (never waiting on a browser).
 class LiveView {
  public:
-  LiveView(const Scenario& scenario, int port);
+  LiveView(const scenario::Scenario& scenario, int port);
   ~LiveView();
-  RowCallback Callback();
+  sim::RowCallback Callback();
   /// The run is over: sends `summary_json`'s content to the open pages, waits briefly for them.
   void End(const std::filesystem::path& summary_json);
 

@@ -11,10 +11,11 @@ int main(int argc, char** argv) {
   using namespace efish;
   try {
     const std::vector<std::string> overrides = {"simulation.duration_s=2", "name=example"};
-    const Scenario s = argc > 1 ? LoadScenario(argv[1], overrides)
-                                : ParseScenario("schema_version: 1\n", "(defaults)", overrides);
-    Simulator simulator(s);
-    const SimulationResult r = simulator.Run();
+    const scenario::Scenario s =
+        argc > 1 ? scenario::LoadScenario(argv[1], overrides)
+                 : scenario::ParseScenario("schema_version: 1\n", "(defaults)", overrides);
+    sim::Simulator simulator(s);
+    const sim::SimulationResult r = simulator.Run();
     std::printf("%s: %s after %.2f s, %d electric solves of %d elements, %zu rows\n",
                 s.name.c_str(), r.end_reason.c_str(), r.sim_time_s, r.electric_solves, r.elements,
                 r.series.rows());

@@ -32,7 +32,7 @@ namespace py = pybind11;
 
 namespace {
 
-using efish::Scenario;
+using efish::scenario::Scenario;
 
 py::array_t<double> Array(const std::vector<double>& v, std::vector<py::ssize_t> shape = {}) {
   if (shape.empty()) shape = {static_cast<py::ssize_t>(v.size())};
@@ -119,7 +119,8 @@ py::dict MeshOf(const efish::electric::ElectricModel& model) {
 class Dynamics {
  public:
   explicit Dynamics(const Scenario& s)
-      : model_(efish::model::AmphiBotChain(efish::RobotGeometryOf(s), s.water.density_kg_m3)),
+      : model_(efish::model::AmphiBotChain(efish::scenario::RobotGeometryOf(s),
+                                           s.water.density_kg_m3)),
         data_(model_) {}
 
   int joints() const { return model_.joints(); }
@@ -218,32 +219,33 @@ PYBIND11_MODULE(_efish, m) {
 
   py::class_<Scenario>(m, "Scenario", "A parsed, validated scenario (docs/scenario.md)")
       .def_property_readonly("name", [](const Scenario& s) { return s.name; })
-      .def("yaml", &efish::ScenarioToYaml, "The resolved scenario as YAML (every default visible)")
+      .def("yaml", &efish::scenario::ScenarioToYaml,
+           "The resolved scenario as YAML (every default visible)")
       .def("__repr__", [](const Scenario& s) { return "<efish.Scenario '" + s.name + "'>"; });
 
   m.def(
       "load_scenario",
       [](const std::string& path, const std::vector<std::string>& set) {
-        return efish::LoadScenario(path, set);
+        return efish::scenario::LoadScenario(path, set);
       },
       py::arg("path"), py::arg("set") = std::vector<std::string>{});
   m.def(
       "parse_scenario",
       [](const std::string& text, const std::string& source, const std::vector<std::string>& set) {
-        return efish::ParseScenario(text, source, set);
+        return efish::scenario::ParseScenario(text, source, set);
       },
       py::arg("text"), py::arg("source") = "<string>", py::arg("set") = std::vector<std::string>{});
 
   m.def(
       "run",
       [](const Scenario& s, bool progress) {
-        efish::CheckModelKeys(s, s.name);  // as efish run
-        efish::SimulationResult r;
+        efish::scenario::CheckModelKeys(s, s.name);  // as efish run
+        efish::sim::SimulationResult r;
         nlohmann::json estimate;
         bool interrupted = false;
         {
           py::gil_scoped_release release;
-          efish::Simulator sim(s);
+          efish::sim::Simulator sim(s);
           efish::Progress line("efish run " + s.name, s.simulation.duration_s,
                                progress && efish::Progress::StderrIsTerminal());
           // Ctrl-C: Python's handler only runs with the GIL, so the loop asks for it at most
@@ -274,8 +276,9 @@ PYBIND11_MODULE(_efish, m) {
         std::optional<efish::CsvTable> grid;
         if (!field.empty() && field.size() != 6)
           throw efish::InputError("field: expected (x0, x1, nx, y0, y1, ny)");
-        efish::CheckStartBody(s, s.name);  // as efish currents: the body's place, with its key
-        efish::CheckModelKeys(s, s.name);
+        efish::scenario::CheckStartBody(
+            s, s.name);  // as efish currents: the body's place, with its key
+        efish::scenario::CheckModelKeys(s, s.name);
         {
           py::gil_scoped_release release;
           solve = std::make_unique<efish::studies::CurrentsSolve>(
@@ -286,7 +289,7 @@ PYBIND11_MODULE(_efish, m) {
                 ny > 2000 || nx != field[2] || ny != field[5])
               throw efish::InputError(
                   "field: expected x1 > x0, y1 > y0 and 2 <= nx, ny <= 2000 (integers)");
-            const double z = efish::FieldPlaneHeightOf(s, field_z);
+            const double z = efish::scenario::FieldPlaneHeightOf(s, field_z);
             grid = efish::studies::FieldOnGrid(*solve->model, {field[0], field[1] - field[0], nx},
                                                {field[3], field[4] - field[3], ny}, z);
           }

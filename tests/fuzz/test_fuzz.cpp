@@ -117,10 +117,11 @@ TEST(Fuzz, ScenarioReader) {
              "[[0, 0], [1, 0], [0, 1]]"},
             2011);
   Feed<InputError>("scenario reader", m, [](long i, const std::string& text) {
-    const efish::Scenario s = efish::ParseScenario(text, "fuzz.yaml");
+    const efish::scenario::Scenario s = efish::scenario::ParseScenario(text, "fuzz.yaml");
     // An accepted scenario reads back as itself.
-    const std::string yaml = efish::ScenarioToYaml(s);
-    if (efish::ScenarioToYaml(efish::ParseScenario(yaml, "resolved.yaml")) != yaml) {
+    const std::string yaml = efish::scenario::ScenarioToYaml(s);
+    if (efish::scenario::ScenarioToYaml(efish::scenario::ParseScenario(yaml, "resolved.yaml")) !=
+        yaml) {
       ADD_FAILURE() << "input " << i
                     << ": the resolved scenario does not read back as itself: " << Shown(text);
     }

@@ -47,11 +47,11 @@ TEST(Protocol, ReadableSeqOfRefusedMessages) {
 }
 
 TEST(Protocol, SamplesRoundTripExactly) {
-  efish::BodySample b{0.35,
-                      {efish::Vec2(-0.1234567890123, 1.0 / 3.0), 2.0 / 7.0},
-                      {0.1, -0.2},
-                      std::nextafter(0.05, 1.0)};
-  const efish::BodySample b2 =
+  efish::sim::BodySample b{0.35,
+                           {efish::Vec2(-0.1234567890123, 1.0 / 3.0), 2.0 / 7.0},
+                           {0.1, -0.2},
+                           std::nextafter(0.05, 1.0)};
+  const efish::sim::BodySample b2 =
       efish::net::BodyFromJson(Json::parse(efish::net::ToJson(b).dump()), "body");
   EXPECT_EQ(b2.t_s, b.t_s);
   EXPECT_EQ(b2.nose.position, b.nose.position);
@@ -59,18 +59,18 @@ TEST(Protocol, SamplesRoundTripExactly) {
   EXPECT_EQ(b2.q_rad, b.q_rad);
   EXPECT_EQ(b2.alpha_body_rad, b.alpha_body_rad);
 
-  efish::ElectricSample e{
+  efish::sim::ElectricSample e{
       0.4, 0.01, {1.5e-3, 1.6e-3, 1.5000000000000002e-3, -2.6e-3, -2.6e-3}, 1046, 0.02};
-  const efish::ElectricSample e2 =
+  const efish::sim::ElectricSample e2 =
       efish::net::ElectricFromJson(Json::parse(efish::net::ToJson(e).dump()), "e");
   EXPECT_EQ(e2.I, e.I);
   EXPECT_EQ(e2.elements, 1046);
 
-  efish::ControlReport r;
+  efish::sim::ControlReport r;
   r.command = {0.4, 0.8, 0.5, -0.1};
   r.Ic[2] = 1e-3;
   r.c_h = 0.25;
-  const efish::ControlReport r2 =
+  const efish::sim::ControlReport r2 =
       efish::net::ReportFromJson(Json::parse(efish::net::ToJson(r).dump()), "command");
   EXPECT_EQ(r2.command.curvature_rad, -0.1);
   EXPECT_EQ(r2.Ic, r.Ic);
@@ -78,7 +78,7 @@ TEST(Protocol, SamplesRoundTripExactly) {
 }
 
 TEST(Protocol, FieldErrorsNameTheField) {
-  Json body = efish::net::ToJson(efish::BodySample{});
+  Json body = efish::net::ToJson(efish::sim::BodySample{});
   body["q_rad"] = {0.1};
   try {
     efish::net::BodyFromJson(body, "solve.body");
@@ -95,7 +95,7 @@ TEST(Protocol, FieldErrorsNameTheField) {
 
 TEST(Protocol, MissingDiagnosticsReadAsNaN) {
   Json m = {{"command", efish::net::ToJson(efish::control::GaitCommand{0.4, 0.8, 0.5, 0.1})}};
-  const efish::ControlReport r = efish::net::ReportFromJson(m, "command");
+  const efish::sim::ControlReport r = efish::net::ReportFromJson(m, "command");
   EXPECT_EQ(r.command.frequency_hz, 0.8);
   EXPECT_TRUE(std::isnan(r.Ibar[0]));
   EXPECT_TRUE(std::isnan(r.c_f));
@@ -113,13 +113,13 @@ TEST(Protocol, ServicesBindLoopbackUnlessAllowed) {
 }
 
 TEST(Protocol, DigestIgnoresTheNetworkSectionOnly) {
-  efish::Scenario a;
-  efish::Scenario b = a;
-  b.network.clock = efish::Clock::kRealtime;
+  efish::scenario::Scenario a;
+  efish::scenario::Scenario b = a;
+  b.network.clock = efish::scenario::Clock::kRealtime;
   b.network.electric_endpoint = "tcp://127.0.0.1:6000";
-  EXPECT_EQ(efish::ScenarioDigest(a), efish::ScenarioDigest(b));
+  EXPECT_EQ(efish::scenario::ScenarioDigest(a), efish::scenario::ScenarioDigest(b));
   b.robot.gait.frequency_hz = 0.9;
-  EXPECT_NE(efish::ScenarioDigest(a), efish::ScenarioDigest(b));
+  EXPECT_NE(efish::scenario::ScenarioDigest(a), efish::scenario::ScenarioDigest(b));
 }
 
 }  // namespace

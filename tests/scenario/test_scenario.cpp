@@ -12,7 +12,7 @@ namespace {
 
 std::string ErrorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
   try {
-    ParseScenario(text, "scenario.yaml", overrides);
+    scenario::ParseScenario(text, "scenario.yaml", overrides);
   } catch (const InputError& e) {
     return e.what();
   }
@@ -20,15 +20,15 @@ std::string ErrorOf(const std::string& text, const std::vector<std::string>& ove
 }
 
 TEST(Scenario, MinimalFileGetsDefaults) {
-  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml");
+  const scenario::Scenario s = scenario::ParseScenario("schema_version: 1\n", "s.yaml");
   EXPECT_DOUBLE_EQ(s.water.conductivity_S_m, 0.04);
   EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 0.8);
   EXPECT_DOUBLE_EQ(s.electric.eta_m, 0.0165);
-  EXPECT_EQ(s.tank.shape, TankShape::kRectangle);
+  EXPECT_EQ(s.tank.shape, scenario::TankShape::kRectangle);
 }
 
 TEST(Scenario, ReadsNestedValuesListsAndEnums) {
-  const Scenario s = ParseScenario(R"(
+  const scenario::Scenario s = scenario::ParseScenario(R"(
 schema_version: 1
 tank: {shape: polygon, vertices_m: [[0, 0], [2, 0], [2, 1], [0, 1]]}
 objects:
@@ -37,14 +37,14 @@ objects:
      conductivity_S_m: 0.4}
 robot: {gait: {frequency_hz: 1.2}, joints_deg: [10, -5]}
 )",
-                                   "s.yaml");
+                                                       "s.yaml");
   ASSERT_EQ(s.tank.vertices_m.size(), 4u);
-  EXPECT_EQ(s.tank.shape, TankShape::kPolygon);
+  EXPECT_EQ(s.tank.shape, scenario::TankShape::kPolygon);
   ASSERT_EQ(s.objects.size(), 2u);
   EXPECT_EQ(s.objects[0].name, "A");
   EXPECT_EQ(s.objects[0].material, model::Material::kPerfectConductor);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), 0.2);
-  EXPECT_EQ(s.objects[1].shape, ObjectShape::kRectangle);
+  EXPECT_EQ(s.objects[1].shape, scenario::ObjectShape::kRectangle);
   EXPECT_DOUBLE_EQ(s.objects[1].conductivity_S_m, 0.4);
   EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.2);
   EXPECT_DOUBLE_EQ(s.robot.joints_deg[1], -5.0);
@@ -103,8 +103,8 @@ TEST(Scenario, CrossFieldRules) {
 }
 
 TEST(Scenario, RobotDescriptionDefaultsToTheElectroAmphiBot) {
-  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml");
-  const model::RobotGeometry g = RobotGeometryOf(s), d;
+  const scenario::Scenario s = scenario::ParseScenario("schema_version: 1\n", "s.yaml");
+  const model::RobotGeometry g = scenario::RobotGeometryOf(s), d;
   EXPECT_EQ(g.length_m, d.length_m);
   EXPECT_EQ(g.joint2_m, d.joint2_m);
   ASSERT_EQ(s.robot.electrodes.size(), d.electrodes.size());
@@ -117,7 +117,7 @@ TEST(Scenario, RobotDescriptionDefaultsToTheElectroAmphiBot) {
 }
 
 TEST(Scenario, RobotDescriptionIsRead) {
-  const Scenario s = ParseScenario(
+  const scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\nrobot:\n  body: {length_m: 0.45, fin_start_m: 0.36}\n"
       "  electrodes:\n"
       "    - {arclength_m: 0.06, size_m: 0.02, side: left, potential_V: -4}\n"
@@ -126,7 +126,7 @@ TEST(Scenario, RobotDescriptionIsRead) {
       "    - {arclength_m: 0.40, side: left, potential_V: 5}\n"
       "    - {arclength_m: 0.40, side: right, potential_V: 5}\n",
       "s.yaml");
-  const model::RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = scenario::RobotGeometryOf(s);
   EXPECT_DOUBLE_EQ(g.length_m, 0.45);
   EXPECT_DOUBLE_EQ(g.fin_start_m, 0.36);
   EXPECT_DOUBLE_EQ(g.width_m,
@@ -173,11 +173,11 @@ TEST(Scenario, ImpossibleRobotDescriptionIsOneClearError) {
 // fast with the 3-D model is refused with the key, an unknown step with the choices.
 TEST(Scenario, TheElectricStepFitsTheModel) {
   const std::string two_d = "schema_version: 1\n", three_d = two_d + "electric: {model: 3d}\n";
-  EXPECT_EQ(ParseScenario(two_d, "s.yaml").electric.step, ElectricStep::kAuto);
-  EXPECT_EQ(ParseScenario(two_d, "s.yaml", {"electric.step=reuse"}).electric.step,
-            ElectricStep::kReuse);
-  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml", {"electric.step=reuse"}));
-  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml"));
+  EXPECT_EQ(scenario::ParseScenario(two_d, "s.yaml").electric.step, scenario::ElectricStep::kAuto);
+  EXPECT_EQ(scenario::ParseScenario(two_d, "s.yaml", {"electric.step=reuse"}).electric.step,
+            scenario::ElectricStep::kReuse);
+  EXPECT_NO_THROW(scenario::ParseScenario(three_d, "s.yaml", {"electric.step=reuse"}));
+  EXPECT_NO_THROW(scenario::ParseScenario(three_d, "s.yaml"));
   const std::string fast3d = ErrorOf(three_d, {"electric.step=fast"});
   EXPECT_NE(fast3d.find("electric.step: fast is the 2-D model's step"), std::string::npos)
       << fast3d;
@@ -190,10 +190,12 @@ TEST(Scenario, TheElectricStepFitsTheModel) {
 // any other word refused with the key and the choices.
 TEST(Scenario, TheThreeDRobotMeshIsRemeshedOrBent) {
   const std::string three_d = "schema_version: 1\nelectric: {model: 3d}\n";
-  EXPECT_TRUE(Bem3dOptionsOf(ParseScenario(three_d, "s.yaml"), false).bent_robot);
-  EXPECT_FALSE(Bem3dOptionsOf(
-                   ParseScenario(three_d, "s.yaml", {"electric.mesh_3d.robot_mesh=remesh"}), false)
-                   .bent_robot);
+  EXPECT_TRUE(
+      scenario::Bem3dOptionsOf(scenario::ParseScenario(three_d, "s.yaml"), false).bent_robot);
+  EXPECT_FALSE(
+      scenario::Bem3dOptionsOf(
+          scenario::ParseScenario(three_d, "s.yaml", {"electric.mesh_3d.robot_mesh=remesh"}), false)
+          .bent_robot);
   const std::string bogus = ErrorOf(three_d, {"electric.mesh_3d.robot_mesh=bend"});
   EXPECT_NE(bogus.find("electric.mesh_3d.robot_mesh"), std::string::npos) << bogus;
   EXPECT_NE(bogus.find("remesh"), std::string::npos) << bogus;
@@ -203,7 +205,7 @@ TEST(Scenario, TheThreeDRobotMeshIsRemeshedOrBent) {
 // one that leaves a module electrode less flat side than it stands on, are refused with the key.
 TEST(Scenario, RoundedEdgesLeaveTheElectrodesTheirFlatSide) {
   const std::string three_d = "schema_version: 1\nelectric: {model: 3d}\n";
-  EXPECT_DOUBLE_EQ(ParseScenario(three_d, "s.yaml").robot.body.edge_radius_m, 0.01);
+  EXPECT_DOUBLE_EQ(scenario::ParseScenario(three_d, "s.yaml").robot.body.edge_radius_m, 0.01);
   EXPECT_NE(ErrorOf(three_d, {"robot.body.edge_radius_m=0.02", "robot.body.height_m=0.1"})
                 .find("robot.body.edge_radius_m: the radius of the rounded edges must be less "
                       "than half the width"),
@@ -218,19 +220,19 @@ TEST(Scenario, RoundedEdgesLeaveTheElectrodesTheirFlatSide) {
                  "electrode e1 (a hemisphere of 0.015000 m) needs 0.011250 m"),
       std::string::npos)
       << tight;
-  EXPECT_NO_THROW(ParseScenario(three_d, "s.yaml", {"robot.body.edge_radius_m=0.017"}));
+  EXPECT_NO_THROW(scenario::ParseScenario(three_d, "s.yaml", {"robot.body.edge_radius_m=0.017"}));
   // A 15 mm patch needs only 7.5 mm; in 2-D the radius plays no part (a narrow 2-D body keeps the
   // default).
+  EXPECT_NO_THROW(scenario::ParseScenario(
+      three_d, "s.yaml",
+      {"robot.body.edge_radius_m=0.018", "electric.mesh_3d.electrode_shape=patch"}));
   EXPECT_NO_THROW(
-      ParseScenario(three_d, "s.yaml",
-                    {"robot.body.edge_radius_m=0.018", "electric.mesh_3d.electrode_shape=patch"}));
-  EXPECT_NO_THROW(
-      ParseScenario("schema_version: 1\n", "s.yaml", {"robot.body.edge_radius_m=0.03"}));
+      scenario::ParseScenario("schema_version: 1\n", "s.yaml", {"robot.body.edge_radius_m=0.03"}));
 }
 
 TEST(Scenario, OverridesApplyBeforeValidation) {
-  const Scenario s = ParseScenario("schema_version: 1\n", "s.yaml",
-                                   {"robot.gait.frequency_hz=1.5", "tank.size_m=[3, 2]"});
+  const scenario::Scenario s = scenario::ParseScenario(
+      "schema_version: 1\n", "s.yaml", {"robot.gait.frequency_hz=1.5", "tank.size_m=[3, 2]"});
   EXPECT_DOUBLE_EQ(s.robot.gait.frequency_hz, 1.5);
   EXPECT_DOUBLE_EQ(s.tank.size_m.x(), 3.0);
   EXPECT_NE(ErrorOf("schema_version: 1\n", {"robot.gait.frequency_hz=-2"}).find("positive"),
@@ -245,8 +247,8 @@ TEST(Scenario, OverridesReachListElements) {
   const std::string two =
       "schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}, {name: B, center_m: [0.5, "
       "0.2]}]\n";
-  const Scenario s =
-      ParseScenario(two, "s.yaml", {"objects[1].radius_m=0.03", "objects[0].center_m[1]=-0.25"});
+  const scenario::Scenario s = scenario::ParseScenario(
+      two, "s.yaml", {"objects[1].radius_m=0.03", "objects[0].center_m[1]=-0.25"});
   EXPECT_DOUBLE_EQ(s.objects[1].radius_m, 0.03);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.y(), -0.25);
   EXPECT_DOUBLE_EQ(s.objects[0].center_m.xy.x(), 0.1);
@@ -280,12 +282,13 @@ TEST(Scenario, TimeStepsThePdLoopCannotFollowAreRefused) {
             std::string::npos)
       << e;
   EXPECT_NE(e.find("dt_s <= 2 / rate = 0.0013"), std::string::npos) << e;
-  EXPECT_NO_THROW(ParseScenario(
+  EXPECT_NO_THROW(scenario::ParseScenario(
       base, "s.yaml", {"simulation.dt_s=0.002", "electric.rate_hz=10", "control.kd=0.1"}));
-  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"simulation.dt_s=0.001"}));
+  EXPECT_NO_THROW(scenario::ParseScenario(base, "s.yaml", {"simulation.dt_s=0.001"}));
   // The same rule holds whatever the scenario's robot: a heavier fin (thicker) is slower.
-  EXPECT_GT(JointLoopRate(ParseScenario(base, "s.yaml")),
-            JointLoopRate(ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
+  EXPECT_GT(scenario::JointLoopRate(scenario::ParseScenario(base, "s.yaml")),
+            scenario::JointLoopRate(
+                scenario::ParseScenario(base, "s.yaml", {"robot.body.fin_thickness_m=0.02"})));
 }
 
 // simulation.contact alone says what a touch does: the retired stop_on_contact (which let a stop
@@ -309,9 +312,10 @@ TEST(Scenario, SlidingContactIsChecked) {
   for (const char* same : {"simulation: {contact: stop, stop_on_contact: true}\n",
                            "simulation: {contact: slide, stop_on_contact: false}\n"})
     EXPECT_EQ(ErrorOf(base + same), "(no error)") << same;
-  const Scenario ok = ParseScenario(base, "s.yaml", {"simulation.contact=slide"});
-  EXPECT_EQ(ok.simulation.contact, ContactMode::kSlide);
-  EXPECT_LT(ContactRate(ok) * ok.simulation.dt_s, 2.0);
+  const scenario::Scenario ok =
+      scenario::ParseScenario(base, "s.yaml", {"simulation.contact=slide"});
+  EXPECT_EQ(ok.simulation.contact, scenario::ContactMode::kSlide);
+  EXPECT_LT(scenario::ContactRate(ok) * ok.simulation.dt_s, 2.0);
   // Too stiff a spring, or (its stiffness counts too) a friction of mu 3 at a slip speed of
   // 1 mm/s: 4100 /s on a body held against a wall.
   const auto slide_error = [&](const std::string& key) {
@@ -330,7 +334,7 @@ TEST(Scenario, SlidingContactIsChecked) {
   EXPECT_NE(ErrorOf(base, {"simulation.contact_skin_m=0"}).find("simulation.contact_skin_m"),
             std::string::npos);
   // stop (the default) is as before.
-  EXPECT_NO_THROW(ParseScenario(base, "s.yaml"));
+  EXPECT_NO_THROW(scenario::ParseScenario(base, "s.yaml"));
 }
 
 // The scene's geometry is checked with the scenario (so at --check), naming the key: a polygon
@@ -355,7 +359,7 @@ TEST(Scenario, SceneGeometryIsCheckedWithTheKey) {
   // The robot's start body (efish run, at --check too).
   auto start_error = [&](const std::vector<std::string>& sets) {
     try {
-      CheckStartBody(ParseScenario(base, "s.yaml", sets), "s.yaml");
+      scenario::CheckStartBody(scenario::ParseScenario(base, "s.yaml", sets), "s.yaml");
     } catch (const InputError& e) {
       return std::string(e.what());
     }
@@ -442,8 +446,9 @@ TEST(Scenario, BodiesThatTouchAndElectrodesNamedTwiceAreRefusedInBothModels) {
 TEST(Scenario, ASlidingStartInsideTheContactSkinIsRefused) {
   auto start_error = [](const std::vector<std::string>& sets) {
     try {
-      CheckStartBody(
-          ParseScenario("schema_version: 1\nsimulation: {contact: slide}\n", "s.yaml", sets),
+      scenario::CheckStartBody(
+          scenario::ParseScenario("schema_version: 1\nsimulation: {contact: slide}\n", "s.yaml",
+                                  sets),
           "s.yaml");
     } catch (const InputError& e) {
       return std::string(e.what());
@@ -524,7 +529,8 @@ TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
                            "electric.robot_skin_element_size_m=0.004"})
                 .find("electric.robot_element_size_m: the electric mesh would have"),
             std::string::npos);
-  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.robot_skin_element_size_m=0.008"}));
+  EXPECT_NO_THROW(
+      scenario::ParseScenario(base, "s.yaml", {"electric.robot_skin_element_size_m=0.008"}));
   EXPECT_NE(ErrorOf(base, {"electric.model=3d", "electric.mesh_3d.tank_element_size_m=1e-4"})
                 .find("electric.mesh_3d.tank_element_size_m: the electric mesh would have"),
             std::string::npos);
@@ -545,7 +551,7 @@ TEST(Scenario, MeshesThatCannotFitInMemoryAreRefused) {
                            "electric.electrode_element_size_m=1e-8"})
                 .find("electric.electrode_element_size_m: the electric mesh would have"),
             std::string::npos);
-  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.element_size_m=0.0025"}));
+  EXPECT_NO_THROW(scenario::ParseScenario(base, "s.yaml", {"electric.element_size_m=0.0025"}));
 }
 
 // A key the shape does not read is refused with its path (it would be ignored); the same key at
@@ -568,16 +574,16 @@ TEST(Scenario, KeysTheShapeDoesNotUseAreRefused) {
   EXPECT_NE(ErrorOf(base + "tank: {vertices_m: [[0, 0], [1, 0], [0, 1]]}\n")
                 .find("tank.vertices_m: does not apply to a rectangle tank"),
             std::string::npos);
-  EXPECT_NO_THROW(ParseScenario(
+  EXPECT_NO_THROW(scenario::ParseScenario(
       base + "objects: [{material: conductive, conductivity_S_m: 2, center_m: [0.1, 0.2]}]\n",
       "s.yaml"));
   // Every key written: the resolved form of a scenario with each object shape reads back.
-  const Scenario s = ParseScenario(
+  const scenario::Scenario s = scenario::ParseScenario(
       base +
           "objects:\n  - {shape: rectangle, center_m: [0.3, 0.3], size_m: [0.1, 0.2]}\n"
           "  - {shape: polygon, vertices_m: [[-0.5, -0.5], [-0.4, -0.5], [-0.4, -0.4]]}\n",
       "s.yaml");
-  EXPECT_NO_THROW(ParseScenario(ScenarioToYaml(s), "resolved.yaml"));
+  EXPECT_NO_THROW(scenario::ParseScenario(scenario::ScenarioToYaml(s), "resolved.yaml"));
 }
 
 TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
@@ -604,8 +610,10 @@ TEST(Scenario, RatesThatCannotBeHonouredAreRefused) {
       std::string::npos);
   // What divides exactly is accepted: 1000, 40, 25 and 20 Hz at 1 ms; 50 Hz at 0.5 ms.
   for (const char* rate : {"1000", "40", "25", "20"})
-    EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {std::string("electric.rate_hz=") + rate}));
-  EXPECT_NO_THROW(ParseScenario(base, "s.yaml", {"electric.rate_hz=50", "simulation.dt_s=0.0005"}));
+    EXPECT_NO_THROW(
+        scenario::ParseScenario(base, "s.yaml", {std::string("electric.rate_hz=") + rate}));
+  EXPECT_NO_THROW(
+      scenario::ParseScenario(base, "s.yaml", {"electric.rate_hz=50", "simulation.dt_s=0.0005"}));
 }
 
 TEST(Scenario, EndpointsNeedAPortThatExists) {
@@ -620,7 +628,7 @@ TEST(Scenario, EndpointsNeedAPortThatExists) {
               std::string::npos)
         << bad;
   EXPECT_NO_THROW(
-      ParseScenario(base, "s.yaml", {"network.control_endpoint=tcp://localhost:65535"}));
+      scenario::ParseScenario(base, "s.yaml", {"network.control_endpoint=tcp://localhost:65535"}));
 }
 
 TEST(Scenario, SetErrorsNameTheAssignment) {
@@ -661,33 +669,34 @@ TEST(Scenario, DuplicateKeysAndQuotedNumbersAreRefused) {
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {
-  Scenario s = ParseScenario(
+  scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\nobjects: [{name: A, center_m: [0.1, 0.2]}]\nwater: {conductivity_S_m: "
       "0.0412345678901234}\n",
       "s.yaml");
-  const std::string yaml = ScenarioToYaml(s);
+  const std::string yaml = scenario::ScenarioToYaml(s);
   EXPECT_NE(yaml.find("kinematic_viscosity_m2_s"), std::string::npos) << "defaults visible";
-  const Scenario t = ParseScenario(yaml, "resolved.yaml");
-  EXPECT_EQ(ScenarioToYaml(t), yaml);
+  const scenario::Scenario t = scenario::ParseScenario(yaml, "resolved.yaml");
+  EXPECT_EQ(scenario::ScenarioToYaml(t), yaml);
   EXPECT_EQ(t.water.conductivity_S_m, s.water.conductivity_S_m);
   EXPECT_EQ(t.objects[0].center_m, s.objects[0].center_m);
   EXPECT_FALSE(t.objects[0].center_m.z);
   // A sphere's third coordinate survives the round trip.
-  const Scenario sphere = ParseScenario(
+  const scenario::Scenario sphere = scenario::ParseScenario(
       "schema_version: 1\nelectric: {model: 3d}\nobjects: [{name: S, shape: sphere, center_m: "
       "[0.1, 0.2, 0.12], radius_m: 0.03}]\n",
       "s.yaml");
-  const Scenario back = ParseScenario(ScenarioToYaml(sphere), "resolved.yaml");
+  const scenario::Scenario back =
+      scenario::ParseScenario(scenario::ScenarioToYaml(sphere), "resolved.yaml");
   ASSERT_TRUE(back.objects[0].center_m.z);
   EXPECT_EQ(*back.objects[0].center_m.z, 0.12);
-  EXPECT_EQ(back.objects[0].shape, ObjectShape::kSphere);
+  EXPECT_EQ(back.objects[0].shape, scenario::ObjectShape::kSphere);
 }
 
 // What each electric model holds: spheres only in 3-D, in the water; centres of the right size.
 TEST(Scenario, SpheresAndColumnsPerElectricModel) {
   auto error = [](const std::string& body) {
     try {
-      ParseScenario("schema_version: 1\n" + body, "s.yaml");
+      scenario::ParseScenario("schema_version: 1\n" + body, "s.yaml");
     } catch (const InputError& e) {
       return std::string(e.what());
     }

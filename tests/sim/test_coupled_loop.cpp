@@ -16,24 +16,25 @@ namespace efish {
 namespace {
 
 // Records what the loop asks; answers with fixed currents.
-class FakeElectric : public ElectricLink {
+class FakeElectric : public sim::ElectricLink {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample& body, const CoresFree&) override {
+  std::optional<sim::ElectricSample> Exchange(const sim::BodySample& body,
+                                              const CoresFree&) override {
     asked.push_back(body.t_s);
-    return ElectricSample{body.t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
+    return sim::ElectricSample{body.t_s, 0.0, {1e-3, 1e-3, 1e-3, -1e-3, -1e-3}, 321, 0.25};
   }
   void Finish() override { ++finished; }
   std::vector<double> asked;
   int finished = 0;
 };
 
-class FakeControl : public ControlLink {
+class FakeControl : public sim::ControlLink {
  public:
-  ControlReport Update(const BodySample& body, const control::GaitCommand& gait,
-                       const ElectricSample* solved) override {
+  sim::ControlReport Update(const sim::BodySample& body, const control::GaitCommand& gait,
+                            const sim::ElectricSample* solved) override {
     ticks.push_back(body.t_s);
     with_currents += solved ? 1 : 0;
-    ControlReport r;
+    sim::ControlReport r;
     r.command = gait;
     r.command.curvature_rad = 0.1;  // the loop must hand this to the CPG
     return r;
@@ -42,18 +43,19 @@ class FakeControl : public ControlLink {
   int with_currents = 0;
 };
 
-Scenario Open(const std::string& extra = "") {
-  return ParseScenario("schema_version: 1\nsimulation: {duration_s: 0.5}\n" + extra, "loop.yaml");
+scenario::Scenario Open(const std::string& extra = "") {
+  return scenario::ParseScenario("schema_version: 1\nsimulation: {duration_s: 0.5}\n" + extra,
+                                 "loop.yaml");
 }
 
 TEST(CoupledLoop, TicksAtTheElectricRateAndCountsTheSolves) {
-  SwimPart swim(Open());
+  sim::SwimPart swim(Open());
   FakeElectric electric;
   FakeControl control;
-  CoupledLoop loop(swim, electric, control);
+  sim::CoupledLoop loop(swim, electric, control);
   int after = 0;
-  LoopHooks hooks;
-  hooks.after_tick = [&](const TickInfo& t) {
+  sim::LoopHooks hooks;
+  hooks.after_tick = [&](const sim::TickInfo& t) {
     ++after;
     EXPECT_EQ(t.solve_s, 0.25);
   };
@@ -64,7 +66,7 @@ TEST(CoupledLoop, TicksAtTheElectricRateAndCountsTheSolves) {
   EXPECT_EQ(after, 11);
   EXPECT_EQ(control.with_currents, 11);
   EXPECT_EQ(electric.finished, 1);
-  const SimulationResult r = loop.Result();
+  const sim::SimulationResult r = loop.Result();
   EXPECT_EQ(r.electric_solves, 11);
   EXPECT_EQ(r.elements, 321);
   EXPECT_DOUBLE_EQ(r.electric_time_s, 11 * 0.25);
@@ -75,12 +77,12 @@ TEST(CoupledLoop, TicksAtTheElectricRateAndCountsTheSolves) {
 }
 
 TEST(CoupledLoop, BeforeTickCanStopTheRun) {
-  SwimPart swim(Open());
+  sim::SwimPart swim(Open());
   FakeElectric electric;
   FakeControl control;
-  CoupledLoop loop(swim, electric, control);
+  sim::CoupledLoop loop(swim, electric, control);
   int calls = 0;
-  LoopHooks hooks;
+  sim::LoopHooks hooks;
   hooks.before_tick = [&] { return ++calls <= 3; };
   loop.Run(hooks);
   EXPECT_EQ(control.ticks.size(), 3u);
@@ -91,8 +93,8 @@ TEST(CoupledLoop, BeforeTickCanStopTheRun) {
 // every third tick (a solve that never says so, like a tick without a solve).
 class CoresFreeingElectric : public FakeElectric {
  public:
-  std::optional<ElectricSample> Exchange(const BodySample& body,
-                                         const CoresFree& cores_free) override {
+  std::optional<sim::ElectricSample> Exchange(const sim::BodySample& body,
+                                              const CoresFree& cores_free) override {
     if (++n % 3 != 0) {
       if (cores_free) cores_free();
       freed.push_back(n);
@@ -105,17 +107,17 @@ class CoresFreeingElectric : public FakeElectric {
 
 // Turns one way and the other in runs of 4, 1, 3, 1, 1, 5, 2 ticks: the command stays at some
 // ticks, changes at others, and comes back to the one before at the next.
-class TurningControl : public ControlLink {
+class TurningControl : public sim::ControlLink {
  public:
-  ControlReport Update(const BodySample&, const control::GaitCommand& gait,
-                       const ElectricSample*) override {
+  sim::ControlReport Update(const sim::BodySample&, const control::GaitCommand& gait,
+                            const sim::ElectricSample*) override {
     static constexpr int kRuns[] = {4, 1, 3, 1, 1, 5, 2};
     if (left == 0) {
       left = kRuns[run++ % 7];
       left_turn = !left_turn;
     }
     --left;
-    ControlReport r;
+    sim::ControlReport r;
     r.command = gait;
     r.command.curvature_rad = left_turn ? 0.2 : -0.1;
     changed.push_back(r.command.curvature_rad != gait.curvature_rad);
@@ -130,15 +132,15 @@ class TurningControl : public ControlLink {
 // of the series; waiting for them, the loop takes them exactly at the ticks whose solve freed the
 // cores and whose command stayed. Then, as a run does, without waiting: the same series.
 TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
-  const Scenario sc =
-      ParseScenario("schema_version: 1\nsimulation: {duration_s: 3.0}\n", "loop.yaml");
-  std::vector<SimulationResult> runs;
+  const scenario::Scenario sc =
+      scenario::ParseScenario("schema_version: 1\nsimulation: {duration_s: 3.0}\n", "loop.yaml");
+  std::vector<sim::SimulationResult> runs;
   for (const bool with_shadow : {false, true}) {
-    SwimPart swim(sc), shadow(sc);
+    sim::SwimPart swim(sc), shadow(sc);
     CoresFreeingElectric electric;
     TurningControl control;
-    CoupledLoop loop(swim, electric, control, with_shadow ? &shadow : nullptr,
-                     /*wait_for_shadow=*/true);
+    sim::CoupledLoop loop(swim, electric, control, with_shadow ? &shadow : nullptr,
+                          /*wait_for_shadow=*/true);
     loop.Run();
     runs.push_back(loop.Result());
     long expected = 0;
@@ -150,10 +152,10 @@ TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
     }
   }
   {
-    SwimPart swim(sc), shadow(sc);
+    sim::SwimPart swim(sc), shadow(sc);
     CoresFreeingElectric electric;
     TurningControl control;
-    CoupledLoop loop(swim, electric, control, &shadow);
+    sim::CoupledLoop loop(swim, electric, control, &shadow);
     loop.Run();
     runs.push_back(loop.Result());
   }
@@ -176,7 +178,7 @@ TEST(CoupledLoop, PeriodsIntegratedAheadAreTheLoopsOwnBitForBit) {
 // cylinder by 1 mm touches it whatever the element size. The robot heads 15 deg, so its side
 // meets the circle at 105 deg, halfway between two vertices of the 12-chord mesh of a coarse
 // element size (those chords stop 1.7 mm short of the circle there: they would miss it).
-Scenario SideAgainstCylinder(double overlap_m, double element_m) {
+scenario::Scenario SideAgainstCylinder(double overlap_m, double element_m) {
   const double a = DegToRad(15.0), half_width = 0.02, radius = 0.05;
   const Vec2 t(std::cos(a), std::sin(a)), left(-std::sin(a), std::cos(a));
   const Vec2 c = -0.07 * t - (half_width + radius - overlap_m) * left;
@@ -189,13 +191,13 @@ Scenario SideAgainstCylinder(double overlap_m, double element_m) {
 
 TEST(SwimPart, ContactIsCheckedOnTheExactCircle) {
   for (const double h : {0.05, 0.002}) {
-    SwimPart swim(SideAgainstCylinder(1e-3, h));
-    const SwimPart::Tick tick = swim.BeginTick();
+    sim::SwimPart swim(SideAgainstCylinder(1e-3, h));
+    const sim::SwimPart::Tick tick = swim.BeginTick();
     EXPECT_TRUE(tick.run_ended);  // contact: stop: the first touch ends the run
     EXPECT_EQ(tick.contact, "object 'A'") << "element size " << h;
     EXPECT_EQ(swim.Result().end_reason, "contact with object 'A'");
     EXPECT_EQ(swim.Result().crossing_ticks, 1);
-    SwimPart clear(SideAgainstCylinder(-1e-3, h));  // 1 mm apart
+    sim::SwimPart clear(SideAgainstCylinder(-1e-3, h));  // 1 mm apart
     EXPECT_EQ(clear.BeginTick().contact, "") << "element size " << h;
   }
 }

@@ -13,8 +13,8 @@
 namespace efish {
 namespace {
 
-Scenario Default() {
-  return ParseScenario(
+scenario::Scenario Default() {
+  return scenario::ParseScenario(
       "schema_version: 1\nobjects: [{name: A, center_m: [0.1, -0.12], radius_m: 0.05}]\n",
       "t.yaml");
 }
@@ -131,9 +131,9 @@ double Largest(const std::vector<double>& I) {
 }
 
 TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
-  Scenario s = Default();
+  scenario::Scenario s = Default();
   s.objects.clear();
-  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing());
   const bem::Mesh robot = electric::BuildRobotMesh(
       model::RobotGeometry{}, Pose2{Vec2(0.2, 0.0), 0.0}, {0, 0}, DefaultMeshing());
   bem::Mesh all = scene;
@@ -146,8 +146,8 @@ TEST(ElectricScene, SymmetricRobotHasEqualSideCurrents) {
 }
 
 TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
-  Scenario s = Default();
-  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  scenario::Scenario s = Default();
+  const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing());
   // Object A at (0.1, -0.12); the robot passes above it, so A is on its right.
   const bem::Mesh robot = electric::BuildRobotMesh(
       model::RobotGeometry{}, Pose2{Vec2(0.17, -0.05), 0.0}, {0, 0}, DefaultMeshing());
@@ -158,8 +158,8 @@ TEST(ElectricScene, ObjectOnTheRightLowersTheRightCurrent) {
 }
 
 TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
-  const Scenario s = Default();
-  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const scenario::Scenario s = Default();
+  const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing());
   const bem::Mesh robot = electric::BuildRobotMesh(
       model::RobotGeometry{}, Pose2{Vec2(-0.3, 0.1), 0.4}, {0.3, -0.2}, DefaultMeshing());
   bem::Mesh m = scene;
@@ -175,8 +175,8 @@ TEST(ElectricScene, CurrentsIndependentOfTheLengthUnit) {
 }
 
 TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
-  const Scenario s = Default();
-  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  const scenario::Scenario s = Default();
+  const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing());
   bem::StepSolver solver(scene);
   for (int k = 0; k < 6; ++k) {
     const Pose2 nose{Vec2(-0.6 + 0.12 * k, 0.03 * k), 0.1 * k};
@@ -197,8 +197,8 @@ TEST(ElectricScene, ConservationResidualAtTheDefaultMesh) {
 }
 
 TEST(ElectricScene, BadGeometryIsAnInputError) {
-  Scenario s = Default();
-  const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), DefaultMeshing());
+  scenario::Scenario s = Default();
+  const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing());
   const bem::Mesh on_object = electric::BuildRobotMesh(
       model::RobotGeometry{}, Pose2{Vec2(0.15, -0.1), 0}, {0, 0}, DefaultMeshing());
   EXPECT_THROW(electric::ValidateElectricScene(scene, on_object), InputError);
@@ -207,7 +207,7 @@ TEST(ElectricScene, BadGeometryIsAnInputError) {
   EXPECT_THROW(electric::ValidateElectricScene(scene, outside), InputError);
   s.objects.push_back(s.objects[0]);  // two identical objects overlap
   EXPECT_THROW(electric::ValidateElectricScene(
-                   electric::BuildSceneMesh(SceneOf(s), DefaultMeshing()), bem::Mesh{}),
+                   electric::BuildSceneMesh(scenario::SceneOf(s), DefaultMeshing()), bem::Mesh{}),
                InputError);
 }
 

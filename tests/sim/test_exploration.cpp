@@ -27,11 +27,11 @@ void Straight(const Vec2& a, const Vec2& b, double step, double v, F&& add, doub
 }
 
 TEST(Exploration, AStraightLineCoversItsRowOfCells) {
-  ExplorationMeter m(kTank, {}, kCell);
+  sim::ExplorationMeter m(kTank, {}, kCell);
   // y = 0.01 lies in row 15 (y from 0 to 0.05); x from -0.95 to 0.95 spans columns 1 to 39.
   Straight(Vec2(-0.95, 0.01), Vec2(0.95, 0.01), 0.004, 0.1,
            [&](double t, const Vec2& p) { m.Add(t, p, false); });
-  const Exploration e = m.Result();
+  const sim::Exploration e = m.Result();
   EXPECT_EQ(e.free_cells, 1200);
   EXPECT_EQ(e.visited_cells, 39);
   ASSERT_TRUE(e.coverage);
@@ -47,10 +47,10 @@ TEST(Exploration, APathThroughAnObjectIsOneContactAndItsCellsAreNotFree) {
   // A circle of 0.1 m at (0.5, 0): the centres within it are (0.475 | 0.525, +-0.025) at
   // 0.035 m and the eight at 0.079 m: 12 cells; 1188 free.
   const model::Shape object = model::Shape::Circle(Vec2(0.5, 0.0), 0.1);
-  ExplorationMeter m(kTank, {object}, kCell);
+  sim::ExplorationMeter m(kTank, {object}, kCell);
   Straight(Vec2(-0.95, 0.01), Vec2(0.95, 0.01), 0.004, 0.1,
            [&](double t, const Vec2& p) { m.Add(t, p, object.Contains(p)); });
-  const Exploration e = m.Result();
+  const sim::Exploration e = m.Result();
   EXPECT_EQ(e.free_cells, 1188);
   // Row 15's centres at x = 0.425 ... 0.575 are inside the circle: 39 - 4 visited free cells.
   EXPECT_EQ(e.visited_cells, 35);
@@ -66,7 +66,7 @@ TEST(Exploration, APathThroughAnObjectIsOneContactAndItsCellsAreNotFree) {
   EXPECT_FALSE(e.safe_explore);
 
   // Out and back through it: two distinct touches, the same cells.
-  ExplorationMeter back(kTank, {object}, kCell);
+  sim::ExplorationMeter back(kTank, {object}, kCell);
   auto add = [&](double t, const Vec2& p) { back.Add(t, p, object.Contains(p)); };
   Straight(Vec2(-0.95, 0.01), Vec2(0.95, 0.01), 0.004, 0.1, add);
   Straight(Vec2(0.95, 0.01), Vec2(-0.95, 0.01), 0.004, 0.1, add, 19.0);
@@ -78,23 +78,23 @@ TEST(Exploration, ACircleCoversTheCellsItsCurveCrosses) {
   // A circle of 0.25 m about the cell centre (0.025, 0.025) crosses the ten vertical grid lines
   // x = -0.20 ... 0.25 and the ten horizontal ones twice each, and no grid vertex (that would
   // need a^2 + b^2 = 100 with a, b odd): each crossing enters a new cell, 40 cells.
-  ExplorationMeter m(kTank, {}, kCell);
+  sim::ExplorationMeter m(kTank, {}, kCell);
   const int n = 4000;
   for (int k = 0; k <= 3 * n; ++k) {  // three laps: circling adds no cell
     const double a = 2 * M_PI * k / n;
     m.Add(0.01 * k, Vec2(0.025 + 0.25 * std::cos(a), 0.025 + 0.25 * std::sin(a)), false);
   }
-  const Exploration e = m.Result();
+  const sim::Exploration e = m.Result();
   EXPECT_EQ(e.visited_cells, 40);
   EXPECT_NEAR(e.path_length_m, 3 * 2 * M_PI * 0.25, 1e-5);
   EXPECT_FALSE(e.safe_explore);
 }
 
 TEST(Exploration, UnboundedWaterHasNoCoverage) {
-  ExplorationMeter m(std::nullopt, {}, kCell);
+  sim::ExplorationMeter m(std::nullopt, {}, kCell);
   m.Add(0.0, Vec2(0, 0), false);
   m.Add(1.0, Vec2(1, 0), true);
-  const Exploration e = m.Result();
+  const sim::Exploration e = m.Result();
   EXPECT_FALSE(e.coverage);
   EXPECT_EQ(e.contacts, 1);
   EXPECT_FALSE(e.safe_explore);
@@ -108,7 +108,7 @@ TEST(Exploration, ThresholdLiesBetweenCirclingAndAWallFollowerOrARandomWalk) {
   const model::Shape object = model::Shape::Circle(Vec2(0.1, -0.12), 0.05);
   const double v = 0.09, dt = 0.05, T = 120.0, cell = 0.04;
   auto coverage_of = [&](auto&& path) {
-    ExplorationMeter m(kTank, {object}, cell);
+    sim::ExplorationMeter m(kTank, {object}, cell);
     for (double t = 0; t <= T + 1e-9; t += dt) m.Add(t, path(t), false);
     return *m.Result().coverage;
   };
@@ -133,7 +133,7 @@ TEST(Exploration, ThresholdLiesBetweenCirclingAndAWallFollowerOrARandomWalk) {
     std::normal_distribution<double> turn(0.0, 0.5 * std::sqrt(dt));
     Vec2 p(-0.6, 0.0);
     double h = 0.0;
-    ExplorationMeter m(kTank, {object}, cell);
+    sim::ExplorationMeter m(kTank, {object}, cell);
     for (double t = 0; t <= T + 1e-9; t += dt) {
       m.Add(t, p, false);
       h += turn(rng);
@@ -146,9 +146,9 @@ TEST(Exploration, ThresholdLiesBetweenCirclingAndAWallFollowerOrARandomWalk) {
   }
   std::printf("coverage in 120 s: circling %.3f, wall follower %.3f, random walk %.3f\n", circle,
               wall, walk);
-  EXPECT_LT(circle, kSafeExploreCoverage);
-  EXPECT_GT(wall, kSafeExploreCoverage);
-  EXPECT_GT(walk, kSafeExploreCoverage);
+  EXPECT_LT(circle, sim::kSafeExploreCoverage);
+  EXPECT_GT(wall, sim::kSafeExploreCoverage);
+  EXPECT_GT(walk, sim::kSafeExploreCoverage);
 }
 
 }  // namespace

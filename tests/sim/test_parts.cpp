@@ -23,8 +23,8 @@ std::string FlatTable() {
   return p.string();
 }
 
-Scenario ClosedLoop(const std::string& extra) {
-  return ParseScenario(
+scenario::Scenario ClosedLoop(const std::string& extra) {
+  return scenario::ParseScenario(
       "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + FlatTable() +
           ", front_term: contrast, baseline: lagged, " + extra + "}\n",
       "parts.yaml");
@@ -35,23 +35,23 @@ Scenario ClosedLoop(const std::string& extra) {
 // A table saved with this scenario's recipe loads; one built for another gait or robot is an
 // InputError naming what differs; one that says nothing is used as it is.
 TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
-  const Scenario sc = ClosedLoop("beta_h: -7000");
+  const scenario::Scenario sc = ClosedLoop("beta_h: -7000");
   const auto path = std::filesystem::temp_directory_path() / "efish_parts_recipe_table.csv";
   control::FreeSpaceTable(std::vector<double>{-1.0, 1.0},
                           std::vector<control::Currents>(
                               2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
-      .Save(path,
-            "test\n" + electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+      .Save(path, "test\n" + electric::FreeSpaceRecipe(scenario::RobotGeometryOf(sc),
+                                                       scenario::FreeSpaceOptionsOf(sc)));
   auto with = [&](const std::string& extra) {
-    return ParseScenario("schema_version: 1\n" + extra +
-                             "control: {mode: closed_loop, free_space_table: " + path.string() +
-                             ", front_term: contrast, baseline: lagged}\n",
-                         "parts.yaml");
+    return scenario::ParseScenario(
+        "schema_version: 1\n" + extra + "control: {mode: closed_loop, free_space_table: " +
+            path.string() + ", front_term: contrast, baseline: lagged}\n",
+        "parts.yaml");
   };
-  EXPECT_NO_THROW(ControlPart{with("")});
+  EXPECT_NO_THROW(sim::ControlPart{with("")});
   auto rejected = [&](const std::string& extra, const std::string& expect) {
     try {
-      ControlPart part(with(extra));
+      sim::ControlPart part(with(extra));
       ADD_FAILURE() << "no error for " << extra;
     } catch (const InputError& e) {
       const std::string what = e.what();
@@ -63,17 +63,18 @@ TEST(ControlPart, LoadedTableMustBeBuiltForTheScenario) {
            "'gait A 25 deg nu 0.8 Hz k 0.5' where this run has 'gait A 25 deg nu 1 Hz k 0.5'");
   rejected("robot: {body: {length_m: 0.45}}\n", "robot length 0.39");
   rejected("water: {conductivity_S_m: 0.05}\n", "where this run has 'gamma 0.05 S/m'");
-  EXPECT_NO_THROW(ControlPart{ClosedLoop("")});  // FlatTable(): no recipe line
+  EXPECT_NO_THROW(sim::ControlPart{ClosedLoop("")});  // FlatTable(): no recipe line
 }
 
 // A 3-D table's recipe names the robot's mesh: a table of the bent robot is not one of the
 // re-meshed robot (their joints differ), so a run with the other mesh refuses it.
 TEST(ControlPart, TheThreeDTablesRecipeNamesTheRobotMesh) {
   const auto recipe = [](const std::string& mesh) {
-    const Scenario sc = ParseScenario(
+    const scenario::Scenario sc = scenario::ParseScenario(
         "schema_version: 1\nelectric: {model: 3d, mesh_3d: {robot_mesh: " + mesh + "}}\n",
         "parts.yaml");
-    return electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc));
+    return electric::FreeSpaceRecipe(scenario::RobotGeometryOf(sc),
+                                     scenario::FreeSpaceOptionsOf(sc));
   };
   EXPECT_NE(recipe("bent").find("robot mesh bent"), std::string::npos) << recipe("bent");
   EXPECT_NE(recipe("remesh").find("robot mesh remesh"), std::string::npos) << recipe("remesh");
@@ -82,22 +83,22 @@ TEST(ControlPart, TheThreeDTablesRecipeNamesTheRobotMesh) {
 // A loaded table must span the curvatures the run can command (control.max_curvature_deg):
 // beyond its ends the correction would hold the end values without a word.
 TEST(ControlPart, LoadedTableMustSpanTheCommandedCurvature) {
-  const Scenario sc = ClosedLoop("beta_h: -7000");
+  const scenario::Scenario sc = ClosedLoop("beta_h: -7000");
   const auto path = std::filesystem::temp_directory_path() / "efish_parts_narrow_table.csv";
   const double ten = 10.0 * 3.14159265358979323846 / 180.0;
   control::FreeSpaceTable(std::vector<double>{-ten, ten},
                           std::vector<control::Currents>(
                               2, control::Currents{1.7e-3, 1.8e-3, 1.7e-3, -2.6e-3, -2.6e-3}))
-      .Save(path,
-            "test\n" + electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+      .Save(path, "test\n" + electric::FreeSpaceRecipe(scenario::RobotGeometryOf(sc),
+                                                       scenario::FreeSpaceOptionsOf(sc)));
   auto with = [&](const std::string& extra) {
-    return ParseScenario(
+    return scenario::ParseScenario(
         "schema_version: 1\ncontrol: {mode: closed_loop, free_space_table: " + path.string() +
             ", front_term: contrast, baseline: lagged" + extra + "}\n",
         "parts.yaml");
   };
   try {
-    ControlPart part(with(""));
+    sim::ControlPart part(with(""));
     ADD_FAILURE() << "a table of +-10 deg was accepted for +-30 deg of command";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("its curvatures span [-10, 10] deg, and the run can "
@@ -105,21 +106,22 @@ TEST(ControlPart, LoadedTableMustSpanTheCommandedCurvature) {
               std::string::npos)
         << e.what();
   }
-  EXPECT_NO_THROW(ControlPart{with(", max_curvature_deg: 10")});
+  EXPECT_NO_THROW(sim::ControlPart{with(", max_curvature_deg: 10")});
 }
 
 TEST(ElectricPart, SolvesTheScenariosElectrodes) {
   const std::string base = "schema_version: 1\ntank: {shape: none}\n";
-  const BodySample body{0.0, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, 0.0};
-  const ElectricSample ref = ElectricPart(ParseScenario(base, "a.yaml")).Solve(body);
-  const ElectricSample big =
-      ElectricPart(ParseScenario(base, "b.yaml",
-                                 {"robot.electrodes=[{arclength_m: 0.065, "
-                                  "size_m: 0.03, side: left}, {side: nose}, "
-                                  "{arclength_m: 0.065, side: right}, "
-                                  "{arclength_m: 0.35, side: left, potential_V: "
-                                  "5}, {arclength_m: 0.35, side: right, "
-                                  "potential_V: 5}]"}))
+  const sim::BodySample body{0.0, Pose2{Vec2::Zero(), 0.0}, {0.0, 0.0}, 0.0};
+  const sim::ElectricSample ref =
+      sim::ElectricPart(scenario::ParseScenario(base, "a.yaml")).Solve(body);
+  const sim::ElectricSample big =
+      sim::ElectricPart(scenario::ParseScenario(base, "b.yaml",
+                                                {"robot.electrodes=[{arclength_m: 0.065, "
+                                                 "size_m: 0.03, side: left}, {side: nose}, "
+                                                 "{arclength_m: 0.065, side: right}, "
+                                                 "{arclength_m: 0.35, side: left, potential_V: "
+                                                 "5}, {arclength_m: 0.35, side: right, "
+                                                 "potential_V: 5}]"}))
           .Solve(body);
   EXPECT_NEAR(ref.I[0], ref.I[2], 1e-3 * std::abs(ref.I[0]));  // symmetric robot
   EXPECT_GT(big.I[0], 1.1 * ref.I[0]);                         // twice the size: +17 %

@@ -20,13 +20,13 @@ std::size_t Col(const CsvTable& t, const std::string& name) {
 }
 
 TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
-  Scenario s = ParseScenario(
+  scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\ntank: {size_m: [3.0, 2.0]}\nrobot: {start: {position_m: [-0.8, 0.0]}}\n"
       "control: {mode: open_loop, correction: false}\nsimulation: {duration_s: 8.0}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
       "t.yaml");
-  Simulator sim(s);
-  const SimulationResult r = sim.Run();
+  sim::Simulator sim(s);
+  const sim::SimulationResult r = sim.Run();
   EXPECT_EQ(r.end_reason, "time limit");
   EXPECT_NEAR(r.sim_time_s, 8.0, 1e-9);
   EXPECT_EQ(r.electric_solves, 161);  // 20 Hz, both ends included
@@ -46,16 +46,15 @@ TEST(Simulator, OpenLoopSwimIsForwardAndRecordsEverything) {
 }
 
 // The nose paths of a scenario run at each time step of `dts`, up to `until_s` (all the rows).
-std::vector<std::vector<Vec2>> NosePathsOverDt(const std::string& yaml,
-                                               const std::vector<double>& dts,
-                                               double until_s = 1e300,
-                                               std::vector<SimulationResult>* results = nullptr) {
+std::vector<std::vector<Vec2>> NosePathsOverDt(
+    const std::string& yaml, const std::vector<double>& dts, double until_s = 1e300,
+    std::vector<sim::SimulationResult>* results = nullptr) {
   std::vector<std::vector<Vec2>> paths;
   for (double dt : dts) {
     char set[64];
     std::snprintf(set, sizeof set, "simulation.dt_s=%.17g", dt);  // to_string keeps 6 decimals
-    Scenario s = ParseScenario(yaml, "t.yaml", {set});
-    const SimulationResult r = Simulator(s).Run();
+    scenario::Scenario s = scenario::ParseScenario(yaml, "t.yaml", {set});
+    const sim::SimulationResult r = sim::Simulator(s).Run();
     EXPECT_EQ(r.end_reason, "time limit") << dt;
     const std::size_t t = Col(r.series, "t_s"), x = Col(r.series, "x_m"), y = Col(r.series, "y_m");
     std::vector<Vec2> path;
@@ -114,7 +113,7 @@ TEST(Simulator, OpenLoopSwimConvergesInTheTimeStep) {
 // the object once 0.13 m nearer was touched at 7 s, and the run went on with held currents).
 // The test asserts the law did switch, and no run touched.
 TEST(Simulator, ClosedLoopSwimConvergesInTheTimeStep) {
-  std::vector<SimulationResult> runs;
+  std::vector<sim::SimulationResult> runs;
   const auto paths = NosePathsOverDt(
       "schema_version: 1\nobjects: [{name: A, shape: circle, center_m: [0.2, -0.25], radius_m: "
       "0.05, material: insulating}]\n"
@@ -145,10 +144,10 @@ TEST(Simulator, SlideContactConvergesThroughAnImpact) {
       "control: {mode: open_loop, correction: false}\n"
       "simulation: {duration_s: 3.0, contact: slide}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n";
-  std::vector<SimulationResult> runs;
+  std::vector<sim::SimulationResult> runs;
   const std::vector<double> dts = {1e-3, 5e-4, 2.5e-4, 1.25e-4};
   const std::vector<double> smooth = SuccessiveDifferences(NosePathsOverDt(yaml, dts, 2.0, &runs));
-  for (const SimulationResult& r : runs)  // the body came within the skin's reach of the wall
+  for (const sim::SimulationResult& r : runs)  // the body came within the skin's reach of the wall
     EXPECT_LT(r.min_clearance_m, 0.004);
   for (std::size_t i = 0; i + 1 < smooth.size(); ++i)
     EXPECT_GT(std::log2(smooth[i] / smooth[i + 1]), 4.0 - 0.1) << i;
@@ -173,13 +172,13 @@ TEST(Simulator, SlideContactConvergesThroughAnImpact) {
 }
 
 TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
-  Scenario s = ParseScenario(
+  scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\ntank: {size_m: [1.2, 1.0]}\nrobot: {start: {position_m: [-0.2, 0.0]}}\n"
       "control: {mode: open_loop, correction: false, schedule: [{t_s: 1.0, frequency_hz: 1.5}]}\n"
       "simulation: {duration_s: 20.0}\nelectric: {element_size_m: 0.03, robot_element_size_m: "
       "0.008}\n",
       "t.yaml");
-  const SimulationResult r = Simulator(s).Run();
+  const sim::SimulationResult r = sim::Simulator(s).Run();
   EXPECT_TRUE(r.end_reason == "contact with tank" || r.end_reason == "left the tank")
       << r.end_reason;
   EXPECT_LT(r.sim_time_s, 20.0);
@@ -191,14 +190,14 @@ TEST(Simulator, ScheduleChangesTheGaitAndStopsAtTheWall) {
 // Head first into an object, the nose can get inside between two ticks with no contact tick
 // before: that end is a contact all the same, and a run that ends early never explores safely.
 TEST(Simulator, TheHeadRunningIntoAnObjectIsAContact) {
-  const Scenario s = ParseScenario(
+  const scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\nrobot: {start: {position_m: [-0.5, 0.0]}}\n"
       "objects: [{shape: circle, center_m: [0.3, 0.0], radius_m: 0.05}]\n"
       "control: {mode: open_loop, correction: false}\n"
       "simulation: {duration_s: 20.0}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n",
       "t.yaml");
-  const SimulationResult r = Simulator(s).Run();
+  const sim::SimulationResult r = sim::Simulator(s).Run();
   ASSERT_EQ(r.end_reason, "head inside object 'object'");
   EXPECT_EQ(r.exploration.contacts, 1);
   ASSERT_TRUE(r.exploration.first_contact_s.has_value());
@@ -214,18 +213,18 @@ TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
   const std::string base =
       "schema_version: 1\nrobot: {start: {position_m: [0.3, -0.1], heading_deg: 10}}\n"
       "simulation: {duration_s: 20.0}\n";
-  const SimulationResult open =
-      Simulator(
-          ParseScenario(base + "control: {mode: open_loop, correction: false}\n", "open.yaml"))
+  const sim::SimulationResult open =
+      sim::Simulator(scenario::ParseScenario(
+                         base + "control: {mode: open_loop, correction: false}\n", "open.yaml"))
           .Run();
   EXPECT_EQ(open.end_reason, "contact with tank");  // the body touches before the head leaves
   EXPECT_LT(open.sim_time_s, 8.0);
-  const SimulationResult closed =
-      Simulator(ParseScenario(base +
-                                  "control: {mode: closed_loop, baseline: lagged, front_term: "
-                                  "contrast, beta_h: -14000, "
-                                  "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n",
-                              "closed.yaml"))
+  const sim::SimulationResult closed =
+      sim::Simulator(scenario::ParseScenario(
+                         base + "control: {mode: closed_loop, baseline: lagged, front_term: "
+                                "contrast, beta_h: -14000, "
+                                "max_curvature_deg: 60, hold_turn_periods: 1, dead_zone: 0.05}\n",
+                         "closed.yaml"))
           .Run();
   EXPECT_EQ(closed.end_reason, "time limit");
   const auto& t = closed.series;
@@ -242,10 +241,10 @@ TEST(Simulator, ClosedLoopTurnsAwayFromAWallTheOpenLoopHits) {
 }
 
 TEST(Simulator, RobotOutsideTheTankIsAClearError) {
-  const Scenario s =
-      ParseScenario("schema_version: 1\nrobot: {start: {position_m: [5.0, 0.0]}}\n", "t.yaml");
+  const scenario::Scenario s = scenario::ParseScenario(
+      "schema_version: 1\nrobot: {start: {position_m: [5.0, 0.0]}}\n", "t.yaml");
   try {
-    Simulator sim(s);
+    sim::Simulator sim(s);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "robot lies outside the tank");
@@ -263,9 +262,9 @@ TEST(Simulator, PipelinedElectricSolveDelaysTheCurrentsByOnePeriodExactly) {
       "schema_version: 1\ntank: {size_m: [3.0, 2.0]}\nrobot: {start: {position_m: [-0.8, 0.0]}}\n"
       "control: {mode: open_loop, correction: false}\nsimulation: {duration_s: 3.0}\n"
       "electric: {element_size_m: 0.03, robot_element_size_m: 0.008}\n";
-  const SimulationResult seq = Simulator(ParseScenario(text, "t.yaml")).Run();
-  const SimulationResult par =
-      Simulator(ParseScenario(text, "t.yaml", {"electric.pipeline_depth=1"})).Run();
+  const sim::SimulationResult seq = sim::Simulator(scenario::ParseScenario(text, "t.yaml")).Run();
+  const sim::SimulationResult par =
+      sim::Simulator(scenario::ParseScenario(text, "t.yaml", {"electric.pipeline_depth=1"})).Run();
   ASSERT_EQ(seq.series.rows(), par.series.rows());
   const std::size_t x = Col(seq.series, "x_m"), i2 = Col(seq.series, "I2_A"),
                     ib = Col(seq.series, "Ibar3_A");
@@ -296,7 +295,7 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
   const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/wall_slide.yaml";
   const std::vector<std::string> coarse = {"electric.element_size_m=0.03",
                                            "electric.robot_element_size_m=0.008"};
-  const SimulationResult r = Simulator(LoadScenario(file, coarse)).Run();
+  const sim::SimulationResult r = sim::Simulator(scenario::LoadScenario(file, coarse)).Run();
   std::printf(
       "slide: %s after %.1f s, %ld contact ticks (first at %.2f s), %ld crossing, "
       "clearance >= %.2f mm, %d solves\n",
@@ -313,7 +312,7 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
     for (std::size_t j = 0; j < 5; ++j) ASSERT_TRUE(std::isfinite(r.series.at(k, i1 + j))) << k;
   std::vector<std::string> stop = coarse;
   stop.push_back("simulation.contact=stop");
-  const SimulationResult passes = Simulator(LoadScenario(file, stop)).Run();
+  const sim::SimulationResult passes = sim::Simulator(scenario::LoadScenario(file, stop)).Run();
   EXPECT_EQ(passes.end_reason, "contact with tank");  // at the first touch
   EXPECT_EQ(passes.crossing_ticks, 1);
   EXPECT_LT(passes.sim_time_s, 10.0);
@@ -326,7 +325,7 @@ TEST(Simulator, SlidingContactKeepsTheBodyInTheTank) {
 // tick's period counts as a contact.
 TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
   const std::string file = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
-  auto held = [](const SimulationResult& r) {
+  auto held = [](const sim::SimulationResult& r) {
     const std::size_t i1 = Col(r.series, "I1_A");
     int repeated = 0;
     for (std::size_t k = 1; k < r.series.rows(); ++k) {
@@ -337,12 +336,13 @@ TEST(Simulator, TheDefaultRunSolvesItsCurrentsAtEveryTick) {
     }
     return repeated;
   };
-  const SimulationResult r = Simulator(LoadScenario(file)).Run();
+  const sim::SimulationResult r = sim::Simulator(scenario::LoadScenario(file)).Run();
   EXPECT_EQ(r.end_reason, "time limit");
   EXPECT_EQ(r.crossing_ticks, 0);
   EXPECT_EQ(r.electric_solves, static_cast<int>(r.series.rows()));
   EXPECT_EQ(held(r), 0);
-  const SimulationResult stop = Simulator(LoadScenario(file, {"simulation.contact=stop"})).Run();
+  const sim::SimulationResult stop =
+      sim::Simulator(scenario::LoadScenario(file, {"simulation.contact=stop"})).Run();
   EXPECT_EQ(stop.end_reason.rfind("contact with ", 0), 0u) << stop.end_reason;
   EXPECT_EQ(stop.crossing_ticks, 1);
   EXPECT_LT(stop.sim_time_s, 60.0);

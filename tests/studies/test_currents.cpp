@@ -16,7 +16,7 @@ namespace {
 TEST(SolveCurrents, ErrorEstimateBracketsTheTrueErrorOfTwoSpheres) {
   const double a = 0.01, d = 0.05;
   for (const char* accuracy : {"0.01", "0.0025"}) {
-    const Scenario s = ParseScenario(
+    const scenario::Scenario s = scenario::ParseScenario(
         std::string("schema_version: 1\ntank: {shape: none}\nrobot: {present: false}\n"
                     "electric:\n  model: 3d\n  mesh_3d: {accuracy: ") +
             accuracy +

@@ -30,8 +30,8 @@ TEST(FitEta, RecoversAProportionalMapAndMeasuresTheMisfit) {
   EXPECT_THROW(FitEta(i2, {1.0}), InternalError);
 }
 
-Scenario Coarse() {
-  Scenario s = ParseScenario(
+scenario::Scenario Coarse() {
+  scenario::Scenario s = scenario::ParseScenario(
       "schema_version: 1\ntank: {size_m: [1.0, 0.6], depth_m: 0.2}\n"
       "robot: {start: {position_m: [0.2, 0.0]}}\n"
       "electric: {element_size_m: 0.02, robot_element_size_m: 0.008, mesh_3d: "
@@ -49,7 +49,7 @@ TEST(MeasureEta, GivesOneLengthWithAMirrorSymmetricSpread) {
   ASSERT_EQ(f.per_electrode_m.size(), 5u);
   // The meshes' share: the 2-D and 3-D element sizes halved or so move eta by 0.6 % (75.96 ->
   // 75.50 mm); asserted within 2 %.
-  Scenario finer = Coarse();
+  scenario::Scenario finer = Coarse();
   finer.electric.meshing.scene_element_m = 0.01;
   finer.electric.meshing.robot_element_m = 0.004;
   finer.electric.mesh_3d.robot_element_size_m = 0.008;
@@ -83,7 +83,7 @@ TEST(MeasureEta, GivesOneLengthWithAMirrorSymmetricSpread) {
 // start pose's eta is not.
 TEST(MeasureEta, TheNeutralPoseDoesNotDependOnTheStart) {
   const EtaFit f = MeasureEta(Coarse());
-  Scenario moved = Coarse();
+  scenario::Scenario moved = Coarse();
   moved.robot.start.position_m = Vec2(-0.15, 0.1);
   moved.robot.start.heading_deg = 40.0;
   const EtaFit g = MeasureEta(moved);
@@ -94,9 +94,9 @@ TEST(MeasureEta, TheNeutralPoseDoesNotDependOnTheStart) {
 }
 
 TEST(MeasureEta, ComparesLikeForLikeOnly) {
-  Scenario s = Coarse();
-  ObjectOptions sphere;
-  sphere.shape = ObjectShape::kSphere;
+  scenario::Scenario s = Coarse();
+  scenario::ObjectOptions sphere;
+  sphere.shape = scenario::ObjectShape::kSphere;
   sphere.center_m.xy = Vec2(-0.3, 0.2);
   sphere.center_m.z = 0.1;
   s.objects.push_back(sphere);

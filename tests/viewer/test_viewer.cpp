@@ -27,8 +27,8 @@ const fs::path& DefaultRun() {
     const fs::path d = fs::temp_directory_path() / ("efish_viewer_run_" + std::to_string(getpid()));
     // On the scenario's solid walls the body brushes the object at 7 s, so the page has contact
     // marks to draw (with contact: stop the run would end there).
-    Scenario s = LoadScenario(fs::path(EFISH_SOURCE_DIR) / "scenarios/default.yaml",
-                              {"simulation.duration_s=20"});
+    scenario::Scenario s = scenario::LoadScenario(
+        fs::path(EFISH_SOURCE_DIR) / "scenarios/default.yaml", {"simulation.duration_s=20"});
     studies::RunScenario(s, d);
     return d;
   }();
@@ -72,7 +72,8 @@ TEST(LoadRun, DrawsTheRobotAtTheRunsNoseAndMarksItsContactTicks) {
   ASSERT_EQ(run.at("outlines").size(), csv.cells.size());
   const std::size_t ix = csv.Column("x_m", ""), iy = csv.Column("y_m", "");
   const double length =
-      RobotGeometryOf(LoadScenario(DefaultRun() / "scenario.resolved.yaml", {})).length_m;
+      scenario::RobotGeometryOf(scenario::LoadScenario(DefaultRun() / "scenario.resolved.yaml", {}))
+          .length_m;
   for (std::size_t k = 0; k < csv.cells.size(); k += 7) {
     const double x = std::stod(csv.cells[k][ix]), y = std::stod(csv.cells[k][iy]);
     const auto outline = run.at("outlines")[k].get<std::vector<double>>();
@@ -229,8 +230,8 @@ std::vector<std::pair<std::string, nlohmann::json>> ReadEvents(int port, std::si
 }
 
 // The default run's scenario and time series (the columns a live stream is made for).
-std::pair<Scenario, CsvData> RunScenarioAndSeries() {
-  return {LoadScenario(DefaultRun() / "scenario.resolved.yaml", {}),
+std::pair<scenario::Scenario, CsvData> RunScenarioAndSeries() {
+  return {scenario::LoadScenario(DefaultRun() / "scenario.resolved.yaml", {}),
           ParseCsv(ReadTextFile(DefaultRun() / "timeseries.csv"), "timeseries.csv")};
 }
 

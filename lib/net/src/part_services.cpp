@@ -14,11 +14,11 @@ namespace efish::net {
 
 namespace {
 
-Json Hello(const std::string& service, const Scenario& s, bool ready) {
+Json Hello(const std::string& service, const scenario::Scenario& s, bool ready) {
   Json m = Message("hello");
   m["service"] = service;
   m["scenario"] = s.name;
-  m["scenario_digest"] = ScenarioDigest(s);
+  m["scenario_digest"] = scenario::ScenarioDigest(s);
   m["ready"] = ready;
   return m;
 }
@@ -29,10 +29,10 @@ Json Hello(const std::string& service, const Scenario& s, bool ready) {
 
 }  // namespace
 
-int ServeElectric(const Scenario& s) {
+int ServeElectric(const scenario::Scenario& s) {
   Server server("electric", s.network.electric_endpoint, "network.electric_endpoint", s.network);
-  Preparation<ElectricPart> prepared([&s] {
-    auto part = std::make_unique<ElectricPart>(s);
+  Preparation<sim::ElectricPart> prepared([&s] {
+    auto part = std::make_unique<sim::ElectricPart>(s);
     // A warm-up solve at the start pose (the first solve allocates and touches the blocks), so
     // that a real-time run does not miss its first deadline.
     part->Solve({0.0,
@@ -41,7 +41,7 @@ int ServeElectric(const Scenario& s) {
                  0.0});
     return part;
   });
-  const model::RobotGeometry geometry = RobotGeometryOf(s);
+  const model::RobotGeometry geometry = scenario::RobotGeometryOf(s);
   auto ready = [&] { return prepared.Ready(); };
   return server.Run(
       [&](const Json& req) -> Json {
@@ -49,12 +49,13 @@ int ServeElectric(const Scenario& s) {
         if (type == "hello") return Hello("electric", s, ready());
         if (type == "reset") return Message("ok");  // the electric part keeps no run state
         if (type != "solve") UnknownType("electric", type);
-        const BodySample body = BodyFromJson(Object(req, "body", "solve"), "solve.body");
+        const sim::BodySample body = BodyFromJson(Object(req, "body", "solve"), "solve.body");
         // The bodies `efish currents` refuses: joint angles the outline is not tested for, a
         // body across the tank's wall or an object.
         if (const std::string why = model::JointRangeProblem(body.q_rad); !why.empty())
           throw ProtocolError("bad_field", "solve.body.q_rad: " + why);
-        if (const std::string why = BodyPlacementProblem(s, body.nose, body.q_rad); !why.empty())
+        if (const std::string why = scenario::BodyPlacementProblem(s, body.nose, body.q_rad);
+            !why.empty())
           throw ProtocolError("bad_field", "solve.body: the robot's body " + why);
         Json reply = Message("currents");
         reply["currents"] = ToJson(prepared.get().Solve(body));
@@ -72,17 +73,17 @@ int ServeElectric(const Scenario& s) {
       ready);
 }
 
-int ServeControl(const Scenario& s, const std::string& free_space_out) {
+int ServeControl(const scenario::Scenario& s, const std::string& free_space_out) {
   Server server("control", s.network.control_endpoint, "network.control_endpoint", s.network);
-  Preparation<ControlPart> prepared(
-      [&s, free_space_out] { return std::make_unique<ControlPart>(s, free_space_out); });
+  Preparation<sim::ControlPart> prepared(
+      [&s, free_space_out] { return std::make_unique<sim::ControlPart>(s, free_space_out); });
   auto ready = [&] { return prepared.Ready(); };
   double last_t = -1.0;
   return server.Run(
       [&](const Json& req) -> Json {
         const std::string type = req["type"];
         if (type == "hello") return Hello("control", s, ready());
-        ControlPart& part = prepared.get();
+        sim::ControlPart& part = prepared.get();
         if (type == "reset") {
           part.Reset();
           last_t = -1.0;
@@ -90,7 +91,7 @@ int ServeControl(const Scenario& s, const std::string& free_space_out) {
         }
         if (type != "sense") UnknownType("control", type);
         const double t = Number(req, "t_s", "sense");
-        std::optional<ElectricSample> e;
+        std::optional<sim::ElectricSample> e;
         if (req.contains("currents") && !req["currents"].is_null())
           e = ElectricFromJson(req["currents"], "sense.currents");
         if (e && !(e->t_s > last_t)) {

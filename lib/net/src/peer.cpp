@@ -31,7 +31,7 @@ Json Peer::Call(Json req, double timeout_s, bool last) {
       }
       const std::string what = "the " + name_ + " service at " + endpoint_ +
                                " did not reply within " + Format(timeout_s) + " s";
-      if (last || o_.on_peer_loss == PeerLoss::kStop) throw PeerLost(what);
+      if (last || o_.on_peer_loss == scenario::PeerLoss::kStop) throw PeerLost(what);
       Log("swim", what + "; waiting (network.on_peer_loss: wait)");
       Connect();
       Send(payload);

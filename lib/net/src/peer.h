@@ -16,7 +16,8 @@ namespace efish::net {
 // rebuilt and the request sent again, so no stale request stays queued).
 class Peer {
  public:
-  Peer(zmq::context_t& ctx, std::string name, std::string endpoint, const NetworkOptions& o)
+  Peer(zmq::context_t& ctx, std::string name, std::string endpoint,
+       const scenario::NetworkOptions& o)
       : ctx_(ctx), name_(std::move(name)), endpoint_(std::move(endpoint)), o_(o) {
     Connect();
   }
@@ -43,7 +44,7 @@ class Peer {
   }
   zmq::context_t& ctx_;
   std::string name_, endpoint_;
-  NetworkOptions o_;
+  scenario::NetworkOptions o_;
   std::unique_ptr<zmq::socket_t> sock_;
   long long seq_ = 0;
 };

@@ -107,16 +107,16 @@ double OptionalNumber(const Json& j, const char* key, const std::string& where) 
 
 }  // namespace
 
-Json ToJson(const BodySample& b) {
+Json ToJson(const sim::BodySample& b) {
   return {{"t_s", b.t_s},
           {"nose", {b.nose.position.x(), b.nose.position.y(), b.nose.theta}},
           {"q_rad", b.q_rad},
           {"alpha_body_rad", b.alpha_body_rad}};
 }
 
-BodySample BodyFromJson(const Json& j, const std::string& where) {
+sim::BodySample BodyFromJson(const Json& j, const std::string& where) {
   if (!j.is_object()) throw ProtocolError("bad_field", where + ": expected an object");
-  BodySample b;
+  sim::BodySample b;
   b.t_s = Number(j, "t_s", where);
   const auto nose = Numbers<3>(j, "nose", where);
   b.nose = {Vec2(nose[0], nose[1]), nose[2]};
@@ -125,7 +125,7 @@ BodySample BodyFromJson(const Json& j, const std::string& where) {
   return b;
 }
 
-Json ToJson(const ElectricSample& e) {
+Json ToJson(const sim::ElectricSample& e) {
   return {{"t_s", e.t_s},
           {"alpha_body_rad", e.alpha_body_rad},
           {"I_A", e.I},
@@ -133,9 +133,9 @@ Json ToJson(const ElectricSample& e) {
           {"solve_s", e.solve_s}};
 }
 
-ElectricSample ElectricFromJson(const Json& j, const std::string& where) {
+sim::ElectricSample ElectricFromJson(const Json& j, const std::string& where) {
   if (!j.is_object()) throw ProtocolError("bad_field", where + ": expected an object");
-  ElectricSample e;
+  sim::ElectricSample e;
   e.t_s = Number(j, "t_s", where);
   e.alpha_body_rad = Number(j, "alpha_body_rad", where);
   e.I = Numbers<control::kElectrodes>(j, "I_A", where);
@@ -170,7 +170,7 @@ control::GaitCommand CommandFromJson(const Json& j, const std::string& where) {
   return c;
 }
 
-Json ToJson(const ControlReport& r) {
+Json ToJson(const sim::ControlReport& r) {
   auto array = [](const control::Currents& c) {
     Json a = Json::array();
     for (double x : c) a.push_back(std::isfinite(x) ? Json(x) : Json(nullptr));
@@ -185,8 +185,8 @@ Json ToJson(const ControlReport& r) {
             {"c_h", r.c_h}}}};
 }
 
-ControlReport ReportFromJson(const Json& j, const std::string& where) {
-  ControlReport r;
+sim::ControlReport ReportFromJson(const Json& j, const std::string& where) {
+  sim::ControlReport r;
   r.command = CommandFromJson(Object(j, "command", where), where + ".command");
   const Json empty = Json::object();
   const Json& d =

@@ -34,8 +34,8 @@ int Server::Run(const std::function<Json(const Json&)>& handle,
         warned = true;
         Log(name_, "no request from the swimming service for " +
                        std::to_string(static_cast<int>(idle)) + " s (peer lost?); " +
-                       (o_.on_peer_loss == PeerLoss::kStop ? "stopping" : "waiting"));
-        if (o_.on_peer_loss == PeerLoss::kStop) return kExitPeerLost;
+                       (o_.on_peer_loss == scenario::PeerLoss::kStop ? "stopping" : "waiting"));
+        if (o_.on_peer_loss == scenario::PeerLoss::kStop) return kExitPeerLost;
       }
       continue;
     }

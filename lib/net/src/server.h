@@ -57,7 +57,7 @@ class Server {
  public:
   /// Binds at once: the service answers `ping` (and `hello`, through `handle`) from here on.
   Server(std::string name, const std::string& endpoint, const std::string& key,
-         const NetworkOptions& o)
+         const scenario::NetworkOptions& o)
       : name_(std::move(name)), o_(o), ctx_(1), sock_(ctx_, zmq::socket_type::rep) {
     Harden(sock_, o);
     Bind(sock_, endpoint, o, key);
@@ -73,7 +73,7 @@ class Server {
 
  private:
   std::string name_;
-  NetworkOptions o_;
+  scenario::NetworkOptions o_;
   zmq::context_t ctx_;
   zmq::socket_t sock_;
   // The last request served with a seq (its exact bytes) and its reply: a resent copy of the

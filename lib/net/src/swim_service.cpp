@@ -45,10 +45,11 @@ const char* StateName(RunState s) {
 }
 
 // The loop's links to the other two services.
-class RemoteElectric : public ElectricLink {
+class RemoteElectric : public sim::ElectricLink {
  public:
-  RemoteElectric(Peer& peer, const NetworkOptions& o) : peer_(peer), o_(o) {}
-  std::optional<ElectricSample> Exchange(const BodySample& body, const CoresFree&) override {
+  RemoteElectric(Peer& peer, const scenario::NetworkOptions& o) : peer_(peer), o_(o) {}
+  std::optional<sim::ElectricSample> Exchange(const sim::BodySample& body,
+                                              const CoresFree&) override {
     Json solve = Message("solve");
     solve["body"] = ToJson(body);
     const Json r = peer_.Call(solve, o_.timeout_s);
@@ -61,21 +62,21 @@ class RemoteElectric : public ElectricLink {
 
  private:
   Peer& peer_;
-  const NetworkOptions& o_;
+  const scenario::NetworkOptions& o_;
 };
 
-class RemoteControl : public ControlLink {
+class RemoteControl : public sim::ControlLink {
  public:
-  RemoteControl(Peer& peer, const NetworkOptions& o) : peer_(peer), o_(o) {}
-  ControlReport Update(const BodySample& body, const control::GaitCommand& gait,
-                       const ElectricSample* solved) override {
+  RemoteControl(Peer& peer, const scenario::NetworkOptions& o) : peer_(peer), o_(o) {}
+  sim::ControlReport Update(const sim::BodySample& body, const control::GaitCommand& gait,
+                            const sim::ElectricSample* solved) override {
     Json sense = Message("sense");
     sense["t_s"] = body.t_s;
     sense["body"] = ToJson(body);
     sense["gait"] = ToJson(gait);
     sense["currents"] = solved ? ToJson(*solved) : Json(nullptr);
     const Json c = peer_.Call(sense, o_.timeout_s);
-    ControlReport r;
+    sim::ControlReport r;
     try {
       r = ReportFromJson(c, "command");
     } catch (const ProtocolError& e) {
@@ -96,7 +97,7 @@ class RemoteControl : public ControlLink {
 
  private:
   Peer& peer_;
-  const NetworkOptions& o_;
+  const scenario::NetworkOptions& o_;
   control::Currents last_I_ = NanCurrents();
   static control::Currents NanCurrents() {
     control::Currents c;
@@ -107,11 +108,11 @@ class RemoteControl : public ControlLink {
 
 }  // namespace
 
-SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress,
+SwimRun ServeSwim(const scenario::Scenario& s, const std::function<void(double)>& progress,
                   bool shutdown_peers,
                   const std::function<void(const CsvTable& series)>& recorded) {
-  const NetworkOptions& o = s.network;
-  SwimPart swim(s);
+  const scenario::NetworkOptions& o = s.network;
+  sim::SwimPart swim(s);
   zmq::context_t ctx(1);
   zmq::socket_t commands(ctx, zmq::socket_type::rep);
   Harden(commands, o);
@@ -120,18 +121,18 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
   Peer control(ctx, "control", o.control_endpoint, o);
   RemoteElectric electric_link(electric, o);
   RemoteControl control_link(control, o);
-  CoupledLoop loop(swim, electric_link, control_link);
+  sim::CoupledLoop loop(swim, electric_link, control_link);
   std::string end_reason;  // set when something other than the swimming part ends the run
   Log("swim", "commands on " + o.swim_endpoint + "; electric at " + o.electric_endpoint +
                   ", control at " + o.control_endpoint + "; clock " +
-                  (o.clock == efish::Clock::kRealtime ? "realtime" : "lockstep"));
+                  (o.clock == efish::scenario::Clock::kRealtime ? "realtime" : "lockstep"));
 
   SwimRun run;
-  run.net.clock = o.clock == efish::Clock::kRealtime ? "realtime" : "lockstep";
+  run.net.clock = o.clock == efish::scenario::Clock::kRealtime ? "realtime" : "lockstep";
   std::vector<double> latencies;
   RunState state = o.autostart ? RunState::kRunning : RunState::kWaiting;
   bool reset_requested = false;
-  const std::string digest = ScenarioDigest(s);
+  const std::string digest = scenario::ScenarioDigest(s);
   auto ping_all = [&](const char* type) {
     for (Peer* p : {&electric, &control}) p->Call(Message(type), o.timeout_s);
   };
@@ -243,7 +244,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
     }
     auto w0 = SteadyClock::now();  // wall time of t = 0 (realtime)
     run_start = w0;
-    LoopHooks hooks;
+    sim::LoopHooks hooks;
     hooks.before_tick = [&] {
       serve_commands(std::chrono::milliseconds(0));
       while (state == RunState::kPaused) {
@@ -271,19 +272,19 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
         w0 = SteadyClock::now();
       }
       if (StopSignal()) throw Interrupted{};
-      if (o.clock == efish::Clock::kRealtime) {
+      if (o.clock == efish::scenario::Clock::kRealtime) {
         std::this_thread::sleep_until(w0 + std::chrono::duration_cast<SteadyClock::duration>(
                                                std::chrono::duration<double>(swim.time())));
       }
       return true;
     };
-    hooks.after_tick = [&](const TickInfo& tick) {
+    hooks.after_tick = [&](const sim::TickInfo& tick) {
       const double latency = 1e3 * tick.exchange_s;
       latencies.push_back(latency);
       ++run.net.ticks;
       last_ping = SteadyClock::now();
       double late = std::nan("");
-      if (o.clock == efish::Clock::kRealtime && tick.more) {
+      if (o.clock == efish::scenario::Clock::kRealtime && tick.more) {
         late = Seconds(SteadyClock::now() - w0) - swim.time();
         if (late > 0) {
           ++run.net.missed_deadlines;
@@ -311,7 +312,7 @@ SwimRun ServeSwim(const Scenario& s, const std::function<void(double)>& progress
     end_reason = sig == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
   }
   // The run's outputs, whatever ended it.
-  SimulationResult r = loop.Result();
+  sim::SimulationResult r = loop.Result();
   if (!end_reason.empty()) r.end_reason = end_reason;
   r.wall_time_s = Seconds(SteadyClock::now() - run_start);
   r.realtime_factor = r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0;

@@ -29,7 +29,7 @@ void Log(const std::string& who, const std::string& text) {
   std::fflush(stderr);
 }
 
-std::size_t MaxBytes(const NetworkOptions& o) {
+std::size_t MaxBytes(const scenario::NetworkOptions& o) {
   return static_cast<std::size_t>(o.max_message_bytes);
 }
 
@@ -40,13 +40,13 @@ std::size_t MaxBytes(const NetworkOptions& o) {
 // (there is no ZAP handler, so ZMTP 3 peers are let in as before). Without it, arbitrary bytes on
 // the port are read as ZMTP 1.0 frames; a garbage multi-part message cut off by its sender's
 // disconnect then swallowed the next genuine request (seen as a lost ping in the fault test).
-void Harden(zmq::socket_t& s, const NetworkOptions& o) {
+void Harden(zmq::socket_t& s, const scenario::NetworkOptions& o) {
   s.set(zmq::sockopt::linger, 0);
   s.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(16 * MaxBytes(o)));
   s.set(zmq::sockopt::zap_domain, "efish");
 }
 
-void Bind(zmq::socket_t& s, const std::string& endpoint, const NetworkOptions& o,
+void Bind(zmq::socket_t& s, const std::string& endpoint, const scenario::NetworkOptions& o,
           const std::string& key) {
   CheckBindEndpoint(endpoint, o.allow_remote, key);
   try {

@@ -18,11 +18,11 @@ using SteadyClock = std::chrono::steady_clock;
 double Seconds(SteadyClock::duration d);
 /// One line on stderr: "efish serve WHO: TEXT".
 void Log(const std::string& who, const std::string& text);
-std::size_t MaxBytes(const NetworkOptions& o);
+std::size_t MaxBytes(const scenario::NetworkOptions& o);
 /// Linger 0, a hard size limit far above the protocol's, and ZMTP 3 peers only.
-void Harden(zmq::socket_t& s, const NetworkOptions& o);
+void Harden(zmq::socket_t& s, const scenario::NetworkOptions& o);
 /// Binds after the loopback check; an InputError naming `key` when it cannot.
-void Bind(zmq::socket_t& s, const std::string& endpoint, const NetworkOptions& o,
+void Bind(zmq::socket_t& s, const std::string& endpoint, const scenario::NetworkOptions& o,
           const std::string& key);
 /// Receives a whole multi-part message if one is ready within `wait`.
 std::optional<std::vector<zmq::message_t>> Receive(zmq::socket_t& s,

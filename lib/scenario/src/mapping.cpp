@@ -11,7 +11,7 @@
 #include "efish/hydro/fluid.h"
 #include "efish/model/amphibot.h"
 
-namespace efish {
+namespace efish::scenario {
 
 namespace {
 int SideOf(ElectrodeSide side) {
@@ -200,4 +200,4 @@ double ContactRate(const Scenario& s) {
                    c.friction * kSustainedPush_N / (c.slip_speed_m_s * mass)});
 }
 
-}  // namespace efish
+}  // namespace efish::scenario

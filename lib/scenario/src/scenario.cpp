@@ -15,7 +15,7 @@
 #include "efish/model/amphibot.h"
 #include "efish/scenario/mapping.h"
 
-namespace efish {
+namespace efish::scenario {
 
 namespace {
 
@@ -912,4 +912,4 @@ std::string ScenarioDigest(const Scenario& s) {
   return buf;
 }
 
-}  // namespace efish
+}  // namespace efish::scenario

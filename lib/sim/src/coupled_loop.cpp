@@ -12,7 +12,7 @@
 
 #include "efish/core/threads.h"
 
-namespace efish {
+namespace efish::sim {
 
 namespace {
 
@@ -241,4 +241,4 @@ SimulationResult CoupledLoop::Result() const {
   return r;
 }
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -6,7 +6,7 @@
 
 #include "efish/core/error.h"
 
-namespace efish {
+namespace efish::sim {
 
 ExplorationMeter::ExplorationMeter(const std::optional<model::Shape>& tank,
                                    const std::vector<model::Shape>& obstacles, double cell_m)
@@ -78,4 +78,4 @@ Exploration ExplorationMeter::Result() const {
   return e;
 }
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -17,7 +17,7 @@
 #include "efish/model/amphibot.h"
 #include "efish/scenario/mapping.h"
 
-namespace efish {
+namespace efish::sim {
 
 namespace {
 
@@ -54,8 +54,8 @@ void CheckTableRecipe(const control::FreeSpaceTable& table, const std::string& p
 
 // A touch ends the run with contact: stop (no contact forces: the body would go on across the
 // boundary, where the electric problem has no solution); with slide the run goes on.
-bool StopsAtContact(const Scenario& sc) {
-  return sc.simulation.contact == ContactMode::kStop;
+bool StopsAtContact(const scenario::Scenario& sc) {
+  return sc.simulation.contact == scenario::ContactMode::kStop;
 }
 
 }  // namespace
@@ -64,7 +64,7 @@ bool StopsAtContact(const Scenario& sc) {
 // Swimming part.
 
 struct SwimPart::Impl {
-  Scenario sc;
+  scenario::Scenario sc;
   model::RobotGeometry geometry;
   dynamics::Model model;
   std::unique_ptr<hydro::Fluid> fluid;
@@ -103,26 +103,26 @@ struct SwimPart::Impl {
   }
 };
 
-SwimPart::SwimPart(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
+SwimPart::SwimPart(const scenario::Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   if (!scenario.robot.present)
     throw InputError(scenario.name + ": robot.present: false: " + kNoRobotToSwim);
   Impl& m = *impl_;
   m.sc = scenario;
-  m.geometry = RobotGeometryOf(scenario);
+  m.geometry = scenario::RobotGeometryOf(scenario);
   m.model = model::AmphiBotChain(m.geometry, scenario.water.density_kg_m3);
   hydro::Options ho = scenario.hydro;
   ho.density = scenario.water.density_kg_m3;
   m.fluid = std::make_unique<hydro::Fluid>(model::AmphiBotHydro(m.geometry), ho);
   m.fluid->FoldAddedMass(m.model);
-  const model::Scene scene = SceneOf(scenario);
+  const model::Scene scene = scenario::SceneOf(scenario);
   m.tank = scene.tank;
   // A sphere counts by its widest section within the body's height (it swims level).
-  const double z0 = AxisHeightOf(scenario) - 0.5 * m.geometry.height_m;
+  const double z0 = scenario::AxisHeightOf(scenario) - 0.5 * m.geometry.height_m;
   for (model::NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m)) {
     m.obstacles.push_back(std::move(body.shape));
     m.obstacle_names.push_back(std::move(body.name));
   }
-  if (scenario.simulation.contact == ContactMode::kSlide) {
+  if (scenario.simulation.contact == scenario::ContactMode::kSlide) {
     m.contact.emplace(contact::OutlinePoints(m.geometry), m.tank, m.obstacles,
                       scenario.simulation.contact_forces);
     m.probe.emplace(m.model);
@@ -140,8 +140,8 @@ SwimPart::~SwimPart() = default;
 
 void SwimPart::Reset() {
   Impl& m = *impl_;
-  const Scenario& sc = m.sc;
-  m.cpg = std::make_unique<control::Cpg>(sc.control.cpg, CommandOf(sc.robot.gait));
+  const scenario::Scenario& sc = m.sc;
+  m.cpg = std::make_unique<control::Cpg>(sc.control.cpg, scenario::CommandOf(sc.robot.gait));
   m.s = dynamics::State::Zero(m.model);
   m.s.position = Vec3(sc.robot.start.position_m.x(), sc.robot.start.position_m.y(), 0.0);
   m.s.orientation =
@@ -331,9 +331,9 @@ struct ElectricPart::Impl {
   std::unique_ptr<electric::ElectricModel> model;
 };
 
-ElectricPart::ElectricPart(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
-  impl_->model = ElectricModelOf(sc, /*dense=*/false);
-  impl_->model->Check(electric::RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+ElectricPart::ElectricPart(const scenario::Scenario& sc) : impl_(std::make_unique<Impl>()) {
+  impl_->model = scenario::ElectricModelOf(sc, /*dense=*/false);
+  impl_->model->Check(electric::RobotPose{scenario::StartPoseOf(sc), scenario::StartJointsOf(sc)});
   impl_->model->Prepare();  // the scene factored here, not at the loop's first tick
 }
 
@@ -354,17 +354,18 @@ ElectricSample ElectricPart::Solve(const BodySample& body, const CoresFree& core
 
 namespace {
 // The run reads the free-space table: the closed loop's law or the correction of the currents.
-bool UsesFreeSpaceTable(const ControlOptions& c) {
-  return c.correction || c.mode == ControlMode::kClosedLoop;
+bool UsesFreeSpaceTable(const scenario::ControlOptions& c) {
+  return c.correction || c.mode == scenario::ControlMode::kClosedLoop;
 }
 }  // namespace
 
-std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) {
+std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const scenario::Scenario& sc) {
   const auto& c = sc.control;
   if (c.free_space_table.empty() || !UsesFreeSpaceTable(c)) return std::nullopt;
   control::FreeSpaceTable table = control::FreeSpaceTable::Load(c.free_space_table);
-  CheckTableRecipe(table, c.free_space_table,
-                   electric::FreeSpaceRecipe(RobotGeometryOf(sc), FreeSpaceOptionsOf(sc)));
+  CheckTableRecipe(
+      table, c.free_space_table,
+      electric::FreeSpaceRecipe(scenario::RobotGeometryOf(sc), scenario::FreeSpaceOptionsOf(sc)));
   // Beyond its curvatures the table would hold its end values: a correction that looks
   // right and is not. It must span the curvatures the run can command.
   const double lo = RadToDeg(table.alphas().front()), hi = RadToDeg(table.alphas().back());
@@ -382,10 +383,12 @@ std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& sc) 
   return table;
 }
 
-void CheckElectricModelOf(const Scenario& sc, const std::string& source) {
+void CheckElectricModelOf(const scenario::Scenario& sc, const std::string& source) {
   try {
-    const std::unique_ptr<electric::ElectricModel> model = ElectricModelOf(sc, /*dense=*/true);
-    if (sc.robot.present) model->Check(electric::RobotPose{StartPoseOf(sc), StartJointsOf(sc)});
+    const std::unique_ptr<electric::ElectricModel> model =
+        scenario::ElectricModelOf(sc, /*dense=*/true);
+    if (sc.robot.present)
+      model->Check(electric::RobotPose{scenario::StartPoseOf(sc), scenario::StartJointsOf(sc)});
   } catch (const InputError& e) {
     throw InputError(source + ": " + e.what());
   }
@@ -395,12 +398,12 @@ struct ControlPart::Impl {
   std::unique_ptr<control::Sensorimotor> controller;
 };
 
-ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
+ControlPart::ControlPart(const scenario::Scenario& sc, const std::string& free_space_out)
     : impl_(std::make_unique<Impl>()) {
   const auto& c = sc.control;
   control::SensorimotorOptions o;
-  o.closed_loop = c.mode == ControlMode::kClosedLoop;
-  for (const ScheduleStep& st : c.schedule) {
+  o.closed_loop = c.mode == scenario::ControlMode::kClosedLoop;
+  for (const scenario::ScheduleStep& st : c.schedule) {
     control::GaitChange g{st.t_s, {}, st.frequency_hz, st.wave_number, {}};
     if (st.amplitude_deg) g.amplitude_rad = DegToRad(*st.amplitude_deg);
     if (st.curvature_deg) g.curvature_rad = DegToRad(*st.curvature_deg);
@@ -414,8 +417,8 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
   o.avoidance.Validate();  // before the table is built
   control::FreeSpaceTable table;
   if (UsesFreeSpaceTable(c)) {
-    const model::RobotGeometry geometry = RobotGeometryOf(sc);
-    electric::FreeSpaceOptions fo = FreeSpaceOptionsOf(sc);
+    const model::RobotGeometry geometry = scenario::RobotGeometryOf(sc);
+    electric::FreeSpaceOptions fo = scenario::FreeSpaceOptionsOf(sc);
     const std::string recipe = electric::FreeSpaceRecipe(geometry, fo);
     if (auto loaded = LoadFreeSpaceTableOf(sc)) {
       table = std::move(*loaded);
@@ -442,7 +445,7 @@ ControlPart::ControlPart(const Scenario& sc, const std::string& free_space_out)
     }
   }
   impl_->controller = std::make_unique<control::Sensorimotor>(std::move(o), std::move(table),
-                                                              CommandOf(sc.robot.gait));
+                                                              scenario::CommandOf(sc.robot.gait));
 }
 
 ControlPart::~ControlPart() = default;
@@ -461,4 +464,4 @@ ControlReport ControlPart::Update(double t, const ElectricSample* solved) {
   return impl_->controller->Update(t, &sensed);
 }
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -6,19 +6,19 @@
 #include "efish/core/threads.h"
 #include "efish/sim/coupled_loop.h"
 
-namespace efish {
+namespace efish::sim {
 
 struct Simulator::Impl {
-  Impl(const Scenario& sc, const std::string& free_space_out)
+  Impl(const scenario::Scenario& sc, const std::string& free_space_out)
       : scenario(sc), swim(sc), electric(sc), control(sc, free_space_out) {}
-  Scenario scenario;
+  scenario::Scenario scenario;
   SwimPart swim;
   ElectricPart electric;
   ControlPart control;
   std::optional<SwimPart> shadow;  // the motion ahead's, made at the first run that uses it
 };
 
-Simulator::Simulator(const Scenario& scenario, const std::string& free_space_out)
+Simulator::Simulator(const scenario::Scenario& scenario, const std::string& free_space_out)
     : impl_(std::make_unique<Impl>(scenario, free_space_out)) {}
 
 Simulator::~Simulator() = default;
@@ -50,4 +50,4 @@ SimulationResult Simulator::Run(const ProgressCallback& progress, const std::fun
   return res;
 }
 
-}  // namespace efish
+}  // namespace efish::sim

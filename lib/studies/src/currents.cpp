@@ -32,7 +32,7 @@ std::string SolveLine(const electric::ElectricSolution& s, double seconds) {
 }
 }  // namespace
 
-EstimateMesh EstimateMeshOf(const Scenario& s) {
+EstimateMesh EstimateMeshOf(const scenario::Scenario& s) {
   EstimateMesh m{s};
   const double a = s.electric.mesh_3d.accuracy;
   m.run_accuracy = a;
@@ -41,15 +41,16 @@ EstimateMesh EstimateMeshOf(const Scenario& s) {
   return m;
 }
 
-CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
+CurrentsSolve SolveCurrents(const scenario::Scenario& s, const std::string& source,
                             const CurrentsProgress& progress) {
   std::optional<electric::RobotPose> pose;
-  if (s.robot.present) pose = electric::RobotPose{StartPoseOf(s), StartJointsOf(s)};
+  if (s.robot.present)
+    pose = electric::RobotPose{scenario::StartPoseOf(s), scenario::StartJointsOf(s)};
   if (!s.robot.present && s.electric.electrodes.empty())
     throw InputError(source + ": no electrode (no robot, no electric.electrodes)");
-  const bool three_d = s.electric.model == ElectricModelKind::k3d;
+  const bool three_d = s.electric.model == scenario::ElectricModelKind::k3d;
   CurrentsSolve out;
-  out.model = ElectricModelOf(s, /*dense=*/true);
+  out.model = scenario::ElectricModelOf(s, /*dense=*/true);
   out.model->Check(pose);
   // In 3-D the currents' error estimate solves again on the mesh of twice the accuracy (element
   // sizes sqrt(2) larger): that mesh is checked here too, before either solve.
@@ -57,7 +58,7 @@ CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
   std::unique_ptr<electric::ElectricModel> coarse_model;
   if (three_d) {
     try {
-      coarse_model = ElectricModelOf(coarse.scenario, /*dense=*/true);
+      coarse_model = scenario::ElectricModelOf(coarse.scenario, /*dense=*/true);
       coarse_model->Check(pose);
     } catch (const InputError& e) {
       std::ostringstream os;

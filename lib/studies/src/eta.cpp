@@ -21,22 +21,22 @@ namespace {
 constexpr int kRobotElectrodes = 5;
 
 // The scenario as the 2-D model with eta = 1 m (currents per metre) or as the 3-D model.
-std::unique_ptr<electric::ElectricModel> ModelOf(Scenario s, bool three_d) {
-  s.electric.model = three_d ? ElectricModelKind::k3d : ElectricModelKind::k2d;
+std::unique_ptr<electric::ElectricModel> ModelOf(scenario::Scenario s, bool three_d) {
+  s.electric.model = three_d ? scenario::ElectricModelKind::k3d : scenario::ElectricModelKind::k2d;
   s.electric.eta_m = 1.0;
-  return ElectricModelOf(s, /*dense=*/false);
+  return scenario::ElectricModelOf(s, /*dense=*/false);
 }
 
 std::vector<double> RobotCurrents(const electric::ElectricSolution& s) {
   return {s.currents_A.begin(), s.currents_A.begin() + kRobotElectrodes};
 }
 
-void CheckComparable(const Scenario& s) {
+void CheckComparable(const scenario::Scenario& s) {
   if (!s.robot.present) throw InputError("robot.present: eta needs the robot");
-  if (s.tank.shape == TankShape::kPolygon)
+  if (s.tank.shape == scenario::TankShape::kPolygon)
     throw InputError("tank.shape: eta compares 2-D and 3-D in a rectangle tank or none");
   for (std::size_t i = 0; i < s.objects.size(); ++i) {
-    if (s.objects[i].shape != ObjectShape::kCircle)
+    if (s.objects[i].shape != scenario::ObjectShape::kCircle)
       throw InputError("objects[" + std::to_string(i) +
                        "].shape: eta compares like for like: only circle columns have the same "
                        "shape in 2-D and 3-D");
@@ -51,7 +51,7 @@ struct Pair {
   int elements_2d = 0, elements_3d = 0;
 };
 
-Pair SolveBoth(const Scenario& s, const std::vector<electric::RobotPose>& poses,
+Pair SolveBoth(const scenario::Scenario& s, const std::vector<electric::RobotPose>& poses,
                const std::function<void()>& tick) {
   Pair out;
   for (int three = 0; three < 2; ++three) {
@@ -96,9 +96,10 @@ EtaFit FitEta(const std::vector<double>& i2, const std::vector<double>& i3) {
   return f;
 }
 
-EtaFit MeasureEta(const Scenario& scenario) {
+EtaFit MeasureEta(const scenario::Scenario& scenario) {
   CheckComparable(scenario);
-  const electric::RobotPose pose{StartPoseOf(scenario), StartJointsOf(scenario)};
+  const electric::RobotPose pose{scenario::StartPoseOf(scenario),
+                                 scenario::StartJointsOf(scenario)};
   const Pair p = SolveBoth(scenario, {pose}, {});
   EtaFit f = FitEta(p.i2[0], p.i3[0]);
   f.elements_2d = p.elements_2d;
@@ -120,10 +121,11 @@ EtaFit MeasureEta(const Scenario& scenario) {
   f.uncertainty_elements_3d = c3.elements;
   // The neutral pose: the straight robot along +x with its middle at the tank's centre (the
   // origin in unbounded water), no objects.
-  Scenario neutral = scenario;
+  scenario::Scenario neutral = scenario;
   neutral.objects.clear();
-  const model::RobotGeometry g = RobotGeometryOf(neutral);
-  const Vec2 c = neutral.tank.shape == TankShape::kNone ? Vec2::Zero() : neutral.tank.center_m;
+  const model::RobotGeometry g = scenario::RobotGeometryOf(neutral);
+  const Vec2 c =
+      neutral.tank.shape == scenario::TankShape::kNone ? Vec2::Zero() : neutral.tank.center_m;
   const electric::RobotPose middle{Pose2{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0}, {0.0, 0.0}};
   const Pair n = SolveBoth(neutral, {middle}, {});
   f.neutral_m = FitEta(n.i2[0], n.i3[0]).eta_m;
@@ -170,14 +172,14 @@ std::string ToMarkdown(const EtaFit& f, const std::string& name) {
   return md.str();
 }
 
-nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& out,
+nlohmann::json RunEtaStudy(const scenario::Scenario& base, const std::filesystem::path& out,
                            const EtaStudyOptions& o) {
   CheckComparable(base);
-  if (base.tank.shape != TankShape::kRectangle)
+  if (base.tank.shape != scenario::TankShape::kRectangle)
     throw InputError("tank.shape: the eta study needs a rectangle tank (its walls are a factor)");
-  Scenario s = base;
+  scenario::Scenario s = base;
   s.objects.clear();
-  const model::RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = scenario::RobotGeometryOf(s);
   const Vec2 c = s.tank.center_m, half = 0.5 * s.tank.size_m;
   // The robot swims along +x with its middle at the tank's centre.
   const Pose2 centre{Vec2(c.x() + 0.5 * g.length_m, c.y()), 0.0};
@@ -218,7 +220,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   };
   // Water depth (the robot half way up) and height above the floor.
   for (double d : depths) {
-    Scenario v = s;
+    scenario::Scenario v = s;
     v.tank.depth_m = d;
     v.robot.start.depth_m = 0.5 * d;
     if (!(0.5 * d - hb > 0)) continue;
@@ -226,7 +228,7 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
     row("depth_m", d, p.i2[0], p.i3[0]);
   }
   for (double h : heights) {
-    Scenario v = s;
+    scenario::Scenario v = s;
     v.robot.start.depth_m = h;
     const Pair p = SolveBoth(v, {{centre, straight}}, progress);
     row("height_m", h, p.i2[0], p.i3[0]);
@@ -273,8 +275,8 @@ nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& ou
   const Pair none = SolveBoth(s, near_poses, progress);
   for (const model::Material m :
        {model::Material::kInsulating, model::Material::kPerfectConductor}) {
-    Scenario v = s;
-    ObjectOptions obj;
+    scenario::Scenario v = s;
+    scenario::ObjectOptions obj;
     obj.name = m == model::Material::kInsulating ? "insulating" : "conducting";
     obj.center_m.xy = object_at;
     obj.radius_m = radius;

@@ -75,10 +75,10 @@ std::vector<std::string> PaperRunOverrides(const PaperRuns& runs, const std::fil
 
 }  // namespace
 
-Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
-                      const std::vector<std::string>& overrides) {
+scenario::Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
+                                const std::vector<std::string>& overrides) {
   const PaperRuns runs = LoadRuns(dir);
-  return LoadScenario(dir / runs.base, PaperRunOverrides(runs, dir, name, overrides));
+  return scenario::LoadScenario(dir / runs.base, PaperRunOverrides(runs, dir, name, overrides));
 }
 
 std::vector<std::string> PaperRunNames(const std::filesystem::path& dir) {
@@ -90,19 +90,21 @@ std::vector<std::string> PaperRunNames(const std::filesystem::path& dir) {
 namespace {
 
 // Fig. 8: phi and E on a grid around object A with the robot passing it.
-void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
-  Scenario s = straight;
+void FieldAroundA(const scenario::Scenario& straight, const std::filesystem::path& out) {
+  scenario::Scenario s = straight;
   // The nose just past A (on the robot's right), as the robot swims by it.
   const Vec2 a = straight.objects.empty() ? Vec2(0, -0.1) : straight.objects[0].center_m.xy;
   s.robot.start.position_m = Vec2(a.x() + 0.06, 0.0);
   // The scenario's electric model (2-D: its dense solve), the field in the plane of the robot's
   // axis (2-D: the swimming plane).
-  const std::unique_ptr<electric::ElectricModel> model = ElectricModelOf(s, /*dense=*/true);
+  const std::unique_ptr<electric::ElectricModel> model =
+      scenario::ElectricModelOf(s, /*dense=*/true);
   const electric::RobotPose pose{Pose2{s.robot.start.position_m, 0.0}, {0, 0}};
   model->Check(pose);
   model->Solve(pose);
   const int n = 101;
-  FieldOnGrid(*model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n}, FieldPlaneHeightOf(s))
+  FieldOnGrid(*model, {a.x() - 0.25, 0.5, n}, {a.y() - 0.2, 0.4, n},
+              scenario::FieldPlaneHeightOf(s))
       .Save(out / "field" / "field.csv");
   WriteJson(out / "field" / "scene.json", SceneJson(model->LastOutlines()));
 }
@@ -113,8 +115,8 @@ void FieldAroundA(const Scenario& straight, const std::filesystem::path& out) {
 // The overrides that put the tank and objects of a scene (a scenario file, loaded and so
 // validated whole) in a survival run: its resolved tank and objects written back as flow YAML,
 // every default visible.
-std::vector<std::string> SceneOverrides(const Scenario& scene) {
-  const YAML::Node resolved = YAML::Load(ScenarioToYaml(scene));
+std::vector<std::string> SceneOverrides(const scenario::Scenario& scene) {
+  const YAML::Node resolved = YAML::Load(scenario::ScenarioToYaml(scene));
   return {"tank=" + schema::EmitFlowYaml(resolved["tank"]),
           "objects=" + schema::EmitFlowYaml(resolved["objects"])};
 }
@@ -142,7 +144,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
       conditions.push_back({kind, std::string("fig16_") + kind + "_1", {}});
   }
   for (const std::filesystem::path& path : options.scenes) {
-    const Scenario scene = LoadScenario(path);
+    const scenario::Scenario scene = scenario::LoadScenario(path);
     Condition c{scene.name, "fig16_empty_1", SceneOverrides(scene)};
     for (const char* key : {"conditions", "duration_s", "seed", "safe_explore_coverage",
                             "coverage_cell_m", "runs", "scenes"}) {  // survival.json's own keys
@@ -163,7 +165,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     std::string kind;  // its condition's name
     int condition;     // in `conditions`
     int index;
-    Scenario scenario;
+    scenario::Scenario scenario;
   };
   // Each run is the paper's run fig16_<kind>_1 (its base and overrides), then its scene's
   // overrides, then the options' overrides, then its duration, start pose and name: a point of
@@ -195,18 +197,18 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     // conditions start from the same poses only where their scenes refuse the same draws.
     std::mt19937 same(seed);
     for (int i = 0; i < runs; ++i) {
-      Scenario s = LoadPaperRun(dir, c.paper_run, run_overrides(c));
-      if (i == 0) CheckModelKeys(s, "survival: " + c.name);
+      scenario::Scenario s = LoadPaperRun(dir, c.paper_run, run_overrides(c));
+      if (i == 0) scenario::CheckModelKeys(s, "survival: " + c.name);
       s.simulation.duration_s = duration;
       bool placed = false;
       for (int attempt = 0; attempt < kStartDraws && !placed; ++attempt) {
         s.robot.start.position_m = Vec2(ux(same), uy(same));
         s.robot.start.heading_deg = uh(same);
         try {  // a start pose must fit in the tank, clear of the object
-          const electric::ElectricMeshing m = MeshingOf(s);
-          const bem::Mesh scene = electric::BuildSceneMesh(SceneOf(s), m);
+          const electric::ElectricMeshing m = scenario::MeshingOf(s);
+          const bem::Mesh scene = electric::BuildSceneMesh(scenario::SceneOf(s), m);
           const Pose2 pose{s.robot.start.position_m, DegToRad(s.robot.start.heading_deg)};
-          const model::RobotGeometry geometry = RobotGeometryOf(s);
+          const model::RobotGeometry geometry = scenario::RobotGeometryOf(s);
           electric::ValidateElectricScene(scene,
                                           electric::BuildRobotMesh(geometry, pose, {0, 0}, m));
           // ... with room to sense before touching: the body at least kStartClearance from
@@ -233,7 +235,7 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
     }
   }
   for (const Job& job : jobs) {
-    const Scenario& js = job.scenario;
+    const scenario::Scenario& js = job.scenario;
     SweepPoint p;
     p.index = static_cast<int>(plan.points.size());
     const Condition& c = conditions[job.condition];
@@ -294,7 +296,8 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
   nlohmann::json summary, scenes;
   for (const Job& job : jobs) {  // the tank (and object) of each condition, for the figure
     if (!scenes.contains(job.kind)) {
-      scenes[job.kind] = SceneJson(ElectricModelOf(job.scenario, /*dense=*/true)->Outlines());
+      scenes[job.kind] =
+          SceneJson(scenario::ElectricModelOf(job.scenario, /*dense=*/true)->Outlines());
     }
   }
   nlohmann::json names = nlohmann::json::array();
@@ -342,15 +345,15 @@ nlohmann::json RunSurvival(const SurvivalOptions& options, const std::filesystem
         "interval %.0f-%.0f %%), mean coverage %.1f %%\n",
         kind, survived, n, duration, n ? 100.0 * survived / n : 0.0, 100 * ci.lo, 100 * ci.hi,
         n ? t_sum / n : 0.0, untouched, n, n ? contact_sum / n : 0.0, n ? reach_sum / n : 0.0,
-        100 * kSafeExploreCoverage, safe, n, 100 * safe_ci.lo, 100 * safe_ci.hi,
+        100 * sim::kSafeExploreCoverage, safe, n, 100 * safe_ci.lo, 100 * safe_ci.hi,
         n ? 100 * coverage_sum / n : 0.0);
   }
   summary["conditions"] = names;
   summary["duration_s"] = duration;
   summary["seed"] = seed;
-  summary["safe_explore_coverage"] = kSafeExploreCoverage;
+  summary["safe_explore_coverage"] = sim::kSafeExploreCoverage;
   if (!jobs.empty())  // the coverage grid's cell: the robot's width
-    summary["coverage_cell_m"] = RobotGeometryOf(jobs.front().scenario).width_m;
+    summary["coverage_cell_m"] = scenario::RobotGeometryOf(jobs.front().scenario).width_m;
   summary["runs"] = results;
   summary["scenes"] = scenes;
   WriteJson(out / "survival.json", summary);
@@ -365,12 +368,13 @@ namespace {
 struct OpenLoopRuns {
   std::filesystem::path dir;
   std::vector<std::string> overrides;
-  Scenario Load(const std::string& name, const std::vector<std::string>& reference = {}) const {
+  scenario::Scenario Load(const std::string& name,
+                          const std::vector<std::string>& reference = {}) const {
     std::vector<std::string> set = overrides;
     set.insert(set.end(), reference.begin(), reference.end());
     const std::filesystem::path path = dir / (name + ".yaml");
-    Scenario s = LoadScenario(path, set);
-    CheckModelKeys(s, path.string());  // each run solves with one model, as efish run's
+    scenario::Scenario s = scenario::LoadScenario(path, set);
+    scenario::CheckModelKeys(s, path.string());  // each run solves with one model, as efish run's
     return s;
   }
   // Every run of Straight() and Corner(), loaded (and so checked) before the first one starts.
@@ -412,18 +416,18 @@ void RunPaper(const PaperOptions& options, const std::filesystem::path& out) {
         closed_loop.push_back(std::string("fig16_") + kind + "_" + std::to_string(i));
   }
   for (const std::string& name : closed_loop) {
-    CheckModelKeys(LoadPaperRun(dir, name, options.overrides),
-                   (dir / "runs.yaml").string() + ": " + name);
+    scenario::CheckModelKeys(LoadPaperRun(dir, name, options.overrides),
+                             (dir / "runs.yaml").string() + ": " + name);
   }
   runs.Straight(out, "paper");
   std::printf("[paper] fig. 8: field around A\n");
-  const Scenario straight = runs.Load("straight");
+  const scenario::Scenario straight = runs.Load("straight");
   FieldAroundA(straight, out);
   runs.Corner(out, "paper");
   std::printf("[paper] fig. 12: free-space table\n");
-  electric::FreeSpaceOptions fo = FreeSpaceOptionsOf(straight);
+  electric::FreeSpaceOptions fo = scenario::FreeSpaceOptionsOf(straight);
   for (int k = -6; k <= 6; ++k) fo.alphas_deg.push_back(5.0 * k);
-  const model::RobotGeometry geometry = RobotGeometryOf(straight);
+  const model::RobotGeometry geometry = scenario::RobotGeometryOf(straight);
   electric::BuildFreeSpaceTable(geometry, fo)
       .Save(out / "free_space.csv",
             "fig. 12 free-space table\n" + electric::FreeSpaceRecipe(geometry, fo));

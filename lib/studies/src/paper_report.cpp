@@ -80,9 +80,9 @@ nlohmann::json ReadJson(const fs::path& path) {
   }
 }
 
-const ObjectOptions& ObjectNamed(const Scenario& s, const std::string& name,
-                                 const fs::path& source) {
-  for (const ObjectOptions& o : s.objects)
+const scenario::ObjectOptions& ObjectNamed(const scenario::Scenario& s, const std::string& name,
+                                           const fs::path& source) {
+  for (const scenario::ObjectOptions& o : s.objects)
     if (o.name == name) return o;
   throw InputError(source.string() + ": objects: no object named '" + name + "'");
 }
@@ -118,7 +118,7 @@ std::vector<ReportEntry> MeasureOpenLoopReport(const fs::path& out) {
 
   // ---- figs. 7, 9: the straight swim past A (right) and B (left), with and without them ----
   const fs::path straight_yaml = out / "straight" / "scenario.resolved.yaml";
-  const Scenario straight = LoadScenario(straight_yaml);
+  const scenario::Scenario straight = scenario::LoadScenario(straight_yaml);
   const double period = 1.0 / straight.robot.gait.frequency_hz;
   const Series d(out / "straight"), f(out / "straight_free");
   const std::size_t n = std::min(d.rows(), f.rows());
@@ -211,7 +211,7 @@ std::vector<ReportEntry> MeasureOpenLoopReport(const fs::path& out) {
 
   // ---- figs. 10, 11, 13: the preset corner turn, between C and E (its schedule's times) ----
   const fs::path corner_yaml = out / "corner_turn" / "scenario.resolved.yaml";
-  const Scenario corner = LoadScenario(corner_yaml);
+  const scenario::Scenario corner = scenario::LoadScenario(corner_yaml);
   if (corner.control.schedule.size() < 2)
     throw InputError(corner_yaml.string() + ": control.schedule: expected the turn's C and E");
   const double C = corner.control.schedule[0].t_s, E = corner.control.schedule[1].t_s;

@@ -35,7 +35,8 @@ nlohmann::json SceneJson(const std::vector<electric::SceneOutline>& outlines) {
   return scene;
 }
 
-nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, double every_s) {
+nlohmann::json RobotOutlinesJson(const scenario::Scenario& s, const CsvTable& series,
+                                 double every_s) {
   nlohmann::json out = nlohmann::json::array();
   const auto& cols = series.columns();
   auto index = [&](const char* name) {
@@ -44,7 +45,7 @@ nlohmann::json RobotOutlinesJson(const Scenario& s, const CsvTable& series, doub
   const std::size_t x = index("x_m"), y = index("y_m"), h = index("heading_deg"),
                     q1 = index("q1_deg"), q2 = index("q2_deg");
   if (q2 >= cols.size() || series.rows() == 0) return out;
-  const model::RobotGeometry g = RobotGeometryOf(s);
+  const model::RobotGeometry g = scenario::RobotGeometryOf(s);
   double next = 0.0;
   for (std::size_t r = 0; r < series.rows(); ++r) {
     const double t = series.at(r, 0);
@@ -86,14 +87,14 @@ void CheckRunFolderKeepsInput(const std::filesystem::path& input,
   }
 }
 
-SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out,
-                             const RowCallback& recorded) {
+sim::SimulationResult RunScenario(const scenario::Scenario& s, const std::filesystem::path& out,
+                                  const sim::RowCallback& recorded) {
   PrepareRunFolder(out);
   const StopSignals signals;  // Ctrl-C / SIGTERM: stop at the next tick, write what was computed
-  Simulator sim(s, (out / "free_space.csv").string());
+  sim::Simulator sim(s, (out / "free_space.csv").string());
   Progress progress("efish run " + s.name, s.simulation.duration_s);
-  SimulationResult r = sim.Run([&](double t) { progress.Update(t); },
-                               [] { return StopSignals::Caught() != 0; }, recorded);
+  sim::SimulationResult r = sim.Run([&](double t) { progress.Update(t); },
+                                    [] { return StopSignals::Caught() != 0; }, recorded);
   progress.Finish();
   const int signal = StopSignals::Caught();
   if (signal) {
@@ -108,13 +109,13 @@ SimulationResult RunScenario(const Scenario& s, const std::filesystem::path& out
   return r;
 }
 
-void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const SimulationResult& r,
-                     const nlohmann::json& extra) {
+void WriteRunOutputs(const scenario::Scenario& s, const std::filesystem::path& out,
+                     const sim::SimulationResult& r, const nlohmann::json& extra) {
   r.series.Save(out / "timeseries.csv");
-  WriteFileAtomic(out / "scenario.resolved.yaml", ScenarioToYaml(s));
+  WriteFileAtomic(out / "scenario.resolved.yaml", scenario::ScenarioToYaml(s));
   // The scene's polygons, for the figures, as the scenario's electric model draws them, and the
   // robot's outline once a simulated second (the trajectory figure draws some of them).
-  nlohmann::json scene = SceneJson(ElectricModelOf(s, /*dense=*/true)->Outlines());
+  nlohmann::json scene = SceneJson(scenario::ElectricModelOf(s, /*dense=*/true)->Outlines());
   scene["robot_outlines"] = RobotOutlinesJson(s, r.series, 1.0);
   WriteJson(out / "scene.json", scene);
   WriteJson(out / "summary.json", RunSummaryJson(s, r, extra));
@@ -125,16 +126,16 @@ void WriteRunOutputs(const Scenario& s, const std::filesystem::path& out, const 
   std::fflush(stdout);
 }
 
-nlohmann::json CurrentsErrorEstimateJson(const Scenario& s) {
+nlohmann::json CurrentsErrorEstimateJson(const scenario::Scenario& s) {
   nlohmann::json j = nlohmann::json::object();
-  if (s.electric.model != ElectricModelKind::k3d) return j;
+  if (s.electric.model != scenario::ElectricModelKind::k3d) return j;
   const nlohmann::json c = SolveCurrents(s, s.name).report;
   for (const char* key : {"current_error_estimate_relative", "current_error_estimate_elements"})
     j[key] = c.at(key);
   return j;
 }
 
-nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
+nlohmann::json RunSummaryJson(const scenario::Scenario& s, const sim::SimulationResult& r,
                               const nlohmann::json& extra) {
   nlohmann::json j = {
       {"efish_version", Version()},
@@ -155,18 +156,18 @@ nlohmann::json RunSummaryJson(const Scenario& s, const SimulationResult& r,
       {"crossing_ticks", r.crossing_ticks},
       {"min_clearance_m",
        std::isnan(r.min_clearance_m) ? nlohmann::json(nullptr) : nlohmann::json(r.min_clearance_m)},
-      {"contact", s.simulation.contact == ContactMode::kSlide ? "slide" : "stop"},
+      {"contact", s.simulation.contact == scenario::ContactMode::kSlide ? "slide" : "stop"},
       {"first_contact_s",
        std::isnan(r.first_contact_s) ? nlohmann::json(nullptr) : nlohmann::json(r.first_contact_s)},
       {"electric_rate_hz", s.electric.rate_hz},
       {"dt_s", s.simulation.dt_s}};
   // Exploring safely (docs/simulator.md): distinct contacts, the tank's free cells visited.
-  const Exploration& e = r.exploration;
+  const sim::Exploration& e = r.exploration;
   j["contacts"] = e.contacts;
   j["path_length_m"] = e.path_length_m;
   j["coverage"] = e.coverage ? nlohmann::json(*e.coverage) : nlohmann::json(nullptr);
   j["safe_explore"] = e.safe_explore;
-  j["safe_explore_coverage"] = kSafeExploreCoverage;
+  j["safe_explore_coverage"] = sim::kSafeExploreCoverage;
   j.update(extra);
   return j;
 }

@@ -89,7 +89,7 @@ void CheckParameter(const schema::Reader& r, const SweepPlan& plan, const YAML::
   std::vector<std::string> set = plan.set;
   set.push_back(key + "=" + first);
   try {
-    LoadScenario(plan.base, set);
+    scenario::LoadScenario(plan.base, set);
   } catch (const InputError& e) {
     if (e.cause() == InputCause::kUnknownKey || e.cause() == InputCause::kBadOverride)
       r.Fail(key, "not a key of the base scenario: " + std::string(e.what()), key_node);
@@ -174,7 +174,7 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
     r.Fail("base", "no such file: " + plan.base.string(), base);
   plan.set = keys.set;
   try {  // the common overrides must make a valid scenario, of one electric model (a run's)
-    CheckModelKeys(LoadScenario(plan.base, plan.set), plan.base.string());
+    scenario::CheckModelKeys(scenario::LoadScenario(plan.base, plan.set), plan.base.string());
   } catch (const InputError& e) {
     const bool set = static_cast<bool>(root["set"]);
     r.Fail(set ? "set" : "base",
@@ -314,10 +314,10 @@ nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& po
   try {
     std::vector<std::string> set = plan.set;
     set.insert(set.end(), point.overrides.begin(), point.overrides.end());
-    const Scenario s = LoadScenario(plan.base, set);
-    CheckModelKeys(s, plan.base.string());
-    Simulator sim(s);
-    const SimulationResult r = sim.Run();
+    const scenario::Scenario s = scenario::LoadScenario(plan.base, set);
+    scenario::CheckModelKeys(s, plan.base.string());
+    sim::Simulator sim(s);
+    const sim::SimulationResult r = sim.Run();
     const auto& cols = r.series.columns();
     auto column = [&](const char* name) {
       return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
@@ -423,7 +423,7 @@ nlohmann::ordered_json RunKey(const SweepPlan& plan, const SweepPoint& p) {
   set.insert(set.end(), p.overrides.begin(), p.overrides.end());
   std::string digest;
   try {
-    digest = ScenarioDigest(LoadScenario(plan.base, set));
+    digest = scenario::ScenarioDigest(scenario::LoadScenario(plan.base, set));
   } catch (const InputError& e) {
     digest = std::string("refused: ") + e.what();
   }

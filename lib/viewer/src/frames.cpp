@@ -54,7 +54,7 @@ const std::vector<std::string>& TraceColumns() {
 }
 
 struct Frames::Impl {
-  Scenario scenario;
+  scenario::Scenario scenario;
   model::RobotGeometry geometry;
   std::vector<std::size_t> trace_index;  // TraceColumns() -> row
   std::size_t x = 0, y = 0, heading = 0, q1 = 0, q2 = 0;
@@ -65,7 +65,7 @@ struct Frames::Impl {
   nlohmann::json header;
 };
 
-Frames::Frames(const Scenario& s, const std::vector<std::string>& columns,
+Frames::Frames(const scenario::Scenario& s, const std::vector<std::string>& columns,
                const std::string& source)
     : Frames(s) {
   BindColumns(columns, source);
@@ -90,22 +90,23 @@ void Frames::BindColumns(const std::vector<std::string>& columns, const std::str
   m.bound = true;
 }
 
-Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
+Frames::Frames(const scenario::Scenario& s) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.scenario = s;
-  m.geometry = RobotGeometryOf(s);
+  m.geometry = scenario::RobotGeometryOf(s);
 
   // The shapes the body can touch, as the swimming part sees them (lib/sim/src/parts.cpp).
-  const model::Scene scene = SceneOf(s);
+  const model::Scene scene = scenario::SceneOf(s);
   m.tank = scene.tank;
-  const double z0 = AxisHeightOf(s) - 0.5 * m.geometry.height_m;
+  const double z0 = scenario::AxisHeightOf(s) - 0.5 * m.geometry.height_m;
   for (model::NamedShape& body : scene.SectionsBetween(z0, z0 + m.geometry.height_m))
     m.obstacles.push_back(std::move(body.shape));
-  if (s.simulation.contact == ContactMode::kSlide) m.skin_m = s.simulation.contact_forces.skin_m;
+  if (s.simulation.contact == scenario::ContactMode::kSlide)
+    m.skin_m = s.simulation.contact_forces.skin_m;
 
   // The scene as the scenario's electric model draws it (scene.json).
   nlohmann::json outlines = nlohmann::json::array();
-  for (const electric::SceneOutline& o : ElectricModelOf(s, /*dense=*/true)->Outlines()) {
+  for (const electric::SceneOutline& o : scenario::ElectricModelOf(s, /*dense=*/true)->Outlines()) {
     nlohmann::json v = nlohmann::json::array();
     for (const Vec2& p : o.vertices_m) {
       v.push_back(Round(p.x(), 1e-5));
@@ -114,13 +115,13 @@ Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
     outlines.push_back({{"name", o.name}, {"tank", o.tank}, {"vertices_m", v}});
   }
   nlohmann::json spheres = nlohmann::json::array();
-  for (const ObjectOptions& o : s.objects) {
-    if (o.shape == ObjectShape::kSphere && o.center_m.z)
+  for (const scenario::ObjectOptions& o : s.objects) {
+    if (o.shape == scenario::ObjectShape::kSphere && o.center_m.z)
       spheres.push_back({{"name", o.name},
                          {"center_m", {o.center_m.xy.x(), o.center_m.xy.y(), *o.center_m.z}},
                          {"radius_m", o.radius_m}});
   }
-  for (const ElectrodeBodyOptions& e : s.electric.electrodes) {
+  for (const scenario::ElectrodeBodyOptions& e : s.electric.electrodes) {
     if (e.center_m.z)
       spheres.push_back({{"name", e.name},
                          {"center_m", {e.center_m.xy.x(), e.center_m.xy.y(), *e.center_m.z}},
@@ -139,7 +140,7 @@ Frames::Frames(const Scenario& s) : impl_(std::make_unique<Impl>()) {
               {"contact_mode", m.skin_m > 0 ? "slide" : "stop"},
               {"view3d",
                {{"water_depth_m", s.tank.depth_m},
-                {"robot_axis_m", AxisHeightOf(s)},
+                {"robot_axis_m", scenario::AxisHeightOf(s)},
                 {"robot_height_m", m.geometry.height_m},
                 {"spheres", spheres}}}};
 }
@@ -238,7 +239,7 @@ nlohmann::json LoadRun(const std::filesystem::path& dir, const std::filesystem::
   nlohmann::json summary = ReadJsonFile(dir / "summary.json");
   if (!summary.is_object() || !summary.contains("end_reason"))
     throw InputError((dir / "summary.json").string() + ": not a run's summary (no end_reason)");
-  const Scenario s = LoadScenario(dir / "scenario.resolved.yaml", {});
+  const scenario::Scenario s = scenario::LoadScenario(dir / "scenario.resolved.yaml", {});
   const std::string series_path = (dir / "timeseries.csv").string();
   const CsvData d = ParseCsv(ReadTextFile(dir / "timeseries.csv"), series_path);
   if (d.cells.empty()) throw InputError(series_path + ": no rows (the run recorded no tick)");

@@ -49,17 +49,17 @@ Json ReadableSeq(std::string_view bytes, std::size_t max_bytes);
 double Number(const Json& j, const char* key, const std::string& where);
 const Json& Object(const Json& j, const char* key, const std::string& where);
 
-Json ToJson(const BodySample& b);
-BodySample BodyFromJson(const Json& j, const std::string& where);
-Json ToJson(const ElectricSample& e);
-ElectricSample ElectricFromJson(const Json& j, const std::string& where);
+Json ToJson(const sim::BodySample& b);
+sim::BodySample BodyFromJson(const Json& j, const std::string& where);
+Json ToJson(const sim::ElectricSample& e);
+sim::ElectricSample ElectricFromJson(const Json& j, const std::string& where);
 Json ToJson(const control::GaitCommand& c);
 control::GaitCommand CommandFromJson(const Json& j, const std::string& where);
 /// The command plus its diagnostics (I, Ibar, Ic, c_f, c_h).
-Json ToJson(const ControlReport& r);
+Json ToJson(const sim::ControlReport& r);
 /// Diagnostics are optional (an external controller may send the command only): missing ones
 /// read as NaN.
-ControlReport ReportFromJson(const Json& j, const std::string& where);
+sim::ControlReport ReportFromJson(const Json& j, const std::string& where);
 
 /// Checks that a service may bind `endpoint`: tcp://HOST:PORT with a loopback host
 /// (127.0.0.1, localhost, [::1]) unless `allow_remote`. Throws InputError.

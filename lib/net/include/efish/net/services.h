@@ -25,9 +25,9 @@ int StopSignal();
 /// Runs the electric service on `network.electric_endpoint` until a `shutdown` message, a
 /// signal, or (on_peer_loss: stop) no request from the swimming service for 2 timeout_s + 1 s
 /// once a run has started. Returns the exit status.
-int ServeElectric(const Scenario& scenario);
+int ServeElectric(const scenario::Scenario& scenario);
 /// The sensorimotor service on `network.control_endpoint` (same life cycle).
-int ServeControl(const Scenario& scenario, const std::string& free_space_out = "");
+int ServeControl(const scenario::Scenario& scenario, const std::string& free_space_out = "");
 
 struct NetworkStats {
   std::string clock;            ///< lockstep | realtime
@@ -43,7 +43,7 @@ struct NetworkStats {
 };
 
 struct SwimRun {
-  SimulationResult result;
+  sim::SimulationResult result;
   NetworkStats net;
   int exit_status = 0;
 };
@@ -53,7 +53,7 @@ struct SwimRun {
 /// reply or a signal end the run with the outputs so far (see `exit_status`).
 /// `shutdown_peers`: send `shutdown` to the other services at the end. `recorded`: after each
 /// tick, with the series so far (the live viewer).
-SwimRun ServeSwim(const Scenario& scenario, const std::function<void(double)>& progress,
+SwimRun ServeSwim(const scenario::Scenario& scenario, const std::function<void(double)>& progress,
                   bool shutdown_peers,
                   const std::function<void(const CsvTable& series)>& recorded = {});
 

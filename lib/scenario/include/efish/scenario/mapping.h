@@ -14,7 +14,7 @@
 #include "efish/model/scene.h"
 #include "efish/scenario/scenario.h"
 
-namespace efish {
+namespace efish::scenario {
 
 /// The robot description of `robot.body` and `robot.electrodes`, validated (InputError naming
 /// the rule; ParseScenario has already checked it for a parsed scenario).
@@ -64,4 +64,4 @@ electric::Bem3dModel::Options Bem3dOptionsOf(const Scenario& scenario, bool dens
 /// period at the default).
 electric::FreeSpaceOptions FreeSpaceOptionsOf(const Scenario& scenario);
 
-}  // namespace efish
+}  // namespace efish::scenario

@@ -23,7 +23,7 @@
 #include "efish/model/robot_geometry.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::scenario {
 
 inline constexpr int kScenarioSchemaVersion = 1;
 
@@ -515,4 +515,4 @@ std::string ScenarioToYaml(const Scenario& scenario);
 /// services check that they run one scenario, a sweep that a kept run is the plan's.
 std::string ScenarioDigest(const Scenario& scenario);
 
-}  // namespace efish
+}  // namespace efish::scenario

@@ -12,7 +12,7 @@
 
 #include "efish/sim/parts.h"
 
-namespace efish {
+namespace efish::sim {
 
 /// The electric part as the loop sees it.
 class ElectricLink {
@@ -102,4 +102,4 @@ class CoupledLoop {
   double electric_time_s_ = 0.0;
 };
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -10,7 +10,7 @@
 #include "efish/core/types.h"
 #include "efish/model/scene.h"
 
-namespace efish {
+namespace efish::sim {
 
 /// The coverage a run must reach to pass `safe_explore`: 5 % of the tank's free cells (cells of
 /// one body width) in the run's duration. Chosen from the baselines of docs/simulator.md: over
@@ -60,4 +60,4 @@ class ExplorationMeter {
   double first_t_ = 0.0, last_t_ = 0.0, path_ = 0.0;
 };
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -19,7 +19,7 @@
 #include "efish/scenario/scenario.h"
 #include "efish/sim/exploration.h"
 
-namespace efish {
+namespace efish::sim {
 
 /// The body as the electric and control parts see it at one sensor tick.
 struct BodySample {
@@ -74,7 +74,7 @@ inline constexpr const char* kNoRobotToSwim =
 
 class SwimPart {
  public:
-  explicit SwimPart(const Scenario& scenario);
+  explicit SwimPart(const scenario::Scenario& scenario);
   ~SwimPart();
 
   /// Back to the start pose and an empty time series.
@@ -120,7 +120,7 @@ class SwimPart {
 class ElectricPart {
  public:
   /// Throws InputError when the robot's start body crosses the scene.
-  explicit ElectricPart(const Scenario& scenario);
+  explicit ElectricPart(const scenario::Scenario& scenario);
   ~ElectricPart();
   /// `cores_free`: ElectricModel::Solve's.
   ElectricSample Solve(const BodySample& body, const CoresFree& cores_free = {});
@@ -135,19 +135,19 @@ class ElectricPart {
 /// scenario's (the robot, gait, electric model and its mesh) and its curvatures against
 /// `control.max_curvature_deg`; InputError naming the key and the file otherwise. ControlPart
 /// and `efish run --check` call it.
-std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const Scenario& scenario);
+std::optional<control::FreeSpaceTable> LoadFreeSpaceTableOf(const scenario::Scenario& scenario);
 
 /// What the run refuses when it builds its electric model, at once and named by `source`: the
 /// scenario's model built (a Gmsh body's file read, the scene's bodies checked against one
 /// another) and the robot checked and meshed at its start pose (its body against the bodies, its
 /// electrodes against the mesh sizes). `efish run --check` calls it, as ElectricPart does.
-void CheckElectricModelOf(const Scenario& scenario, const std::string& source);
+void CheckElectricModelOf(const scenario::Scenario& scenario, const std::string& source);
 
 /// The sensorimotor part: open-loop schedule, period means, curvature correction, avoidance law.
 class ControlPart {
  public:
   /// `free_space_out`: where to save a free-space table built for the run (empty: not saved).
-  explicit ControlPart(const Scenario& scenario, const std::string& free_space_out = "");
+  explicit ControlPart(const scenario::Scenario& scenario, const std::string& free_space_out = "");
   ~ControlPart();
 
   /// Forget the means and the baseline; back to the scenario's gait.
@@ -162,4 +162,4 @@ class ControlPart {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace efish
+}  // namespace efish::sim

@@ -11,7 +11,7 @@
 #include "efish/scenario/scenario.h"
 #include "efish/sim/parts.h"
 
-namespace efish {
+namespace efish::sim {
 
 /// Called after each electric update with the simulated time (for progress lines).
 using ProgressCallback = std::function<void(double t_s)>;
@@ -23,7 +23,7 @@ class Simulator {
   /// Builds every component from the scenario (throws InputError for bad scenarios, e.g. the
   /// robot outside the tank). `free_space_out`: where to save a table built for the run (empty:
   /// not saved).
-  explicit Simulator(const Scenario& scenario, const std::string& free_space_out = "");
+  explicit Simulator(const scenario::Scenario& scenario, const std::string& free_space_out = "");
   ~Simulator();
 
   /// Runs to the end, or until `stop` (asked before each tick) says so: then the result holds
@@ -36,4 +36,4 @@ class Simulator {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace efish
+}  // namespace efish::sim

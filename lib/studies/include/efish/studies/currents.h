@@ -27,20 +27,20 @@ struct CurrentsSolve {
 /// a difference between the two solves into the estimate. `efish currents` and `efish eta` both
 /// use it.
 struct EstimateMesh {
-  Scenario scenario;                          ///< at accuracy A
+  scenario::Scenario scenario;                ///< at accuracy A
   double run_accuracy = 0.0, accuracy = 0.0;  ///< a, A
   /// difference a / (A - a)
   double Estimate(double difference) const {
     return difference * run_accuracy / (accuracy - run_accuracy);
   }
 };
-EstimateMesh EstimateMeshOf(const Scenario& s);
+EstimateMesh EstimateMeshOf(const scenario::Scenario& s);
 
 /// Told after each solve (3-D: the run's, then the error estimate's): a line for the user.
 using CurrentsProgress = std::function<void(const std::string&)>;
 
 /// Throws InputError (naming `source`) when there is no electrode or the robot does not fit.
-CurrentsSolve SolveCurrents(const Scenario& s, const std::string& source,
+CurrentsSolve SolveCurrents(const scenario::Scenario& s, const std::string& source,
                             const CurrentsProgress& progress = {});
 
 }  // namespace efish::studies

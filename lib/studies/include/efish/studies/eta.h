@@ -36,7 +36,7 @@ EtaFit FitEta(const std::vector<double>& i2, const std::vector<double>& i3);
 /// ignored), the 3-D one again at twice the accuracy (the uncertainty), and both at the neutral
 /// pose. Its bodies must have a 2-D counterpart (circle columns); throws InputError naming
 /// the key otherwise.
-EtaFit MeasureEta(const Scenario& scenario);
+EtaFit MeasureEta(const scenario::Scenario& scenario);
 
 nlohmann::json ToJson(const EtaFit& fit);
 /// A readable report of the fit, with the paper's 16.5 mm beside it.
@@ -48,7 +48,7 @@ struct EtaStudyOptions {
 };
 
 /// The study: writes DIR/eta_study.json and DIR/eta_study.md; returns the JSON.
-nlohmann::json RunEtaStudy(const Scenario& base, const std::filesystem::path& out,
+nlohmann::json RunEtaStudy(const scenario::Scenario& base, const std::filesystem::path& out,
                            const EtaStudyOptions& options = {});
 
 }  // namespace efish::studies

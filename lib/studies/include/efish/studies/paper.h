@@ -15,8 +15,8 @@ namespace efish::studies {
 
 /// The closed-loop run `name` of `dir`/runs.yaml (corner_avoidance, fig16_empty_1, ...): its
 /// base scenario with the run's overrides, then `overrides`.
-Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
-                      const std::vector<std::string>& overrides = {});
+scenario::Scenario LoadPaperRun(const std::filesystem::path& dir, const std::string& name,
+                                const std::vector<std::string>& overrides = {});
 /// The names of the runs in `dir`/runs.yaml, in order.
 std::vector<std::string> PaperRunNames(const std::filesystem::path& dir);
 

@@ -21,11 +21,11 @@ class Frames {
  public:
   /// `columns`: the time series' header; InputError (naming `source`) when a column the page
   /// needs is missing.
-  Frames(const Scenario& scenario, const std::vector<std::string>& columns,
+  Frames(const scenario::Scenario& scenario, const std::vector<std::string>& columns,
          const std::string& source);
   /// The scene only (it builds the scenario's electric model to draw it: a live run makes it
   /// before its first tick); BindColumns before Outline, Uses or Traces.
-  explicit Frames(const Scenario& scenario);
+  explicit Frames(const scenario::Scenario& scenario);
   void BindColumns(const std::vector<std::string>& columns, const std::string& source);
   ~Frames();
   Frames(Frames&&) noexcept;
