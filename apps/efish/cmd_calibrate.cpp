@@ -65,7 +65,7 @@ void PrepareCalibrationFolder(const std::filesystem::path& out) {
 void AddCalibrate(CLI::App& app) {
   struct Args {
     std::string data, config, out = "out/calibration";
-    bool synthesize = false, no_plot = false, lab_error = false;
+    bool synthesize = false, no_plot = false, lab_error = false, check_only = false;
     std::string model = "2d";
     calibration::SynthesisOptions synth;
   };
@@ -81,6 +81,9 @@ void AddCalibrate(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output folder (calibration.json, calibration.md, PNGs)")
       ->capture_default_str();
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw the PNG figures");
+  cmd->add_flag("--check", args->check_only,
+                "Only validate the options (--config) and the data file, and print the options "
+                "resolved (all defaults visible)");
   cmd->add_flag("--synthesize", args->synthesize,
                 "Write a synthetic data set to DATA instead of fitting");
   cmd->add_option("--eta", args->synth.eta_m, "synthesis: eta [m]")->capture_default_str();
@@ -109,6 +112,16 @@ void AddCalibrate(CLI::App& app) {
                 "within 2 mm along the body, drawn from --seed; written to DATA's stem + "
                 ".deviation.json");
   cmd->callback([args, depth] {
+    if (args->check_only) {
+      if (args->synthesize) throw InputError("calibrate --check: not with --synthesize");
+      const calibration::CalibrationConfig cfg =
+          args->config.empty() ? calibration::CalibrationConfig{}
+                               : calibration::CalibrationConfig::Load(args->config);
+      // The data file, when given, is refused here as the fit would refuse it.
+      if (!args->data.empty()) calibration::LoadLabData(args->data);
+      std::fputs(cfg.ToYaml().c_str(), stdout);
+      return;
+    }
     if (args->data.empty())
       throw InputError("calibrate: give the data file (or the file to write with --synthesize)");
     const calibration::CalibrationConfig cfg =

@@ -17,7 +17,7 @@ void AddSweep(CLI::App& app) {
   struct Args {
     std::string sweep, out = "out/sweep";
     std::optional<int> jobs;  ///< absent: the cores
-    bool fresh = false, no_plot = false;
+    bool fresh = false, no_plot = false, check_only = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -31,9 +31,16 @@ void AddSweep(CLI::App& app) {
                   "Runs at a time in this process (default: the cores; 1 per rank under MPI)");
   cmd->add_flag("--fresh", args->fresh, "Redo every run, ignoring the finished runs in OUT");
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw sweep.png");
+  cmd->add_flag("--check", args->check_only,
+                "Only validate the sweep file (its keys, the base scenario with every swept key) "
+                "and print the plan resolved: each run's overrides");
   cmd->callback([args] {
     if (args->jobs && (*args->jobs < 1 || *args->jobs > 1024))
       throw InputError("--jobs " + std::to_string(*args->jobs) + ": expected 1 to 1024");
+    if (args->check_only) {
+      std::fputs(studies::SweepPlanToYaml(studies::LoadSweep(args->sweep)).c_str(), stdout);
+      return;
+    }
     const std::filesystem::path out(args->out);
     const studies::SweepOptions options{args->fresh, true};
     auto plot = [&](const studies::SweepPlan& plan) {

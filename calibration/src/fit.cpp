@@ -152,6 +152,10 @@ CalibrationConfig CalibrationConfig::Load(const std::filesystem::path& path) {
   return Parse(ReadTextFile(path), path.string());
 }
 
+std::string CalibrationConfig::ToYaml() const {
+  return schema::EmitYaml(schema::Writer::ToNode(*this));
+}
+
 CalibrationConfig CalibrationConfig::Parse(const std::string& text, const std::string& src) {
   YAML::Node root;
   try {

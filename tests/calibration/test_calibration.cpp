@@ -494,6 +494,20 @@ TEST(Calibration, EachKeyOfABadCalibrationFileIsNamedWithItsLine) {
   EXPECT_EQ(c.loss, Loss::kCauchy);
   EXPECT_EQ(c.eta_law, EtaLaw::kPerElectrode);
   EXPECT_STREQ(ToString(EtaLaw::kLinearInDepth), "linear_in_depth");
+  // Printed resolved (efish calibrate --check), read back: the same options.
+  CalibrationConfig d;
+  d.loss = Loss::kHuber;
+  d.eta_law = EtaLaw::kLinearInDepth;
+  d.fit_gains = true;
+  d.eta_max_m = 0.25;
+  d.robot_element_m = 0.004;
+  const CalibrationConfig e = CalibrationConfig::Parse(d.ToYaml(), "printed");
+  EXPECT_EQ(e.loss, d.loss);
+  EXPECT_EQ(e.eta_law, d.eta_law);
+  EXPECT_EQ(e.fit_gains, d.fit_gains);
+  EXPECT_EQ(e.eta_max_m, d.eta_max_m);
+  EXPECT_EQ(e.robot_element_m, d.robot_element_m);
+  EXPECT_NE(d.ToYaml().find("compare_eta_laws: true"), std::string::npos) << d.ToYaml();
 }
 
 TEST(LabData, ParsesAndRejectsBadFilesNamingTheLine) {

@@ -64,6 +64,49 @@ TEST(Cli, CheckPrintsResolvedScenario) {
   EXPECT_NE(r.output.find("amplitude_deg: 30"), std::string::npos) << r.output;
 }
 
+// The calibration file and the sweep plan are checked and printed resolved as a scenario is:
+// every default visible, nothing run, nothing written; a bad file is one line naming its key.
+TEST(Cli, CheckPrintsResolvedCalibrationOptionsAndSweepPlans) {
+  const auto cfg = WriteTempFile("efish_cli_check_calib.yaml", "loss: huber\neta_max_m: 0.5\n");
+  efish::testing::CliResult r = RunEfish("calibrate --check --config " + cfg.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  for (const char* line :
+       {"loss: huber", "eta_max_m: 0.5", "eta_law: one", "fit_eta: true", "robot_element_m: 0.006"})
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  const auto bad = WriteTempFile("efish_cli_check_calib_bad.yaml", "fit_eta: true\nloss: l2\n");
+  r = RunEfish("calibrate --check --config " + bad.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.output, "efish: " + bad.string() +
+                          ":2: loss: expected one of {none, huber, cauchy}, got 'l2'\n");
+  r = RunEfish("calibrate --check /nonexistent/lab.csv");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(CountLines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/lab.csv"), std::string::npos) << r.output;
+
+  const std::string base = std::string(EFISH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const auto plan = WriteTempFile("efish_cli_check_sweep.yaml",
+                                  "sweep_version: 1\nbase: " + base +
+                                      "\ngrid:\n  robot.gait.frequency_hz: [0.6, 0.8, 1.0]\n"
+                                      "  control.kp: [10, 20]\n");
+  const auto out = std::filesystem::temp_directory_path() / "efish_cli_check_sweep_out";
+  std::filesystem::remove_all(out);
+  r = RunEfish("sweep --check " + plan.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  const YAML::Node printed = YAML::Load(r.output);
+  ASSERT_TRUE(printed.IsMap()) << r.output;
+  EXPECT_EQ(printed["kind"].as<std::string>(), "grid");
+  EXPECT_EQ(printed["runs"].size(), 6u) << r.output;
+  EXPECT_EQ(printed["runs"][5][0].as<std::string>(), "robot.gait.frequency_hz=1.0");
+  EXPECT_EQ(printed["runs"][5][1].as<std::string>(), "control.kp=20");
+  EXPECT_FALSE(std::filesystem::exists(out)) << "a check runs nothing";
+  const auto typo = WriteTempFile("efish_cli_check_sweep_bad.yaml",
+                                  "sweep_version: 1\nbase: " + base + "\nkeep_path: maybe\n");
+  r = RunEfish("sweep --check " + typo.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.output,
+            "efish: " + typo.string() + ":3: keep_path: expected true or false, got 'maybe'\n");
+}
+
 TEST(Cli, BadFlagIsOneLineAndExit1) {
   // CLI11's own codes (105-109) do not leak out: every argument error is one efish: line, exit 1.
   for (const char* args : {"run --no-such-flag x.yaml", "run", "convergence fem", "sweep",

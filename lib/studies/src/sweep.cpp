@@ -286,6 +286,27 @@ SweepPlan ParseSweep(const std::string& text, const std::string& source,
   return plan;
 }
 
+std::string SweepPlanToYaml(const SweepPlan& plan) {
+  YAML::Node n;
+  n["sweep_version"] = kSweepVersion;
+  n["base"] = plan.base.string();
+  n["set"] = YAML::Node(YAML::NodeType::Sequence);
+  for (const std::string& o : plan.set) n["set"].push_back(o);
+  n["keep_path"] = plan.keep_path;
+  n["kind"] = plan.kind;
+  n["parameters"] = YAML::Node(YAML::NodeType::Sequence);
+  for (const std::string& k : plan.parameters) n["parameters"].push_back(k);
+  n["parameters"].SetStyle(YAML::EmitterStyle::Flow);
+  n["runs"] = YAML::Node(YAML::NodeType::Sequence);
+  for (const SweepPoint& p : plan.points) {
+    YAML::Node run(YAML::NodeType::Sequence);
+    for (const std::string& o : p.overrides) run.push_back(o);
+    run.SetStyle(YAML::EmitterStyle::Flow);
+    n["runs"].push_back(run);
+  }
+  return schema::EmitYaml(n);
+}
+
 SweepPlan LoadSweep(const std::filesystem::path& file) {
   if (std::filesystem::exists(file) && !std::filesystem::is_regular_file(file))
     throw InputError(file.string() + ": not a regular file");

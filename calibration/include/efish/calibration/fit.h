@@ -68,6 +68,8 @@ struct CalibrationConfig {
   static CalibrationConfig Load(const std::filesystem::path& path);
   /// The same from text (`source` names it in messages).
   static CalibrationConfig Parse(const std::string& text, const std::string& source);
+  /// Every key with its value, defaults included (`efish calibrate --check`).
+  std::string ToYaml() const;
 };
 
 struct ParameterEstimate {

@@ -40,6 +40,10 @@ SweepPlan LoadSweep(const std::filesystem::path& file);
 SweepPlan ParseSweep(const std::string& text, const std::string& source,
                      const std::filesystem::path& dir);
 
+/// The plan resolved, as YAML (`efish sweep --check`): its keys with the base as a path from
+/// here, the swept keys, and each run's overrides in order.
+std::string SweepPlanToYaml(const SweepPlan& plan);
+
 /// Runs one point on the calling thread. Never throws for a bad sample or a failing run: the
 /// row then has status "error" and the message.
 nlohmann::ordered_json RunSweepPoint(const SweepPlan& plan, const SweepPoint& point);
