@@ -21,15 +21,7 @@ int SideOf(ElectrodeSide side) {
 
 model::RobotGeometry RobotGeometryOf(const Scenario& scenario) {
   const RobotOptions& r = scenario.robot;
-  model::RobotGeometry g;
-  g.length_m = r.body.length_m;
-  g.width_m = r.body.width_m;
-  g.height_m = r.body.height_m;
-  g.joint1_m = r.body.joint1_m;
-  g.joint2_m = r.body.joint2_m;
-  g.fin_start_m = r.body.fin_start_m;
-  g.fin_thickness_m = r.body.fin_thickness_m;
-  g.edge_radius_m = r.body.edge_radius_m;
+  model::RobotGeometry g = r.body;  // the dimensions; the electrodes below
   if (r.electrodes.size() != g.electrodes.size())
     throw InputError("robot.electrodes: expected 5 electrodes, got " +
                      std::to_string(r.electrodes.size()));

@@ -573,7 +573,7 @@ void CheckCrossFields(const Scenario& s, const schema::Reader& r) {
     }
     // The rounded edges must leave each module electrode its flat side about the axis: 1.5
     // radii for a hemisphere's square of skin, half the size for a patch (docs/bem3d.md).
-    const RobotBodyOptions& body = s.robot.body;
+    const model::RobotGeometry& body = s.robot.body;
     if (s.robot.present &&
         !(2 * body.edge_radius_m < body.width_m && 2 * body.edge_radius_m < body.height_m)) {
       r.Fail("robot.body.edge_radius_m",

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "efish/core/polyline.h"
+#include "efish/core/rules.h"
 #include "efish/core/types.h"
 
 namespace efish::model {
@@ -45,6 +46,21 @@ struct RobotGeometry {
 
   /// Throws InputError naming the field when the description is impossible.
   void Validate() const;
+
+  /// The body's dimensions as scenario keys (`robot.body`, docs/scenario.md). The electrodes are
+  /// the scenario's own list (`robot.electrodes`, with their sides by name), the arcs' chord a
+  /// meshing constant: neither is a key here.
+  template <class V>
+  void Visit(V& v) {
+    v("length_m", length_m, schema::Positive());
+    v("width_m", width_m, schema::Positive());
+    v("height_m", height_m, schema::Positive());
+    v("joint1_m", joint1_m, schema::Positive());
+    v("joint2_m", joint2_m, schema::Positive());
+    v("fin_start_m", fin_start_m, schema::Positive());
+    v("fin_thickness_m", fin_thickness_m, schema::Positive());
+    v("edge_radius_m", edge_radius_m, schema::NonNegative());
+  }
 };
 
 /// The joint range over which the outline is tested to stay a simple contour that meshes

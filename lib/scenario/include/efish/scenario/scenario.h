@@ -163,36 +163,14 @@ struct RobotElectrodeOptions {
   }
 };
 
-/// The body's dimensions (defaults: the Electro-AmphiBot, RobotGeometry's defaults).
-struct RobotBodyOptions {
-  double length_m = model::RobotGeometry{}.length_m;
-  double width_m = model::RobotGeometry{}.width_m;
-  double height_m = model::RobotGeometry{}.height_m;
-  double joint1_m = model::RobotGeometry{}.joint1_m;
-  double joint2_m = model::RobotGeometry{}.joint2_m;
-  double fin_start_m = model::RobotGeometry{}.fin_start_m;
-  double fin_thickness_m = model::RobotGeometry{}.fin_thickness_m;
-  double edge_radius_m = model::RobotGeometry{}.edge_radius_m;  ///< 3-D only: rounded module edges
-
-  template <class V>
-  void Visit(V& v) {
-    v("length_m", length_m, schema::Positive());
-    v("width_m", width_m, schema::Positive());
-    v("height_m", height_m, schema::Positive());
-    v("joint1_m", joint1_m, schema::Positive());
-    v("joint2_m", joint2_m, schema::Positive());
-    v("fin_start_m", fin_start_m, schema::Positive());
-    v("fin_thickness_m", fin_thickness_m, schema::Positive());
-    v("edge_radius_m", edge_radius_m, schema::NonNegative());
-  }
-};
-
 /// The default electrodes e1..e5 (RobotGeometry's).
 std::vector<RobotElectrodeOptions> DefaultRobotElectrodes();
 
 struct RobotOptions {
   bool present = true;  ///< false: no robot (e.g. free-standing electrodes only)
-  RobotBodyOptions body;
+  /// The body's dimensions (its keys: model::RobotGeometry::Visit); its electrodes are not
+  /// read from here but from `electrodes` below (RobotGeometryOf).
+  model::RobotGeometry body;
   /// Exactly five: e1 left, e2 front, e3 right (the measurement electrodes the sensing reads as
   /// I1..I3), e4, e5 (the discharge electrodes on the fin).
   std::vector<RobotElectrodeOptions> electrodes = DefaultRobotElectrodes();
