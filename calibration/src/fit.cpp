@@ -676,7 +676,8 @@ std::string ToMarkdown(const CalibrationResult& r, const LabData& data,
      << " % of the same measurements: a fit to its own data, not a prediction"
      << (laws.empty() ? "" : " (the eta laws' held-out errors below are one)")
      << ". The paper reports all of its measurements within 10 % "
-     << "of its model with eta = 16.5 mm, likewise fitted to them.\n\n";
+     << "of its model with eta = " << 1e3 * electric::kPaperEta_m
+     << " mm, likewise fitted to them.\n\n";
   if (!r.failure.empty())
     os << "**The fit failed: " << r.failure << ". Its values below are not estimates.**\n\n";
   for (const std::string& b : r.on_bound)

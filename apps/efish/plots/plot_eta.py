@@ -28,7 +28,8 @@ def main(path, png):
         for e in range(5):
             ax.plot(x, [1e3 * r["per_electrode_m"][e] for r in rows], ".--", lw=0.8,
                     label=f"e{e + 1}: I3/I2")
-        ax.axhline(1e3 * study["paper_eta_m"], color="tab:red", lw=1, label="paper 16.5 mm")
+        paper_mm = 1e3 * study["paper_eta_m"]
+        ax.axhline(paper_mm, color="tab:red", lw=1, label=f"paper {paper_mm:g} mm")
         ax.set_xlabel(LABELS[f])
         ax.set_ylabel("eta [mm]")
         ax.grid(alpha=0.3)
